@@ -1,0 +1,50 @@
+# The README's two set-up commands: `make run` and `make test`.
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+JOBS       ?= $(shell nproc)
+MESH_DIR   ?= $(abspath ../shared/data/meshes)
+CMAKE_ARGS ?=
+CLI        := $(BUILD)/conformod
+SAMPLES    := $(BUILD)/samples
+
+.PHONY: all deps build build-asan run test test-release test-asan bench gallery install clean
+
+all: build
+
+deps:
+	@scripts/install-deps.sh
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DCONFORMOD_MESH_DIR=$(MESH_DIR) $(CMAKE_ARGS)
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+$(ASAN_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCONFORMOD_SANITIZE=ON \
+	  -DCONFORMOD_BUILD_BENCH=OFF -DCONFORMOD_MESH_DIR=$(MESH_DIR) $(CMAKE_ARGS)
+
+build-asan: deps $(ASAN_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+
+# Main job: generated surfaces with known answers, then the real scans beside the checkout.
+run: build
+	@scripts/run-samples.sh $(CLI) $(SAMPLES) $(MESH_DIR)
+
+test-release: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+test-asan: build-asan
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  CONFORMOD_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
+
+test: test-release test-asan
+
+bench: build
+	@scripts/run-bench.sh $(BUILD)
+
+install: build
+	cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD)

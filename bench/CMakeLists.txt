@@ -1,0 +1,9 @@
+find_package(benchmark REQUIRED)
+file(GLOB CONFORMOD_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${CONFORMOD_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE conformod benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE
+    CONFORMOD_MESH_DIR="${CONFORMOD_MESH_DIR}" CONFORMOD_CLI_PATH="$<TARGET_FILE:conformod_cli>")
+endforeach()

@@ -1,0 +1,27 @@
+#pragma once
+/// \file planar_map.h
+/// Common result types of the conformal-module computations.
+
+#include <Eigen/Core>
+
+#include "conformod/solve/sparse_cholesky.h"
+
+namespace conformod {
+
+/// A closed interval [lo, hi].
+struct Interval {
+  double lo = 0;
+  double hi = 0;
+  bool contains(double x) const { return lo <= x && x <= hi; }
+  double width() const { return hi - lo; }
+};
+
+/// The planar image of a conformal map, per vertex of the mesh it was computed on.
+/// When a computation refined the mesh, the input mesh's vertices come first (rows 0..#V-1) and keep their ids.
+struct PlanarMap {
+  Eigen::MatrixX3d V;   ///< #V' by 3 positions of the mesh the map lives on (input surface, possibly refined)
+  Eigen::MatrixX3i F;   ///< #F' by 3 faces of that mesh
+  Eigen::MatrixX2d uv;  ///< #V' by 2 planar image
+};
+
+}  // namespace conformod

@@ -1,0 +1,74 @@
+#pragma once
+/// \file generators.h
+/// Surfaces with known conformal invariants (MATH.md "Exact answers"), for tests, demos and users
+/// (`conformod generate`). Each returns positions, faces and marked boundary vertices.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace conformod {
+
+struct GeneratedSurface {
+  Eigen::MatrixX3d V;              ///< #V by 3
+  Eigen::MatrixX3i F;              ///< #F by 3, counter-clockwise seen from +z for planar domains
+  std::vector<int> marked;         ///< quadrilateral corners p1..p4 (vertex ids), empty if none
+  double exactModule = 0;          ///< exact module of the smooth surface (quadrilateral h or annulus r); 0 if unknown
+};
+
+/// Planar straight-line domain: an outer polygon and polygonal holes (counter-clockwise or not).
+struct PlanarDomain {
+  std::vector<Eigen::Vector2d> outer;
+  std::vector<std::vector<Eigen::Vector2d>> holes;
+};
+
+/// Conforming constrained-Delaunay mesh of a planar domain (CGAL Mesh_2), triangles of edge length about
+/// `maxEdge` and no angle below ~20°. Every input polygon vertex is a mesh vertex; `marked` lists the mesh
+/// ids of the outer polygon's vertices, in input order. Boundary edges are split only at their midpoints
+/// recursively, so the domain is exactly the input polygon.
+GeneratedSurface meshPlanarDomain(const PlanarDomain& domain, double maxEdge);
+
+/// Rectangle [0,a] x [0,b], regular nx x ny grid with alternating diagonals; corners (0,0),(a,0),(a,b),(0,b).
+/// exactModule = b / a.
+GeneratedSurface rectangleMesh(double a, double b, int nx, int ny);
+
+/// The same rectangle bent isometrically onto a cylinder of the given radius (x wraps around the axis;
+/// requires a < 2π·radius). exactModule = b / a.
+GeneratedSurface bentRectangleMesh(double a, double b, double radius, int nx, int ny);
+
+/// Planar quadrilateral with corners 0, 1, A, B (counter-clockwise). exactModule must be supplied by the
+/// caller (Schwarz–Christoffel values in MATH.md); left 0.
+GeneratedSurface polygonQuadrilateralMesh(const Eigen::Vector2d& A, const Eigen::Vector2d& B, double maxEdge);
+
+/// Unit disk (as an inscribed polygon with boundary edges of about maxEdge) whose boundary contains vertices at
+/// the four given angles (radians, increasing). exactModule = quadrilateralModuleOfCircle(angles).
+GeneratedSurface diskMesh(const std::vector<double>& markedAngles, double maxEdge);
+
+/// Spherical cap of the unit sphere above the plane z = zCut (−1 < zCut < 1), marked rim vertices at the
+/// given angles: stereographic projection keeps rim angles, so exactModule is the disk formula.
+GeneratedSurface sphericalCapMesh(const std::vector<double>& markedAngles, double zCut, double maxEdge);
+
+/// Quadrilateral module h of the unit disk with marked boundary points at the given four angles
+/// (cross-ratio + complete elliptic integrals, MATH.md).
+double quadrilateralModuleOfCircle(const std::vector<double>& angles);
+
+/// Circular cylinder, radius R, height H, nAround vertices per ring; rings spaced to make near-square
+/// triangles. exactModule = exp(−H/R).
+GeneratedSurface cylinderMesh(double R, double H, int nAround);
+
+/// Cone frustum with radii R1 < R2 and slant length L. exactModule = (R1/R2)^(L/(R2−R1)).
+GeneratedSurface coneFrustumMesh(double R1, double R2, double L, int nAround);
+
+/// Catenoid ρ(z) = c cosh(z/c) over z ∈ [−H, H]. exactModule = exp(−2H/c).
+GeneratedSurface catenoidMesh(double c, double H, int nAround);
+
+/// Unit disk minus circular holes (centres, radii), each circle an inscribed polygon with edges of about
+/// maxEdge. Used for circle-domain tests; exactModule = 0.
+GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
+                                  double maxEdge);
+
+/// Midpoint (1-to-4) subdivision: the piecewise-linear surface is unchanged, old vertices keep their ids
+/// (new ones are appended).
+void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
+
+}  // namespace conformod

@@ -1,0 +1,34 @@
+#pragma once
+/// \file polygon_soup.h
+/// Reading mesh files into a raw polygon soup (points + index polygons), exactly as stored in the file.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace conformod {
+
+/// Raw file contents. Vertex i is the i-th vertex of the file (0-based); polygons index into it.
+struct PolygonSoup {
+  Eigen::MatrixX3d points;                ///< #P by 3
+  std::vector<std::vector<int>> polygons; ///< each a list of >= 3 point indices
+};
+
+/// Reads OBJ, OFF, PLY (ASCII or binary) or STL (ASCII or binary), chosen by extension (case-insensitive).
+/// STL stores unwelded triangles: points are welded by exact coordinate equality in order of first appearance,
+/// so STL vertex ids are the positions in that welded list.
+/// \throw InvalidInputError if the file is missing, unreadable, empty, truncated or not a mesh.
+PolygonSoup readPolygonSoup(const std::string& path);
+
+/// Writes an OBJ file atomically (temp file + rename), so a failure never leaves a partial file.
+/// `uv` (optional, #V by 2) is written as texture coordinates with one `vt` per vertex.
+/// \throw InvalidInputError if the file cannot be written.
+void writeObj(const std::string& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+              const Eigen::MatrixX2d* uv = nullptr, const std::string& mtlLib = "",
+              const std::string& material = "");
+
+/// Writes a file atomically: `writer` fills a temp file beside `path`, which is then renamed.
+/// \throw InvalidInputError if the file cannot be written.
+void writeFileAtomically(const std::string& path, const std::string& contents);
+
+}  // namespace conformod

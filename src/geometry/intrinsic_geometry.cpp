@@ -1,0 +1,78 @@
+#include "conformod/geometry/intrinsic_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace conformod {
+
+Eigen::VectorXd edgeLengths(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V) {
+  Eigen::VectorXd l(mesh.nEdges());
+  for (int e = 0; e < mesh.nEdges(); ++e) {
+    const int h = mesh.edgeHalfedge(e);
+    l[e] = (V.row(mesh.tipVertex(h)) - V.row(mesh.tailVertex(h))).norm();
+  }
+  return l;
+}
+
+double triangleArea(double a, double b, double c) {
+  // Kahan: sort a >= b >= c, then A = 1/4 sqrt((a+(b+c))(c-(a-b))(c+(a-b))(a+(b-c))).
+  if (a < b) std::swap(a, b);
+  if (a < c) std::swap(a, c);
+  if (b < c) std::swap(b, c);
+  const double p = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
+  return p > 0 ? 0.25 * std::sqrt(p) : 0.0;
+}
+
+Eigen::VectorXd faceAreas(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
+  Eigen::VectorXd A(mesh.nFaces());
+  for (int f = 0; f < mesh.nFaces(); ++f)
+    A[f] = triangleArea(l[mesh.edge(3 * f)], l[mesh.edge(3 * f + 1)], l[mesh.edge(3 * f + 2)]);
+  return A;
+}
+
+Eigen::VectorXd cornerAnglesOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
+  Eigen::VectorXd angle(mesh.nInteriorHalfedges());
+  for (int h = 0; h < mesh.nInteriorHalfedges(); ++h) {
+    const double a = l[mesh.edge(h)], b = l[mesh.edge(mesh.next(h))], c = l[mesh.edge(mesh.prev(h))];
+    const double cosA = std::clamp((b * b + c * c - a * a) / (2 * b * c), -1.0, 1.0);
+    angle[h] = std::acos(cosA);
+  }
+  return angle;
+}
+
+Eigen::VectorXd cotanWeights(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(mesh.nEdges());
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    const double la = l[mesh.edge(3 * f)], lb = l[mesh.edge(3 * f + 1)], lc = l[mesh.edge(3 * f + 2)];
+    const double area = triangleArea(la, lb, lc);
+    if (area <= 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * f + k;
+      const double a = l[mesh.edge(h)], b = l[mesh.edge(mesh.next(h))], c = l[mesh.edge(mesh.prev(h))];
+      // cot of the angle opposite a: (b² + c² − a²) / (4 A); halved for the weight.
+      w[mesh.edge(h)] += (b * b + c * c - a * a) / (8 * area);
+    }
+  }
+  return w;
+}
+
+Eigen::SparseMatrix<double> cotanLaplacian(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
+  const Eigen::VectorXd w = cotanWeights(mesh, l);
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(4 * static_cast<std::size_t>(mesh.nEdges()) + mesh.nVertices());
+  for (int v = 0; v < mesh.nVertices(); ++v) t.emplace_back(v, v, 0.0);
+  for (int e = 0; e < mesh.nEdges(); ++e) {
+    const int h = mesh.edgeHalfedge(e);
+    const int i = mesh.tailVertex(h), j = mesh.tipVertex(h);
+    t.emplace_back(i, j, -w[e]);
+    t.emplace_back(j, i, -w[e]);
+    t.emplace_back(i, i, w[e]);
+    t.emplace_back(j, j, w[e]);
+  }
+  Eigen::SparseMatrix<double> L(mesh.nVertices(), mesh.nVertices());
+  L.setFromTriplets(t.begin(), t.end());
+  return L;
+}
+
+}  // namespace conformod

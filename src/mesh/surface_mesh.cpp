@@ -1,0 +1,151 @@
+#include "conformod/mesh/surface_mesh.h"
+
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include "conformod/errors.h"
+
+namespace conformod {
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) { parent[find(a)] = find(b); }
+};
+
+}  // namespace
+
+SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames)
+    : nVertices_(nVertices), faces_(F) {
+  auto name = [vertexNames](int v) { return std::to_string(vertexNames ? (*vertexNames)[v] : v); };
+  const int nF = static_cast<int>(F.rows());
+  const int nInterior = 3 * nF;
+  next_.resize(nInterior);
+  tip_.resize(nInterior);
+  twin_.assign(nInterior, -1);
+
+  std::unordered_map<long long, int> directed;
+  directed.reserve(static_cast<std::size_t>(nInterior) * 2);
+  auto key = [nVertices](int a, int b) { return static_cast<long long>(a) * nVertices + b; };
+  std::vector<int> faceCount(nVertices, 0);
+  for (int f = 0; f < nF; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      if (a < 0 || a >= nVertices) throw InvalidInputError("face " + std::to_string(f) + " has a vertex index out of range");
+      if (a == b) throw InvalidInputError("face " + std::to_string(f) + " repeats vertex " + name(a));
+      const int h = 3 * f + k;
+      tip_[h] = b;
+      next_[h] = 3 * f + (k + 1) % 3;
+      ++faceCount[a];
+      if (!directed.emplace(key(a, b), h).second)
+        throw InvalidInputError("edge (" + name(a) + ", " + name(b) +
+                                ") is used twice in the same direction: non-manifold edge or inconsistent orientation");
+    }
+  }
+
+  // Twins, edges, and boundary halfedges (appended after the interior ones).
+  std::vector<int> boundaryFrom(nVertices, -1);  // boundary halfedge leaving each vertex
+  edge_.assign(nInterior, -1);
+  for (int h = 0; h < nInterior; ++h) {
+    if (twin_[h] >= 0) continue;
+    const int a = tip_[next_[next_[h]]], b = tip_[h];
+    auto it = directed.find(key(b, a));
+    const int e = nEdges_++;
+    edgeHalfedge_.push_back(h);
+    edge_[h] = e;
+    if (it != directed.end()) {
+      twin_[h] = it->second;
+      twin_[it->second] = h;
+      edge_[it->second] = e;
+    } else {
+      const int bh = static_cast<int>(twin_.size());
+      twin_.push_back(h);
+      tip_.push_back(a);
+      next_.push_back(-1);
+      edge_.push_back(e);
+      twin_[h] = bh;
+      if (boundaryFrom[b] >= 0)
+        throw InvalidInputError("vertex " + name(b) + " is non-manifold (two boundary loops touch there)");
+      boundaryFrom[b] = bh;
+    }
+  }
+  for (int bh = nInterior; bh < nHalfedges(); ++bh) next_[bh] = boundaryFrom[tip_[bh]];
+
+  // Vertex halfedges: for boundary vertices, the interior halfedge leaving v along the boundary.
+  vertexHalfedge_.assign(nVertices, -1);
+  for (int h = 0; h < nInterior; ++h) {
+    const int v = tip_[next_[next_[h]]];
+    if (vertexHalfedge_[v] < 0 || isBoundaryHalfedge(twin_[h])) vertexHalfedge_[v] = h;
+  }
+  for (int v = 0; v < nVertices; ++v) {
+    if (vertexHalfedge_[v] < 0) continue;
+    int seen = 0;
+    const int start = vertexHalfedge_[v];
+    int h = start;
+    do {
+      ++seen;
+      h = twin_[prev(h)];
+      if (seen > faceCount[v]) break;
+    } while (h != start && !isBoundaryHalfedge(h));
+    if (seen != faceCount[v])
+      throw InvalidInputError("vertex " + name(v) + " is non-manifold (its faces do not form one fan)");
+  }
+
+  // Boundary loops, listed in the direction of the interior halfedges.
+  boundaryLoopOf_.assign(nVertices, -1);
+  std::vector<char> visited(nHalfedges() - nInterior, 0);
+  for (int bh = nInterior; bh < nHalfedges(); ++bh) {
+    if (visited[bh - nInterior]) continue;
+    std::vector<int> loop;
+    const int loopId = static_cast<int>(boundaryLoops_.size());
+    int h = bh;
+    do {
+      visited[h - nInterior] = 1;
+      loop.push_back(tip_[h]);
+      boundaryLoopOf_[tip_[h]] = loopId;
+      h = next_[h];
+    } while (h != bh);
+    std::reverse(loop.begin(), loop.end());
+    boundaryLoops_.push_back(std::move(loop));
+  }
+
+  UnionFind uf(nVertices);
+  for (int f = 0; f < nF; ++f) {
+    uf.unite(F(f, 0), F(f, 1));
+    uf.unite(F(f, 1), F(f, 2));
+  }
+  component_.assign(nVertices, -1);
+  std::vector<int> rootId(nVertices, -1);
+  for (int v = 0; v < nVertices; ++v) {
+    const int r = uf.find(v);
+    if (rootId[r] < 0) rootId[r] = nComponents_++;
+    component_[v] = rootId[r];
+  }
+}
+
+int SurfaceMesh::eulerCharacteristic() const {
+  int referenced = 0;
+  for (int v = 0; v < nVertices_; ++v) referenced += vertexHalfedge_[v] >= 0;
+  return referenced - nEdges_ + nFaces();
+}
+
+std::vector<int> SurfaceMesh::outgoingHalfedges(int v) const {
+  std::vector<int> out;
+  const int start = vertexHalfedge_[v];
+  if (start < 0) return out;
+  int h = start;
+  do {
+    out.push_back(h);
+    if (isBoundaryHalfedge(h)) break;
+    h = twin_[prev(h)];
+  } while (h != start);
+  return out;
+}
+
+}  // namespace conformod

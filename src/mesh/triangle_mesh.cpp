@@ -1,0 +1,205 @@
+#include "conformod/mesh/triangle_mesh.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <unordered_map>
+
+#include "conformod/errors.h"
+#include "conformod/mesh/surface_mesh.h"
+
+namespace conformod {
+namespace {
+
+std::string count(long long n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+/// Flips faces so that each component is consistently oriented (majority orientation kept).
+/// Returns the number of faces flipped. Throws on non-manifold edges and non-orientable components.
+int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int>& names) {
+  const int nF = static_cast<int>(F.rows());
+  // Undirected edge -> incident (face, local edge) list.
+  std::unordered_map<long long, std::vector<int>> edgeFaces;
+  edgeFaces.reserve(static_cast<std::size_t>(nF) * 2);
+  auto key = [nVertices](int a, int b) {
+    return static_cast<long long>(std::min(a, b)) * nVertices + std::max(a, b);
+  };
+  for (int f = 0; f < nF; ++f)
+    for (int k = 0; k < 3; ++k) {
+      auto& list = edgeFaces[key(F(f, k), F(f, (k + 1) % 3))];
+      list.push_back(3 * f + k);
+      if (list.size() > 2) {
+        const int a = std::min(F(f, k), F(f, (k + 1) % 3)), b = std::max(F(f, k), F(f, (k + 1) % 3));
+        throw InvalidInputError("non-manifold edge (" + std::to_string(names[a]) + ", " + std::to_string(names[b]) +
+                                ") is shared by more than two faces");
+      }
+    }
+  std::vector<signed char> flip(nF, -1);
+  int flipped = 0;
+  std::vector<int> component;
+  for (int seed = 0; seed < nF; ++seed) {
+    if (flip[seed] >= 0) continue;
+    component.clear();
+    flip[seed] = 0;
+    std::deque<int> queue{seed};
+    while (!queue.empty()) {
+      const int f = queue.front();
+      queue.pop_front();
+      component.push_back(f);
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, k), b = F(f, (k + 1) % 3);
+        for (int hk : edgeFaces[key(a, b)]) {
+          const int g = hk / 3;
+          if (g == f) continue;
+          // Same direction in both faces means one of them must flip.
+          const bool sameDirection = F(g, hk % 3) == a;
+          const signed char want = static_cast<signed char>(flip[f] ^ (sameDirection ? 1 : 0));
+          if (flip[g] < 0) {
+            flip[g] = want;
+            queue.push_back(g);
+          } else if (flip[g] != want) {
+            throw InvalidInputError("surface is not orientable (Moebius-like) near edge (" + std::to_string(names[a]) +
+                                    ", " + std::to_string(names[b]) + ")");
+          }
+        }
+      }
+    }
+    long long nFlip = 0;
+    for (int f : component) nFlip += flip[f];
+    const bool invert = 2 * nFlip > static_cast<long long>(component.size());
+    for (int f : component) {
+      const bool doFlip = (flip[f] != 0) != invert;
+      if (doFlip) {
+        std::swap(F(f, 1), F(f, 2));
+        ++flipped;
+      }
+    }
+  }
+  return flipped;
+}
+
+}  // namespace
+
+int TriangleMesh::internalFromInput(long long id) const {
+  if (id < 0 || id >= nInputVertices)
+    throw InvalidRequestError("vertex " + std::to_string(id) + " does not exist (the mesh has " +
+                              std::to_string(nInputVertices) + " vertices, ids 0.." +
+                              std::to_string(nInputVertices - 1) + ")");
+  const int v = internalVertex[static_cast<std::size_t>(id)];
+  if (v < 0) throw InvalidRequestError("vertex " + std::to_string(id) + " is not used by any face");
+  return v;
+}
+
+TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
+  const int nIn = static_cast<int>(soup.points.rows());
+  if (nIn == 0 || soup.polygons.empty()) throw InvalidInputError("mesh has no vertices or no faces");
+  for (int i = 0; i < nIn; ++i)
+    if (!soup.points.row(i).allFinite())
+      throw InvalidInputError("vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or Inf)");
+
+  TriangleMesh mesh;
+  mesh.nInputVertices = nIn;
+  mesh.nInputFaces = static_cast<int>(soup.polygons.size());
+
+  // Weld exactly coincident points onto the smallest input id.
+  std::vector<int> order(nIn);
+  std::iota(order.begin(), order.end(), 0);
+  auto lexLess = [&](int a, int b) {
+    for (int c = 0; c < 3; ++c)
+      if (soup.points(a, c) != soup.points(b, c)) return soup.points(a, c) < soup.points(b, c);
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), lexLess);
+  std::vector<int> representative(nIn);
+  for (int i = 0; i < nIn; ++i) {
+    const int v = order[i];
+    representative[v] = (i > 0 && soup.points.row(order[i - 1]) == soup.points.row(v))
+                            ? representative[order[i - 1]] : v;
+  }
+
+  // Triangulate (fan), validating each polygon.
+  std::vector<std::array<int, 3>> tris;
+  tris.reserve(soup.polygons.size());
+  int nPolygons = 0;
+  for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
+    const auto& poly = soup.polygons[f];
+    if (poly.size() < 3) throw InvalidInputError("face " + std::to_string(f) + " has fewer than 3 vertices");
+    for (int idx : poly)
+      if (idx < 0 || idx >= nIn)
+        throw InvalidInputError("face " + std::to_string(f) + " references vertex " + std::to_string(idx) +
+                                " but the mesh has only " + std::to_string(nIn) + " vertices");
+    std::vector<int> reps;
+    for (int idx : poly) reps.push_back(representative[idx]);
+    for (std::size_t i = 0; i < poly.size(); ++i)
+      for (std::size_t j = i + 1; j < poly.size(); ++j)
+        if (reps[i] == reps[j]) {
+          const bool merged = poly[i] != poly[j];
+          throw InvalidInputError("face " + std::to_string(f) + " is degenerate: it uses vertex " +
+                                  std::to_string(poly[i]) + (merged ? " and its exact duplicate " + std::to_string(poly[j])
+                                                                    : std::string(" twice")));
+        }
+    if (poly.size() > 3) ++nPolygons;
+    for (std::size_t k = 1; k + 1 < poly.size(); ++k) tris.push_back({reps[0], reps[k], reps[k + 1]});
+  }
+
+  // Compact: referenced representatives only.
+  mesh.internalVertex.assign(nIn, -1);
+  std::vector<int> compact(nIn, -1);
+  for (const auto& t : tris)
+    for (int v : t)
+      if (compact[v] < 0) compact[v] = 0;
+  int nV = 0;
+  for (int v = 0; v < nIn; ++v)
+    if (compact[v] == 0) {
+      compact[v] = nV++;
+      mesh.inputVertex.push_back(v);
+    }
+  int nMerged = 0, nDropped = 0;
+  for (int v = 0; v < nIn; ++v) {
+    const int r = representative[v];
+    mesh.internalVertex[v] = compact[r];
+    if (compact[r] < 0) ++nDropped;
+    else if (r != v) ++nMerged;
+  }
+  mesh.V.resize(nV, 3);
+  for (int i = 0; i < nV; ++i) mesh.V.row(i) = soup.points.row(mesh.inputVertex[i]);
+  mesh.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
+  for (std::size_t f = 0; f < tris.size(); ++f)
+    for (int k = 0; k < 3; ++k) mesh.F(static_cast<Eigen::Index>(f), k) = compact[tris[f][k]];
+
+  // Degenerate (zero-area) triangles make cotan weights undefined: refuse them.
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    const double twiceArea = (b - a).cross(c - a).norm();
+    const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    if (!(twiceArea > 1e-14 * longest2))
+      throw InvalidInputError("triangle " + std::to_string(f) + " (vertices " + std::to_string(mesh.inputVertex[mesh.F(f, 0)]) +
+                              ", " + std::to_string(mesh.inputVertex[mesh.F(f, 1)]) + ", " +
+                              std::to_string(mesh.inputVertex[mesh.F(f, 2)]) + ") is degenerate (zero area)");
+  }
+
+  const int nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex);
+  SurfaceMesh check(mesh.F, nV, &mesh.inputVertex);  // vertex-manifoldness
+
+  if (nPolygons > 0) mesh.repairs.push_back("triangulated " + count(nPolygons, "polygon", "polygons") + " with more than 3 sides");
+  if (nDropped > 0) mesh.repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
+  if (nMerged > 0) mesh.repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
+  if (nFlipped > 0) mesh.repairs.push_back("flipped " + count(nFlipped, "face", "faces") + " to orient the surface consistently");
+  return mesh;
+}
+
+TriangleMesh loadTriangleMesh(const std::string& path) { return cleanPolygonSoup(readPolygonSoup(path)); }
+
+TriangleMesh triangleMeshFromArrays(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+  PolygonSoup soup;
+  soup.points = V;
+  soup.polygons.resize(static_cast<std::size_t>(F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f) soup.polygons[f] = {F(f, 0), F(f, 1), F(f, 2)};
+  return cleanPolygonSoup(soup);
+}
+
+}  // namespace conformod

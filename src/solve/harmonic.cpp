@@ -1,0 +1,44 @@
+#include "conformod/solve/harmonic.h"
+
+#include "conformod/errors.h"
+
+namespace conformod {
+
+HarmonicSolver::HarmonicSolver(Eigen::SparseMatrix<double> L) : L_(std::move(L)), reduced_(L_) {
+  L_.makeCompressed();
+  reduced_.makeCompressed();
+}
+
+Eigen::VectorXd HarmonicSolver::solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+                                      const Eigen::VectorXd& c) {
+  const Eigen::Index n = L_.rows();
+  if (static_cast<Eigen::Index>(isFixed.size()) != n || values.size() != n || (c.size() != 0 && c.size() != n))
+    throw InvalidRequestError("harmonic solve: argument sizes do not match the operator");
+
+  Eigen::VectorXd rhs = c.size() ? Eigen::VectorXd(-c) : Eigen::VectorXd::Zero(n);
+  // Same pattern as L, values overwritten in place so the symbolic analysis stays valid.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L_, j), jt(reduced_, j); it; ++it, ++jt) {
+      const Eigen::Index i = it.row();
+      if (isFixed[i] || isFixed[j]) {
+        jt.valueRef() = (i == j) ? 1.0 : 0.0;
+        if (isFixed[j] && !isFixed[i]) rhs[i] -= it.value() * values[j];
+      } else {
+        jt.valueRef() = it.value();
+      }
+    }
+  }
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (isFixed[v]) rhs[v] = values[v];
+
+  if (!cholesky_.analyzed()) cholesky_.analyzePattern(reduced_);
+  cholesky_.factorize(reduced_);
+  Eigen::VectorXd u = cholesky_.solve(rhs);
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (isFixed[v]) u[v] = values[v];
+  return u;
+}
+
+double dirichletEnergy(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& u) { return u.dot(L * u); }
+
+}  // namespace conformod

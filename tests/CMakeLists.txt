@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One executable per tests/test_*.cpp; shared helpers live in tests/support/.
+file(GLOB CONFORMOD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+file(GLOB CONFORMOD_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(conformod_test_support STATIC ${CONFORMOD_TEST_SUPPORT})
+target_link_libraries(conformod_test_support PUBLIC conformod GTest::gtest nlohmann_json::nlohmann_json)
+target_include_directories(conformod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(conformod_test_support PUBLIC
+  CONFORMOD_MESH_DIR="${CONFORMOD_MESH_DIR}"
+  CONFORMOD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  CONFORMOD_CLI_PATH="$<TARGET_FILE:conformod_cli>"
+  CONFORMOD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+foreach(src ${CONFORMOD_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE conformod_test_support GTest::gtest_main)
+  add_dependencies(${name} conformod_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

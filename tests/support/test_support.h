@@ -1,0 +1,36 @@
+#pragma once
+// Shared helpers for the test suite: data locations and running the CLI as a user would.
+
+#include <string>
+#include <vector>
+
+namespace conformod::test {
+
+/// Folder of the real meshes (configure-time CONFORMOD_MESH_DIR). Under CI=true a missing folder is a
+/// test failure, elsewhere the calling test is skipped (use the REQUIRE_MESH_DIR macro).
+std::string meshDir();
+bool meshDirAvailable();
+std::string meshPath(const std::string& file);
+/// tests/data in the source tree.
+std::string testDataPath(const std::string& relative);
+/// A fresh, empty scratch folder for one test.
+std::string scratchDir(const std::string& name);
+
+struct CliResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+/// Runs the conformod executable with the given arguments (no shell interpretation).
+CliResult runCli(const std::vector<std::string>& args);
+
+}  // namespace conformod::test
+
+#define REQUIRE_MESH_DIR()                                                                    \
+  do {                                                                                        \
+    if (!::conformod::test::meshDirAvailable()) {                                             \
+      const char* ci = std::getenv("CI");                                                     \
+      if (ci && std::string(ci) == "true") FAIL() << "mesh folder missing: " << ::conformod::test::meshDir(); \
+      GTEST_SKIP() << "mesh folder missing: " << ::conformod::test::meshDir();                \
+    }                                                                                         \
+  } while (0)
