@@ -2,7 +2,7 @@
 
 #include <numeric>
 #include <string>
-#include <unordered_map>
+#include <algorithm>
 
 #include "conformod/errors.h"
 
@@ -30,10 +30,9 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
   tip_.resize(nInterior);
   twin_.assign(nInterior, -1);
 
-  std::unordered_map<long long, int> directed;
-  directed.reserve(static_cast<std::size_t>(nInterior) * 2);
-  auto key = [nVertices](int a, int b) { return static_cast<long long>(a) * nVertices + b; };
   std::vector<int> faceCount(nVertices, 0);
+  // Halfedges sorted by undirected edge, so twins are neighbours in the list.
+  std::vector<std::pair<long long, int>> byEdge(nInterior);
   for (int f = 0; f < nF; ++f) {
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
@@ -43,26 +42,33 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
       tip_[h] = b;
       next_[h] = 3 * f + (k + 1) % 3;
       ++faceCount[a];
-      if (!directed.emplace(key(a, b), h).second)
-        throw InvalidInputError("edge (" + name(a) + ", " + name(b) +
-                                ") is used twice in the same direction: non-manifold edge or inconsistent orientation");
+      byEdge[h] = {static_cast<long long>(std::min(a, b)) * nVertices + std::max(a, b), h};
     }
   }
+  std::sort(byEdge.begin(), byEdge.end());
 
   // Twins, edges, and boundary halfedges (appended after the interior ones).
   std::vector<int> boundaryFrom(nVertices, -1);  // boundary halfedge leaving each vertex
   edge_.assign(nInterior, -1);
-  for (int h = 0; h < nInterior; ++h) {
-    if (twin_[h] >= 0) continue;
+  for (std::size_t i = 0; i < byEdge.size();) {
+    std::size_t j = i;
+    while (j < byEdge.size() && byEdge[j].first == byEdge[i].first) ++j;
+    const int h = byEdge[i].second;
     const int a = tip_[next_[next_[h]]], b = tip_[h];
-    auto it = directed.find(key(b, a));
+    if (j - i > 2)
+      throw InvalidInputError("non-manifold edge (" + name(a) + ", " + name(b) + ") is shared by " +
+                              std::to_string(j - i) + " faces");
     const int e = nEdges_++;
     edgeHalfedge_.push_back(h);
     edge_[h] = e;
-    if (it != directed.end()) {
-      twin_[h] = it->second;
-      twin_[it->second] = h;
-      edge_[it->second] = e;
+    if (j - i == 2) {
+      const int t = byEdge[i + 1].second;
+      if (tip_[t] == b)
+        throw InvalidInputError("edge (" + name(a) + ", " + name(b) +
+                                ") is used twice in the same direction: inconsistent orientation");
+      twin_[h] = t;
+      twin_[t] = h;
+      edge_[t] = e;
     } else {
       const int bh = static_cast<int>(twin_.size());
       twin_.push_back(h);
@@ -74,6 +80,7 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
         throw InvalidInputError("vertex " + name(b) + " is non-manifold (two boundary loops touch there)");
       boundaryFrom[b] = bh;
     }
+    i = j;
   }
   for (int bh = nInterior; bh < nHalfedges(); ++bh) next_[bh] = boundaryFrom[tip_[bh]];
 

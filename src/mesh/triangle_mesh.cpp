@@ -4,9 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
 #include <numeric>
-#include <unordered_map>
 
 #include "conformod/errors.h"
 #include "conformod/mesh/surface_mesh.h"
@@ -22,62 +20,68 @@ std::string count(long long n, const char* one, const char* many) {
 /// Returns the number of faces flipped. Throws on non-manifold edges and non-orientable components.
 int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int>& names) {
   const int nF = static_cast<int>(F.rows());
-  // Undirected edge -> incident (face, local edge) list.
-  std::unordered_map<long long, std::vector<int>> edgeFaces;
-  edgeFaces.reserve(static_cast<std::size_t>(nF) * 2);
-  auto key = [nVertices](int a, int b) {
-    return static_cast<long long>(std::min(a, b)) * nVertices + std::max(a, b);
+  // Halfedges sorted by undirected edge: the faces sharing an edge become neighbours in this list.
+  struct Incidence {
+    long long edge;
+    int halfedge;
   };
+  std::vector<Incidence> inc(3 * static_cast<std::size_t>(nF));
   for (int f = 0; f < nF; ++f)
     for (int k = 0; k < 3; ++k) {
-      auto& list = edgeFaces[key(F(f, k), F(f, (k + 1) % 3))];
-      list.push_back(3 * f + k);
-      if (list.size() > 2) {
-        const int a = std::min(F(f, k), F(f, (k + 1) % 3)), b = std::max(F(f, k), F(f, (k + 1) % 3));
-        throw InvalidInputError("non-manifold edge (" + std::to_string(names[a]) + ", " + std::to_string(names[b]) +
-                                ") is shared by more than two faces");
-      }
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      inc[3 * f + k] = {static_cast<long long>(std::min(a, b)) * nVertices + std::max(a, b), 3 * f + k};
     }
+  std::sort(inc.begin(), inc.end(), [](const Incidence& x, const Incidence& y) { return x.edge < y.edge; });
+  std::vector<int> across(3 * static_cast<std::size_t>(nF), -1);  // halfedge -> halfedge of the other face
+  for (std::size_t i = 0; i < inc.size();) {
+    std::size_t j = i;
+    while (j < inc.size() && inc[j].edge == inc[i].edge) ++j;
+    if (j - i > 2) {
+      const long long a = inc[i].edge / nVertices, b = inc[i].edge % nVertices;
+      throw InvalidInputError("non-manifold edge (" + std::to_string(names[a]) + ", " + std::to_string(names[b]) +
+                              ") is shared by " + std::to_string(j - i) + " faces");
+    }
+    if (j - i == 2) {
+      across[inc[i].halfedge] = inc[i + 1].halfedge;
+      across[inc[i + 1].halfedge] = inc[i].halfedge;
+    }
+    i = j;
+  }
   std::vector<signed char> flip(nF, -1);
   int flipped = 0;
-  std::vector<int> component;
+  std::vector<int> component, queue;
   for (int seed = 0; seed < nF; ++seed) {
     if (flip[seed] >= 0) continue;
     component.clear();
+    queue.assign(1, seed);
     flip[seed] = 0;
-    std::deque<int> queue{seed};
-    while (!queue.empty()) {
-      const int f = queue.front();
-      queue.pop_front();
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int f = queue[q];
       component.push_back(f);
       for (int k = 0; k < 3; ++k) {
-        const int a = F(f, k), b = F(f, (k + 1) % 3);
-        for (int hk : edgeFaces[key(a, b)]) {
-          const int g = hk / 3;
-          if (g == f) continue;
-          // Same direction in both faces means one of them must flip.
-          const bool sameDirection = F(g, hk % 3) == a;
-          const signed char want = static_cast<signed char>(flip[f] ^ (sameDirection ? 1 : 0));
-          if (flip[g] < 0) {
-            flip[g] = want;
-            queue.push_back(g);
-          } else if (flip[g] != want) {
-            throw InvalidInputError("surface is not orientable (Moebius-like) near edge (" + std::to_string(names[a]) +
-                                    ", " + std::to_string(names[b]) + ")");
-          }
+        const int hk = across[3 * f + k];
+        if (hk < 0) continue;
+        const int g = hk / 3, a = F(f, k);
+        // The same direction in both faces means exactly one of them must flip.
+        const bool sameDirection = F(g, hk % 3) == a;
+        const signed char want = static_cast<signed char>(flip[f] ^ (sameDirection ? 1 : 0));
+        if (flip[g] < 0) {
+          flip[g] = want;
+          queue.push_back(g);
+        } else if (flip[g] != want) {
+          throw InvalidInputError("surface is not orientable (Moebius-like) near edge (" + std::to_string(names[a]) +
+                                  ", " + std::to_string(names[F(f, (k + 1) % 3)]) + ")");
         }
       }
     }
     long long nFlip = 0;
     for (int f : component) nFlip += flip[f];
     const bool invert = 2 * nFlip > static_cast<long long>(component.size());
-    for (int f : component) {
-      const bool doFlip = (flip[f] != 0) != invert;
-      if (doFlip) {
+    for (int f : component)
+      if ((flip[f] != 0) != invert) {
         std::swap(F(f, 1), F(f, 2));
         ++flipped;
       }
-    }
   }
   return flipped;
 }

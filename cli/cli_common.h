@@ -1,0 +1,45 @@
+#pragma once
+// Shared pieces of the conformod subcommands: loading with timings, JSON fragments, output helpers.
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "conformod/mesh/polygon_soup.h"
+#include "conformod/mesh/surface_mesh.h"
+#include "conformod/mesh/topology.h"
+#include "conformod/mesh/triangle_mesh.h"
+
+namespace conformod::cli {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0);
+
+struct LoadedMesh {
+  std::string path;
+  PolygonSoup soup;
+  TriangleMesh mesh;
+  std::unique_ptr<SurfaceMesh> conn;
+  TopologyInfo topology;
+  double readSeconds = 0;
+  double cleanSeconds = 0;
+};
+
+/// Reads, cleans and analyses a mesh file. Throws conformod errors.
+LoadedMesh loadMesh(const std::string& path);
+
+nlohmann::json loopJson(const BoundaryLoop& loop);
+nlohmann::json topologyJson(const TopologyInfo& info);
+nlohmann::json inputJson(const LoadedMesh& m);
+
+/// Prints a JSON document (one object, one line per key) to stdout.
+void printJson(const nlohmann::json& j);
+
+/// Subcommand registration (each in its own source file).
+void registerInfoCommand(CLI::App& app);
+void registerModuleCommand(CLI::App& app);
+void registerGenerateCommand(CLI::App& app);
+
+}  // namespace conformod::cli

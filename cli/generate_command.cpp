@@ -1,0 +1,102 @@
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "conformod/errors.h"
+#include "conformod/mesh/generators.h"
+
+namespace conformod::cli {
+namespace {
+
+struct GenerateArgs {
+  std::string kind;
+  std::string out;
+  double a = 1, b = 1, radius = 1, maxEdge = 0.03, R1 = 0.5, R2 = 1, L = 1, c = 1, H = 1, zCut = 0;
+  int n = 64;
+  std::vector<double> angles{0, 1, 2.5, 4};
+  std::vector<double> cornerA{7, 5}, cornerB{-1, 2};
+  std::vector<double> holes;  // cx, cy, r triples
+  std::string input;
+  int times = 1;
+};
+
+GeneratedSurface generate(const GenerateArgs& g) {
+  const std::string& k = g.kind;
+  if (k == "rectangle") return rectangleMesh(g.a, g.b, g.n, std::max(1, static_cast<int>(std::lround(g.n * g.b / g.a))));
+  if (k == "bent-rectangle")
+    return bentRectangleMesh(g.a, g.b, g.radius, g.n, std::max(1, static_cast<int>(std::lround(g.n * g.b / g.a))));
+  if (k == "disk") return diskMesh(g.angles, g.maxEdge);
+  if (k == "cap") return sphericalCapMesh(g.angles, g.zCut, g.maxEdge);
+  if (k == "polygon") {
+    if (g.cornerA.size() != 2 || g.cornerB.size() != 2) throw UsageError("--A and --B take two numbers each");
+    return polygonQuadrilateralMesh({g.cornerA[0], g.cornerA[1]}, {g.cornerB[0], g.cornerB[1]}, g.maxEdge);
+  }
+  if (k == "cylinder") return cylinderMesh(g.radius, g.H, g.n);
+  if (k == "frustum") return coneFrustumMesh(g.R1, g.R2, g.L, g.n);
+  if (k == "catenoid") return catenoidMesh(g.c, g.H, g.n);
+  if (k == "circle-domain") {
+    if (g.holes.size() % 3 != 0) throw UsageError("--holes takes cx,cy,r triples");
+    std::vector<Eigen::Vector2d> centers;
+    std::vector<double> radii;
+    for (std::size_t i = 0; i < g.holes.size(); i += 3) {
+      centers.emplace_back(g.holes[i], g.holes[i + 1]);
+      radii.push_back(g.holes[i + 2]);
+    }
+    return circleDomainMesh(centers, radii, g.maxEdge);
+  }
+  if (k == "subdivide") {
+    if (g.input.empty()) throw UsageError("generate subdivide needs --input MESH");
+    const TriangleMesh m = loadTriangleMesh(g.input);
+    GeneratedSurface s;
+    s.V = m.V;
+    s.F = m.F;
+    if (m.V.rows() != m.nInputVertices)
+      throw InvalidInputError(g.input + ": mesh needed repairs; subdivide a clean mesh so vertex ids are kept");
+    for (int i = 0; i < g.times; ++i) subdivideMidpoint(s.V, s.F);
+    return s;
+  }
+  throw UsageError("unknown surface kind '" + k + "'");
+}
+
+}  // namespace
+
+void registerGenerateCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "generate",
+      "Write a surface with a known module: rectangle, bent-rectangle, disk, cap, polygon, cylinder, frustum, "
+      "catenoid, circle-domain; or subdivide an existing mesh (midpoint 1-to-4, same surface)");
+  auto g = std::make_shared<GenerateArgs>();
+  cmd->add_option("KIND", g->kind, "surface kind")
+      ->required()
+      ->check(CLI::IsMember({"rectangle", "bent-rectangle", "disk", "cap", "polygon", "cylinder", "frustum",
+                             "catenoid", "circle-domain", "subdivide"}));
+  cmd->add_option("OUT", g->out, "output OBJ file")->required();
+  cmd->add_option("--width", g->a, "rectangle width (p1->p2)");
+  cmd->add_option("--height", g->b, "rectangle height");
+  cmd->add_option("--radius", g->radius, "cylinder / bending radius");
+  cmd->add_option("-n,--resolution", g->n, "grid cells along the width, or vertices around")->check(CLI::PositiveNumber);
+  cmd->add_option("--max-edge", g->maxEdge, "target edge length for disk, cap, polygon, circle-domain");
+  cmd->add_option("--angles", g->angles, "disk/cap: four marked boundary angles (radians)")->delimiter(',');
+  cmd->add_option("--A", g->cornerA, "polygon: third corner x,y (corners 0, 1, A, B)")->delimiter(',');
+  cmd->add_option("--B", g->cornerB, "polygon: fourth corner x,y")->delimiter(',');
+  cmd->add_option("--R1", g->R1, "frustum: small radius");
+  cmd->add_option("--R2", g->R2, "frustum: large radius");
+  cmd->add_option("--slant", g->L, "frustum: slant length");
+  cmd->add_option("--waist", g->c, "catenoid: waist radius c");
+  cmd->add_option("--half-height,-H", g->H, "cylinder height, or catenoid half height");
+  cmd->add_option("--z-cut", g->zCut, "cap: keep the unit sphere above z = Z");
+  cmd->add_option("--holes", g->holes, "circle-domain: cx,cy,r,cx,cy,r,...")->delimiter(',');
+  cmd->add_option("--input", g->input, "subdivide: mesh to subdivide");
+  cmd->add_option("--times", g->times, "subdivide: number of 1-to-4 rounds")->check(CLI::Range(1, 6));
+  cmd->callback([g] {
+    const GeneratedSurface s = generate(*g);
+    writeObj(g->out, s.V, s.F);
+    nlohmann::json j = {{"path", g->out}, {"kind", g->kind}, {"vertices", s.V.rows()}, {"faces", s.F.rows()}};
+    if (s.marked.size() == 4) j["corners"] = s.marked;
+    if (s.exactModule > 0) j["exact_module"] = s.exactModule;
+    printJson(j);
+  });
+}
+
+}  // namespace conformod::cli

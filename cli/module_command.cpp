@@ -1,0 +1,163 @@
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "conformod/errors.h"
+#include "conformod/invariants/module.h"
+
+namespace conformod::cli {
+namespace {
+
+struct ModuleArgs {
+  std::string path;
+  std::string corners;
+  bool json = false;
+  std::string mapPath;
+  std::string uvPath;
+  double refineTo = 0;
+  int maxVertices = 3'000'000;
+  long long cutVertex = -1;
+};
+
+std::optional<std::array<long long, 4>> parseCorners(const std::string& text) {
+  if (text.empty() || text == "auto") return std::nullopt;
+  std::array<long long, 4> c{};
+  std::stringstream s(text);
+  std::string item;
+  int k = 0;
+  while (std::getline(s, item, ',')) {
+    if (k == 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
+    try {
+      std::size_t used = 0;
+      c[k] = std::stoll(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError("--corners: '" + item + "' is not a vertex id");
+    }
+    ++k;
+  }
+  if (k != 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
+  return c;
+}
+
+/// The input surface (file vertex order) with the map as texture coordinates, normalised to [0,1]²
+/// without changing the aspect ratio (a conformal checkerboard stays square).
+void writeUvObj(const std::string& path, const LoadedMesh& m, const PlanarMap& map) {
+  const int nIn = m.mesh.nInputVertices;
+  Eigen::MatrixX2d uv = Eigen::MatrixX2d::Zero(nIn, 2);
+  const Eigen::Vector2d lo = map.uv.colwise().minCoeff(), hi = map.uv.colwise().maxCoeff();
+  const double scale = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  for (int i = 0; i < nIn; ++i) {
+    const int v = m.mesh.internalVertex[i];
+    if (v >= 0) uv.row(i) = (map.uv.row(v) - lo.transpose()) / scale;
+  }
+  Eigen::MatrixX3i F(m.mesh.F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) F(f, k) = m.mesh.inputVertex[m.mesh.F(f, k)];
+  writeObj(path, m.soup.points, F, &uv);
+}
+
+/// The planar image as a flat mesh (z = 0).
+void writeMapObj(const std::string& path, const PlanarMap& map) {
+  Eigen::MatrixX3d P = Eigen::MatrixX3d::Zero(map.uv.rows(), 3);
+  P.leftCols(2) = map.uv;
+  writeObj(path, P, map.F);
+}
+
+void run(const ModuleArgs& args) {
+  const auto t0 = Clock::now();
+  ModuleRequest request;
+  request.corners = parseCorners(args.corners);
+  request.refineTolerance = args.refineTo;
+  request.maxVertices = args.maxVertices;
+  request.cutStartVertex = args.cutVertex;
+  if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+
+  const LoadedMesh m = loadMesh(args.path);
+  const ModuleReport report = computeModule(m.mesh, *m.conn, request);
+  std::vector<std::string> warnings = m.mesh.repairs;
+  for (auto& w : warnings) w = "repaired: " + w;
+  if (report.kind == ModuleKind::Quadrilateral && !request.corners && args.corners != "auto")
+    warnings.push_back("no --corners given: used --corners auto");
+  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+
+  const PlanarMap& map = report.quadrilateral ? report.quadrilateral->map : report.annulus->map;
+  const auto tWrite = Clock::now();
+  if (!args.mapPath.empty()) writeMapObj(args.mapPath, map);
+  if (!args.uvPath.empty()) writeUvObj(args.uvPath, m, map);
+  const double writeSeconds = secondsSince(tWrite);
+
+  nlohmann::json loops = nlohmann::json::array();
+  for (const auto& l : report.topology.loops) loops.push_back(loopJson(l));
+  nlohmann::json j = {{"input", inputJson(m)},
+                      {"topology", topologyJson(report.topology)},
+                      {"method", toString(report.kind)},
+                      {"module", report.module},
+                      {"bounds", {report.bounds.lo, report.bounds.hi}},
+                      {"invariants", report.invariants},
+                      {"loops", loops}};
+  nlohmann::json solver;
+  if (report.quadrilateral) {
+    const auto& q = *report.quadrilateral;
+    j["corners"] = report.corners;
+    j["energies"] = {{"f1", q.energyF1}, {"f2", q.energyF2}};
+    j["refinement"] = {{"rounds", q.refinementRounds}, {"vertices", q.map.V.rows()}, {"triangles", q.map.F.rows()},
+                       {"limited", q.refinementLimited}};
+    solver = {{"analyze_s", q.solver.analyzeSeconds}, {"factor_s", q.solver.factorSeconds},
+              {"solve_s", q.solver.solveSeconds}, {"factorizations", q.solver.factorCount}};
+  } else {
+    const auto& a = *report.annulus;
+    j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
+    j["outer_loop"] = loopJson(report.topology.loops[0]);
+    std::vector<int> cut;
+    for (int v : a.cut) cut.push_back(v < m.mesh.V.rows() ? m.mesh.inputVertex[v] : -1);
+    j["cut"] = {{"vertices", a.cut.size()}, {"start_vertex", cut.front()}, {"end_vertex", cut.back()}};
+    j["refinement"] = {{"rounds", a.refinementRounds}, {"vertices", a.map.V.rows()}, {"triangles", a.map.F.rows()},
+                       {"limited", a.refinementLimited}};
+    solver = {{"analyze_s", a.solver.analyzeSeconds}, {"factor_s", a.solver.factorSeconds},
+              {"solve_s", a.solver.solveSeconds}, {"factorizations", a.solver.factorCount}};
+  }
+  j["solver"] = solver;
+  j["warnings"] = warnings;
+  j["timings_s"] = {{"read", m.readSeconds}, {"clean", m.cleanSeconds}, {"solve", report.solveSeconds},
+                    {"write", writeSeconds}, {"total", secondsSince(t0)}};
+  if (args.json) {
+    printJson(j);
+    return;
+  }
+  std::cout << std::setprecision(10);
+  std::cout << m.path << ": " << toString(report.topology.topologyClass) << ", " << m.mesh.nInputVertices
+            << " vertices, " << m.mesh.nInputFaces << " faces\n";
+  if (report.quadrilateral)
+    std::cout << "quadrilateral module h = " << report.module << "  (corners " << report.corners[0] << ","
+              << report.corners[1] << "," << report.corners[2] << "," << report.corners[3] << ")\n";
+  else
+    std::cout << "annulus module r = " << report.module << "\n";
+  std::cout << "rigorous bounds [" << report.bounds.lo << ", " << report.bounds.hi << "]  (relative width "
+            << std::setprecision(3) << report.bounds.width() / report.module << ")\n";
+  std::cout << "time " << std::setprecision(3) << secondsSince(t0) << " s\n";
+  for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
+}
+
+}  // namespace
+
+void registerModuleCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("module", "Conformal module of a disk with four corners or of an annulus");
+  auto args = std::make_shared<ModuleArgs>();
+  cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
+  cmd->add_option("--corners", args->corners,
+                  "quadrilateral corners P1,P2,P3,P4 (0-based input vertex ids, cyclic order along the boundary, "
+                  "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
+  cmd->add_flag("--json", args->json, "print one JSON object on stdout");
+  cmd->add_option("--map", args->mapPath, "write the planar image (rectangle or annulus) as OBJ");
+  cmd->add_option("--uv", args->uvPath, "write the input surface with the map as texture coordinates (OBJ)");
+  cmd->add_option("--refine-to", args->refineTo,
+                  "refine (without changing the surface) until the bracket's relative width is <= TOL");
+  cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+  cmd->add_option("--cut-vertex", args->cutVertex, "annulus: outer-loop vertex id where the cut path starts");
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace conformod::cli

@@ -1,0 +1,35 @@
+#pragma once
+/// \file refinement.h
+/// Refinement that leaves the piecewise-linear surface unchanged: new vertices are edge midpoints, old
+/// vertices keep their ids (new ones are appended), faces keep their orientation.
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace conformod {
+
+/// Red–green refinement: every marked face is split 1-to-4 at its edge midpoints; the closure splits further
+/// faces 1-to-4 (two or more split edges) or 1-to-2 (one split edge) so the mesh stays conforming.
+/// \param marked #F flags. Returns the number of vertices added.
+int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked);
+
+/// Graded refinement around focus vertices (quadrilateral corners, where harmonic functions have
+/// square-root singularities). Each round halves the mesh size within a few rings of every focus vertex;
+/// every third round refines the whole mesh once, so the smooth part of the error shrinks too.
+class CornerRefiner {
+ public:
+  CornerRefiner(Eigen::MatrixX3d V, Eigen::MatrixX3i F, std::vector<int> focus);
+  /// One round. Returns false (and leaves the mesh unchanged) if the round would exceed maxVertices.
+  bool refine(int maxVertices);
+  const Eigen::MatrixX3d& V() const { return V_; }
+  const Eigen::MatrixX3i& F() const { return F_; }
+  int rounds() const { return rounds_; }
+
+ private:
+  Eigen::MatrixX3d V_;
+  Eigen::MatrixX3i F_;
+  std::vector<int> focus_;
+  int rounds_ = 0;
+};
+
+}  // namespace conformod

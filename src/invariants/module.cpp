@@ -1,0 +1,78 @@
+#include "conformod/invariants/module.h"
+
+#include <chrono>
+
+#include "conformod/errors.h"
+
+namespace conformod {
+
+std::string toString(ModuleKind kind) {
+  switch (kind) {
+    case ModuleKind::Quadrilateral: return "quadrilateral";
+    case ModuleKind::Annulus: return "annulus";
+    case ModuleKind::CircleDomain: return "circle_domain";
+  }
+  return "unknown";
+}
+
+ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ModuleReport report;
+  report.topology = analyzeTopology(mesh, conn);
+  const TopologyInfo& topo = report.topology;
+  if (topo.topologyClass == TopologyClass::Closed)
+    throw TopologyError("mesh is a closed surface; conformal modules need a surface with boundary");
+  if (topo.components != 1)
+    throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
+  if (topo.genus != 0)
+    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + "; conformal modules need a genus-0 surface");
+
+  switch (topo.topologyClass) {
+    case TopologyClass::Disk: {
+      report.kind = ModuleKind::Quadrilateral;
+      std::array<int, 4> corners{};
+      if (request.corners) {
+        corners = resolveCorners(mesh, conn, *request.corners);
+      } else {
+        corners = autoCorners(mesh, conn);
+      }
+      QuadrilateralOptions opt;
+      opt.refineTolerance = request.refineTolerance;
+      opt.maxVertices = request.maxVertices;
+      auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
+      for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
+      report.module = q.module;
+      report.bounds = q.bounds;
+      if (q.refinementLimited)
+        report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+      report.quadrilateral = std::move(q);
+      break;
+    }
+    case TopologyClass::Annulus: {
+      if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh is an annulus");
+      report.kind = ModuleKind::Annulus;
+      AnnulusOptions opt;
+      opt.refineTolerance = request.refineTolerance;
+      opt.maxVertices = request.maxVertices;
+      if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
+      auto a = computeAnnulusModule(mesh, conn, opt);
+      report.module = a.module;
+      report.bounds = a.bounds;
+      if (a.refinementLimited)
+        report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+      report.annulus = std::move(a);
+      break;
+    }
+    case TopologyClass::MultiplyConnected:
+      throw TopologyError("mesh has " + std::to_string(topo.loops.size()) +
+                          " boundary loops; circle-domain invariants are not available in this build");
+    case TopologyClass::Closed:
+    case TopologyClass::Unsupported:
+      throw TopologyError("unsupported topology");
+  }
+  report.invariants = {report.module};
+  report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace conformod

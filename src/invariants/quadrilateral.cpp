@@ -1,0 +1,182 @@
+#include "conformod/invariants/quadrilateral.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/mesh/refinement.h"
+#include "conformod/mesh/topology.h"
+#include "conformod/solve/harmonic.h"
+
+namespace conformod {
+namespace {
+
+/// Position of each corner on the (single) boundary loop and the walking direction p1 → p2 → p3 → p4.
+struct CornerWalk {
+  const std::vector<int>* loop = nullptr;
+  std::array<int, 4> position{};
+  int direction = +1;
+};
+
+CornerWalk cornerWalk(const SurfaceMesh& conn, const std::array<int, 4>& corners) {
+  CornerWalk w;
+  const int loopId = conn.boundaryLoopOf(corners[0]);
+  w.loop = &conn.boundaryLoops()[loopId];
+  const int n = static_cast<int>(w.loop->size());
+  for (int k = 0; k < 4; ++k) {
+    const auto it = std::find(w.loop->begin(), w.loop->end(), corners[k]);
+    w.position[k] = static_cast<int>(it - w.loop->begin());
+  }
+  auto offset = [&](int k, int dir) { return ((w.position[k] - w.position[0]) * dir % n + n) % n; };
+  for (int dir : {+1, -1}) {
+    if (offset(1, dir) < offset(2, dir) && offset(2, dir) < offset(3, dir)) {
+      w.direction = dir;
+      return w;
+    }
+  }
+  throw InvalidRequestError("corners are not in cyclic order along the boundary loop (in either direction)");
+}
+
+/// Marks the vertices of the boundary arc from corner a to corner b (inclusive) with `value`.
+void markArc(const CornerWalk& w, int a, int b, double value, std::vector<char>& fixed, Eigen::VectorXd& values) {
+  const int n = static_cast<int>(w.loop->size());
+  for (int p = w.position[a];; p = ((p + w.direction) % n + n) % n) {
+    fixed[(*w.loop)[p]] = 1;
+    values[(*w.loop)[p]] = value;
+    if (p == w.position[b]) break;
+  }
+}
+
+struct QuadSolve {
+  Eigen::VectorXd f1, f2;
+  double e1 = 0, e2 = 0;
+  FactorizationStats stats;
+};
+
+QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const std::array<int, 4>& corners) {
+  const CornerWalk walk = cornerWalk(conn, corners);
+  HarmonicSolver solver(cotanLaplacian(conn, edgeLengths(conn, V)));
+  const int nV = conn.nVertices();
+  QuadSolve q;
+  {
+    std::vector<char> fixed(nV, 0);
+    Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
+    markArc(walk, 0, 1, 0.0, fixed, values);  // γ1 = p1 → p2
+    markArc(walk, 2, 3, 1.0, fixed, values);  // γ3 = p3 → p4
+    q.f1 = solver.solve(fixed, values);
+  }
+  {
+    std::vector<char> fixed(nV, 0);
+    Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
+    markArc(walk, 1, 2, 0.0, fixed, values);  // γ2 = p2 → p3
+    markArc(walk, 3, 0, 1.0, fixed, values);  // γ4 = p4 → p1
+    q.f2 = solver.solve(fixed, values);
+  }
+  q.e1 = dirichletEnergy(solver.laplacian(), q.f1);
+  q.e2 = dirichletEnergy(solver.laplacian(), q.f2);
+  if (!(q.e1 > 0 && q.e2 > 0) || !std::isfinite(q.e1) || !std::isfinite(q.e2))
+    throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
+  q.stats = solver.stats();
+  return q;
+}
+
+void accumulate(FactorizationStats& total, const FactorizationStats& s) {
+  total.analyzeSeconds += s.analyzeSeconds;
+  total.factorSeconds += s.factorSeconds;
+  total.solveSeconds += s.solveSeconds;
+  total.analyzeCount += s.analyzeCount;
+  total.factorCount += s.factorCount;
+  total.solveCount += s.solveCount;
+}
+
+}  // namespace
+
+std::array<int, 4> resolveCorners(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                  const std::array<long long, 4>& inputIds) {
+  std::array<int, 4> c{};
+  for (int k = 0; k < 4; ++k) {
+    c[k] = mesh.internalFromInput(inputIds[k]);
+    if (!conn.isBoundaryVertex(c[k]))
+      throw InvalidRequestError("corner p" + std::to_string(k + 1) + " = vertex " + std::to_string(inputIds[k]) +
+                                " is not a boundary vertex");
+  }
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+      if (c[a] == c[b])
+        throw InvalidRequestError("corners p" + std::to_string(a + 1) + " and p" + std::to_string(b + 1) +
+                                  " are the same vertex (" + std::to_string(inputIds[a]) + ")");
+  for (int k = 1; k < 4; ++k)
+    if (conn.boundaryLoopOf(c[k]) != conn.boundaryLoopOf(c[0]))
+      throw InvalidRequestError("corners must lie on one boundary loop; p1 and p" + std::to_string(k + 1) + " do not");
+  cornerWalk(conn, c);  // cyclic order
+  return c;
+}
+
+std::array<int, 4> autoCorners(const TriangleMesh& mesh, const SurfaceMesh& conn) {
+  if (conn.boundaryLoops().size() != 1)
+    throw TopologyError("--corners auto needs exactly one boundary loop; this mesh has " +
+                        std::to_string(conn.boundaryLoops().size()));
+  const auto& loop = conn.boundaryLoops()[0];
+  const int n = static_cast<int>(loop.size());
+  if (n < 4) throw TopologyError("boundary loop has fewer than 4 vertices");
+  int start = 0;
+  for (int i = 1; i < n; ++i)
+    if (mesh.inputVertex[loop[i]] < mesh.inputVertex[loop[start]]) start = i;
+  std::vector<double> arc(n + 1, 0.0);  // arc length from the start vertex along the loop
+  for (int i = 0; i < n; ++i) {
+    const int a = loop[(start + i) % n], b = loop[(start + i + 1) % n];
+    arc[i + 1] = arc[i] + (mesh.V.row(b) - mesh.V.row(a)).norm();
+  }
+  std::array<int, 4> corners{};
+  int prevIdx = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double target = arc[n] * k / 4;
+    int best = prevIdx + (k > 0);
+    for (int i = best; i <= n - (4 - k); ++i)
+      if (std::abs(arc[i] - target) < std::abs(arc[best] - target)) best = i;
+    corners[k] = loop[(start + best) % n];
+    prevIdx = best;
+  }
+  return corners;
+}
+
+QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                               const std::array<int, 4>& corners, const QuadrilateralOptions& options) {
+  requireGenusZeroWithLoops(analyzeTopology(mesh, conn), 1, "the quadrilateral module");
+  QuadrilateralResult r;
+  r.corners = corners;
+  Eigen::MatrixX3d V = mesh.V;
+  Eigen::MatrixX3i F = mesh.F;
+  QuadSolve q = solveQuadrilateral(conn, V, corners);
+  accumulate(r.solver, q.stats);
+  auto relativeWidth = [](const QuadSolve& s) { return (s.e2 - 1 / s.e1) / std::sqrt(s.e2 / s.e1); };
+  if (options.refineTolerance > 0) {
+    CornerRefiner refiner(V, F, {corners.begin(), corners.end()});
+    while (relativeWidth(q) > options.refineTolerance) {
+      if (!refiner.refine(options.maxVertices)) {
+        r.refinementLimited = true;
+        break;
+      }
+      q = solveQuadrilateral(SurfaceMesh(refiner.F(), static_cast<int>(refiner.V().rows())), refiner.V(), corners);
+      accumulate(r.solver, q.stats);
+      ++r.refinementRounds;
+    }
+    V = refiner.V();
+    F = refiner.F();
+  }
+  r.energyF1 = q.e1;
+  r.energyF2 = q.e2;
+  r.bounds = {1 / q.e1, q.e2};
+  r.module = std::sqrt(q.e2 / q.e1);
+  r.f1 = std::move(q.f1);
+  r.f2 = std::move(q.f2);
+  r.map.V = std::move(V);
+  r.map.F = std::move(F);
+  r.map.uv.resize(r.f1.size(), 2);
+  r.map.uv.col(0) = 1.0 - r.f2.array();
+  r.map.uv.col(1) = r.module * r.f1.array();
+  return r;
+}
+
+}  // namespace conformod
