@@ -19,6 +19,8 @@ namespace conformod {
 namespace {
 
 constexpr double kTwoPi = 2 * std::numbers::pi;
+/// Relative widening of the energies covering floating-point rounding in their sums.
+constexpr double kRoundingMargin = 1e-11;
 
 /// Shortest edge path from the outer loop (or from `start`) to the inner loop whose intermediate vertices
 /// are interior, so that cutting along it leaves a topological disk.
@@ -193,7 +195,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
 
   r.energyF = s.ef;
   r.energyG = s.eg;
-  r.bounds = {std::exp(-kTwoPi * s.eg), std::exp(-kTwoPi / s.ef)};
+  r.bounds = {std::exp(-kTwoPi * s.eg * (1 + kRoundingMargin)), std::exp(-kTwoPi / (s.ef * (1 + kRoundingMargin)))};
   const double logModulus = kTwoPi * std::sqrt(s.eg / s.ef);  // −log r
   r.module = std::exp(-logModulus);
   r.outerLoop = s.outer;

@@ -12,6 +12,9 @@
 namespace conformod {
 namespace {
 
+/// Relative outward widening of the bracket covering floating-point rounding in the energy sums.
+constexpr double kRoundingMargin = 1e-11;
+
 /// Position of each corner on the (single) boundary loop and the walking direction p1 → p2 → p3 → p4.
 struct CornerWalk {
   const std::vector<int>* loop = nullptr;
@@ -167,7 +170,7 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   }
   r.energyF1 = q.e1;
   r.energyF2 = q.e2;
-  r.bounds = {1 / q.e1, q.e2};
+  r.bounds = {(1 / q.e1) * (1 - kRoundingMargin), q.e2 * (1 + kRoundingMargin)};
   r.module = std::sqrt(q.e2 / q.e1);
   r.f1 = std::move(q.f1);
   r.f2 = std::move(q.f2);

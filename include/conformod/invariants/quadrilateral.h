@@ -21,7 +21,7 @@ struct QuadrilateralOptions {
 
 struct QuadrilateralResult {
   double module = 0;      ///< h = sqrt(E(f2)/E(f1)), the conjugate scale λ (geometric mean of the bounds)
-  Interval bounds;        ///< [1/E(f1), E(f2)]: rigorous for the piecewise-linear surface
+  Interval bounds;        ///< [1/E(f1), E(f2)], widened by 1e-11 relative for rounding: rigorous for the PL surface
   double energyF1 = 0;    ///< E(f1) = f1ᵀ L f1
   double energyF2 = 0;
   Eigen::VectorXd f1;     ///< #V': 0 on p1→p2, 1 on p3→p4
