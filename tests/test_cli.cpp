@@ -1,0 +1,104 @@
+// The command-line tool as a user meets it: output formats, files written, exit codes.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "conformod/mesh/triangle_mesh.h"
+#include "support/test_support.h"
+
+using conformod::test::runCli;
+using conformod::test::scratchDir;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+TEST(Cli, GenerateThenModuleMatchesExactValue) {
+  const std::string dir = scratchDir("gen");
+  const auto g = runCli({"generate", "disk", dir + "/disk.obj", "--angles", "0,1,2.5,4", "--max-edge", "0.04"});
+  ASSERT_EQ(g.exitCode, 0) << g.err;
+  const json gj = json::parse(g.out);
+  EXPECT_NEAR(gj["exact_module"].get<double>(), 1.156355937353167, 1e-12);
+  std::string corners;
+  for (int c : gj["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
+  const auto m = runCli({"module", dir + "/disk.obj", "--corners", corners, "--json"});
+  ASSERT_EQ(m.exitCode, 0) << m.err;
+  const json j = json::parse(m.out);
+  EXPECT_NEAR(j["module"].get<double>(), 1.156355937353167, 1.2e-3);
+  for (const char* key : {"input", "topology", "module", "bounds", "corners", "loops", "timings_s", "warnings"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["topology"]["class"], "disk");
+  for (int c : gj["corners"]) EXPECT_LE(j["loops"][0]["min_vertex"].get<int>(), c);  // smallest id on the loop
+}
+
+TEST(Cli, MapAndUvOutputsAreValidMeshes) {
+  const std::string dir = scratchDir("map");
+  ASSERT_EQ(runCli({"generate", "cylinder", dir + "/cyl.obj", "--radius", "1", "-H", "1", "-n", "32"}).exitCode, 0);
+  const auto m = runCli({"module", dir + "/cyl.obj", "--json", "--map", dir + "/map.obj", "--uv", dir + "/uv.obj"});
+  ASSERT_EQ(m.exitCode, 0) << m.err;
+  const double r = json::parse(m.out)["module"];
+  // The map lies in the annulus r <= |z| <= 1; the uv file has the input's vertices and a vt per vertex.
+  const auto map = conformod::loadTriangleMesh(dir + "/map.obj");
+  const Eigen::VectorXd radius = map.V.leftCols(2).rowwise().norm();
+  EXPECT_NEAR(radius.maxCoeff(), 1.0, 1e-9);
+  EXPECT_NEAR(radius.minCoeff(), r, 1e-9);
+  const auto uv = conformod::loadTriangleMesh(dir + "/uv.obj");
+  const auto input = conformod::loadTriangleMesh(dir + "/cyl.obj");
+  EXPECT_EQ(uv.V.rows(), input.V.rows());
+  EXPECT_TRUE(uv.V.isApprox(input.V));
+  std::ifstream in(dir + "/uv.obj");
+  int vt = 0;
+  for (std::string line; std::getline(in, line);) vt += line.rfind("vt ", 0) == 0;
+  EXPECT_EQ(vt, input.V.rows());
+}
+
+TEST(Cli, HumanReadableSummaryAndInfo) {
+  const std::string dir = scratchDir("human");
+  ASSERT_EQ(runCli({"generate", "rectangle", dir + "/r.obj", "--width", "2", "--height", "1", "-n", "8"}).exitCode, 0);
+  const auto m = runCli({"module", dir + "/r.obj", "--corners", "0,8,44,36"});
+  ASSERT_EQ(m.exitCode, 0) << m.err;
+  EXPECT_NE(m.out.find("quadrilateral module h = 0.5"), std::string::npos) << m.out;
+  const auto i = runCli({"info", dir + "/r.obj", "--json"});
+  ASSERT_EQ(i.exitCode, 0);
+  const json j = json::parse(i.out);
+  EXPECT_EQ(j["topology"]["class"], "disk");
+  EXPECT_EQ(j["loops"][0]["vertices"], 24);
+  EXPECT_NEAR(j["loops"][0]["length"].get<double>(), 6.0, 1e-12);
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"info", "module", "generate"}) {
+    const auto r = runCli({sub, "--help"});
+    EXPECT_EQ(r.exitCode, 0) << sub;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << sub;
+  }
+  EXPECT_EQ(runCli({"--help"}).exitCode, 0);
+}
+
+TEST(Cli, UsageErrorsExitTwoWithOneLine) {
+  const std::string dir = scratchDir("usage");
+  ASSERT_EQ(runCli({"generate", "rectangle", dir + "/r.obj", "-n", "4"}).exitCode, 0);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{}, {"module"}, {"module", dir + "/r.obj", "--bogus"}, {"frobnicate"},
+        {"module", dir + "/r.obj", "--corners", "1,2,3"}, {"module", dir + "/r.obj", "--corners", "a,b,c,d"},
+        {"module", dir + "/r.obj", "--refine-to", "-1"}}) {
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty());
+  }
+}
+
+TEST(Cli, FailedRunWritesNoOutputFile) {
+  const std::string dir = scratchDir("nofile");
+  ASSERT_EQ(runCli({"generate", "rectangle", dir + "/r.obj", "-n", "4"}).exitCode, 0);
+  const auto r = runCli({"module", dir + "/r.obj", "--corners", "0,4,24,6", "--map", dir + "/map.obj", "--uv",
+                         dir + "/uv.obj", "--json"});
+  EXPECT_EQ(r.exitCode, 4);
+  EXPECT_NE(r.err.find("not a boundary vertex"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_FALSE(fs::exists(dir + "/map.obj"));
+  EXPECT_FALSE(fs::exists(dir + "/uv.obj"));
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().rfind(".~", 0), std::string::npos);
+}
