@@ -1,0 +1,54 @@
+#pragma once
+/// \file scene_builders.h
+/// Scenes for the renderers from the results of the conformal-module computations.
+
+#include <string>
+#include <vector>
+
+#include "conformod/invariants/annulus.h"
+#include "conformod/invariants/planar_map.h"
+#include "conformod/invariants/quadrilateral.h"
+#include "conformod/render/scene.h"
+
+namespace conformod {
+
+struct CircleDomainResult;  // invariants/circle_domain.h
+
+/// Boundary loops of a triangle mesh (#F by 3 ids into nVertices vertices) as vertex cycles, surface on the
+/// left, each starting at its smallest vertex id, sorted by that id. \throw InvalidInputError if F is non-manifold.
+std::vector<std::vector<int>> boundaryLoopsOfFaces(const Eigen::MatrixX3i& F, int nVertices);
+
+/// Rectangle image [0,1] x [0,h]: the four sides as curves (γ1 = p1→p2 and γ3 = p3→p4, where f1 is fixed,
+/// role "side"; γ2 and γ4, where f1 is free, role "free"), the corners p1..p4 marked, and a caption
+/// "<title>\nquadrilateral  h = ..  bracket [lo, hi]\n#V vertices, #F faces".
+/// \throw InvalidInputError if the map is empty or the corners are not on one boundary loop of map.F.
+PlanarScene quadrilateralPlanarScene(const QuadrilateralResult& result, const std::string& title = "");
+
+/// Annulus image {r <= |z| <= 1}: outer loop (role "outer"), inner loop ("inner"), the cut where g jumps ("cut", open, dashed),
+/// the exact circles |z| = 1 and |z| = r, and a caption with r and its bracket.
+/// \throw InvalidInputError if the map does not have two boundary loops.
+PlanarScene annulusPlanarScene(const AnnulusResult& result, const std::string& title = "");
+
+/// Circle-domain image: every boundary loop of map.F takes the role of the circle it lies closest to
+/// (mean distance of its vertices to the circle; "inner" if there are no circles), the circles drawn too.
+/// \throw InvalidInputError if the map is empty.
+PlanarScene circleDomainPlanarScene(const PlanarMap& map, const std::vector<PlanarCircle>& circles,
+                                    const std::string& caption);
+
+/// Circle-domain image from computeCircleDomain: each loop with its circle's role ("outer", "concentric",
+/// "axis", "free"), the fitted circles, and a caption with r1, the number of circles and the worst roundness.
+/// \throw InvalidInputError if the map is empty.
+PlanarScene circleDomainPlanarScene(const CircleDomainResult& result, const std::string& title = "");
+
+/// The surface of a quadrilateral textured with the checkerboard of its rectangle map (squares of side 1/16
+/// of the width), with iso-lines of f1 and f2 when isoLines > 0.
+SurfaceScene quadrilateralSurfaceScene(const QuadrilateralResult& result, int isoLines = 0, const std::string& title = "");
+
+/// The surface of an annulus with the polar checkerboard of its map onto {r < |z| < 1}, with iso-lines of
+/// f and of the conjugate g (period 1) when isoLines > 0.
+SurfaceScene annulusSurfaceScene(const AnnulusResult& result, int isoLines = 0, const std::string& title = "");
+
+/// Caption numbers: value with 6 significant digits ("1.15636"), bracket "[1.15, 1.16]".
+std::string formatNumber(double x, int significantDigits = 6);
+
+}  // namespace conformod

@@ -1,0 +1,38 @@
+#pragma once
+// Private helpers shared by the renderers (Cairo stays out of the public headers).
+
+#include <cairo.h>
+
+#include <string>
+#include <vector>
+
+#include "conformod/render/image.h"
+#include "conformod/render/scene.h"
+
+namespace conformod::render_detail {
+
+/// Throws InvalidInputError unless the options are in range.
+void checkOptions(const RenderOptions& options);
+
+/// Copies an ARGB32/RGB24 Cairo image surface (premultiplied) into an RgbaImage (not premultiplied).
+RgbaImage imageFromSurface(cairo_surface_t* surface);
+/// A new ARGB32 Cairo image surface holding the image. Caller destroys it.
+cairo_surface_t* surfaceFromImage(const RgbaImage& image);
+
+/// Font size (pixels) and line height used for captions at this image width.
+double captionFontSize(int width);
+/// Height of the caption band for this caption (and an optional legend line), 0 if there is nothing to draw.
+int captionBandHeight(const std::string& caption, bool hasLegend, int width);
+
+/// One legend entry: a colour swatch (filled or a line) and its label.
+struct LegendEntry {
+  Rgb color;
+  std::string label;
+};
+/// Draws the caption lines (and the legend) in the band starting at y = top.
+void drawCaption(cairo_t* cr, const std::string& caption, const std::vector<LegendEntry>& legend, double top, int width);
+
+/// Splits text at '\n'.
+std::vector<std::string> splitLines(const std::string& text);
+
+}  // namespace conformod::render_detail

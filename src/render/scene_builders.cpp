@@ -1,0 +1,216 @@
+#include "conformod/render/scene_builders.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "conformod/errors.h"
+#include "conformod/invariants/circle_domain.h"
+#include "conformod/mesh/surface_mesh.h"
+
+namespace conformod {
+namespace {
+
+std::string sizeLine(const PlanarMap& map, int refinementRounds) {
+  std::string line = std::to_string(map.V.rows() > 0 ? map.V.rows() : map.uv.rows()) + " vertices, " +
+                     std::to_string(map.F.rows()) + " faces";
+  if (refinementRounds > 0)
+    line += " (refined " + std::to_string(refinementRounds) + (refinementRounds == 1 ? " time)" : " times)");
+  return line;
+}
+
+std::string joinCaption(const std::string& title, const std::string& a, const std::string& b) {
+  return (title.empty() ? "" : title + "\n") + a + "\n" + b;
+}
+
+void requireMap(const PlanarMap& map, const char* what) {
+  if (map.uv.rows() == 0 || map.F.rows() == 0) throw InvalidInputError(std::string(what) + ": the map is empty");
+}
+
+}  // namespace
+
+std::string formatNumber(double x, int significantDigits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", significantDigits, x);
+  return buffer;
+}
+
+std::vector<std::vector<int>> boundaryLoopsOfFaces(const Eigen::MatrixX3i& F, int nVertices) {
+  const SurfaceMesh conn(F, nVertices);
+  std::vector<std::vector<int>> loops = conn.boundaryLoops();
+  for (auto& loop : loops) std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+  std::sort(loops.begin(), loops.end(), [](const auto& a, const auto& b) { return a.front() < b.front(); });
+  return loops;
+}
+
+PlanarScene quadrilateralPlanarScene(const QuadrilateralResult& result, const std::string& title) {
+  const PlanarMap& map = result.map;
+  requireMap(map, "quadrilateral picture");
+  PlanarScene scene;
+  scene.uv = map.uv;
+  scene.F = map.F;
+  const auto loops = boundaryLoopsOfFaces(map.F, static_cast<int>(map.uv.rows()));
+  const std::vector<int>* loop = nullptr;
+  for (const auto& l : loops)
+    if (std::find(l.begin(), l.end(), result.corners[0]) != l.end()) loop = &l;
+  if (!loop) throw InvalidInputError("quadrilateral picture: corner p1 is not a boundary vertex of the map");
+  const int n = static_cast<int>(loop->size());
+  std::array<int, 4> position{};
+  for (int c = 0; c < 4; ++c) {
+    const auto it = std::find(loop->begin(), loop->end(), result.corners[c]);
+    if (it == loop->end()) throw InvalidInputError("quadrilateral picture: the corners are not on one boundary loop");
+    position[c] = static_cast<int>(it - loop->begin());
+  }
+  // Corners may run with or against the loop's orientation: walk the way that meets p2 before p3 and p4.
+  auto ahead = [&](int from, int to) { return ((to - from) % n + n) % n; };
+  const int step = ahead(position[0], position[1]) < ahead(position[0], position[2]) ? 1 : -1;
+  const char* roles[4] = {"side", "free", "side", "free"};  // f1 fixed on γ1, γ3; free on γ2, γ4
+  for (int c = 0; c < 4; ++c) {
+    std::vector<int> side;
+    for (int p = position[c];; p = ((p + step) % n + n) % n) {
+      side.push_back((*loop)[p]);
+      if (p == position[(c + 1) % 4]) break;
+    }
+    scene.curves.push_back(side);
+    scene.curveRoles.push_back(roles[c]);
+    scene.curveClosed.push_back(false);
+  }
+  scene.marked.assign(result.corners.begin(), result.corners.end());
+  scene.caption = joinCaption(title,
+                              "quadrilateral  h = " + formatNumber(result.module) + "   bracket [" +
+                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]",
+                              sizeLine(map, result.refinementRounds));
+  return scene;
+}
+
+PlanarScene annulusPlanarScene(const AnnulusResult& result, const std::string& title) {
+  const PlanarMap& map = result.map;
+  requireMap(map, "annulus picture");
+  const auto loops = boundaryLoopsOfFaces(map.F, static_cast<int>(map.uv.rows()));
+  if (loops.size() != 2)
+    throw InvalidInputError("annulus picture: the map has " + std::to_string(loops.size()) + " boundary loops, not 2");
+  auto meanRadius = [&](const std::vector<int>& loop) {
+    double sum = 0;
+    for (int v : loop) sum += map.uv.row(v).norm();
+    return sum / static_cast<double>(loop.size());
+  };
+  const int outer = meanRadius(loops[0]) >= meanRadius(loops[1]) ? 0 : 1;
+  PlanarScene scene;
+  scene.uv = map.uv;
+  scene.F = map.F;
+  scene.curves = {loops[outer], loops[1 - outer]};
+  scene.curveRoles = {"outer", "inner"};
+  scene.curveClosed = {true, true};
+  const bool cutValid = !result.cut.empty() && std::all_of(result.cut.begin(), result.cut.end(), [&](int v) {
+    return v >= 0 && v < map.uv.rows();
+  });
+  if (cutValid) {
+    scene.curves.push_back(result.cut);
+    scene.curveRoles.push_back("cut");
+    scene.curveClosed.push_back(false);
+  }
+  scene.circles = {PlanarCircle{Eigen::Vector2d::Zero(), 1.0, "outer"}};
+  if (result.module > 0 && result.module < 1) scene.circles.push_back(PlanarCircle{Eigen::Vector2d::Zero(), result.module, "inner"});
+  scene.caption = joinCaption(title,
+                              "annulus  r = " + formatNumber(result.module) + "   bracket [" +
+                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]",
+                              sizeLine(map, result.refinementRounds));
+  return scene;
+}
+
+PlanarScene circleDomainPlanarScene(const PlanarMap& map, const std::vector<PlanarCircle>& circles, const std::string& caption) {
+  requireMap(map, "circle-domain picture");
+  PlanarScene scene;
+  scene.uv = map.uv;
+  scene.F = map.F;
+  scene.circles = circles;
+  scene.caption = caption;
+  for (const auto& loop : boundaryLoopsOfFaces(map.F, static_cast<int>(map.uv.rows()))) {
+    std::string role = "inner";
+    double best = std::numeric_limits<double>::infinity();
+    for (const PlanarCircle& c : circles) {
+      double sum = 0;
+      for (int v : loop) sum += std::abs((map.uv.row(v).transpose() - c.center).norm() - c.radius);
+      if (sum < best) {
+        best = sum;
+        role = c.role;
+      }
+    }
+    scene.curves.push_back(loop);
+    scene.curveRoles.push_back(role);
+    scene.curveClosed.push_back(true);
+  }
+  return scene;
+}
+
+PlanarScene circleDomainPlanarScene(const CircleDomainResult& result, const std::string& title) {
+  const PlanarMap& map = result.map;
+  requireMap(map, "circle-domain picture");
+  PlanarScene scene;
+  scene.uv = map.uv;
+  scene.F = map.F;
+  // CircleDomainCircle::loop indexes SurfaceMesh::boundaryLoops() of the mesh the map lives on.
+  const SurfaceMesh conn(map.F, static_cast<int>(map.uv.rows()));
+  const auto& loops = conn.boundaryLoops();
+  double roundness = 0;
+  for (const CircleDomainCircle& c : result.circles) {
+    scene.circles.push_back(PlanarCircle{c.center, c.radius, c.role});
+    roundness = std::max(roundness, c.roundness);
+    if (c.loop >= 0 && c.loop < static_cast<int>(loops.size())) {
+      scene.curves.push_back(loops[c.loop]);
+      scene.curveRoles.push_back(c.role);
+      scene.curveClosed.push_back(true);
+    }
+  }
+  const int holes = std::max(0, static_cast<int>(result.circles.size()) - 1);
+  scene.caption = joinCaption(title,
+                              "circle domain  r1 = " + formatNumber(result.module) + "   " + std::to_string(holes) +
+                                  (holes == 1 ? " hole" : " holes") + "   max roundness " + formatNumber(roundness, 3),
+                              sizeLine(map, 0));
+  return scene;
+}
+
+SurfaceScene quadrilateralSurfaceScene(const QuadrilateralResult& result, int isoLines, const std::string& title) {
+  const PlanarMap& map = result.map;
+  requireMap(map, "quadrilateral surface picture");
+  SurfaceScene scene;
+  scene.V = map.V;
+  scene.F = map.F;
+  scene.uv = map.uv;
+  scene.checker = SurfaceScene::Checker::Cartesian;
+  scene.checkerSize = 1.0 / 16;  // the rectangle has width 1
+  scene.isoLines = isoLines;
+  if (isoLines > 0 && result.f1.size() == map.V.rows() && result.f2.size() == map.V.rows())
+    scene.isoFunctions = {result.f1, result.f2};
+  scene.caption = joinCaption(title,
+                              "quadrilateral  h = " + formatNumber(result.module) + "   bracket [" +
+                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]" +
+                                  (scene.isoFunctions.empty() ? "" : "   iso-lines: f1 red, f2 black"),
+                              sizeLine(map, result.refinementRounds));
+  return scene;
+}
+
+SurfaceScene annulusSurfaceScene(const AnnulusResult& result, int isoLines, const std::string& title) {
+  const PlanarMap& map = result.map;
+  requireMap(map, "annulus surface picture");
+  SurfaceScene scene;
+  scene.V = map.V;
+  scene.F = map.F;
+  scene.uv = map.uv;
+  scene.checker = SurfaceScene::Checker::Polar;
+  scene.polarSectors = 32;
+  scene.isoLines = isoLines;
+  if (isoLines > 0 && result.f.size() == map.V.rows() && result.g.size() == map.V.rows()) {
+    scene.isoFunctions = {result.f, result.g};
+    scene.isoPeriods = {0, 1};
+  }
+  scene.caption = joinCaption(title,
+                              "annulus  r = " + formatNumber(result.module) + "   bracket [" +
+                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]" +
+                                  (scene.isoFunctions.empty() ? "" : "   iso-lines: f red, g black"),
+                              sizeLine(map, result.refinementRounds));
+  return scene;
+}
+
+}  // namespace conformod
