@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# `make run`: the main job on generated surfaces with exact answers, then on the real scans.
+# Usage: scripts/run-samples.sh CLI OUT_DIR MESH_DIR
+set -euo pipefail
+cli=$1 out=$2 meshes=$3
+mkdir -p "$out"
+
+summarize() {  # reads `module --json` on stdin; $1 label, $2 exact value or "-"
+  python3 -c '
+import json, sys
+label, exact = sys.argv[1], sys.argv[2]
+j = json.load(sys.stdin)
+m, (lo, hi) = j["module"], j["bounds"]
+err = "%.1e" % (abs(m - float(exact)) / float(exact)) if exact != "-" else "-"
+ok = "" if exact == "-" else ("  bracket holds exact" if lo <= float(exact) <= hi else "")
+print("%-34s %8d  %-13s %.9f  [%.6f, %.6f]  %-8s %6.3f s%s" % (label, j["input"]["vertices"], j["method"], m, lo, hi, err,
+      j["timings_s"]["total"], ok))' "$1" "$2"
+}
+
+printf '%-34s %8s  %-13s %-11s  %-22s  %-8s %s\n' surface vertices method module bounds rel.err time
+gen() {  # $1 label, $2 kind, rest: generate options
+  local label=$1 kind=$2; shift 2
+  local info corners exact
+  info=$("$cli" generate "$kind" "$out/$label.obj" "$@")
+  exact=${EXACT:-$(python3 -c 'import json,sys; print(json.load(sys.stdin).get("exact_module","-"))' <<<"$info")}
+  corners=$(python3 -c 'import json,sys; c=json.load(sys.stdin).get("corners"); print(",".join(map(str,c)) if c else "")' <<<"$info")
+  if [ -n "$corners" ]; then
+    "$cli" module "$out/$label.obj" --corners "$corners" --json --map "$out/$label.map.obj" | summarize "$label" "$exact"
+  else
+    "$cli" module "$out/$label.obj" --json --map "$out/$label.map.obj" | summarize "$label" "$exact"
+  fi
+}
+gen rectangle-2x1 rectangle --width 2 --height 1 -n 64
+gen bent-rectangle bent-rectangle --width 3 --height 1 --radius 1 -n 96
+gen disk-0-1-2.5-4 disk --angles 0,1,2.5,4 --max-edge 0.02
+gen hemisphere cap --angles 0,1,2.5,4 --z-cut 0 --max-edge 0.02
+# Schwarz–Christoffel values from MATH.md (the generator cannot know them)
+EXACT=1.17336589158553 gen polygon-7+5i_-1+2i polygon --A 7,5 --B -1,2 --max-edge 0.06
+EXACT=0.71853428024898 gen polygon-8+3i_-1+i polygon --A 8,3 --B -1,1 --max-edge 0.06
+gen cylinder cylinder --radius 1 -H 1.5 -n 256
+gen cone-frustum frustum --R1 0.5 --R2 1 --slant 1 -n 400
+gen catenoid catenoid --waist 1 -H 1 -n 400
+
+if [ -d "$meshes" ]; then
+  echo
+  for f in "$meshes"/disk_*.obj "$meshes"/annulus_*.obj; do
+    "$cli" module "$f" --corners auto --json --uv "$out/$(basename "$f" .obj).uv.obj" 2>/dev/null | summarize "$(basename "$f")" -
+  done
+  f="$meshes/disk_face_bff.obj"
+  "$cli" module "$f" --corners 610,106,2303,14923 --refine-to 1e-3 --json | summarize "face_bff 610,106,2303,14923 1e-3" -
+else
+  echo "(real scans not found at $meshes; skipped)"
+fi
+echo
+echo "maps and textured surfaces written to $out"
