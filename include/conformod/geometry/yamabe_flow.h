@@ -1,0 +1,88 @@
+#pragma once
+/// \file yamabe_flow.h
+/// Discrete Yamabe (vertex-scaling) flow to a circle-domain metric: flat interior, every boundary loop a
+/// circle. Solved by Newton's method with a line search, on an intrinsic Delaunay triangulation kept by
+/// Ptolemy flips (Gillespie, Springborn, Crane 2021), so that no triangle degenerates.
+///
+/// ## The route (direct, one flow)
+/// Unknowns: u (#V), l_ij = exp((u_i+u_j)/2) λ_ij. Curvature K_i = 2π − Θ_i inside, k_i = π − Θ_i on the
+/// boundary (Θ_i = angle sum). The discrete convex energy E(u) has ∇E = K and ∇²E = the cotan Laplacian L
+/// (w_ij = (cot α + cot β)/2) of the current Delaunay triangulation.
+///
+/// Boundary target ("discrete circle"): on a loop with edges e of current length l_e, let R be the radius with
+/// Σ_e 2 asin(l_e / 2R) = 2π and θ_e = 2 asin(l_e / 2R) the central angle of e. The target turning angle at a
+/// loop vertex is k*_i = ±(θ_prev + θ_next)/2: + on the outer loop, − on inner loops (totals +2π and −2π).
+/// To first order k*_i = ±(l_prev + l_next)/(2R) — geodesic curvature proportional to local boundary length —
+/// and it is exactly the turning of a polygon inscribed in a circle, so the laid-out boundary vertices are
+/// concyclic to rounding error. The target depends on u, but it is a gradient:
+///   k*_i = ±∂F_ℓ/∂u_i,  F_ℓ(u) = min_ρ Σ_e 2 Ai(l_e e^{−ρ}/2) + 2πρ,  Ai(x) = ∫₀ˣ asin(t)/t dt,
+/// so the whole system is ∇Φ = 0 with Φ = E − F_outer + Σ_inner F_ℓ, a symmetric problem. Its Hessian is
+///   ∇²Φ = L − B_outer + Σ B_inner + b_o b_oᵀ/c_o − Σ_inner b_ℓ b_ℓᵀ/c_ℓ,
+/// with sparse loop terms B (from ∂²/∂u²) and one rank-one term per loop (eliminating ρ_ℓ); Newton solves it
+/// with one CHOLMOD factorization of the sparse part (symbolic analysis reused while the connectivity does
+/// not change) and a Woodbury correction for the n rank-one terms.
+///
+/// Gauge: the solutions form an orbit of the disk automorphisms (vertex scaling by log|f'| is exactly a
+/// Möbius transformation of the vertices) times global scale: 3 real dimensions. They are removed by pinning
+/// u = 0 at three vertices of the outer loop at equal arc length; their equations are then implied (the
+/// residual is still checked at every vertex). The line search minimises |∇Φ|² over the free vertices (the
+/// Newton direction is a descent direction for it). Gauss–Bonnet, Σ K = 2πχ, holds at every accepted step.
+///
+/// References: Luo 2004 (combinatorial Yamabe flow); Springborn, Schröder, Pinkall 2008 (conformal
+/// equivalence of triangle meshes); Bobenko, Pinkall, Springborn 2015 (convex extension; degenerate triangles
+/// get angles 0, 0, π and zero cotan weights, used here as a fallback); Gillespie, Springborn, Crane 2021.
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "conformod/geometry/intrinsic_triangulation.h"
+#include "conformod/mesh/surface_mesh.h"
+
+namespace conformod {
+
+struct FlowOptions {
+  double curvatureTolerance = 1e-10;  ///< stop when max_i |K_i − K*_i| (all vertices) is below this
+  int maxNewtonSteps = 200;
+  bool keepDelaunay = true;           ///< intrinsic Ptolemy flips keep cotan weights >= 0
+  /// Optional progress log (one line per Newton step); library code never prints.
+  std::function<void(const std::string&)> log;
+};
+
+/// Diagnostics of one flow.
+struct FlowStats {
+  int newtonSteps = 0;
+  int flips = 0;                       ///< Ptolemy flips performed (all evaluations, incl. line-search trials)
+  double finalCurvatureError = 0;      ///< max_i |K_i − K*_i| at the returned metric
+  double maxGaussBonnetError = 0;      ///< max over accepted steps of |Σ K − 2πχ|
+  double seconds = 0;                  ///< flow time (excludes layout)
+  std::vector<double> stepSeconds;     ///< per Newton step (assembly + factorization + line search)
+  std::vector<double> curvatureErrors; ///< max |K − K*| after each accepted step (first entry: at u = 0)
+  int lineSearchHalvings = 0;
+  int symbolicAnalyses = 0;
+};
+
+/// Result: u and the final intrinsic triangulation (same vertex set as the input mesh).
+struct CircleFlowResult {
+  Eigen::VectorXd u;                   ///< #V log scale factors
+  IntrinsicTriangulation triangulation;
+  Eigen::VectorXd lengths;             ///< #E' final edge lengths of `triangulation`
+  FlowStats stats;
+};
+
+/// Flows the metric `lengths` (#E, indexed like `mesh` edges) to a circle-domain metric, loop `outerLoop`
+/// (index into mesh.boundaryLoops()) becoming the outer circle and every other loop an inner circle.
+/// \pre mesh is connected, genus 0, with >= 2 boundary loops.
+/// \throw NumericalError if Newton cannot converge within maxNewtonSteps or the line search stalls
+///        (message carries the reached curvature error).
+CircleFlowResult circleDomainFlow(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int outerLoop,
+                                  const FlowOptions& options = {});
+
+/// Lays a flat metric out in the plane (breadth-first unfolding of the faces across their edges),
+/// counter-clockwise triangles. Returns #V by 2 positions. Requires trivial holonomy (true for the
+/// circle-domain metric: flat inside, every loop a closed inscribed polygon); otherwise each vertex keeps its
+/// first placement.
+Eigen::MatrixX2d layoutFlatMetric(const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths);
+
+}  // namespace conformod

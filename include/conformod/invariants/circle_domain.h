@@ -1,0 +1,68 @@
+#pragma once
+/// \file circle_domain.h
+/// Conformal invariants of a genus-0 surface with n >= 2 boundary loops: the canonical circle domain
+/// (unit disk minus n−1 disks, MATH.md "Multiply connected annulus"), computed by the discrete Yamabe flow
+/// of yamabe_flow.h (direct route: one flow to a flat metric whose loops are all circles; see that header).
+///
+/// Pipeline: flow (Newton, intrinsic Delaunay by Ptolemy flips) → layout of the flat intrinsic triangulation
+/// (same vertex set as the input, so the map needs no interpolation: each input vertex gets its laid-out
+/// position) → outer loop scaled onto the unit circle → least-squares circle fit of every inner loop
+/// (roundness = max radial deviation, in units of the outer radius) → Möbius normalization (mobius.h).
+///
+/// Loop roles (conformally invariant, documented in mobius.h): the outer loop is the longest loop in 3D
+/// (TopologyInfo order) unless `outerVertex` is given; "concentric" is the inner circle of largest concentric
+/// radius (the modulus of the ring between the outer circle and that circle alone), "axis" the next one,
+/// "free" the rest in decreasing concentric radius.
+
+#include <string>
+#include <vector>
+
+#include "conformod/geometry/yamabe_flow.h"
+#include "conformod/invariants/mobius.h"
+#include "conformod/invariants/planar_map.h"
+#include "conformod/mesh/surface_mesh.h"
+#include "conformod/mesh/triangle_mesh.h"
+
+namespace conformod {
+
+struct CircleDomainOptions {
+  double curvatureTolerance = 1e-10;  ///< Newton stops when max |K − K*| over all vertices is below this
+  int maxNewtonSteps = 200;
+  bool keepDelaunay = true;           ///< intrinsic Delaunay (Ptolemy flips) during the flow
+  int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: longest loop in 3D
+  int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
+  int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
+  std::function<void(const std::string&)> log;  ///< optional progress lines
+};
+
+struct CircleDomainCircle {
+  int loop = -1;             ///< index into SurfaceMesh::boundaryLoops()
+  int minVertex = -1;        ///< smallest input vertex id on the loop (its stable name)
+  int nVertices = 0;         ///< vertices on the loop
+  double length = 0;         ///< 3D length of the loop
+  std::string role;          ///< "outer", "concentric", "axis" or "free"
+  Eigen::Vector2d center{0, 0};
+  double radius = 0;
+  double roundness = 0;      ///< max_i | |z_i − center| − radius | over the loop's vertices (outer radius = 1)
+  double concentricRadius = 0;  ///< labelling key (0 for the outer loop)
+};
+
+struct CircleDomainResult {
+  /// One per boundary loop: outer first, then concentric, axis, then free circles (decreasing concentric radius).
+  std::vector<CircleDomainCircle> circles;
+  /// r1, c2, r2, c3x, c3y, r3, ... (mobius.h); for n = 2 just r1 (= the annulus module).
+  std::vector<double> invariants;
+  double module = 0;         ///< r1
+  PlanarMap map;             ///< input mesh (V, F) and the canonical circle-domain image uv (#V by 2)
+  FlowStats flow;
+  double layoutSeconds = 0;  ///< layout + fit + normalization
+};
+
+/// \pre `conn` is the connectivity of `mesh`.
+/// \throw TopologyError unless the surface is one genus-0 component with >= 2 boundary loops;
+///        InvalidRequestError for an option vertex out of range / not on a suitable loop;
+///        NumericalError if the flow does not converge (CLI exit 5).
+CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                       const CircleDomainOptions& options = {});
+
+}  // namespace conformod

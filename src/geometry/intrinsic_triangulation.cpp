@@ -1,0 +1,107 @@
+#include "conformod/geometry/intrinsic_triangulation.h"
+
+#include <cmath>
+#include <string>
+
+#include "conformod/errors.h"
+
+namespace conformod {
+
+IntrinsicTriangulation::IntrinsicTriangulation(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths)
+    : nVertices_(mesh.nVertices()), lambda_(lengths) {
+  const int nH = mesh.nInteriorHalfedges();
+  tail_.resize(nH);
+  twin_.resize(nH);
+  edge_.resize(nH);
+  edgeHalfedge_.assign(mesh.nEdges(), -1);
+  for (int h = 0; h < nH; ++h) {
+    tail_[h] = mesh.tailVertex(h);
+    const int t = mesh.twin(h);
+    twin_[h] = mesh.isBoundaryHalfedge(t) ? -1 : t;
+    edge_[h] = mesh.edge(h);
+    if (edgeHalfedge_[edge_[h]] < 0) edgeHalfedge_[edge_[h]] = h;
+  }
+}
+
+double IntrinsicTriangulation::length(int e, const Eigen::VectorXd& u) const {
+  const int h = edgeHalfedge_[e];
+  return std::exp(0.5 * (u[tail_[h]] + u[tipVertex(h)])) * lambda_[e];
+}
+
+bool IntrinsicTriangulation::flip(int e) {
+  const int h = edgeHalfedge_[e];
+  const int t = twin_[h];
+  if (t < 0) return false;
+  // Before: face f0 = (a→b, b→c, c→a) with h = a→b; face f1 = (b→a, a→d, d→b) with t = b→a.
+  // After:  face f0 = (d→c, c→a, a→d); face f1 = (c→d, d→b, b→c).
+  const int f0 = h / 3, f1 = t / 3;
+  const int hBC = next(h), hCA = prev(h), hAD = next(t), hDB = prev(t);
+  const int a = tail_[h], b = tail_[t], c = tail_[hCA], d = tail_[hDB];
+  struct Side { int edge, twin; };
+  const Side ca{edge_[hCA], twin_[hCA]}, ad{edge_[hAD], twin_[hAD]}, db{edge_[hDB], twin_[hDB]},
+      bc{edge_[hBC], twin_[hBC]};
+  const double lambdaNew =
+      (lambda_[ca.edge] * lambda_[db.edge] + lambda_[bc.edge] * lambda_[ad.edge]) / lambda_[e];
+
+  auto set = [&](int slot, int tail, const Side& s) {
+    tail_[slot] = tail;
+    edge_[slot] = s.edge;
+    twin_[slot] = s.twin;
+    if (s.twin >= 0) twin_[s.twin] = slot;
+    edgeHalfedge_[s.edge] = slot;
+  };
+  const int g0 = 3 * f0, g1 = 3 * f1;
+  tail_[g0] = d; edge_[g0] = e; twin_[g0] = g1;
+  tail_[g1] = c; edge_[g1] = e; twin_[g1] = g0;
+  edgeHalfedge_[e] = g0;
+  set(g0 + 1, c, ca);
+  set(g0 + 2, a, ad);
+  set(g1 + 1, d, db);
+  set(g1 + 2, b, bc);
+  lambda_[e] = lambdaNew;
+  ++version_;
+  return true;
+}
+
+int IntrinsicTriangulation::makeDelaunay(const Eigen::VectorXd& u, long long maxFlips) {
+  if (maxFlips < 0) maxFlips = 100LL * nEdges() + 1000;
+  // Stack of candidate edges; inStack avoids duplicates.
+  std::vector<int> stack;
+  std::vector<char> inStack(nEdges(), 1);
+  stack.reserve(nEdges());
+  for (int e = nEdges() - 1; e >= 0; --e) stack.push_back(e);
+  int flips = 0;
+  auto len = [&](int h) { return length(edge_[h], u); };
+  while (!stack.empty()) {
+    const int e = stack.back();
+    stack.pop_back();
+    inStack[e] = 0;
+    const int h = edgeHalfedge_[e];
+    const int t = twin_[h];
+    if (t < 0) continue;
+    const double le = len(h);
+    const double a = len(next(h)), b = len(prev(h)), c = len(next(t)), d = len(prev(t));
+    // cos α + cos β, up to the factor 2 (GSC 2021 Delaunay criterion, valid for any positive lengths).
+    const double s = (a * a + b * b - le * le) / (a * b) + (c * c + d * d - le * le) / (c * d);
+    if (s >= -1e-12) continue;
+    const int quad[4] = {edge_[next(h)], edge_[prev(h)], edge_[next(t)], edge_[prev(t)]};
+    flip(e);
+    if (++flips > maxFlips)
+      throw NumericalError("intrinsic Delaunay flips did not terminate after " + std::to_string(maxFlips) + " flips");
+    for (int q : quad)
+      if (!inStack[q]) {
+        inStack[q] = 1;
+        stack.push_back(q);
+      }
+  }
+  return flips;
+}
+
+Eigen::MatrixX3i IntrinsicTriangulation::faces() const {
+  Eigen::MatrixX3i F(nFaces(), 3);
+  for (int f = 0; f < nFaces(); ++f)
+    for (int k = 0; k < 3; ++k) F(f, k) = tail_[3 * f + k];
+  return F;
+}
+
+}  // namespace conformod
