@@ -7,6 +7,7 @@
 #include <new>
 
 #include "cli_common.h"
+#include "render_command.h"
 #include "conformod/errors.h"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   conformod::cli::registerInfoCommand(app);
   conformod::cli::registerModuleCommand(app);
   conformod::cli::registerGenerateCommand(app);
+  conformod::cli::registerRenderCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
