@@ -18,3 +18,12 @@ foreach(src ${CONFORMOD_TEST_SOURCES})
   add_dependencies(${name} conformod_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# `cmake --install` + find_package(conformod) from a separate project (Release build only: the sanitizer
+# build's flags would have to be repeated in the consumer).
+if(NOT CONFORMOD_SANITIZE)
+  add_test(NAME InstallAndFindPackage COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+  set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
+endif()
