@@ -1,4 +1,5 @@
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -6,6 +7,9 @@
 #include "cli_common.h"
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
+#include "conformod/render/planar_render.h"
+#include "conformod/render/scene_builders.h"
+#include "conformod/render/texture_export.h"
 
 namespace conformod::cli {
 namespace {
@@ -16,6 +20,9 @@ struct ModuleArgs {
   bool json = false;
   std::string mapPath;
   std::string uvPath;
+  std::string pngPath;
+  std::string svgPath;
+  int width = 1024;
   double refineTo = 0;
   int maxVertices = 3'000'000;
   long long cutVertex = -1;
@@ -56,7 +63,9 @@ void writeUvObj(const std::string& path, const LoadedMesh& m, const PlanarMap& m
   Eigen::MatrixX3i F(m.mesh.F.rows(), 3);
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) F(f, k) = m.mesh.inputVertex[m.mesh.F(f, k)];
-  writeObj(path, m.soup.points, F, &uv);
+  // Material + checkerboard texture first, so the OBJ never names files that do not exist.
+  const UvTextureFiles texture = writeUvTexture(path);
+  writeObj(path, m.soup.points, F, &uv, texture.mtlLib, texture.material);
 }
 
 /// The planar image as a flat mesh (z = 0).
@@ -87,6 +96,15 @@ void run(const ModuleArgs& args) {
   const auto tWrite = Clock::now();
   if (!args.mapPath.empty()) writeMapObj(args.mapPath, map);
   if (!args.uvPath.empty()) writeUvObj(args.uvPath, m, map);
+  if (!args.pngPath.empty() || !args.svgPath.empty()) {
+    const std::string title = std::filesystem::path(args.path).filename().string();
+    const PlanarScene scene = report.quadrilateral ? quadrilateralPlanarScene(*report.quadrilateral, title)
+                                                   : annulusPlanarScene(*report.annulus, title);
+    RenderOptions options;
+    options.width = args.width;
+    if (!args.pngPath.empty()) writePlanarPng(scene, args.pngPath, options);
+    if (!args.svgPath.empty()) writePlanarSvg(scene, args.svgPath, options);
+  }
   const double writeSeconds = secondsSince(tWrite);
 
   nlohmann::json loops = nlohmann::json::array();
@@ -153,6 +171,9 @@ void registerModuleCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   cmd->add_option("--map", args->mapPath, "write the planar image (rectangle or annulus) as OBJ");
   cmd->add_option("--uv", args->uvPath, "write the input surface with the map as texture coordinates (OBJ)");
+  cmd->add_option("--png", args->pngPath, "draw the planar image (mesh, loops by role, corners, caption) as PNG");
+  cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
+  cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));
   cmd->add_option("--refine-to", args->refineTo,
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
   cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
