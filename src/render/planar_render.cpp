@@ -21,7 +21,7 @@ Rgb roleColor(const std::string& role) {
   if (role == "inner") return {0.84, 0.15, 0.16};
   if (role == "concentric") return {1.00, 0.50, 0.05};
   if (role == "axis") return {0.17, 0.63, 0.17};
-  if (role == "free") return {0.58, 0.40, 0.74};
+  if (role == "free") return {0.55, 0.34, 0.20};
   if (role == "side") return {0.09, 0.60, 0.65};
   if (role == "cut") return {0.20, 0.20, 0.20};
   return {0.45, 0.45, 0.45};

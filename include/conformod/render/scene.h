@@ -86,7 +86,7 @@ struct Rgb {
 };
 
 /// Colour of a boundary role: outer = dark blue, inner = red, concentric = orange, axis = green,
-/// free = purple, side = teal, cut = near-black; anything else grey.
+/// free = brown, side = teal, cut = near-black; anything else grey.
 Rgb roleColor(const std::string& role);
 
 /// Colour of the fitted-circle bands (light magenta), and of the two checker squares.
