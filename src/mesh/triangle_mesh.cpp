@@ -18,7 +18,9 @@ std::string count(long long n, const char* one, const char* many) {
 
 /// Flips faces so that each component is consistently oriented (majority orientation kept).
 /// Returns the number of faces flipped. Throws on non-manifold edges and non-orientable components.
-int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int>& names) {
+/// `names` gives the input id of each vertex and `faceNames` the input face of each triangle (for messages).
+int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int>& names,
+                       const std::vector<int>& faceNames) {
   const int nF = static_cast<int>(F.rows());
   // Halfedges sorted by undirected edge: the faces sharing an edge become neighbours in this list.
   struct Incidence {
@@ -37,6 +39,21 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
     std::size_t j = i;
     while (j < inc.size() && inc[j].edge == inc[i].edge) ++j;
     if (j - i > 2) {
+      // The commonest cause in real files is a face listed twice: name it.
+      auto sortedFace = [&](int h) {
+        std::array<int, 3> t{F(h / 3, 0), F(h / 3, 1), F(h / 3, 2)};
+        std::sort(t.begin(), t.end());
+        return t;
+      };
+      for (std::size_t x = i; x < j; ++x)
+        for (std::size_t y = x + 1; y < j; ++y)
+          if (sortedFace(inc[x].halfedge) == sortedFace(inc[y].halfedge)) {
+            const int f = inc[x].halfedge / 3, g = inc[y].halfedge / 3;
+            throw InvalidInputError("faces " + std::to_string(faceNames[std::min(f, g)]) + " and " +
+                                    std::to_string(faceNames[std::max(f, g)]) + " are the same triangle (vertices " +
+                                    std::to_string(names[F(f, 0)]) + ", " + std::to_string(names[F(f, 1)]) + ", " +
+                                    std::to_string(names[F(f, 2)]) + "): duplicate face");
+          }
       const long long a = inc[i].edge / nVertices, b = inc[i].edge % nVertices;
       throw InvalidInputError("non-manifold edge (" + std::to_string(names[a]) + ", " + std::to_string(names[b]) +
                               ") is shared by " + std::to_string(j - i) + " faces");
@@ -127,8 +144,11 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
 
   // Triangulate (fan), validating each polygon.
   std::vector<std::array<int, 3>> tris;
+  std::vector<int> triFace;  // input face of each triangle, for messages
   tris.reserve(soup.polygons.size());
+  triFace.reserve(soup.polygons.size());
   int nPolygons = 0;
+  std::vector<int> reps;
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
     const auto& poly = soup.polygons[f];
     if (poly.size() < 3) throw InvalidInputError("face " + std::to_string(f) + " has fewer than 3 vertices");
@@ -136,7 +156,7 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
       if (idx < 0 || idx >= nIn)
         throw InvalidInputError("face " + std::to_string(f) + " references vertex " + std::to_string(idx) +
                                 " but the mesh has only " + std::to_string(nIn) + " vertices");
-    std::vector<int> reps;
+    reps.clear();
     for (int idx : poly) reps.push_back(representative[idx]);
     for (std::size_t i = 0; i < poly.size(); ++i)
       for (std::size_t j = i + 1; j < poly.size(); ++j)
@@ -147,7 +167,10 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
                                                                     : std::string(" twice")));
         }
     if (poly.size() > 3) ++nPolygons;
-    for (std::size_t k = 1; k + 1 < poly.size(); ++k) tris.push_back({reps[0], reps[k], reps[k + 1]});
+    for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+      tris.push_back({reps[0], reps[k], reps[k + 1]});
+      triFace.push_back(static_cast<int>(f));
+    }
   }
 
   // Compact: referenced representatives only.
@@ -180,13 +203,18 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
     const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
     const double twiceArea = (b - a).cross(c - a).norm();
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    if (!(twiceArea > 1e-14 * longest2))
-      throw InvalidInputError("triangle " + std::to_string(f) + " (vertices " + std::to_string(mesh.inputVertex[mesh.F(f, 0)]) +
-                              ", " + std::to_string(mesh.inputVertex[mesh.F(f, 1)]) + ", " +
-                              std::to_string(mesh.inputVertex[mesh.F(f, 2)]) + ") is degenerate (zero area)");
+    if (!(twiceArea > 1e-14 * longest2)) {
+      // Name the input face (not the triangle: polygons were split) and the vertices as the file lists them.
+      const int face = triFace[static_cast<std::size_t>(f)];
+      const std::vector<int>& poly = soup.polygons[static_cast<std::size_t>(face)];
+      std::string ids;
+      for (std::size_t k = 0; k < poly.size(); ++k) ids += (k ? ", " : "") + std::to_string(poly[k]);
+      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + ids + ") is degenerate (zero area)" +
+                              (poly.size() > 3 ? " or splits into a zero-area triangle" : ""));
+    }
   }
 
-  const int nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex);
+  const int nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, triFace);
   SurfaceMesh check(mesh.F, nV, &mesh.inputVertex);  // vertex-manifoldness
 
   if (nPolygons > 0) mesh.repairs.push_back("triangulated " + count(nPolygons, "polygon", "polygons") + " with more than 3 sides");
