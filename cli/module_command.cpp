@@ -26,6 +26,8 @@ struct ModuleArgs {
   double refineTo = 0;
   int maxVertices = 3'000'000;
   long long cutVertex = -1;
+  long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;
+  double curvatureTolerance = 1e-10;
 };
 
 std::optional<std::array<long long, 4>> parseCorners(const std::string& text) {
@@ -82,6 +84,10 @@ void run(const ModuleArgs& args) {
   request.refineTolerance = args.refineTo;
   request.maxVertices = args.maxVertices;
   request.cutStartVertex = args.cutVertex;
+  request.outerVertex = args.outerVertex;
+  request.concentricVertex = args.concentricVertex;
+  request.axisVertex = args.axisVertex;
+  request.curvatureTolerance = args.curvatureTolerance;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
 
   const LoadedMesh m = loadMesh(args.path);
@@ -92,14 +98,15 @@ void run(const ModuleArgs& args) {
     warnings.push_back("no --corners given: used --corners auto");
   warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
 
-  const PlanarMap& map = report.quadrilateral ? report.quadrilateral->map : report.annulus->map;
+  const PlanarMap& map = report.map();
   const auto tWrite = Clock::now();
   if (!args.mapPath.empty()) writeMapObj(args.mapPath, map);
   if (!args.uvPath.empty()) writeUvObj(args.uvPath, m, map);
   if (!args.pngPath.empty() || !args.svgPath.empty()) {
     const std::string title = std::filesystem::path(args.path).filename().string();
     const PlanarScene scene = report.quadrilateral ? quadrilateralPlanarScene(*report.quadrilateral, title)
-                                                   : annulusPlanarScene(*report.annulus, title);
+                              : report.annulus     ? annulusPlanarScene(*report.annulus, title)
+                                                   : circleDomainPlanarScene(*report.circleDomain, title);
     RenderOptions options;
     options.width = args.width;
     if (!args.pngPath.empty()) writePlanarPng(scene, args.pngPath, options);
@@ -113,7 +120,7 @@ void run(const ModuleArgs& args) {
                       {"topology", topologyJson(report.topology)},
                       {"method", toString(report.kind)},
                       {"module", report.module},
-                      {"bounds", {report.bounds.lo, report.bounds.hi}},
+                      {"bounds", report.hasBounds ? nlohmann::json{report.bounds.lo, report.bounds.hi} : nlohmann::json()},
                       {"invariants", report.invariants},
                       {"loops", loops}};
   nlohmann::json solver;
@@ -125,6 +132,23 @@ void run(const ModuleArgs& args) {
                        {"limited", q.refinementLimited}};
     solver = {{"analyze_s", q.solver.analyzeSeconds}, {"factor_s", q.solver.factorSeconds},
               {"solve_s", q.solver.solveSeconds}, {"factorizations", q.solver.factorCount}};
+  } else if (report.circleDomain) {
+    const auto& c = *report.circleDomain;
+    nlohmann::json circles = nlohmann::json::array();
+    for (const auto& circle : c.circles)
+      circles.push_back({{"loop", {{"min_vertex", circle.minVertex}, {"vertices", circle.nVertices}, {"length", circle.length}}},
+                         {"role", circle.role},
+                         {"center", {circle.center.x(), circle.center.y()}},
+                         {"radius", circle.radius},
+                         {"roundness", circle.roundness}});
+    j["circles"] = circles;
+    j["flow"] = {{"newton_steps", c.flow.newtonSteps},
+                 {"flips", c.flow.flips},
+                 {"final_curvature_error", c.flow.finalCurvatureError},
+                 {"max_gauss_bonnet_error", c.flow.maxGaussBonnetError},
+                 {"seconds", c.flow.seconds},
+                 {"step_seconds", c.flow.stepSeconds}};
+    solver = {{"symbolic_analyses", c.flow.symbolicAnalyses}};
   } else {
     const auto& a = *report.annulus;
     j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
@@ -151,10 +175,25 @@ void run(const ModuleArgs& args) {
   if (report.quadrilateral)
     std::cout << "quadrilateral module h = " << report.module << "  (corners " << report.corners[0] << ","
               << report.corners[1] << "," << report.corners[2] << "," << report.corners[3] << ")\n";
-  else
+  else if (report.annulus)
     std::cout << "annulus module r = " << report.module << "\n";
-  std::cout << "rigorous bounds [" << report.bounds.lo << ", " << report.bounds.hi << "]  (relative width "
-            << std::setprecision(3) << report.bounds.width() / report.module << ")\n";
+  if (report.hasBounds) {
+    std::cout << "rigorous bounds [" << report.bounds.lo << ", " << report.bounds.hi << "]  (relative width "
+              << std::setprecision(3) << report.bounds.width() / report.module << ")\n";
+  } else {
+    const auto& c = *report.circleDomain;
+    std::cout << "circle domain, " << c.circles.size() << " circles (" << c.flow.newtonSteps << " Newton steps, "
+              << "curvature error " << std::setprecision(2) << c.flow.finalCurvatureError << ")\n"
+              << std::setprecision(8);
+    for (const auto& circle : c.circles)
+      std::cout << "  " << std::setw(10) << std::left << circle.role << std::right << " loop min_vertex "
+                << circle.minVertex << ": center (" << circle.center.x() << ", " << circle.center.y()
+                << ") radius " << circle.radius << "  roundness " << std::setprecision(2) << circle.roundness
+                << std::setprecision(8) << "\n";
+    std::cout << "invariants:";
+    for (double x : report.invariants) std::cout << " " << x;
+    std::cout << "\n";
+  }
   std::cout << "time " << std::setprecision(3) << secondsSince(t0) << " s\n";
   for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
 }
@@ -162,7 +201,8 @@ void run(const ModuleArgs& args) {
 }  // namespace
 
 void registerModuleCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("module", "Conformal module of a disk with four corners or of an annulus");
+  auto* cmd = app.add_subcommand(
+      "module", "Conformal invariants: quadrilateral (disk + 4 corners), annulus (2 loops), circle domain (3+ loops)");
   auto args = std::make_shared<ModuleArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   cmd->add_option("--corners", args->corners,
@@ -178,6 +218,14 @@ void registerModuleCommand(CLI::App& app) {
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
   cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
   cmd->add_option("--cut-vertex", args->cutVertex, "annulus: outer-loop vertex id where the cut path starts");
+  cmd->add_option("--outer-vertex", args->outerVertex,
+                  "circle domain: a vertex on the loop that becomes the unit circle (default: the longest loop)");
+  cmd->add_option("--concentric-vertex", args->concentricVertex,
+                  "circle domain: a vertex on the loop made concentric (default: largest concentric radius)");
+  cmd->add_option("--axis-vertex", args->axisVertex,
+                  "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
+  cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
+                  "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
   cmd->callback([args] { run(*args); });
 }
 

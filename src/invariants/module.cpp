@@ -1,6 +1,7 @@
 #include "conformod/invariants/module.h"
 
 #include <chrono>
+#include <limits>
 
 #include "conformod/errors.h"
 
@@ -15,6 +16,12 @@ std::string toString(ModuleKind kind) {
   return "unknown";
 }
 
+const PlanarMap& ModuleReport::map() const {
+  if (quadrilateral) return quadrilateral->map;
+  if (annulus) return annulus->map;
+  return circleDomain->map;
+}
+
 ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
   ModuleReport report;
@@ -26,6 +33,11 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
     throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
   if (topo.genus != 0)
     throw TopologyError("mesh has genus " + std::to_string(topo.genus) + "; conformal modules need a genus-0 surface");
+
+  if (topo.topologyClass != TopologyClass::MultiplyConnected &&
+      (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
+    throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to surfaces with 3 or more "
+                              "boundary loops; this mesh has " + std::to_string(topo.loops.size()));
 
   switch (topo.topologyClass) {
     case TopologyClass::Disk: {
@@ -63,14 +75,30 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       report.annulus = std::move(a);
       break;
     }
-    case TopologyClass::MultiplyConnected:
-      throw TopologyError("mesh has " + std::to_string(topo.loops.size()) +
-                          " boundary loops; circle-domain invariants are not available in this build");
+    case TopologyClass::MultiplyConnected: {
+      if (request.corners)
+        throw InvalidRequestError("--corners applies to disks only; this mesh has " +
+                                  std::to_string(topo.loops.size()) + " boundary loops");
+      report.kind = ModuleKind::CircleDomain;
+      CircleDomainOptions opt;
+      opt.curvatureTolerance = request.curvatureTolerance;
+      auto internal = [&mesh](long long id) { return id >= 0 ? mesh.internalFromInput(id) : -1; };
+      opt.outerVertex = internal(request.outerVertex);
+      opt.concentricVertex = internal(request.concentricVertex);
+      opt.axisVertex = internal(request.axisVertex);
+      auto c = computeCircleDomain(mesh, conn, opt);
+      report.module = c.module;
+      report.hasBounds = false;
+      report.bounds = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+      report.invariants = c.invariants;
+      report.circleDomain = std::move(c);
+      break;
+    }
     case TopologyClass::Closed:
     case TopologyClass::Unsupported:
       throw TopologyError("unsupported topology");
   }
-  report.invariants = {report.module};
+  if (report.kind != ModuleKind::CircleDomain) report.invariants = {report.module};
   report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

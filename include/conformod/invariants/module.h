@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "conformod/invariants/annulus.h"
+#include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/quadrilateral.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
@@ -23,6 +24,12 @@ struct ModuleRequest {
   double refineTolerance = 0;   ///< see QuadrilateralOptions / AnnulusOptions
   int maxVertices = 3'000'000;
   long long cutStartVertex = -1;  ///< annulus: input id on the outer loop where the cut starts (-1: shortest cut)
+  /// Circle domains (>= 3 loops), input ids, -1 for the default rule (circle_domain.h): a vertex on the loop
+  /// to map to the unit circle, on the loop to make concentric, on the loop whose centre goes on +i·R.
+  long long outerVertex = -1;
+  long long concentricVertex = -1;
+  long long axisVertex = -1;
+  double curvatureTolerance = 1e-10;  ///< circle domains: Newton stops at max |K − K*| below this
 };
 
 enum class ModuleKind { Quadrilateral, Annulus, CircleDomain };
@@ -32,14 +39,21 @@ std::string toString(ModuleKind kind);
 struct ModuleReport {
   ModuleKind kind = ModuleKind::Quadrilateral;
   TopologyInfo topology;
-  double module = 0;            ///< quadrilateral h, annulus r
-  Interval bounds;              ///< rigorous bracket of module for the piecewise-linear surface
-  std::vector<double> invariants;  ///< quadrilateral [h], annulus [r]
+  double module = 0;            ///< quadrilateral h, annulus r, circle domain r1
+  /// Rigorous bracket of module for the piecewise-linear surface (quadrilateral, annulus); for circle domains
+  /// there is none (hasBounds false, bounds NaN): their quality figures are the circles' roundness.
+  Interval bounds;
+  bool hasBounds = true;
+  std::vector<double> invariants;  ///< quadrilateral [h], annulus [r], circle domain r1, c2, r2, c3x, c3y, r3, ...
   std::array<long long, 4> corners{};  ///< quadrilateral corners as input ids
   std::optional<QuadrilateralResult> quadrilateral;
   std::optional<AnnulusResult> annulus;
+  std::optional<CircleDomainResult> circleDomain;
   std::vector<std::string> warnings;
   double solveSeconds = 0;
+
+  /// The planar image of whichever method ran.
+  const PlanarMap& map() const;
 };
 
 /// \throw TopologyError for closed, higher-genus or multi-component meshes and other unsupported topologies;
