@@ -3,7 +3,9 @@ file(GLOB CONFORMOD_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(src ${CONFORMOD_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE conformod benchmark::benchmark)
+  # CHOLMOD directly: bench_solver's stock baseline uses Eigen's CHOLMOD wrapper without conformod's set-up.
+  target_link_libraries(${name} PRIVATE conformod benchmark::benchmark CHOLMOD::CHOLMOD nlohmann_json::nlohmann_json)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE
     CONFORMOD_MESH_DIR="${CONFORMOD_MESH_DIR}" CONFORMOD_CLI_PATH="$<TARGET_FILE:conformod_cli>")
 endforeach()

@@ -2,42 +2,157 @@
 
 #include <Eigen/CholmodSupport>
 #include <chrono>
+#include <cstdint>
+#include <cstdlib>
 #include <dlfcn.h>
 #include <mutex>
+#include <string>
+#include <sys/mman.h>
 
 #include "conformod/errors.h"
 
+// Why CHOLMOD's OpenMP regions run inline.
+// Debian's CHOLMOD 3.0.14 wraps each supernode step (clear, scatter map, copy A, assemble each descendant's
+// update) in `#pragma omp parallel for num_threads(4) if (size > 64..1024)`. Thread counts cannot fix that:
+// the num_threads clause overrides omp_set_num_threads / OMP_NUM_THREADS, and a region that runs on one
+// thread (its `if` false, OMP_THREAD_LIMIT=1, max-active-levels 0) still costs a libgomp team set-up and a
+// futex syscall. A 133K-vertex mesh has ~18K supernodes and ~146K regions per factorization: ~1.2 µs each
+// on a 2-core VM plus ~40 µs for each 4-thread region, about twice the BLAS work itself (bench/RESULTS.md).
+// So while a SparseCholesky is inside CHOLMOD on this thread, GOMP_parallel below runs the region body
+// directly: a team of one, which is exact because CHOLMOD's outlined bodies only call omp_get_num_threads
+// and omp_get_thread_num. Everything else (the user's OpenMP code, CHOLMOD called by others, or from inside
+// a user's parallel region) goes to libgomp unchanged. If libcholmod resolved GOMP_parallel elsewhere the
+// stats show inlinedOpenMPRegions == 0 and the solver is merely slower.
+//
+// Why large SuiteSparse blocks get a huge-page hint.
+// On the benchmark VM the first touch of fresh anonymous memory costs ~13 µs per 4 KiB page: the first
+// factorization of a 133K-vertex mesh (64 MB, 16K page faults) took 290 ms against 80 ms for refactoring the
+// same matrix. SuiteSparse allocates through the hooks in SuiteSparse_config; while they are still the C
+// library's malloc/calloc, blocks of 4 MiB and more get madvise(MADV_HUGEPAGE) (THP "madvise" mode is Debian's
+// default): the same memory released by the same free(), faulted 2 MiB at a time (first factorization 120 ms).
+
 namespace conformod {
 namespace {
+
+using GompParallelFn = void (*)(void (*)(void*), void*, unsigned, unsigned);
+using OmpIntFn = int (*)();
+
+struct OpenMPRuntime {
+  GompParallelFn parallel = nullptr;
+  OmpIntFn numThreads = nullptr;
+};
+
+const OpenMPRuntime& openMPRuntime() {
+  static const OpenMPRuntime runtime = [] {
+    OpenMPRuntime r;
+    // RTLD_NEXT: the definition after this one (libgomp), also when conformod lives in an RTLD_LOCAL module.
+    r.parallel = reinterpret_cast<GompParallelFn>(dlvsym(RTLD_NEXT, "GOMP_parallel", "GOMP_4.0"));
+    if (!r.parallel) r.parallel = reinterpret_cast<GompParallelFn>(dlsym(RTLD_NEXT, "GOMP_parallel"));
+    r.numThreads = reinterpret_cast<OmpIntFn>(dlsym(RTLD_NEXT, "omp_get_num_threads"));
+    return r;
+  }();
+  return runtime;
+}
+
+thread_local int inlineDepth = 0;
+thread_local long long inlinedRegions = 0;
+
+/// Marks the calling thread as inside CHOLMOD for the lifetime of the scope; counts the regions inlined.
+class InlineOpenMPScope {
+ public:
+  InlineOpenMPScope(bool enabled, FactorizationStats& stats) : enabled_(enabled), stats_(stats) {
+    if (enabled_) ++inlineDepth, regionsBefore_ = inlinedRegions;
+  }
+  ~InlineOpenMPScope() {
+    if (enabled_) --inlineDepth, stats_.inlinedOpenMPRegions += inlinedRegions - regionsBefore_;
+  }
+  InlineOpenMPScope(const InlineOpenMPScope&) = delete;
+  InlineOpenMPScope& operator=(const InlineOpenMPScope&) = delete;
+
+ private:
+  bool enabled_;
+  FactorizationStats& stats_;
+  long long regionsBefore_ = 0;
+};
+
+constexpr std::uintptr_t kHugePage = std::uintptr_t(2) << 20;
+
+void* withHugePageHint(void* p, std::size_t bytes) {
+  if (p && bytes >= 2 * kHugePage) {
+    const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) & ~(kHugePage - 1);
+    const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHugePage - 1);
+    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint: errors ignored
+  }
+  return p;
+}
+void* mallocHuge(std::size_t bytes) { return withHugePageHint(std::malloc(bytes), bytes); }
+void* callocHuge(std::size_t count, std::size_t size) {
+  void* p = std::calloc(count, size);
+  return p ? withHugePageHint(p, count * size) : nullptr;  // calloc succeeded, so count * size did not overflow
+}
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
+}  // namespace conformod
+
+/// libgomp's entry point for `#pragma omp parallel` (GCC >= 4.9 ABI), interposed; see the comment at the top.
+extern "C" __attribute__((visibility("default"))) void GOMP_parallel(void (*fn)(void*), void* data,
+                                                                     unsigned numThreads, unsigned flags) {
+  using namespace conformod;
+  const OpenMPRuntime& omp = openMPRuntime();
+  const bool outsideTeam = !omp.numThreads || omp.numThreads() == 1;
+  if ((inlineDepth > 0 && outsideTeam) || !omp.parallel) {
+    ++inlinedRegions;
+    fn(data);
+    return;
+  }
+  omp.parallel(fn, data, numThreads, flags);
+}
+
+namespace conformod {
 
 void configureSolverThreads() {
   static std::once_flag once;
   std::call_once(once, [] {
-    // Looked up at run time: the BLAS behind libblas.so.3 is chosen by Debian's alternatives system.
-    using SetThreads = void (*)(int);
-    if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
-    if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "omp_set_num_threads"))) f(1);
+    (void)openMPRuntime();
+    if (SuiteSparse_config.malloc_func == &std::malloc && SuiteSparse_config.calloc_func == &std::calloc) {
+      SuiteSparse_config.malloc_func = &mallocHuge;
+      SuiteSparse_config.calloc_func = &callocHuge;
+    }
   });
 }
 
 struct SparseCholesky::Impl {
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
   bool analyzed = false;
+  bool factorized = false;
 };
 
-SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {
+SparseCholesky::SparseCholesky() : SparseCholesky(CholeskyOptions{}) {}
+
+SparseCholesky::SparseCholesky(const CholeskyOptions& options)
+    : impl_(std::make_unique<Impl>()), options_(options) {
   configureSolverThreads();
-  // AMD only: METIS/NESDIS orderings cost more than they save at these sizes.
   auto& c = impl_->llt.cholmod();
-  c.nmethods = 1;
-  c.method[0].ordering = CHOLMOD_AMD;
+  switch (options_.ordering) {
+    case FillOrdering::Amd:
+      c.nmethods = 1;
+      c.method[0].ordering = CHOLMOD_AMD;
+      break;
+    case FillOrdering::Metis:
+      c.nmethods = 1;
+      c.method[0].ordering = CHOLMOD_METIS;
+      break;
+    case FillOrdering::CholmodDefault:
+      break;
+  }
   c.postorder = 1;
+  if (!options_.supernodal) c.supernodal = CHOLMOD_SIMPLICIAL;
+  c.print = 0;  // CHOLMOD would printf "not positive definite" warnings; errors come back as exceptions
+
 }
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
@@ -45,9 +160,19 @@ SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
 
 bool SparseCholesky::analyzed() const { return impl_->analyzed; }
 
+void SparseCholesky::requireFactorized(Eigen::Index rows) const {
+  if (!impl_->factorized) throw InvalidRequestError("sparse Cholesky: solve called without a successful factorization");
+  if (rows != impl_->llt.rows())
+    throw InvalidRequestError("sparse Cholesky: right-hand side has " + std::to_string(rows) + " rows, matrix has " +
+                              std::to_string(impl_->llt.rows()));
+}
+
 void SparseCholesky::analyzePattern(const Eigen::SparseMatrix<double>& A) {
   const auto t0 = std::chrono::steady_clock::now();
-  impl_->llt.analyzePattern(A);
+  {
+    InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    impl_->llt.analyzePattern(A);
+  }
   if (impl_->llt.info() != Eigen::Success) throw NumericalError("sparse Cholesky: symbolic analysis failed");
   impl_->analyzed = true;
   stats_.analyzeSeconds += secondsSince(t0);
@@ -57,16 +182,25 @@ void SparseCholesky::analyzePattern(const Eigen::SparseMatrix<double>& A) {
 void SparseCholesky::factorize(const Eigen::SparseMatrix<double>& A) {
   if (!impl_->analyzed) analyzePattern(A);
   const auto t0 = std::chrono::steady_clock::now();
-  impl_->llt.factorize(A);
-  if (impl_->llt.info() != Eigen::Success)
+  {
+    InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    impl_->llt.factorize(A);
+  }
+  impl_->factorized = impl_->llt.info() == Eigen::Success;
+  if (!impl_->factorized)
     throw NumericalError("sparse Cholesky: matrix is not positive definite (degenerate or inverted triangles?)");
   stats_.factorSeconds += secondsSince(t0);
   ++stats_.factorCount;
 }
 
 Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) {
+  requireFactorized(b.size());
   const auto t0 = std::chrono::steady_clock::now();
-  Eigen::VectorXd x = impl_->llt.solve(b);
+  Eigen::VectorXd x;
+  {
+    InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    x = impl_->llt.solve(b);
+  }
   if (impl_->llt.info() != Eigen::Success || !x.allFinite())
     throw NumericalError("sparse Cholesky: solve produced non-finite values");
   stats_.solveSeconds += secondsSince(t0);
@@ -75,8 +209,13 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) {
 }
 
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& B) {
+  requireFactorized(B.rows());
   const auto t0 = std::chrono::steady_clock::now();
-  Eigen::MatrixXd X = impl_->llt.solve(B);
+  Eigen::MatrixXd X;
+  {
+    InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    X = impl_->llt.solve(B);
+  }
   if (impl_->llt.info() != Eigen::Success || !X.allFinite())
     throw NumericalError("sparse Cholesky: solve produced non-finite values");
   stats_.solveSeconds += secondsSince(t0);

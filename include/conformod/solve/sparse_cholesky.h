@@ -17,15 +17,37 @@ struct FactorizationStats {
   int analyzeCount = 0;
   int factorCount = 0;
   int solveCount = 0;
+  /// CHOLMOD OpenMP regions run on the calling thread (CholeskyOptions::inlineOpenMP). 0 after a supernodal
+  /// factorization means the fast path is not active in this process (see sparse_cholesky.cpp).
+  long long inlinedOpenMPRegions = 0;
 };
 
-/// Puts CHOLMOD's BLAS (OpenBLAS) and OpenMP on the calling thread: on small machines their thread
-/// start-up costs more than it saves for the matrix sizes met here. Idempotent; called by SparseCholesky.
+/// Fill-reducing ordering of the symbolic analysis.
+enum class FillOrdering {
+  Amd,            ///< approximate minimum degree: the fastest analysis; on meshes ~10% more fill than METIS
+  Metis,          ///< nested dissection (METIS): less fill, but ~10x the analysis time at 100K+ vertices
+  CholmodDefault, ///< CHOLMOD's choice: AMD, then also METIS when AMD's fill looks poor
+};
+
+struct CholeskyOptions {
+  FillOrdering ordering = FillOrdering::Amd;
+  bool supernodal = true;   ///< false: CHOLMOD's simplicial factorization (no BLAS, no OpenMP); slower here
+  /// Run CHOLMOD's OpenMP parallel regions inline on the calling thread while this solver is inside CHOLMOD
+  /// (about 3x faster factorization on small machines; details in sparse_cholesky.cpp). false: libgomp as stock.
+  bool inlineOpenMP = true;
+};
+
+/// One-time set-up of the solver's fast path, idempotent and thread-safe; called by every SparseCholesky.
+/// Resolves the OpenMP entry points behind CholeskyOptions::inlineOpenMP. Sets no thread counts and no
+/// environment variables. The one process-wide change: if SuiteSparse's allocation hooks (SuiteSparse_config)
+/// are still the C library's malloc/calloc, they are replaced by ones that also ask for transparent huge pages on
+/// blocks of 4 MiB or more (same memory, released by the same free). See sparse_cholesky.cpp for the why.
 void configureSolverThreads();
 
 class SparseCholesky {
  public:
   SparseCholesky();
+  explicit SparseCholesky(const CholeskyOptions& options);
   ~SparseCholesky();
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
@@ -36,17 +58,23 @@ class SparseCholesky {
   /// Numeric factorization; A must have the analysed pattern. Analyses first if nothing was analysed.
   /// \throw NumericalError if A is not positive definite.
   void factorize(const Eigen::SparseMatrix<double>& A);
-  /// Solves A x = b with the last factorization. \throw NumericalError on non-finite results.
+  /// Solves A x = b with the last factorization (b: #n, or #n by k).
+  /// \throw InvalidRequestError without a successful factorization or if b has the wrong size;
+  /// \throw NumericalError on non-finite results.
   Eigen::VectorXd solve(const Eigen::VectorXd& b);
   Eigen::MatrixXd solve(const Eigen::MatrixXd& B);
 
   bool analyzed() const;
   const FactorizationStats& stats() const { return stats_; }
+  const CholeskyOptions& options() const { return options_; }
 
  private:
+  void requireFactorized(Eigen::Index rows) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   FactorizationStats stats_;
+  CholeskyOptions options_;
 };
 
 }  // namespace conformod

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Runs the benchmarks that `make bench` built (nothing is built here) and writes Google Benchmark JSON into
+# BUILD/bench/: bench_solver.json (solver phases on a grid Laplacian), bench_module.json (whole
+# `conformod module` processes on subdivided scans), plus RESULTS.md, a markdown summary of both.
+# Usage: scripts/run-bench.sh BUILD_DIR [--quick]   (--quick: first subdivision level only, fewer variants)
+set -euo pipefail
+build=${1:?usage: scripts/run-bench.sh BUILD_DIR [--quick]}
+quick=${2:-}
+out="$build/bench"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+for b in bench_solver bench_module; do
+  if [ ! -x "$out/$b" ]; then
+    echo "run-bench: $out/$b not built (configure with -DCONFORMOD_BUILD_BENCH=ON and run 'make bench')" >&2
+    exit 1
+  fi
+done
+read -r load _ < /proc/loadavg
+if awk -v l="$load" -v n="$(nproc)" 'BEGIN { exit !(l > n / 2) }'; then
+  echo "run-bench: load average $load on $(nproc) cores; timings will be noisy" >&2
+fi
+
+solver_filter='.*'
+module_levels='1,2'
+if [ "$quick" = "--quick" ]; then
+  solver_filter='grid/(library|stock_openmp|eigen_ldlt)/.*/365'
+  module_levels='1'
+fi
+"$out/bench_solver" --benchmark_filter="$solver_filter" \
+  --benchmark_out="$out/bench_solver.json" --benchmark_out_format=json
+"$out/bench_module" --work-dir="$out/meshes" --levels="$module_levels" \
+  --benchmark_out="$out/bench_module.json" --benchmark_out_format=json
+python3 "$here/../bench/summarize.py" "$out/bench_solver.json" "$out/bench_module.json" > "$out/RESULTS.md"
+echo "run-bench: wrote $out/bench_solver.json $out/bench_module.json $out/RESULTS.md" >&2
