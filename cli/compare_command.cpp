@@ -1,0 +1,127 @@
+// conformod compare A B: the distance between two surfaces' conformal invariants and an honest verdict on
+// whether they are conformally equivalent (yes / no / undecided from the rigorous brackets or roundness).
+
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "conformod/errors.h"
+#include "shape_commands.h"
+
+namespace conformod::cli {
+namespace {
+
+struct CompareArgs {
+  std::string a, b;
+  std::string corners, cornersA, cornersB;
+  std::string metric = "log";
+  double tolerance = 0.05;
+  double refineTo = 0;
+  bool json = false;
+};
+
+std::string invariantsText(const ShapeDescriptor& d) {
+  std::ostringstream s;
+  s << std::setprecision(10);
+  switch (d.kind) {
+    case ModuleKind::Quadrilateral: s << "quadrilateral h = " << d.invariants[0]; break;
+    case ModuleKind::Annulus: s << "annulus r = " << d.invariants[0]; break;
+    case ModuleKind::CircleDomain: {
+      s << "circle domain (" << d.loopCount << " loops) [";
+      for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];
+      s << "]";
+      break;
+    }
+  }
+  if (d.bounds) s << "  bracket [" << d.bounds->lo << ", " << d.bounds->hi << "]";
+  else s << std::setprecision(3) << "  roundness " << d.quality;
+  if (d.corners) s << "  corners " << cornerListToString(d.corners);
+  return s.str();
+}
+
+void run(const CompareArgs& args) {
+  if (!args.corners.empty() && (!args.cornersA.empty() || !args.cornersB.empty()))
+    throw UsageError("use either --corners (both meshes) or --corners-a / --corners-b");
+  if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  if (!(args.tolerance >= 0)) throw UsageError("--tolerance must be >= 0");
+  ComparisonOptions options;
+  options.metric = distanceMetricFromString(args.metric);
+  options.tolerance = args.tolerance;
+  const std::string ca = args.cornersA.empty() ? args.corners : args.cornersA;
+  const std::string cb = args.cornersB.empty() ? args.corners : args.cornersB;
+  const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "--corners-a");
+  const auto cornersB = cb.empty() ? std::nullopt : parseCornerList(cb, "--corners-b");
+
+  auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
+    try {
+      return describeFile(path, corners, args.refineTo);
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      const std::string msg = what.rfind(path, 0) == 0 ? what : path + ": " + what;
+      switch (e.kind()) {
+        case ErrorKind::Usage: throw UsageError(msg);
+        case ErrorKind::InvalidInput: throw InvalidInputError(msg);
+        case ErrorKind::Topology: throw TopologyError(msg);
+        case ErrorKind::Numerical: throw NumericalError(msg);
+      }
+      throw;
+    }
+  };
+  const IndexEntry ea = describeOne(args.a, cornersA);
+  const IndexEntry eb = describeOne(args.b, cornersB);
+  const ShapeComparison c = compareShapes(ea.descriptor, eb.descriptor, options);
+  const double otherDistance = shapeDistanceUnchecked(
+      ea.descriptor, eb.descriptor, options.metric == DistanceMetric::Log ? DistanceMetric::L2 : DistanceMetric::Log);
+
+  std::vector<std::string> warnings;
+  if (ea.descriptor.kind == ModuleKind::Quadrilateral && ca.empty())
+    warnings.push_back(args.a + ": no corners given: used --corners auto");
+  if (eb.descriptor.kind == ModuleKind::Quadrilateral && cb.empty())
+    warnings.push_back(args.b + ": no corners given: used --corners auto");
+
+  if (args.json) {
+    nlohmann::json j = comparisonJson(c);
+    j["a"] = {{"path", args.a}, {"content_hash", ea.contentHash}, {"descriptor", descriptorJson(ea.descriptor)}};
+    j["b"] = {{"path", args.b}, {"content_hash", eb.contentHash}, {"descriptor", descriptorJson(eb.descriptor)}};
+    j["class"] = ea.descriptor.classKey();
+    j["metric"] = toString(options.metric);
+    j["tolerance"] = options.tolerance;
+    j["distances"] = {{toString(options.metric), c.distance},
+                      {options.metric == DistanceMetric::Log ? "l2" : "log", otherDistance}};
+    j["same_content"] = ea.contentHash == eb.contentHash;
+    j["warnings"] = warnings;
+    printJson(j);
+  } else {
+    std::cout << "A: " << args.a << "  " << invariantsText(ea.descriptor) << "\n";
+    std::cout << "B: " << args.b << "  " << invariantsText(eb.descriptor) << "\n";
+    std::cout << std::setprecision(6) << "distance (" << toString(options.metric) << ") = " << c.distance
+              << "  range [" << c.distanceBounds.lo << ", " << c.distanceBounds.hi << "]   ("
+              << (options.metric == DistanceMetric::Log ? "l2" : "log") << " = " << otherDistance << ")\n";
+    std::cout << "conformally equivalent: " << toString(c.equivalent) << " (" << c.reason << ")\n";
+  }
+  for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
+}
+
+}  // namespace
+
+void registerCompareCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "compare", "Distance between two surfaces' conformal invariants and whether they are conformally equivalent");
+  auto args = std::make_shared<CompareArgs>();
+  cmd->add_option("A", args->a, "first mesh file")->required();
+  cmd->add_option("B", args->b, "second mesh file")->required();
+  cmd->add_option("--corners", args->corners, "quadrilateral corners P1,P2,P3,P4 (or 'auto') for both meshes");
+  cmd->add_option("--corners-a", args->cornersA, "corners of A (P1,P2,P3,P4 or 'auto')");
+  cmd->add_option("--corners-b", args->cornersB, "corners of B (P1,P2,P3,P4 or 'auto')");
+  cmd->add_option("--metric", args->metric,
+                  "'log' (default): |log m1 - log m2|, log on every radius; 'l2': the paper's Euclidean distance")
+      ->check(CLI::IsMember({"log", "l2"}));
+  cmd->add_option("--tolerance", args->tolerance,
+                  "largest hull of the two brackets (log scale, i.e. relative) still called equivalent (default 0.05)");
+  cmd->add_option("--refine-to", args->refineTo, "refine both brackets to this relative width first");
+  cmd->add_flag("--json", args->json, "print one JSON object on stdout");
+  cmd->callback([args] { run(*args); });
+}
+
+}  // namespace conformod::cli

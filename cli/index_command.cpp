@@ -1,0 +1,449 @@
+// conformod index ...: a persistent SQLite shape index over many meshes (add / query / classify / list / stats /
+// export / matrix). All storage and search is in the library (shape_index.h); this file parses, prints and
+// turns Ctrl-C into a clean stop (files in flight are committed, the rest are left for the next run).
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "conformod/errors.h"
+#include "conformod/mesh/polygon_soup.h"
+#include "conformod/shape/content_hash.h"
+#include "shape_commands.h"
+
+namespace conformod::cli {
+namespace {
+
+std::atomic<bool> gInterrupted{false};
+extern "C" void onInterrupt(int) {
+  gInterrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C stops at once (committed rows are safe either way)
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string number(double x) {
+  if (!std::isfinite(x)) return "";
+  std::ostringstream s;
+  s << std::setprecision(17) << x;
+  return s.str();
+}
+
+std::string joinNumbers(const std::vector<double>& v, const char* sep = " ") {
+  std::string out;
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + number(v[i]);
+  return out;
+}
+
+std::string shortNumbers(const std::vector<double>& v) {
+  std::ostringstream s;
+  s << std::setprecision(7);
+  for (std::size_t i = 0; i < v.size(); ++i) s << (i ? "," : "") << v[i];
+  return s.str();
+}
+
+void writeOutput(const std::string& path, const std::string& text) {
+  if (path == "-") std::cout << text;
+  else writeFileAtomically(path, text);
+}
+
+/// --class "quadrilateral", "annulus", "circle_domain" or "circle_domain/4".
+void applyClassFilter(const std::string& text, EntryFilter& f) {
+  if (text.empty()) return;
+  const auto slash = text.find('/');
+  try {
+    f.kind = moduleKindFromString(text.substr(0, slash));
+    if (slash != std::string::npos) f.loops = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw UsageError("--class takes quadrilateral, annulus, circle_domain or circle_domain/N, not '" + text + "'");
+  }
+}
+
+std::vector<long long> parseIds(const std::string& text) {
+  std::vector<long long> ids;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    try {
+      std::size_t used = 0;
+      ids.push_back(std::stoll(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError("--ids: '" + item + "' is not an entry id");
+    }
+  }
+  return ids;
+}
+
+// ---- add ------------------------------------------------------------------------------------------------------
+
+struct AddArgs {
+  std::string db;
+  std::vector<std::string> meshes;
+  std::string cornersFile;
+  std::string label;
+  bool hasLabel = false;
+  int jobs = 1;
+  double refineTo = 0;
+  int maxVertices = 3'000'000;
+  bool json = false;
+};
+
+void runAdd(AddArgs& args, CLI::Option* labelOption) {
+  args.hasLabel = labelOption->count() > 0;
+  if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  CornersFile corners;
+  if (!args.cornersFile.empty()) corners = CornersFile::read(args.cornersFile);
+  const bool tty = isatty(STDERR_FILENO);
+  IndexAddSummary summary;
+  {  // the index is closed before a possible exit(130) below
+    ShapeIndex index(args.db);
+    IndexAddOptions options;
+    options.jobs = args.jobs;
+    if (args.hasLabel) options.label = args.label;
+    options.cornersFile = args.cornersFile.empty() ? nullptr : &corners;
+    options.refineTolerance = args.refineTo;
+    options.maxVertices = args.maxVertices;
+    options.cancel = &gInterrupted;
+    options.progress = [&](const IndexProgress& p) {
+      if (p.last->status == AddStatus::Failed)
+        std::cerr << (tty ? "\r\033[K" : "") << "conformod: warning: " << p.last->message
+                  << " (recorded as an error row)\n";
+      if (tty)
+        std::cerr << "\r\033[K[" << p.done << "/" << p.total << "] " << toString(p.last->status) << "  " << p.last->path
+                  << std::flush;
+    };
+    gInterrupted = false;
+    std::signal(SIGINT, onInterrupt);
+    std::signal(SIGTERM, onInterrupt);
+    summary = index.add(args.meshes, options);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  if (tty) std::cerr << "\r\033[K" << std::flush;
+
+  if (args.json) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& o : summary.outcomes)
+      files.push_back({{"path", o.path}, {"status", toString(o.status)}, {"id", o.id}, {"message", o.message},
+                       {"seconds", o.seconds}});
+    printJson({{"files", files},
+               {"added", summary.added},
+               {"updated", summary.updated},
+               {"unchanged", summary.unchanged},
+               {"relabelled", summary.relabelled},
+               {"failed", summary.failed},
+               {"cancelled", summary.cancelled},
+               {"jobs", args.jobs},
+               {"seconds", summary.seconds}});
+  } else {
+    std::cout << std::setprecision(3) << "indexed " << summary.outcomes.size() << " of " << args.meshes.size()
+              << " files in " << summary.seconds << " s (jobs " << args.jobs << "): " << summary.added << " added, "
+              << summary.updated << " updated, " << summary.unchanged << " unchanged, " << summary.relabelled
+              << " relabelled, " << summary.failed << " failed\n";
+  }
+  if (summary.cancelled) {
+    std::cerr << "conformod: error: interrupted: " << summary.outcomes.size() << " of " << args.meshes.size()
+              << " files indexed and committed; run the same command again to resume" << std::endl;
+    std::exit(130);
+  }
+}
+
+// ---- query / classify ----------------------------------------------------------------------------------------
+
+struct QueryArgs {
+  std::string db, mesh, corners, metric = "log";
+  int k = 5;
+  double tolerance = 0.05;
+  double refineTo = 0;
+  bool json = false;
+  bool includeSelf = false;
+};
+
+/// The query's entry: reused from the index when this content and request are already there.
+IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
+  const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "--corners");
+  const std::string request = indexRequestKey(corners, args.refineTo);
+  const ContentHash h = hashFile(args.mesh);
+  if (auto e = index.find(h.hex(), request); e && e->ok) {
+    *fromIndex = true;
+    return *e;
+  }
+  *fromIndex = false;
+  return describeFile(args.mesh, corners, args.refineTo);
+}
+
+nlohmann::json neighbourJson(const Neighbour& n, int rank) {
+  nlohmann::json j = comparisonJson(n.comparison);
+  j["rank"] = rank;
+  j["id"] = n.entry.id;
+  j["label"] = n.entry.label;
+  j["path"] = n.entry.path;
+  j["invariants"] = n.entry.descriptor.invariants;
+  const auto& b = n.entry.descriptor.bounds;
+  j["bounds"] = b ? nlohmann::json{b->lo, b->hi} : nlohmann::json();
+  return j;
+}
+
+void printNeighbours(const std::vector<Neighbour>& ns) {
+  std::cout << std::left << std::setw(5) << "rank" << std::setw(14) << "distance" << std::setw(11) << "equivalent"
+            << std::setw(7) << "id" << std::setw(14) << "label" << std::setw(28) << "invariants"
+            << "path\n";
+  int rank = 1;
+  for (const auto& n : ns) {
+    std::ostringstream d;
+    d << std::setprecision(6) << n.distance;
+    std::cout << std::left << std::setw(5) << rank++ << std::setw(14) << d.str() << std::setw(11)
+              << toString(n.comparison.equivalent) << std::setw(7) << n.entry.id << std::setw(14)
+              << (n.entry.label.empty() ? "-" : n.entry.label) << std::setw(28)
+              << shortNumbers(n.entry.descriptor.invariants) << n.entry.path << "\n";
+  }
+}
+
+ComparisonOptions comparisonOptions(const QueryArgs& args) {
+  ComparisonOptions o;
+  o.metric = distanceMetricFromString(args.metric);
+  o.tolerance = args.tolerance;
+  return o;
+}
+
+void runQuery(const QueryArgs& args) {
+  ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
+  bool fromIndex = false;
+  const IndexEntry q = queryEntry(index, args, &fromIndex);
+  const ComparisonOptions options = comparisonOptions(args);
+  const auto t0 = Clock::now();
+  const auto ns = index.nearest(q.descriptor, args.k, options);
+  const double seconds = secondsSince(t0);
+  if (args.json) {
+    nlohmann::json list = nlohmann::json::array();
+    int rank = 1;
+    for (const auto& n : ns) list.push_back(neighbourJson(n, rank++));
+    printJson({{"query", {{"path", args.mesh}, {"content_hash", q.contentHash}, {"in_index", fromIndex},
+                          {"descriptor", descriptorJson(q.descriptor)}}},
+               {"metric", toString(options.metric)},
+               {"k", args.k},
+               {"neighbours", list},
+               {"search_s", seconds}});
+    return;
+  }
+  std::cout << "query: " << args.mesh << "  " << q.descriptor.classKey() << "  invariants "
+            << shortNumbers(q.descriptor.invariants) << (fromIndex ? "  (descriptor from the index)" : "") << "\n";
+  if (ns.empty()) std::cout << "no indexed entries of class " << q.descriptor.classKey() << "\n";
+  else printNeighbours(ns);
+}
+
+void runClassify(const QueryArgs& args) {
+  ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
+  bool fromIndex = false;
+  const IndexEntry q = queryEntry(index, args, &fromIndex);
+  const ComparisonOptions options = comparisonOptions(args);
+  const Classification c = index.classify(q.descriptor, args.k, options, args.includeSelf ? "" : q.contentHash);
+  if (args.json) {
+    nlohmann::json list = nlohmann::json::array();
+    int rank = 1;
+    for (const auto& n : c.neighbours) list.push_back(neighbourJson(n, rank++));
+    printJson({{"query", {{"path", args.mesh}, {"content_hash", q.contentHash}, {"descriptor", descriptorJson(q.descriptor)}}},
+               {"label", c.label},
+               {"votes", c.votes},
+               {"k", args.k},
+               {"tally", c.tally},
+               {"metric", toString(options.metric)},
+               {"neighbours", list}});
+    return;
+  }
+  std::cout << "label: " << c.label << "  (" << c.votes << " of " << c.neighbours.size()
+            << " nearest labelled neighbours)\n";
+  printNeighbours(c.neighbours);
+}
+
+// ---- list / stats / export / matrix ----------------------------------------------------------------------------
+
+struct ListArgs {
+  std::string db, label, cls, csv, ids, metric = "log";
+  bool json = false;
+};
+
+EntryFilter filterOf(const ListArgs& args) {
+  EntryFilter f;
+  if (!args.label.empty()) f.label = args.label;
+  applyClassFilter(args.cls, f);
+  if (!args.ids.empty()) f.ids = parseIds(args.ids);
+  return f;
+}
+
+void runList(const ListArgs& args) {
+  ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
+  const auto es = index.entries(filterOf(args));
+  if (args.json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& e : es) list.push_back(entryJson(e));
+    printJson({{"entries", list}});
+    return;
+  }
+  for (const auto& e : es) {
+    std::cout << std::left << std::setw(6) << e.id << std::setw(7) << (e.ok ? "ok" : "error") << std::setw(18)
+              << (e.ok ? e.descriptor.classKey() : e.errorKind) << std::setw(14) << (e.label.empty() ? "-" : e.label)
+              << std::setw(28) << (e.ok ? shortNumbers(e.descriptor.invariants) : std::string("-")) << e.path;
+    if (e.request != "corners=auto") std::cout << "  [" << e.request << "]";
+    if (!e.ok) std::cout << "  (" << e.errorMessage << ")";
+    std::cout << "\n";
+  }
+}
+
+void runStats(const ListArgs& args) {
+  ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
+  const IndexStats s = index.stats();
+  if (args.json) {
+    printJson({{"entries", s.entries}, {"ok", s.ok}, {"errors", s.errors}, {"labelled", s.labelled},
+               {"by_class", s.byClass}, {"by_label", s.byLabel}, {"by_error_kind", s.byErrorKind},
+               {"by_version", s.byVersion}, {"compute_s", s.computeSeconds}});
+    return;
+  }
+  std::cout << std::setprecision(4) << args.db << ": " << s.entries << " entries (" << s.ok << " ok, " << s.errors
+            << " errors, " << s.labelled << " labelled), " << s.computeSeconds << " s of computation\n";
+  for (const auto& [k, v] : s.byClass) std::cout << "  class " << k << ": " << v << "\n";
+  for (const auto& [k, v] : s.byLabel) std::cout << "  label " << k << ": " << v << "\n";
+  for (const auto& [k, v] : s.byErrorKind) std::cout << "  error " << k << ": " << v << "\n";
+  for (const auto& [k, v] : s.byVersion) std::cout << "  version " << k << ": " << v << "\n";
+}
+
+void runExport(const ListArgs& args) {
+  ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
+  std::ostringstream out;
+  out << "id,path,content_hash,bytes,request,label,status,error_kind,error_message,class,loops,module,bounds_lo,"
+         "bounds_hi,invariants,uncertainty,quality,labelling,vertices,faces,read_s,solve_s,total_s,version,added_at\n";
+  for (const auto& e : index.entries(filterOf(args))) {
+    const ShapeDescriptor& d = e.descriptor;
+    out << e.id << "," << csvField(e.path) << "," << e.contentHash << "," << e.fileBytes << "," << csvField(e.request)
+        << "," << csvField(e.label) << "," << (e.ok ? "ok" : "error") << "," << e.errorKind << ","
+        << csvField(e.errorMessage) << ",";
+    if (e.ok)
+      out << toString(d.kind) << "," << d.loopCount << "," << number(d.invariants[0]) << ","
+          << (d.bounds ? number(d.bounds->lo) : "") << "," << (d.bounds ? number(d.bounds->hi) : "") << ","
+          << joinNumbers(d.invariants) << "," << joinNumbers(d.uncertainty) << "," << number(d.quality) << ","
+          << csvField(labellingToJson(d)) << ",";
+    else
+      out << ",,,,,,,,,";
+    out << e.vertices << "," << e.faces << "," << number(e.readSeconds) << "," << number(e.solveSeconds) << ","
+        << number(e.totalSeconds) << "," << csvField(e.version) << "," << e.addedAt << "\n";
+  }
+  writeOutput(args.csv, out.str());
+}
+
+void runMatrix(const ListArgs& args) {
+  ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
+  const DistanceMatrix m = index.matrix(filterOf(args), distanceMetricFromString(args.metric));
+  std::ostringstream out;
+  out << "id,label,path";
+  for (const auto& e : m.entries) out << "," << e.id;
+  out << "\n";
+  bool mixed = false;
+  for (std::size_t i = 0; i < m.entries.size(); ++i) {
+    out << m.entries[i].id << "," << csvField(m.entries[i].label) << "," << csvField(m.entries[i].path);
+    for (std::size_t j = 0; j < m.entries.size(); ++j) {
+      const double d = m.at(i, j);
+      mixed |= std::isnan(d);
+      out << "," << number(d);
+    }
+    out << "\n";
+  }
+  writeOutput(args.csv, out.str());
+  if (mixed)
+    std::cerr << "conformod: warning: the selection mixes shape classes; distances between different classes are "
+                 "left empty (select one with --class)\n";
+}
+
+}  // namespace
+
+void registerIndexCommand(CLI::App& app) {
+  auto* index = app.add_subcommand("index", "Shape index (SQLite): add meshes, nearest neighbours, classification");
+  index->require_subcommand(1);
+
+  {
+    auto* cmd = index->add_subcommand("add", "Compute and store descriptors (parallel, resumable, keyed by content)");
+    auto args = std::make_shared<AddArgs>();
+    cmd->add_option("DB", args->db, "index file (created if missing)")->required();
+    cmd->add_option("MESH", args->meshes, "mesh files")->required();
+    cmd->add_option("--corners-file", args->cornersFile,
+                    "per-file quadrilateral corners: lines 'PATH-OR-BASENAME<TAB>p1,p2,p3,p4' (or 'auto'), # comments");
+    auto* label = cmd->add_option("--label", args->label, "label stored with every file of this batch");
+    cmd->add_option("--jobs,-j", args->jobs, "worker threads (default 1)")->check(CLI::PositiveNumber);
+    cmd->add_option("--refine-to", args->refineTo, "refine every bracket to this relative width");
+    cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+    cmd->add_flag("--json", args->json, "print the per-file outcomes as JSON");
+    cmd->callback([args, label] { runAdd(*args, label); });
+  }
+  auto addQueryOptions = [](CLI::App* cmd, const std::shared_ptr<QueryArgs>& args) {
+    cmd->add_option("DB", args->db, "index file")->required();
+    cmd->add_option("MESH", args->mesh, "query mesh file")->required();
+    cmd->add_option("-k", args->k, "neighbours (default 5)")->check(CLI::PositiveNumber);
+    cmd->add_option("--corners", args->corners, "quadrilateral corners of the query (P1,P2,P3,P4 or 'auto')");
+    cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
+    cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
+    cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
+    cmd->add_flag("--json", args->json, "print one JSON object on stdout");
+  };
+  {
+    auto* cmd = index->add_subcommand("query", "Nearest neighbours of a mesh by descriptor distance");
+    auto args = std::make_shared<QueryArgs>();
+    addQueryOptions(cmd, args);
+    cmd->callback([args] { runQuery(*args); });
+  }
+  {
+    auto* cmd = index->add_subcommand("classify", "k-NN label vote among labelled entries of the same class");
+    auto args = std::make_shared<QueryArgs>();
+    addQueryOptions(cmd, args);
+    cmd->add_flag("--include-self", args->includeSelf,
+                  "let entries with the query's own content vote (left out by default)");
+    cmd->callback([args] { runClassify(*args); });
+  }
+  auto addFilterOptions = [](CLI::App* cmd, const std::shared_ptr<ListArgs>& args) {
+    cmd->add_option("DB", args->db, "index file")->required();
+    cmd->add_option("--label", args->label, "only entries with this label");
+    cmd->add_option("--class", args->cls, "only quadrilateral, annulus, circle_domain or circle_domain/N");
+    cmd->add_option("--ids", args->ids, "only these entry ids (comma-separated)");
+  };
+  {
+    auto* cmd = index->add_subcommand("list", "List entries");
+    auto args = std::make_shared<ListArgs>();
+    addFilterOptions(cmd, args);
+    cmd->add_flag("--json", args->json, "print JSON");
+    cmd->callback([args] { runList(*args); });
+  }
+  {
+    auto* cmd = index->add_subcommand("stats", "Counts by class, label, error kind and version");
+    auto args = std::make_shared<ListArgs>();
+    cmd->add_option("DB", args->db, "index file")->required();
+    cmd->add_flag("--json", args->json, "print JSON");
+    cmd->callback([args] { runStats(*args); });
+  }
+  {
+    auto* cmd = index->add_subcommand("export", "Export entries as CSV");
+    auto args = std::make_shared<ListArgs>();
+    addFilterOptions(cmd, args);
+    cmd->add_option("--csv", args->csv, "output CSV file ('-': stdout)")->required();
+    cmd->callback([args] { runExport(*args); });
+  }
+  {
+    auto* cmd = index->add_subcommand("matrix", "Pairwise distance matrix of a set of entries as CSV");
+    auto args = std::make_shared<ListArgs>();
+    addFilterOptions(cmd, args);
+    cmd->add_option("--csv", args->csv, "output CSV file ('-': stdout)")->required();
+    cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
+    cmd->callback([args] { runMatrix(*args); });
+  }
+}
+
+}  // namespace conformod::cli

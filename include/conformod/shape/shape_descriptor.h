@@ -1,0 +1,83 @@
+#pragma once
+/// \file shape_descriptor.h
+/// A ShapeDescriptor is what the shape layer knows about one surface: its topology class, its conformal
+/// invariants, how precisely they are known, and the labelling that fixed them (which corners, which loop is
+/// outer / concentric / axis). It is built from any ModuleReport (quadrilateral, annulus or circle domain), so
+/// distances, the shape index and classification never look at a mesh again.
+///
+/// Invariant vector (MATH.md):
+///  - quadrilateral: [h], h the rectangle height for width 1 (corners p1..p4 as input ids);
+///  - annulus: [r], the round-annulus inner radius (outer loop = longer loop in 3D);
+///  - circle domain (n >= 3 loops): [r1, c2, r2, c3x, c3y, r3, ...] in the canonical normalization (mobius.h).
+///
+/// Precision:
+///  - quadrilateral / annulus: `bounds` is the rigorous bracket of the module for the piecewise-linear surface
+///    (MATH.md "Rigorous bounds"); uncertainty[0] = max(hi − m, m − lo).
+///  - circle domain: no rigorous bracket. Each invariant gets the same heuristic half-width, the largest loop
+///    roundness (max radial deviation of a loop's vertices from its fitted circle, outer radius = 1): the image
+///    is a circle domain only up to that deviation, so its invariants are not defined more finely. `quality` is
+///    that roundness; for 1-D kinds it is the bracket's relative width (hi − lo)/m.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "conformod/invariants/module.h"
+
+namespace conformod {
+
+struct CircleDomainResult;  // invariants/circle_domain.h
+
+/// One boundary loop and the role it played in fixing the invariants.
+struct LoopLabel {
+  int minVertex = -1;     ///< smallest input vertex id on the loop: the loop's stable name
+  int vertices = 0;       ///< vertices on the loop
+  double length = 0;      ///< 3D length
+  /// quadrilateral: "boundary"; annulus: "outer" / "inner"; circle domain: "outer", "concentric", "axis", "free".
+  std::string role;
+  double roundness = 0;   ///< circle domain: max radial deviation from the fitted circle (outer radius 1); else 0
+};
+
+struct ShapeDescriptor {
+  ModuleKind kind = ModuleKind::Quadrilateral;
+  int loopCount = 0;                       ///< boundary loops of the surface
+  std::vector<double> invariants;          ///< see the file comment; never empty for a valid descriptor
+  std::vector<double> uncertainty;         ///< same length as invariants: half-width of each entry (>= 0, may be +inf)
+  std::optional<Interval> bounds;          ///< quadrilateral / annulus: rigorous bracket of invariants[0]
+  double quality = 0;                      ///< 1-D kinds: (hi − lo)/module; circle domain: max loop roundness
+  std::vector<LoopLabel> loops;            ///< quadrilateral/annulus: topology order (decreasing length);
+                                           ///< circle domain: outer, concentric, axis, then free circles
+  std::optional<std::array<long long, 4>> corners;  ///< quadrilateral corners p1..p4 as input vertex ids
+
+  /// Invariant vector length implied by kind and loop count: 1 for 1-D kinds, 3n − 6 for n >= 3 loops.
+  static std::size_t expectedSize(ModuleKind kind, int loopCount);
+  /// "quadrilateral/1", "annulus/2", "circle_domain/4": the class two descriptors must share to be compared.
+  std::string classKey() const;
+  /// Whether invariant i is a radius/module (positive; compared on a log scale) rather than a centre coordinate.
+  bool isRadiusEntry(std::size_t i) const;
+};
+
+/// Descriptor of a computed module. Circle-domain reports are read through report.circleDomain (roles and
+/// roundness per loop); a circle-domain report without it gets infinite uncertainties (any equivalence verdict
+/// is then "undecided").
+/// \throw InvalidRequestError if the report has no invariants or a non-finite one.
+ShapeDescriptor describe(const ModuleReport& report);
+
+/// Descriptor of a circle-domain computation (computeCircleDomain) directly; `topology` supplies the loop count.
+/// For two loops it is an annulus descriptor with uncertainty from roundness and no rigorous bracket.
+ShapeDescriptor describe(const CircleDomainResult& result, const TopologyInfo& topology);
+
+/// Throws InvalidRequestError unless the descriptor is internally consistent (sizes, finite positive radii,
+/// non-negative uncertainties, bracket containing the module). Used when reading descriptors back.
+void validateDescriptor(const ShapeDescriptor& d);
+
+/// Labelling (loops, corners) as a compact JSON object, and back (used by the index and the CLI).
+std::string labellingToJson(const ShapeDescriptor& d);
+/// Fills d.loops and d.corners. \throw InvalidInputError on malformed text.
+void labellingFromJson(const std::string& json, ShapeDescriptor& d);
+
+/// ModuleKind from "quadrilateral" / "annulus" / "circle_domain". \throw InvalidInputError otherwise.
+ModuleKind moduleKindFromString(const std::string& name);
+
+}  // namespace conformod

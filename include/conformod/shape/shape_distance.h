@@ -1,0 +1,71 @@
+#pragma once
+/// \file shape_distance.h
+/// Distances between shape descriptors of the same class and loop count, and an honest equivalence verdict.
+///
+/// Metrics:
+///  - DistanceMetric::L2: the paper's distance (Zeng, Lui, Gu, Yau), the Euclidean norm of the difference of the
+///    invariant vectors, ‖a − b‖₂. For quadrilaterals it is not symmetric under reciprocity:
+///    |h1 − h2| ≠ |1/h1 − 1/h2|, so the same pair of shapes gets a different distance when its corners are
+///    relabelled by a quarter turn, and it weighs a thin strip (h = 50 vs 51) like a square (h = 1 vs 2).
+///  - DistanceMetric::Log (default): Euclidean norm after mapping every radius/module entry x to log x (centre
+///    coordinates unchanged). For quadrilaterals and annuli this is |log m1 − log m2|: symmetric under
+///    reciprocity (h ↦ 1/h), scale-free, and for annuli 2π times the difference of the ring moduli
+///    −log(r)/(2π). Both metrics satisfy the triangle inequality (each is a Euclidean norm of a fixed
+///    coordinate transform of the invariant vector).
+///
+/// Equivalence (compareShapes) uses intervals, not just the distance: each entry of each descriptor is the
+/// interval [x − u, x + u] (1-D kinds: the rigorous bracket itself), on the log scale for radius entries.
+///  - No: some entry's two intervals are disjoint. For quadrilaterals and annuli this is rigorous: the two
+///    piecewise-linear surfaces (with these labellings) are not conformally equivalent.
+///  - Yes: every entry's intervals overlap and their hull is at most `tolerance` wide: every pair of values
+///    consistent with both computations is within the tolerance (relative, for radii).
+///  - Undecided: the intervals overlap but are too wide to tell (refine with --refine-to, or raise the tolerance).
+
+#include <optional>
+#include <string>
+
+#include "conformod/invariants/planar_map.h"
+#include "conformod/shape/shape_descriptor.h"
+
+namespace conformod {
+
+enum class DistanceMetric { L2, Log };
+/// "l2" / "log".
+std::string toString(DistanceMetric metric);
+/// \throw UsageError for anything but "l2" / "log".
+DistanceMetric distanceMetricFromString(const std::string& name);
+
+/// \throw InvalidRequestError (CLI exit 4) if the descriptors differ in class or loop count, with a message
+/// saying which (e.g. "cannot compare a quadrilateral (1 loop) with an annulus (2 loops): ...").
+void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b);
+
+/// Distance of the invariant vectors. \throw InvalidRequestError as requireComparable.
+double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric = DistanceMetric::Log);
+
+/// Same as shapeDistance without the comparability check (\pre same class and size); for hot loops.
+double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric);
+
+enum class Equivalence { Yes, No, Undecided };
+/// "yes" / "no" / "undecided".
+std::string toString(Equivalence e);
+
+struct ComparisonOptions {
+  DistanceMetric metric = DistanceMetric::Log;
+  /// Largest hull width (log scale for radii/modules, i.e. relative; absolute for centre coordinates) for "yes".
+  /// 0.05: unrefined brackets of 10K–50K-vertex scans are 1–4 % wide, so an identical shape is "yes" without
+  /// --refine-to; tighten it together with refinement for finer distinctions.
+  double tolerance = 0.05;
+};
+
+struct ShapeComparison {
+  double distance = 0;          ///< in options.metric
+  Interval distanceBounds;      ///< range of the distance over all values inside both descriptors' intervals
+  Equivalence equivalent = Equivalence::Undecided;
+  bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus)
+  std::string reason;           ///< one sentence explaining the verdict
+};
+
+/// \throw InvalidRequestError as requireComparable.
+ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options = {});
+
+}  // namespace conformod

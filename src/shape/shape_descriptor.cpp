@@ -1,0 +1,170 @@
+#include "conformod/shape/shape_descriptor.h"
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "conformod/errors.h"
+#include "conformod/invariants/circle_domain.h"
+
+namespace conformod {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<LoopLabel> topologyLoops(const TopologyInfo& topo, const char* firstRole, const char* otherRole) {
+  std::vector<LoopLabel> loops;
+  for (std::size_t i = 0; i < topo.loops.size(); ++i) {
+    const BoundaryLoop& l = topo.loops[i];
+    loops.push_back({l.minVertex, static_cast<int>(l.vertices.size()), l.length, i == 0 ? firstRole : otherRole, 0});
+  }
+  return loops;
+}
+
+void describeCircleDomainInto(ShapeDescriptor& d, const CircleDomainResult& result) {
+  d.invariants = result.invariants;
+  d.loops.clear();
+  double roundness = 0;
+  for (const CircleDomainCircle& c : result.circles) {
+    d.loops.push_back({c.minVertex, c.nVertices, c.length, c.role, c.roundness});
+    roundness = std::max(roundness, c.roundness);
+  }
+  d.quality = roundness;
+  // Heuristic half-width, see the header: the image is a circle domain only up to the worst roundness.
+  d.uncertainty.assign(d.invariants.size(), roundness);
+}
+
+}  // namespace
+
+std::size_t ShapeDescriptor::expectedSize(ModuleKind kind, int loopCount) {
+  switch (kind) {
+    case ModuleKind::Quadrilateral:
+    case ModuleKind::Annulus: return 1;
+    case ModuleKind::CircleDomain: return loopCount >= 3 ? static_cast<std::size_t>(3 * loopCount - 6) : 1;
+  }
+  return 0;
+}
+
+std::string ShapeDescriptor::classKey() const { return toString(kind) + "/" + std::to_string(loopCount); }
+
+bool ShapeDescriptor::isRadiusEntry(std::size_t i) const {
+  if (kind != ModuleKind::CircleDomain || i == 0) return true;
+  // r1, c2, r2, then (cx, cy, r) triples.
+  if (i == 1) return false;
+  if (i == 2) return true;
+  return (i - 3) % 3 == 2;
+}
+
+ShapeDescriptor describe(const ModuleReport& report) {
+  ShapeDescriptor d;
+  d.kind = report.kind;
+  d.loopCount = static_cast<int>(report.topology.loops.size());
+  d.invariants = report.invariants;
+  if (d.invariants.empty()) d.invariants = {report.module};
+  switch (report.kind) {
+    case ModuleKind::Quadrilateral:
+    case ModuleKind::Annulus: {
+      const double m = d.invariants[0];
+      d.bounds = report.bounds;
+      d.uncertainty = {std::max(report.bounds.hi - m, m - report.bounds.lo)};
+      d.quality = m > 0 ? report.bounds.width() / m : kInf;
+      if (report.kind == ModuleKind::Quadrilateral) {
+        d.loops = topologyLoops(report.topology, "boundary", "boundary");
+        d.corners = report.corners;
+      } else {
+        d.loops = topologyLoops(report.topology, "outer", "inner");
+      }
+      break;
+    }
+    case ModuleKind::CircleDomain:
+      if (report.circleDomain) {
+        describeCircleDomainInto(d, *report.circleDomain);
+      } else {
+        // No per-circle data: keep the vector, say honestly that its precision is unknown.
+        d.loops = topologyLoops(report.topology, "outer", "unlabelled");
+        d.uncertainty.assign(d.invariants.size(), kInf);
+        d.quality = kInf;
+      }
+      break;
+  }
+  validateDescriptor(d);
+  return d;
+}
+
+ShapeDescriptor describe(const CircleDomainResult& result, const TopologyInfo& topology) {
+  ShapeDescriptor d;
+  d.loopCount = static_cast<int>(topology.loops.size());
+  d.kind = d.loopCount == 2 ? ModuleKind::Annulus : ModuleKind::CircleDomain;
+  describeCircleDomainInto(d, result);
+  validateDescriptor(d);
+  return d;
+}
+
+void validateDescriptor(const ShapeDescriptor& d) {
+  const std::string what = "shape descriptor (" + d.classKey() + "): ";
+  if (d.kind == ModuleKind::Quadrilateral && d.loopCount != 1)
+    throw InvalidRequestError(what + "a quadrilateral has exactly one boundary loop");
+  if (d.kind == ModuleKind::Annulus && d.loopCount != 2)
+    throw InvalidRequestError(what + "an annulus has exactly two boundary loops");
+  if (d.kind == ModuleKind::CircleDomain && d.loopCount < 3)
+    throw InvalidRequestError(what + "a circle domain has at least three boundary loops");
+  const std::size_t n = ShapeDescriptor::expectedSize(d.kind, d.loopCount);
+  if (d.invariants.size() != n)
+    throw InvalidRequestError(what + "expected " + std::to_string(n) + " invariants, got " +
+                              std::to_string(d.invariants.size()));
+  if (d.uncertainty.size() != n)
+    throw InvalidRequestError(what + "expected " + std::to_string(n) + " uncertainties, got " +
+                              std::to_string(d.uncertainty.size()));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(d.invariants[i])) throw InvalidRequestError(what + "invariant " + std::to_string(i) + " is not finite");
+    if (d.isRadiusEntry(i) && !(d.invariants[i] > 0))
+      throw InvalidRequestError(what + "radius/module entry " + std::to_string(i) + " is not positive");
+    if (!(d.uncertainty[i] >= 0)) throw InvalidRequestError(what + "negative or NaN uncertainty");
+  }
+  if (d.bounds) {
+    if (d.kind == ModuleKind::CircleDomain) throw InvalidRequestError(what + "circle domains have no 1-D bracket");
+    if (!(d.bounds->lo > 0) || !(d.bounds->lo <= d.invariants[0]) || !(d.invariants[0] <= d.bounds->hi))
+      throw InvalidRequestError(what + "bracket does not contain the module");
+  }
+}
+
+std::string labellingToJson(const ShapeDescriptor& d) {
+  nlohmann::json loops = nlohmann::json::array();
+  for (const LoopLabel& l : d.loops) {
+    nlohmann::json j = {{"min_vertex", l.minVertex}, {"vertices", l.vertices}, {"length", l.length}, {"role", l.role}};
+    if (d.kind == ModuleKind::CircleDomain || l.roundness != 0) j["roundness"] = l.roundness;
+    loops.push_back(std::move(j));
+  }
+  nlohmann::json j = {{"loops", loops}};
+  if (d.corners) j["corners"] = *d.corners;
+  return j.dump();
+}
+
+void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    d.loops.clear();
+    for (const auto& l : j.at("loops")) {
+      LoopLabel label;
+      label.minVertex = l.at("min_vertex").get<int>();
+      label.vertices = l.at("vertices").get<int>();
+      label.length = l.at("length").get<double>();
+      label.role = l.at("role").get<std::string>();
+      label.roundness = l.value("roundness", 0.0);
+      d.loops.push_back(std::move(label));
+    }
+    if (j.contains("corners")) d.corners = j.at("corners").get<std::array<long long, 4>>();
+    else d.corners.reset();
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInputError(std::string("malformed labelling in the shape index: ") + e.what());
+  }
+}
+
+ModuleKind moduleKindFromString(const std::string& name) {
+  if (name == "quadrilateral") return ModuleKind::Quadrilateral;
+  if (name == "annulus") return ModuleKind::Annulus;
+  if (name == "circle_domain") return ModuleKind::CircleDomain;
+  throw InvalidInputError("unknown shape class '" + name + "' (expected quadrilateral, annulus or circle_domain)");
+}
+
+}  // namespace conformod

@@ -1,0 +1,151 @@
+#include "conformod/shape/shape_distance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "conformod/errors.h"
+
+namespace conformod {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string describeClass(const ShapeDescriptor& d) {
+  const std::string loops = std::to_string(d.loopCount) + (d.loopCount == 1 ? " loop" : " loops");
+  switch (d.kind) {
+    case ModuleKind::Quadrilateral: return "a quadrilateral (" + loops + ")";
+    case ModuleKind::Annulus: return "an annulus (" + loops + ")";
+    case ModuleKind::CircleDomain: return "a circle domain (" + loops + ")";
+  }
+  return "an unknown shape";
+}
+
+/// Coordinate in which entry i is compared: log for radii/modules under the Log metric (and for verdicts).
+double coordinate(const ShapeDescriptor& d, std::size_t i, double x, bool logScale) {
+  if (!logScale || !d.isRadiusEntry(i)) return x;
+  return x > 0 ? std::log(x) : -kInf;
+}
+
+/// Entry i as an interval in the comparison coordinate.
+Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale) {
+  double lo, hi;
+  if (i == 0 && d.bounds) {
+    lo = d.bounds->lo;
+    hi = d.bounds->hi;
+  } else {
+    lo = d.invariants[i] - d.uncertainty[i];
+    hi = d.invariants[i] + d.uncertainty[i];
+  }
+  return {coordinate(d, i, lo, logScale), coordinate(d, i, hi, logScale)};
+}
+
+}  // namespace
+
+std::string toString(DistanceMetric metric) {
+  switch (metric) {
+    case DistanceMetric::L2: return "l2";
+    case DistanceMetric::Log: return "log";
+  }
+  return "unknown";
+}
+
+DistanceMetric distanceMetricFromString(const std::string& name) {
+  if (name == "l2") return DistanceMetric::L2;
+  if (name == "log") return DistanceMetric::Log;
+  throw UsageError("unknown distance metric '" + name + "' (expected 'log' or 'l2')");
+}
+
+std::string toString(Equivalence e) {
+  switch (e) {
+    case Equivalence::Yes: return "yes";
+    case Equivalence::No: return "no";
+    case Equivalence::Undecided: return "undecided";
+  }
+  return "unknown";
+}
+
+void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b) {
+  if (a.kind != b.kind || a.loopCount != b.loopCount)
+    throw InvalidRequestError("cannot compare " + describeClass(a) + " with " + describeClass(b) +
+                              ": conformal modules are only comparable between surfaces of the same topology class "
+                              "and number of boundary loops");
+  if (a.invariants.size() != b.invariants.size())
+    throw InvalidRequestError("cannot compare descriptors with " + std::to_string(a.invariants.size()) + " and " +
+                              std::to_string(b.invariants.size()) + " invariants");
+}
+
+double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric) {
+  const bool logScale = metric == DistanceMetric::Log;
+  double sum = 0;
+  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
+    const double diff = coordinate(a, i, a.invariants[i], logScale) - coordinate(b, i, b.invariants[i], logScale);
+    sum += diff * diff;
+  }
+  return std::sqrt(sum);
+}
+
+double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric) {
+  requireComparable(a, b);
+  return shapeDistanceUnchecked(a, b, metric);
+}
+
+ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
+  requireComparable(a, b);
+  ShapeComparison c;
+  c.distance = shapeDistanceUnchecked(a, b, options.metric);
+  c.rigorous = a.bounds.has_value() && b.bounds.has_value();
+
+  // Distance range over the product of the entry intervals: it separates per entry.
+  const bool metricLog = options.metric == DistanceMetric::Log;
+  double minSq = 0, maxSq = 0;
+  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
+    const Interval ia = entryInterval(a, i, metricLog), ib = entryInterval(b, i, metricLog);
+    const double gap = std::max({0.0, ia.lo - ib.hi, ib.lo - ia.hi});
+    const double spread = std::max(ia.hi - ib.lo, ib.hi - ia.lo);
+    minSq += gap * gap;
+    maxSq += spread * spread;
+  }
+  c.distanceBounds = {std::sqrt(minSq), std::sqrt(maxSq)};
+
+  // Verdict on the log scale for radii whatever the metric, so "equivalent" does not depend on it.
+  std::ostringstream why;
+  why.precision(4);
+  double widestHull = 0;
+  std::size_t widestEntry = 0;
+  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
+    const Interval ia = entryInterval(a, i, true), ib = entryInterval(b, i, true);
+    if (ia.hi < ib.lo || ib.hi < ia.lo) {
+      c.equivalent = Equivalence::No;
+      const double gap = std::max(ib.lo - ia.hi, ia.lo - ib.hi);
+      if (c.rigorous)
+        why << "the rigorous brackets are disjoint (log gap " << gap
+            << "): the piecewise-linear surfaces are not conformally equivalent with these labellings";
+      else
+        why << "invariant " << i << " differs by more than both uncertainties (gap " << gap
+            << "; uncertainties from loop roundness, not rigorous)";
+      c.reason = why.str();
+      return c;
+    }
+    const double hull = std::max(ia.hi, ib.hi) - std::min(ia.lo, ib.lo);
+    if (!(hull <= widestHull)) {
+      widestHull = hull;
+      widestEntry = i;
+    }
+  }
+  if (widestHull <= options.tolerance) {
+    c.equivalent = Equivalence::Yes;
+    why << "the " << (c.rigorous ? "rigorous brackets" : "uncertainty intervals") << " overlap and their hull is "
+        << widestHull << " wide (tolerance " << options.tolerance << ")";
+  } else {
+    c.equivalent = Equivalence::Undecided;
+    why << "the " << (c.rigorous ? "rigorous brackets" : "uncertainty intervals") << " overlap but invariant "
+        << widestEntry << " is only known to a hull of width " << widestHull << " (tolerance " << options.tolerance
+        << "); refine (--refine-to) or raise --tolerance";
+  }
+  c.reason = why.str();
+  return c;
+}
+
+}  // namespace conformod
