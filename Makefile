@@ -43,6 +43,10 @@ test: test-release test-asan
 bench: build
 	@scripts/run-bench.sh $(BUILD)
 
+# Pictures of the maps of the real scans (PNG/SVG into $(BUILD)/gallery, not committed).
+gallery: build
+	@scripts/gallery.sh $(CLI) $(BUILD)/gallery $(MESH_DIR)
+
 install: build
 	cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 
