@@ -657,18 +657,18 @@ PolygonSoup weldTriangles(const std::vector<Real>& corners) {
   const std::size_t n = corners.size() / 3;
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
-  auto less = [&](std::uint32_t a, std::uint32_t b) {
-    for (int c = 0; c < 3; ++c)
+  auto less = [&](std::size_t a, std::size_t b) {
+    for (std::size_t c = 0; c < 3; ++c)
       if (corners[3 * a + c] != corners[3 * b + c]) return corners[3 * a + c] < corners[3 * b + c];
     return a < b;
   };
   std::sort(order.begin(), order.end(), less);
   std::vector<std::uint32_t> first(n);  // the first corner with the same position
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t c = order[i], p = i > 0 ? order[i - 1] : c;
+    const std::size_t c = order[i], p = i > 0 ? order[i - 1] : c;
     const bool same = i > 0 && corners[3 * c] == corners[3 * p] && corners[3 * c + 1] == corners[3 * p + 1] &&
                       corners[3 * c + 2] == corners[3 * p + 2];
-    first[c] = same ? first[p] : c;
+    first[c] = same ? first[p] : static_cast<std::uint32_t>(c);
   }
   std::vector<int> id(n, -1);
   std::vector<double> coords;
