@@ -1,6 +1,7 @@
 #include "conformod/render/image.h"
 
 #include <cairo.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <cmath>
@@ -99,13 +100,35 @@ int captionBandHeight(const std::string& caption, bool hasLegend, int width) {
   return static_cast<int>(std::ceil(font * (1.3 + 1.45 * lines)));
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+namespace {
+// Cairo's toy fonts keep fontconfig patterns and fontconfig keeps its parsed configuration until exit; leak
+// checkers report both. In sanitizer builds release them at exit (after every cairo object is gone), as
+// cairo_debug_reset_static_data() documents. FcFini comes from the already-loaded fontconfig via dlsym, so the
+// library needs no link dependency on it.
+struct ReleaseFontCachesAtExit {
+  ~ReleaseFontCachesAtExit() {
+    cairo_debug_reset_static_data();
+    if (auto* fcFini = reinterpret_cast<void (*)()>(dlsym(RTLD_DEFAULT, "FcFini"))) fcFini();
+  }
+};
+}  // namespace
+#endif
+
+void selectCaptionFont(cairo_t* cr, bool bold) {
+#if defined(__SANITIZE_ADDRESS__)
+  static ReleaseFontCachesAtExit release;
+#endif
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+}
+
 void drawCaption(cairo_t* cr, const std::string& caption, const std::vector<LegendEntry>& legend, double top,
                  int width) {
   const double font = captionFontSize(width);
   const double lineHeight = 1.45 * font;
   const double left = 0.6 * font;
   cairo_save(cr);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  selectCaptionFont(cr, false);
   cairo_set_font_size(cr, font);
   double baseline = top + 0.4 * font + lineHeight * 0.8;
   for (const std::string& line : splitLines(caption)) {

@@ -178,7 +178,7 @@ void drawPlanar(cairo_t* cr, const PlanarScene& scene, const FullView& view) {
 
   if (!scene.marked.empty()) {
     const Eigen::Vector2d center = 0.5 * (scene.uv.colwise().minCoeff() + scene.uv.colwise().maxCoeff()).transpose();
-    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    render_detail::selectCaptionFont(cr, true);
     cairo_set_font_size(cr, render_detail::captionFontSize(view.width) * 1.1);
     for (std::size_t i = 0; i < scene.marked.size(); ++i) {
       const Eigen::Vector2d uv = scene.uv.row(scene.marked[i]).transpose();

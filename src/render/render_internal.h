@@ -29,6 +29,8 @@ struct LegendEntry {
   Rgb color;
   std::string label;
 };
+/// Selects the caption font (DejaVu Sans) on cr.
+void selectCaptionFont(cairo_t* cr, bool bold);
 /// Draws the caption lines (and the legend) in the band starting at y = top.
 void drawCaption(cairo_t* cr, const std::string& caption, const std::vector<LegendEntry>& legend, double top, int width);
 
