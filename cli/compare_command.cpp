@@ -17,6 +17,7 @@ struct CompareArgs {
   std::string corners, cornersA, cornersB;
   std::string metric = "log";
   double tolerance = 0.05;
+  double allowance = 0.01;
   double refineTo = 0;
   bool json = false;
 };
@@ -48,6 +49,7 @@ void run(const CompareArgs& args) {
   ComparisonOptions options;
   options.metric = distanceMetricFromString(args.metric);
   options.tolerance = args.tolerance;
+  options.discretizationAllowance = args.allowance;
   const std::string ca = args.cornersA.empty() ? args.corners : args.cornersA;
   const std::string cb = args.cornersB.empty() ? args.corners : args.cornersB;
   const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "--corners-a");
@@ -119,6 +121,8 @@ void registerCompareCommand(CLI::App& app) {
       ->check(CLI::IsMember({"log", "l2"}));
   cmd->add_option("--tolerance", args->tolerance,
                   "largest hull of the two brackets (log scale, i.e. relative) still called equivalent (default 0.05)");
+  cmd->add_option("--allowance", args->allowance,
+                  "circle domains (no rigorous bracket): least relative uncertainty of each invariant (default 0.01)");
   cmd->add_option("--refine-to", args->refineTo, "refine both brackets to this relative width first");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   cmd->callback([args] { run(*args); });

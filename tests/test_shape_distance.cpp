@@ -142,6 +142,29 @@ TEST(ShapeComparison, VerdictFollowsTheBrackets) {
   EXPECT_FALSE(compareShapes(y, y).rigorous);
 }
 
+TEST(ShapeComparison, CircleDomainVerdictsUseRoundnessAndTheDiscretizationAllowance) {
+  std::mt19937 rng(11);
+  auto a = randomCircleDomain(rng, 4);
+  a.uncertainty.assign(a.uncertainty.size(), 1e-12);  // flows make loops round to ~1e-12: not an error bound
+  auto near = a, far = a;
+  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
+    near.invariants[i] *= 1.001;  // remeshing-sized change (0.1 %)
+    far.invariants[i] *= a.isRadiusEntry(i) ? 1.3 : 1.0;
+  }
+  auto c = compareShapes(a, near);
+  EXPECT_EQ(c.equivalent, Equivalence::Yes) << c.reason;
+  EXPECT_FALSE(c.rigorous);
+  c = compareShapes(a, far);
+  EXPECT_EQ(c.equivalent, Equivalence::No) << c.reason;
+  EXPECT_NE(c.reason.find("not rigorous"), std::string::npos);
+  ComparisonOptions strict;
+  strict.discretizationAllowance = 0;  // roundness only: the 0.1 % change is then "different"
+  EXPECT_EQ(compareShapes(a, near, strict).equivalent, Equivalence::No);
+  // Rigorous kinds ignore the allowance.
+  const auto q1 = oneD(ModuleKind::Quadrilateral, 1.0, 0.9999, 1.0001), q2 = oneD(ModuleKind::Quadrilateral, 1.001, 1.0009, 1.0011);
+  EXPECT_EQ(compareShapes(q1, q2).equivalent, Equivalence::No);
+}
+
 /// The paper's experiment on generated surfaces: a rigid motion + scaling and a midpoint subdivision of the same
 /// surface are the same conformal shape (brackets overlap); a different rectangle is not.
 TEST(ShapeComparison, RigidMotionScalingAndSubdivisionAreEquivalent) {

@@ -28,15 +28,21 @@ double coordinate(const ShapeDescriptor& d, std::size_t i, double x, bool logSca
   return x > 0 ? std::log(x) : -kInf;
 }
 
-/// Entry i as an interval in the comparison coordinate.
-Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale) {
+/// Entry i as an interval in the comparison coordinate: the rigorous bracket, or x ± u widened to the
+/// discretization allowance (relative for radii, absolute for centres) when there is none.
+Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, double allowance) {
   double lo, hi;
+  const double x = d.invariants[i];
   if (i == 0 && d.bounds) {
     lo = d.bounds->lo;
     hi = d.bounds->hi;
   } else {
-    lo = d.invariants[i] - d.uncertainty[i];
-    hi = d.invariants[i] + d.uncertainty[i];
+    lo = x - d.uncertainty[i];
+    hi = x + d.uncertainty[i];
+    if (!d.bounds) {
+      lo = std::min(lo, d.isRadiusEntry(i) ? x * std::exp(-allowance) : x - allowance);
+      hi = std::max(hi, d.isRadiusEntry(i) ? x * std::exp(allowance) : x + allowance);
+    }
   }
   return {coordinate(d, i, lo, logScale), coordinate(d, i, hi, logScale)};
 }
@@ -101,7 +107,8 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   const bool metricLog = options.metric == DistanceMetric::Log;
   double minSq = 0, maxSq = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = entryInterval(a, i, metricLog), ib = entryInterval(b, i, metricLog);
+    const Interval ia = entryInterval(a, i, metricLog, options.discretizationAllowance),
+                   ib = entryInterval(b, i, metricLog, options.discretizationAllowance);
     const double gap = std::max({0.0, ia.lo - ib.hi, ib.lo - ia.hi});
     const double spread = std::max(ia.hi - ib.lo, ib.hi - ia.lo);
     minSq += gap * gap;
@@ -115,7 +122,8 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   double widestHull = 0;
   std::size_t widestEntry = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = entryInterval(a, i, true), ib = entryInterval(b, i, true);
+    const Interval ia = entryInterval(a, i, true, options.discretizationAllowance),
+                   ib = entryInterval(b, i, true, options.discretizationAllowance);
     if (ia.hi < ib.lo || ib.hi < ia.lo) {
       c.equivalent = Equivalence::No;
       const double gap = std::max(ib.lo - ia.hi, ia.lo - ib.hi);
@@ -123,8 +131,8 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
         why << "the rigorous brackets are disjoint (log gap " << gap
             << "): the piecewise-linear surfaces are not conformally equivalent with these labellings";
       else
-        why << "invariant " << i << " differs by more than both uncertainties (gap " << gap
-            << "; uncertainties from loop roundness, not rigorous)";
+        why << "invariant " << i << " differs by more than both uncertainty intervals (gap " << gap
+            << "; roundness and discretization allowance, not rigorous)";
       c.reason = why.str();
       return c;
     }

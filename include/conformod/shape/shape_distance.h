@@ -13,8 +13,14 @@
 ///    −log(r)/(2π). Both metrics satisfy the triangle inequality (each is a Euclidean norm of a fixed
 ///    coordinate transform of the invariant vector).
 ///
-/// Equivalence (compareShapes) uses intervals, not just the distance: each entry of each descriptor is the
-/// interval [x − u, x + u] (1-D kinds: the rigorous bracket itself), on the log scale for radius entries.
+/// Equivalence (compareShapes) uses intervals, not just the distance: each entry of each descriptor is an
+/// interval, on the log scale for radius entries:
+///  - with a rigorous bracket (quadrilateral, annulus): the bracket itself;
+///  - without one (circle domains): [x − u, x + u] (u = loop roundness) widened to at least the
+///    `discretizationAllowance` (relative for radii, absolute for centres). Roundness alone is not an error
+///    bound: the flow makes the loops circles to ~1e-12, but the discrete conformal structure itself moves under
+///    remeshing (measured on the 4-loop face mask: r1 changes by 0.08 % under midpoint subdivision, the whole
+///    log-distance is 1.3e-3), so verdicts for circle domains are heuristic (rigorous = false).
 ///  - No: some entry's two intervals are disjoint. For quadrilaterals and annuli this is rigorous: the two
 ///    piecewise-linear surfaces (with these labellings) are not conformally equivalent.
 ///  - Yes: every entry's intervals overlap and their hull is at most `tolerance` wide: every pair of values
@@ -55,6 +61,8 @@ struct ComparisonOptions {
   /// 0.05: unrefined brackets of 10K–50K-vertex scans are 1–4 % wide, so an identical shape is "yes" without
   /// --refine-to; tighten it together with refinement for finer distinctions.
   double tolerance = 0.05;
+  /// Circle domains (no rigorous bracket): least half-width of each invariant's interval, see the file comment.
+  double discretizationAllowance = 0.01;
 };
 
 struct ShapeComparison {
