@@ -1,5 +1,6 @@
 #include "conformod/geometry/intrinsic_triangulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -28,7 +29,9 @@ double IntrinsicTriangulation::length(int e, const Eigen::VectorXd& u) const {
   return std::exp(0.5 * (u[tail_[h]] + u[tipVertex(h)])) * lambda_[e];
 }
 
-bool IntrinsicTriangulation::flip(int e) {
+bool IntrinsicTriangulation::flip(int e) { return flipImpl(e, false); }
+
+bool IntrinsicTriangulation::flipImpl(int e, bool euclidean) {
   const int h = edgeHalfedge_[e];
   const int t = twin_[h];
   if (t < 0) return false;
@@ -40,8 +43,18 @@ bool IntrinsicTriangulation::flip(int e) {
   struct Side { int edge, twin; };
   const Side ca{edge_[hCA], twin_[hCA]}, ad{edge_[hAD], twin_[hAD]}, db{edge_[hDB], twin_[hDB]},
       bc{edge_[hBC], twin_[hBC]};
-  const double lambdaNew =
+  double lambdaNew =
       (lambda_[ca.edge] * lambda_[db.edge] + lambda_[bc.edge] * lambda_[ad.edge]) / lambda_[e];
+  if (euclidean) {
+    // Lay the two triangles out on either side of a→b and measure c–d: the metric is unchanged.
+    const double lab = lambda_[e], lbc = lambda_[bc.edge], lca = lambda_[ca.edge], lad = lambda_[ad.edge],
+                 ldb = lambda_[db.edge];
+    const double xc = (lca * lca - lbc * lbc + lab * lab) / (2 * lab);
+    const double yc = std::sqrt(std::max(0.0, lca * lca - xc * xc));
+    const double xd = (lad * lad - ldb * ldb + lab * lab) / (2 * lab);
+    const double yd = -std::sqrt(std::max(0.0, lad * lad - xd * xd));
+    lambdaNew = std::hypot(xc - xd, yc - yd);
+  }
 
   auto set = [&](int slot, int tail, const Side& s) {
     tail_[slot] = tail;
@@ -64,6 +77,14 @@ bool IntrinsicTriangulation::flip(int e) {
 }
 
 int IntrinsicTriangulation::makeDelaunay(const Eigen::VectorXd& u, long long maxFlips) {
+  return makeDelaunayImpl(u, maxFlips, false);
+}
+
+int IntrinsicTriangulation::makeDelaunayIsometric(long long maxFlips) {
+  return makeDelaunayImpl(Eigen::VectorXd::Zero(nVertices_), maxFlips, true);
+}
+
+int IntrinsicTriangulation::makeDelaunayImpl(const Eigen::VectorXd& u, long long maxFlips, bool euclidean) {
   if (maxFlips < 0) maxFlips = 100LL * nEdges() + 1000;
   // Stack of candidate edges; inStack avoids duplicates.
   std::vector<int> stack;
@@ -85,7 +106,7 @@ int IntrinsicTriangulation::makeDelaunay(const Eigen::VectorXd& u, long long max
     const double s = (a * a + b * b - le * le) / (a * b) + (c * c + d * d - le * le) / (c * d);
     if (s >= -1e-12) continue;
     const int quad[4] = {edge_[next(h)], edge_[prev(h)], edge_[next(t)], edge_[prev(t)]};
-    flip(e);
+    flipImpl(e, euclidean);
     if (++flips > maxFlips)
       throw NumericalError("intrinsic Delaunay flips did not terminate after " + std::to_string(maxFlips) + " flips");
     for (int q : quad)

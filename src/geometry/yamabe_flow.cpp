@@ -19,8 +19,10 @@ namespace conformod {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-static double kMaxStep = getenv("CD_MAXSTEP") ? atof(getenv("CD_MAXSTEP")) : 1.0;
-static double kSwitchTolerance = getenv("CD_SWITCH") ? atof(getenv("CD_SWITCH")) : 1e-2;
+/// Newton steps are scaled so that no u_i moves by more than this (metrics change by at most e^1 per step).
+constexpr double kMaxStep = 1.0;
+/// Stage A (convex, fixed outer targets) hands over to exact Newton below this exact curvature error.
+constexpr double kSwitchTolerance = 1e-2;
 constexpr int kMaxFixedPointRounds = 60;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -95,6 +97,10 @@ class CircleFlowSolver {
  public:
   CircleFlowSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int outerLoop, const FlowOptions& options)
       : mesh_(mesh), tri_(mesh, lengths), options_(options) {
+    // Start from the intrinsic Delaunay triangulation of the input surface itself (isometric flips): the
+    // discrete conformal class of a Delaunay triangulation is the one that approximates the smooth surface.
+    if (options.keepDelaunay) initialFlips_ = tri_.makeDelaunayIsometric();
+    solver_.cholmod().print = 0;  // library code stays silent; failures surface as exceptions
     const int nV = mesh.nVertices();
     // Boundary edge of each boundary vertex in loop direction: interior halfedge twin of a boundary halfedge.
     std::vector<int> outEdge(nV, -1), outTip(nV, -1);
@@ -143,6 +149,8 @@ class CircleFlowSolver {
   CircleFlowResult run() {
     const auto t0 = std::chrono::steady_clock::now();
     FlowStats stats;
+    stats.flips = initialFlips_;
+    stats.initialFlips = initialFlips_;
     configureSolverThreads();
     Eigen::VectorXd u = Eigen::VectorXd::Zero(mesh_.nVertices());
     // Stage A (convex): the outer loop gets *fixed* turning targets, those of the inscribed polygon with the
@@ -265,6 +273,8 @@ class CircleFlowSolver {
     nFree_ = 0;
     for (int v = 0; v < nV; ++v) freeIndex_[v] = freeIndex_[v] == 0 ? nFree_++ : -1;
     analyzedVersion_ = -1;  // new pattern
+    ldltAnalyzed_ = -2;
+    cholesky_ = SparseCholesky();
   }
 
  private:
@@ -413,22 +423,42 @@ class CircleFlowSolver {
     }
     Eigen::SparseMatrix<double> S(nFree_, nFree_);
     S.setFromTriplets(t.begin(), t.end());
-    // The sparse part is symmetric but indefinite (the concave outer-loop term acts on the near-constant mode
-    // that the pinned gauge leaves soft), so it is factored as L D Lᵀ; the symbolic analysis is reused while the
-    // intrinsic connectivity does not change.
-    if (analyzedVersion != tri_.connectivityVersion()) {
-      solver.analyzePattern(S);
+    // Stage A: L + Σ_inner B_ℓ with one pinned vertex is positive definite: supernodal Cholesky.
+    // Stage B: the sparse part is symmetric but indefinite (the concave outer-loop term acts on the near-constant
+    // mode that the pinned gauge leaves soft), so it is factored as L D Lᵀ.
+    // Both reuse the symbolic analysis while the intrinsic connectivity (and the stage) does not change.
+    const bool changed = analyzedVersion != tri_.connectivityVersion();
+    if (changed) {
       analyzedVersion = tri_.connectivityVersion();
       ++analyses_;
     }
-    solver.factorize(S);
-    if (solver.info() != Eigen::Success)
-      throw NumericalError("circle-domain flow: the Newton system is singular (zero pivot in L D Lᵀ)");
     Eigen::MatrixXd rhs(nFree_, nL + 1);
     for (int v = 0; v < tri_.nVertices(); ++v)
       if (freeIndex_[v] >= 0) rhs(freeIndex_[v], 0) = ev.residual[v];
     rhs.rightCols(nL) = U;
-    const Eigen::MatrixXd Y = solver.solve(rhs);
+    Eigen::MatrixXd Y;
+    bool useCholesky = fixedOuter_;
+    if (useCholesky) {
+      try {
+        if (changed || !cholesky_.analyzed()) cholesky_.analyzePattern(S);
+        cholesky_.factorize(S);
+        Y = cholesky_.solve(rhs);
+      } catch (const NumericalError&) {
+        useCholesky = false;  // rounding made it indefinite: L D Lᵀ below
+        ldltAnalyzed_ = -1;
+      }
+    }
+    if (!useCholesky) {
+      if (ldltAnalyzed_ != analyzedVersion) {
+        solver.analyzePattern(S);
+        ldltAnalyzed_ = analyzedVersion;
+      }
+      solver.factorize(S);
+      if (solver.info() != Eigen::Success)
+        throw NumericalError("circle-domain flow: the Newton system is singular (zero pivot in L D Lᵀ)");
+      Y = solver.solve(rhs);
+    }
+
     Eigen::MatrixXd C = U.transpose() * Y.rightCols(nL);
     C.diagonal() += capacitanceDiag;
     const Eigen::VectorXd corr = C.fullPivLu().solve(U.transpose() * Y.col(0));
@@ -448,11 +478,14 @@ class CircleFlowSolver {
   std::vector<int> freeIndex_;
   int nFree_ = 0;
   int analyses_ = 0;
+  int initialFlips_ = 0;
   int outerLoop_ = -1;
   bool fixedOuter_ = false;
   int slowSteps_ = 0;
   long long analyzedVersion_ = -1;
   LdltSolver solver_;
+  SparseCholesky cholesky_;
+  long long ldltAnalyzed_ = -2;
   std::vector<int> pinCandidates_;
   Eigen::VectorXd outerTarget_;
   int chi_ = 0;

@@ -50,11 +50,18 @@ class IntrinsicTriangulation {
   /// nothing) for boundary edges.
   bool flip(int e);
 
-  /// Flips edges of the metric λ·exp(u) until every interior edge is Delaunay, using the criterion
+  /// Ptolemy-flips edges of the metric λ·exp(u) until every interior edge is Delaunay, using the criterion
   /// cos α + cos β ≥ 0 written in lengths, (a²+b²−e²)/(ab) + (c²+d²−e²)/(cd) ≥ 0, which is defined even when a
-  /// triangle violates the triangle inequality; GSC 2021 (Thm 3.x) show the result then satisfies it.
+  /// triangle violates the triangle inequality. GSC 2021 show that the result then satisfies it on closed
+  /// surfaces; here boundary edges never flip, so a triangle on the boundary can still degenerate (the flow
+  /// then uses the convex extension for it: angles 0, 0, π and zero cotan weights).
   /// Returns the number of flips; `maxFlips` bounds the work (NumericalError when exceeded).
   int makeDelaunay(const Eigen::VectorXd& u, long long maxFlips = -1);
+
+  /// Makes the reference metric λ intrinsic Delaunay with *isometric* flips (the new diagonal is measured
+  /// in the unfolded quad), so the piecewise-flat surface is unchanged; a flow starts from this triangulation
+  /// (Sharp, Soliman, Crane 2019; GSC 2021 §5). Returns the number of flips.
+  int makeDelaunayIsometric(long long maxFlips = -1);
 
   /// Incremented on every flip: a changed value means a changed sparsity pattern.
   long long connectivityVersion() const { return version_; }
@@ -63,6 +70,9 @@ class IntrinsicTriangulation {
   Eigen::MatrixX3i faces() const;
 
  private:
+  bool flipImpl(int e, bool euclidean);
+  int makeDelaunayImpl(const Eigen::VectorXd& u, long long maxFlips, bool euclidean);
+
   int nVertices_;
   std::vector<int> tail_, twin_, edge_, edgeHalfedge_;
   Eigen::VectorXd lambda_;

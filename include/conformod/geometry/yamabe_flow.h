@@ -53,7 +53,8 @@ struct FlowOptions {
 /// Diagnostics of one flow.
 struct FlowStats {
   int newtonSteps = 0;
-  int flips = 0;                       ///< Ptolemy flips performed (all evaluations, incl. line-search trials)
+  int flips = 0;                       ///< all flips: initialFlips + Ptolemy flips of every evaluation
+  int initialFlips = 0;                ///< isometric flips making the input intrinsic Delaunay
   double finalCurvatureError = 0;      ///< max_i |K_i − K*_i| at the returned metric
   double maxGaussBonnetError = 0;      ///< max over accepted steps of |Σ K − 2πχ|
   double seconds = 0;                  ///< flow time (excludes layout)
