@@ -22,11 +22,27 @@
 /// with one CHOLMOD factorization of the sparse part (symbolic analysis reused while the connectivity does
 /// not change) and a Woodbury correction for the n rank-one terms.
 ///
-/// Gauge: the solutions form an orbit of the disk automorphisms (vertex scaling by log|f'| is exactly a
-/// Möbius transformation of the vertices) times global scale: 3 real dimensions. They are removed by pinning
-/// u = 0 at three vertices of the outer loop at equal arc length; their equations are then implied (the
-/// residual is still checked at every vertex). The line search minimises |∇Φ|² over the free vertices (the
-/// Newton direction is a descent direction for it). Gauss–Bonnet, Σ K = 2πχ, holds at every accepted step.
+/// Φ is not convex (−F_outer is concave), so the solve runs in two stages:
+///  - Stage A (convex, globally convergent): the outer loop gets *fixed* turning targets, those of the
+///    inscribed polygon with the current lengths; Φ_A = E − Σ k*_i u_i + Σ_inner F_ℓ is convex, one pinned vertex
+///    removes the scale, its Hessian is positive definite (supernodal Cholesky). The targets are refreshed
+///    from the new lengths (a fixed-point iteration on the outer loop) until the exact error is below 1e-2.
+///  - Stage B (exact Newton, quadratic): the full ∇Φ = 0; the sparse part is symmetric indefinite, factored as
+///    L D Lᵀ (CHOLMOD simplicial). If it crawls, the solver returns to stage A with a tighter hand-over.
+///
+/// Gauge in stage B: the solutions form an orbit of the disk automorphisms (vertex scaling by log|f'| is exactly
+/// a Möbius transformation of the vertices) times global scale: 3 real dimensions, removed by pinning u at
+/// three outer-loop vertices at equal arc length; their equations are then implied as long as no triangle is
+/// degenerate (the residual is still checked at every vertex). The line search minimises |∇Φ|² over the free
+/// vertices (the Newton direction is a descent direction for it). Gauss–Bonnet, Σ K = 2πχ, holds at every
+/// accepted step (recorded in FlowStats).
+///
+/// Triangulation: the input is first made intrinsic Delaunay by *isometric* flips (same surface), then kept
+/// Delaunay during the flow by Ptolemy flips. Boundary edges never flip, so a triangle on the boundary can
+/// degenerate; it then uses the convex extension (angles 0, 0, π, zero cotan weights). Known limitation: if
+/// such a triangle is still degenerate at the solution the Möbius symmetry is broken slightly, the pinned
+/// vertices keep a residual and the flow reports a NumericalError ("stalled") — seen only on synthetic
+/// centroid-split sliver meshes with coarse boundary triangles, never on the real scans.
 ///
 /// References: Luo 2004 (combinatorial Yamabe flow); Springborn, Schröder, Pinkall 2008 (conformal
 /// equivalence of triangle meshes); Bobenko, Pinkall, Springborn 2015 (convex extension; degenerate triangles
