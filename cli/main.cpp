@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "render_command.h"
+#include "shape_commands.h"
 #include "conformod/errors.h"
 
 int main(int argc, char** argv) {
@@ -18,6 +19,8 @@ int main(int argc, char** argv) {
   conformod::cli::registerModuleCommand(app);
   conformod::cli::registerGenerateCommand(app);
   conformod::cli::registerRenderCommand(app);
+  conformod::cli::registerCompareCommand(app);
+  conformod::cli::registerIndexCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
