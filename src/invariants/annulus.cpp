@@ -162,15 +162,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   Eigen::MatrixX3d V = mesh.V;
   Eigen::MatrixX3i F = mesh.F;
   AnnulusSolve s = solveAnnulus(conn, V, outer, options.cutStartVertex);
-  auto addStats = [&r](const FactorizationStats& st) {
-    r.solver.analyzeSeconds += st.analyzeSeconds;
-    r.solver.factorSeconds += st.factorSeconds;
-    r.solver.solveSeconds += st.solveSeconds;
-    r.solver.analyzeCount += st.analyzeCount;
-    r.solver.factorCount += st.factorCount;
-    r.solver.solveCount += st.solveCount;
-  };
-  addStats(s.stats);
+  r.solver += s.stats;
   auto relativeWidth = [](const AnnulusSolve& x) {
     return (std::exp(-kTwoPi / x.ef) - std::exp(-kTwoPi * x.eg)) / std::exp(-kTwoPi * std::sqrt(x.eg / x.ef));
   };
@@ -188,7 +180,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
     refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
     // Loop ids follow boundary order, which subdivision preserves; find the outer loop by an old vertex.
     s = solveAnnulus(*refined, V, refined->boundaryLoopOf(info.loops[0].vertices[0]), options.cutStartVertex);
-    addStats(s.stats);
+    r.solver += s.stats;
     ++r.refinementRounds;
   }
   const SurfaceMesh& finalConn = refined ? *refined : conn;

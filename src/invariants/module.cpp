@@ -16,6 +16,19 @@ std::string toString(ModuleKind kind) {
   return "unknown";
 }
 
+namespace {
+
+/// Quadrilateral and annulus: a module with a rigorous bracket, possibly from a capped refinement.
+void setLinearResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited) {
+  report.module = module;
+  report.bounds = bounds;
+  report.invariants = {module};
+  if (refinementLimited)
+    report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+}
+
+}  // namespace
+
 const PlanarMap& ModuleReport::map() const {
   if (quadrilateral) return quadrilateral->map;
   if (annulus) return annulus->map;
@@ -53,10 +66,7 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       opt.maxVertices = request.maxVertices;
       auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
       for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
-      report.module = q.module;
-      report.bounds = q.bounds;
-      if (q.refinementLimited)
-        report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+      setLinearResult(report, q.module, q.bounds, q.refinementLimited);
       report.quadrilateral = std::move(q);
       break;
     }
@@ -68,10 +78,7 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       opt.maxVertices = request.maxVertices;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
       auto a = computeAnnulusModule(mesh, conn, opt);
-      report.module = a.module;
-      report.bounds = a.bounds;
-      if (a.refinementLimited)
-        report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+      setLinearResult(report, a.module, a.bounds, a.refinementLimited);
       report.annulus = std::move(a);
       break;
     }
@@ -98,7 +105,6 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
     case TopologyClass::Unsupported:
       throw TopologyError("unsupported topology");
   }
-  if (report.kind != ModuleKind::CircleDomain) report.invariants = {report.module};
   report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

@@ -84,15 +84,6 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
   return q;
 }
 
-void accumulate(FactorizationStats& total, const FactorizationStats& s) {
-  total.analyzeSeconds += s.analyzeSeconds;
-  total.factorSeconds += s.factorSeconds;
-  total.solveSeconds += s.solveSeconds;
-  total.analyzeCount += s.analyzeCount;
-  total.factorCount += s.factorCount;
-  total.solveCount += s.solveCount;
-}
-
 }  // namespace
 
 std::array<int, 4> resolveCorners(const TriangleMesh& mesh, const SurfaceMesh& conn,
@@ -152,7 +143,7 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   Eigen::MatrixX3d V = mesh.V;
   Eigen::MatrixX3i F = mesh.F;
   QuadSolve q = solveQuadrilateral(conn, V, corners);
-  accumulate(r.solver, q.stats);
+  r.solver += q.stats;
   auto relativeWidth = [](const QuadSolve& s) { return (s.e2 - 1 / s.e1) / std::sqrt(s.e2 / s.e1); };
   if (options.refineTolerance > 0) {
     CornerRefiner refiner(V, F, {corners.begin(), corners.end()});
@@ -162,7 +153,7 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
         break;
       }
       q = solveQuadrilateral(SurfaceMesh(refiner.F(), static_cast<int>(refiner.V().rows())), refiner.V(), corners);
-      accumulate(r.solver, q.stats);
+      r.solver += q.stats;
       ++r.refinementRounds;
     }
     V = refiner.V();

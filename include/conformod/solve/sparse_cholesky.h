@@ -20,6 +20,17 @@ struct FactorizationStats {
   /// CHOLMOD OpenMP regions run on the calling thread (CholeskyOptions::inlineOpenMP). 0 after a supernodal
   /// factorization means the fast path is not active in this process (see sparse_cholesky.cpp).
   long long inlinedOpenMPRegions = 0;
+
+  FactorizationStats& operator+=(const FactorizationStats& o) {
+    analyzeSeconds += o.analyzeSeconds;
+    factorSeconds += o.factorSeconds;
+    solveSeconds += o.solveSeconds;
+    analyzeCount += o.analyzeCount;
+    factorCount += o.factorCount;
+    solveCount += o.solveCount;
+    inlinedOpenMPRegions += o.inlinedOpenMPRegions;
+    return *this;
+  }
 };
 
 /// Fill-reducing ordering of the symbolic analysis.
@@ -35,11 +46,14 @@ struct CholeskyOptions {
   /// Run CHOLMOD's OpenMP parallel regions inline on the calling thread while this solver is inside CHOLMOD
   /// (about 3x faster factorization on small machines; details in sparse_cholesky.cpp). false: libgomp as stock.
   bool inlineOpenMP = true;
+  /// OpenBLAS on the calling thread during factorize/solve. Its thread count is process-wide, so it is 1 while any
+  /// SparseCholesky with this option is inside CHOLMOD and is restored afterwards. false: OpenBLAS as configured.
+  bool serialBlas = true;
 };
 
 /// One-time set-up of the solver's fast path, idempotent and thread-safe; called by every SparseCholesky.
-/// Resolves the OpenMP entry points behind CholeskyOptions::inlineOpenMP. Sets no thread counts and no
-/// environment variables. The one process-wide change: if SuiteSparse's allocation hooks (SuiteSparse_config)
+/// Resolves the OpenMP and OpenBLAS entry points behind CholeskyOptions. Sets no environment variables and, by
+/// itself, no thread counts. The one lasting process-wide change: if SuiteSparse's allocation hooks (SuiteSparse_config)
 /// are still the C library's malloc/calloc, they are replaced by ones that also ask for transparent huge pages on
 /// blocks of 4 MiB or more (same memory, released by the same free). See sparse_cholesky.cpp for the why.
 void configureSolverThreads();
