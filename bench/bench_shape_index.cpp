@@ -1,0 +1,174 @@
+// Shape index benchmarks (machine-readable with --benchmark_out=FILE --benchmark_out_format=json).
+//
+//  - index_add/jobs:N — `ShapeIndex::add` of a batch of real scans (the disks and annuli of CONFORMOD_MESH_DIR,
+//    quadrilaterals with automatic corners) into a fresh index with N worker threads. Wall time per batch;
+//    counters: files/s and MB/s. On a 2-core machine jobs:2 should approach twice the throughput of jobs:1.
+//  - query/nearest_k5 — `ShapeIndex::nearest` (k = 5, log metric) on an index of 10,000 synthetic quadrilateral
+//    descriptors, index already open; query/open_and_nearest_k5 also opens the index file each time (what a
+//    `conformod index query` process pays beyond its own descriptor); query/circle_domain4_nearest_k5 on
+//    10,000 synthetic 4-loop circle domains (6 invariants each).
+//
+//   bench_shape_index [--work-dir=DIR] [google benchmark flags]
+// DIR (default: bench/shape beside the CLI in the build folder) receives the index files.
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "conformod/shape/content_hash.h"
+#include "conformod/shape/shape_index.h"
+
+namespace {
+namespace fs = std::filesystem;
+
+fs::path workDir = fs::path(CONFORMOD_CLI_PATH).parent_path() / "bench" / "shape";
+
+const char* kScans[] = {"disk_face_bff.obj",           "disk_chinese_lion_choi.obj",
+                        "disk_cowhead_bff.obj",        "disk_face_dense_gpp.obj",
+                        "annulus_face_sophie_mouth_choi.obj", "annulus_amoeba_planar_choi.obj",
+                        "disk_brain_cortex_choi.obj"};
+
+std::vector<std::string> scanBatch(double* megabytes) {
+  std::vector<std::string> paths;
+  *megabytes = 0;
+  for (const char* f : kScans) {
+    const fs::path p = fs::path(CONFORMOD_MESH_DIR) / f;
+    if (!fs::exists(p)) continue;
+    paths.push_back(p.string());
+    *megabytes += static_cast<double>(fs::file_size(p)) / 1e6;
+  }
+  return paths;
+}
+
+void indexAdd(benchmark::State& state) {
+  double mb = 0;
+  const auto paths = scanBatch(&mb);
+  if (paths.empty()) {
+    state.SkipWithError("no real scans in CONFORMOD_MESH_DIR");
+    return;
+  }
+  fs::create_directories(workDir);
+  const fs::path db = workDir / ("add_jobs" + std::to_string(state.range(0)) + ".db");
+  conformod::IndexAddOptions options;
+  options.jobs = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db.string() + ext);
+    state.ResumeTiming();
+    conformod::ShapeIndex index(db.string());
+    const auto summary = index.add(paths, options);
+    if (summary.failed != 0) state.SkipWithError("a scan failed to index");
+  }
+  state.counters["files"] = static_cast<double>(paths.size());
+  state.counters["files_per_s"] =
+      benchmark::Counter(static_cast<double>(paths.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MB_per_s"] = benchmark::Counter(mb, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(indexAdd)->Name("index_add/jobs")->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+
+/// 10,000 synthetic descriptors of one class, written once.
+fs::path syntheticIndex(const std::string& name, bool circleDomains) {
+  fs::create_directories(workDir);
+  const fs::path db = workDir / name;
+  {
+    conformod::ShapeIndex index(db.string());
+    if (index.size() == 10000) return db;
+  }
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db.string() + ext);
+  conformod::ShapeIndex index(db.string());
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> logm(-2.5, 2.5), rel(1e-4, 1e-2), radius(0.02, 0.5), centre(-0.7, 0.7);
+  std::vector<conformod::IndexEntry> entries;
+  for (int i = 0; i < 10000; ++i) {
+    conformod::IndexEntry e;
+    e.contentHash = conformod::hashToHex(conformod::fnv1a64(name + std::to_string(i)));
+    e.path = "/synthetic/" + std::to_string(i) + ".obj";
+    e.request = "corners=auto";
+    e.label = "class" + std::to_string(i % 10);
+    e.ok = true;
+    conformod::ShapeDescriptor& d = e.descriptor;
+    if (circleDomains) {
+      d.kind = conformod::ModuleKind::CircleDomain;
+      d.loopCount = 4;
+      d.invariants.resize(6);
+      for (std::size_t k = 0; k < 6; ++k) d.invariants[k] = d.isRadiusEntry(k) ? radius(rng) : centre(rng);
+      d.uncertainty.assign(6, rel(rng));
+      d.quality = d.uncertainty[0];
+      for (int l = 0; l < 4; ++l) d.loops.push_back({l, 50, 1.0, l == 0 ? "outer" : "free", 1e-3});
+    } else {
+      d.kind = conformod::ModuleKind::Quadrilateral;
+      d.loopCount = 1;
+      const double m = std::exp(logm(rng)), r = rel(rng);
+      d.invariants = {m};
+      d.uncertainty = {m * r};
+      d.bounds = conformod::Interval{m * (1 - r), m * (1 + r)};
+      d.quality = 2 * r;
+      d.loops = {{0, 100, 4.0, "boundary", 0}};
+      d.corners = std::array<long long, 4>{0, 25, 50, 75};
+    }
+    entries.push_back(std::move(e));
+  }
+  index.put(entries);
+  return db;
+}
+
+conformod::ShapeDescriptor quadQuery() {
+  conformod::ShapeDescriptor q;
+  q.kind = conformod::ModuleKind::Quadrilateral;
+  q.loopCount = 1;
+  q.invariants = {1.234};
+  q.uncertainty = {0.005};
+  q.bounds = conformod::Interval{1.229, 1.239};
+  return q;
+}
+
+void queryNearest(benchmark::State& state) {
+  const fs::path db = syntheticIndex("synthetic_quad_10k.db", false);
+  conformod::ShapeIndex index(db.string(), conformod::ShapeIndex::Mode::ReadOnly);
+  const auto q = quadQuery();
+  for (auto _ : state) benchmark::DoNotOptimize(index.nearest(q, 5));
+  state.counters["entries"] = static_cast<double>(index.size());
+}
+BENCHMARK(queryNearest)->Name("query/nearest_k5")->Unit(benchmark::kMillisecond);
+
+void queryOpenAndNearest(benchmark::State& state) {
+  const fs::path db = syntheticIndex("synthetic_quad_10k.db", false);
+  const auto q = quadQuery();
+  for (auto _ : state) {
+    conformod::ShapeIndex index(db.string(), conformod::ShapeIndex::Mode::ReadOnly);
+    benchmark::DoNotOptimize(index.nearest(q, 5));
+  }
+}
+BENCHMARK(queryOpenAndNearest)->Name("query/open_and_nearest_k5")->Unit(benchmark::kMillisecond);
+
+void queryCircleDomains(benchmark::State& state) {
+  const fs::path db = syntheticIndex("synthetic_cd4_10k.db", true);
+  conformod::ShapeIndex index(db.string(), conformod::ShapeIndex::Mode::ReadOnly);
+  conformod::ShapeDescriptor q;
+  q.kind = conformod::ModuleKind::CircleDomain;
+  q.loopCount = 4;
+  q.invariants = {0.3, 0.2, 0.1, -0.3, 0.4, 0.05};
+  q.uncertainty.assign(6, 1e-3);
+  for (auto _ : state) benchmark::DoNotOptimize(index.nearest(q, 5));
+}
+BENCHMARK(queryCircleDomains)->Name("query/circle_domain4_nearest_k5")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--work-dir=", 0) == 0) workDir = a.substr(11);
+    else rest.push_back(argv[i]);
+  }
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
