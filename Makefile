@@ -7,7 +7,7 @@ CMAKE_ARGS ?=
 CLI        := $(BUILD)/conformod
 SAMPLES    := $(BUILD)/samples
 
-.PHONY: all deps build build-asan run test test-release test-asan bench gallery install clean
+.PHONY: all deps build build-asan run test test-all test-release test-asan bench gallery install clean
 
 all: build
 
@@ -38,7 +38,11 @@ test-asan: build-asan
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  CONFORMOD_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
-test: test-release test-asan
+# The sanitizer pass doubles the build on 2 cores (two full builds ≈ 25 min), past CI's ~15-minute budget,
+# so it is its own target: `make test-asan` (also `make test-all`).
+test: test-release
+
+test-all: test-release test-asan
 
 bench: build
 	@scripts/run-bench.sh $(BUILD)
