@@ -5,7 +5,9 @@
 //
 //   bench_module [--work-dir=DIR] [--levels=1,2] [--cli=PATH] [google benchmark flags]
 // DIR defaults to bench/meshes beside the CLI in the build folder; --cli times another conformod binary
-// (e.g. an older build, for before/after tables).
+// (e.g. an older build, for before/after tables). The module_process_thp runs (first level only) give the child
+// GLIBC_TUNABLES=glibc.malloc.hugetlb=1: what process-wide transparent huge pages would save, because first
+// touches of 4 KiB pages are expensive on small VMs. Only that child's environment is changed.
 
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
@@ -13,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +31,10 @@
 extern char** environ;
 
 namespace {
+
+/// Fastest repetition: on a shared machine noise only adds time, so next to the median this is the best
+/// estimate of the uncontended cost.
+double minimum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -62,8 +69,27 @@ struct ProcessResult {
   double wallSeconds = 0;
 };
 
-/// Runs argv with stdout captured and stderr into `errPath`; times fork/exec to exit.
-ProcessResult runProcess(const std::vector<std::string>& args, const fs::path& errPath) {
+/// This process's environment, plus glibc's malloc huge-page tunable if `hugePages`.
+std::vector<std::string> childEnvironment(bool hugePages) {
+  std::vector<std::string> env;
+  std::string tunables = "glibc.malloc.hugetlb=1";
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    if (hugePages && entry.rfind("GLIBC_TUNABLES=", 0) == 0)
+      tunables = entry.substr(15) + ":" + tunables;
+    else
+      env.push_back(entry);
+  }
+  if (hugePages) env.push_back("GLIBC_TUNABLES=" + tunables);
+  return env;
+}
+
+/// Runs argv with stdout captured and stderr into `errPath`; times spawn to exit.
+ProcessResult runProcess(const std::vector<std::string>& args, const std::vector<std::string>& env,
+                         const fs::path& errPath) {
+  std::vector<char*> envp;
+  for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -78,7 +104,7 @@ ProcessResult runProcess(const std::vector<std::string>& args, const fs::path& e
   ProcessResult r;
   const auto t0 = Clock::now();
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   close(fds[1]);
   if (rc != 0) {
@@ -100,7 +126,7 @@ double number(const nlohmann::json& j, const char* a, const char* b) {
   return j[a][b].get<double>();
 }
 
-void moduleProcess(benchmark::State& state, const Scan& scan, int levels) {
+void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool hugePages) {
   fs::path mesh;
   try {
     mesh = subdividedMesh(scan, levels);
@@ -110,10 +136,11 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels) {
   }
   const std::vector<std::string> args = {cliPath, "module", mesh.string(), "--corners", "auto", "--json"};
   const fs::path errPath = workDir / (mesh.stem().string() + ".stderr.txt");
+  const std::vector<std::string> env = childEnvironment(hugePages);
   nlohmann::json last;
   double sums[7] = {};
   for (auto _ : state) {
-    const ProcessResult r = runProcess(args, errPath);
+    const ProcessResult r = runProcess(args, env, errPath);
     if (r.status != 0) {
       std::ifstream err(errPath);
       std::stringstream msg;
@@ -174,15 +201,22 @@ int main(int argc, char** argv) {
   argc = kept;
   benchmark::AddCustomContext("conformod_cli", cliPath);
   benchmark::AddCustomContext("mesh_work_dir", workDir.string());
-  for (int level : levels)
-    for (const Scan& scan : kScans) {
-      const std::string name = std::string("module_process/") + scan.name + "/sub" + std::to_string(level);
-      benchmark::RegisterBenchmark(name.c_str(), [&scan, level](benchmark::State& s) { moduleProcess(s, scan, level); })
-          ->UseManualTime()
-          ->Unit(benchmark::kMillisecond)
-          ->Iterations(1)
-          ->Repetitions(level >= 2 ? 3 : 5)
-          ->ReportAggregatesOnly(true);
+  for (bool hugePages : {false, true})
+    for (int level : levels) {
+      if (hugePages && level != levels.front()) continue;
+      for (const Scan& scan : kScans) {
+        const std::string name = std::string(hugePages ? "module_process_thp/" : "module_process/") + scan.name +
+                                 "/sub" + std::to_string(level);
+        benchmark::RegisterBenchmark(name.c_str(), [&scan, level, hugePages](benchmark::State& s) {
+          moduleProcess(s, scan, level, hugePages);
+        })
+            ->UseManualTime()
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1)
+            ->Repetitions(level >= 2 ? 3 : 5)
+            ->ComputeStatistics("min", minimum)
+            ->ReportAggregatesOnly(true);
+      }
     }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

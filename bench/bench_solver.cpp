@@ -3,8 +3,11 @@
 // refactorization (same pattern, memory reused, as for the second harmonic function), solve.
 //
 // Variants, all in one process:
-//   library            conformod::SparseCholesky defaults (CHOLMOD supernodal, AMD, OpenMP regions inline)
-//   stock_openmp       same, but CHOLMOD's OpenMP regions go through libgomp (the stock threading)
+//   library            conformod::SparseCholesky defaults (CHOLMOD supernodal, AMD, OpenMP regions inline,
+//                      OpenBLAS on the calling thread)
+//   stock_openmp       same, but with the stock threading: CHOLMOD's OpenMP regions through libgomp, OpenBLAS
+//                      with its own thread count
+//   parallel_blas      library, but OpenBLAS with its own thread count
 //   stock_cholmod      Eigen's CholmodSupernodalLLT as shipped: CHOLMOD's defaults, libgomp, SuiteSparse's
 //                      allocation hooks reset to plain malloc/calloc (no huge-page hint) while it runs
 //   metis, simplicial  ordering / factorization studies, fast path on
@@ -15,6 +18,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -26,6 +30,10 @@
 #include "conformod/solve/sparse_cholesky.h"
 
 namespace {
+
+/// Fastest repetition: on a shared machine noise only adds time, so next to the median this is the best
+/// estimate of the uncontended cost.
+double minimum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
 
 using SpMat = Eigen::SparseMatrix<double>;
 using Clock = std::chrono::steady_clock;
@@ -57,11 +65,12 @@ const SpMat& gridMatrix(int n) {
   return cache.emplace(n, std::move(A)).first->second;
 }
 
-enum class Variant { Library, StockOpenMP, StockCholmod, Metis, Simplicial, EigenLDLT };
+enum class Variant { Library, StockOpenMP, ParallelBlas, StockCholmod, Metis, Simplicial, EigenLDLT };
 
 conformod::CholeskyOptions optionsFor(Variant v) {
   conformod::CholeskyOptions o;
-  if (v == Variant::StockOpenMP) o.inlineOpenMP = false;
+  if (v == Variant::StockOpenMP) o.inlineOpenMP = false, o.serialBlas = false;
+  if (v == Variant::ParallelBlas) o.serialBlas = false;
   if (v == Variant::Metis) o.ordering = conformod::FillOrdering::Metis;
   if (v == Variant::Simplicial) o.supernodal = false;
   return o;
@@ -173,6 +182,7 @@ void registerAll() {
   struct Named { const char* name; Variant v; bool large; };
   const Named variants[] = {{"library", Variant::Library, true},
                             {"stock_openmp", Variant::StockOpenMP, true},
+                            {"parallel_blas", Variant::ParallelBlas, false},
                             {"stock_cholmod", Variant::StockCholmod, false},
                             {"metis", Variant::Metis, false},
                             {"simplicial", Variant::Simplicial, false},
@@ -184,10 +194,17 @@ void registerAll() {
   for (const auto& var : variants)
     for (const auto& [phaseName, phase] : phases) {
       const std::string name = std::string("grid/") + var.name + "/" + phaseName;
-      auto* b = benchmark::RegisterBenchmark(name.c_str(), [v = var.v, p = phase](benchmark::State& s) { run(s, v, p); });
-      b->Arg(365);
-      if (var.large) b->Arg(707);
-      b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(3)->ReportAggregatesOnly(true);
+      for (int n : {365, 707}) {
+        if (n == 707 && !var.large) continue;
+        benchmark::RegisterBenchmark(name.c_str(), [v = var.v, p = phase](benchmark::State& s) { run(s, v, p); })
+            ->Arg(n)
+            ->UseManualTime()
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1)
+            ->Repetitions(n == 707 ? 3 : 5)
+            ->ComputeStatistics("min", minimum)
+            ->ReportAggregatesOnly(true);
+      }
     }
 }
 

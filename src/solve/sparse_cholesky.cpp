@@ -15,21 +15,27 @@
 // Debian's CHOLMOD 3.0.14 wraps each supernode step (clear, scatter map, copy A, assemble each descendant's
 // update) in `#pragma omp parallel for num_threads(4) if (size > 64..1024)`. Thread counts cannot fix that:
 // the num_threads clause overrides omp_set_num_threads / OMP_NUM_THREADS, and a region that runs on one
-// thread (its `if` false, OMP_THREAD_LIMIT=1, max-active-levels 0) still costs a libgomp team set-up and a
-// futex syscall. A 133K-vertex mesh has ~18K supernodes and ~146K regions per factorization: ~1.2 µs each
-// on a 2-core VM plus ~40 µs for each 4-thread region, about twice the BLAS work itself (bench/RESULTS.md).
+// thread (`if` false, OMP_THREAD_LIMIT=1) still costs a libgomp team set-up and a futex syscall. A 365² grid
+// (133K unknowns, 18K supernodes) opens 147K regions per factorization: ~1.2 µs each on the 2-core VM, ~40 µs
+// for a 4-thread one; stock factorization 450 ms against 105 ms inline (bench/RESULTS.md).
 // So while a SparseCholesky is inside CHOLMOD on this thread, GOMP_parallel below runs the region body
-// directly: a team of one, which is exact because CHOLMOD's outlined bodies only call omp_get_num_threads
-// and omp_get_thread_num. Everything else (the user's OpenMP code, CHOLMOD called by others, or from inside
-// a user's parallel region) goes to libgomp unchanged. If libcholmod resolved GOMP_parallel elsewhere the
-// stats show inlinedOpenMPRegions == 0 and the solver is merely slower.
+// directly: a team of one, which is exact because CHOLMOD's outlined bodies only call omp_get_num_threads and
+// omp_get_thread_num. Everything else (the user's OpenMP code, CHOLMOD called by others, or from inside a
+// user's parallel region) goes to libgomp unchanged. If libcholmod bound GOMP_parallel elsewhere, the stats
+// show inlinedOpenMPRegions == 0 and the solver is merely slower.
+//
+// Why BLAS runs on the calling thread during factorize/solve.
+// CHOLMOD's BLAS calls on mesh-sized supernodes are small: OpenBLAS's second thread gained nothing on an idle
+// machine, while on a busy one the caller spins waiting for a descheduled worker (365² grid: 2.4 s against 0.1 s
+// per factorization at load 14). OpenBLAS has only a process-wide thread count, so it is set to 1 while any
+// SparseCholesky is inside CHOLMOD and restored when the last one leaves.
 //
 // Why large SuiteSparse blocks get a huge-page hint.
-// On the benchmark VM the first touch of fresh anonymous memory costs ~13 µs per 4 KiB page: the first
-// factorization of a 133K-vertex mesh (64 MB, 16K page faults) took 290 ms against 80 ms for refactoring the
-// same matrix. SuiteSparse allocates through the hooks in SuiteSparse_config; while they are still the C
-// library's malloc/calloc, blocks of 4 MiB and more get madvise(MADV_HUGEPAGE) (THP "madvise" mode is Debian's
-// default): the same memory released by the same free(), faulted 2 MiB at a time (first factorization 120 ms).
+// On the VM the first touch of fresh anonymous memory costs ~13 µs per 4 KiB page: the first factorization of
+// the 365² grid (64 MB, 16K page faults) took 290 ms against 80 ms for refactoring. SuiteSparse allocates
+// through the hooks in SuiteSparse_config; while they are still the C library's malloc/calloc, blocks of
+// 4 MiB and more get madvise(MADV_HUGEPAGE) (THP "madvise" mode is Debian's default): the same memory, released
+// by the same free(), faulted 2 MiB at a time (first factorization 120 ms).
 
 namespace conformod {
 namespace {
@@ -37,18 +43,27 @@ namespace {
 using GompParallelFn = void (*)(void (*)(void*), void*, unsigned, unsigned);
 using OmpIntFn = int (*)();
 
-struct OpenMPRuntime {
+using SetThreadsFn = void (*)(int);
+
+/// Entry points of the OpenMP runtime and BLAS that libcholmod was linked with (null when absent).
+struct SolverRuntime {
   GompParallelFn parallel = nullptr;
   OmpIntFn numThreads = nullptr;
+  OmpIntFn blasGetThreads = nullptr;
+  SetThreadsFn blasSetThreads = nullptr;
 };
 
-const OpenMPRuntime& openMPRuntime() {
-  static const OpenMPRuntime runtime = [] {
-    OpenMPRuntime r;
-    // RTLD_NEXT: the definition after this one (libgomp), also when conformod lives in an RTLD_LOCAL module.
+const SolverRuntime& solverRuntime() {
+  static const SolverRuntime runtime = [] {
+    SolverRuntime r;
+    // RTLD_NEXT searches the objects loaded after this one (libcholmod's libgomp and OpenBLAS), also when
+    // conformod lives in a module loaded with RTLD_LOCAL, where RTLD_DEFAULT finds neither.
     r.parallel = reinterpret_cast<GompParallelFn>(dlvsym(RTLD_NEXT, "GOMP_parallel", "GOMP_4.0"));
     if (!r.parallel) r.parallel = reinterpret_cast<GompParallelFn>(dlsym(RTLD_NEXT, "GOMP_parallel"));
     r.numThreads = reinterpret_cast<OmpIntFn>(dlsym(RTLD_NEXT, "omp_get_num_threads"));
+    r.blasGetThreads = reinterpret_cast<OmpIntFn>(dlsym(RTLD_NEXT, "openblas_get_num_threads"));
+    r.blasSetThreads = reinterpret_cast<SetThreadsFn>(dlsym(RTLD_NEXT, "openblas_set_num_threads"));
+    if (!r.blasGetThreads || !r.blasSetThreads) r.blasGetThreads = nullptr, r.blasSetThreads = nullptr;
     return r;
   }();
   return runtime;
@@ -73,6 +88,42 @@ class InlineOpenMPScope {
   bool enabled_;
   FactorizationStats& stats_;
   long long regionsBefore_ = 0;
+};
+
+/// OpenBLAS on one thread while at least one scope is alive in the process; the user's setting is restored when
+/// the last one ends.
+class SerialBlasScope {
+ public:
+  explicit SerialBlasScope(bool enabled) : enabled_(enabled && solverRuntime().blasSetThreads) {
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mutex());
+    if (users()++ == 0) {
+      saved() = solverRuntime().blasGetThreads();
+      if (saved() > 1) solverRuntime().blasSetThreads(1);
+    }
+  }
+  ~SerialBlasScope() {
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mutex());
+    if (--users() == 0 && saved() > 1) solverRuntime().blasSetThreads(saved());
+  }
+  SerialBlasScope(const SerialBlasScope&) = delete;
+  SerialBlasScope& operator=(const SerialBlasScope&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& users() {
+    static int n = 0;
+    return n;
+  }
+  static int& saved() {
+    static int n = 0;
+    return n;
+  }
+  bool enabled_;
 };
 
 constexpr std::uintptr_t kHugePage = std::uintptr_t(2) << 20;
@@ -102,7 +153,7 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 extern "C" __attribute__((visibility("default"))) void GOMP_parallel(void (*fn)(void*), void* data,
                                                                      unsigned numThreads, unsigned flags) {
   using namespace conformod;
-  const OpenMPRuntime& omp = openMPRuntime();
+  const SolverRuntime& omp = solverRuntime();
   const bool outsideTeam = !omp.numThreads || omp.numThreads() == 1;
   if ((inlineDepth > 0 && outsideTeam) || !omp.parallel) {
     ++inlinedRegions;
@@ -117,7 +168,7 @@ namespace conformod {
 void configureSolverThreads() {
   static std::once_flag once;
   std::call_once(once, [] {
-    (void)openMPRuntime();
+    (void)solverRuntime();
     if (SuiteSparse_config.malloc_func == &std::malloc && SuiteSparse_config.calloc_func == &std::calloc) {
       SuiteSparse_config.malloc_func = &mallocHuge;
       SuiteSparse_config.calloc_func = &callocHuge;
@@ -184,6 +235,7 @@ void SparseCholesky::factorize(const Eigen::SparseMatrix<double>& A) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    SerialBlasScope blas(options_.serialBlas);
     impl_->llt.factorize(A);
   }
   impl_->factorized = impl_->llt.info() == Eigen::Success;
@@ -199,6 +251,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) {
   Eigen::VectorXd x;
   {
     InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    SerialBlasScope blas(options_.serialBlas);
     x = impl_->llt.solve(b);
   }
   if (impl_->llt.info() != Eigen::Success || !x.allFinite())
@@ -214,6 +267,7 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& B) {
   Eigen::MatrixXd X;
   {
     InlineOpenMPScope scope(options_.inlineOpenMP, stats_);
+    SerialBlasScope blas(options_.serialBlas);
     X = impl_->llt.solve(B);
   }
   if (impl_->llt.info() != Eigen::Success || !X.allFinite())

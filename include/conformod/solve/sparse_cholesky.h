@@ -53,9 +53,10 @@ struct CholeskyOptions {
 
 /// One-time set-up of the solver's fast path, idempotent and thread-safe; called by every SparseCholesky.
 /// Resolves the OpenMP and OpenBLAS entry points behind CholeskyOptions. Sets no environment variables and, by
-/// itself, no thread counts. The one lasting process-wide change: if SuiteSparse's allocation hooks (SuiteSparse_config)
-/// are still the C library's malloc/calloc, they are replaced by ones that also ask for transparent huge pages on
-/// blocks of 4 MiB or more (same memory, released by the same free). See sparse_cholesky.cpp for the why.
+/// itself, no thread counts. The one lasting process-wide change: if SuiteSparse's allocation hooks
+/// (SuiteSparse_config) are still the C library's malloc/calloc, they are replaced by ones that also ask for
+/// transparent huge pages on blocks of 4 MiB or more (same memory, released by the same free). The why is in
+/// sparse_cholesky.cpp.
 void configureSolverThreads();
 
 class SparseCholesky {
