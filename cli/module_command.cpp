@@ -32,6 +32,7 @@ struct ModuleArgs {
 
 std::optional<std::array<long long, 4>> parseCorners(const std::string& text) {
   if (text.empty() || text == "auto") return std::nullopt;
+  if (text.back() == ',') throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
   std::array<long long, 4> c{};
   std::stringstream s(text);
   std::string item;
