@@ -53,7 +53,8 @@ std::vector<std::string> writeRectangles(const std::string& dir, int count, int 
   return paths;
 }
 std::string rectCorners(const std::string& dir, int k) {
-  const auto* c = CornersFile::read(dir + "/corners.tsv").find("rect" + std::to_string(k) + ".obj");
+  const CornersFile file = CornersFile::read(dir + "/corners.tsv");  // find() points into it: keep it alive
+  const auto* c = file.find("rect" + std::to_string(k) + ".obj");
   return cornerListToString(*c);
 }
 
