@@ -1,6 +1,9 @@
 #include "cli_common.h"
 
 #include <iostream>
+#include <sstream>
+
+#include "conformod/errors.h"
 
 namespace conformod::cli {
 
@@ -38,6 +41,28 @@ nlohmann::json inputJson(const LoadedMesh& m) {
           {"faces", m.mesh.nInputFaces},
           {"mesh_vertices", m.mesh.V.rows()},
           {"mesh_triangles", m.mesh.F.rows()}};
+}
+
+std::optional<std::array<long long, 4>> parseCornersOption(const std::string& text) {
+  if (text.empty() || text == "auto") return std::nullopt;
+  if (text.back() == ',') throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
+  std::array<long long, 4> c{};
+  std::stringstream s(text);
+  std::string item;
+  int k = 0;
+  while (std::getline(s, item, ',')) {
+    if (k == 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
+    try {
+      std::size_t used = 0;
+      c[k] = std::stoll(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError("--corners: '" + item + "' is not a vertex id");
+    }
+    ++k;
+  }
+  if (k != 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
+  return c;
 }
 
 void printJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }

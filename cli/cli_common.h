@@ -3,7 +3,9 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <array>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -33,6 +35,9 @@ LoadedMesh loadMesh(const std::string& path);
 nlohmann::json loopJson(const BoundaryLoop& loop);
 nlohmann::json topologyJson(const TopologyInfo& info);
 nlohmann::json inputJson(const LoadedMesh& m);
+
+/// `--corners P1,P2,P3,P4` (input ids) or "auto"/empty (nullopt). \throw UsageError on a malformed list.
+std::optional<std::array<long long, 4>> parseCornersOption(const std::string& text);
 
 /// Prints a JSON document (one object, one line per key) to stdout.
 void printJson(const nlohmann::json& j);

@@ -30,27 +30,6 @@ struct ModuleArgs {
   double curvatureTolerance = 1e-10;
 };
 
-std::optional<std::array<long long, 4>> parseCorners(const std::string& text) {
-  if (text.empty() || text == "auto") return std::nullopt;
-  if (text.back() == ',') throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-  std::array<long long, 4> c{};
-  std::stringstream s(text);
-  std::string item;
-  int k = 0;
-  while (std::getline(s, item, ',')) {
-    if (k == 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-    try {
-      std::size_t used = 0;
-      c[k] = std::stoll(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("--corners: '" + item + "' is not a vertex id");
-    }
-    ++k;
-  }
-  if (k != 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-  return c;
-}
 
 /// The input surface (file vertex order) with the map as texture coordinates, normalised to [0,1]²
 /// without changing the aspect ratio (a conformal checkerboard stays square).
@@ -81,7 +60,7 @@ void writeMapObj(const std::string& path, const PlanarMap& map) {
 void run(const ModuleArgs& args) {
   const auto t0 = Clock::now();
   ModuleRequest request;
-  request.corners = parseCorners(args.corners);
+  request.corners = parseCornersOption(args.corners);
   request.refineTolerance = args.refineTo;
   request.maxVertices = args.maxVertices;
   request.cutStartVertex = args.cutVertex;

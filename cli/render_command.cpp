@@ -1,5 +1,7 @@
 #include "render_command.h"
 
+#include "cli_common.h"
+
 #include <array>
 #include <iostream>
 #include <memory>
@@ -28,26 +30,6 @@ struct RenderArgs {
   int isoLines = 0;
 };
 
-std::optional<std::array<long long, 4>> parseRenderCorners(const std::string& text) {
-  if (text.empty() || text == "auto") return std::nullopt;
-  std::array<long long, 4> corners{};
-  std::stringstream stream(text);
-  std::string item;
-  int k = 0;
-  while (std::getline(stream, item, ',')) {
-    if (k == 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-    try {
-      std::size_t used = 0;
-      corners[k] = std::stoll(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("--corners: '" + item + "' is not a vertex id");
-    }
-    ++k;
-  }
-  if (k != 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-  return corners;
-}
 
 /// "x", "-y", "+z" or three comma-separated numbers.
 Eigen::Vector3d parseUp(const std::string& text) {
@@ -86,7 +68,7 @@ void run(const RenderArgs& args) {
   RenderOptions options;
   options.width = args.width;
   if (!args.up.empty()) options.upDirection = parseUp(args.up);
-  const std::optional<std::array<long long, 4>> corners = parseRenderCorners(args.corners);
+  const std::optional<std::array<long long, 4>> corners = parseCornersOption(args.corners);
 
   const TriangleMesh mesh = loadTriangleMesh(args.path);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
