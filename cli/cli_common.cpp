@@ -16,8 +16,7 @@ LoadedMesh loadMesh(const std::string& path) {
   m.soup = readPolygonSoup(path);
   m.readSeconds = secondsSince(t0);
   t0 = Clock::now();
-  m.mesh = cleanPolygonSoup(m.soup);
-  m.conn = std::make_unique<SurfaceMesh>(m.mesh.F, static_cast<int>(m.mesh.V.rows()));
+  m.mesh = cleanPolygonSoup(m.soup, &m.conn);
   m.topology = analyzeTopology(m.mesh, *m.conn);
   m.cleanSeconds = secondsSince(t0);
   return m;

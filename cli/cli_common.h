@@ -23,7 +23,7 @@ struct LoadedMesh {
   std::string path;
   PolygonSoup soup;
   TriangleMesh mesh;
-  std::unique_ptr<SurfaceMesh> conn;
+  std::optional<SurfaceMesh> conn;
   TopologyInfo topology;
   double readSeconds = 0;
   double cleanSeconds = 0;

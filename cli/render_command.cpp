@@ -70,8 +70,9 @@ void run(const RenderArgs& args) {
   if (!args.up.empty()) options.upDirection = parseUp(args.up);
   const std::optional<std::array<long long, 4>> corners = parseCornersOption(args.corners);
 
-  const TriangleMesh mesh = loadTriangleMesh(args.path);
-  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+  std::optional<SurfaceMesh> connectivity;
+  const TriangleMesh mesh = loadTriangleMesh(args.path, &connectivity);
+  const SurfaceMesh& conn = *connectivity;
   const TopologyInfo topology = analyzeTopology(mesh, conn);
   const std::string title = fileName(args.path);
 

@@ -4,6 +4,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/invariants/quadrilateral.h"
 #include "conformod/mesh/topology.h"
 #include "support/surfaces.h"
 
@@ -117,7 +118,7 @@ TEST(Mesh, RepairsKeepInputVertexIds) {
     for (int& v : p)
       if (v == 4 && f == 3) v = 7;        // the last face uses the duplicate
     if (f == 1) std::swap(p[1], p[2]);  // flipped
-    soup.polygons.push_back(p);
+    soup.addPolygon(p);
   }
   const TriangleMesh m = cleanPolygonSoup(soup);
   EXPECT_EQ(m.V.rows(), 6);
@@ -146,6 +147,55 @@ TEST(Mesh, CotanLaplacianIsThePOneStiffnessMatrix) {
   EXPECT_NEAR(u.dot(L * u), 13.0 * areas.sum(), 1e-10);
   EXPECT_NEAR((L * Eigen::VectorXd::Ones(L.rows())).cwiseAbs().maxCoeff(), 0.0, 1e-12);
   EXPECT_NEAR((Eigen::MatrixXd(L) - Eigen::MatrixXd(L).transpose()).cwiseAbs().maxCoeff(), 0.0, 0.0);
+}
+
+TEST(Mesh, HighDegreeFanBuildsTheSameStructures) {
+  // A regular 200-gon fanned from its centre: the hub has degree 200, beyond the small-bucket sorts.
+  const int n = 200;
+  Eigen::MatrixX3d V(n + 1, 3);
+  Eigen::MatrixX3i F(n, 3);
+  V.row(n) << 0, 0, 0;  // the hub is the last vertex, so its edges sort under the rim vertices
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * M_PI * i / n;
+    V.row(i) << std::cos(t), std::sin(t), 0;
+    F.row(i) << n, i, (i + 1) % n;
+  }
+  const auto s = makeSurface(V, F);
+  expectHalfedgeInvariants(*s.conn);
+  EXPECT_EQ(s.conn->nEdges(), 2 * n);
+  ASSERT_EQ(s.conn->boundaryLoops().size(), 1u);
+  EXPECT_EQ(static_cast<int>(s.conn->boundaryLoops()[0].size()), n);
+  EXPECT_EQ(static_cast<int>(s.conn->outgoingHalfedges(n).size()), n);
+
+  const auto L = cotanLaplacian(*s.conn, edgeLengths(*s.conn, s.mesh.V));
+  for (int j = 0; j < L.outerSize(); ++j) {
+    int previous = -1;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it) {
+      ASSERT_GT(it.row(), previous) << "column " << j << " is not sorted";
+      previous = static_cast<int>(it.row());
+    }
+  }
+  EXPECT_EQ(L.col(n).nonZeros(), n + 1);
+  EXPECT_NEAR((L * Eigen::VectorXd::Ones(L.rows())).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+  // The 90° rotation maps the corner quadruple onto its successor, so E(f1) = E(f2) and h = 1 exactly.
+  const auto q = computeQuadrilateralModule(s.mesh, *s.conn, {0, n / 4, n / 2, 3 * n / 4});
+  EXPECT_NEAR(q.module, 1.0, 1e-12);
+  EXPECT_LE(q.bounds.lo, 1.0);
+  EXPECT_GE(q.bounds.hi, 1.0);
+}
+
+TEST(Mesh, PositiveAndNegativeZeroCoordinatesWeld) {
+  // Two triangles sharing an edge, one of them written with -0.0 where the other has 0.0.
+  PolygonSoup soup;
+  soup.points.resize(6, 3);
+  soup.points << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 1, -0.0, 0, -0.0, 1, -0.0;
+  soup.addPolygon(std::array<int, 3>{0, 1, 2});
+  soup.addPolygon(std::array<int, 3>{4, 3, 5});
+  const TriangleMesh m = cleanPolygonSoup(soup);
+  EXPECT_EQ(m.V.rows(), 4);
+  EXPECT_EQ(m.internalVertex[4], m.internalVertex[1]);
+  EXPECT_EQ(m.internalVertex[5], m.internalVertex[2]);
+  EXPECT_EQ(m.inputVertex[m.internalVertex[5]], 2);  // merged onto the smaller id
 }
 
 TEST(Mesh, MidpointSubdivisionKeepsIdsAndSurface) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 namespace conformod {
@@ -59,19 +61,58 @@ Eigen::VectorXd cotanWeights(const SurfaceMesh& mesh, const Eigen::VectorXd& l) 
 
 Eigen::SparseMatrix<double> cotanLaplacian(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
   const Eigen::VectorXd w = cotanWeights(mesh, l);
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(4 * static_cast<std::size_t>(mesh.nEdges()) + mesh.nVertices());
-  for (int v = 0; v < mesh.nVertices(); ++v) t.emplace_back(v, v, 0.0);
+  const int n = mesh.nVertices();
+  // Compressed columns written directly (no triplets): column v holds v's diagonal and its neighbours.
+  Eigen::SparseMatrix<double> L(n, n);
+  std::vector<int> count(n, 1);
+  for (int e = 0; e < mesh.nEdges(); ++e) {
+    const int h = mesh.edgeHalfedge(e);
+    ++count[mesh.tailVertex(h)];
+    ++count[mesh.tipVertex(h)];
+  }
+  int* outer = L.outerIndexPtr();
+  outer[0] = 0;
+  for (int v = 0; v < n; ++v) outer[v + 1] = outer[v] + count[v];
+  L.resizeNonZeros(outer[n]);
+  int* row = L.innerIndexPtr();
+  double* value = L.valuePtr();
+  std::vector<int> fill(outer, outer + n);
+  for (int v = 0; v < n; ++v) {
+    row[fill[v]] = v;
+    value[fill[v]++] = 0.0;
+  }
   for (int e = 0; e < mesh.nEdges(); ++e) {
     const int h = mesh.edgeHalfedge(e);
     const int i = mesh.tailVertex(h), j = mesh.tipVertex(h);
-    t.emplace_back(i, j, -w[e]);
-    t.emplace_back(j, i, -w[e]);
-    t.emplace_back(i, i, w[e]);
-    t.emplace_back(j, j, w[e]);
+    row[fill[j]] = i;
+    value[fill[j]++] = -w[e];
+    row[fill[i]] = j;
+    value[fill[i]++] = -w[e];
+    value[outer[i]] += w[e];
+    value[outer[j]] += w[e];
   }
-  Eigen::SparseMatrix<double> L(mesh.nVertices(), mesh.nVertices());
-  L.setFromTriplets(t.begin(), t.end());
+  // Rows ascending within each column: insertion sort for the usual few neighbours, std::sort for hubs.
+  std::vector<std::pair<int, double>> column;
+  for (int v = 0; v < n; ++v) {
+    if (outer[v + 1] - outer[v] > 32) {
+      column.clear();
+      for (int k = outer[v]; k < outer[v + 1]; ++k) column.emplace_back(row[k], value[k]);
+      std::sort(column.begin(), column.end());
+      for (int k = outer[v]; k < outer[v + 1]; ++k) std::tie(row[k], value[k]) = column[k - outer[v]];
+      continue;
+    }
+    for (int k = outer[v] + 1; k < outer[v + 1]; ++k) {
+      const int r = row[k];
+      const double x = value[k];
+      int m = k;
+      for (; m > outer[v] && row[m - 1] > r; --m) {
+        row[m] = row[m - 1];
+        value[m] = value[m - 1];
+      }
+      row[m] = r;
+      value[m] = x;
+    }
+  }
   return L;
 }
 

@@ -16,12 +16,16 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
 #include <sstream>
 #include <string_view>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "conformod/errors.h"
@@ -30,6 +34,55 @@ namespace conformod {
 namespace {
 
 constexpr long long kMaxCount = INT_MAX;  // PolygonSoup stores int indices
+
+/// A whole regular file, read-only: mapped (and populated in one call, which on small VMs is far cheaper
+/// than faulting a buffer page by page), or read into memory where mapping is not possible.
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw InvalidInputError(path + ": cannot open for reading (" + std::strerror(errno) + ")");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw InvalidInputError(path + ": not a regular file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
+    if (size_ == 0) {
+      ::close(fd);
+      throw InvalidInputError(path + ": file is empty");
+    }
+    const std::size_t size = size_;
+    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (p != MAP_FAILED) {
+      mapped_ = static_cast<const char*>(p);
+    } else {
+      copy_.resize(size);
+      std::size_t done = 0;
+      while (done < size) {
+        const ssize_t n = ::read(fd, copy_.data() + done, size - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+          ::close(fd);
+          throw InvalidInputError(path + ": read error");
+        }
+        done += static_cast<std::size_t>(n);
+      }
+    }
+    ::close(fd);
+  }
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  ~FileBytes() {
+    if (mapped_) ::munmap(const_cast<char*>(mapped_), size_);
+  }
+  std::string_view view() const { return mapped_ ? std::string_view(mapped_, size_) : std::string_view(copy_); }
+
+ private:
+  std::size_t size_ = 0;
+  const char* mapped_ = nullptr;
+  std::string copy_;
+};
 
 std::string lowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -117,14 +170,11 @@ bool parseInteger(std::string_view token, long long& n) {
   return ec == std::errc() && p == e && b != e;
 }
 
-PolygonSoup makeSoup(const std::vector<double>& coords, std::vector<std::vector<int>>&& polygons) {
-  PolygonSoup soup;
+/// `soup` with its points set from interleaved coordinates.
+PolygonSoup withPoints(PolygonSoup&& soup, const std::vector<double>& coords) {
   const Eigen::Index n = static_cast<Eigen::Index>(coords.size() / 3);
-  soup.points.resize(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) soup.points(i, c) = coords[static_cast<std::size_t>(3 * i + c)];
-  soup.polygons = std::move(polygons);
-  return soup;
+  soup.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coords.data(), n, 3);
+  return std::move(soup);
 }
 
 void requireNonEmpty(const Failer& fail, std::size_t nVertices, std::size_t nPolygons) {
@@ -145,11 +195,14 @@ bool isIgnoredObjStatement(std::string_view s) {
 
 PolygonSoup readObj(const Failer& fail, std::string_view text) {
   std::vector<double> coords;
-  std::vector<std::vector<int>> polygons;
+  PolygonSoup soup;
+  // A typical scan line is ~30 bytes and there are about two faces per vertex.
+  coords.reserve(text.size() / 30);
+  soup.indices.reserve(text.size() / 15);
+  soup.offsets.reserve(text.size() / 45);
   long long maxIndex = -1, maxIndexLine = 0, maxIndexWritten = 0;
   Lines lines{text};
   std::string_view line, token;
-  std::vector<int> face;
   while (lines.next(line)) {
     Tokens t{line};
     if (!t.next(token) || token[0] == '#') continue;
@@ -162,7 +215,7 @@ PolygonSoup readObj(const Failer& fail, std::string_view text) {
       }
       if (static_cast<long long>(coords.size() / 3) > kMaxCount) fail("too many vertices");
     } else if (token == "f") {
-      face.clear();
+      const std::size_t nCorners = soup.indices.size();
       const long long nSoFar = static_cast<long long>(coords.size() / 3);
       while (t.next(token)) {
         long long i = 0;
@@ -179,12 +232,12 @@ PolygonSoup readObj(const Failer& fail, std::string_view text) {
           maxIndexLine = lines.number;
           maxIndexWritten = i;
         }
-        face.push_back(static_cast<int>(idx));
+        soup.indices.push_back(static_cast<int>(idx));
       }
-      if (face.size() < 3)
-        fail.at(lines.number, "face has " + str(static_cast<long long>(face.size())) +
-                                  (face.size() == 1 ? " vertex" : " vertices") + "; at least 3 are needed");
-      polygons.push_back(face);
+      const long long n = static_cast<long long>(soup.indices.size() - nCorners);
+      if (n < 3)
+        fail.at(lines.number, "face has " + str(n) + (n == 1 ? " vertex" : " vertices") + "; at least 3 are needed");
+      soup.offsets.push_back(soup.indices.size());
     } else if (!isIgnoredObjStatement(token)) {
       fail.at(lines.number, "unrecognized OBJ statement " + quoted(token) + " (not an OBJ file?)");
     }
@@ -193,8 +246,8 @@ PolygonSoup readObj(const Failer& fail, std::string_view text) {
   if (maxIndex >= nV)
     fail.at(maxIndexLine, "face index " + str(maxIndexWritten) + " is out of range: the file has " + str(nV) +
                               " vertices");
-  requireNonEmpty(fail, coords.size(), polygons.size());
-  return makeSoup(coords, std::move(polygons));
+  requireNonEmpty(fail, coords.size(), soup.nPolygons());
+  return withPoints(std::move(soup), coords);
 }
 
 // ---- OFF ---------------------------------------------------------------------------------------------
@@ -246,29 +299,29 @@ PolygonSoup readBinaryOff(const Failer& fail, std::string_view data) {
          str(static_cast<long long>(data.size() - pos)) + " bytes follow (truncated or corrupt)");
   std::vector<double> coords(static_cast<std::size_t>(3 * nV));
   for (std::size_t i = 0; i < coords.size(); ++i, pos += 4) coords[i] = fromBigEndian<float>(data.data() + pos);
-  std::vector<std::vector<int>> polygons(static_cast<std::size_t>(nF));
+  PolygonSoup soup;
+  soup.offsets.reserve(static_cast<std::size_t>(nF + 1));
   for (long long f = 0; f < nF; ++f) {
     need(4, "face " + str(f));
     const long long n = fromBigEndian<std::int32_t>(data.data() + pos);
     pos += 4;
     if (n < 3) fail("face " + str(f) + " has " + str(n) + " vertices; at least 3 are needed");
     need(static_cast<std::size_t>(4 * (n + 1)), "face " + str(f));
-    auto& poly = polygons[static_cast<std::size_t>(f)];
-    poly.resize(static_cast<std::size_t>(n));
     for (long long k = 0; k < n; ++k, pos += 4) {
       const long long idx = fromBigEndian<std::int32_t>(data.data() + pos);
       if (idx < 0 || idx >= nV)
         fail("face " + str(f) + " refers to vertex " + str(idx) + " but the file has " + str(nV) + " vertices");
-      poly[static_cast<std::size_t>(k)] = static_cast<int>(idx);
+      soup.indices.push_back(static_cast<int>(idx));
     }
+    soup.offsets.push_back(soup.indices.size());
     const long long nColor = fromBigEndian<std::int32_t>(data.data() + pos);
     pos += 4;
     if (nColor < 0 || nColor > 4) fail("face " + str(f) + " has an invalid colour count " + str(nColor));
     need(static_cast<std::size_t>(4 * nColor), "face " + str(f));
     pos += static_cast<std::size_t>(4 * nColor);
   }
-  requireNonEmpty(fail, coords.size(), polygons.size());
-  return makeSoup(coords, std::move(polygons));
+  requireNonEmpty(fail, coords.size(), soup.nPolygons());
+  return withPoints(std::move(soup), coords);
 }
 
 PolygonSoup readOff(const Failer& fail, std::string_view text) {
@@ -355,7 +408,9 @@ PolygonSoup readOff(const Failer& fail, std::string_view text) {
     }
     for (int c = 0; c < 3; ++c) coords[static_cast<std::size_t>(3 * i + c)] = xyzw[c] / xyzw[3];
   }
-  std::vector<std::vector<int>> polygons(static_cast<std::size_t>(nF));
+  PolygonSoup soup;
+  soup.offsets.reserve(static_cast<std::size_t>(nF + 1));
+  soup.indices.reserve(static_cast<std::size_t>(3 * nF));
   for (long long f = 0; f < nF; ++f) {
     if (!nextContent(line)) fail("file ends after " + str(f) + " of " + str(nF) + " faces (truncated?)");
     Tokens t{line};
@@ -365,8 +420,6 @@ PolygonSoup readOff(const Failer& fail, std::string_view text) {
     if (n < 3) fail.at(lines.number, "face " + str(f) + " has " + str(n) + " vertices; at least 3 are needed");
     if (n > static_cast<long long>(line.size()))
       fail.at(lines.number, "face " + str(f) + " claims " + str(n) + " vertices but the line is too short");
-    auto& poly = polygons[static_cast<std::size_t>(f)];
-    poly.resize(static_cast<std::size_t>(n));
     for (long long k = 0; k < n; ++k) {
       long long idx = 0;
       if (!t.next(token))
@@ -377,11 +430,12 @@ PolygonSoup readOff(const Failer& fail, std::string_view text) {
       if (idx < 0 || idx >= nV)
         fail.at(lines.number, "face " + str(f) + " refers to vertex " + str(idx) + " but the file has " + str(nV) +
                                   " vertices (ids 0.." + str(nV - 1) + ")");
-      poly[static_cast<std::size_t>(k)] = static_cast<int>(idx);
+      soup.indices.push_back(static_cast<int>(idx));
     }
+    soup.offsets.push_back(soup.indices.size());
   }
-  requireNonEmpty(fail, coords.size(), polygons.size());
-  return makeSoup(coords, std::move(polygons));
+  requireNonEmpty(fail, coords.size(), soup.nPolygons());
+  return withPoints(std::move(soup), coords);
 }
 
 // ---- PLY ---------------------------------------------------------------------------------------------
@@ -605,11 +659,11 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
   if (indexList < 0) fail("PLY face element has no 'vertex_indices' list");
 
   std::vector<double> coords;
-  std::vector<std::vector<int>> polygons;
+  PolygonSoup soup;
   for (const auto& e : elements) {
     const bool isVertex = &e == vertexElement, isFace = &e == faceElement;
     if (isVertex) coords.resize(static_cast<std::size_t>(3 * e.count));
-    if (isFace) polygons.resize(static_cast<std::size_t>(e.count));
+    if (isFace) soup.offsets.reserve(static_cast<std::size_t>(e.count + 1));
     if (e.properties.empty()) continue;
     for (long long i = 0; i < e.count; ++i) {
       const PlyWhere where{e.name, i};
@@ -628,25 +682,24 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
           in.failAt(where.str() + " claims a list of " + str(n) + " values, more than the rest of the file holds (truncated or corrupt)");
         const bool indices = isFace && static_cast<int>(k) == indexList;
         if (indices && n < 3) in.failAt("face " + str(i) + " has " + str(n) + " vertices; at least 3 are needed");
-        std::vector<int>* poly = indices ? &polygons[static_cast<std::size_t>(i)] : nullptr;
-        if (poly) poly->resize(static_cast<std::size_t>(n));
         for (long long j = 0; j < n; ++j) {
           if (!plyIsInteger(p.type) && !indices) {
             in.real(p.type, where);
             continue;
           }
           const long long idx = in.integer(p.type, where);
-          if (!poly) continue;
+          if (!indices) continue;
           if (idx < 0 || idx >= vertexElement->count)
             in.failAt("face " + str(i) + " refers to vertex " + str(idx) + " but the file has " +
                       str(vertexElement->count) + " vertices");
-          (*poly)[static_cast<std::size_t>(j)] = static_cast<int>(idx);
+          soup.indices.push_back(static_cast<int>(idx));
         }
+        if (indices) soup.offsets.push_back(soup.indices.size());
       }
     }
   }
-  requireNonEmpty(fail, coords.size(), polygons.size());
-  return makeSoup(coords, std::move(polygons));
+  requireNonEmpty(fail, coords.size(), soup.nPolygons());
+  return withPoints(std::move(soup), coords);
 }
 
 // ---- STL ---------------------------------------------------------------------------------------------
@@ -680,9 +733,11 @@ PolygonSoup weldTriangles(const std::vector<Real>& corners) {
       id[c] = id[first[c]];
     }
   }
-  std::vector<std::vector<int>> polygons(n / 3);
-  for (std::size_t t = 0; t < n / 3; ++t) polygons[t] = {id[3 * t], id[3 * t + 1], id[3 * t + 2]};
-  return makeSoup(coords, std::move(polygons));
+  PolygonSoup soup;
+  soup.indices = std::move(id);
+  soup.offsets.reserve(n / 3 + 1);
+  for (std::size_t t = 1; t <= n / 3; ++t) soup.offsets.push_back(3 * t);
+  return withPoints(std::move(soup), coords);
 }
 
 template <typename Real>
@@ -793,13 +848,8 @@ PolygonSoup readPolygonSoup(const std::string& path) {
   const auto size = fs::file_size(path, ec);
   if (ec) throw InvalidInputError(path + ": cannot read (" + ec.message() + ")");
   if (size == 0) throw InvalidInputError(path + ": file is empty");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidInputError(path + ": cannot open for reading");
-  std::string data(static_cast<std::size_t>(size), '\0');
-  in.read(data.data(), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size)) throw InvalidInputError(path + ": read error");
-
-  std::string_view text(data);
+  const FileBytes data(path);
+  std::string_view text = data.view();
   if (ext != ".stl" && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
   const Failer fail(path);
   if (ext == ".obj") return readObj(fail, text);

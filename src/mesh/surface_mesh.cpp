@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "conformod/errors.h"
+#include "halfedge_order.h"
 
 namespace conformod {
 namespace {
@@ -31,8 +32,6 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
   twin_.assign(nInterior, -1);
 
   std::vector<int> faceCount(nVertices, 0);
-  // Halfedges sorted by undirected edge, so twins are neighbours in the list.
-  std::vector<std::pair<long long, int>> byEdge(nInterior);
   for (int f = 0; f < nF; ++f) {
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
@@ -42,18 +41,22 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
       tip_[h] = b;
       next_[h] = 3 * f + (k + 1) % 3;
       ++faceCount[a];
-      byEdge[h] = {static_cast<long long>(std::min(a, b)) * nVertices + std::max(a, b), h};
     }
   }
-  std::sort(byEdge.begin(), byEdge.end());
+  // Halfedges sorted by undirected edge, so twins are neighbours in the list.
+  const std::vector<int> byEdge = detail::halfedgesByEdge(F, nVertices);
+  auto sameEdge = [&](int x, int y) {
+    const int a = tip_[next_[next_[x]]], b = tip_[x], c = tip_[next_[next_[y]]], d = tip_[y];
+    return (a == c && b == d) || (a == d && b == c);
+  };
 
   // Twins, edges, and boundary halfedges (appended after the interior ones).
   std::vector<int> boundaryFrom(nVertices, -1);  // boundary halfedge leaving each vertex
   edge_.assign(nInterior, -1);
   for (std::size_t i = 0; i < byEdge.size();) {
     std::size_t j = i;
-    while (j < byEdge.size() && byEdge[j].first == byEdge[i].first) ++j;
-    const int h = byEdge[i].second;
+    while (j < byEdge.size() && sameEdge(byEdge[j], byEdge[i])) ++j;
+    const int h = byEdge[i];
     const int a = tip_[next_[next_[h]]], b = tip_[h];
     if (j - i > 2)
       throw InvalidInputError("non-manifold edge (" + name(a) + ", " + name(b) + ") is shared by " +
@@ -62,7 +65,7 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     edgeHalfedge_.push_back(h);
     edge_[h] = e;
     if (j - i == 2) {
-      const int t = byEdge[i + 1].second;
+      const int t = byEdge[i + 1];
       if (tip_[t] == b)
         throw InvalidInputError("edge (" + name(a) + ", " + name(b) +
                                 ") is used twice in the same direction: inconsistent orientation");

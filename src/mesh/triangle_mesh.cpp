@@ -4,10 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
+#include <span>
 
 #include "conformod/errors.h"
 #include "conformod/mesh/surface_mesh.h"
+#include "halfedge_order.h"
 
 namespace conformod {
 namespace {
@@ -23,21 +27,16 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
                        const std::vector<int>& faceNames) {
   const int nF = static_cast<int>(F.rows());
   // Halfedges sorted by undirected edge: the faces sharing an edge become neighbours in this list.
-  struct Incidence {
-    long long edge;
-    int halfedge;
+  const std::vector<int> order = detail::halfedgesByEdge(F, nVertices);
+  auto edgeKey = [&](int h) {
+    const long long a = F(h / 3, h % 3), b = F(h / 3, (h % 3 + 1) % 3);
+    return std::min(a, b) * nVertices + std::max(a, b);
   };
-  std::vector<Incidence> inc(3 * static_cast<std::size_t>(nF));
-  for (int f = 0; f < nF; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      inc[3 * f + k] = {static_cast<long long>(std::min(a, b)) * nVertices + std::max(a, b), 3 * f + k};
-    }
-  std::sort(inc.begin(), inc.end(), [](const Incidence& x, const Incidence& y) { return x.edge < y.edge; });
   std::vector<int> across(3 * static_cast<std::size_t>(nF), -1);  // halfedge -> halfedge of the other face
-  for (std::size_t i = 0; i < inc.size();) {
+  for (std::size_t i = 0; i < order.size();) {
+    const long long edge = edgeKey(order[i]);
     std::size_t j = i;
-    while (j < inc.size() && inc[j].edge == inc[i].edge) ++j;
+    while (j < order.size() && edgeKey(order[j]) == edge) ++j;
     if (j - i > 2) {
       // The commonest cause in real files is a face listed twice: name it.
       auto sortedFace = [&](int h) {
@@ -47,20 +46,20 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
       };
       for (std::size_t x = i; x < j; ++x)
         for (std::size_t y = x + 1; y < j; ++y)
-          if (sortedFace(inc[x].halfedge) == sortedFace(inc[y].halfedge)) {
-            const int f = inc[x].halfedge / 3, g = inc[y].halfedge / 3;
+          if (sortedFace(order[x]) == sortedFace(order[y])) {
+            const int f = order[x] / 3, g = order[y] / 3;
             throw InvalidInputError("faces " + std::to_string(faceNames[std::min(f, g)]) + " and " +
                                     std::to_string(faceNames[std::max(f, g)]) + " are the same triangle (vertices " +
                                     std::to_string(names[F(f, 0)]) + ", " + std::to_string(names[F(f, 1)]) + ", " +
                                     std::to_string(names[F(f, 2)]) + "): duplicate face");
           }
-      const long long a = inc[i].edge / nVertices, b = inc[i].edge % nVertices;
+      const long long a = edge / nVertices, b = edge % nVertices;
       throw InvalidInputError("non-manifold edge (" + std::to_string(names[a]) + ", " + std::to_string(names[b]) +
                               ") is shared by " + std::to_string(j - i) + " faces");
     }
     if (j - i == 2) {
-      across[inc[i].halfedge] = inc[i + 1].halfedge;
-      across[inc[i + 1].halfedge] = inc[i].halfedge;
+      across[order[i]] = order[i + 1];
+      across[order[i + 1]] = order[i];
     }
     i = j;
   }
@@ -115,42 +114,61 @@ int TriangleMesh::internalFromInput(long long id) const {
   return v;
 }
 
-TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
+namespace {
+
+/// For each point, the smallest id of a point with exactly the same coordinates (itself if none):
+/// an open-addressing hash on the coordinates' bits, +0.0 and -0.0 being the same value.
+std::vector<int> weldRepresentatives(const Eigen::MatrixX3d& P) {
+  const int n = static_cast<int>(P.rows());
+  auto bits = [&](int i, int c) {
+    const double x = P(i, c) == 0.0 ? 0.0 : P(i, c);
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  };
+  auto hash = [&](int i) {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (int c = 0; c < 3; ++c) h = (h ^ bits(i, c)) * 0xFF51AFD7ED558CCDull, h ^= h >> 32;
+    return h;
+  };
+  std::size_t capacity = 16;
+  while (capacity < 2 * static_cast<std::size_t>(n)) capacity *= 2;
+  std::vector<int> slot(capacity, -1);
+  std::vector<int> representative(n);
+  for (int i = 0; i < n; ++i) {  // ascending ids: the first point seen at a position is the smallest
+    std::size_t s = hash(i) & (capacity - 1);
+    while (slot[s] >= 0 && P.row(slot[s]) != P.row(i)) s = (s + 1) & (capacity - 1);
+    if (slot[s] < 0) slot[s] = i;
+    representative[i] = slot[s];
+  }
+  return representative;
+}
+
+}  // namespace
+
+TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity) {
   const int nIn = static_cast<int>(soup.points.rows());
-  if (nIn == 0 || soup.polygons.empty()) throw InvalidInputError("mesh has no vertices or no faces");
+  if (nIn == 0 || soup.nPolygons() == 0) throw InvalidInputError("mesh has no vertices or no faces");
   for (int i = 0; i < nIn; ++i)
     if (!soup.points.row(i).allFinite())
       throw InvalidInputError("vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or Inf)");
 
   TriangleMesh mesh;
   mesh.nInputVertices = nIn;
-  mesh.nInputFaces = static_cast<int>(soup.polygons.size());
+  mesh.nInputFaces = static_cast<int>(soup.nPolygons());
 
   // Weld exactly coincident points onto the smallest input id.
-  std::vector<int> order(nIn);
-  std::iota(order.begin(), order.end(), 0);
-  auto lexLess = [&](int a, int b) {
-    for (int c = 0; c < 3; ++c)
-      if (soup.points(a, c) != soup.points(b, c)) return soup.points(a, c) < soup.points(b, c);
-    return a < b;
-  };
-  std::sort(order.begin(), order.end(), lexLess);
-  std::vector<int> representative(nIn);
-  for (int i = 0; i < nIn; ++i) {
-    const int v = order[i];
-    representative[v] = (i > 0 && soup.points.row(order[i - 1]) == soup.points.row(v))
-                            ? representative[order[i - 1]] : v;
-  }
+  const std::vector<int> representative = weldRepresentatives(soup.points);
 
   // Triangulate (fan), validating each polygon.
   std::vector<std::array<int, 3>> tris;
   std::vector<int> triFace;  // input face of each triangle, for messages
-  tris.reserve(soup.polygons.size());
-  triFace.reserve(soup.polygons.size());
+  tris.reserve(soup.nPolygons());
+  triFace.reserve(soup.nPolygons());
   int nPolygons = 0;
   std::vector<int> reps;
-  for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
-    const auto& poly = soup.polygons[f];
+  for (std::size_t f = 0; f < soup.nPolygons(); ++f) {
+    const std::span<const int> poly = soup.polygon(f);
     if (poly.size() < 3) throw InvalidInputError("face " + std::to_string(f) + " has fewer than 3 vertices");
     for (int idx : poly)
       if (idx < 0 || idx >= nIn)
@@ -206,7 +224,7 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
     if (!(twiceArea > 1e-14 * longest2)) {
       // Name the input face (not the triangle: polygons were split) and the vertices as the file lists them.
       const int face = triFace[static_cast<std::size_t>(f)];
-      const std::vector<int>& poly = soup.polygons[static_cast<std::size_t>(face)];
+      const std::span<const int> poly = soup.polygon(static_cast<std::size_t>(face));
       std::string ids;
       for (std::size_t k = 0; k < poly.size(); ++k) ids += (k ? ", " : "") + std::to_string(poly[k]);
       throw InvalidInputError("face " + std::to_string(face) + " (vertices " + ids + ") is degenerate (zero area)" +
@@ -215,7 +233,8 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
   }
 
   const int nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, triFace);
-  SurfaceMesh check(mesh.F, nV, &mesh.inputVertex);  // vertex-manifoldness
+  SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex);  // also checks vertex-manifoldness
+  if (connectivity) connectivity->emplace(std::move(conn));
 
   if (nPolygons > 0) mesh.repairs.push_back("triangulated " + count(nPolygons, "polygon", "polygons") + " with more than 3 sides");
   if (nDropped > 0) mesh.repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
@@ -224,13 +243,14 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup) {
   return mesh;
 }
 
-TriangleMesh loadTriangleMesh(const std::string& path) { return cleanPolygonSoup(readPolygonSoup(path)); }
+TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity) {
+  return cleanPolygonSoup(readPolygonSoup(path), connectivity);
+}
 
 TriangleMesh triangleMeshFromArrays(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
   PolygonSoup soup;
   soup.points = V;
-  soup.polygons.resize(static_cast<std::size_t>(F.rows()));
-  for (Eigen::Index f = 0; f < F.rows(); ++f) soup.polygons[f] = {F(f, 0), F(f, 1), F(f, 2)};
+  for (Eigen::Index f = 0; f < F.rows(); ++f) soup.addPolygon(std::array<int, 3>{F(f, 0), F(f, 1), F(f, 2)});
   return cleanPolygonSoup(soup);
 }
 

@@ -201,8 +201,9 @@ constexpr const char* kInsert =
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
                   double refineTolerance, int maxVertices) {
   const auto t0 = Clock::now();
-  const TriangleMesh mesh = loadTriangleMesh(path);
-  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  std::optional<SurfaceMesh> connectivity;
+  const TriangleMesh mesh = loadTriangleMesh(path, &connectivity);
+  const SurfaceMesh& conn = *connectivity;
   e.vertices = mesh.nInputVertices;
   e.faces = mesh.nInputFaces;
   e.readSeconds = secondsSince(t0);

@@ -3,15 +3,28 @@
 /// Reading mesh files into a raw polygon soup (points + index polygons), exactly as stored in the file.
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace conformod {
 
 /// Raw file contents. Vertex i is the i-th vertex of the file (0-based); polygons index into it.
+/// Polygons are stored flat (CSR-like): one allocation for all corners, however many faces.
 struct PolygonSoup {
-  Eigen::MatrixX3d points;                ///< #P by 3
-  std::vector<std::vector<int>> polygons; ///< each a list of >= 3 point indices
+  Eigen::MatrixX3d points;              ///< #P by 3
+  std::vector<int> indices;             ///< the point indices of all polygons, concatenated
+  std::vector<std::size_t> offsets{0};  ///< polygon f is indices[offsets[f], offsets[f + 1])
+
+  std::size_t nPolygons() const { return offsets.size() - 1; }
+  std::span<const int> polygon(std::size_t f) const {
+    return {indices.data() + offsets[f], indices.data() + offsets[f + 1]};
+  }
+  void addPolygon(std::span<const int> corners) {
+    indices.insert(indices.end(), corners.begin(), corners.end());
+    offsets.push_back(indices.size());
+  }
 };
 
 /// Reads OBJ, OFF, PLY (ASCII or binary) or STL (ASCII or binary), chosen by extension (case-insensitive).

@@ -3,10 +3,12 @@
 /// Loading a mesh file into a clean, validated triangle mesh that keeps the map back to input vertex ids.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "conformod/mesh/polygon_soup.h"
+#include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
 
@@ -31,10 +33,12 @@ struct TriangleMesh {
 /// consistent.
 /// \throw InvalidInputError for empty input, non-finite coordinates, indices out of range, polygons with
 /// repeated vertices, degenerate (zero-area) triangles, non-manifold edges or vertices, non-orientable surfaces.
-TriangleMesh cleanPolygonSoup(const PolygonSoup& soup);
+/// \param connectivity if given, receives the halfedge connectivity built to validate the mesh, so that
+/// callers need not build it a second time.
+TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity = nullptr);
 
 /// readPolygonSoup + cleanPolygonSoup.
-TriangleMesh loadTriangleMesh(const std::string& path);
+TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity = nullptr);
 
 /// A mesh built in memory from (V, F) arrays, with input ids equal to rows of V (same validation).
 TriangleMesh triangleMeshFromArrays(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
