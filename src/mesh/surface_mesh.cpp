@@ -27,32 +27,44 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
   auto name = [vertexNames](int v) { return std::to_string(vertexNames ? (*vertexNames)[v] : v); };
   const int nF = static_cast<int>(F.rows());
   const int nInterior = 3 * nF;
-  next_.resize(nInterior);
-  tip_.resize(nInterior);
-  twin_.assign(nInterior, -1);
-
-  std::vector<int> faceCount(nVertices, 0);
-  for (int f = 0; f < nF; ++f) {
+  for (int f = 0; f < nF; ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
       if (a < 0 || a >= nVertices) throw InvalidInputError("face " + std::to_string(f) + " has a vertex index out of range");
       if (a == b) throw InvalidInputError("face " + std::to_string(f) + " repeats vertex " + name(a));
-      const int h = 3 * f + k;
-      tip_[h] = b;
-      next_[h] = 3 * f + (k + 1) % 3;
-      ++faceCount[a];
     }
-  }
+
   // Halfedges sorted by undirected edge, so twins are neighbours in the list.
   const std::vector<int> byEdge = detail::halfedgesByEdge(F, nVertices);
   auto sameEdge = [&](int x, int y) {
-    const int a = tip_[next_[next_[x]]], b = tip_[x], c = tip_[next_[next_[y]]], d = tip_[y];
+    const int a = F(x / 3, x % 3), b = F(x / 3, (x % 3 + 1) % 3);
+    const int c = F(y / 3, y % 3), d = F(y / 3, (y % 3 + 1) % 3);
     return (a == c && b == d) || (a == d && b == c);
   };
-
-  // Twins, edges, and boundary halfedges (appended after the interior ones).
-  std::vector<int> boundaryFrom(nVertices, -1);  // boundary halfedge leaving each vertex
+  // Boundary halfedges are appended after the interior ones: count them to size every array once.
+  std::size_t nBoundary = 0, nEdges = 0;
+  for (std::size_t i = 0; i < byEdge.size(); ++nEdges) {
+    const std::size_t first = i++;
+    if (i < byEdge.size() && sameEdge(byEdge[i], byEdge[first])) ++i;
+    else ++nBoundary;
+    while (i < byEdge.size() && sameEdge(byEdge[i], byEdge[first])) ++i;  // non-manifold: reported below
+  }
+  for (auto* array : {&twin_, &tip_, &next_, &edge_}) array->reserve(nInterior + nBoundary);
+  edgeHalfedge_.reserve(nEdges);
+  next_.resize(nInterior);
+  tip_.resize(nInterior);
+  twin_.assign(nInterior, -1);
   edge_.assign(nInterior, -1);
+  std::vector<int> faceCount(nVertices, 0);
+  for (int f = 0; f < nF; ++f)
+    for (int k = 0; k < 3; ++k) {
+      tip_[3 * f + k] = F(f, (k + 1) % 3);
+      next_[3 * f + k] = 3 * f + (k + 1) % 3;
+      ++faceCount[F(f, k)];
+    }
+
+  // Twins and edges.
+  std::vector<int> boundaryFrom(nVertices, -1);  // boundary halfedge leaving each vertex
   for (std::size_t i = 0; i < byEdge.size();) {
     std::size_t j = i;
     while (j < byEdge.size() && sameEdge(byEdge[j], byEdge[i])) ++j;
