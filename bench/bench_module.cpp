@@ -1,13 +1,13 @@
 // Whole-process benchmark of `conformod module MESH --corners auto --json` on real scans, midpoint-subdivided
-// (1-to-4, the same piecewise-linear surface) once and twice. The reported time is the wall time of the whole
-// process (exec, file read, cleaning, solves, JSON, exit); counters carry the CLI's own timings_s phases and
-// solver stats from its JSON. Subdivided meshes are written once into --work-dir (never into the repository).
+// (1-to-4, the same piecewise-linear surface) to 68K–775K vertices. The reported time is the wall time of the
+// whole process (exec, file read, cleaning, solves, JSON, exit); counters carry the CLI's own timings_s phases
+// and solver stats from its JSON. Subdivided meshes are written once into --work-dir (never into the repository).
 //
-//   bench_module [--work-dir=DIR] [--levels=1,2] [--cli=PATH] [google benchmark flags]
-// DIR defaults to bench/meshes beside the CLI in the build folder; --cli times another conformod binary
-// (e.g. an older build, for before/after tables). The module_process_thp runs (first level only) give the child
-// GLIBC_TUNABLES=glibc.malloc.hugetlb=1: what process-wide transparent huge pages would save, because first
-// touches of 4 KiB pages are expensive on small VMs. Only that child's environment is changed.
+//   bench_module [--work-dir=DIR] [--quick] [--cli=PATH] [google benchmark flags]
+// DIR defaults to bench/meshes beside the CLI in the build folder; --quick keeps the meshes below 200K vertices;
+// --cli times another conformod binary (e.g. an older build, for before/after tables).
+// Baseline in the same run: module_process_small_pages runs the same CLI with CONFORMOD_HUGE_PAGES=0, i.e.
+// without the huge-page malloc it re-executes itself with (cli/main.cpp). Only that child's environment differs.
 
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
@@ -43,9 +43,21 @@ struct Scan {
   const char* name;  ///< benchmark name
   const char* file;  ///< in CONFORMOD_MESH_DIR
 };
-const Scan kScans[] = {{"face_bff", "disk_face_bff.obj"},
-                       {"sophie_mouth", "annulus_face_sophie_mouth_choi.obj"},
-                       {"brain_cortex", "disk_brain_cortex_choi.obj"}};
+/// A scan and how many times it is subdivided; `large` cases (over 200K vertices) are left out by --quick.
+struct Case {
+  Scan scan;
+  int levels;
+  bool large;
+};
+const Case kCases[] = {
+    {{"face_bff", "disk_face_bff.obj"}, 1, false},                       //  68K, quadrilateral
+    {{"sophie_mouth", "annulus_face_sophie_mouth_choi.obj"}, 1, false},  //  83K, annulus
+    {{"amoeba", "annulus_amoeba_planar_choi.obj"}, 2, false},            // 115K, annulus
+    {{"brain_cortex", "disk_brain_cortex_choi.obj"}, 1, false},          // 194K, quadrilateral
+    {{"face_bff", "disk_face_bff.obj"}, 2, true},                        // 273K
+    {{"amoeba", "annulus_amoeba_planar_choi.obj"}, 3, true},             // 459K
+    {{"brain_cortex", "disk_brain_cortex_choi.obj"}, 2, true},           // 775K
+};
 
 fs::path workDir = fs::path(CONFORMOD_CLI_PATH).parent_path() / "bench" / "meshes";
 std::string cliPath = CONFORMOD_CLI_PATH;
@@ -69,18 +81,14 @@ struct ProcessResult {
   double wallSeconds = 0;
 };
 
-/// This process's environment, plus glibc's malloc huge-page tunable if `hugePages`.
-std::vector<std::string> childEnvironment(bool hugePages) {
+/// This process's environment; with `smallPages`, CONFORMOD_HUGE_PAGES=0 (the CLI then keeps glibc's defaults).
+std::vector<std::string> childEnvironment(bool smallPages) {
   std::vector<std::string> env;
-  std::string tunables = "glibc.malloc.hugetlb=1";
   for (char** e = environ; *e; ++e) {
     const std::string entry = *e;
-    if (hugePages && entry.rfind("GLIBC_TUNABLES=", 0) == 0)
-      tunables = entry.substr(15) + ":" + tunables;
-    else
-      env.push_back(entry);
+    if (entry.rfind("CONFORMOD_HUGE_PAGES=", 0) != 0) env.push_back(entry);
   }
-  if (hugePages) env.push_back("GLIBC_TUNABLES=" + tunables);
+  if (smallPages) env.push_back("CONFORMOD_HUGE_PAGES=0");
   return env;
 }
 
@@ -126,7 +134,7 @@ double number(const nlohmann::json& j, const char* a, const char* b) {
   return j[a][b].get<double>();
 }
 
-void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool hugePages) {
+void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool smallPages) {
   fs::path mesh;
   try {
     mesh = subdividedMesh(scan, levels);
@@ -136,7 +144,7 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool h
   }
   const std::vector<std::string> args = {cliPath, "module", mesh.string(), "--corners", "auto", "--json"};
   const fs::path errPath = workDir / (mesh.stem().string() + ".stderr.txt");
-  const std::vector<std::string> env = childEnvironment(hugePages);
+  const std::vector<std::string> env = childEnvironment(smallPages);
   nlohmann::json last;
   double sums[7] = {};
   for (auto _ : state) {
@@ -174,17 +182,10 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool h
   state.SetLabel(last.value("method", std::string("?")));
 }
 
-std::vector<int> parseLevels(const std::string& text) {
-  std::vector<int> levels;
-  std::stringstream s(text);
-  for (std::string item; std::getline(s, item, ',');) levels.push_back(std::stoi(item));
-  return levels;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<int> levels = {1, 2};
+  bool quick = false;
   // Own flags first; the rest goes to Google Benchmark.
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
@@ -193,30 +194,28 @@ int main(int argc, char** argv) {
       workDir = a.substr(11);
     else if (a.rfind("--cli=", 0) == 0)
       cliPath = a.substr(6);
-    else if (a.rfind("--levels=", 0) == 0)
-      levels = parseLevels(a.substr(9));
+    else if (a == "--quick")
+      quick = true;
     else
       argv[kept++] = argv[i];
   }
   argc = kept;
   benchmark::AddCustomContext("conformod_cli", cliPath);
   benchmark::AddCustomContext("mesh_work_dir", workDir.string());
-  for (bool hugePages : {false, true})
-    for (int level : levels) {
-      if (hugePages && level != levels.front()) continue;
-      for (const Scan& scan : kScans) {
-        const std::string name = std::string(hugePages ? "module_process_thp/" : "module_process/") + scan.name +
-                                 "/sub" + std::to_string(level);
-        benchmark::RegisterBenchmark(name.c_str(), [&scan, level, hugePages](benchmark::State& s) {
-          moduleProcess(s, scan, level, hugePages);
-        })
-            ->UseManualTime()
-            ->Unit(benchmark::kMillisecond)
-            ->Iterations(1)
-            ->Repetitions(level >= 2 ? 3 : 5)
-            ->ComputeStatistics("min", minimum)
-            ->ReportAggregatesOnly(true);
-      }
+  for (bool smallPages : {false, true})
+    for (const Case& c : kCases) {
+      if ((quick && c.large) || (smallPages && c.large)) continue;  // the baseline on the sub-200K meshes only
+      const std::string name = std::string(smallPages ? "module_process_small_pages/" : "module_process/") +
+                               c.scan.name + "/sub" + std::to_string(c.levels);
+      benchmark::RegisterBenchmark(name.c_str(), [&c, smallPages](benchmark::State& s) {
+        moduleProcess(s, c.scan, c.levels, smallPages);
+      })
+          ->UseManualTime()
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1)
+          ->Repetitions(c.large ? 3 : 7)
+          ->ComputeStatistics("min", minimum)
+          ->ReportAggregatesOnly(true);
     }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

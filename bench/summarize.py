@@ -64,13 +64,13 @@ def module_table(sets):
             kind = name.split("/")[0]
             if not kind.startswith("module_process"):
                 continue
-            build = label + (" + THP malloc" if kind.endswith("_thp") else "")
+            build = label + (", small pages" if kind.endswith("_small_pages") else "")
             rows.append((r.get("vertices", 0), build, "/".join(name.split("/")[1:3]), r))
     if not rows:
         return []
     lines = ["`conformod module MESH --corners auto --json`, median over runs, seconds. Phases from the CLI's JSON "
-             "(timings_s, solver); process = wall time of the whole process, median (fastest). THP malloc: the child ran with "
-             "GLIBC_TUNABLES=glibc.malloc.hugetlb=1.", "",
+             "(timings_s, solver); process = wall time of the whole process, median (fastest). Small pages: the same "
+             "CLI run with CONFORMOD_HUGE_PAGES=0 (no huge-page malloc re-exec), interleaved in the same run.", "",
              "| mesh | build | method | vertices | read | clean | analyse | factor (all) | backsolve | solve (all) "
              "| total (CLI) | process | module [bounds] |",
              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]

@@ -18,37 +18,46 @@
 
 namespace {
 
-/// First touches of fresh memory are the largest single cost of a run on small VMs: ~13 µs per 4 KiB page
-/// fault, ~40K faults for a 200K-vertex mesh (a third of the run). glibc's malloc backs its heap with
-/// transparent huge pages (one fault per 2 MiB) only if the glibc.malloc.hugetlb tunable is set when the
-/// process starts, so the CLI re-executes itself once with it added to GLIBC_TUNABLES, when the kernel's THP
-/// mode is "madvise" (Debian's default; "always" needs nothing, "never" would gain nothing). Set
-/// CONFORMOD_HUGE_PAGES=0 to skip this; if the exec fails the run simply continues. The library itself never
-/// does this: it is a policy of this executable. Measured in bench/ (module_process vs. *_small_pages).
-void reexecWithHugePageHeap(char** argv) {
+/// Process settings that only take effect when a process starts, so the CLI re-executes itself once with them
+/// (the library never does this; it is a policy of this executable; measured in bench/):
+/// - glibc.malloc.hugetlb=1 in GLIBC_TUNABLES: first touches of fresh memory are the largest single cost of a
+///   run on small VMs (~13 µs per 4 KiB page fault, ~40K faults for a 200K-vertex mesh, a third of the run), and
+///   glibc's malloc backs its heap with transparent huge pages only with this tunable. Added when the kernel's
+///   THP mode is "madvise" (Debian's default; "always" needs nothing, "never" would gain nothing), unless
+///   CONFORMOD_HUGE_PAGES=0 or the user set the tunable.
+/// - OPENBLAS_NUM_THREADS=1 unless set: BLAS runs only inside CHOLMOD, on the calling thread by design
+///   (solve/sparse_cholesky.cpp), and an OpenBLAS worker started at load time spins for ~0.1 s of CPU.
+/// If the exec fails the run continues with the settings it has.
+void reexecWithProcessSettings(char** argv) {
 #if !defined(__SANITIZE_ADDRESS__)
+  bool changed = false;
   const char* opt = std::getenv("CONFORMOD_HUGE_PAGES");
-  if (opt && std::strcmp(opt, "0") == 0) return;
   const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;  // the user's choice, or already done
+  const std::string previousTunables = tunables ? tunables : "";
   std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string line;
-  if (!std::getline(mode, line) || line.find("[madvise]") == std::string::npos) return;
-  const std::string previous = tunables ? tunables : "";
-  const std::string value = (tunables ? previous + ":" : std::string()) + "glibc.malloc.hugetlb=1";
-  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  const bool madviseMode = std::getline(mode, line) && line.find("[madvise]") != std::string::npos;
+  if (madviseMode && !(opt && std::strcmp(opt, "0") == 0) &&
+      previousTunables.find("glibc.malloc.hugetlb") == std::string::npos) {
+    const std::string value = (tunables ? previousTunables + ":" : std::string()) + "glibc.malloc.hugetlb=1";
+    changed |= setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0;
+  }
+  const bool setBlasThreads = !std::getenv("OPENBLAS_NUM_THREADS");
+  if (setBlasThreads) changed |= setenv("OPENBLAS_NUM_THREADS", "1", 1) == 0;
+  if (!changed) return;
   execv("/proc/self/exe", argv);
-  if (tunables) setenv("GLIBC_TUNABLES", previous.c_str(), 1);  // exec failed: carry on as we were
+  if (tunables) setenv("GLIBC_TUNABLES", previousTunables.c_str(), 1);  // exec failed: as we were
   else unsetenv("GLIBC_TUNABLES");
+  if (setBlasThreads) unsetenv("OPENBLAS_NUM_THREADS");
 #else
-  (void)argv;  // AddressSanitizer has its own allocator
+  (void)argv;  // AddressSanitizer has its own allocator; keep sanitized runs to a single process
 #endif
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  reexecWithHugePageHeap(argv);
+  reexecWithProcessSettings(argv);
   CLI::App app{"conformod: conformal modules of triangle-mesh surfaces with boundary"};
   app.set_version_flag("--version", std::string("conformod ") + CONFORMOD_VERSION);
   app.require_subcommand(1);

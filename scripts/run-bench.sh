@@ -2,7 +2,7 @@
 # Runs the benchmarks that `make bench` built (nothing is built here) and writes Google Benchmark JSON into
 # BUILD/bench/: bench_solver.json (solver phases on a grid Laplacian), bench_module.json (whole
 # `conformod module` processes on subdivided scans), plus RESULTS.md, a markdown summary of both.
-# Usage: scripts/run-bench.sh BUILD_DIR [--quick]   (--quick: first subdivision level only, fewer variants)
+# Usage: scripts/run-bench.sh BUILD_DIR [--quick]   (--quick: meshes below 200K vertices, fewer solver variants)
 set -euo pipefail
 build=${1:?usage: scripts/run-bench.sh BUILD_DIR [--quick]}
 quick=${2:-}
@@ -20,14 +20,15 @@ if awk -v l="$load" -v n="$(nproc)" 'BEGIN { exit !(l > n / 2) }'; then
 fi
 
 solver_filter='.*'
-module_levels='1,2'
+module_quick=''
 if [ "$quick" = "--quick" ]; then
   solver_filter='grid/(library|stock_openmp|eigen_ldlt)/.*/365'
-  module_levels='1'
+  module_quick='--quick'
 fi
 "$out/bench_solver" --benchmark_filter="$solver_filter" \
   --benchmark_out="$out/bench_solver.json" --benchmark_out_format=json
-"$out/bench_module" --work-dir="$out/meshes" --levels="$module_levels" \
+# Random interleaving: the baseline (small pages) and this build's runs alternate, so drifting load hits both.
+"$out/bench_module" --work-dir="$out/meshes" $module_quick --benchmark_enable_random_interleaving=true \
   --benchmark_out="$out/bench_module.json" --benchmark_out_format=json
 python3 "$here/../bench/summarize.py" "$out/bench_solver.json" "$out/bench_module.json" > "$out/RESULTS.md"
 echo "run-bench: wrote $out/bench_solver.json $out/bench_module.json $out/RESULTS.md" >&2
