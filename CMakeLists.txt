@@ -15,6 +15,9 @@ set(CONFORMOD_MESH_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes"
     CACHE PATH "Folder of real test meshes (MANIFEST.tsv)")
 
 if(CONFORMOD_SANITIZE)
+  # -O1 -g1 (line tables only) after the build type's flags: half the compile time of -O2 -g for the
+  # CGAL/Eigen-heavy sources (generators.cpp 66 -> 35 s), still with file:line in sanitizer reports.
+  add_compile_options(-O1 -g1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "conformod/errors.h"
+#include "conformod/shape/corners_file.h"
 
 namespace conformod::cli {
 
@@ -43,25 +44,17 @@ nlohmann::json inputJson(const LoadedMesh& m) {
 }
 
 std::optional<std::array<long long, 4>> parseCornersOption(const std::string& text) {
-  if (text.empty() || text == "auto") return std::nullopt;
-  if (text.back() == ',') throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-  std::array<long long, 4> c{};
-  std::stringstream s(text);
-  std::string item;
-  int k = 0;
-  while (std::getline(s, item, ',')) {
-    if (k == 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-    try {
-      std::size_t used = 0;
-      c[k] = std::stoll(item, &used);
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("--corners: '" + item + "' is not a vertex id");
-    }
-    ++k;
-  }
-  if (k != 4) throw UsageError("--corners takes exactly four vertex ids, e.g. --corners 12,40,77,103");
-  return c;
+  return text.empty() ? std::nullopt : parseCornerList(text, "--corners");
+}
+
+CLI::Option* addCornersOption(CLI::App& cmd, const std::string& name, std::string& corners, const std::string& help) {
+  return cmd.add_option(name, corners, help)
+      ->check(CLI::Validator(
+          [](std::string& value) {
+            return value.empty() ? std::string("is empty (give four vertex ids P1,P2,P3,P4 or 'auto')")
+                                 : std::string();
+          },
+          "", "non-empty"));
 }
 
 void printJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }

@@ -36,8 +36,13 @@ nlohmann::json loopJson(const BoundaryLoop& loop);
 nlohmann::json topologyJson(const TopologyInfo& info);
 nlohmann::json inputJson(const LoadedMesh& m);
 
-/// `--corners P1,P2,P3,P4` (input ids) or "auto"/empty (nullopt). \throw UsageError on a malformed list.
+/// `--corners P1,P2,P3,P4` (input ids) or "auto"/not given (nullopt): parseCornerList.
+/// \throw UsageError on a malformed list.
 std::optional<std::array<long long, 4>> parseCornersOption(const std::string& text);
+
+/// Adds a corners option (`--corners` or a variant) to a subcommand; an explicitly empty value is refused
+/// (it would otherwise read as "not given", i.e. auto).
+CLI::Option* addCornersOption(CLI::App& cmd, const std::string& name, std::string& corners, const std::string& help);
 
 /// Prints a JSON document (one object, one line per key) to stdout.
 void printJson(const nlohmann::json& j);

@@ -113,9 +113,9 @@ void registerCompareCommand(CLI::App& app) {
   auto args = std::make_shared<CompareArgs>();
   cmd->add_option("A", args->a, "first mesh file")->required();
   cmd->add_option("B", args->b, "second mesh file")->required();
-  cmd->add_option("--corners", args->corners, "quadrilateral corners P1,P2,P3,P4 (or 'auto') for both meshes");
-  cmd->add_option("--corners-a", args->cornersA, "corners of A (P1,P2,P3,P4 or 'auto')");
-  cmd->add_option("--corners-b", args->cornersB, "corners of B (P1,P2,P3,P4 or 'auto')");
+  addCornersOption(*cmd, "--corners", args->corners, "quadrilateral corners P1,P2,P3,P4 (or 'auto') for both meshes");
+  addCornersOption(*cmd, "--corners-a", args->cornersA, "corners of A (P1,P2,P3,P4 or 'auto')");
+  addCornersOption(*cmd, "--corners-b", args->cornersB, "corners of B (P1,P2,P3,P4 or 'auto')");
   cmd->add_option("--metric", args->metric,
                   "'log' (default): |log m1 - log m2|, log on every radius; 'l2': the paper's Euclidean distance")
       ->check(CLI::IsMember({"log", "l2"}));

@@ -389,7 +389,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("DB", args->db, "index file")->required();
     cmd->add_option("MESH", args->mesh, "query mesh file")->required();
     cmd->add_option("-k", args->k, "neighbours (default 5)")->check(CLI::PositiveNumber);
-    cmd->add_option("--corners", args->corners, "quadrilateral corners of the query (P1,P2,P3,P4 or 'auto')");
+    addCornersOption(*cmd, "--corners", args->corners, "quadrilateral corners of the query (P1,P2,P3,P4 or 'auto')");
     cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
     cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "staged_outputs.h"
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
 #include "conformod/render/planar_render.h"
@@ -69,6 +70,11 @@ void run(const ModuleArgs& args) {
   request.axisVertex = args.axisVertex;
   request.curvatureTolerance = args.curvatureTolerance;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  // Output folders are checked before the work; the files appear all together at the end, or none do.
+  StagedOutputs outputs;
+  auto staged = [&outputs](const std::string& path) { return path.empty() ? path : outputs.stage(path); };
+  const std::string mapFile = staged(args.mapPath), uvFile = staged(args.uvPath), pngFile = staged(args.pngPath),
+                    svgFile = staged(args.svgPath);
 
   const LoadedMesh m = loadMesh(args.path);
   const ModuleReport report = computeModule(m.mesh, *m.conn, request);
@@ -80,8 +86,8 @@ void run(const ModuleArgs& args) {
 
   const PlanarMap& map = report.map();
   const auto tWrite = Clock::now();
-  if (!args.mapPath.empty()) writeMapObj(args.mapPath, map);
-  if (!args.uvPath.empty()) writeUvObj(args.uvPath, m, map);
+  if (!mapFile.empty()) writeMapObj(mapFile, map);
+  if (!uvFile.empty()) writeUvObj(uvFile, m, map);
   if (!args.pngPath.empty() || !args.svgPath.empty()) {
     const std::string title = std::filesystem::path(args.path).filename().string();
     const PlanarScene scene = report.quadrilateral ? quadrilateralPlanarScene(*report.quadrilateral, title)
@@ -89,9 +95,10 @@ void run(const ModuleArgs& args) {
                                                    : circleDomainPlanarScene(*report.circleDomain, title);
     RenderOptions options;
     options.width = args.width;
-    if (!args.pngPath.empty()) writePlanarPng(scene, args.pngPath, options);
-    if (!args.svgPath.empty()) writePlanarSvg(scene, args.svgPath, options);
+    if (!pngFile.empty()) writePlanarPng(scene, pngFile, options);
+    if (!svgFile.empty()) writePlanarSvg(scene, svgFile, options);
   }
+  outputs.commit();
   const double writeSeconds = secondsSince(tWrite);
 
   nlohmann::json loops = nlohmann::json::array();
@@ -185,7 +192,7 @@ void registerModuleCommand(CLI::App& app) {
       "module", "Conformal invariants: quadrilateral (disk + 4 corners), annulus (2 loops), circle domain (3+ loops)");
   auto args = std::make_shared<ModuleArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
-  cmd->add_option("--corners", args->corners,
+  addCornersOption(*cmd, "--corners", args->corners,
                   "quadrilateral corners P1,P2,P3,P4 (0-based input vertex ids, cyclic order along the boundary, "
                   "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");

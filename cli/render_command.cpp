@@ -117,7 +117,7 @@ void registerRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   cmd->add_option("--png", args->pngPath, "output PNG")->required();
-  cmd->add_option("--corners", args->corners,
+  addCornersOption(*cmd, "--corners", args->corners,
                   "quadrilateral corners P1,P2,P3,P4 (0-based input vertex ids) or 'auto' (the default)");
   cmd->add_option("--width", args->width, "image width in pixels (16..16384; the height follows the surface)")
       ->check(CLI::Range(16, 16384));

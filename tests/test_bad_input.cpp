@@ -239,7 +239,7 @@ const std::vector<RequestCase> kRequestCases = {
     {"CornerNotOnBoundary", "rect.obj", {"--corners", "0,4,14,7"}, 4, {"vertex 7", "not a boundary vertex"}},
     {"CornerRepeated", "rect.obj", {"--corners", "0,4,4,10"}, 4, {"same vertex (4)"}},
     {"CornerOutOfRange", "rect.obj", {"--corners", "0,4,14,999"}, 4, {"vertex 999 does not exist"}},
-    {"CornerNegative", "rect.obj", {"--corners", "-1,4,14,10"}, 4, {"vertex -1 does not exist"}},
+    {"CornerNegative", "rect.obj", {"--corners", "-1,4,14,10"}, 2, {"'-1' is not a vertex id"}},
     {"CornersNotInCyclicOrder", "rect.obj", {"--corners", "0,14,4,10"}, 4, {"cyclic order"}},
     {"CornerIsADroppedVertex", "unreferenced_vertices.obj", {"--corners", "0,6,16,12"}, 4,
      {"vertex 0", "not used by any face"}},

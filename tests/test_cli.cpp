@@ -1,6 +1,8 @@
 // The command-line tool as a user meets it: output formats, files written, exit codes.
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -101,4 +103,43 @@ TEST(Cli, FailedRunWritesNoOutputFile) {
   EXPECT_FALSE(fs::exists(dir + "/map.obj"));
   EXPECT_FALSE(fs::exists(dir + "/uv.obj"));
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().rfind(".~", 0), std::string::npos);
+}
+
+TEST(Cli, OutputsAppearAllTogetherOrNotAtAll) {
+  const std::string dir = scratchDir("allornone");
+  ASSERT_EQ(runCli({"generate", "rectangle", dir + "/r.obj", "-n", "4"}).exitCode, 0);
+  auto onlyTheInput = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+    EXPECT_EQ(names, std::vector<std::string>{"r.obj"});
+  };
+  // The --png folder does not exist: refused (exit 3) before any work, and --map is not written either.
+  auto r = runCli({"module", dir + "/r.obj", "--corners", "auto", "--map", dir + "/map.obj", "--png",
+                   dir + "/missing/p.png"});
+  EXPECT_EQ(r.exitCode, 3) << r.err;
+  EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
+  onlyTheInput();
+  // Two outputs naming one file is a usage error.
+  r = runCli({"module", dir + "/r.obj", "--corners", "auto", "--map", dir + "/x.obj", "--uv", dir + "/./x.obj"});
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  onlyTheInput();
+  // Success: every file (including the --uv material and texture) and no staging folder left.
+  r = runCli({"module", dir + "/r.obj", "--corners", "auto", "--map", dir + "/map.obj", "--uv", dir + "/uv.obj",
+              "--svg", dir + "/p.svg"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"map.obj", "p.svg", "r.obj", "uv.mtl", "uv.obj", "uv_checker.png"}));
+}
+
+TEST(Cli, EmptyCornersIsAUsageError) {
+  const std::string dir = scratchDir("emptycorners");
+  ASSERT_EQ(runCli({"generate", "rectangle", dir + "/r.obj", "-n", "4"}).exitCode, 0);
+  for (const char* command : {"module", "render"}) {
+    const auto r = runCli({command, dir + "/r.obj", "--corners", "", "--png", dir + "/p.png"});
+    EXPECT_EQ(r.exitCode, 2) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("--corners"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/p.png"));
+  }
 }
