@@ -44,6 +44,16 @@ std::vector<std::vector<int>> boundaryLoopsOfFaces(const Eigen::MatrixX3i& F, in
   return loops;
 }
 
+namespace {
+
+/// Caption line naming the module, its bracket and (when drawn) the iso-line colours.
+std::string moduleCaption(const std::string& name, double module, const Interval& bounds, const std::string& iso = "") {
+  return name + " = " + formatNumber(module) + "   bracket [" + formatNumber(bounds.lo) + ", " +
+         formatNumber(bounds.hi) + "]" + (iso.empty() ? "" : "   iso-lines: " + iso);
+}
+
+}  // namespace
+
 PlanarScene quadrilateralPlanarScene(const QuadrilateralResult& result, const std::string& title) {
   const PlanarMap& map = result.map;
   requireMap(map, "quadrilateral picture");
@@ -78,8 +88,7 @@ PlanarScene quadrilateralPlanarScene(const QuadrilateralResult& result, const st
   }
   scene.marked.assign(result.corners.begin(), result.corners.end());
   scene.caption = joinCaption(title,
-                              "quadrilateral  h = " + formatNumber(result.module) + "   bracket [" +
-                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]",
+                              moduleCaption("quadrilateral  h", result.module, result.bounds),
                               sizeLine(map, result.refinementRounds));
   return scene;
 }
@@ -113,8 +122,7 @@ PlanarScene annulusPlanarScene(const AnnulusResult& result, const std::string& t
   scene.circles = {PlanarCircle{Eigen::Vector2d::Zero(), 1.0, "outer"}};
   if (result.module > 0 && result.module < 1) scene.circles.push_back(PlanarCircle{Eigen::Vector2d::Zero(), result.module, "inner"});
   scene.caption = joinCaption(title,
-                              "annulus  r = " + formatNumber(result.module) + "   bracket [" +
-                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]",
+                              moduleCaption("annulus  r", result.module, result.bounds),
                               sizeLine(map, result.refinementRounds));
   return scene;
 }
@@ -171,44 +179,47 @@ PlanarScene circleDomainPlanarScene(const CircleDomainResult& result, const std:
   return scene;
 }
 
-SurfaceScene quadrilateralSurfaceScene(const QuadrilateralResult& result, int isoLines, const std::string& title) {
-  const PlanarMap& map = result.map;
-  requireMap(map, "quadrilateral surface picture");
+namespace {
+
+/// What the surface pictures of quadrilaterals and annuli share: the mapped mesh.
+SurfaceScene surfaceSceneOf(const PlanarMap& map, const char* what, int isoLines) {
+  requireMap(map, what);
   SurfaceScene scene;
   scene.V = map.V;
   scene.F = map.F;
   scene.uv = map.uv;
+  scene.isoLines = isoLines;
+  return scene;
+}
+
+}  // namespace
+
+SurfaceScene quadrilateralSurfaceScene(const QuadrilateralResult& result, int isoLines, const std::string& title) {
+  const PlanarMap& map = result.map;
+  SurfaceScene scene = surfaceSceneOf(map, "quadrilateral surface picture", isoLines);
   scene.checker = SurfaceScene::Checker::Cartesian;
   scene.checkerSize = 1.0 / 16;  // the rectangle has width 1
-  scene.isoLines = isoLines;
   if (isoLines > 0 && result.f1.size() == map.V.rows() && result.f2.size() == map.V.rows())
     scene.isoFunctions = {result.f1, result.f2};
   scene.caption = joinCaption(title,
-                              "quadrilateral  h = " + formatNumber(result.module) + "   bracket [" +
-                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]" +
-                                  (scene.isoFunctions.empty() ? "" : "   iso-lines: f1 red, f2 black"),
+                              moduleCaption("quadrilateral  h", result.module, result.bounds,
+                                            scene.isoFunctions.empty() ? "" : "f1 red, f2 black"),
                               sizeLine(map, result.refinementRounds));
   return scene;
 }
 
 SurfaceScene annulusSurfaceScene(const AnnulusResult& result, int isoLines, const std::string& title) {
   const PlanarMap& map = result.map;
-  requireMap(map, "annulus surface picture");
-  SurfaceScene scene;
-  scene.V = map.V;
-  scene.F = map.F;
-  scene.uv = map.uv;
+  SurfaceScene scene = surfaceSceneOf(map, "annulus surface picture", isoLines);
   scene.checker = SurfaceScene::Checker::Polar;
   scene.polarSectors = 32;
-  scene.isoLines = isoLines;
   if (isoLines > 0 && result.f.size() == map.V.rows() && result.g.size() == map.V.rows()) {
     scene.isoFunctions = {result.f, result.g};
     scene.isoPeriods = {0, 1};
   }
   scene.caption = joinCaption(title,
-                              "annulus  r = " + formatNumber(result.module) + "   bracket [" +
-                                  formatNumber(result.bounds.lo) + ", " + formatNumber(result.bounds.hi) + "]" +
-                                  (scene.isoFunctions.empty() ? "" : "   iso-lines: f red, g black"),
+                              moduleCaption("annulus  r", result.module, result.bounds,
+                                            scene.isoFunctions.empty() ? "" : "f red, g black"),
                               sizeLine(map, result.refinementRounds));
   return scene;
 }
