@@ -11,6 +11,8 @@ endif()
 option(CONFORMOD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CONFORMOD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CONFORMOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The Python module is left out of sanitizer builds (the interpreter would need the sanitizer runtime preloaded).
+option(CONFORMOD_BUILD_PYTHON "Build the Python module (pybind11 + NumPy)" ON)
 set(CONFORMOD_MESH_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes"
     CACHE PATH "Folder of real test meshes (MANIFEST.tsv)")
 
@@ -74,6 +76,17 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/conformodConfigVers
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/conformodConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/conformodConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
+
+# ---- Python module ---------------------------------------------------------
+if(CONFORMOD_BUILD_PYTHON AND NOT CONFORMOD_SANITIZE)
+  # Debian's interpreter is the one python3-numpy and pybind11-dev are built for; prefer it over e.g. pyenv shims.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
 
 # ---- tests and benchmarks --------------------------------------------------
 if(CONFORMOD_BUILD_TESTS)

@@ -27,3 +27,11 @@ if(NOT CONFORMOD_SANITIZE)
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
   set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
 endif()
+
+# The Python module's tests (stdlib unittest), with the module just built on PYTHONPATH.
+if(TARGET conformod_python)
+  add_test(NAME Python.conformod COMMAND ${Python3_EXECUTABLE} -m unittest -v test_conformod
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.conformod PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:conformod_python>;CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -1,0 +1,342 @@
+// Python module `conformod`: the library's module computation on NumPy arrays or mesh files.
+// Vertex ids in and out are rows of the V the caller passed (or positions in the file), as in the CLI.
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "conformod/errors.h"
+#include "conformod/invariants/module.h"
+#include "conformod/mesh/generators.h"
+#include "conformod/mesh/polygon_soup.h"
+#include "conformod/mesh/topology.h"
+#include "conformod/mesh/triangle_mesh.h"
+
+namespace py = pybind11;
+using namespace conformod;
+
+namespace {
+
+/// What module() returns: plain values and NumPy arrays, ids in the caller's numbering.
+struct ModuleResult {
+  std::string kind;
+  double module = 0;
+  std::optional<std::pair<double, double>> bounds;
+  std::vector<double> invariants;
+  std::optional<std::array<long long, 4>> corners;
+  py::dict topology;
+  py::list loops;
+  py::list circles;
+  py::dict energies;
+  py::dict solver;
+  std::vector<std::string> warnings;
+  Eigen::MatrixX2d uv;           // per input vertex; NaN rows for vertices the cleaning dropped
+  Eigen::MatrixX3d mapVertices;  // the mesh the map lives on (the input, possibly refined)
+  Eigen::MatrixX3i mapFaces;
+  Eigen::MatrixX2d mapUv;
+};
+
+Eigen::MatrixX3d pointsFromArray(const py::array_t<double, py::array::c_style | py::array::forcecast>& V) {
+  if (V.ndim() != 2 || V.shape(1) != 3)
+    throw InvalidInputError("V must be an (n, 3) array of vertex positions");
+  Eigen::MatrixX3d P(V.shape(0), 3);
+  auto v = V.unchecked<2>();
+  for (py::ssize_t i = 0; i < V.shape(0); ++i)
+    for (int c = 0; c < 3; ++c) P(i, c) = v(i, c);
+  return P;
+}
+
+Eigen::MatrixX3i facesFromArray(const py::array_t<long long, py::array::c_style | py::array::forcecast>& F) {
+  if (F.ndim() != 2 || F.shape(1) != 3) throw InvalidInputError("F must be an (m, 3) array of vertex ids (triangles)");
+  Eigen::MatrixX3i T(F.shape(0), 3);
+  auto f = F.unchecked<2>();
+  for (py::ssize_t i = 0; i < F.shape(0); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const long long id = f(i, c);
+      if (id < 0 || id > std::numeric_limits<int>::max())
+        throw InvalidInputError("face " + std::to_string(i) + " references vertex " + std::to_string(id) +
+                                ", which is not a row of V");
+      T(i, c) = static_cast<int>(id);
+    }
+  return T;
+}
+
+/// None / "auto" / four ids.
+std::optional<std::array<long long, 4>> cornersFromObject(const py::object& corners) {
+  if (corners.is_none()) return std::nullopt;
+  if (py::isinstance<py::str>(corners)) {
+    if (corners.cast<std::string>() == "auto") return std::nullopt;
+    throw InvalidRequestError("corners must be None, 'auto' or four vertex ids");
+  }
+  std::vector<long long> ids;
+  try {
+    ids = corners.cast<std::vector<long long>>();
+  } catch (const py::cast_error&) {
+    throw InvalidRequestError("corners must be None, 'auto' or four vertex ids");
+  }
+  if (ids.size() != 4) throw InvalidRequestError("corners must be four vertex ids, got " + std::to_string(ids.size()));
+  return std::array<long long, 4>{ids[0], ids[1], ids[2], ids[3]};
+}
+
+py::dict topologyDict(const TopologyInfo& info) {
+  py::dict d;
+  d["genus"] = info.genus;
+  d["components"] = info.components;
+  d["boundary_loops"] = info.loops.size();
+  d["euler_characteristic"] = info.eulerCharacteristic;
+  d["class"] = toString(info.topologyClass);
+  return d;
+}
+
+py::list loopsList(const TopologyInfo& info) {
+  py::list out;
+  for (const auto& l : info.loops) {
+    py::dict d;
+    d["min_vertex"] = l.minVertex;
+    d["vertices"] = l.vertices.size();
+    d["length"] = l.length;
+    out.append(d);
+  }
+  return out;
+}
+
+py::dict solverDict(const FactorizationStats& s) {
+  py::dict d;
+  d["analyze_s"] = s.analyzeSeconds;
+  d["factor_s"] = s.factorSeconds;
+  d["solve_s"] = s.solveSeconds;
+  d["factorizations"] = s.factorCount;
+  d["inlined_openmp_regions"] = s.inlinedOpenMPRegions;
+  return d;
+}
+
+ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
+  ModuleResult out;
+  out.kind = toString(r.kind);
+  out.module = r.module;
+  if (r.hasBounds) out.bounds = std::make_pair(r.bounds.lo, r.bounds.hi);
+  out.invariants = r.invariants;
+  out.topology = topologyDict(r.topology);
+  out.loops = loopsList(r.topology);
+  for (const auto& w : mesh.repairs) out.warnings.push_back("repaired: " + w);
+  out.warnings.insert(out.warnings.end(), r.warnings.begin(), r.warnings.end());
+  if (r.quadrilateral) {
+    out.corners = r.corners;
+    out.energies["f1"] = r.quadrilateral->energyF1;
+    out.energies["f2"] = r.quadrilateral->energyF2;
+    out.solver = solverDict(r.quadrilateral->solver);
+  } else if (r.annulus) {
+    out.energies["f"] = r.annulus->energyF;
+    out.energies["g"] = r.annulus->energyG;
+    out.solver = solverDict(r.annulus->solver);
+  } else if (r.circleDomain) {
+    for (const auto& c : r.circleDomain->circles) {
+      py::dict d;
+      d["min_vertex"] = c.minVertex;
+      d["vertices"] = c.nVertices;
+      d["length"] = c.length;
+      d["role"] = c.role;
+      d["center"] = py::make_tuple(c.center.x(), c.center.y());
+      d["radius"] = c.radius;
+      d["roundness"] = c.roundness;
+      out.circles.append(d);
+    }
+    out.solver["newton_steps"] = r.circleDomain->flow.newtonSteps;
+    out.solver["final_curvature_error"] = r.circleDomain->flow.finalCurvatureError;
+  }
+  const PlanarMap& map = r.map();
+  out.mapVertices = map.V;
+  out.mapFaces = map.F;
+  out.mapUv = map.uv;
+  // The map's first rows are the cleaned mesh's vertices (refinement only appends).
+  out.uv = Eigen::MatrixX2d::Constant(mesh.nInputVertices, 2, std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < mesh.nInputVertices; ++i)
+    if (const int v = mesh.internalVertex[i]; v >= 0) out.uv.row(i) = map.uv.row(v);
+  return out;
+}
+
+struct Request {
+  py::object corners;
+  double refineTo;
+  int maxVertices;
+  long long cutVertex, outerVertex, concentricVertex, axisVertex;
+  double curvatureTolerance;
+};
+
+ModuleRequest toRequest(const Request& q) {
+  if (q.refineTo < 0) throw InvalidRequestError("refine_to must be positive (or 0: no refinement)");
+  if (q.maxVertices <= 0) throw InvalidRequestError("max_vertices must be positive");
+  if (!(q.curvatureTolerance > 0)) throw InvalidRequestError("curvature_tolerance must be positive");
+  ModuleRequest r;
+  r.corners = cornersFromObject(q.corners);
+  r.refineTolerance = q.refineTo;
+  r.maxVertices = q.maxVertices;
+  r.cutStartVertex = q.cutVertex;
+  r.outerVertex = q.outerVertex;
+  r.concentricVertex = q.concentricVertex;
+  r.axisVertex = q.axisVertex;
+  r.curvatureTolerance = q.curvatureTolerance;
+  return r;
+}
+
+ModuleResult moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request) {
+  std::optional<ModuleReport> report;
+  {
+    py::gil_scoped_release release;  // the solve touches no Python object
+    report.emplace(computeModule(mesh, conn, request));
+  }
+  return toResult(mesh, *report);
+}
+
+#define CONFORMOD_REQUEST_ARGS                                                                              \
+  py::arg("corners") = py::none(), py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,        \
+      py::arg("cut_vertex") = -1, py::arg("outer_vertex") = -1, py::arg("concentric_vertex") = -1,         \
+      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10
+
+const char* kRequestDoc = R"(
+corners: None or 'auto' (automatic corners for a disk), or four boundary vertex ids p1..p4 in cyclic order.
+refine_to: refine without changing the surface until the bracket's relative width is <= refine_to (0: never).
+max_vertices: vertex limit of that refinement. cut_vertex: annulus, outer-loop vertex where the cut starts.
+outer_vertex / concentric_vertex / axis_vertex: circle domains, a vertex on the loop to make the unit circle /
+concentric / centred on the +imaginary axis. curvature_tolerance: circle domains, Newton stopping tolerance.
+
+Returns a ModuleResult. Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
+InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";
+
+}  // namespace
+
+PYBIND11_MODULE(conformod, m) {
+  m.doc() = "Conformal modules (complete conformal invariants) of genus-0 triangle meshes with boundary: "
+            "quadrilateral h, annulus r, circle-domain centres and radii, with rigorous brackets.";
+  m.attr("__version__") = CONFORMOD_VERSION;
+
+  // Base first: pybind11 tries the most recently registered translator first.
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::exception<InvalidInputError> invalidInput(m, "InvalidInputError", error.ptr());
+  static py::exception<TopologyError> topology(m, "TopologyError", error.ptr());
+  static py::exception<InvalidRequestError> invalidRequest(m, "InvalidRequestError", error.ptr());
+  static py::exception<NumericalError> numerical(m, "NumericalError", error.ptr());
+  static py::exception<UsageError> usage(m, "UsageError", error.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidInputError& e) {
+      invalidInput(e.what());
+    } catch (const TopologyError& e) {
+      topology(e.what());
+    } catch (const InvalidRequestError& e) {
+      invalidRequest(e.what());
+    } catch (const NumericalError& e) {
+      numerical(e.what());
+    } catch (const UsageError& e) {
+      usage(e.what());
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+
+  py::class_<ModuleResult>(m, "ModuleResult", "The conformal invariants of one surface.")
+      .def_readonly("kind", &ModuleResult::kind, "'quadrilateral', 'annulus' or 'circle_domain'")
+      .def_readonly("module", &ModuleResult::module, "quadrilateral h, annulus r, circle domain r1")
+      .def_readonly("bounds", &ModuleResult::bounds, "(lo, hi), rigorous for the piecewise-linear surface; None for circle domains")
+      .def_readonly("invariants", &ModuleResult::invariants, "[h], [r], or [r1, c2, r2, c3x, c3y, r3, ...]")
+      .def_readonly("corners", &ModuleResult::corners, "quadrilateral corners p1..p4 (input ids), else None")
+      .def_readonly("topology", &ModuleResult::topology)
+      .def_readonly("loops", &ModuleResult::loops, "boundary loops by decreasing 3D length")
+      .def_readonly("circles", &ModuleResult::circles, "circle domains: one dict per loop")
+      .def_readonly("energies", &ModuleResult::energies, "Dirichlet energies of the harmonic functions")
+      .def_readonly("solver", &ModuleResult::solver)
+      .def_readonly("warnings", &ModuleResult::warnings)
+      .def_readonly("uv", &ModuleResult::uv, "(n_input, 2) image of each input vertex; NaN for dropped vertices")
+      .def_readonly("map_vertices", &ModuleResult::mapVertices, "the mesh the map lives on (refined if asked)")
+      .def_readonly("map_faces", &ModuleResult::mapFaces)
+      .def_readonly("map_uv", &ModuleResult::mapUv)
+      .def("__repr__", [](const ModuleResult& r) {
+        std::string s = "<conformod.ModuleResult " + r.kind + " module=" + std::to_string(r.module);
+        if (r.bounds) s += " bounds=[" + std::to_string(r.bounds->first) + ", " + std::to_string(r.bounds->second) + "]";
+        return s + ">";
+      });
+
+  m.def(
+      "module",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& V,
+         const py::array_t<long long, py::array::c_style | py::array::forcecast>& F, const py::object& corners,
+         double refineTo, int maxVertices, long long cutVertex, long long outerVertex, long long concentricVertex,
+         long long axisVertex, double curvatureTolerance) {
+        const ModuleRequest request = toRequest(
+            {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+        const TriangleMesh mesh = triangleMeshFromArrays(pointsFromArray(V), facesFromArray(F));
+        const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+        return moduleOf(mesh, conn, request);
+      },
+      py::arg("V"), py::arg("F"), CONFORMOD_REQUEST_ARGS,
+      (std::string("Conformal module of the triangle mesh (V: (n, 3) positions, F: (m, 3) vertex ids). Vertex ids "
+                   "are rows of V.\n") + kRequestDoc).c_str());
+
+  m.def(
+      "module_file",
+      [](const std::string& path, const py::object& corners, double refineTo, int maxVertices, long long cutVertex,
+         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance) {
+        const ModuleRequest request = toRequest(
+            {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+        std::optional<SurfaceMesh> conn;
+        std::optional<TriangleMesh> mesh;
+        {
+          py::gil_scoped_release release;
+          mesh.emplace(loadTriangleMesh(path, &conn));
+        }
+        return moduleOf(*mesh, *conn, request);
+      },
+      py::arg("path"), CONFORMOD_REQUEST_ARGS,
+      (std::string("Conformal module of a mesh file (OBJ, OFF, PLY, STL). Vertex ids are positions in the file.\n") +
+       kRequestDoc).c_str());
+
+  m.def(
+      "read_mesh",
+      [](const std::string& path) {
+        const PolygonSoup soup = readPolygonSoup(path);
+        const TriangleMesh mesh = cleanPolygonSoup(soup);
+        Eigen::MatrixX3i F(mesh.F.rows(), 3);
+        for (Eigen::Index f = 0; f < F.rows(); ++f)
+          for (int k = 0; k < 3; ++k) F(f, k) = mesh.inputVertex[mesh.F(f, k)];
+        return py::make_tuple(soup.points, F, mesh.repairs);
+      },
+      py::arg("path"),
+      "(V, F, repairs): the file's vertices in file order, its triangles (polygons fan-triangulated, exact "
+      "duplicates welded onto the smallest id, orientation made consistent) as file ids, and the repairs made. "
+      "Raises InvalidInputError for anything that `conformod module` would refuse.");
+
+  m.def(
+      "topology",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& V,
+         const py::array_t<long long, py::array::c_style | py::array::forcecast>& F) {
+        const TriangleMesh mesh = triangleMeshFromArrays(pointsFromArray(V), facesFromArray(F));
+        const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+        const TopologyInfo info = analyzeTopology(mesh, conn);
+        py::dict d = topologyDict(info);
+        d["loops"] = loopsList(info);
+        return d;
+      },
+      py::arg("V"), py::arg("F"), "genus, components, Euler characteristic, class and boundary loops of (V, F).");
+
+  py::class_<GeneratedSurface>(m, "GeneratedSurface", "A surface with a known module (MATH.md).")
+      .def_readonly("V", &GeneratedSurface::V)
+      .def_readonly("F", &GeneratedSurface::F)
+      .def_readonly("corners", &GeneratedSurface::marked, "quadrilateral corners p1..p4, empty for annuli")
+      .def_readonly("exact_module", &GeneratedSurface::exactModule, "quadrilateral h or annulus r; 0 if unknown");
+  m.def("rectangle", &rectangleMesh, py::arg("width"), py::arg("height"), py::arg("nx"), py::arg("ny"),
+        "Grid-triangulated rectangle; corners at its corners, exact h = height / width.");
+  m.def("disk", &diskMesh, py::arg("angles"), py::arg("max_edge"),
+        "Unit disk with four marked boundary points at the given angles (elliptic-integral exact h).");
+  m.def("cylinder", &cylinderMesh, py::arg("radius"), py::arg("height"), py::arg("n_around"),
+        "Circular cylinder (radius, height, vertices per ring); exact r = exp(-height / radius) for the smooth one.");
+  m.def("cone_frustum", &coneFrustumMesh, py::arg("r1"), py::arg("r2"), py::arg("slant"), py::arg("n_around"),
+        "Cone frustum with radii r1 < r2 and slant length; exact r = (r1/r2)^(slant/(r2-r1)).");
+}

@@ -1,0 +1,141 @@
+"""The Python module against exact answers, invariances and the C++ library's own conventions (MATH.md)."""
+import math
+import os
+import unittest
+
+import numpy as np
+
+import conformod as cm
+
+MESH_DIR = os.environ.get("CONFORMOD_MESH_DIR", "")
+
+
+def require_mesh(name):
+    path = os.path.join(MESH_DIR, name)
+    if not os.path.isfile(path):
+        if os.environ.get("CI") == "true":
+            raise AssertionError(f"CI=true but the test mesh {path} is missing")
+        raise unittest.SkipTest(f"{path} not found (configure with -DCONFORMOD_MESH_DIR=...)")
+    return path
+
+
+class ExactAnswers(unittest.TestCase):
+    def test_rectangles_are_exact_and_bracketed(self):
+        for width, height in [(2.0, 1.0), (1.0, 3.0)]:
+            g = cm.rectangle(width, height, 8, 12)
+            r = cm.module(g.V, g.F, corners=g.corners)
+            self.assertEqual(r.kind, "quadrilateral")
+            self.assertAlmostEqual(r.module, height / width, delta=1e-10 * height / width)
+            lo, hi = r.bounds
+            self.assertLessEqual(lo, height / width)
+            self.assertGreaterEqual(hi, height / width)
+            self.assertEqual(list(r.corners), list(g.corners))
+            # The rectangle map: p1 -> 0, p2 -> 1, p3 -> 1 + ih, p4 -> ih.
+            np.testing.assert_allclose(r.uv[g.corners], [[0, 0], [1, 0], [1, r.module], [0, r.module]], atol=1e-9)
+
+    def test_frustum_converges_with_order_two(self):
+        errors = []
+        for n in (64, 128):
+            g = cm.cone_frustum(1.0, 2.0, 1.5, n)
+            r = cm.module(g.V, g.F)
+            self.assertEqual(r.kind, "annulus")
+            self.assertIsNone(r.corners)
+            errors.append(abs(r.module / g.exact_module - 1))
+        self.assertLess(errors[1], 2e-4)
+        order = math.log2(errors[0] / errors[1])
+        self.assertTrue(1.8 < order < 2.2, order)
+
+
+class Invariances(unittest.TestCase):
+    def setUp(self):
+        self.g = cm.disk([0.0, 1.0, 2.5, 4.0], 0.1)
+        self.r = cm.module(self.g.V, self.g.F, corners=self.g.corners)
+
+    def test_disk_module_near_the_elliptic_formula(self):
+        self.assertLess(abs(self.r.module / self.g.exact_module - 1), 1e-3)
+
+    def test_reciprocity(self):
+        c = list(self.g.corners)
+        turned = cm.module(self.g.V, self.g.F, corners=c[1:] + c[:1])
+        self.assertAlmostEqual(self.r.module * turned.module, 1.0, delta=1e-12)
+        self.assertAlmostEqual(self.r.bounds[0] * turned.bounds[1], 1.0, delta=1e-9)
+
+    def test_rigid_motion_scaling_and_reindexing(self):
+        rng = np.random.default_rng(7)
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        perm = rng.permutation(len(self.g.V))  # new row k holds old vertex perm[k]
+        new_id = np.empty_like(perm)
+        new_id[perm] = np.arange(len(perm))
+        V = 3.7 * self.g.V[perm] @ q.T + np.array([1.0, -2.0, 0.5])
+        F = new_id[self.g.F]
+        r = cm.module(V, F, corners=[int(new_id[c]) for c in self.g.corners])
+        self.assertAlmostEqual(r.module, self.r.module, delta=1e-9 * self.r.module)
+        # Vertex ids stay the caller's: uv row k of the moved mesh is the old vertex perm[k]'s image.
+        np.testing.assert_allclose(r.uv, self.r.uv[perm], atol=1e-9)
+
+
+class Errors(unittest.TestCase):
+    def test_typed_exceptions(self):
+        g = cm.rectangle(1.0, 1.0, 4, 4)
+        tetra_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+        tetra_F = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]]
+        nan_V = g.V.copy()
+        nan_V[3, 1] = np.nan
+        cases = [
+            (cm.InvalidInputError, lambda: cm.module(nan_V, g.F), "non-finite"),
+            (cm.InvalidInputError, lambda: cm.module(g.V[:, :2], g.F), "(n, 3)"),
+            (cm.InvalidInputError, lambda: cm.module(g.V, g.F + 1000), "references vertex"),
+            (cm.TopologyError, lambda: cm.module(tetra_V, tetra_F), "closed"),
+            (cm.InvalidRequestError, lambda: cm.module(g.V, g.F, corners=[0, 1, 2]), "four"),
+            (cm.InvalidRequestError, lambda: cm.module(g.V, g.F, corners=[0, 4, 12, 6]), "not a boundary vertex"),
+            (cm.InvalidRequestError, lambda: cm.module(g.V, g.F, refine_to=-1.0), "refine_to"),
+            (cm.InvalidInputError, lambda: cm.module_file("/nonexistent/mesh.obj"), "no such file"),
+        ]
+        for kind, call, words in cases:
+            with self.subTest(kind=kind.__name__, words=words):
+                with self.assertRaises(kind) as caught:
+                    call()
+                self.assertIsInstance(caught.exception, cm.Error)
+                self.assertIsInstance(caught.exception, RuntimeError)
+                self.assertIn(words, str(caught.exception))
+
+
+class RealScans(unittest.TestCase):
+    def test_file_and_arrays_agree_and_the_fast_solver_path_is_active(self):
+        path = require_mesh("disk_face_bff.obj")
+        corners = [610, 106, 2303, 14923]  # the README's example
+        from_file = cm.module_file(path, corners=corners)
+        V, F, repairs = cm.read_mesh(path)
+        from_arrays = cm.module(V, F, corners=corners)
+        self.assertEqual(from_file.module, from_arrays.module)
+        self.assertEqual(from_file.bounds, from_arrays.bounds)
+        lo, hi = from_file.bounds
+        self.assertTrue(lo < from_file.module < hi)
+        self.assertLess((hi - lo) / from_file.module, 0.01)
+        self.assertEqual(from_file.uv.shape, (V.shape[0], 2))
+        self.assertTrue(np.isfinite(from_file.uv).all())
+        self.assertGreater(from_file.solver["inlined_openmp_regions"], 0)
+
+    def test_refinement_narrows_the_bracket_around_the_same_value(self):
+        path = require_mesh("disk_face_dense_gpp.obj")
+        coarse = cm.module_file(path, corners="auto")
+        fine = cm.module_file(path, corners="auto", refine_to=2e-3)
+        self.assertLessEqual((fine.bounds[1] - fine.bounds[0]) / fine.module, 2e-3)
+        # Refinement keeps the surface, so both rigorous brackets hold the same true module.
+        self.assertLessEqual(max(coarse.bounds[0], fine.bounds[0]), min(coarse.bounds[1], fine.bounds[1]))
+        self.assertGreater(len(fine.map_vertices), len(fine.uv))
+
+    def test_circle_domain(self):
+        r = cm.module_file(require_mesh("multi4_face_mask_eyes_mouth_choi.obj"))
+        self.assertEqual(r.kind, "circle_domain")
+        self.assertIsNone(r.bounds)
+        self.assertEqual(len(r.invariants), 6)  # r1; c2, r2; c3x, c3y, r3
+        self.assertEqual(sorted(c["role"] for c in r.circles), ["axis", "concentric", "free", "outer"])
+        outer = next(c for c in r.circles if c["role"] == "outer")
+        self.assertAlmostEqual(outer["radius"], 1.0, delta=1e-9)
+        self.assertLess(max(c["roundness"] for c in r.circles), 1e-8)
+        self.assertEqual(r.topology["boundary_loops"], 4)
+
+
+if __name__ == "__main__":
+    unittest.main()
