@@ -38,7 +38,7 @@ test-asan: build-asan
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  CONFORMOD_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
-# Release suite, then the same suite under ASan + UBSan (about 15 minutes in all on 2 cores).
+# Release suite, then the same suite under ASan + UBSan (a fresh clone: about 12 minutes in all on 2 cores).
 test: test-release test-asan
 
 test-all: test
