@@ -82,13 +82,7 @@ void run(const RenderArgs& args) {
     if (corners) throw UsageError("--corners applies to disks (quadrilaterals) only; this mesh has " +
                                   std::to_string(topology.loops.size()) + " boundary loops");
     const CircleDomainResult result = computeCircleDomain(mesh, conn);
-    scene.V = result.map.V;
-    scene.F = result.map.F;
-    scene.uv = result.map.uv;
-    scene.checkerSize = 1.0 / 16;  // the outer circle is the unit circle
-    scene.caption = title + "\ncircle domain  r1 = " + formatNumber(result.module) + "   " +
-                    std::to_string(result.circles.size() > 0 ? result.circles.size() - 1 : 0) + " holes";
-    if (args.isoLines > 0) std::cerr << "conformod: warning: --iso draws level sets of quadrilateral and annulus maps only\n";
+    scene = circleDomainSurfaceScene(result, args.isoLines, title);
     summary = "circle domain r1 = " + formatNumber(result.module);
   } else {
     ModuleRequest request;
@@ -122,7 +116,8 @@ void registerRenderCommand(CLI::App& app) {
   cmd->add_option("--width", args->width, "image width in pixels (16..16384; the height follows the surface)")
       ->check(CLI::Range(16, 16384));
   cmd->add_option("--iso", args->isoLines,
-                  "draw N-1 iso-lines of f1 and f2 (quadrilateral) or f and g (annulus); 0: none")
+                  "draw N-1 iso-lines of f1 and f2 (quadrilateral), f and g (annulus) or log|z| and arg z (circle "
+                  "domain); 0: none")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--up", args->up, "world direction shown up: x, y, z, -x, -y, -z or a vector a,b,c (default y)");
   cmd->callback([args] { run(*args); });

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "conformod/errors.h"
+#include "conformod/invariants/circle_domain.h"
 #include "conformod/mesh/generators.h"
 #include "conformod/render/image.h"
 #include "conformod/render/planar_render.h"
@@ -585,6 +587,29 @@ TEST(RenderTexture, CheckerboardTextureAndMaterial) {
   EXPECT_THROW(writeCheckerboardTexturePng(dir + "/bad.png", 1, 1), InvalidInputError);
   EXPECT_THROW(writeCheckerboardTexturePng(dir + "/bad.png", 16, 17), InvalidInputError);
   EXPECT_FALSE(fs::exists(dir + "/bad.png"));
+}
+
+TEST(RenderScenes, CircleDomainIsoLinesAreLogRadiusAndTurns) {
+  // A planar circle domain mapped by the identity: its polar iso-families are log|z| and arg z / 2π.
+  const GeneratedSurface domain = circleDomainMesh({{0.0, 0.0}, {0.5, 0.2}}, {0.3, 0.1}, 0.05);
+  CircleDomainResult result;
+  result.map.V = domain.V;
+  result.map.F = domain.F;
+  result.map.uv = domain.V.leftCols(2);
+  result.module = 0.3;
+  result.circles.resize(3);
+  const SurfaceScene scene = circleDomainSurfaceScene(result, 8, "two holes");
+  EXPECT_EQ(scene.checker, SurfaceScene::Checker::Polar);
+  ASSERT_EQ(scene.isoFunctions.size(), 2u);
+  EXPECT_EQ(scene.isoPeriods, (std::vector<double>{0, 1}));
+  for (Eigen::Index v = 0; v < domain.V.rows(); ++v) {
+    const std::complex<double> z(domain.V(v, 0), domain.V(v, 1));
+    EXPECT_NEAR(scene.isoFunctions[0][v], std::log(std::abs(z)), 1e-12);
+    EXPECT_NEAR(scene.isoFunctions[1][v], std::arg(z) / (2 * M_PI), 1e-12);
+  }
+  EXPECT_NE(scene.caption.find("2 holes"), std::string::npos) << scene.caption;
+  EXPECT_TRUE(circleDomainSurfaceScene(result, 0).isoFunctions.empty());
+  EXPECT_NO_THROW(renderSurface(scene));
 }
 
 TEST(RenderScenes, QuadrilateralSidesRunBetweenConsecutiveCorners) {

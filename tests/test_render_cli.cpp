@@ -73,6 +73,24 @@ TEST(RenderCli, AnnulusFaceWithAnUpAxis) {
   EXPECT_EQ(conformod::readPng(dir + "/again.png").rgba, image.rgba);
 }
 
+TEST(RenderCli, CircleDomainWithPolarIsoLines) {
+  REQUIRE_MESH_DIR();
+  const std::string dir = scratchDir("render-circles");
+  for (int iso : {0, 8}) {
+    const std::string out = dir + "/mask" + std::to_string(iso) + ".png";
+    const auto r = runCli({"render", meshPath("multi4_face_mask_eyes_mouth_choi.obj"), "--png", out, "--width", "300",
+                           "--iso", std::to_string(iso)});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");  // no "--iso does nothing" warning any more
+    EXPECT_NE(r.out.find("circle domain"), std::string::npos) << r.out;
+    const Counts c = countPixels(conformod::readPng(out));
+    EXPECT_GT(c.inked, 0.3);
+    EXPECT_GT(c.checkerDark, 0.05);
+    if (iso == 0) EXPECT_EQ(c.isoRed, 0);
+    else EXPECT_GT(c.isoRed, 0.002);
+  }
+}
+
 TEST(RenderCli, FailuresHaveExitCodesAndLeaveNoFile) {
   REQUIRE_MESH_DIR();
   const std::string dir = scratchDir("render-fail");

@@ -224,4 +224,28 @@ SurfaceScene annulusSurfaceScene(const AnnulusResult& result, int isoLines, cons
   return scene;
 }
 
+SurfaceScene circleDomainSurfaceScene(const CircleDomainResult& result, int isoLines, const std::string& title) {
+  const PlanarMap& map = result.map;
+  SurfaceScene scene = surfaceSceneOf(map, "circle-domain surface picture", isoLines);
+  scene.checker = SurfaceScene::Checker::Polar;  // the outer circle and the concentric hole are rings of it
+  scene.polarSectors = 32;
+  if (isoLines > 0) {
+    // log|z| and arg z / 2π (multi-valued, period 1): orthogonal families, like the annulus's f and g.
+    Eigen::VectorXd logRadius(map.uv.rows()), turns(map.uv.rows());
+    for (Eigen::Index v = 0; v < map.uv.rows(); ++v) {
+      logRadius[v] = std::log(std::max(map.uv.row(v).norm(), 1e-300));
+      turns[v] = std::atan2(map.uv(v, 1), map.uv(v, 0)) / (2 * M_PI);
+    }
+    scene.isoFunctions = {logRadius, turns};
+    scene.isoPeriods = {0, 1};
+  }
+  const int holes = std::max(0, static_cast<int>(result.circles.size()) - 1);
+  scene.caption = joinCaption(title,
+                              "circle domain  r1 = " + formatNumber(result.module) + "   " + std::to_string(holes) +
+                                  (holes == 1 ? " hole" : " holes") +
+                                  (scene.isoFunctions.empty() ? "" : "   iso-lines: log|z| red, arg z black"),
+                              sizeLine(map, 0));
+  return scene;
+}
+
 }  // namespace conformod

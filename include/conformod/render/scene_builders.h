@@ -51,4 +51,8 @@ SurfaceScene annulusSurfaceScene(const AnnulusResult& result, int isoLines = 0, 
 /// Caption numbers: value with 6 significant digits ("1.15636"), bracket "[1.15, 1.16]".
 std::string formatNumber(double x, int significantDigits = 6);
 
+/// The surface of a circle domain textured with the polar checkerboard of its map (conformal squares around the
+/// concentric circle's centre, the origin), with iso-lines of log|z| and of arg z when isoLines > 0.
+SurfaceScene circleDomainSurfaceScene(const CircleDomainResult& result, int isoLines = 0, const std::string& title = "");
+
 }  // namespace conformod
