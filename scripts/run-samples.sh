@@ -48,8 +48,29 @@ if [ -d "$meshes" ]; then
   done
   f="$meshes/disk_face_bff.obj"
   "$cli" module "$f" --corners 610,106,2303,14923 --refine-to 1e-3 --json | summarize "face_bff 610,106,2303,14923 1e-3" -
+  echo
+  printf '%-34s %8s  %-13s %-11s  %-7s %-10s %s\n' surface vertices method r1 circles roundness time
+  for f in "$meshes"/multi*.obj "$meshes"/multi*.off; do
+    [ -e "$f" ] || continue
+    name=$(basename "$f"); name=${name%.*}
+    "$cli" module "$f" --json --png "$out/$name.png" 2>/dev/null | python3 -c '
+import json, sys
+j = json.load(sys.stdin)
+worst = max(c["roundness"] for c in j["circles"])
+print("%-34s %8d  %-13s %.9f  %-7d %-10.1e %6.3f s" % (sys.argv[1], j["input"]["vertices"], j["method"], j["module"],
+      len(j["circles"]), worst, j["timings_s"]["total"]))' "$name"
+  done
+  # The same library from Python (the module built beside the CLI).
+  pydir="$(dirname "$cli")/python"
+  if [ -d "$pydir" ]; then
+    echo
+    PYTHONPATH="$pydir" /usr/bin/python3 -c '
+import sys, conformod as cm
+r = cm.module_file(sys.argv[1], corners=[610, 106, 2303, 14923])
+print("python: conformod.module_file(face_bff) ->", r)' "$meshes/disk_face_bff.obj"
+  fi
 else
   echo "(real scans not found at $meshes; skipped)"
 fi
 echo
-echo "maps and textured surfaces written to $out"
+echo "maps, textured surfaces and circle-domain pictures written to $out"
