@@ -74,6 +74,22 @@ class Invariances(unittest.TestCase):
         np.testing.assert_allclose(r.uv, self.r.uv[perm], atol=1e-9)
 
 
+class Threads(unittest.TestCase):
+    def test_concurrent_solves_match_serial_ones(self):
+        # The GIL is released during solves: threads run them at once, with the same results as one at a time.
+        from concurrent.futures import ThreadPoolExecutor
+        surfaces = [cm.disk([0.0, 1.0, 2.5, 4.0], 0.04), cm.cone_frustum(1.0, 2.0, 1.5, 96),
+                    cm.rectangle(3.0, 1.0, 60, 20), cm.cylinder(1.0, 1.0, 96)] * 2
+        def solve(g):
+            return cm.module(g.V, g.F, corners=g.corners if len(g.corners) else None)
+        serial = [solve(g) for g in surfaces]
+        with ThreadPoolExecutor(max_workers=4) as pool:
+            parallel = list(pool.map(solve, surfaces))
+        for a, b in zip(serial, parallel):
+            self.assertEqual(a.module, b.module)
+            self.assertEqual(a.bounds, b.bounds)
+
+
 class Errors(unittest.TestCase):
     def test_typed_exceptions(self):
         g = cm.rectangle(1.0, 1.0, 4, 4)
