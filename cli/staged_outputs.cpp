@@ -21,7 +21,9 @@ std::string StagedOutputs::stage(const std::string& finalPath) {
   const fs::path target = fs::absolute(fs::path(finalPath)).lexically_normal();
   for (const auto& p : finalPaths_)
     if (p == target.string()) throw UsageError("two outputs name the same file " + finalPath);
-  if (target.filename().empty()) throw UsageError("output path " + finalPath + " names a directory, not a file");
+  std::error_code ec;
+  if (target.filename().empty() || fs::is_directory(target, ec))
+    throw UsageError("output path " + finalPath + " names a directory, not a file");
   const std::string dir = target.parent_path().string();
   auto it = stagingDirs_.find(dir);
   if (it == stagingDirs_.end()) {

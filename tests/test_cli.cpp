@@ -119,6 +119,13 @@ TEST(Cli, OutputsAppearAllTogetherOrNotAtAll) {
   EXPECT_EQ(r.exitCode, 3) << r.err;
   EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
   onlyTheInput();
+  // An output naming an existing directory is a usage error, found before the work.
+  fs::create_directory(dir + "/sub");
+  r = runCli({"module", dir + "/r.obj", "--corners", "auto", "--map", dir + "/map.obj", "--svg", dir + "/sub"});
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find("names a directory"), std::string::npos) << r.err;
+  fs::remove(dir + "/sub");
+  onlyTheInput();
   // Two outputs naming one file is a usage error.
   r = runCli({"module", dir + "/r.obj", "--corners", "auto", "--map", dir + "/x.obj", "--uv", dir + "/./x.obj"});
   EXPECT_EQ(r.exitCode, 2) << r.err;
