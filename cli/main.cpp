@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <new>
@@ -45,7 +46,10 @@ void reexecWithProcessSettings(char** argv) {
   const bool setBlasThreads = !std::getenv("OPENBLAS_NUM_THREADS");
   if (setBlasThreads) changed |= setenv("OPENBLAS_NUM_THREADS", "1", 1) == 0;
   if (!changed) return;
-  execv("/proc/self/exe", argv);
+  // The resolved path rather than /proc/self/exe itself, so the process keeps its name ("conformod" in ps, top).
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (!ec) execv(self.c_str(), argv);
   if (tunables) setenv("GLIBC_TUNABLES", previousTunables.c_str(), 1);  // exec failed: as we were
   else unsetenv("GLIBC_TUNABLES");
   if (setBlasThreads) unsetenv("OPENBLAS_NUM_THREADS");
