@@ -29,6 +29,16 @@ double IntrinsicTriangulation::length(int e, const Eigen::VectorXd& u) const {
   return std::exp(0.5 * (u[tail_[h]] + u[tipVertex(h)])) * lambda_[e];
 }
 
+Eigen::VectorXd IntrinsicTriangulation::lengths(const Eigen::VectorXd& u) const {
+  const Eigen::VectorXd scale = (0.5 * u.array()).exp();
+  Eigen::VectorXd l(nEdges());
+  for (int e = 0; e < nEdges(); ++e) {
+    const int h = edgeHalfedge_[e];
+    l[e] = scale[tail_[h]] * scale[tipVertex(h)] * lambda_[e];
+  }
+  return l;
+}
+
 bool IntrinsicTriangulation::flip(int e) { return flipImpl(e, false); }
 
 bool IntrinsicTriangulation::flipImpl(int e, bool euclidean) {
@@ -92,7 +102,8 @@ int IntrinsicTriangulation::makeDelaunayImpl(const Eigen::VectorXd& u, long long
   stack.reserve(nEdges());
   for (int e = nEdges() - 1; e >= 0; --e) stack.push_back(e);
   int flips = 0;
-  auto len = [&](int h) { return length(edge_[h], u); };
+  const Eigen::VectorXd scale = (0.5 * u.array()).exp();  // exp((u_i + u_j)/2) = scale_i · scale_j
+  auto len = [&](int h) { return scale[tail_[h]] * scale[tipVertex(h)] * lambda_[edge_[h]]; };
   while (!stack.empty()) {
     const int e = stack.back();
     stack.pop_back();

@@ -288,8 +288,7 @@ class CircleFlowSolver {
     Evaluation ev;
     if (options_.keepDelaunay) stats.flips += tri_.makeDelaunay(u);
     const int nE = tri_.nEdges(), nV = tri_.nVertices();
-    ev.lengths.resize(nE);
-    for (int e = 0; e < nE; ++e) ev.lengths[e] = tri_.length(e, u);
+    ev.lengths = tri_.lengths(u);
     if (!ev.lengths.allFinite()) return ev;
     ev.weights = Eigen::VectorXd::Zero(nE);
     Eigen::VectorXd theta = Eigen::VectorXd::Zero(nV);

@@ -45,6 +45,8 @@ class IntrinsicTriangulation {
   const Eigen::VectorXd& referenceLengths() const { return lambda_; }
   /// Length of edge e in the metric scaled by u (#V): exp((u_i + u_j)/2) λ_e.
   double length(int e, const Eigen::VectorXd& u) const;
+  /// All #E lengths in the metric scaled by u, with one exp per vertex instead of one per edge.
+  Eigen::VectorXd lengths(const Eigen::VectorXd& u) const;
 
   /// Ptolemy flip of interior edge e (no check of the Delaunay condition). Returns false (and does
   /// nothing) for boundary edges.
