@@ -91,27 +91,13 @@ Eigen::SparseMatrix<double> cotanLaplacian(const SurfaceMesh& mesh, const Eigen:
     value[outer[i]] += w[e];
     value[outer[j]] += w[e];
   }
-  // Rows ascending within each column: insertion sort for the usual few neighbours, std::sort for hubs.
+  // Rows ascending within each column.
   std::vector<std::pair<int, double>> column;
   for (int v = 0; v < n; ++v) {
-    if (outer[v + 1] - outer[v] > 32) {
-      column.clear();
-      for (int k = outer[v]; k < outer[v + 1]; ++k) column.emplace_back(row[k], value[k]);
-      std::sort(column.begin(), column.end());
-      for (int k = outer[v]; k < outer[v + 1]; ++k) std::tie(row[k], value[k]) = column[k - outer[v]];
-      continue;
-    }
-    for (int k = outer[v] + 1; k < outer[v + 1]; ++k) {
-      const int r = row[k];
-      const double x = value[k];
-      int m = k;
-      for (; m > outer[v] && row[m - 1] > r; --m) {
-        row[m] = row[m - 1];
-        value[m] = value[m - 1];
-      }
-      row[m] = r;
-      value[m] = x;
-    }
+    column.clear();
+    for (int k = outer[v]; k < outer[v + 1]; ++k) column.emplace_back(row[k], value[k]);
+    std::sort(column.begin(), column.end());
+    for (int k = outer[v]; k < outer[v + 1]; ++k) std::tie(row[k], value[k]) = column[k - outer[v]];
   }
   return L;
 }

@@ -8,8 +8,8 @@
 namespace conformod::detail {
 
 /// Halfedges 3f+k (from F(f,k) to F(f,(k+1)%3)) sorted by (smaller endpoint, larger endpoint, halfedge id),
-/// so the halfedges of one undirected edge are adjacent. Linear time: a counting sort by the smaller
-/// endpoint, then a sort of each vertex's few halfedges. Indices must lie in [0, nVertices).
+/// so the halfedges of one undirected edge are adjacent. A counting sort by the smaller
+/// endpoint, then a sort of each vertex's few halfedges by (larger endpoint, id). Indices must lie in [0, nVertices).
 inline std::vector<int> halfedgesByEdge(const Eigen::MatrixX3i& F, int nVertices) {
   const int nF = static_cast<int>(F.rows());
   auto lo = [&](int h) { return std::min(F(h / 3, h % 3), F(h / 3, (h % 3 + 1) % 3)); };
@@ -20,19 +20,9 @@ inline std::vector<int> halfedgesByEdge(const Eigen::MatrixX3i& F, int nVertices
   std::vector<int> order(3 * static_cast<std::size_t>(nF));
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (int h = 0; h < 3 * nF; ++h) order[fill[lo(h)]++] = h;  // ascending h within each bucket
-  for (int v = 0; v < nVertices; ++v) {
-    if (start[v + 1] - start[v] > 32) {  // a high-degree vertex (fan): avoid the quadratic insertion sort
-      std::sort(order.begin() + start[v], order.begin() + start[v + 1],
-                [&](int x, int y) { return hi(x) != hi(y) ? hi(x) < hi(y) : x < y; });
-      continue;
-    }
-    for (int i = start[v] + 1; i < start[v + 1]; ++i) {
-      const int h = order[i], key = hi(h);
-      int j = i;
-      for (; j > start[v] && hi(order[j - 1]) > key; --j) order[j] = order[j - 1];  // stable: ids stay ascending
-      order[j] = h;
-    }
-  }
+  for (int v = 0; v < nVertices; ++v)
+    std::sort(order.begin() + start[v], order.begin() + start[v + 1],
+              [&](int x, int y) { return hi(x) != hi(y) ? hi(x) < hi(y) : x < y; });
   return order;
 }
 
