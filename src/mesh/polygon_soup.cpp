@@ -844,11 +844,7 @@ PolygonSoup readPolygonSoup(const std::string& path) {
   const std::string ext = lowerExtension(path);
   if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
     throw InvalidInputError(path + ": unsupported file extension '" + ext + "' (expected .obj, .off, .ply or .stl)");
-  if (!fs::is_regular_file(path, ec)) throw InvalidInputError(path + ": not a regular file");
-  const auto size = fs::file_size(path, ec);
-  if (ec) throw InvalidInputError(path + ": cannot read (" + ec.message() + ")");
-  if (size == 0) throw InvalidInputError(path + ": file is empty");
-  const FileBytes data(path);
+  const FileBytes data(path);  // refuses non-regular and empty files
   std::string_view text = data.view();
   if (ext != ".stl" && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
   const Failer fail(path);
