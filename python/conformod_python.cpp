@@ -217,30 +217,13 @@ PYBIND11_MODULE(conformod, m) {
             "quadrilateral h, annulus r, circle-domain centres and radii, with rigorous brackets.";
   m.attr("__version__") = CONFORMOD_VERSION;
 
-  // Base first: pybind11 tries the most recently registered translator first.
-  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
-  static py::exception<InvalidInputError> invalidInput(m, "InvalidInputError", error.ptr());
-  static py::exception<TopologyError> topology(m, "TopologyError", error.ptr());
-  static py::exception<InvalidRequestError> invalidRequest(m, "InvalidRequestError", error.ptr());
-  static py::exception<NumericalError> numerical(m, "NumericalError", error.ptr());
-  static py::exception<UsageError> usage(m, "UsageError", error.ptr());
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const InvalidInputError& e) {
-      invalidInput(e.what());
-    } catch (const TopologyError& e) {
-      topology(e.what());
-    } catch (const InvalidRequestError& e) {
-      invalidRequest(e.what());
-    } catch (const NumericalError& e) {
-      numerical(e.what());
-    } catch (const UsageError& e) {
-      usage(e.what());
-    } catch (const Error& e) {
-      error(e.what());
-    }
-  });
+  // Base first: pybind11 tries the most recently registered translator first, so subclasses win.
+  const auto& error = py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
+  py::register_exception<InvalidInputError>(m, "InvalidInputError", error.ptr());
+  py::register_exception<TopologyError>(m, "TopologyError", error.ptr());
+  py::register_exception<InvalidRequestError>(m, "InvalidRequestError", error.ptr());
+  py::register_exception<NumericalError>(m, "NumericalError", error.ptr());
+  py::register_exception<UsageError>(m, "UsageError", error.ptr());
 
   py::class_<ModuleResult>(m, "ModuleResult", "The conformal invariants of one surface.")
       .def_readonly("kind", &ModuleResult::kind, "'quadrilateral', 'annulus' or 'circle_domain'")
