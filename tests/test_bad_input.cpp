@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "conformod/errors.h"
@@ -189,6 +190,15 @@ TEST(BadInput, DirectoryInsteadOfFile) {
   fs::create_directories(dir);
   expectFailure(runCli({"info", dir}), 3, {"mesh.obj", "is a directory"});
   expectModuleFailure(dir, {}, 3, {"is a directory"});
+}
+
+TEST(BadInput, FifoIsRefusedWithoutBlocking) {
+  // Opening a FIFO for reading would wait for a writer forever: it must be refused at once.
+  const std::string path = scratchDir("in") + "/pipe.obj";
+  fs::remove(path);
+  ASSERT_EQ(mkfifo(path.c_str(), 0644), 0);
+  expectFailure(runCli({"info", path}), 3, {"pipe.obj", "not a regular file"});
+  EXPECT_THROW(conformod::loadTriangleMesh(path), conformod::InvalidInputError);
 }
 
 TEST(BadInput, NoExtension) {
