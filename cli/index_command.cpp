@@ -134,19 +134,9 @@ void runAdd(AddArgs& args, CLI::Option* labelOption) {
   if (tty) std::cerr << "\r\033[K" << std::flush;
 
   if (args.json) {
-    nlohmann::json files = nlohmann::json::array();
-    for (const auto& o : summary.outcomes)
-      files.push_back({{"path", o.path}, {"status", toString(o.status)}, {"id", o.id}, {"message", o.message},
-                       {"seconds", o.seconds}});
-    printJson({{"files", files},
-               {"added", summary.added},
-               {"updated", summary.updated},
-               {"unchanged", summary.unchanged},
-               {"relabelled", summary.relabelled},
-               {"failed", summary.failed},
-               {"cancelled", summary.cancelled},
-               {"jobs", args.jobs},
-               {"seconds", summary.seconds}});
+    nlohmann::json j = nlohmann::json::parse(addSummaryToJson(summary));
+    j["jobs"] = args.jobs;
+    printJson(j);
   } else {
     std::cout << std::setprecision(3) << "indexed " << summary.outcomes.size() << " of " << args.meshes.size()
               << " files in " << summary.seconds << " s (jobs " << args.jobs << "): " << summary.added << " added, "
@@ -174,26 +164,7 @@ struct QueryArgs {
 /// The query's entry: reused from the index when this content and request are already there.
 IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
   const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "--corners");
-  const std::string request = indexRequestKey(corners, args.refineTo);
-  const ContentHash h = hashFile(args.mesh);
-  if (auto e = index.find(h.hex(), request); e && e->ok) {
-    *fromIndex = true;
-    return *e;
-  }
-  *fromIndex = false;
-  return describeFile(args.mesh, corners, args.refineTo);
-}
-
-nlohmann::json neighbourJson(const Neighbour& n, int rank) {
-  nlohmann::json j = comparisonJson(n.comparison);
-  j["rank"] = rank;
-  j["id"] = n.entry.id;
-  j["label"] = n.entry.label;
-  j["path"] = n.entry.path;
-  j["invariants"] = n.entry.descriptor.invariants;
-  const auto& b = n.entry.descriptor.bounds;
-  j["bounds"] = b ? nlohmann::json{b->lo, b->hi} : nlohmann::json();
-  return j;
+  return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex);
 }
 
 void printNeighbours(const std::vector<Neighbour>& ns) {
@@ -306,9 +277,7 @@ void runStats(const ListArgs& args) {
   ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
   const IndexStats s = index.stats();
   if (args.json) {
-    printJson({{"entries", s.entries}, {"ok", s.ok}, {"errors", s.errors}, {"labelled", s.labelled},
-               {"by_class", s.byClass}, {"by_label", s.byLabel}, {"by_error_kind", s.byErrorKind},
-               {"by_version", s.byVersion}, {"compute_s", s.computeSeconds}});
+    printJson(nlohmann::json::parse(statsToJson(s)));
     return;
   }
   std::cout << std::setprecision(4) << args.db << ": " << s.entries << " entries (" << s.ok << " ok, " << s.errors

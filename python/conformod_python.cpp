@@ -18,6 +18,7 @@
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/shape/shape_descriptor.h"
 
 namespace py = pybind11;
 using namespace conformod;
@@ -41,6 +42,7 @@ struct ModuleResult {
   Eigen::MatrixX3d mapVertices;  // the mesh the map lives on (the input, possibly refined)
   Eigen::MatrixX3i mapFaces;
   Eigen::MatrixX2d mapUv;
+  std::optional<ShapeDescriptor> descriptor;  // shape_bindings.cpp; none if the invariants are not finite
 };
 
 Eigen::MatrixX3d pointsFromArray(const py::array_t<double, py::array::c_style | py::array::forcecast>& V) {
@@ -155,6 +157,10 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
   out.mapVertices = map.V;
   out.mapFaces = map.F;
   out.mapUv = map.uv;
+  try {
+    out.descriptor = describe(r);
+  } catch (const InvalidRequestError&) {
+  }
   // The map's first rows are the cleaned mesh's vertices (refinement only appends).
   out.uv = Eigen::MatrixX2d::Constant(mesh.nInputVertices, 2, std::numeric_limits<double>::quiet_NaN());
   for (int i = 0; i < mesh.nInputVertices; ++i)
@@ -212,7 +218,10 @@ InvalidRequestError (bad corners or options) or NumericalError, all subclasses o
 
 }  // namespace
 
-PYBIND11_MODULE(conformod, m) {
+void registerShapeBindings(py::module_ m);  // shape_bindings.cpp
+
+// The compiled part of the package `conformod` (python/conformod/__init__.py re-exports it).
+PYBIND11_MODULE(_conformod, m) {
   m.doc() = "Conformal modules (complete conformal invariants) of genus-0 triangle meshes with boundary: "
             "quadrilateral h, annulus r, circle-domain centres and radii, with rigorous brackets.";
   m.attr("__version__") = CONFORMOD_VERSION;
@@ -241,6 +250,7 @@ PYBIND11_MODULE(conformod, m) {
       .def_readonly("map_vertices", &ModuleResult::mapVertices, "the mesh the map lives on (refined if asked)")
       .def_readonly("map_faces", &ModuleResult::mapFaces)
       .def_readonly("map_uv", &ModuleResult::mapUv)
+      .def_readonly("descriptor", &ModuleResult::descriptor, "the shape Descriptor (conformod.describe)")
       .def("__repr__", [](const ModuleResult& r) {
         std::string s = "<conformod.ModuleResult " + r.kind + " module=" + std::to_string(r.module);
         if (r.bounds) s += " bounds=[" + std::to_string(r.bounds->first) + ", " + std::to_string(r.bounds->second) + "]";
@@ -322,4 +332,6 @@ PYBIND11_MODULE(conformod, m) {
         "Circular cylinder (radius, height, vertices per ring); exact r = exp(-height / radius) for the smooth one.");
   m.def("cone_frustum", &coneFrustumMesh, py::arg("r1"), py::arg("r2"), py::arg("slant"), py::arg("n_around"),
         "Cone frustum with radii r1 < r2 and slant length; exact r = (r1/r2)^(slant/(r2-r1)).");
+
+  registerShapeBindings(m);
 }

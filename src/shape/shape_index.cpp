@@ -218,7 +218,55 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
   e.ok = true;
 }
 
+/// computeEntry that records a failure as an error row (message naming `given`) instead of throwing.
+void computeOrRecordError(IndexEntry& e, const std::string& given, const std::optional<CornerIds>& corners,
+                          double refineTolerance, int maxVertices) {
+  try {
+    computeEntry(e, given, corners, refineTolerance, maxVertices);
+  } catch (const Error& err) {
+    e.ok = false;
+    e.errorKind = errorKindName(err.kind());
+    const std::string what = err.what();
+    e.errorMessage = what.rfind(given, 0) == 0 ? what : given + ": " + what;
+  } catch (const std::bad_alloc&) {
+    e.ok = false;
+    e.errorKind = "numerical";
+    e.errorMessage = given + ": out of memory";
+  } catch (const std::exception& err) {
+    e.ok = false;
+    e.errorKind = "internal";
+    e.errorMessage = given + ": internal error: " + err.what();
+  }
+}
+
+/// Hashes `given` into e; false (error kind and message set) if it cannot be read.
+bool hashInto(IndexEntry& e, const std::string& given) {
+  try {
+    const ContentHash h = hashFile(given);
+    e.contentHash = h.hex();
+    e.fileBytes = static_cast<long long>(h.bytes);
+    return true;
+  } catch (const Error& err) {
+    e.errorKind = errorKindName(err.kind());
+    e.errorMessage = err.what();
+    return false;
+  }
+}
+
 }  // namespace
+
+IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners,
+                             double refineTolerance, int maxVertices) {
+  const auto t0 = Clock::now();
+  IndexEntry e;
+  e.path = absolutePath(path);
+  e.request = indexRequestKey(corners, refineTolerance);
+  e.version = kVersion;
+  if (hashInto(e, path)) computeOrRecordError(e, path, corners, refineTolerance, maxVertices);
+  e.totalSeconds = secondsSince(t0);
+  e.addedAt = utcNow();
+  return e;
+}
 
 std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance) {
   std::string key = "corners=" + cornerListToString(corners);
@@ -302,6 +350,24 @@ struct ShapeIndex::Impl {
     if (!s.step()) return std::nullopt;
     return readEntry(s);
   }
+  /// The outcome for a file whose (hash, request) is already indexed as `existing`; applies a new label.
+  IndexAddOutcome unchangedLocked(const std::string& given, const std::string& absolute, const IndexEntry& existing,
+                                  const IndexAddOptions& options) const {
+    IndexAddOutcome out;
+    out.path = given;
+    out.id = existing.id;
+    if (options.label && *options.label != existing.label) {
+      Statement s(db, path, "UPDATE entries SET label=?1 WHERE id=?2");
+      s.bind(1, *options.label).bind(2, existing.id);
+      s.step();
+      out.status = AddStatus::Relabelled;
+    } else {
+      out.status = AddStatus::Unchanged;
+    }
+    if (!existing.ok) out.message = "previously failed: " + existing.errorMessage;
+    else if (existing.path != absolute) out.message = "same content as " + existing.path;
+    return out;
+  }
   long long insertLocked(const IndexEntry& e) const {
     Statement s(db, path, kInsert);
     bindEntry(s, e);
@@ -374,6 +440,76 @@ ShapeIndex::ShapeIndex(const std::string& path, Mode mode) : impl_(std::make_uni
 
 ShapeIndex::~ShapeIndex() = default;
 
+IndexTask ShapeIndex::prepare(const std::string& path, const IndexAddOptions& options) {
+  IndexTask task;
+  task.path = path;
+  if (options.cornersFile)
+    if (const auto* c = options.cornersFile->find(path)) task.corners = *c;
+  IndexEntry& e = task.entry;
+  e.path = absolutePath(path);
+  e.request = indexRequestKey(task.corners, options.refineTolerance);
+  e.label = options.label.value_or("");
+  e.version = kVersion;
+  task.readable = hashInto(e, path);
+  if (task.readable) {
+    std::lock_guard<std::mutex> g(impl_->lock);
+    if (auto existing = impl_->findLocked(e.contentHash, e.request); existing && existing->version == kVersion)
+      task.done = impl_->unchangedLocked(path, e.path, *existing, options);
+  }
+  return task;
+}
+
+IndexAddOutcome ShapeIndex::commit(const IndexTask& task, IndexEntry e, const IndexAddOptions& options) {
+  if (e.ok) validateDescriptor(e.descriptor);
+  e.id = -1;
+  e.path = task.entry.path;
+  e.request = task.entry.request;
+  e.label = task.entry.label;
+  if (e.version.empty()) e.version = kVersion;
+  if (e.addedAt.empty()) e.addedAt = utcNow();
+  const bool hashed = !e.contentHash.empty();
+  IndexAddOutcome out;
+  out.path = task.path;
+  std::lock_guard<std::mutex> g(impl_->lock);
+  Impl::Transaction txn(*impl_);
+  // The same content may have been indexed meanwhile (duplicate files in one batch).
+  std::optional<IndexEntry> raced;
+  if (hashed) raced = impl_->findLocked(e.contentHash, e.request);
+  if (raced && raced->version == kVersion) {
+    out = impl_->unchangedLocked(task.path, e.path, *raced, options);
+  } else {
+    std::optional<IndexEntry> previous = impl_->byPathLocked(e.path, e.request);
+    if (!previous && raced) previous = raced;
+    if (!options.label && previous) e.label = previous->label;
+    {
+      Statement del(impl_->db, impl_->path, "DELETE FROM entries WHERE path=?1 AND request=?2");
+      del.bind(1, e.path).bind(2, e.request);
+      del.step();
+    }
+    if (hashed) {
+      Statement del(impl_->db, impl_->path, "DELETE FROM entries WHERE content_hash=?1 AND request=?2");
+      del.bind(1, e.contentHash).bind(2, e.request);
+      del.step();
+    }
+    out.id = impl_->insertLocked(e);
+    out.status = !e.ok ? AddStatus::Failed : previous ? AddStatus::Updated : AddStatus::Added;
+    if (!e.ok) out.message = e.errorMessage;
+  }
+  txn.commit();
+  return out;
+}
+
+IndexEntry ShapeIndex::describeQuery(const std::string& path, const std::optional<CornerIds>& corners,
+                                     double refineTolerance, bool* fromIndex) const {
+  const ContentHash h = hashFile(path);
+  if (auto e = find(h.hex(), indexRequestKey(corners, refineTolerance)); e && e->ok) {
+    if (fromIndex) *fromIndex = true;
+    return *e;
+  }
+  if (fromIndex) *fromIndex = false;
+  return describeFile(path, corners, refineTolerance);
+}
+
 IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
   if (options.jobs < 1) throw UsageError("--jobs must be at least 1");
   const auto t0 = Clock::now();
@@ -386,99 +522,16 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
   std::exception_ptr firstError;
 
   auto indexOne = [&](std::size_t i) {
-    const std::string& given = paths[i];
     const auto tFile = Clock::now();
+    IndexTask task = prepare(paths[i], options);
     IndexAddOutcome out;
-    out.path = given;
-    std::optional<CornerIds> corners;
-    if (options.cornersFile)
-      if (const auto* c = options.cornersFile->find(given)) corners = *c;
-    IndexEntry e;
-    e.path = absolutePath(given);
-    e.request = indexRequestKey(corners, options.refineTolerance);
-    e.label = options.label.value_or("");
-    e.version = kVersion;
-
-    bool hashed = false;
-    try {
-      const ContentHash h = hashFile(given);
-      e.contentHash = h.hex();
-      e.fileBytes = static_cast<long long>(h.bytes);
-      hashed = true;
-    } catch (const Error& err) {
-      e.errorKind = errorKindName(err.kind());
-      e.errorMessage = err.what();
-    }
-
-    auto unchangedOutcome = [&](const IndexEntry& existing) {
-      out.id = existing.id;
-      if (options.label && *options.label != existing.label) {
-        Statement s(impl_->db, impl_->path, "UPDATE entries SET label=?1 WHERE id=?2");
-        s.bind(1, *options.label).bind(2, existing.id);
-        s.step();
-        out.status = AddStatus::Relabelled;
-      } else {
-        out.status = AddStatus::Unchanged;
-      }
-      if (!existing.ok) out.message = "previously failed: " + existing.errorMessage;
-      else if (existing.path != e.path) out.message = "same content as " + existing.path;
-    };
-
-    bool skip = false;
-    if (hashed) {
-      std::lock_guard<std::mutex> g(impl_->lock);
-      if (auto existing = impl_->findLocked(e.contentHash, e.request); existing && existing->version == kVersion) {
-        unchangedOutcome(*existing);
-        skip = true;
-      }
-    }
-    if (!skip) {
-      if (hashed) {
-        try {
-          computeEntry(e, given, corners, options.refineTolerance, options.maxVertices);
-        } catch (const Error& err) {
-          e.ok = false;
-          e.errorKind = errorKindName(err.kind());
-          const std::string what = err.what();
-          e.errorMessage = what.rfind(given, 0) == 0 ? what : given + ": " + what;
-        } catch (const std::bad_alloc&) {
-          e.ok = false;
-          e.errorKind = "numerical";
-          e.errorMessage = given + ": out of memory";
-        } catch (const std::exception& err) {
-          e.ok = false;
-          e.errorKind = "internal";
-          e.errorMessage = given + ": internal error: " + err.what();
-        }
-      }
+    if (task.done) {
+      out = *task.done;
+    } else {
+      IndexEntry e = task.entry;
+      if (task.readable) computeOrRecordError(e, paths[i], task.corners, options.refineTolerance, options.maxVertices);
       e.totalSeconds = secondsSince(tFile);
-      e.addedAt = utcNow();
-      std::lock_guard<std::mutex> g(impl_->lock);
-      Impl::Transaction txn(*impl_);
-      // Another worker may have indexed the same content meanwhile (duplicate files in one batch).
-      std::optional<IndexEntry> raced;
-      if (hashed) raced = impl_->findLocked(e.contentHash, e.request);
-      if (raced && raced->version == kVersion) {
-        unchangedOutcome(*raced);
-      } else {
-        std::optional<IndexEntry> previous = impl_->byPathLocked(e.path, e.request);
-        if (!previous && raced) previous = raced;
-        if (!options.label && previous) e.label = previous->label;
-        {
-          Statement del(impl_->db, impl_->path, "DELETE FROM entries WHERE path=?1 AND request=?2");
-          del.bind(1, e.path).bind(2, e.request);
-          del.step();
-        }
-        if (hashed) {
-          Statement del(impl_->db, impl_->path, "DELETE FROM entries WHERE content_hash=?1 AND request=?2");
-          del.bind(1, e.contentHash).bind(2, e.request);
-          del.step();
-        }
-        out.id = impl_->insertLocked(e);
-        out.status = !e.ok ? AddStatus::Failed : previous ? AddStatus::Updated : AddStatus::Added;
-        if (!e.ok) out.message = e.errorMessage;
-      }
-      txn.commit();
+      out = commit(task, std::move(e), options);
     }
     out.seconds = secondsSince(tFile);
     std::lock_guard<std::mutex> g(progressLock);

@@ -63,6 +63,13 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
                         double refineTolerance = 0, int maxVertices = 3'000'000);
 
+/// Computes one file's entry exactly as ShapeIndex::add() does (hash, read, module, descriptor, timings), without
+/// touching any index, and never throws for a bad file: a file that cannot be read or computed comes back as an
+/// error row (ok = false, errorKind, errorMessage naming `path`; no content hash if it could not be read).
+/// Thread-safe. This is what a remote worker runs (conformod.dask); ShapeIndex::commit() stores the result.
+IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
+                             double refineTolerance = 0, int maxVertices = 3'000'000);
+
 enum class AddStatus { Added, Updated, Unchanged, Relabelled, Failed };
 /// "added", "updated", "unchanged", "relabelled", "failed".
 std::string toString(AddStatus s);
@@ -91,6 +98,19 @@ struct IndexAddOptions {
   std::function<void(const IndexProgress&)> progress;
   /// When set (e.g. by a SIGINT handler), no new file is started; files in flight are finished and committed.
   const std::atomic<bool>* cancel = nullptr;
+};
+
+/// One file of a batch as the writer sees it before computing (ShapeIndex::prepare()).
+struct IndexTask {
+  std::string path;                   ///< as given
+  std::optional<CornerIds> corners;   ///< from the corners file; nullopt: automatic
+  /// The row to be: absolute path (what a remote worker should open), request, label, and the content hash
+  /// and size when the writer could read the file (otherwise errorKind / errorMessage say why).
+  IndexEntry entry;
+  bool readable = false;              ///< the writer could hash the file
+  /// Set when nothing needs computing: (hash, request) is already indexed by this version (the label, if one
+  /// was given, has been applied), or the file is unreadable and the caller computes locally.
+  std::optional<IndexAddOutcome> done;
 };
 
 struct IndexAddSummary {
@@ -151,6 +171,22 @@ class ShapeIndex {
   /// Indexes files (see the file comment). Never throws for a bad file; throws only for database failures
   /// (InvalidInputError) and bad options (UsageError).
   IndexAddSummary add(const std::vector<std::string>& paths, const IndexAddOptions& options = {});
+
+  /// The two halves of add() for one file, for callers that compute elsewhere (a Dask cluster): prepare() hashes
+  /// the file and returns `done` set when it is already indexed (Unchanged / Relabelled, committed); otherwise
+  /// compute the entry with computeIndexEntry(task.entry.path, task.corners, ...) anywhere and pass it to
+  /// commit(), which writes it in one transaction with exactly add()'s rules (path, request and label come from
+  /// the task; a copy of content indexed meanwhile is Unchanged; the entry of the same path is replaced).
+  /// An unreadable file (task.readable false) is not `done`: a worker may be able to read it; add() commits
+  /// task.entry as the error row. 	hrow InvalidInputError for database failures, InvalidRequestError if an
+  /// ok entry's descriptor is invalid.
+  IndexTask prepare(const std::string& path, const IndexAddOptions& options = {});
+  IndexAddOutcome commit(const IndexTask& task, IndexEntry computed, const IndexAddOptions& options = {});
+
+  /// The descriptor entry of a query file: the indexed row when this content and request are already in the index
+  /// (`*fromIndex` true), else computed with describeFile(). 	hrow like describeFile.
+  IndexEntry describeQuery(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
+                           bool* fromIndex = nullptr) const;
 
   /// Inserts entries as given (id ignored; ok entries must hold a valid descriptor), in one transaction, replacing
   /// rows with the same (hash, request). For synthetic descriptors, imports, tests and benchmarks.

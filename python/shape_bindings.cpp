@@ -1,0 +1,488 @@
+// The shape layer in Python: descriptors, distances, the equivalence verdict and the SQLite shape index, each a
+// thin binding of the C++ function the CLI calls (shape_descriptor.h, shape_distance.h, shape_index.h). Every
+// dict these bindings return is the CLI's JSON (shape_json.h) parsed by Python's json module: one serializer.
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "conformod/errors.h"
+#include "conformod/mesh/generators.h"
+#include "conformod/shape/content_hash.h"
+#include "conformod/shape/corners_file.h"
+#include "conformod/shape/shape_descriptor.h"
+#include "conformod/shape/shape_distance.h"
+#include "conformod/shape/shape_index.h"
+#include "conformod/shape/shape_json.h"
+
+namespace py = pybind11;
+using namespace conformod;
+
+namespace {
+
+py::object fromJson(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+std::string toJson(const py::handle& obj) {
+  return py::module_::import("json").attr("dumps")(obj, py::arg("allow_nan") = false).cast<std::string>();
+}
+
+bool isPath(const py::handle& x) {
+  return py::isinstance<py::str>(x) || py::isinstance(x, py::module_::import("os").attr("PathLike"));
+}
+std::string pathOf(const py::handle& x) { return py::module_::import("os").attr("fspath")(x).cast<std::string>(); }
+
+/// None / 'auto' / "p1,p2,p3,p4" / four ids.
+std::optional<CornerIds> cornersOf(const py::object& corners) {
+  if (corners.is_none()) return std::nullopt;
+  if (py::isinstance<py::str>(corners)) return parseCornerList(corners.cast<std::string>(), "corners");
+  std::vector<long long> ids;
+  try {
+    ids = corners.cast<std::vector<long long>>();
+  } catch (const py::cast_error&) {
+    throw InvalidRequestError("corners must be None, 'auto' or four vertex ids");
+  }
+  if (ids.size() != 4) throw InvalidRequestError("corners must be four vertex ids, got " + std::to_string(ids.size()));
+  return CornerIds{ids[0], ids[1], ids[2], ids[3]};
+}
+
+ShapeDescriptor descriptorFromDict(const py::handle& d) { return descriptorFromJson(toJson(d)); }
+
+/// describe() for a path: the same computation as `conformod compare` / `index add` (describeFile).
+IndexEntry describePath(const std::string& path, const py::object& corners, double refineTo, int maxVertices) {
+  const auto c = cornersOf(corners);
+  py::gil_scoped_release release;
+  return describeFile(path, c, refineTo, maxVertices);
+}
+
+/// Anything describe() accepts, as a descriptor: a Descriptor, its dict, a ModuleResult, a mesh path.
+ShapeDescriptor asDescriptor(const py::handle& x) {
+  if (py::isinstance<ShapeDescriptor>(x)) return x.cast<ShapeDescriptor>();
+  if (py::isinstance<py::dict>(x)) return descriptorFromDict(x);
+  if (isPath(x)) return describePath(pathOf(x), py::none(), 0, 3'000'000).descriptor;
+  if (py::hasattr(x, "descriptor")) {
+    py::object d = x.attr("descriptor");
+    if (d.is_none()) throw InvalidRequestError("this module result has no descriptor (non-finite invariants)");
+    return d.cast<ShapeDescriptor>();
+  }
+  throw InvalidRequestError("expected a Descriptor, its dict, a ModuleResult or a mesh path");
+}
+
+ComparisonOptions comparisonOptions(const std::string& metric, double tolerance, double allowance) {
+  if (!(tolerance >= 0)) throw InvalidRequestError("tolerance must be >= 0");
+  ComparisonOptions o;
+  o.metric = distanceMetricFromString(metric);
+  o.tolerance = tolerance;
+  o.discretizationAllowance = allowance;
+  return o;
+}
+
+std::vector<std::string> pathList(const py::object& paths) {
+  std::vector<std::string> out;
+  if (isPath(paths)) out.push_back(pathOf(paths));
+  else
+    for (const py::handle& p : paths) out.push_back(pathOf(p));
+  return out;
+}
+
+std::shared_ptr<const CornersFile> cornersFileOf(const py::object& x) {
+  if (x.is_none()) return nullptr;
+  if (py::isinstance<CornersFile>(x)) return std::make_shared<CornersFile>(x.cast<CornersFile>());
+  return std::make_shared<CornersFile>(CornersFile::read(pathOf(x)));
+}
+
+/// What Index.prepare() returns and Index.commit() takes: the task and the batch options it was prepared with.
+struct PreparedTask {
+  IndexTask task;
+  std::optional<std::string> label;
+  double refineTo = 0;
+  int maxVertices = 3'000'000;
+};
+
+struct PyIndex {
+  std::unique_ptr<ShapeIndex> index;
+  std::string path;
+  ShapeIndex& get() const {
+    if (!index) throw InvalidRequestError(path + ": the shape index is closed");
+    return *index;
+  }
+};
+
+IndexAddOptions addOptions(const py::object& label, const CornersFile* cornersFile, double refineTo, int maxVertices) {
+  if (refineTo < 0) throw InvalidRequestError("refine_to must be positive (or 0: no refinement)");
+  if (maxVertices <= 0) throw InvalidRequestError("max_vertices must be positive");
+  IndexAddOptions o;
+  if (!label.is_none()) o.label = label.cast<std::string>();
+  o.cornersFile = cornersFile;
+  o.refineTolerance = refineTo;
+  o.maxVertices = maxVertices;
+  return o;
+}
+
+EntryFilter filterOf(const py::object& kind, const py::object& loops, const py::object& label, const py::object& ids) {
+  EntryFilter f;
+  if (!kind.is_none()) f.kind = moduleKindFromString(kind.cast<std::string>());
+  if (!loops.is_none()) f.loops = loops.cast<int>();
+  if (!label.is_none()) f.label = label.cast<std::string>();
+  if (!ids.is_none()) f.ids = ids.cast<std::vector<long long>>();
+  return f;
+}
+
+/// The query of Index.query / classify: (descriptor, content hash or "").
+std::pair<ShapeDescriptor, std::string> queryOf(const PyIndex& self, const py::object& x, const py::object& corners,
+                                                double refineTo) {
+  if (!isPath(x)) return {asDescriptor(x), ""};
+  const std::string path = pathOf(x);
+  const auto c = cornersOf(corners);
+  py::gil_scoped_release release;
+  IndexEntry e = self.get().describeQuery(path, c, refineTo);
+  return {std::move(e.descriptor), e.contentHash};
+}
+
+py::list neighbourList(const std::vector<Neighbour>& ns) {
+  py::list out;
+  int rank = 1;
+  for (const Neighbour& n : ns) out.append(fromJson(neighbourToJson(n, rank++)));
+  return out;
+}
+
+constexpr const char* kAddDoc = R"(Computes and stores descriptors of mesh files, exactly like `conformod index add`:
+keyed by content hash, one transaction per file (an interrupted batch resumes), bad files become error rows.
+paths: one path or an iterable of paths. jobs: worker threads. label: stored with every file (None keeps labels).
+corners_file: a path or a CornersFile (lines 'PATH-OR-BASENAME<TAB>p1,p2,p3,p4'). refine_to / max_vertices: as
+module(). progress: optional callable(done, total, outcome_dict) called after each file. Ctrl-C stops starting new
+files (those in flight are committed) and raises KeyboardInterrupt. Returns the CLI's `--json` summary as a dict.)";
+
+}  // namespace
+
+void registerShapeBindings(py::module_ m) {
+  py::class_<ShapeDescriptor>(m, "Descriptor",
+                              "The conformal fingerprint of one surface: class, invariants with their uncertainty, "
+                              "labelling. to_dict() / from_dict() are the CLI's JSON.")
+      .def_property_readonly("kind", [](const ShapeDescriptor& d) { return toString(d.kind); })
+      .def_property_readonly("class_key", &ShapeDescriptor::classKey, "'quadrilateral/1', 'annulus/2', 'circle_domain/4'")
+      .def_readonly("loop_count", &ShapeDescriptor::loopCount)
+      .def_readonly("invariants", &ShapeDescriptor::invariants)
+      .def_readonly("uncertainty", &ShapeDescriptor::uncertainty, "half-width of each invariant (inf: unknown)")
+      .def_property_readonly("bounds",
+                             [](const ShapeDescriptor& d) -> py::object {
+                               if (!d.bounds) return py::none();
+                               return py::make_tuple(d.bounds->lo, d.bounds->hi);
+                             }, "rigorous bracket of invariants[0] (quadrilateral, annulus), else None")
+      .def_readonly("quality", &ShapeDescriptor::quality)
+      .def_readonly("corners", &ShapeDescriptor::corners)
+      .def_property_readonly("labelling", [](const ShapeDescriptor& d) { return py::object(fromJson(descriptorToJson(d))["labelling"]); })
+      .def("to_dict", [](const ShapeDescriptor& d) { return fromJson(descriptorToJson(d)); })
+      .def("to_json", [](const ShapeDescriptor& d) { return descriptorToJson(d); })
+      .def_static("from_dict", [](const py::dict& d) { return descriptorFromDict(d); }, py::arg("d"))
+      .def_static("from_json", [](const std::string& s) { return descriptorFromJson(s); }, py::arg("text"))
+      .def("__eq__", [](const ShapeDescriptor& a, const ShapeDescriptor& b) {
+        return descriptorToJson(a) == descriptorToJson(b);
+      })
+      .def(py::pickle([](const ShapeDescriptor& d) { return descriptorToJson(d); },
+                      [](const std::string& s) { return descriptorFromJson(s); }))
+      .def("__repr__", [](const ShapeDescriptor& d) { return "<conformod.Descriptor " + descriptorToJson(d) + ">"; });
+
+  py::class_<ShapeComparison>(m, "Comparison", "Distance and equivalence verdict of two descriptors (compare()).")
+      .def_readonly("distance", &ShapeComparison::distance)
+      .def_property_readonly("distance_bounds",
+                             [](const ShapeComparison& c) { return py::make_tuple(c.distanceBounds.lo, c.distanceBounds.hi); })
+      .def_property_readonly("equivalent",
+                             [](const ShapeComparison& c) { return py::object(fromJson(comparisonToJson(c))["equivalent"]); },
+                             "True / False / None (undecided), as the CLI's JSON")
+      .def_property_readonly("verdict", [](const ShapeComparison& c) { return toString(c.equivalent); })
+      .def_readonly("rigorous", &ShapeComparison::rigorous)
+      .def_readonly("reason", &ShapeComparison::reason)
+      .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c)); })
+      .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c) + ">"; });
+
+  m.def(
+      "describe",
+      [m](const py::object& x, const py::object& F, const py::object& corners, double refineTo, int maxVertices) {
+        if (!F.is_none())
+          return m.attr("module")(x, F, py::arg("corners") = corners, py::arg("refine_to") = refineTo,
+                                  py::arg("max_vertices") = maxVertices)
+              .attr("descriptor")
+              .cast<ShapeDescriptor>();
+        if (isPath(x)) return describePath(pathOf(x), corners, refineTo, maxVertices).descriptor;
+        return asDescriptor(x);
+      },
+      py::arg("x"), py::arg("F") = py::none(), py::kw_only(), py::arg("corners") = py::none(),
+      py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,
+      "The shape descriptor of: a mesh file path (the CLI's computation), arrays describe(V, F, corners=...), a "
+      "ModuleResult (its .descriptor), or a descriptor dict (Descriptor.from_dict).");
+
+  m.def(
+      "distance",
+      [](const py::object& a, const py::object& b, const std::string& metric) {
+        return shapeDistance(asDescriptor(a), asDescriptor(b), distanceMetricFromString(metric));
+      },
+      py::arg("a"), py::arg("b"), py::arg("metric") = "log",
+      "Distance of two descriptors (or anything describe() takes) of the same class: metric 'log' (default, "
+      "|log h1 - log h2| for quadrilaterals/annuli) or any other metric name the library knows (e.g. 'l2'). "
+      "Raises InvalidRequestError for different classes, UsageError for an unknown metric.");
+
+  m.def(
+      "compare",
+      [](const py::object& a, const py::object& b, double tolerance, const std::string& metric, double allowance) {
+        const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
+        const ShapeDescriptor da = asDescriptor(a), db = asDescriptor(b);
+        return compareShapes(da, db, o);
+      },
+      py::arg("a"), py::arg("b"), py::kw_only(), py::arg("tolerance") = 0.05, py::arg("metric") = "log",
+      py::arg("allowance") = 0.01,
+      "`conformod compare`'s verdict: .equivalent is False when the brackets are disjoint (rigorous for "
+      "quadrilaterals/annuli), True when they overlap within `tolerance`, None (undecided) otherwise.");
+
+  m.def(
+      "content_hash", [](const py::object& path) { return hashFile(pathOf(path)).hex(); }, py::arg("path"),
+      "The index's key of a file: FNV-1a 64 of its bytes, 16 hex digits.");
+
+  m.def(
+      "index_entry",
+      [](const py::object& path, const py::object& corners, double refineTo, int maxVertices) {
+        const std::string p = pathOf(path);
+        const auto c = cornersOf(corners);
+        std::string json;
+        {
+          py::gil_scoped_release release;
+          json = entryToJson(computeIndexEntry(p, c, refineTo, maxVertices));
+        }
+        return fromJson(json);
+      },
+      py::arg("path"), py::kw_only(), py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
+      py::arg("max_vertices") = 3'000'000,
+      "One file's index row as a dict (the computation of `index add`, on any machine); never raises for a bad "
+      "file: it comes back with status 'error'. Index.commit() stores it.");
+
+  py::class_<CornersFile>(m, "CornersFile", "Per-file quadrilateral corners for Index.add (corners_file.h).")
+      .def_static("read", &CornersFile::read, py::arg("path"))
+      .def_static("parse", &CornersFile::parse, py::arg("text"), py::arg("source_name") = "<string>")
+      .def("find",
+           [](const CornersFile& f, const py::object& path) -> py::object {
+             const auto* c = f.find(pathOf(path));
+             if (!c) return py::none();
+             return py::str(cornerListToString(*c));
+           }, py::arg("path"), "'auto', 'p1,p2,p3,p4', or None when no line matches")
+      .def("__len__", &CornersFile::size);
+
+  py::class_<PreparedTask>(m, "IndexTask", "One file prepared by Index.prepare(); commit it with Index.commit().")
+      .def_property_readonly("path", [](const PreparedTask& t) { return t.task.path; })
+      .def_property_readonly("open_path", [](const PreparedTask& t) { return t.task.entry.path; },
+                             "the absolute path a worker should open")
+      .def_property_readonly("corners", [](const PreparedTask& t) -> py::object {
+        if (!t.task.corners) return py::none();
+        return py::str(cornerListToString(t.task.corners));
+      })
+      .def_property_readonly("refine_to", [](const PreparedTask& t) { return t.refineTo; })
+      .def_property_readonly("max_vertices", [](const PreparedTask& t) { return t.maxVertices; })
+      .def_property_readonly("readable", [](const PreparedTask& t) { return t.task.readable; })
+      .def_property_readonly("content_hash", [](const PreparedTask& t) { return t.task.entry.contentHash; })
+      .def_property_readonly("bytes", [](const PreparedTask& t) { return t.task.entry.fileBytes; })
+      .def_property_readonly("done", [](const PreparedTask& t) -> py::object {
+        if (!t.task.done) return py::none();
+        IndexAddSummary s;
+        s.outcomes.push_back(*t.task.done);
+        return fromJson(addSummaryToJson(s))["files"][py::int_(0)];
+      }, "the outcome dict when nothing needs computing (already indexed), else None");
+
+  py::class_<PyIndex>(m, "Index",
+                      "The SQLite shape index of `conformod index` (same file format): add, query, classify, list, "
+                      "stats, iteration over entry dicts. Use as a context manager or call close().")
+      .def(py::init([](const py::object& path, bool readonly) {
+             PyIndex i;
+             i.path = pathOf(path);
+             i.index = std::make_unique<ShapeIndex>(i.path, readonly ? ShapeIndex::Mode::ReadOnly
+                                                                     : ShapeIndex::Mode::CreateOrOpen);
+             return i;
+           }),
+           py::arg("path"), py::arg("readonly") = false)
+      .def_property_readonly("path", [](const PyIndex& i) { return i.path; })
+      .def("close", [](PyIndex& i) { i.index.reset(); })
+      .def("__enter__", [](PyIndex& i) -> PyIndex& { return i; }, py::return_value_policy::reference)
+      .def("__exit__", [](PyIndex& i, const py::args&) { i.index.reset(); })
+      .def(
+          "add",
+          [](PyIndex& self, const py::object& paths, int jobs, const py::object& label, const py::object& cornersFile,
+             double refineTo, int maxVertices, const py::object& progress) {
+            const auto files = pathList(paths);
+            const auto corners = cornersFileOf(cornersFile);
+            IndexAddOptions o = addOptions(label, corners.get(), refineTo, maxVertices);
+            o.jobs = jobs;
+            std::atomic<bool> interrupted{false};
+            o.cancel = &interrupted;
+            std::optional<py::error_already_set> callbackError;
+            // Called from worker threads one at a time; the GIL is taken only here.
+            o.progress = [&](const IndexProgress& p) {
+              py::gil_scoped_acquire gil;
+              if (PyErr_CheckSignals() != 0) {
+                PyErr_Clear();
+                interrupted = true;
+              }
+              if (progress.is_none() || callbackError) return;
+              try {
+                IndexAddSummary one;
+                one.outcomes.push_back(*p.last);
+                progress(p.done, p.total, fromJson(addSummaryToJson(one))["files"][py::int_(0)]);
+              } catch (py::error_already_set& e) {
+                callbackError = std::move(e);
+                interrupted = true;
+              }
+            };
+            IndexAddSummary summary;
+            {
+              py::gil_scoped_release release;
+              summary = self.get().add(files, o);
+            }
+            if (callbackError) throw *callbackError;
+            if (interrupted) {
+              PyErr_SetNone(PyExc_KeyboardInterrupt);
+              throw py::error_already_set();
+            }
+            py::dict out = fromJson(addSummaryToJson(summary));
+            out["jobs"] = jobs;
+            return out;
+          },
+          py::arg("paths"), py::kw_only(), py::arg("jobs") = 1, py::arg("label") = py::none(),
+          py::arg("corners_file") = py::none(), py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,
+          py::arg("progress") = py::none(), kAddDoc)
+      .def(
+          "prepare",
+          [](PyIndex& self, const py::object& path, const py::object& label, const py::object& cornersFile,
+             double refineTo, int maxVertices) {
+            const auto corners = cornersFileOf(cornersFile);
+            const IndexAddOptions o = addOptions(label, corners.get(), refineTo, maxVertices);
+            PreparedTask t;
+            t.label = o.label;
+            t.refineTo = refineTo;
+            t.maxVertices = maxVertices;
+            const std::string p = pathOf(path);
+            py::gil_scoped_release release;
+            t.task = self.get().prepare(p, o);
+            return t;
+          },
+          py::arg("path"), py::kw_only(), py::arg("label") = py::none(), py::arg("corners_file") = py::none(),
+          py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,
+          "First half of add() for one file (ShapeIndex::prepare): hashes it; .done is the outcome when it is "
+          "already indexed, else compute index_entry(task.open_path, corners=task.corners, ...) anywhere and "
+          "commit() it.")
+      .def(
+          "commit",
+          [](PyIndex& self, const PreparedTask& t, const py::object& entry) {
+            IndexEntry e = entryFromJson(py::isinstance<py::str>(entry) ? entry.cast<std::string>() : toJson(entry));
+            IndexAddOptions o;
+            o.label = t.label;
+            IndexAddSummary s;
+            {
+              py::gil_scoped_release release;
+              s.outcomes.push_back(self.get().commit(t.task, std::move(e), o));
+            }
+            return fromJson(addSummaryToJson(s))["files"][py::int_(0)];
+          },
+          py::arg("task"), py::arg("entry"),
+          "Stores an entry computed by index_entry() (dict or JSON) for a prepared task, in one transaction, with "
+          "add()'s rules. Returns the outcome dict {path, status, id, message, seconds}.")
+      .def(
+          "query",
+          [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
+             double allowance, const py::object& corners, double refineTo) {
+            const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
+            const auto [q, hash] = queryOf(self, x, corners, refineTo);
+            std::vector<Neighbour> ns;
+            {
+              py::gil_scoped_release release;
+              ns = self.get().nearest(q, k, o);
+            }
+            return neighbourList(ns);
+          },
+          py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
+          py::arg("allowance") = 0.01, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
+          "The k nearest entries of the same class (`index query --json`'s neighbours): x a mesh path (its indexed "
+          "row is reused) or anything describe() takes.")
+      .def(
+          "classify",
+          [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
+             double allowance, const py::object& corners, double refineTo, bool includeSelf) {
+            const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
+            const auto [q, hash] = queryOf(self, x, corners, refineTo);
+            std::optional<Classification> c;
+            {
+              py::gil_scoped_release release;
+              c = self.get().classify(q, k, o, includeSelf ? "" : hash);
+            }
+            py::dict out;
+            out["label"] = c->label;
+            out["votes"] = c->votes;
+            out["tally"] = c->tally;
+            out["neighbours"] = neighbourList(c->neighbours);
+            return out;
+          },
+          py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
+          py::arg("allowance") = 0.01, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
+          py::arg("include_self") = false,
+          "k-NN label vote among labelled entries of x's class: {label, votes, tally, neighbours}. Entries with "
+          "x's own content (x a path) do not vote unless include_self.")
+      .def(
+          "list",
+          [](const PyIndex& self, const py::object& kind, const py::object& loops, const py::object& label,
+             const py::object& ids) {
+            py::list out;
+            for (const IndexEntry& e : self.get().entries(filterOf(kind, loops, label, ids)))
+              out.append(fromJson(entryToJson(e)));
+            return out;
+          },
+          py::arg("kind") = py::none(), py::arg("loops") = py::none(), py::arg("label") = py::none(),
+          py::arg("ids") = py::none(), "Entry dicts (`index list --json`), optionally filtered, in id order.")
+      .def(
+          "get",
+          [](const PyIndex& self, long long id) -> py::object {
+            const auto e = self.get().entry(id);
+            if (!e) return py::none();
+            return fromJson(entryToJson(*e));
+          },
+          py::arg("id"))
+      .def("descriptor",
+           [](const PyIndex& self, long long id) -> py::object {
+             const auto e = self.get().entry(id);
+             if (!e || !e->ok) return py::none();
+             return py::cast(e->descriptor);
+           }, py::arg("id"), "The Descriptor of entry `id` (None for error rows and unknown ids).")
+      .def("stats", [](const PyIndex& self) { return fromJson(statsToJson(self.get().stats())); },
+           "`index stats --json` as a dict.")
+      .def(
+          "matrix",
+          [](const PyIndex& self, const std::string& metric, const py::object& kind, const py::object& loops,
+             const py::object& label) {
+            DistanceMatrix dm = self.get().matrix(filterOf(kind, loops, label, py::none()), distanceMetricFromString(metric));
+            const auto n = static_cast<py::ssize_t>(dm.entries.size());
+            py::array_t<double> D({n, n});
+            std::copy(dm.distances.begin(), dm.distances.end(), D.mutable_data());
+            std::vector<long long> ids;
+            for (const auto& e : dm.entries) ids.push_back(e.id);
+            return py::make_tuple(ids, D);
+          },
+          py::arg("metric") = "log", py::arg("kind") = py::none(), py::arg("loops") = py::none(),
+          py::arg("label") = py::none(), "(ids, D): pairwise distances of ok entries (NaN between classes).")
+      .def("__len__", [](const PyIndex& self) { return self.get().size(); })
+      .def("__iter__", [](const PyIndex& self) {
+        py::list all;
+        for (const IndexEntry& e : self.get().entries()) all.append(fromJson(entryToJson(e)));
+        return py::iter(all);
+      })
+      .def("__repr__", [](const PyIndex& self) { return "<conformod.Index " + self.path + (self.index ? ">" : " (closed)>"); });
+
+  m.def("circle_domain_mesh", &circleDomainMesh, py::arg("centers"), py::arg("radii"), py::arg("max_edge"),
+        "Unit disk minus round holes (centres (x, y), radii), boundary polygons with edges of about max_edge.");
+  m.def(
+      "subdivide",
+      [](Eigen::MatrixX3d V, Eigen::MatrixX3i F) {
+        subdivideMidpoint(V, F);
+        return py::make_tuple(V, F);
+      },
+      py::arg("V"), py::arg("F"), "Midpoint (1-to-4) subdivision: same surface, old ids kept, new vertices appended.");
+}
