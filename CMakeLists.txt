@@ -86,6 +86,9 @@ if(CONFORMOD_BUILD_PYTHON AND NOT CONFORMOD_SANITIZE)
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   add_subdirectory(python)
+  # `index add --scheduler` runs the package's conformod.dask with this interpreter (cli/distributed_add.cpp).
+  target_compile_definitions(conformod_cli PRIVATE CONFORMOD_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}"
+                             CONFORMOD_PYTHON_INSTALL_DIR="${CONFORMOD_PYTHON_INSTALL_DIR}")
 endif()
 
 # ---- tests and benchmarks --------------------------------------------------

@@ -98,11 +98,36 @@ struct AddArgs {
   double refineTo = 0;
   int maxVertices = 3'000'000;
   bool json = false;
+  std::string scheduler;   ///< Dask scheduler address: compute on the cluster (distributed_add.cpp)
+  bool shipBytes = false;
+  int inFlight = 0;
+  double connectTimeout = 10;
 };
 
-void runAdd(AddArgs& args, CLI::Option* labelOption) {
+/// `--scheduler`: the same batch through conformod.dask, flags passed on.
+[[noreturn]] void runDistributedAdd(const AddArgs& args, bool jobsGiven) {
+  if (jobsGiven) throw UsageError("--jobs is for local threads; with --scheduler the cluster's workers compute");
+  std::vector<std::string> a = {args.db};
+  a.insert(a.end(), args.meshes.begin(), args.meshes.end());
+  a.insert(a.end(), {"--scheduler", args.scheduler, "--refine-to", number(args.refineTo), "--max-vertices",
+                     std::to_string(args.maxVertices)});
+  if (args.hasLabel) a.insert(a.end(), {"--label", args.label});
+  if (!args.cornersFile.empty()) a.insert(a.end(), {"--corners-file", args.cornersFile});
+  if (args.inFlight > 0) a.insert(a.end(), {"--in-flight", std::to_string(args.inFlight)});
+  if (args.shipBytes) a.push_back("--ship-bytes");
+  a.insert(a.end(), {"--connect-timeout", number(args.connectTimeout)});
+  if (args.json) a.push_back("--json");
+  execDistributedAdd(a);
+}
+
+void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
   args.hasLabel = labelOption->count() > 0;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  if (!args.scheduler.empty()) {
+    if (!args.cornersFile.empty()) CornersFile::read(args.cornersFile);  // a bad corners file: exit 3 here
+    runDistributedAdd(args, jobsOption->count() > 0);
+  }
+  if (args.inFlight > 0 || args.shipBytes) throw UsageError("--in-flight and --ship-bytes need --scheduler");
   CornersFile corners;
   if (!args.cornersFile.empty()) corners = CornersFile::read(args.cornersFile);
   const bool tty = isatty(STDERR_FILENO);
@@ -348,11 +373,19 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--corners-file", args->cornersFile,
                     "per-file quadrilateral corners: lines 'PATH-OR-BASENAME<TAB>p1,p2,p3,p4' (or 'auto'), # comments");
     auto* label = cmd->add_option("--label", args->label, "label stored with every file of this batch");
-    cmd->add_option("--jobs,-j", args->jobs, "worker threads (default 1)")->check(CLI::PositiveNumber);
+    auto* jobs = cmd->add_option("--jobs,-j", args->jobs, "worker threads (default 1)")->check(CLI::PositiveNumber);
     cmd->add_option("--refine-to", args->refineTo, "refine every bracket to this relative width");
     cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
     cmd->add_flag("--json", args->json, "print the per-file outcomes as JSON");
-    cmd->callback([args, label] { runAdd(*args, label); });
+    cmd->add_option("--scheduler", args->scheduler,
+                    "compute on a Dask cluster (tcp://HOST:PORT); this process stays the only writer (runs "
+                    "python3 -m conformod.dask; exit 6 if the scheduler cannot be reached)");
+    cmd->add_flag("--ship-bytes", args->shipBytes, "with --scheduler: send file bytes to the workers (no shared storage)");
+    cmd->add_option("--in-flight", args->inFlight, "with --scheduler: most tasks submitted at once (default 4 per worker thread)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--connect-timeout", args->connectTimeout, "with --scheduler: seconds to reach it (default 10)")
+        ->check(CLI::PositiveNumber);
+    cmd->callback([args, label, jobs] { runAdd(*args, label, jobs); });
   }
   auto addQueryOptions = [](CLI::App* cmd, const std::shared_ptr<QueryArgs>& args) {
     cmd->add_option("DB", args->db, "index file")->required();

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
@@ -14,6 +15,11 @@ namespace conformod::cli {
 
 void registerCompareCommand(CLI::App& app);
 void registerIndexCommand(CLI::App& app);
+
+/// Exit code when the Dask scheduler cannot be reached (or Dask is not installed): `index add --scheduler`.
+constexpr int kExitCluster = 6;
+/// Replaces the process with `python3 -m conformod.dask ARGS...` (distributed_add.cpp); exits 6 if it cannot.
+[[noreturn]] void execDistributedAdd(const std::vector<std::string>& args);
 
 inline nlohmann::json descriptorJson(const ShapeDescriptor& d) { return nlohmann::json::parse(descriptorToJson(d)); }
 inline nlohmann::json comparisonJson(const ShapeComparison& c) { return nlohmann::json::parse(comparisonToJson(c)); }

@@ -15,6 +15,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/polygon_soup.h"
 #include "conformod/shape/content_hash.h"
 #include "conformod/shape/corners_file.h"
 #include "conformod/shape/shape_descriptor.h"
@@ -142,6 +143,15 @@ std::pair<ShapeDescriptor, std::string> queryOf(const PyIndex& self, const py::o
   py::gil_scoped_release release;
   IndexEntry e = self.get().describeQuery(path, c, refineTo);
   return {std::move(e.descriptor), e.contentHash};
+}
+
+/// One file's outcome as the dict of `index add --json`'s "files" list.
+py::object outcomeDict(const IndexAddOutcome& o) {
+  IndexAddSummary s;
+  s.outcomes.push_back(o);
+  const py::object summary = fromJson(addSummaryToJson(s));
+  const py::list files = summary["files"];
+  return files[0];
 }
 
 py::list neighbourList(const std::vector<Neighbour>& ns) {
@@ -286,9 +296,7 @@ void registerShapeBindings(py::module_ m) {
       .def_property_readonly("bytes", [](const PreparedTask& t) { return t.task.entry.fileBytes; })
       .def_property_readonly("done", [](const PreparedTask& t) -> py::object {
         if (!t.task.done) return py::none();
-        IndexAddSummary s;
-        s.outcomes.push_back(*t.task.done);
-        return fromJson(addSummaryToJson(s))["files"][py::int_(0)];
+        return outcomeDict(*t.task.done);
       }, "the outcome dict when nothing needs computing (already indexed), else None");
 
   py::class_<PyIndex>(m, "Index",
@@ -326,9 +334,7 @@ void registerShapeBindings(py::module_ m) {
               }
               if (progress.is_none() || callbackError) return;
               try {
-                IndexAddSummary one;
-                one.outcomes.push_back(*p.last);
-                progress(p.done, p.total, fromJson(addSummaryToJson(one))["files"][py::int_(0)]);
+                progress(p.done, p.total, outcomeDict(*p.last));
               } catch (py::error_already_set& e) {
                 callbackError = std::move(e);
                 interrupted = true;
@@ -377,12 +383,12 @@ void registerShapeBindings(py::module_ m) {
             IndexEntry e = entryFromJson(py::isinstance<py::str>(entry) ? entry.cast<std::string>() : toJson(entry));
             IndexAddOptions o;
             o.label = t.label;
-            IndexAddSummary s;
+            std::optional<IndexAddOutcome> out;
             {
               py::gil_scoped_release release;
-              s.outcomes.push_back(self.get().commit(t.task, std::move(e), o));
+              out = self.get().commit(t.task, std::move(e), o);
             }
-            return fromJson(addSummaryToJson(s))["files"][py::int_(0)];
+            return outcomeDict(*out);
           },
           py::arg("task"), py::arg("entry"),
           "Stores an entry computed by index_entry() (dict or JSON) for a prepared task, in one transaction, with "
@@ -476,6 +482,9 @@ void registerShapeBindings(py::module_ m) {
       })
       .def("__repr__", [](const PyIndex& self) { return "<conformod.Index " + self.path + (self.index ? ">" : " (closed)>"); });
 
+  m.def(
+      "write_obj", [](const std::string& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) { writeObj(path, V, F); },
+      py::arg("path"), py::arg("V"), py::arg("F"), "Writes (V, F) as an OBJ file (atomically: temp file + rename).");
   m.def("circle_domain_mesh", &circleDomainMesh, py::arg("centers"), py::arg("radii"), py::arg("max_edge"),
         "Unit disk minus round holes (centres (x, y), radii), boundary polygons with edges of about max_edge.");
   m.def(
