@@ -135,12 +135,15 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
             threads = sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values())
             in_flight = max(8, 4 * threads)
         with conformod.Index(db) as index:
-            ac = as_completed()
+            ac = as_completed(loop=client.loop)
             queue = iter(enumerate(files))
+            # Files whose content is already in flight wait for it (then they are Unchanged, as in a serial
+            # run: the first path in input order is the one stored), instead of being computed twice.
+            leaders, followers, again = {}, {}, []
 
             def submit_more():
                 while len(pending) < in_flight:
-                    item = next(queue, None)
+                    item = again.pop() if again else next(queue, None)
                     if item is None:
                         return
                     i, path = item
@@ -149,6 +152,10 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
                                          max_vertices=max_vertices)
                     if task.done is not None:
                         record(i, task.done)
+                        continue
+                    content = (task.content_hash, task.corners) if task.readable else None
+                    if content in leaders:
+                        followers.setdefault(content, []).append(item)
                         continue
                     data = None
                     if ship_bytes:
@@ -159,12 +166,14 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
                             data = f.read()
                     future = client.submit(compute_entry, task.open_path, task.corners, task.refine_to,
                                            task.max_vertices, data, pure=False)
-                    pending[future] = (i, task, started)
+                    pending[future] = (i, task, started, content)
+                    if content is not None:
+                        leaders[content] = future
                     ac.add(future)
 
             submit_more()
             for future in ac:
-                i, task, started = pending.pop(future)
+                i, task, started, content = pending.pop(future)
                 try:
                     entry = future.result()
                 except Exception as error:  # noqa: BLE001 -- any failure on the cluster becomes this file's row
@@ -173,6 +182,9 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
                 outcome = index.commit(task, entry)
                 outcome["seconds"] = time.monotonic() - started
                 record(i, outcome)
+                if content is not None:
+                    leaders.pop(content, None)
+                    again.extend(reversed(followers.pop(content, [])))
                 submit_more()
     except KeyboardInterrupt:
         cancelled = True

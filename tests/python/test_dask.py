@@ -1,0 +1,218 @@
+"""Distributed indexing on real Dask components started here: a LocalCluster (2 worker processes) for the
+fast tests, and a `dask scheduler` with two `dask worker` processes on 127.0.0.1, one SIGKILLed mid-batch.
+Every distributed index must equal, row for row, the one `index add --jobs 1` builds."""
+import json
+import os
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import conformod as cm
+
+try:
+    import distributed
+    import conformod.dask as cd
+except ImportError as e:  # noqa: F841
+    if os.environ.get("CI") == "true":
+        raise AssertionError(f"CI=true but Dask's distributed package is missing ({e}); run scripts/install-deps.sh")
+    raise unittest.SkipTest(f"python3-distributed not installed ({e})")
+
+CLI = os.environ.get("CONFORMOD_CLI", "")
+PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(cm.__file__)))
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def write_corpus(folder, rectangles=8, n=24):
+    """Rectangles of known module (with a corners file), two annuli, a corrupt file, a duplicate copy and a
+    missing path: every kind of row `index add` writes."""
+    files, lines = [], []
+    for k in range(rectangles):
+        h = 0.5 + 0.15 * k
+        g = cm.rectangle(1.0, h, n, max(2, round(n * h)))
+        p = os.path.join(folder, f"rect{k}.obj")
+        cm.write_obj(p, g.V, g.F)
+        files.append(p)
+        lines.append(f"rect{k}.obj\t{','.join(map(str, g.corners))}")
+    for k, r2 in enumerate((2.0, 3.0)):
+        g = cm.cone_frustum(1.0, r2, 2.5, 24)
+        p = os.path.join(folder, f"annulus{k}.obj")
+        cm.write_obj(p, g.V, g.F)
+        files.append(p)
+    with open(os.path.join(folder, "bad.obj"), "w") as f:
+        f.write("v 0 0 0\nf 1 2 3\n")
+    with open(files[0], "rb") as src, open(os.path.join(folder, "copy_of_rect0.obj"), "wb") as dst:
+        dst.write(src.read())
+    files += [os.path.join(folder, "bad.obj"), os.path.join(folder, "copy_of_rect0.obj"),
+              os.path.join(folder, "missing.obj")]
+    lines.append(f"copy_of_rect0.obj\t{lines[0].split()[1]}")  # same content, same request: one row
+    corners = os.path.join(folder, "corners.tsv")
+    with open(corners, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return files, corners
+
+
+def rows(db, significant=None):
+    """The index's rows without what legitimately differs between runs (id, timings, time stamp), by path.
+    `significant`: round invariants and bounds (another process may round the last bits differently)."""
+    out = {}
+    with cm.Index(db, readonly=True) as index:
+        for e in index:
+            e = {k: v for k, v in e.items() if k not in ("id", "timings_s", "added_at")}
+            if significant and "descriptor" in e:
+                d = e["descriptor"]
+                for key in ("invariants", "uncertainty"):
+                    d[key] = [float(f"{x:.{significant}g}") for x in d[key]]
+                d["bounds"] = [float(f"{x:.{significant}g}") for x in d["bounds"]] if d["bounds"] else None
+                d["quality"] = float(f"{d['quality']:.4g}")
+            out[e["path"]] = e
+    return out
+
+
+def cli(*args, timeout=120):
+    return subprocess.run([CLI, *args], capture_output=True, text=True, timeout=timeout)
+
+
+class LocalClusterIndexing(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.files, cls.corners = write_corpus(cls.tmp.name)
+        cls.reference = os.path.join(cls.tmp.name, "reference.db")
+        with cm.Index(cls.reference) as index:
+            index.add(cls.files, jobs=1, label="corpus", corners_file=cls.corners)
+        os.environ["PYTHONPATH"] = PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", "")
+        cls.cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                               dashboard_address=None, silence_logs=40)
+        cls.client = distributed.Client(cls.cluster, set_as_default=False)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.cluster.close()
+        cls.tmp.cleanup()
+
+    def db(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    def test_distributed_index_equals_the_local_one_row_for_row(self):
+        for ship_bytes in (False, True):
+            db = self.db(f"dask_{ship_bytes}.db")
+            s = cd.index_add(db, self.files, client=self.client, label="corpus", corners_file=self.corners,
+                             ship_bytes=ship_bytes, in_flight=3, progress=False)
+            self.assertEqual((s["added"], s["failed"], s["unchanged"]), (10, 2, 1), s)
+            self.assertEqual(rows(db), rows(self.reference))
+            by_path = {o["path"]: o for o in s["files"]}
+            self.assertIn("bad.obj", by_path[self.db("bad.obj")]["message"])
+            self.assertIn("missing.obj", by_path[self.db("missing.obj")]["message"])
+
+    def test_a_rerun_resumes_by_content_hash(self):
+        db = self.db("resume.db")
+        first = cd.index_add(db, self.files[:5], client=self.client, label="corpus", corners_file=self.corners,
+                             progress=False)
+        self.assertEqual(first["added"], 5)
+        again = cd.index_add(db, self.files, client=self.client, label="corpus", corners_file=self.corners,
+                             progress=False)
+        statuses = {o["path"]: o["status"] for o in again["files"]}
+        self.assertTrue(all(statuses[p] == "unchanged" for p in self.files[:5]), statuses)
+        # the missing file has no hash: retried (and failed again); everything else is new
+        self.assertEqual((again["added"], again["failed"], again["unchanged"]), (5, 2, 6), again)
+        self.assertEqual(rows(db), rows(self.reference))
+
+    def test_the_python_entry_point_and_its_exit_codes(self):
+        db = self.db("main.db")
+        address = self.cluster.scheduler_address
+        r = subprocess.run([sys.executable, "-m", "conformod.dask", db, *self.files, "--scheduler", address,
+                            "--label", "corpus", "--corners-file", self.corners, "--json"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(json.loads(r.stdout)["added"], 10)
+        self.assertIn("files/s", r.stderr)
+        self.assertEqual(rows(db), rows(self.reference))
+
+
+class UnreachableScheduler(unittest.TestCase):
+    def test_one_error_line_exit_6_and_the_index_untouched(self):
+        with tempfile.TemporaryDirectory() as folder:
+            files, _ = write_corpus(folder, rectangles=1)
+            address = f"tcp://127.0.0.1:{free_port()}"
+            db = os.path.join(folder, "existing.db")
+            self.assertEqual(cli("index", "add", db, files[0]).returncode, 0)
+            before = {name: open(os.path.join(folder, name), "rb").read() for name in os.listdir(folder)}
+            r = cli("index", "add", db, *files, "--scheduler", address, "--connect-timeout", "1")
+            self.assertEqual(r.returncode, 6, r.stderr)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            self.assertIn(address, r.stderr)
+            after = {name: open(os.path.join(folder, name), "rb").read() for name in os.listdir(folder)}
+            self.assertEqual(after, before)  # no byte of the index (or its WAL) changed, no file appeared
+            self.assertEqual(cli("index", "add", db, files[0], "--scheduler", address, "--jobs", "2").returncode, 2)
+
+
+class RealClusterWorkerKilled(unittest.TestCase):
+    def test_sigkill_of_a_worker_mid_batch_loses_and_duplicates_nothing(self):
+        with tempfile.TemporaryDirectory() as folder:
+            files, corners = write_corpus(folder, rectangles=16, n=36)
+            port = free_port()
+            address = f"tcp://127.0.0.1:{port}"
+            env = dict(os.environ, PYTHONPATH=PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", ""))
+            procs = []
+            try:
+                procs.append(subprocess.Popen(
+                    ["dask", "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                    env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+                for k in range(2):
+                    procs.append(subprocess.Popen(
+                        ["dask", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                         "--name", f"w{k}", "--local-directory", folder],
+                        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+                client = distributed.Client(address, timeout=30, set_as_default=False)
+                client.wait_for_workers(2, timeout=30)
+                client.close()
+                db = os.path.join(folder, "dask.db")
+                run = subprocess.Popen([CLI, "index", "add", db, *files, "--scheduler", address, "--label", "c",
+                                        "--corners-file", corners, "--in-flight", "4"],
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                # Kill worker w0 once a few rows are committed: it is busy (the queue is kept 4 deep).
+                deadline = time.monotonic() + 60
+                committed = 0
+                while committed < 4 and time.monotonic() < deadline and run.poll() is None:
+                    time.sleep(0.02)
+                    if os.path.exists(db):
+                        try:
+                            with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
+                                committed = c.execute("SELECT COUNT(*) FROM entries").fetchone()[0]
+                        except sqlite3.Error:
+                            pass
+                self.assertIsNone(run.poll(), "the batch finished before the kill: make the corpus larger")
+                procs[1].send_signal(signal.SIGKILL)
+                procs[1].wait(timeout=10)
+                out, err = run.communicate(timeout=120)
+                self.assertEqual(run.returncode, 0, err)
+                self.assertLess(committed, len(files) - 4)
+                reference = os.path.join(folder, "reference.db")
+                r = cli("index", "add", reference, *files, "--jobs", "1", "--label", "c", "--corners-file", corners)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertEqual(rows(db, significant=12), rows(reference, significant=12))
+                self.assertEqual(len(rows(db)), len(files) - 1)  # the duplicate copy shares rect0's row
+            finally:
+                for p in reversed(procs):
+                    if p.poll() is None:
+                        p.send_signal(signal.SIGTERM)
+                for p in procs:
+                    try:
+                        p.wait(timeout=10)
+                    except subprocess.TimeoutExpired:
+                        p.kill()
+
+
+if __name__ == "__main__":
+    unittest.main()
