@@ -32,3 +32,10 @@ fi
   --benchmark_out="$out/bench_module.json" --benchmark_out_format=json
 python3 "$here/../bench/summarize.py" "$out/bench_solver.json" "$out/bench_module.json" > "$out/RESULTS.md"
 echo "run-bench: wrote $out/bench_solver.json $out/bench_module.json $out/RESULTS.md" >&2
+# The shape layer (Python package; python3-distributed): retrieval figures, and indexing throughput of
+# `index add --jobs 2` against `--scheduler` with 2 local Dask workers on the same 200 20K-vertex meshes.
+PYTHONPATH="$build/python" /usr/bin/python3 "$here/../bench/retrieval_benchmark.py" --json "$out/retrieval.json" \
+  > "$out/retrieval.md"
+PYTHONPATH="$build/python" /usr/bin/python3 "$here/../bench/dask_throughput.py" "$build/conformod" \
+  $([ "$quick" = "--quick" ] && echo "--files 40 --repeats 1") --json "$out/dask_throughput.json" > "$out/dask_throughput.md"
+echo "run-bench: wrote $out/retrieval.{json,md} $out/dask_throughput.{json,md}" >&2
