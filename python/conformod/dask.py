@@ -30,11 +30,36 @@ class ClusterUnavailable(RuntimeError):
     """The Dask scheduler cannot be reached (nothing was written), or distributed is not installed."""
 
 
+_worker_malloc_tuned = False
+
+
+def _tune_worker_malloc():
+    """Undo Dask's MALLOC_TRIM_THRESHOLD_=65536 (distributed.nanny.pre-spawn-environ) in this worker process.
+
+    That setting makes glibc give freed memory back to the kernel at once and turns off malloc's dynamic mmap
+    threshold, so every solve faults its matrices in again page by page: measured here, the worker's CPU time per
+    20K-vertex file was 1.7-1.9x that of the same computation with glibc's defaults. Large trim and mmap
+    thresholds keep the freed blocks for the next file (a worker process computes one file after another)."""
+    global _worker_malloc_tuned
+    if _worker_malloc_tuned:
+        return
+    _worker_malloc_tuned = True
+    try:
+        import ctypes
+        libc = ctypes.CDLL("libc.so.6")
+        M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+        libc.mallopt(M_TRIM_THRESHOLD, 1 << 30)
+        libc.mallopt(M_MMAP_THRESHOLD, 32 << 20)  # glibc's largest dynamic threshold on 64-bit
+    except (OSError, AttributeError):
+        pass  # not glibc: nothing to undo
+
+
 def compute_entry(open_path, corners, refine_to, max_vertices, data=None):
     """The task a worker runs: one file's index row as a dict (never raises for a bad file).
 
     With ``data`` (the file's bytes, shipped by the client) the worker computes from a private temporary copy
     with the same file name, and the row names ``open_path`` as if it had read it there."""
+    _tune_worker_malloc()
     if data is None:
         return conformod.index_entry(open_path, corners=corners, refine_to=refine_to, max_vertices=max_vertices)
     with tempfile.TemporaryDirectory(prefix="conformod-") as folder:

@@ -158,9 +158,9 @@ class UnreachableScheduler(unittest.TestCase):
 
 
 class RealClusterWorkerKilled(unittest.TestCase):
-    def test_sigkill_of_a_worker_mid_batch_loses_and_duplicates_nothing(self):
+    def test_sigkill_of_a_worker_then_of_the_client_loses_and_duplicates_nothing(self):
         with tempfile.TemporaryDirectory() as folder:
-            files, corners = write_corpus(folder, rectangles=16, n=36)
+            files, corners = write_corpus(folder, rectangles=20, n=36)
             port = free_port()
             address = f"tcp://127.0.0.1:{port}"
             env = dict(os.environ, PYTHONPATH=PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -181,23 +181,36 @@ class RealClusterWorkerKilled(unittest.TestCase):
                 run = subprocess.Popen([CLI, "index", "add", db, *files, "--scheduler", address, "--label", "c",
                                         "--corners-file", corners, "--in-flight", "4"],
                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-                # Kill worker w0 once a few rows are committed: it is busy (the queue is kept 4 deep).
-                deadline = time.monotonic() + 60
-                committed = 0
-                while committed < 4 and time.monotonic() < deadline and run.poll() is None:
-                    time.sleep(0.02)
-                    if os.path.exists(db):
+                def wait_for_rows(n):
+                    deadline = time.monotonic() + 60
+                    while time.monotonic() < deadline and run.poll() is None:
+                        time.sleep(0.02)
                         try:
                             with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
-                                committed = c.execute("SELECT COUNT(*) FROM entries").fetchone()[0]
+                                if c.execute("SELECT COUNT(*) FROM entries").fetchone()[0] >= n:
+                                    return
                         except sqlite3.Error:
                             pass
-                self.assertIsNone(run.poll(), "the batch finished before the kill: make the corpus larger")
+                    self.assertIsNone(run.poll(), "the batch finished before the kill: make the corpus larger")
+
+                # Kill worker w0 once a few rows are committed: it is busy (the queue is kept 4 deep) ...
+                wait_for_rows(4)
                 procs[1].send_signal(signal.SIGKILL)
                 procs[1].wait(timeout=10)
+                # ... then the client itself: the rows it committed stay, the same command resumes.
+                wait_for_rows(8)
+                run.send_signal(signal.SIGKILL)
+                run.wait(timeout=10)
+                with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
+                    committed = c.execute("SELECT COUNT(*) FROM entries").fetchone()[0]
+                self.assertLess(committed, len(files) - 1)
+                run = subprocess.Popen([CLI, "index", "add", db, *files, "--scheduler", address, "--label", "c",
+                                        "--corners-file", corners, "--json"],
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
                 out, err = run.communicate(timeout=120)
                 self.assertEqual(run.returncode, 0, err)
-                self.assertLess(committed, len(files) - 4)
+                resumed = json.loads(out)
+                self.assertGreaterEqual(resumed["unchanged"], committed - 1)  # the error row of missing.obj: retried
                 reference = os.path.join(folder, "reference.db")
                 r = cli("index", "add", reference, *files, "--jobs", "1", "--label", "c", "--corners-file", corners)
                 self.assertEqual(r.returncode, 0, r.stderr)
