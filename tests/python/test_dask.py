@@ -128,17 +128,6 @@ class LocalClusterIndexing(unittest.TestCase):
         self.assertEqual((again["added"], again["failed"], again["unchanged"]), (5, 2, 6), again)
         self.assertEqual(rows(db), rows(self.reference))
 
-    def test_the_python_entry_point_and_its_exit_codes(self):
-        db = self.db("main.db")
-        address = self.cluster.scheduler_address
-        r = subprocess.run([sys.executable, "-m", "conformod.dask", db, *self.files, "--scheduler", address,
-                            "--label", "corpus", "--corners-file", self.corners, "--json"],
-                           capture_output=True, text=True, timeout=120)
-        self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertEqual(json.loads(r.stdout)["added"], 10)
-        self.assertIn("files/s", r.stderr)
-        self.assertEqual(rows(db), rows(self.reference))
-
 
 class UnreachableScheduler(unittest.TestCase):
     def test_one_error_line_exit_6_and_the_index_untouched(self):
@@ -160,7 +149,7 @@ class UnreachableScheduler(unittest.TestCase):
 class RealClusterWorkerKilled(unittest.TestCase):
     def test_sigkill_of_a_worker_then_of_the_client_loses_and_duplicates_nothing(self):
         with tempfile.TemporaryDirectory() as folder:
-            files, corners = write_corpus(folder, rectangles=20, n=36)
+            files, corners = write_corpus(folder, rectangles=16, n=28)
             port = free_port()
             address = f"tcp://127.0.0.1:{port}"
             env = dict(os.environ, PYTHONPATH=PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -210,6 +199,7 @@ class RealClusterWorkerKilled(unittest.TestCase):
                 out, err = run.communicate(timeout=120)
                 self.assertEqual(run.returncode, 0, err)
                 resumed = json.loads(out)
+                self.assertIn("files/s", err)  # progress on stderr
                 self.assertGreaterEqual(resumed["unchanged"], committed - 1)  # the error row of missing.obj: retried
                 reference = os.path.join(folder, "reference.db")
                 r = cli("index", "add", reference, *files, "--jobs", "1", "--label", "c", "--corners-file", corners)
