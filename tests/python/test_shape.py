@@ -197,8 +197,13 @@ class ShapeIndexInPython(unittest.TestCase):
             self.assertEqual([n["rank"] for n in ns], [1, 2, 3])
             c = index.classify(probe, k=2)
             self.assertEqual((c["label"], c["votes"]), ("tall", 2))
-            # A path query reuses the indexed row and, for classify, leaves the file itself out.
-            self.assertEqual(index.query(self.files[4], k=1, corners=None)[0]["distance"] >= 0, True)
+            # A path query reuses the indexed row (the file itself is its own nearest neighbour, at distance 0);
+            # classify leaves the file itself out of the vote.
+            corners = cm.CornersFile.read(self.corners).find(self.files[4])
+            own = [e for e in index.list() if e["path"] == self.files[4]][0]
+            first = index.query(self.files[4], k=1, corners=corners)[0]
+            self.assertEqual((first["id"], first["distance"]), (own["id"], 0.0))
+            self.assertNotIn(own["id"], [n["id"] for n in index.classify(self.files[4], k=1, corners=corners)["neighbours"]])
             ids, D = index.matrix(kind="annulus")
             self.assertEqual(D.shape, (2, 2))
             self.assertEqual(D[0, 0], 0.0)
