@@ -13,6 +13,8 @@ option(CONFORMOD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CONFORMOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # The Python module is left out of sanitizer builds (the interpreter would need the sanitizer runtime preloaded).
 option(CONFORMOD_BUILD_PYTHON "Build the Python module (pybind11 + NumPy)" ON)
+# `conformod view` / `serve`: the HTML viewer (viewer/), bundled with node + npm at build time, and cpp-httplib.
+option(CONFORMOD_VIEWER "Build the interactive HTML viewer into the CLI (needs node, npm, cpp-httplib)" ON)
 set(CONFORMOD_MESH_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes"
     CACHE PATH "Folder of real test meshes (MANIFEST.tsv)")
 
@@ -56,6 +58,14 @@ set_target_properties(conformod_cli PROPERTIES OUTPUT_NAME conformod)
 target_link_libraries(conformod_cli PRIVATE conformod nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_options(conformod_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(conformod_cli PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
+if(CONFORMOD_VIEWER)
+  include(cmake/Viewer.cmake)
+  target_link_libraries(conformod_cli PRIVATE conformod_viewer_page PkgConfig::HTTPLIB)
+  add_dependencies(conformod_cli conformod_viewer_bundle)
+  target_compile_definitions(conformod_cli PRIVATE CONFORMOD_VIEWER=1)
+else()
+  target_compile_definitions(conformod_cli PRIVATE CONFORMOD_VIEWER=0)
+endif()
 
 # ---- install + package config ----------------------------------------------
 include(GNUInstallDirs)

@@ -15,6 +15,7 @@
 #include "cli_common.h"
 #include "render_command.h"
 #include "shape_commands.h"
+#include "viewer_commands.h"
 #include "conformod/errors.h"
 
 namespace {
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
   conformod::cli::registerRenderCommand(app);
   conformod::cli::registerCompareCommand(app);
   conformod::cli::registerIndexCommand(app);
+  conformod::cli::registerViewCommand(app);
+  conformod::cli::registerServeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

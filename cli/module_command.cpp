@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "module_options.h"
 #include "staged_outputs.h"
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
@@ -31,6 +32,48 @@ struct ModuleArgs {
   double curvatureTolerance = 1e-10;
 };
 
+ModuleRequest makeRequest(const ModuleArgs& args) {
+  ModuleRequest request;
+  request.corners = parseCornersOption(args.corners);
+  request.refineTolerance = args.refineTo;
+  request.maxVertices = args.maxVertices;
+  request.cutStartVertex = args.cutVertex;
+  request.outerVertex = args.outerVertex;
+  request.concentricVertex = args.concentricVertex;
+  request.axisVertex = args.axisVertex;
+  request.curvatureTolerance = args.curvatureTolerance;
+  if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  return request;
+}
+
+std::vector<std::string> moduleWarnings(const ModuleArgs& args, const ModuleRequest& request, const LoadedMesh& m,
+                                        const ModuleReport& report) {
+  std::vector<std::string> warnings = m.mesh.repairs;
+  for (auto& w : warnings) w = "repaired: " + w;
+  if (report.kind == ModuleKind::Quadrilateral && !request.corners && args.corners != "auto")
+    warnings.push_back("no --corners given: used --corners auto");
+  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+  return warnings;
+}
+
+/// The options that shape the ModuleRequest; view and serve take the same ones (addModuleRequestOptions).
+void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
+  addCornersOption(cmd, "--corners", args.corners,
+                  "quadrilateral corners P1,P2,P3,P4 (0-based input vertex ids, cyclic order along the boundary, "
+                  "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
+  cmd.add_option("--refine-to", args.refineTo,
+                  "refine (without changing the surface) until the bracket's relative width is <= TOL");
+  cmd.add_option("--max-vertices", args.maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+  cmd.add_option("--cut-vertex", args.cutVertex, "annulus: outer-loop vertex id where the cut path starts");
+  cmd.add_option("--outer-vertex", args.outerVertex,
+                  "circle domain: a vertex on the loop that becomes the unit circle (default: the longest loop)");
+  cmd.add_option("--concentric-vertex", args.concentricVertex,
+                  "circle domain: a vertex on the loop made concentric (default: largest concentric radius)");
+  cmd.add_option("--axis-vertex", args.axisVertex,
+                  "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
+  cmd.add_option("--curvature-tolerance", args.curvatureTolerance,
+                  "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
+}
 
 /// The input surface (file vertex order) with the map as texture coordinates, normalised to [0,1]²
 /// without changing the aspect ratio (a conformal checkerboard stays square).
@@ -60,16 +103,7 @@ void writeMapObj(const std::string& path, const PlanarMap& map) {
 
 void run(const ModuleArgs& args) {
   const auto t0 = Clock::now();
-  ModuleRequest request;
-  request.corners = parseCornersOption(args.corners);
-  request.refineTolerance = args.refineTo;
-  request.maxVertices = args.maxVertices;
-  request.cutStartVertex = args.cutVertex;
-  request.outerVertex = args.outerVertex;
-  request.concentricVertex = args.concentricVertex;
-  request.axisVertex = args.axisVertex;
-  request.curvatureTolerance = args.curvatureTolerance;
-  if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  const ModuleRequest request = makeRequest(args);
   // Output folders are checked before the work; the files appear all together at the end, or none do.
   StagedOutputs outputs;
   auto staged = [&outputs](const std::string& path) { return path.empty() ? path : outputs.stage(path); };
@@ -78,11 +112,7 @@ void run(const ModuleArgs& args) {
 
   const LoadedMesh m = loadMesh(args.path);
   const ModuleReport report = computeModule(m.mesh, *m.conn, request);
-  std::vector<std::string> warnings = m.mesh.repairs;
-  for (auto& w : warnings) w = "repaired: " + w;
-  if (report.kind == ModuleKind::Quadrilateral && !request.corners && args.corners != "auto")
-    warnings.push_back("no --corners given: used --corners auto");
-  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+  const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
 
   const PlanarMap& map = report.map();
   const auto tWrite = Clock::now();
@@ -187,32 +217,27 @@ void run(const ModuleArgs& args) {
 
 }  // namespace
 
+ModuleRequestOptions addModuleRequestOptions(CLI::App& cmd) {
+  auto args = std::make_shared<ModuleArgs>();
+  addRequestOptions(cmd, *args);
+  return {[args] { return makeRequest(*args); },
+          [args](const ModuleRequest& request, const LoadedMesh& m, const ModuleReport& report) {
+            return moduleWarnings(*args, request, m, report);
+          }};
+}
+
 void registerModuleCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "module", "Conformal invariants: quadrilateral (disk + 4 corners), annulus (2 loops), circle domain (3+ loops)");
   auto args = std::make_shared<ModuleArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
-  addCornersOption(*cmd, "--corners", args->corners,
-                  "quadrilateral corners P1,P2,P3,P4 (0-based input vertex ids, cyclic order along the boundary, "
-                  "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
+  addRequestOptions(*cmd, *args);
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   cmd->add_option("--map", args->mapPath, "write the planar image (rectangle or annulus) as OBJ");
   cmd->add_option("--uv", args->uvPath, "write the input surface with the map as texture coordinates (OBJ)");
   cmd->add_option("--png", args->pngPath, "draw the planar image (mesh, loops by role, corners, caption) as PNG");
   cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
   cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));
-  cmd->add_option("--refine-to", args->refineTo,
-                  "refine (without changing the surface) until the bracket's relative width is <= TOL");
-  cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
-  cmd->add_option("--cut-vertex", args->cutVertex, "annulus: outer-loop vertex id where the cut path starts");
-  cmd->add_option("--outer-vertex", args->outerVertex,
-                  "circle domain: a vertex on the loop that becomes the unit circle (default: the longest loop)");
-  cmd->add_option("--concentric-vertex", args->concentricVertex,
-                  "circle domain: a vertex on the loop made concentric (default: largest concentric radius)");
-  cmd->add_option("--axis-vertex", args->axisVertex,
-                  "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
-  cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
-                  "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
   cmd->callback([args] { run(*args); });
 }
 

@@ -7,11 +7,15 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libcairo2-dev libsqlite3-dev pybind11-dev python3-dev python3-numpy
+  libcpp-httplib-dev
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# The viewer's bundle is built with node + npm (any recent Node.js; Debian's when none is on the PATH).
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 [ ${#missing[@]} -eq 0 ] && exit 0
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
