@@ -30,24 +30,29 @@ struct ServeArgs {
 
 constexpr size_t kMaxRequestBytes = 4096;
 
-/// The corners of a request body {"corners": [p1, p2, p3, p4]} (input ids). \throw InvalidRequestError.
+/// A request the server cannot read (answered 400; a well-formed request the library refuses gets 422).
+struct BadRequest : InvalidRequestError {
+  using InvalidRequestError::InvalidRequestError;
+};
+
+/// The corners of a request body {"corners": [p1, p2, p3, p4]} (input ids). \throw BadRequest.
 std::array<long long, 4> requestedCorners(const httplib::Request& req, int nInputVertices) {
   if (req.get_header_value("Content-Type").rfind("application/json", 0) != 0)
-    throw InvalidRequestError("request body must be JSON (Content-Type: application/json)");
+    throw BadRequest("request body must be JSON (Content-Type: application/json)");
   const nlohmann::json body = nlohmann::json::parse(req.body, nullptr, false);
-  if (body.is_discarded()) throw InvalidRequestError("request body is not valid JSON");
+  if (body.is_discarded()) throw BadRequest("request body is not valid JSON");
   if (!body.is_object() || !body.contains("corners") || !body["corners"].is_array())
-    throw InvalidRequestError("request must be an object {\"corners\": [p1, p2, p3, p4]}");
+    throw BadRequest("request must be an object {\"corners\": [p1, p2, p3, p4]}");
   const auto& list = body["corners"];
   if (list.size() != 4)
-    throw InvalidRequestError("expected exactly four corners, got " + std::to_string(list.size()));
+    throw BadRequest("expected exactly four corners, got " + std::to_string(list.size()));
   std::array<long long, 4> corners{};
   for (int k = 0; k < 4; ++k) {
     if (!list[k].is_number_integer())
-      throw InvalidRequestError("corner p" + std::to_string(k + 1) + " is not an integer vertex id");
+      throw BadRequest("corner p" + std::to_string(k + 1) + " is not an integer vertex id");
     corners[k] = list[k].get<long long>();
     if (corners[k] < 0 || corners[k] >= nInputVertices)
-      throw InvalidRequestError("corner p" + std::to_string(k + 1) + " = vertex " + std::to_string(corners[k]) +
+      throw BadRequest("corner p" + std::to_string(k + 1) + " = vertex " + std::to_string(corners[k]) +
                                 " is out of range (the mesh has " + std::to_string(nInputVertices) + " vertices)");
   }
   return corners;
@@ -78,6 +83,8 @@ void run(const ServeArgs& args, const ModuleRequestOptions& options) {
       std::lock_guard lock(solveMutex);
       const ModuleReport r = computeModule(m.mesh, *m.conn, request);
       reply(res, 200, viewerResultJson(m, r, options.warnings(request, m, r)));
+    } catch (const BadRequest& e) {
+      reply(res, 400, {{"error", e.what()}});
     } catch (const Error& e) {
       reply(res, e.kind() == ErrorKind::Numerical ? 500 : 422, {{"error", e.what()}});
     } catch (const std::exception& e) {

@@ -35,3 +35,13 @@ if(TARGET conformod_python)
   set_tests_properties(Python.conformod PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:conformod_python>;CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The viewer in headless Chromium (viewer/test/browser.test.mjs; Release suite only: the browser, not the CLI, is
+# what it exercises, and under ASan it would only be slower). Skipped (exit 77) without Chromium unless CI=true.
+if(CONFORMOD_VIEWER AND NOT CONFORMOD_SANITIZE)
+  add_test(NAME Viewer.browser
+           COMMAND ${CONFORMOD_NODE} --test-reporter=spec ${PROJECT_SOURCE_DIR}/viewer/test/browser.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/viewer)
+  set_tests_properties(Viewer.browser PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+    ENVIRONMENT "CONFORMOD_CLI=$<TARGET_FILE:conformod_cli>;CONFORMOD_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp/viewer")
+endif()

@@ -393,6 +393,10 @@ async function picksChanged() {
   $('corners-arg').textContent = '';
   setMessage('');
   drawOverlays(picks.length ? picks : result.corner_vertices || null);
+  if (picks.length && result.method !== 'quadrilateral') {  // refused whatever the corners (module.cpp)
+    setMessage(cornerError(picks, boundary, inputIds, result.method), 'error');
+    return;
+  }
   if (picks.length < 4) return;
   const error = cornerError(picks, boundary, inputIds, result.method);
   if (error) { setMessage(error, 'error'); return; }
@@ -463,6 +467,9 @@ window.conformod = {
   surfacePoint: (id) => screenOf(surfaceView, vertex3(internalOf(id))),
   planePoint: (id) => screenOf(planeView, vertex2(internalOf(id))),
   result: () => result,
+  hoverMarks: () => ({ visible: hoverMarks.surface.visible, surface: hoverMarks.surface.position.toArray(),
+                       plane: hoverMarks.plane.position.toArray().slice(0, 2) }),
+  vertexUv: (id) => { const v = internalOf(id); return [uv[2 * v], uv[2 * v + 1]]; },
   boundaryIds: () => boundary.loops.map((loop) => loop.map((v) => inputIds[v])),
   ready: true,
 };

@@ -8,7 +8,7 @@ import { join } from 'node:path';
 export const chromiumPath = process.env.CONFORMOD_CHROMIUM || '/usr/bin/chromium';
 export const haveChromium = () => existsSync(chromiumPath);
 
-export async function launch() {
+export async function launch({ width = 1000, height = 600 } = {}) {
   const profile = mkdtempSync(join(tmpdir(), 'conformod-chromium-'));
   const browser = await puppeteer.launch({
     executablePath: chromiumPath,
@@ -16,8 +16,8 @@ export async function launch() {
     userDataDir: profile,
     args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
            '--disable-sync', '--no-first-run', '--disable-quic', '--enable-unsafe-swiftshader', '--use-angle=swiftshader',
-           '--window-size=1400,800'],
-    defaultViewport: { width: 1400, height: 800 },
+           `--window-size=${width},${height}`],
+    defaultViewport: { width, height },
   });
   const close = browser.close.bind(browser);
   browser.close = async () => { await close(); rmSync(profile, { recursive: true, force: true }); };

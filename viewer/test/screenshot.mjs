@@ -4,7 +4,7 @@ import { pathToFileURL } from 'node:url';
 import { resolve } from 'node:path';
 
 const [html, png] = process.argv.slice(2);
-const browser = await launch();
+const browser = await launch({ width: 1400, height: 800 });
 try {
   const { page, errors } = await openViewer(browser, pathToFileURL(resolve(html)).href);
   await page.screenshot({ path: png });
