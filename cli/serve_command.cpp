@@ -124,8 +124,8 @@ void run(const ServeArgs&, const ModuleRequestOptions&) { requireViewer("serve")
 }  // namespace
 
 void registerServeCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("serve", "Serve the interactive page on http://127.0.0.1:PORT/ and recompute the "
-                                          "module for the corners picked in it (Ctrl-C stops)");
+  auto* cmd = app.add_subcommand("serve", viewerHelp("Serve the interactive page on http://127.0.0.1:PORT/ and recompute the "
+                                          "module for the corners picked in it (Ctrl-C stops)"));
   auto args = std::make_shared<ServeArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   const ModuleRequestOptions options = addModuleRequestOptions(*cmd);

@@ -38,8 +38,8 @@ void run(const ViewArgs& args, const ModuleRequestOptions& options) {
 }  // namespace
 
 void registerViewCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("view", "Write an interactive, self-contained HTML page of the surface and its map "
-                                         "(works offline from file://; click boundary vertices to pick corners)");
+  auto* cmd = app.add_subcommand("view", viewerHelp("Write an interactive, self-contained HTML page of the surface and its map "
+                                         "(works offline from file://; click boundary vertices to pick corners)"));
   auto args = std::make_shared<ViewArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   const ModuleRequestOptions options = addModuleRequestOptions(*cmd);

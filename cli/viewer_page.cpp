@@ -78,6 +78,10 @@ std::string scriptSafe(std::string json) {
 
 bool viewerAvailable() { return CONFORMOD_VIEWER != 0; }
 
+std::string viewerHelp(const std::string& help) {
+  return viewerAvailable() ? help : help + " [not in this build: -DCONFORMOD_VIEWER=OFF]";
+}
+
 void requireViewer(const std::string& command) {
   if (!viewerAvailable())
     throw UsageError("'" + command + "' is not available: this conformod was built with -DCONFORMOD_VIEWER=OFF");

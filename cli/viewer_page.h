@@ -13,6 +13,8 @@ namespace conformod::cli {
 
 /// Whether this executable was built with the viewer (-DCONFORMOD_VIEWER=ON, the default).
 bool viewerAvailable();
+/// A subcommand's help line, saying so when the viewer is not in this build.
+std::string viewerHelp(const std::string& help);
 /// \throw UsageError (exit 2) naming the build option when the viewer was left out of this build.
 void requireViewer(const std::string& command);
 

@@ -55,6 +55,11 @@ void main() {
   float checker = mod(floor(q.x) + floor(q.y), 2.0);
   vec3 colour = mix(colourA, colourB, checker);
   vec2 w = fwidth(q);
+  if (mode == 1) {  // the angle's derivative from d(atan) = (x dy - y dx) / r^2: no spike where atan jumps
+    vec2 dx = dFdx(vUv), dy = dFdy(vUv);
+    float r2 = max(dot(vUv, vUv), 1e-24);
+    w.y = cells * (abs(vUv.x * dx.y - vUv.y * dx.x) + abs(vUv.x * dy.y - vUv.y * dy.x)) / r2;
+  }
   vec2 d = abs(fract(q + 0.5) - 0.5) / max(w, 1e-6);  // distance to the iso-lines (integer q) in pixels
   float iso = 1.0 - clamp(min(d.x, d.y) - 0.3, 0.0, 1.0);
   colour = mix(colour, vec3(0.1), 0.8 * iso * step(max(w.x, w.y), 0.5));
@@ -293,30 +298,34 @@ function hit(view, object, event) {
   return hits.length ? hits[0] : null;
 }
 
-/// Nearest vertex to a point (3D) among all vertices: a uniform grid, built on first use.
+/// Nearest vertex to a point (3D) among all vertices: a hashed uniform grid (typed arrays), built on first use.
 let grid = null;
-function nearestVertex(p) {
-  if (!grid) {
-    const cell = Math.max(radius * 2 / Math.cbrt(nV), 1e-12), cells = new Map();
-    const key = (x, y, z) => `${x},${y},${z}`;
-    for (let v = 0; v < nV; ++v) {
-      const k = key(Math.floor(positions[3 * v] / cell), Math.floor(positions[3 * v + 1] / cell), Math.floor(positions[3 * v + 2] / cell));
-      let list = cells.get(k);
-      if (!list) cells.set(k, (list = []));
-      list.push(v);
-    }
-    grid = { cell, cells, key };
+function buildGrid() {
+  const cell = Math.max((2 * radius) / Math.sqrt(nV), 1e-12), size = 1 << Math.min(22, Math.ceil(Math.log2(2 * nV)));
+  const hashOf = (x, y, z) => (Math.imul(x, 73856093) ^ Math.imul(y, 19349663) ^ Math.imul(z, 83492791)) & (size - 1);
+  const hashes = new Int32Array(nV), start = new Int32Array(size + 1), items = new Int32Array(nV);
+  for (let v = 0; v < nV; ++v) {
+    hashes[v] = hashOf(Math.floor(positions[3 * v] / cell), Math.floor(positions[3 * v + 1] / cell), Math.floor(positions[3 * v + 2] / cell));
+    ++start[hashes[v] + 1];
   }
+  for (let h = 0; h < size; ++h) start[h + 1] += start[h];
+  const fill = start.slice(0, size);
+  for (let v = 0; v < nV; ++v) items[fill[hashes[v]]++] = v;
+  return { cell, hashOf, start, items };
+}
+function nearestVertex(p) {
+  grid ??= buildGrid();
   const c = [p.x, p.y, p.z].map((x) => Math.floor(x / grid.cell));
   let best = -1, bestD = Infinity;
-  for (let r = 1; best < 0 || r <= 2; ++r) {  // ring 1 always, one ring more once a candidate is found
+  for (let r = 1; r <= 64 && (best < 0 || r <= 2); ++r) {  // ring 1, then one ring more once a candidate is found
     for (let dx = -r; dx <= r; ++dx) for (let dy = -r; dy <= r; ++dy) for (let dz = -r; dz <= r; ++dz) {
-      for (const v of grid.cells.get(grid.key(c[0] + dx, c[1] + dy, c[2] + dz)) || []) {
+      const h = grid.hashOf(c[0] + dx, c[1] + dy, c[2] + dz);
+      for (let i = grid.start[h]; i < grid.start[h + 1]; ++i) {
+        const v = grid.items[i];
         const d = (positions[3 * v] - p.x) ** 2 + (positions[3 * v + 1] - p.y) ** 2 + (positions[3 * v + 2] - p.z) ** 2;
         if (d < bestD) { bestD = d; best = v; }
       }
     }
-    if (r > 64) break;
   }
   return best;
 }
@@ -352,7 +361,7 @@ function showHover(loc) {
   requestRender();
 }
 
-let hoverEvent = null;
+let hoverEvent = null, lastHoverMs = 0;
 function onHover(view, object, onPlane) {
   return (event) => {
     const first = hoverEvent === null;
@@ -361,8 +370,10 @@ function onHover(view, object, onPlane) {
     requestAnimationFrame(() => {
       const e = hoverEvent;
       hoverEvent = null;
+      const t0 = performance.now();
       const h = hit(e.view, e.object, e.event);
       showHover(h ? locate(h, e.onPlane) : null);
+      lastHoverMs = performance.now() - t0;
     });
   };
 }
@@ -455,6 +466,7 @@ $('display-note').textContent = mesh.decimated
   : `Display mesh: all ${mesh.triangles} triangles.`;
 resize();
 showResult(data.result);
+if (mesh.decimated) setTimeout(() => { grid ??= buildGrid(); }, 0);  // before the first hover needs it
 
 // Hooks for the browser tests: page coordinates of a vertex (by input id) in either view.
 function screenOf(view, p) {
@@ -469,6 +481,7 @@ window.conformod = {
   result: () => result,
   hoverMarks: () => ({ visible: hoverMarks.surface.visible, surface: hoverMarks.surface.position.toArray(),
                        plane: hoverMarks.plane.position.toArray().slice(0, 2) }),
+  lastHoverMs: () => lastHoverMs,
   vertexUv: (id) => { const v = internalOf(id); return [uv[2 * v], uv[2 * v + 1]]; },
   boundaryIds: () => boundary.loops.map((loop) => loop.map((v) => inputIds[v])),
   ready: true,
