@@ -92,7 +92,15 @@ void run(const ServeArgs& args, const ModuleRequestOptions& options) {
     }
   });
   server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
-    if (res.body.empty()) reply(res, res.status, {{"error", "not found: the server answers GET / and POST /api/module"}});
+    if (!res.body.empty()) return;
+    reply(res, res.status, {{"error", res.status == 413 ? "request body over " + std::to_string(kMaxRequestBytes) + " bytes"
+                                      : res.status == 404 ? "not found: the server answers GET / and POST /api/module"
+                                                          : "bad request: the server answers GET / and POST /api/module"}});
+  });
+  // httplib's default also sets SO_REUSEPORT, which would let a second server share the port unnoticed.
+  server.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
 
   // Ctrl-C / SIGTERM: every thread blocks them, one waits for them and stops the server (no signal handler).

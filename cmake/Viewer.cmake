@@ -9,6 +9,7 @@ set(VIEWER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
 set(VIEWER_STAMP ${VIEWER_DIR}/node_modules/.package-lock.json)  # npm rewrites it on every install
 add_custom_command(OUTPUT ${VIEWER_STAMP}
   COMMAND ${CONFORMOD_NPM} ci --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${VIEWER_STAMP}
   WORKING_DIRECTORY ${VIEWER_DIR}
   DEPENDS ${VIEWER_DIR}/package.json ${VIEWER_DIR}/package-lock.json
   COMMENT "viewer: npm ci")

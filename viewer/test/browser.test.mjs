@@ -212,6 +212,12 @@ test('live mode: the server recomputes the module for clicked corners, validates
       assert.match((await res.json()).error, message);
       assert.equal((await fetch(base)).status, 200);  // still serving
     }
+    const huge = await post(JSON.stringify({ corners: new Array(3000).fill(1) }));
+    assert.equal(huge.status, 413);
+    assert.match((await huge.json()).error, /over 4096 bytes/);
+    const second = conformod('serve', quad, '--port', String(port));  // the port is taken: refused, not shared
+    assert.equal(second.code, 4);
+    assert.match(second.stderr, /cannot listen on 127\.0\.0\.1/);
     const other = await fetch(`${base}../../etc/passwd`);
     assert.equal(other.status, 404);
     assert.equal((await post(JSON.stringify({ corners }))).status, 200);
