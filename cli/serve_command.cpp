@@ -23,6 +23,7 @@ namespace {
 
 struct ServeArgs {
   std::string path;
+  int displayTriangles = kMaxDisplayTriangles;
   int port = 8765;
 };
 
@@ -69,7 +70,7 @@ void run(const ServeArgs& args, const ModuleRequestOptions& options) {
   const ModuleReport report = computeModule(m.mesh, *m.conn, baseRequest);
   const std::string page = viewerPage({{"title", std::filesystem::path(args.path).filename().string()},
                                        {"live", true},
-                                       {"mesh", viewerMeshJson(m)},
+                                       {"mesh", viewerMeshJson(m, args.displayTriangles)},
                                        {"result", viewerResultJson(m, report, options.warnings(baseRequest, m, report))}});
   std::mutex solveMutex;  // one recomputation at a time (each uses the whole core budget of a solve)
 
@@ -137,6 +138,7 @@ void registerServeCommand(CLI::App& app) {
   auto args = std::make_shared<ServeArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   const ModuleRequestOptions options = addModuleRequestOptions(*cmd);
+  addDisplayTrianglesOption(*cmd, args->displayTriangles);
   cmd->add_option("--port", args->port, "TCP port on 127.0.0.1 (0: any free port, printed at start)")
       ->check(CLI::Range(0, 65535));
   cmd->callback([args, options] { run(*args, options); });

@@ -13,6 +13,7 @@ namespace {
 
 struct ViewArgs {
   std::string path;
+  int displayTriangles = kMaxDisplayTriangles;
   std::string htmlPath;
 };
 
@@ -25,7 +26,7 @@ void run(const ViewArgs& args, const ModuleRequestOptions& options) {
   const ModuleReport report = computeModule(m.mesh, *m.conn, request);
   const nlohmann::json data = {{"title", std::filesystem::path(args.path).filename().string()},
                                {"live", false},
-                               {"mesh", viewerMeshJson(m)},
+                               {"mesh", viewerMeshJson(m, args.displayTriangles)},
                                {"result", viewerResultJson(m, report, options.warnings(request, m, report))}};
   {
     std::ofstream out(htmlFile, std::ios::binary);
@@ -43,6 +44,7 @@ void registerViewCommand(CLI::App& app) {
   auto args = std::make_shared<ViewArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   const ModuleRequestOptions options = addModuleRequestOptions(*cmd);
+  addDisplayTrianglesOption(*cmd, args->displayTriangles);
   cmd->add_option("--html", args->htmlPath, "the page to write")->required();
   cmd->callback([args, options] { run(*args, options); });
 }

@@ -39,7 +39,7 @@ std::string base64(const std::vector<T>& values) {
 /// Vertex clustering on a uniform grid: each face's corners are replaced by the first vertex of their cell and
 /// collapsed faces dropped. The cell is sized from the mean edge length so that about maxTriangles remain; the
 /// kept faces use original vertex ids, so every position and id the page shows stays exact.
-std::vector<uint32_t> displayFaces(const TriangleMesh& mesh, int maxTriangles, bool& decimated) {
+std::vector<uint32_t> displayFaces(const TriangleMesh& mesh, const SurfaceMesh& conn, int maxTriangles, bool& decimated) {
   const Eigen::Index nF = mesh.F.rows();
   std::vector<uint32_t> faces;
   decimated = nF > maxTriangles;
@@ -56,11 +56,16 @@ std::vector<uint32_t> displayFaces(const TriangleMesh& mesh, int maxTriangles, b
   const Eigen::RowVector3d lo = mesh.V.colwise().minCoeff();
   std::unordered_map<uint64_t, int> representative;
   std::vector<int> rep(mesh.V.rows());
-  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) {
+  auto cluster = [&](int v) {
     const Eigen::RowVector3d c = ((mesh.V.row(v) - lo) / cell).array().floor();
     const uint64_t key = static_cast<uint64_t>(c.x()) << 42 | static_cast<uint64_t>(c.y()) << 21 | static_cast<uint64_t>(c.z());
-    rep[v] = representative.try_emplace(key, static_cast<int>(v)).first->second;
-  }
+    rep[v] = representative.try_emplace(key, v).first->second;
+  };
+  // Boundary vertices first, so that they represent their cells and the display mesh keeps the boundary's place.
+  for (const auto& loop : conn.boundaryLoops())
+    for (int v : loop) cluster(v);
+  for (int v = 0; v < static_cast<int>(mesh.V.rows()); ++v)
+    if (!conn.isBoundaryVertex(v)) cluster(v);
   for (Eigen::Index f = 0; f < nF; ++f) {
     const int a = rep[mesh.F(f, 0)], b = rep[mesh.F(f, 1)], c = rep[mesh.F(f, 2)];
     if (a != b && b != c && a != c) faces.insert(faces.end(), {uint32_t(a), uint32_t(b), uint32_t(c)});
@@ -87,14 +92,21 @@ void requireViewer(const std::string& command) {
     throw UsageError("'" + command + "' is not available: this conformod was built with -DCONFORMOD_VIEWER=OFF");
 }
 
-nlohmann::json viewerMeshJson(const LoadedMesh& m) {
+void addDisplayTrianglesOption(CLI::App& cmd, int& maxTriangles) {
+  cmd.add_option("--display-triangles", maxTriangles,
+                 "draw a vertex-clustered display mesh of about N triangles when the mesh has more (ids, positions and "
+                 "picking stay exact)")
+      ->check(CLI::Range(100, 100'000'000));
+}
+
+nlohmann::json viewerMeshJson(const LoadedMesh& m, int maxDisplayTriangles) {
   const TriangleMesh& mesh = m.mesh;
   const int nV = static_cast<int>(mesh.V.rows());
   std::vector<float> positions(3 * nV);
   for (int v = 0; v < nV; ++v)
     for (int k = 0; k < 3; ++k) positions[3 * v + k] = static_cast<float>(mesh.V(v, k));
   bool decimated = false;
-  const std::vector<uint32_t> faces = displayFaces(mesh, kMaxDisplayTriangles, decimated);
+  const std::vector<uint32_t> faces = displayFaces(mesh, *m.conn, maxDisplayTriangles, decimated);
   nlohmann::json loops = nlohmann::json::array();
   for (const auto& loop : m.conn->boundaryLoops()) loops.push_back(base64(loop));
   return {{"vertices", nV},

@@ -18,11 +18,15 @@ std::string viewerHelp(const std::string& help);
 /// \throw UsageError (exit 2) naming the build option when the viewer was left out of this build.
 void requireViewer(const std::string& command);
 
-/// Above this many triangles the page draws a vertex-clustered display mesh (it says so); ids stay exact.
+/// Default of --display-triangles: above this many triangles the page draws a vertex-clustered display mesh (it
+/// says so); all vertices stay in the page, so ids, positions and picking stay exact.
 constexpr int kMaxDisplayTriangles = 400'000;
 
+/// Adds --display-triangles N to view / serve.
+void addDisplayTrianglesOption(CLI::App& cmd, int& maxTriangles);
+
 /// The surface part of the page data: positions, input ids, display faces, boundary loops.
-nlohmann::json viewerMeshJson(const LoadedMesh& m);
+nlohmann::json viewerMeshJson(const LoadedMesh& m, int maxDisplayTriangles);
 /// The results part: method, module, bracket, invariants, warnings, corners, per-vertex map, loop roles.
 nlohmann::json viewerResultJson(const LoadedMesh& m, const ModuleReport& report, const std::vector<std::string>& warnings);
 /// The whole page for data {"mesh": ..., "result": ..., "live": bool, "title": ...}.

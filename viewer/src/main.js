@@ -393,6 +393,21 @@ function nearestBoundaryVertex(p) {
   return best;
 }
 
+/// A click just off the drawn surface (e.g. beside a clustered display mesh): the boundary vertex nearest to it on
+/// screen, within maxPixels, or -1.
+function boundaryVertexOnScreen(event, maxPixels) {
+  const rect = surfaceView.renderer.domElement.getBoundingClientRect();
+  let best = -1, bestD = maxPixels * maxPixels;
+  const q = new THREE.Vector3();
+  for (const loop of boundary.loops)
+    for (const v of loop) {
+      q.set(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]).project(surfaceView.camera);
+      const dx = rect.left + ((q.x + 1) / 2) * rect.width - event.clientX, dy = rect.top + ((1 - q.y) / 2) * rect.height - event.clientY;
+      if (dx * dx + dy * dy < bestD) { bestD = dx * dx + dy * dy; best = v; }
+    }
+  return best;
+}
+
 function setMessage(text, kind) {
   $('message').textContent = text;
   $('message').className = kind || '';
@@ -435,9 +450,10 @@ surfaceView.renderer.domElement.addEventListener('pointerdown', (e) => { down = 
 surfaceView.renderer.domElement.addEventListener('pointerup', (e) => {
   if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4) return;  // a drag rotates, a click picks
   const h = hit(surfaceView, surfaceMesh, e);
-  if (!h) return;
+  const v = h ? nearestBoundaryVertex(h.point) : boundaryVertexOnScreen(e, 12);
+  if (v < 0) return;
   if (picks.length === 4) picks.length = 0;
-  picks.push(nearestBoundaryVertex(h.point));
+  picks.push(v);
   picksChanged();
 });
 $('undo').addEventListener('click', () => { picks.pop(); picksChanged(); });

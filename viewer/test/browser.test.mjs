@@ -51,10 +51,11 @@ async function nearBoundary(page, id, inner) {
   return { x: p.x + ((q.x - p.x) / d) * 3, y: p.y + ((q.y - p.y) / d) * 3 };
 }
 
-async function clickCorners(page, ids, inner) {
+/// Clicks the screen positions of the given vertices (input ids).
+async function clickCorners(page, ids) {
   await page.click('#clear');
   for (const id of ids) {
-    const at = await nearBoundary(page, id, inner);
+    const at = await page.evaluate((v) => window.conformod.surfacePoint(v), id);
     await page.mouse.click(at.x, at.y);
   }
   await frames(page);
@@ -117,11 +118,11 @@ test('the page loads from file:// with no console error and no network request; 
 
   // Corner picking: the same --corners string as the CLI, and the CLI's refusals word for word.
   const corners = await cornerChoice(page);
-  await clickCorners(page, corners, id);
+  await clickCorners(page, corners);
   const json = JSON.parse(ok('module', quad, '--corners', corners.join(','), '--json'));
   assert.equal(await text(page, '#corners-arg'), `--corners ${json.corners.join(',')}`);
   for (const bad of [[corners[0], corners[2], corners[1], corners[3]], [corners[0], corners[1], corners[1], corners[3]]]) {
-    await clickCorners(page, bad, id);
+    await clickCorners(page, bad);
     const r = conformod('module', quad, '--corners', bad.join(','));
     assert.equal(r.code, 4);
     assert.equal(await text(page, '#message'), cliError(r));
@@ -129,6 +130,29 @@ test('the page loads from file:// with no console error and no network request; 
   }
   await page.click('#undo');
   assert.match(await text(page, '#picks'), /^p1 = \d+ {2}p2 = \d+ {2}p3 = \d+$/);
+  await page.close();
+});
+
+test('a clustered display mesh (--display-triangles) keeps hover ids and corners exact', async () => {
+  const html = join(tmp, 'viewer_rectangle_clustered.html');
+  const fine = join(tmp, 'viewer_rectangle_fine.obj');
+  ok('generate', 'rectangle', fine, '-n', '40', '--width', '1.5', '--height', '1');
+  ok('view', fine, '--html', html, '--display-triangles', '300');
+  const { page, errors } = await openViewer(browser, pathToFileURL(html).href);
+  assert.deepEqual(errors, []);
+  const note = await text(page, '#display-note');
+  const m = note.match(/^Display mesh: (\d+) of (\d+) triangles/);
+  assert.ok(m && Number(m[1]) < 600 && Number(m[2]) === 2 * 40 * 27, note);
+  for (const id of [20 * 41 + 20, 7 * 41 + 31, 13 * 41 + 3]) {  // 41 x 28 grid, row-major: vertices (20,20), (31,7), (3,13)
+    const at = await page.evaluate((v) => window.conformod.surfacePoint(v), id);
+    await page.mouse.move(at.x, at.y);
+    await frames(page);
+    assert.match(await text(page, '#hover'), new RegExp(`^vertex ${id}\\n`));
+  }
+  const corners = await cornerChoice(page);
+  await clickCorners(page, corners);
+  const json = JSON.parse(ok('module', fine, '--corners', corners.join(','), '--json'));
+  assert.equal(await text(page, '#corners-arg'), `--corners ${json.corners.join(',')}`);
   await page.close();
 });
 
@@ -177,10 +201,9 @@ test('live mode: the server recomputes the module for clicked corners, validates
   try {
     const base = `http://127.0.0.1:${port}/`;
     const { page, errors, requests } = await openViewer(browser, base);
-    const inner = 8 * 17 + 8;
     const corners = await cornerChoice(page);
     const live = [corners[1], corners[2], corners[3], corners[0]];  // not the automatic corners
-    await clickCorners(page, live, inner);
+    await clickCorners(page, live);
     await page.waitForFunction(() => /^recomputed/.test(document.querySelector('#message').textContent), { timeout: 10000 });
     const json = JSON.parse(ok('module', quad, '--corners', live.join(','), '--json'));
     const r = await page.evaluate(() => window.conformod.result());
@@ -189,7 +212,7 @@ test('live mode: the server recomputes the module for clicked corners, validates
     assert.ok(Math.abs(r.bounds[0] - json.bounds[0]) <= 1e-12 && Math.abs(r.bounds[1] - json.bounds[1]) <= 1e-12);
     assert.match(await text(page, '#result'), new RegExp(`h = ${json.module.toPrecision(12)}`));
     // A non-cyclic order: the page refuses it itself, with the CLI's message.
-    await clickCorners(page, [live[0], live[2], live[1], live[3]], inner);
+    await clickCorners(page, [live[0], live[2], live[1], live[3]]);
     assert.equal(await text(page, '#message'), cliError(conformod('module', quad, '--corners', [live[0], live[2], live[1], live[3]].join(','))));
     assert.deepEqual(errors, []);
     assert.deepEqual([...new Set(requests)], [base, `${base}api/module`]);
