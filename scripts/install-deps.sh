@@ -9,11 +9,15 @@ packages=(
   libcairo2-dev libsqlite3-dev pybind11-dev python3-dev python3-numpy
   python3-dask
   python3-distributed
+  libcpp-httplib-dev
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# The viewer's bundle is built with node + npm (any recent Node.js; Debian's when none is on the PATH).
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 [ ${#missing[@]} -eq 0 ] && exit 0
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
