@@ -19,6 +19,11 @@ namespace conformod::cli {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0);
 
+/// Help of the --no-error-estimate flag (module, compare, index add/query/classify).
+inline constexpr const char* kNoErrorEstimateHelp =
+    "circle domains: skip the second solve on the midpoint subdivision that estimates each invariant's error "
+    "(faster; uncertainties are then unknown and equivalence verdicts undecided)";
+
 struct LoadedMesh {
   std::string path;
   PolygonSoup soup;

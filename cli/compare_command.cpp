@@ -1,5 +1,5 @@
 // conformod compare A B: the distance between two surfaces' conformal invariants and an honest verdict on
-// whether they are conformally equivalent (yes / no / undecided from the rigorous brackets or roundness).
+// whether they are conformally equivalent (yes / no / undecided from the rigorous brackets or error estimates).
 
 #include <iomanip>
 #include <iostream>
@@ -17,8 +17,9 @@ struct CompareArgs {
   std::string corners, cornersA, cornersB;
   std::string metric = "log";
   double tolerance = 0.05;
-  double allowance = 0.01;
+  double allowance = 0;
   double refineTo = 0;
+  bool noErrorEstimate = false;
   bool json = false;
 };
 
@@ -36,7 +37,11 @@ std::string invariantsText(const ShapeDescriptor& d) {
     }
   }
   if (d.bounds) s << "  bracket [" << d.bounds->lo << ", " << d.bounds->hi << "]";
-  else s << std::setprecision(3) << "  roundness " << d.quality;
+  else {
+    s << std::setprecision(3) << "  uncertainty [";
+    for (std::size_t i = 0; i < d.uncertainty.size(); ++i) s << (i ? ", " : "") << d.uncertainty[i];
+    s << "] (" << d.uncertaintySource << ")";
+  }
   if (d.corners) s << "  corners " << cornerListToString(d.corners);
   return s.str();
 }
@@ -57,7 +62,7 @@ void run(const CompareArgs& args) {
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
     try {
-      return describeFile(path, corners, args.refineTo);
+      return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate);
     } catch (const Error& e) {
       const std::string what = e.what();
       const std::string msg = what.rfind(path, 0) == 0 ? what : path + ": " + what;
@@ -122,7 +127,9 @@ void registerCompareCommand(CLI::App& app) {
   cmd->add_option("--tolerance", args->tolerance,
                   "largest hull of the two brackets (log scale, i.e. relative) still called equivalent (default 0.05)");
   cmd->add_option("--allowance", args->allowance,
-                  "circle domains (no rigorous bracket): least relative uncertainty of each invariant (default 0.01)");
+                  "circle domains: widen each invariant's error estimate to at least this (relative for radii; default 0: "
+                  "the estimate alone)");
+  cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
   cmd->add_option("--refine-to", args->refineTo, "refine both brackets to this relative width first");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   cmd->callback([args] { run(*args); });

@@ -97,6 +97,7 @@ struct AddArgs {
   int jobs = 1;
   double refineTo = 0;
   int maxVertices = 3'000'000;
+  bool noErrorEstimate = false;
   bool json = false;
 };
 
@@ -115,6 +116,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption) {
     options.cornersFile = args.cornersFile.empty() ? nullptr : &corners;
     options.refineTolerance = args.refineTo;
     options.maxVertices = args.maxVertices;
+    options.errorEstimate = !args.noErrorEstimate;
     options.cancel = &gInterrupted;
     options.progress = [&](const IndexProgress& p) {
       if (p.last->status == AddStatus::Failed)
@@ -167,6 +169,7 @@ struct QueryArgs {
   int k = 5;
   double tolerance = 0.05;
   double refineTo = 0;
+  bool noErrorEstimate = false;
   bool json = false;
   bool includeSelf = false;
 };
@@ -174,14 +177,14 @@ struct QueryArgs {
 /// The query's entry: reused from the index when this content and request are already there.
 IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
   const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "--corners");
-  const std::string request = indexRequestKey(corners, args.refineTo);
+  const std::string request = indexRequestKey(corners, args.refineTo, !args.noErrorEstimate);
   const ContentHash h = hashFile(args.mesh);
   if (auto e = index.find(h.hex(), request); e && e->ok) {
     *fromIndex = true;
     return *e;
   }
   *fromIndex = false;
-  return describeFile(args.mesh, corners, args.refineTo);
+  return describeFile(args.mesh, corners, args.refineTo, 3'000'000, !args.noErrorEstimate);
 }
 
 nlohmann::json neighbourJson(const Neighbour& n, int rank) {
@@ -382,6 +385,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--jobs,-j", args->jobs, "worker threads (default 1)")->check(CLI::PositiveNumber);
     cmd->add_option("--refine-to", args->refineTo, "refine every bracket to this relative width");
     cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+    cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print the per-file outcomes as JSON");
     cmd->callback([args, label] { runAdd(*args, label); });
   }
@@ -393,6 +397,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
     cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
+    cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   };
   {

@@ -29,7 +29,11 @@ struct ModuleArgs {
   long long cutVertex = -1;
   long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;
   double curvatureTolerance = 1e-10;
+  bool noErrorEstimate = false;
 };
+
+/// A double for JSON: NaN / inf (an unknown uncertainty) → null.
+nlohmann::json numberOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
 
 
 /// The input surface (file vertex order) with the map as texture coordinates, normalised to [0,1]²
@@ -69,6 +73,7 @@ void run(const ModuleArgs& args) {
   request.concentricVertex = args.concentricVertex;
   request.axisVertex = args.axisVertex;
   request.curvatureTolerance = args.curvatureTolerance;
+  request.errorEstimate = !args.noErrorEstimate;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
   // Output folders are checked before the work; the files appear all together at the end, or none do.
   StagedOutputs outputs;
@@ -127,8 +132,26 @@ void run(const ModuleArgs& args) {
                          {"role", circle.role},
                          {"center", {circle.center.x(), circle.center.y()}},
                          {"radius", circle.radius},
-                         {"roundness", circle.roundness}});
+                         {"roundness", circle.roundness},
+                         {"uncertainty", {{"center", {numberOrNull(circle.centerUncertainty.x()),
+                                                      numberOrNull(circle.centerUncertainty.y())}},
+                                          {"radius", numberOrNull(circle.radiusUncertainty)}}}});
     j["circles"] = circles;
+    nlohmann::json uncertainty = nlohmann::json::array();
+    for (double u : c.uncertainty) uncertainty.push_back(numberOrNull(u));
+    j["uncertainty"] = uncertainty;
+    j["error_estimate"] = c.estimate.computed
+                              ? nlohmann::json{{"method", "richardson_midpoint_subdivision"},
+                                               {"reported", "coarse"},
+                                               {"order", c.estimate.order},
+                                               {"safety", c.estimate.safety},
+                                               {"fine_vertices", c.estimate.fineVertices},
+                                               {"fine_newton_steps", c.estimate.fineFlow.newtonSteps},
+                                               {"seconds", c.estimate.seconds}}
+                              : nlohmann::json();
+    j["map_faces"] = "intrinsic_delaunay";
+    j["flipped_triangles"] = c.flippedInputTriangles;
+    j["map_flipped_triangles"] = c.mapFlippedTriangles;
     j["flow"] = {{"newton_steps", c.flow.newtonSteps},
                  {"flips", c.flow.flips},
                  {"final_curvature_error", c.flow.finalCurvatureError},
@@ -179,7 +202,10 @@ void run(const ModuleArgs& args) {
                 << std::setprecision(8) << "\n";
     std::cout << "invariants:";
     for (double x : report.invariants) std::cout << " " << x;
-    std::cout << "\n";
+    std::cout << "\nuncertainty:" << std::setprecision(2);
+    for (double u : c.uncertainty) std::cout << " " << u;
+    std::cout << (c.estimate.computed ? "  (Richardson estimate, mesh vs midpoint subdivision)" : "  (not estimated)")
+              << "\ninput faces flipped by the map: " << c.flippedInputTriangles << std::setprecision(8) << "\n";
   }
   std::cout << "time " << std::setprecision(3) << secondsSince(t0) << " s\n";
   for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
@@ -196,7 +222,9 @@ void registerModuleCommand(CLI::App& app) {
                   "quadrilateral corners P1,P2,P3,P4 (0-based input vertex ids, cyclic order along the boundary, "
                   "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
-  cmd->add_option("--map", args->mapPath, "write the planar image (rectangle or annulus) as OBJ");
+  cmd->add_option("--map", args->mapPath,
+                  "write the planar image (rectangle, annulus or circle domain) as OBJ; circle domains: on the "
+                  "flow's intrinsic Delaunay faces, where it is an embedding");
   cmd->add_option("--uv", args->uvPath, "write the input surface with the map as texture coordinates (OBJ)");
   cmd->add_option("--png", args->pngPath, "draw the planar image (mesh, loops by role, corners, caption) as PNG");
   cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
@@ -213,6 +241,7 @@ void registerModuleCommand(CLI::App& app) {
                   "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
   cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
                   "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
   cmd->callback([args] { run(*args); });
 }
 

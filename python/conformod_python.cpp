@@ -30,6 +30,7 @@ struct ModuleResult {
   double module = 0;
   std::optional<std::pair<double, double>> bounds;
   std::vector<double> invariants;
+  std::optional<std::vector<double>> uncertainty;  // circle domains with the error estimate
   std::optional<std::array<long long, 4>> corners;
   py::dict topology;
   py::list loops;
@@ -146,8 +147,12 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
       d["center"] = py::make_tuple(c.center.x(), c.center.y());
       d["radius"] = c.radius;
       d["roundness"] = c.roundness;
+      d["center_uncertainty"] = py::make_tuple(c.centerUncertainty.x(), c.centerUncertainty.y());
+      d["radius_uncertainty"] = c.radiusUncertainty;
       out.circles.append(d);
     }
+    if (r.circleDomain->estimate.computed) out.uncertainty = r.circleDomain->uncertainty;
+    out.solver["flipped_triangles"] = r.circleDomain->flippedInputTriangles;
     out.solver["newton_steps"] = r.circleDomain->flow.newtonSteps;
     out.solver["final_curvature_error"] = r.circleDomain->flow.finalCurvatureError;
   }
@@ -168,6 +173,7 @@ struct Request {
   int maxVertices;
   long long cutVertex, outerVertex, concentricVertex, axisVertex;
   double curvatureTolerance;
+  bool errorEstimate;
 };
 
 ModuleRequest toRequest(const Request& q) {
@@ -183,6 +189,7 @@ ModuleRequest toRequest(const Request& q) {
   r.concentricVertex = q.concentricVertex;
   r.axisVertex = q.axisVertex;
   r.curvatureTolerance = q.curvatureTolerance;
+  r.errorEstimate = q.errorEstimate;
   return r;
 }
 
@@ -198,7 +205,7 @@ ModuleResult moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const M
 #define CONFORMOD_REQUEST_ARGS                                                                              \
   py::arg("corners") = py::none(), py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,        \
       py::arg("cut_vertex") = -1, py::arg("outer_vertex") = -1, py::arg("concentric_vertex") = -1,         \
-      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10
+      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10, py::arg("error_estimate") = true
 
 const char* kRequestDoc = R"(
 corners: None or 'auto' (automatic corners for a disk), or four boundary vertex ids p1..p4 in cyclic order.
@@ -206,6 +213,8 @@ refine_to: refine without changing the surface until the bracket's relative widt
 max_vertices: vertex limit of that refinement. cut_vertex: annulus, outer-loop vertex where the cut starts.
 outer_vertex / concentric_vertex / axis_vertex: circle domains, a vertex on the loop to make the unit circle /
 concentric / centred on the +imaginary axis. curvature_tolerance: circle domains, Newton stopping tolerance.
+error_estimate: circle domains, estimate each invariant's error by a second solve on the midpoint subdivision
+(False: faster, uncertainty None).
 
 Returns a ModuleResult. Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
 InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";
@@ -230,6 +239,9 @@ PYBIND11_MODULE(conformod, m) {
       .def_readonly("module", &ModuleResult::module, "quadrilateral h, annulus r, circle domain r1")
       .def_readonly("bounds", &ModuleResult::bounds, "(lo, hi), rigorous for the piecewise-linear surface; None for circle domains")
       .def_readonly("invariants", &ModuleResult::invariants, "[h], [r], or [r1, c2, r2, c3x, c3y, r3, ...]")
+      .def_readonly("uncertainty", &ModuleResult::uncertainty,
+                    "circle domains: estimated error of each invariant (Richardson, mesh vs midpoint subdivision); "
+                    "None without the estimate and for the bracketed kinds (see bounds)")
       .def_readonly("corners", &ModuleResult::corners, "quadrilateral corners p1..p4 (input ids), else None")
       .def_readonly("topology", &ModuleResult::topology)
       .def_readonly("loops", &ModuleResult::loops, "boundary loops by decreasing 3D length")
@@ -252,9 +264,9 @@ PYBIND11_MODULE(conformod, m) {
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& V,
          const py::array_t<long long, py::array::c_style | py::array::forcecast>& F, const py::object& corners,
          double refineTo, int maxVertices, long long cutVertex, long long outerVertex, long long concentricVertex,
-         long long axisVertex, double curvatureTolerance) {
-        const ModuleRequest request = toRequest(
-            {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+         long long axisVertex, double curvatureTolerance, bool errorEstimate) {
+        const ModuleRequest request = toRequest({corners, refineTo, maxVertices, cutVertex, outerVertex,
+                                                 concentricVertex, axisVertex, curvatureTolerance, errorEstimate});
         const TriangleMesh mesh = triangleMeshFromArrays(pointsFromArray(V), facesFromArray(F));
         const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
         return moduleOf(mesh, conn, request);
@@ -266,9 +278,10 @@ PYBIND11_MODULE(conformod, m) {
   m.def(
       "module_file",
       [](const std::string& path, const py::object& corners, double refineTo, int maxVertices, long long cutVertex,
-         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance) {
-        const ModuleRequest request = toRequest(
-            {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
+         bool errorEstimate) {
+        const ModuleRequest request = toRequest({corners, refineTo, maxVertices, cutVertex, outerVertex,
+                                                 concentricVertex, axisVertex, curvatureTolerance, errorEstimate});
         std::optional<SurfaceMesh> conn;
         std::optional<TriangleMesh> mesh;
         {

@@ -24,6 +24,13 @@ namespace {
 
 bool sanitized() { return std::getenv("CONFORMOD_SANITIZED") != nullptr; }
 
+/// One flow per case: the error estimate (a second flow) has its own test, test_circle_domain_estimate.cpp.
+CircleDomainOptions oneSolve() {
+  CircleDomainOptions o;
+  o.errorEstimate = false;
+  return o;
+}
+
 struct Domain {
   std::vector<Eigen::Vector2d> centers;
   std::vector<double> radii;
@@ -46,7 +53,7 @@ std::vector<Circle> circles(const Domain& d) {
   return c;
 }
 
-CircleDomainResult solve(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const CircleDomainOptions& o = {}) {
+CircleDomainResult solve(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const CircleDomainOptions& o = oneSolve()) {
   const TriangleMesh mesh = triangleMeshFromArrays(V, F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
   return computeCircleDomain(mesh, conn, o);
@@ -171,7 +178,7 @@ TEST(CircleDomain, AnnulusAgreesWithTheLinearMethod) {
   const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(sanitized() ? 3000 : 12000));
   const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-  const CircleDomainResult flow = computeCircleDomain(mesh, conn);
+  const CircleDomainResult flow = computeCircleDomain(mesh, conn, oneSolve());
   expectWellFormed(flow, 2);
   const AnnulusResult linear = computeAnnulusModule(mesh, conn);
   const double exact = concentricRadius(circles(d)[0]);
@@ -185,12 +192,12 @@ TEST(CircleDomain, LoopChoiceOptions) {
   const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(3000));
   const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-  const CircleDomainResult ref = computeCircleDomain(mesh, conn);
+  const CircleDomainResult ref = computeCircleDomain(mesh, conn, oneSolve());
   // Default outer loop: the longest in 3D (the unit circle).
   const TopologyInfo info = analyzeTopology(mesh, conn);
   EXPECT_EQ(ref.circles[0].loop, conn.boundaryLoopOf(info.loops[0].vertices[0]));
   // Overriding concentric and axis circles: the last free circle becomes concentric, the concentric one axis.
-  CircleDomainOptions o;
+  CircleDomainOptions o = oneSolve();
   const auto& loops = conn.boundaryLoops();
   o.concentricVertex = loops[ref.circles.back().loop][0];
   o.axisVertex = loops[ref.circles[1].loop][0];
@@ -199,7 +206,7 @@ TEST(CircleDomain, LoopChoiceOptions) {
   EXPECT_EQ(over.circles[2].loop, ref.circles[1].loop);
   EXPECT_NEAR(over.invariants[0], ref.circles.back().concentricRadius, 1e-9);
   // Choosing an inner loop as the outer one gives another (valid) circle domain.
-  CircleDomainOptions outer;
+  CircleDomainOptions outer = oneSolve();
   outer.outerVertex = loops[ref.circles[2].loop][0];
   const CircleDomainResult swapped = computeCircleDomain(mesh, conn, outer);
   EXPECT_EQ(swapped.circles[0].loop, ref.circles[2].loop);
@@ -207,13 +214,13 @@ TEST(CircleDomain, LoopChoiceOptions) {
   // Bad requests.
   int interior = 0;
   while (conn.isBoundaryVertex(interior)) ++interior;
-  CircleDomainOptions bad;
+  CircleDomainOptions bad = oneSolve();
   bad.outerVertex = interior;
   EXPECT_THROW(computeCircleDomain(mesh, conn, bad), InvalidRequestError);
-  bad = {};
+  bad = oneSolve();
   bad.concentricVertex = loops[ref.circles[0].loop][0];
   EXPECT_THROW(computeCircleDomain(mesh, conn, bad), InvalidRequestError);
-  bad = {};
+  bad = oneSolve();
   bad.concentricVertex = bad.axisVertex = loops[ref.circles[1].loop][0];
   EXPECT_THROW(computeCircleDomain(mesh, conn, bad), InvalidRequestError);
 }
@@ -252,7 +259,7 @@ TEST(CircleDomain, RefusesUnsupportedTopology) {
 TEST(CircleDomain, NonConvergenceIsANumericalError) {
   const Domain& d = kDomains[1];
   const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(2000));
-  CircleDomainOptions o;
+  CircleDomainOptions o = oneSolve();
   o.maxNewtonSteps = 1;
   o.curvatureTolerance = 1e-14;
   try {
@@ -281,7 +288,7 @@ TEST(CircleDomain, RealScansConverge) {
     SCOPED_TRACE(c.file);
     const TriangleMesh mesh = loadTriangleMesh(test::meshPath(c.file));
     const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-    const CircleDomainResult r = computeCircleDomain(mesh, conn);
+    const CircleDomainResult r = computeCircleDomain(mesh, conn, oneSolve());
     expectWellFormed(r, c.loops);
     // Loops keep their 3D identity: the outer circle is the longest loop.
     for (const auto& circle : r.circles) EXPECT_LE(circle.length, r.circles[0].length);

@@ -108,7 +108,31 @@ TEST(ShapeDescriptor, CircleDomainFromItsComputation) {
   double worst = 0;
   for (const auto& c : cd.circles) worst = std::max(worst, c.roundness);
   EXPECT_DOUBLE_EQ(d.quality, worst);
-  for (double u : d.uncertainty) EXPECT_DOUBLE_EQ(u, worst);
+  EXPECT_EQ(d.uncertaintySource, "richardson");
+  EXPECT_EQ(d.uncertainty, cd.uncertainty);  // the error estimate of every invariant
+  for (double u : d.uncertainty) EXPECT_GT(u, 0);
+}
+
+TEST(ShapeDescriptor, LegacyCircleDomainLabellingLoadsWithUnknownUncertainty) {
+  // A labelling written before the error estimate (no "uncertainty_source"): its uncertainty was the roundness.
+  ShapeDescriptor d;
+  d.kind = ModuleKind::CircleDomain;
+  d.loopCount = 3;
+  d.invariants = {0.3, 0.2, 0.1};
+  d.uncertainty = {1e-12, 1e-12, 1e-12};
+  labellingFromJson(R"({"loops":[{"min_vertex":0,"vertices":10,"length":1.0,"role":"outer","roundness":1e-12}]})", d);
+  EXPECT_EQ(d.uncertaintySource, "roundness");
+  for (double u : d.uncertainty) EXPECT_TRUE(std::isinf(u));
+  validateDescriptor(d);  // still a valid descriptor
+  // The same for a bracketed kind keeps its (rigorous) uncertainty.
+  ShapeDescriptor q;
+  q.kind = ModuleKind::Quadrilateral;
+  q.loopCount = 1;
+  q.invariants = {1.0};
+  q.uncertainty = {0.01};
+  labellingFromJson(R"({"loops":[],"corners":[0,1,2,3]})", q);
+  EXPECT_EQ(q.uncertaintySource, "bracket");
+  EXPECT_EQ(q.uncertainty[0], 0.01);
 }
 
 TEST(ShapeDescriptor, ExpectedSizesAndRadiusEntries) {

@@ -142,27 +142,35 @@ TEST(ShapeComparison, VerdictFollowsTheBrackets) {
   EXPECT_FALSE(compareShapes(y, y).rigorous);
 }
 
-TEST(ShapeComparison, CircleDomainVerdictsUseRoundnessAndTheDiscretizationAllowance) {
+TEST(ShapeComparison, CircleDomainVerdictsUseTheErrorEstimate) {
   std::mt19937 rng(11);
   auto a = randomCircleDomain(rng, 4);
-  a.uncertainty.assign(a.uncertainty.size(), 1e-12);  // flows make loops round to ~1e-12: not an error bound
+  a.uncertainty.assign(a.uncertainty.size(), 2e-4);  // an error estimate (circle_domain_estimate.h)
   auto near = a, far = a;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    near.invariants[i] *= 1.001;  // remeshing-sized change (0.1 %)
-    far.invariants[i] *= a.isRadiusEntry(i) ? 1.3 : 1.0;
+    near.invariants[i] += a.isRadiusEntry(i) ? 1e-4 * a.invariants[i] : 1e-4;  // within both estimates
+    far.invariants[i] += a.isRadiusEntry(i) ? 1e-3 * a.invariants[i] : 1e-3;   // 0.1 %: beyond them
   }
+  for (std::size_t i = 0; i < a.invariants.size(); ++i)
+    if (a.isRadiusEntry(i)) a.uncertainty[i] = near.uncertainty[i] = far.uncertainty[i] = 2e-4 * a.invariants[i];
   auto c = compareShapes(a, near);
   EXPECT_EQ(c.equivalent, Equivalence::Yes) << c.reason;
   EXPECT_FALSE(c.rigorous);
+  // No fixed allowance any more: a 0.1 % change that the 1 % allowance used to call "yes" is now "no".
   c = compareShapes(a, far);
   EXPECT_EQ(c.equivalent, Equivalence::No) << c.reason;
   EXPECT_NE(c.reason.find("not rigorous"), std::string::npos);
-  ComparisonOptions strict;
-  strict.discretizationAllowance = 0;  // roundness only: the 0.1 % change is then "different"
-  EXPECT_EQ(compareShapes(a, near, strict).equivalent, Equivalence::No);
+  // The optional allowance still widens the intervals when asked.
+  ComparisonOptions widened;
+  widened.discretizationAllowance = 0.01;
+  EXPECT_EQ(compareShapes(a, far, widened).equivalent, Equivalence::Yes);
+  // Without an estimate (+inf) nothing can be decided.
+  auto unknown = far;
+  unknown.uncertainty.assign(unknown.uncertainty.size(), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(compareShapes(a, unknown).equivalent, Equivalence::Undecided);
   // Rigorous kinds ignore the allowance.
   const auto q1 = oneD(ModuleKind::Quadrilateral, 1.0, 0.9999, 1.0001), q2 = oneD(ModuleKind::Quadrilateral, 1.001, 1.0009, 1.0011);
-  EXPECT_EQ(compareShapes(q1, q2).equivalent, Equivalence::No);
+  EXPECT_EQ(compareShapes(q1, q2, widened).equivalent, Equivalence::No);
 }
 
 /// The paper's experiment on generated surfaces: a rigid motion + scaling and a midpoint subdivision of the same

@@ -224,13 +224,15 @@ TEST(YamabeFlow, IntrinsicDelaunayRescuesASliverTriangulation) {
   for (std::size_t k = 0; k < kRadii.size(); ++k) exactCircles.push_back({{kCenters[k].x(), kCenters[k].y()}, kRadii[k]});
   const std::vector<double> exact = normalizeCircleDomain(exactCircles).invariants;
 
-  const CircleDomainResult good = computeCircleDomain(mesh, conn);
+  CircleDomainOptions oneSolve;  // the error estimate's second flow is tested in test_circle_domain_estimate.cpp
+  oneSolve.errorEstimate = false;
+  const CircleDomainResult good = computeCircleDomain(mesh, conn, oneSolve);
   EXPECT_GT(good.flow.flips, 0);
   EXPECT_LT(good.flow.finalCurvatureError, 1e-10);
   ASSERT_EQ(good.invariants.size(), exact.size());
   for (std::size_t k = 0; k < exact.size(); ++k) EXPECT_NEAR(good.invariants[k], exact[k], 5e-3) << k;
 
-  CircleDomainOptions plain;
+  CircleDomainOptions plain = oneSolve;
   plain.keepDelaunay = false;
   bool failed = false;
   try {

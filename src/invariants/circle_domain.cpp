@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "conformod/errors.h"
+#include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/mesh/topology.h"
 
@@ -149,7 +150,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   CircleDomainResult result;
   result.flow = flow.stats;
   result.map.V = mesh.V;
-  result.map.F = mesh.F;
+  result.map.F = flow.triangulation.faces();  // the layout's own triangles: the map is an embedding on them
   result.map.uv.resize(Z.rows(), 2);
   for (int v = 0; v < Z.rows(); ++v) {
     const Complex w = norm.map(Complex(Z(v, 0), Z(v, 1)));
@@ -176,7 +177,11 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   }
   result.invariants = norm.invariants;
   result.module = norm.invariants.front();
+  result.flippedInputTriangles = countFlippedTriangles(result.map.uv, mesh.F);
+  result.mapFlippedTriangles = countFlippedTriangles(result.map.uv, result.map.F);
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.uncertainty.assign(result.invariants.size(), NAN);
+  if (options.errorEstimate) estimateCircleDomainError(result, mesh, conn, options);
   return result;
 }
 

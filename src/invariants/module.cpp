@@ -89,6 +89,7 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       report.kind = ModuleKind::CircleDomain;
       CircleDomainOptions opt;
       opt.curvatureTolerance = request.curvatureTolerance;
+      opt.errorEstimate = request.errorEstimate;
       auto internal = [&mesh](long long id) { return id >= 0 ? mesh.internalFromInput(id) : -1; };
       opt.outerVertex = internal(request.outerVertex);
       opt.concentricVertex = internal(request.concentricVertex);

@@ -248,14 +248,15 @@ GeneratedSurface catenoidMesh(double c, double H, int nAround) {
 }
 
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
-                                  double maxEdge) {
+                                  double maxEdge, double boundaryEdge) {
   if (centers.size() != radii.size()) throw InvalidRequestError("circle domain: one radius per centre");
+  if (boundaryEdge <= 0) boundaryEdge = maxEdge;
   PlanarDomain d;
-  d.outer = circlePolygon(Eigen::Vector2d::Zero(), 1.0, maxEdge);
+  d.outer = circlePolygon(Eigen::Vector2d::Zero(), 1.0, boundaryEdge);
   for (std::size_t k = 0; k < centers.size(); ++k) {
     if (!(radii[k] > 0) || centers[k].norm() + radii[k] >= 1)
       throw InvalidRequestError("circle domain: every hole must lie inside the unit disk");
-    d.holes.push_back(circlePolygon(centers[k], radii[k], maxEdge));
+    d.holes.push_back(circlePolygon(centers[k], radii[k], boundaryEdge));
   }
   GeneratedSurface s = meshPlanarDomain(d, maxEdge);
   s.marked.clear();

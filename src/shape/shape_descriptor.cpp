@@ -30,8 +30,11 @@ void describeCircleDomainInto(ShapeDescriptor& d, const CircleDomainResult& resu
     roundness = std::max(roundness, c.roundness);
   }
   d.quality = roundness;
-  // Heuristic half-width, see the header: the image is a circle domain only up to the worst roundness.
-  d.uncertainty.assign(d.invariants.size(), roundness);
+  d.uncertaintySource = result.estimate.computed ? "richardson" : "none";
+  d.uncertainty.assign(d.invariants.size(), kInf);
+  if (result.estimate.computed)
+    for (std::size_t i = 0; i < d.invariants.size() && i < result.uncertainty.size(); ++i)
+      if (std::isfinite(result.uncertainty[i])) d.uncertainty[i] = result.uncertainty[i];
 }
 
 }  // namespace
@@ -82,6 +85,7 @@ ShapeDescriptor describe(const ModuleReport& report) {
       } else {
         // No per-circle data: keep the vector, say honestly that its precision is unknown.
         d.loops = topologyLoops(report.topology, "outer", "unlabelled");
+        d.uncertaintySource = "none";
         d.uncertainty.assign(d.invariants.size(), kInf);
         d.quality = kInf;
       }
@@ -135,7 +139,7 @@ std::string labellingToJson(const ShapeDescriptor& d) {
     if (d.kind == ModuleKind::CircleDomain || l.roundness != 0) j["roundness"] = l.roundness;
     loops.push_back(std::move(j));
   }
-  nlohmann::json j = {{"loops", loops}};
+  nlohmann::json j = {{"loops", loops}, {"uncertainty_source", d.uncertaintySource}};
   if (d.corners) j["corners"] = *d.corners;
   return j.dump();
 }
@@ -155,6 +159,11 @@ void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
     }
     if (j.contains("corners")) d.corners = j.at("corners").get<std::array<long long, 4>>();
     else d.corners.reset();
+    // Rows written before the circle-domain error estimate carry no source: their circle-domain uncertainty was
+    // the loop roundness, which bounds nothing, so it is unknown (+inf) here.
+    d.uncertaintySource = j.value("uncertainty_source", d.kind == ModuleKind::CircleDomain ? "roundness" : "bracket");
+    if (d.uncertaintySource == "roundness")
+      d.uncertainty.assign(d.uncertainty.size(), std::numeric_limits<double>::infinity());
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInputError(std::string("malformed labelling in the shape index: ") + e.what());
   }

@@ -28,8 +28,8 @@ double coordinate(const ShapeDescriptor& d, std::size_t i, double x, bool logSca
   return x > 0 ? std::log(x) : -kInf;
 }
 
-/// Entry i as an interval in the comparison coordinate: the rigorous bracket, or x ± u widened to the
-/// discretization allowance (relative for radii, absolute for centres) when there is none.
+/// Entry i as an interval in the comparison coordinate: the rigorous bracket, or x ± u (u the error estimate)
+/// widened to the optional allowance (relative for radii, absolute for centres) when there is none.
 Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, double allowance) {
   double lo, hi;
   const double x = d.invariants[i];
@@ -39,7 +39,7 @@ Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, d
   } else {
     lo = x - d.uncertainty[i];
     hi = x + d.uncertainty[i];
-    if (!d.bounds) {
+    if (!d.bounds && allowance > 0) {
       lo = std::min(lo, d.isRadiusEntry(i) ? x * std::exp(-allowance) : x - allowance);
       hi = std::max(hi, d.isRadiusEntry(i) ? x * std::exp(allowance) : x + allowance);
     }
@@ -132,7 +132,7 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
             << "): the piecewise-linear surfaces are not conformally equivalent with these labellings";
       else
         why << "invariant " << i << " differs by more than both uncertainty intervals (gap " << gap
-            << "; roundness and discretization allowance, not rigorous)";
+            << "; error estimates, not rigorous)";
       c.reason = why.str();
       return c;
     }

@@ -197,9 +197,15 @@ constexpr const char* kInsert =
     "total_s, version, added_at) VALUES(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,"
     "?22,?23)";
 
+/// Whether an existing row can stand for a new computation: same library version, and not a circle-domain row
+/// from before the error estimate (whose uncertainty is unknown, shape_descriptor.h).
+bool isCurrent(const IndexEntry& e) {
+  return e.version == kVersion && !(e.ok && e.descriptor.uncertaintySource == "roundness");
+}
+
 /// Fills everything describeFile computes after the hash; throws conformod errors.
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
-                  double refineTolerance, int maxVertices) {
+                  double refineTolerance, int maxVertices, bool errorEstimate) {
   const auto t0 = Clock::now();
   std::optional<SurfaceMesh> connectivity;
   const TriangleMesh mesh = loadTriangleMesh(path, &connectivity);
@@ -211,6 +217,7 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
   request.corners = corners;
   request.refineTolerance = refineTolerance;
   request.maxVertices = maxVertices;
+  request.errorEstimate = errorEstimate;
   const auto t1 = Clock::now();
   const ModuleReport report = computeModule(mesh, conn, request);
   e.descriptor = describe(report);
@@ -220,8 +227,9 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
 
 }  // namespace
 
-std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance) {
+std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate) {
   std::string key = "corners=" + cornerListToString(corners);
+  if (!errorEstimate) key += ";no-estimate";
   if (refineTolerance > 0) {
     std::ostringstream s;
     s.precision(17);
@@ -232,15 +240,15 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 }
 
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                        int maxVertices) {
+                        int maxVertices, bool errorEstimate) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate);
   const ContentHash h = hashFile(path);
   e.contentHash = h.hex();
   e.fileBytes = static_cast<long long>(h.bytes);
-  computeEntry(e, path, corners, refineTolerance, maxVertices);
+  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate);
   e.totalSeconds = secondsSince(t0);
   e.version = kVersion;
   e.addedAt = utcNow();
@@ -395,7 +403,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
       if (const auto* c = options.cornersFile->find(given)) corners = *c;
     IndexEntry e;
     e.path = absolutePath(given);
-    e.request = indexRequestKey(corners, options.refineTolerance);
+    e.request = indexRequestKey(corners, options.refineTolerance, options.errorEstimate);
     e.label = options.label.value_or("");
     e.version = kVersion;
 
@@ -427,7 +435,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
     bool skip = false;
     if (hashed) {
       std::lock_guard<std::mutex> g(impl_->lock);
-      if (auto existing = impl_->findLocked(e.contentHash, e.request); existing && existing->version == kVersion) {
+      if (auto existing = impl_->findLocked(e.contentHash, e.request); existing && isCurrent(*existing)) {
         unchangedOutcome(*existing);
         skip = true;
       }
@@ -435,7 +443,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
     if (!skip) {
       if (hashed) {
         try {
-          computeEntry(e, given, corners, options.refineTolerance, options.maxVertices);
+          computeEntry(e, given, corners, options.refineTolerance, options.maxVertices, options.errorEstimate);
         } catch (const Error& err) {
           e.ok = false;
           e.errorKind = errorKindName(err.kind());
@@ -458,7 +466,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
       // Another worker may have indexed the same content meanwhile (duplicate files in one batch).
       std::optional<IndexEntry> raced;
       if (hashed) raced = impl_->findLocked(e.contentHash, e.request);
-      if (raced && raced->version == kVersion) {
+      if (raced && isCurrent(*raced)) {
         unchangedOutcome(*raced);
       } else {
         std::optional<IndexEntry> previous = impl_->byPathLocked(e.path, e.request);

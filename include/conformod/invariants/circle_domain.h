@@ -14,6 +14,7 @@
 /// radius (the modulus of the ring between the outer circle and that circle alone), "axis" the next one,
 /// "free" the rest in decreasing concentric radius.
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct CircleDomainOptions {
   int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: longest loop in 3D
   int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
   int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
+  /// Estimate the discretisation error of every invariant by a second solve on the midpoint subdivision
+  /// (circle_domain_estimate.h); false: one solve, uncertainties unknown (NaN).
+  bool errorEstimate = true;
   std::function<void(const std::string&)> log;  ///< optional progress lines
 };
 
@@ -45,6 +49,20 @@ struct CircleDomainCircle {
   double radius = 0;
   double roundness = 0;      ///< max_i | |z_i − center| − radius | over the loop's vertices (outer radius = 1)
   double concentricRadius = 0;  ///< labelling key (0 for the outer loop)
+  /// Estimated discretisation error of center (x, y) and radius (circle_domain_estimate.h); NaN without an
+  /// estimate. 0 where the normalisation fixes the value exactly (outer circle; concentric centre; axis centre x).
+  Eigen::Vector2d centerUncertainty{NAN, NAN};
+  double radiusUncertainty = NAN;
+};
+
+/// Diagnostics of the error estimate (circle_domain_estimate.h).
+struct CircleDomainEstimate {
+  bool computed = false;     ///< false with options.errorEstimate = false
+  double order = 0;          ///< assumed convergence order p of the invariants in the mesh size
+  double safety = 0;         ///< factor applied to the Richardson estimate
+  int fineVertices = 0;      ///< vertices of the midpoint subdivision
+  FlowStats fineFlow;        ///< the second flow
+  double seconds = 0;        ///< subdivision + second solve
 };
 
 struct CircleDomainResult {
@@ -52,8 +70,17 @@ struct CircleDomainResult {
   std::vector<CircleDomainCircle> circles;
   /// r1, c2, r2, c3x, c3y, r3, ... (mobius.h); for n = 2 just r1 (= the annulus module).
   std::vector<double> invariants;
+  /// Same length as invariants: estimated |error| of each entry (circle_domain_estimate.h), NaN without one.
+  std::vector<double> uncertainty;
   double module = 0;         ///< r1
-  PlanarMap map;             ///< input mesh (V, F) and the canonical circle-domain image uv (#V by 2)
+  /// The canonical circle-domain image uv (#V by 2, input vertex set) on the faces it is valid on: F is the
+  /// flow's final intrinsic Delaunay triangulation (same vertices as the input, other faces; V = input positions).
+  PlanarMap map;
+  /// Input-mesh faces whose image under uv has negative signed area (the map drawn on the input faces is then
+  /// not an embedding; the intrinsic faces in map.F have none, see mapFlippedTriangles).
+  int flippedInputTriangles = 0;
+  int mapFlippedTriangles = 0;  ///< the same count over map.F
+  CircleDomainEstimate estimate;
   FlowStats flow;
   double layoutSeconds = 0;  ///< layout + fit + normalization
 };

@@ -24,4 +24,8 @@ struct PlanarMap {
   Eigen::MatrixX2d uv;  ///< #V' by 2 planar image
 };
 
+/// Number of faces of F (#F by 3 rows of uv) whose image under uv has negative signed area (orientation
+/// reversed: the map folds over there). Zero-area images are not counted.
+int countFlippedTriangles(const Eigen::MatrixX2d& uv, const Eigen::MatrixX3i& F);
+
 }  // namespace conformod

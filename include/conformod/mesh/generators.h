@@ -63,9 +63,10 @@ GeneratedSurface coneFrustumMesh(double R1, double R2, double L, int nAround);
 GeneratedSurface catenoidMesh(double c, double H, int nAround);
 
 /// Unit disk minus circular holes (centres, radii), each circle an inscribed polygon with edges of about
-/// maxEdge. Used for circle-domain tests; exactModule = 0.
+/// boundaryEdge (<= 0: maxEdge), the inside meshed with edges of about maxEdge. Used for circle-domain tests;
+/// exactModule = 0.
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
-                                  double maxEdge);
+                                  double maxEdge, double boundaryEdge = 0);
 
 /// Midpoint (1-to-4) subdivision: the piecewise-linear surface is unchanged, old vertices keep their ids
 /// (new ones are appended).

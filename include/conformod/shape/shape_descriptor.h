@@ -13,10 +13,11 @@
 /// Precision:
 ///  - quadrilateral / annulus: `bounds` is the rigorous bracket of the module for the piecewise-linear surface
 ///    (MATH.md "Rigorous bounds"); uncertainty[0] = max(hi − m, m − lo).
-///  - circle domain: no rigorous bracket. Each invariant gets the same heuristic half-width, the largest loop
-///    roundness (max radial deviation of a loop's vertices from its fitted circle, outer radius = 1): the image
-///    is a circle domain only up to that deviation, so its invariants are not defined more finely. `quality` is
-///    that roundness; for 1-D kinds it is the bracket's relative width (hi − lo)/m.
+///  - circle domain: no rigorous bracket. uncertainty[i] is the Richardson error estimate of invariant i
+///    (circle_domain_estimate.h: mesh vs its midpoint subdivision, relative to the piecewise-linear surface);
+///    +inf when the estimate was skipped (--no-error-estimate) or the descriptor predates it (see
+///    uncertaintySource). `quality` is the largest loop roundness; for 1-D kinds it is the bracket's relative
+///    width (hi − lo)/m.
 
 #include <array>
 #include <optional>
@@ -49,6 +50,11 @@ struct ShapeDescriptor {
   std::vector<LoopLabel> loops;            ///< quadrilateral/annulus: topology order (decreasing length);
                                            ///< circle domain: outer, concentric, axis, then free circles
   std::optional<std::array<long long, 4>> corners;  ///< quadrilateral corners p1..p4 as input vertex ids
+  /// Where `uncertainty` comes from: "bracket" (rigorous, quadrilateral / annulus), "richardson" (circle-domain
+  /// error estimate), "none" (circle domain computed without the estimate: +inf), "roundness" (a circle-domain
+  /// descriptor stored before the estimate existed; its loop roundness is no error bound, so it is read back
+  /// with +inf uncertainty and the shape index recomputes it on the next add).
+  std::string uncertaintySource = "bracket";
 
   /// Invariant vector length implied by kind and loop count: 1 for 1-D kinds, 3n − 6 for n >= 3 loops.
   static std::size_t expectedSize(ModuleKind kind, int loopCount);

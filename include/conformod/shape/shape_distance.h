@@ -16,11 +16,12 @@
 /// Equivalence (compareShapes) uses intervals, not just the distance: each entry of each descriptor is an
 /// interval, on the log scale for radius entries:
 ///  - with a rigorous bracket (quadrilateral, annulus): the bracket itself;
-///  - without one (circle domains): [x − u, x + u] (u = loop roundness) widened to at least the
-///    `discretizationAllowance` (relative for radii, absolute for centres). Roundness alone is not an error
-///    bound: the flow makes the loops circles to ~1e-12, but the discrete conformal structure itself moves under
-///    remeshing (measured on the 4-loop face mask: r1 changes by 0.08 % under midpoint subdivision, the whole
-///    log-distance is 1.3e-3), so verdicts for circle domains are heuristic (rigorous = false).
+///  - without one (circle domains): [x − u, x + u], u the Richardson error estimate of the entry
+///    (circle_domain_estimate.h; relative to the piecewise-linear surface, validated against exact domains), so
+///    verdicts for circle domains are estimates, not proofs (rigorous = false). An entry without an estimate
+///    (--no-error-estimate, or a descriptor stored before the estimate) has u = +inf: never "yes" nor "no".
+///    `discretizationAllowance` (default 0: none) optionally widens these intervals to a least half-width
+///    (relative for radii, absolute for centres); the fixed 1 % allowance it used to default to is gone.
 ///  - No: some entry's two intervals are disjoint. For quadrilaterals and annuli this is rigorous: the two
 ///    piecewise-linear surfaces (with these labellings) are not conformally equivalent.
 ///  - Yes: every entry's intervals overlap and their hull is at most `tolerance` wide: every pair of values
@@ -61,8 +62,9 @@ struct ComparisonOptions {
   /// 0.05: unrefined brackets of 10K–50K-vertex scans are 1–4 % wide, so an identical shape is "yes" without
   /// --refine-to; tighten it together with refinement for finer distinctions.
   double tolerance = 0.05;
-  /// Circle domains (no rigorous bracket): least half-width of each invariant's interval, see the file comment.
-  double discretizationAllowance = 0.01;
+  /// Circle domains (no rigorous bracket): least half-width of each invariant's interval (0: the error estimate
+  /// alone), see the file comment.
+  double discretizationAllowance = 0;
 };
 
 struct ShapeComparison {

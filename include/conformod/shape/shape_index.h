@@ -4,12 +4,14 @@
 /// thousands of scans: batch indexing in parallel, nearest neighbours, k-NN classification, distance matrices.
 ///
 /// Keys and updates. An entry is keyed by (content hash, request): the 64-bit FNV-1a hash of the file's bytes
-/// (content_hash.h) and the request text ("corners=auto" or "corners=p1,p2,p3,p4", plus ";refine=TOL").
+/// (content_hash.h) and the request text ("corners=auto" or "corners=p1,p2,p3,p4", plus ";no-estimate" without
+/// the circle-domain error estimate and ";refine=TOL").
 ///  - Re-adding a file whose (hash, request) is already indexed by this library version is a no-op (Unchanged);
 ///    with a new label it only updates the label (Relabelled). A copy of an indexed file at another path is
 ///    Unchanged too (one entry per content; its stored path is the first one seen).
 ///  - A file whose content changed replaces the entry of the same path and request (Updated).
-///  - An entry written by another library version is recomputed (Updated).
+///  - An entry written by another library version is recomputed (Updated), and so is a circle-domain entry
+///    written before the error estimate existed (uncertaintySource "roundness", shape_descriptor.h).
 ///  - A file that cannot be indexed becomes an error row (status "error", kind and message) and the batch goes
 ///    on. Its (hash, request) is remembered, so an unchanged bad file is not retried; unreadable files (no hash)
 ///    are retried on every add.
@@ -56,12 +58,13 @@ struct IndexEntry {
   std::string addedAt;          ///< UTC, ISO 8601
 };
 
-/// The request text for a corner choice and refinement tolerance (see the file comment).
-std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance);
+/// The request text for a corner choice, refinement tolerance and error-estimate choice (see the file comment).
+std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate = true);
 
 /// Hashes, loads and computes one file. \throw conformod::Error subclasses like computeModule / loadTriangleMesh.
+/// errorEstimate: circle domains, ModuleRequest::errorEstimate (false: +inf uncertainties, faster).
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
-                        double refineTolerance = 0, int maxVertices = 3'000'000);
+                        double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true);
 
 enum class AddStatus { Added, Updated, Unchanged, Relabelled, Failed };
 /// "added", "updated", "unchanged", "relabelled", "failed".
@@ -87,6 +90,7 @@ struct IndexAddOptions {
   const CornersFile* cornersFile = nullptr;  ///< per-file corners (not owned); files without a line: automatic
   double refineTolerance = 0;                ///< as ModuleRequest::refineTolerance
   int maxVertices = 3'000'000;
+  bool errorEstimate = true;                 ///< as ModuleRequest::errorEstimate
   /// Called after each file, from the worker thread that finished it, one call at a time.
   std::function<void(const IndexProgress&)> progress;
   /// When set (e.g. by a SIGINT handler), no new file is started; files in flight are finished and committed.

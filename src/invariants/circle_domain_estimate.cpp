@@ -1,0 +1,99 @@
+#include "conformod/invariants/circle_domain_estimate.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "conformod/errors.h"
+#include "conformod/invariants/error_estimate.h"
+#include "conformod/mesh/generators.h"
+
+namespace conformod {
+namespace {
+
+/// Index in `other.circles` of the circle on the same loop as `circle` (loops are named by their smallest input id,
+/// which subdivision keeps).
+int matchingCircle(const CircleDomainResult& other, const CircleDomainCircle& circle) {
+  for (std::size_t j = 0; j < other.circles.size(); ++j)
+    if (other.circles[j].minVertex == circle.minVertex) return static_cast<int>(j);
+  throw NumericalError("circle domain error estimate: the loop with smallest vertex " +
+                       std::to_string(circle.minVertex) + " has no circle on the subdivided mesh");
+}
+
+}  // namespace
+
+TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
+  TriangleMesh fine;
+  fine.V = mesh.V;
+  fine.F = mesh.F;
+  subdivideMidpoint(fine.V, fine.F);
+  const int nOld = static_cast<int>(mesh.V.rows()), nNew = static_cast<int>(fine.V.rows());
+  fine.nInputVertices = mesh.nInputVertices + (nNew - nOld);
+  fine.nInputFaces = static_cast<int>(fine.F.rows());
+  fine.inputVertex = mesh.inputVertex;
+  fine.inputVertex.resize(nNew);
+  fine.internalVertex = mesh.internalVertex;
+  fine.internalVertex.resize(fine.nInputVertices);
+  for (int v = nOld; v < nNew; ++v) {
+    const int id = mesh.nInputVertices + (v - nOld);
+    fine.inputVertex[v] = id;
+    fine.internalVertex[id] = v;
+  }
+  return fine;
+}
+
+CircleDomainOptions optionsWithRolesOf(const CircleDomainResult& reference, const SurfaceMesh& conn,
+                                       const CircleDomainOptions& options) {
+  CircleDomainOptions o = options;
+  o.errorEstimate = false;
+  const auto& loops = conn.boundaryLoops();
+  auto vertexOf = [&](std::size_t k) { return k < reference.circles.size() ? loops[reference.circles[k].loop].front() : -1; };
+  o.outerVertex = vertexOf(0);
+  o.concentricVertex = vertexOf(1);
+  o.axisVertex = vertexOf(2);
+  return o;
+}
+
+std::vector<double> invariantsInOrderOf(const CircleDomainResult& other, const CircleDomainResult& reference) {
+  // Layout of the vector (mobius.h): r1 = radius of circle 1; c2, r2 = centre y and radius of circle 2; then
+  // centre x, centre y, radius of circles 3, 4, ...
+  std::vector<double> out;
+  const std::size_t n = reference.circles.size();
+  if (n < 2) return out;
+  out.push_back(other.circles[matchingCircle(other, reference.circles[1])].radius);
+  for (std::size_t k = 2; k < n; ++k) {
+    const CircleDomainCircle& c = other.circles[matchingCircle(other, reference.circles[k])];
+    if (k > 2) out.push_back(c.center.x());
+    out.push_back(c.center.y());
+    out.push_back(c.radius);
+  }
+  return out;
+}
+
+void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& mesh, const SurfaceMesh& conn,
+                               const CircleDomainOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const TriangleMesh fineMesh = subdivideTriangleMesh(mesh);
+  const SurfaceMesh fineConn(fineMesh.F, static_cast<int>(fineMesh.V.rows()), &fineMesh.inputVertex);
+  const CircleDomainResult fine = computeCircleDomain(fineMesh, fineConn, optionsWithRolesOf(result, conn, options));
+
+  auto error = [](double coarse, double fineValue) {
+    return richardson(coarse, fineValue, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
+  };
+  const std::vector<double> fineInvariants = invariantsInOrderOf(fine, result);
+  result.uncertainty.resize(result.invariants.size());
+  for (std::size_t i = 0; i < result.invariants.size(); ++i)
+    result.uncertainty[i] = error(result.invariants[i], fineInvariants[i]);
+  for (CircleDomainCircle& c : result.circles) {
+    const CircleDomainCircle& f = fine.circles[matchingCircle(fine, c)];
+    c.centerUncertainty = {error(c.center.x(), f.center.x()), error(c.center.y(), f.center.y())};
+    c.radiusUncertainty = error(c.radius, f.radius);
+  }
+  result.estimate.computed = true;
+  result.estimate.order = kCircleDomainErrorOrder;
+  result.estimate.safety = kCircleDomainErrorSafety;
+  result.estimate.fineVertices = static_cast<int>(fineMesh.V.rows());
+  result.estimate.fineFlow = fine.flow;
+  result.estimate.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace conformod
