@@ -134,7 +134,9 @@ double number(const nlohmann::json& j, const char* a, const char* b) {
   return j[a][b].get<double>();
 }
 
-void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool smallPages) {
+/// `flags`: module options (default: automatic quadrilateral corners; circle domains pass their own).
+void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool smallPages,
+                   const std::vector<std::string>& flags = {"--corners", "auto"}) {
   fs::path mesh;
   try {
     mesh = subdividedMesh(scan, levels);
@@ -142,7 +144,8 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool s
     state.SkipWithError(("preparing mesh: " + std::string(e.what())).c_str());
     return;
   }
-  const std::vector<std::string> args = {cliPath, "module", mesh.string(), "--corners", "auto", "--json"};
+  std::vector<std::string> args = {cliPath, "module", mesh.string(), "--json"};
+  args.insert(args.end(), flags.begin(), flags.end());
   const fs::path errPath = workDir / (mesh.stem().string() + ".stderr.txt");
   const std::vector<std::string> env = childEnvironment(smallPages);
   nlohmann::json last;
@@ -179,6 +182,8 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool s
     state.counters["bound_lo"] = last["bounds"][0].get<double>();
     state.counters["bound_hi"] = last["bounds"][1].get<double>();
   }
+  if (last.contains("error_estimate") && last["error_estimate"].is_object())
+    state.counters["estimate_s"] = last["error_estimate"].value("seconds", 0.0);
   state.SetLabel(last.value("method", std::string("?")));
 }
 
@@ -217,6 +222,20 @@ int main(int argc, char** argv) {
           ->ComputeStatistics("min", minimum)
           ->ReportAggregatesOnly(true);
     }
+  // Circle domains (issue #9): the 14K-vertex 4-loop face with and without the error estimate's second flow.
+  static const Scan kFace{"face_alex_4loops", "multi4_face_alex_eyes_mouth_choi.obj"};
+  for (bool estimate : {true, false}) {
+    const std::string name = std::string("circle_domain_process/face_alex_4loops/") + (estimate ? "estimate" : "no_estimate");
+    benchmark::RegisterBenchmark(name.c_str(), [estimate](benchmark::State& s) {
+      moduleProcess(s, kFace, 0, false, estimate ? std::vector<std::string>{} : std::vector<std::string>{"--no-error-estimate"});
+    })
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->Repetitions(5)
+        ->ComputeStatistics("min", minimum)
+        ->ReportAggregatesOnly(true);
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

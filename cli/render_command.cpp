@@ -81,7 +81,10 @@ void run(const RenderArgs& args) {
   if (topology.topologyClass == TopologyClass::MultiplyConnected) {
     if (corners) throw UsageError("--corners applies to disks (quadrilaterals) only; this mesh has " +
                                   std::to_string(topology.loops.size()) + " boundary loops");
-    const CircleDomainResult result = computeCircleDomain(mesh, conn);
+    CircleDomainOptions options;
+    options.errorEstimate = false;  // the picture needs the map only, not the estimate's second flow
+    CircleDomainResult result = computeCircleDomain(mesh, conn, options);
+    result.map.F = mesh.F;  // the picture textures the input surface (like --uv), not the intrinsic faces of --map
     scene = circleDomainSurfaceScene(result, args.isoLines, title);
     summary = "circle domain r1 = " + formatNumber(result.module);
   } else {

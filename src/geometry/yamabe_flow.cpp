@@ -152,7 +152,8 @@ class CircleFlowSolver {
     stats.flips = initialFlips_;
     stats.initialFlips = initialFlips_;
     configureSolverThreads();
-    Eigen::VectorXd u = Eigen::VectorXd::Zero(mesh_.nVertices());
+    Eigen::VectorXd u = options_.initialU.size() == mesh_.nVertices() ? options_.initialU
+                                                                      : Eigen::VectorXd::Zero(mesh_.nVertices());
     // Stage A (convex): the outer loop gets *fixed* turning targets, those of the inscribed polygon with the
     // current edge lengths; inner loops keep their exact circle terms. Φ_A = E − Σ k*_i u_i + Σ_inner F_ℓ is
     // convex (one pinned vertex removes the scale), so Newton with a line search is globally convergent.

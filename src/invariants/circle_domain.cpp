@@ -112,6 +112,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   flowOptions.maxNewtonSteps = options.maxNewtonSteps;
   flowOptions.keepDelaunay = options.keepDelaunay;
   flowOptions.log = options.log;
+  flowOptions.initialU = options.initialU;
   const CircleFlowResult flow = circleDomainFlow(conn, edgeLengths(conn, mesh.V), outerLoop, flowOptions);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -149,6 +150,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
 
   CircleDomainResult result;
   result.flow = flow.stats;
+  result.u = flow.u;
   result.map.V = mesh.V;
   result.map.F = flow.triangulation.faces();  // the layout's own triangles: the map is an embedding on them
   result.map.uv.resize(Z.rows(), 2);

@@ -19,6 +19,22 @@ int matchingCircle(const CircleDomainResult& other, const CircleDomainCircle& ci
                        std::to_string(circle.minVertex) + " has no circle on the subdivided mesh");
 }
 
+/// Warm start of the second flow: the coarse u at the old vertices, the mean of its two ends at each midpoint
+/// (subdivideMidpoint's face layout, generators.h). The flat metric's log scale factor is smooth, so this start is
+/// within O(h²) of the fine solution and Newton needs fewer steps than from u = 0 (README "Performance").
+Eigen::VectorXd interpolateToSubdivision(const Eigen::VectorXd& u, const Eigen::MatrixX3i& F,
+                                         const Eigen::MatrixX3i& fineF) {
+  Eigen::VectorXd fineU(fineF.maxCoeff() + 1);
+  fineU.head(u.size()) = u;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    fineU[fineF(4 * f, 1)] = 0.5 * (u[a] + u[b]);
+    fineU[fineF(4 * f + 1, 2)] = 0.5 * (u[b] + u[c]);
+    fineU[fineF(4 * f, 2)] = 0.5 * (u[c] + u[a]);
+  }
+  return fineU;
+}
+
 }  // namespace
 
 TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
@@ -74,7 +90,9 @@ void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& m
   const auto t0 = std::chrono::steady_clock::now();
   const TriangleMesh fineMesh = subdivideTriangleMesh(mesh);
   const SurfaceMesh fineConn(fineMesh.F, static_cast<int>(fineMesh.V.rows()), &fineMesh.inputVertex);
-  const CircleDomainResult fine = computeCircleDomain(fineMesh, fineConn, optionsWithRolesOf(result, conn, options));
+  CircleDomainOptions fineOptions = optionsWithRolesOf(result, conn, options);
+  fineOptions.initialU = interpolateToSubdivision(result.u, mesh.F, fineMesh.F);
+  const CircleDomainResult fine = computeCircleDomain(fineMesh, fineConn, fineOptions);
 
   auto error = [](double coarse, double fineValue) {
     return richardson(coarse, fineValue, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;

@@ -248,15 +248,14 @@ GeneratedSurface catenoidMesh(double c, double H, int nAround) {
 }
 
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
-                                  double maxEdge, double boundaryEdge) {
+                                  double maxEdge) {
   if (centers.size() != radii.size()) throw InvalidRequestError("circle domain: one radius per centre");
-  if (boundaryEdge <= 0) boundaryEdge = maxEdge;
   PlanarDomain d;
-  d.outer = circlePolygon(Eigen::Vector2d::Zero(), 1.0, boundaryEdge);
+  d.outer = circlePolygon(Eigen::Vector2d::Zero(), 1.0, maxEdge);
   for (std::size_t k = 0; k < centers.size(); ++k) {
     if (!(radii[k] > 0) || centers[k].norm() + radii[k] >= 1)
       throw InvalidRequestError("circle domain: every hole must lie inside the unit disk");
-    d.holes.push_back(circlePolygon(centers[k], radii[k], boundaryEdge));
+    d.holes.push_back(circlePolygon(centers[k], radii[k], maxEdge));
   }
   GeneratedSurface s = meshPlanarDomain(d, maxEdge);
   s.marked.clear();

@@ -62,6 +62,8 @@ struct FlowOptions {
   double curvatureTolerance = 1e-10;  ///< stop when max_i |K_i − K*_i| (all vertices) is below this
   int maxNewtonSteps = 200;
   bool keepDelaunay = true;           ///< intrinsic Ptolemy flips keep cotan weights >= 0
+  /// Optional start (#V log scale factors, e.g. a coarser solution interpolated); empty: u = 0.
+  Eigen::VectorXd initialU;
   /// Optional progress log (one line per Newton step); library code never prints.
   std::function<void(const std::string&)> log;
 };

@@ -36,6 +36,7 @@ struct CircleDomainOptions {
   /// Estimate the discretisation error of every invariant by a second solve on the midpoint subdivision
   /// (circle_domain_estimate.h); false: one solve, uncertainties unknown (NaN).
   bool errorEstimate = true;
+  Eigen::VectorXd initialU;           ///< optional start of the flow (FlowOptions::initialU); empty: u = 0
   std::function<void(const std::string&)> log;  ///< optional progress lines
 };
 
@@ -82,6 +83,7 @@ struct CircleDomainResult {
   int mapFlippedTriangles = 0;  ///< the same count over map.F
   CircleDomainEstimate estimate;
   FlowStats flow;
+  Eigen::VectorXd u;         ///< #V log scale factors of the flat metric (the flow's solution)
   double layoutSeconds = 0;  ///< layout + fit + normalization
 };
 

@@ -63,13 +63,13 @@ GeneratedSurface coneFrustumMesh(double R1, double R2, double L, int nAround);
 GeneratedSurface catenoidMesh(double c, double H, int nAround);
 
 /// Unit disk minus circular holes (centres, radii), each circle an inscribed polygon with edges of about
-/// boundaryEdge (<= 0: maxEdge), the inside meshed with edges of about maxEdge. Used for circle-domain tests;
-/// exactModule = 0.
+/// maxEdge. Used for circle-domain tests; exactModule = 0.
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
-                                  double maxEdge, double boundaryEdge = 0);
+                                  double maxEdge);
 
 /// Midpoint (1-to-4) subdivision: the piecewise-linear surface is unchanged, old vertices keep their ids
-/// (new ones are appended).
+/// (new ones are appended). Face f = (a, b, c) becomes faces 4f..4f+3 = (a, ab, ca), (ab, b, bc), (ca, bc, c),
+/// (ab, bc, ca), where ab is the midpoint of edge a–b.
 void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
 
 }  // namespace conformod
