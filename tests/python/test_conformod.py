@@ -151,6 +151,15 @@ class RealScans(unittest.TestCase):
         self.assertAlmostEqual(outer["radius"], 1.0, delta=1e-9)
         self.assertLess(max(c["roundness"] for c in r.circles), 1e-8)
         self.assertEqual(r.topology["boundary_loops"], 4)
+        # The error estimate (default): one positive uncertainty per invariant, the same for the circle's radius.
+        self.assertEqual(len(r.uncertainty), 6)
+        self.assertTrue(all(u > 0 for u in r.uncertainty))
+        concentric = next(c for c in r.circles if c["role"] == "concentric")
+        self.assertEqual(concentric["radius_uncertainty"], r.uncertainty[0])
+        self.assertEqual(r.solver["flipped_triangles"], 0)
+        quick = cm.module_file(require_mesh("multi4_face_mask_eyes_mouth_choi.obj"), error_estimate=False)
+        self.assertIsNone(quick.uncertainty)
+        self.assertEqual(quick.invariants, r.invariants)  # the estimate never changes the reported value
 
 
 if __name__ == "__main__":
