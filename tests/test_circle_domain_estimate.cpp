@@ -104,7 +104,7 @@ TEST(CircleDomainEstimate, CoversTheTrueErrorOnExactDomainsWithoutOverstatingIt)
   // and the one the rigorous brackets of the 1-D kinds refer to). Its true value on each exact-domain mesh is the
   // limit of two further subdivisions, extrapolated independently of the pair the estimate uses (levels 1 and 2).
   // Claim (issue #9): true error <= estimate for >= 95 % of the invariants, and estimate <= 10 × true error.
-  // Measured (README): true/estimate has median 0.68 and lies in [0.14, 1.6] with the safety factor 1.5.
+  // Measured here: true/estimate has median 0.67 and lies in [0.15, 1.30] (108 invariants; 2 not covered).
   const std::vector<int> sizes = {150, 300, 600};  // under ASan: the same sizes, two of the four kinds
   int total = 0, covered = 0, overstated = 0;
   std::vector<double> orders, ratios;
