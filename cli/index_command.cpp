@@ -97,6 +97,7 @@ struct AddArgs {
   int jobs = 1;
   double refineTo = 0;
   int maxVertices = 3'000'000;
+  bool noErrorEstimate = false;
   bool json = false;
   std::string scheduler;   ///< Dask scheduler address: compute on the cluster (distributed_add.cpp)
   bool shipBytes = false;
@@ -115,6 +116,7 @@ struct AddArgs {
   if (!args.cornersFile.empty()) a.insert(a.end(), {"--corners-file", args.cornersFile});
   if (args.inFlight > 0) a.insert(a.end(), {"--in-flight", std::to_string(args.inFlight)});
   if (args.shipBytes) a.push_back("--ship-bytes");
+  if (args.noErrorEstimate) a.push_back("--no-error-estimate");
   a.insert(a.end(), {"--connect-timeout", number(args.connectTimeout)});
   if (args.json) a.push_back("--json");
   execDistributedAdd(a);
@@ -140,6 +142,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
     options.cornersFile = args.cornersFile.empty() ? nullptr : &corners;
     options.refineTolerance = args.refineTo;
     options.maxVertices = args.maxVertices;
+    options.errorEstimate = !args.noErrorEstimate;
     options.cancel = &gInterrupted;
     options.progress = [&](const IndexProgress& p) {
       if (p.last->status == AddStatus::Failed)
@@ -182,6 +185,7 @@ struct QueryArgs {
   int k = 5;
   double tolerance = 0.05;
   double refineTo = 0;
+  bool noErrorEstimate = false;
   bool json = false;
   bool includeSelf = false;
 };
@@ -189,7 +193,7 @@ struct QueryArgs {
 /// The query's entry: reused from the index when this content and request are already there.
 IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
   const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "--corners");
-  return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex);
+  return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex, !args.noErrorEstimate);
 }
 
 void printNeighbours(const std::vector<Neighbour>& ns) {
@@ -376,6 +380,7 @@ void registerIndexCommand(CLI::App& app) {
     auto* jobs = cmd->add_option("--jobs,-j", args->jobs, "worker threads (default 1)")->check(CLI::PositiveNumber);
     cmd->add_option("--refine-to", args->refineTo, "refine every bracket to this relative width");
     cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+    cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print the per-file outcomes as JSON");
     cmd->add_option("--scheduler", args->scheduler,
                     "compute on a Dask cluster (tcp://HOST:PORT); this process stays the only writer (runs "
@@ -395,6 +400,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
     cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
+    cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   };
   {

@@ -103,6 +103,7 @@ struct PreparedTask {
   std::optional<std::string> label;
   double refineTo = 0;
   int maxVertices = 3'000'000;
+  bool errorEstimate = true;
 };
 
 struct PyIndex {
@@ -114,7 +115,8 @@ struct PyIndex {
   }
 };
 
-IndexAddOptions addOptions(const py::object& label, const CornersFile* cornersFile, double refineTo, int maxVertices) {
+IndexAddOptions addOptions(const py::object& label, const CornersFile* cornersFile, double refineTo, int maxVertices,
+                           bool errorEstimate = true) {
   if (refineTo < 0) throw InvalidRequestError("refine_to must be positive (or 0: no refinement)");
   if (maxVertices <= 0) throw InvalidRequestError("max_vertices must be positive");
   IndexAddOptions o;
@@ -122,6 +124,7 @@ IndexAddOptions addOptions(const py::object& label, const CornersFile* cornersFi
   o.cornersFile = cornersFile;
   o.refineTolerance = refineTo;
   o.maxVertices = maxVertices;
+  o.errorEstimate = errorEstimate;
   return o;
 }
 
@@ -245,7 +248,7 @@ void registerShapeBindings(py::module_ m) {
         return compareShapes(da, db, o);
       },
       py::arg("a"), py::arg("b"), py::kw_only(), py::arg("tolerance") = 0.05, py::arg("metric") = "log",
-      py::arg("allowance") = 0.01,
+      py::arg("allowance") = 0.0,
       "`conformod compare`'s verdict: .equivalent is False when the brackets are disjoint (rigorous for "
       "quadrilaterals/annuli), True when they overlap within `tolerance`, None (undecided) otherwise.");
 
@@ -255,18 +258,18 @@ void registerShapeBindings(py::module_ m) {
 
   m.def(
       "index_entry",
-      [](const py::object& path, const py::object& corners, double refineTo, int maxVertices) {
+      [](const py::object& path, const py::object& corners, double refineTo, int maxVertices, bool errorEstimate) {
         const std::string p = pathOf(path);
         const auto c = cornersOf(corners);
         std::string json;
         {
           py::gil_scoped_release release;
-          json = entryToJson(computeIndexEntry(p, c, refineTo, maxVertices));
+          json = entryToJson(computeIndexEntry(p, c, refineTo, maxVertices, errorEstimate));
         }
         return fromJson(json);
       },
       py::arg("path"), py::kw_only(), py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
-      py::arg("max_vertices") = 3'000'000,
+      py::arg("max_vertices") = 3'000'000, py::arg("error_estimate") = true,
       "One file's index row as a dict (the computation of `index add`, on any machine); never raises for a bad "
       "file: it comes back with status 'error'. Index.commit() stores it.");
 
@@ -291,6 +294,7 @@ void registerShapeBindings(py::module_ m) {
       })
       .def_property_readonly("refine_to", [](const PreparedTask& t) { return t.refineTo; })
       .def_property_readonly("max_vertices", [](const PreparedTask& t) { return t.maxVertices; })
+      .def_property_readonly("error_estimate", [](const PreparedTask& t) { return t.errorEstimate; })
       .def_property_readonly("readable", [](const PreparedTask& t) { return t.task.readable; })
       .def_property_readonly("content_hash", [](const PreparedTask& t) { return t.task.entry.contentHash; })
       .def_property_readonly("bytes", [](const PreparedTask& t) { return t.task.entry.fileBytes; })
@@ -317,10 +321,10 @@ void registerShapeBindings(py::module_ m) {
       .def(
           "add",
           [](PyIndex& self, const py::object& paths, int jobs, const py::object& label, const py::object& cornersFile,
-             double refineTo, int maxVertices, const py::object& progress) {
+             double refineTo, int maxVertices, const py::object& progress, bool errorEstimate) {
             const auto files = pathList(paths);
             const auto corners = cornersFileOf(cornersFile);
-            IndexAddOptions o = addOptions(label, corners.get(), refineTo, maxVertices);
+            IndexAddOptions o = addOptions(label, corners.get(), refineTo, maxVertices, errorEstimate);
             o.jobs = jobs;
             std::atomic<bool> interrupted{false};
             o.cancel = &interrupted;
@@ -356,24 +360,25 @@ void registerShapeBindings(py::module_ m) {
           },
           py::arg("paths"), py::kw_only(), py::arg("jobs") = 1, py::arg("label") = py::none(),
           py::arg("corners_file") = py::none(), py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,
-          py::arg("progress") = py::none(), kAddDoc)
+          py::arg("progress") = py::none(), py::arg("error_estimate") = true, kAddDoc)
       .def(
           "prepare",
           [](PyIndex& self, const py::object& path, const py::object& label, const py::object& cornersFile,
-             double refineTo, int maxVertices) {
+             double refineTo, int maxVertices, bool errorEstimate) {
             const auto corners = cornersFileOf(cornersFile);
-            const IndexAddOptions o = addOptions(label, corners.get(), refineTo, maxVertices);
+            const IndexAddOptions o = addOptions(label, corners.get(), refineTo, maxVertices, errorEstimate);
             PreparedTask t;
             t.label = o.label;
             t.refineTo = refineTo;
             t.maxVertices = maxVertices;
+            t.errorEstimate = errorEstimate;
             const std::string p = pathOf(path);
             py::gil_scoped_release release;
             t.task = self.get().prepare(p, o);
             return t;
           },
           py::arg("path"), py::kw_only(), py::arg("label") = py::none(), py::arg("corners_file") = py::none(),
-          py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,
+          py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000, py::arg("error_estimate") = true,
           "First half of add() for one file (ShapeIndex::prepare): hashes it; .done is the outcome when it is "
           "already indexed, else compute index_entry(task.open_path, corners=task.corners, ...) anywhere and "
           "commit() it.")
@@ -407,7 +412,7 @@ void registerShapeBindings(py::module_ m) {
             return neighbourList(ns);
           },
           py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
-          py::arg("allowance") = 0.01, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
+          py::arg("allowance") = 0.0, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
           "The k nearest entries of the same class (`index query --json`'s neighbours): x a mesh path (its indexed "
           "row is reused) or anything describe() takes.")
       .def(
@@ -429,7 +434,7 @@ void registerShapeBindings(py::module_ m) {
             return out;
           },
           py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
-          py::arg("allowance") = 0.01, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
+          py::arg("allowance") = 0.0, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
           py::arg("include_self") = false,
           "k-NN label vote among labelled entries of x's class: {label, votes, tally, neighbours}. Entries with "
           "x's own content (x a path) do not vote unless include_self.")

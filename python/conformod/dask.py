@@ -54,19 +54,21 @@ def _tune_worker_malloc():
         pass  # not glibc: nothing to undo
 
 
-def compute_entry(open_path, corners, refine_to, max_vertices, data=None):
+def compute_entry(open_path, corners, refine_to, max_vertices, data=None, error_estimate=True):
     """The task a worker runs: one file's index row as a dict (never raises for a bad file).
 
     With ``data`` (the file's bytes, shipped by the client) the worker computes from a private temporary copy
     with the same file name, and the row names ``open_path`` as if it had read it there."""
     _tune_worker_malloc()
     if data is None:
-        return conformod.index_entry(open_path, corners=corners, refine_to=refine_to, max_vertices=max_vertices)
+        return conformod.index_entry(open_path, corners=corners, refine_to=refine_to, max_vertices=max_vertices,
+                                     error_estimate=error_estimate)
     with tempfile.TemporaryDirectory(prefix="conformod-") as folder:
         copy = os.path.join(folder, os.path.basename(open_path))
         with open(copy, "wb") as f:
             f.write(data)
-        entry = conformod.index_entry(copy, corners=corners, refine_to=refine_to, max_vertices=max_vertices)
+        entry = conformod.index_entry(copy, corners=corners, refine_to=refine_to, max_vertices=max_vertices,
+                                        error_estimate=error_estimate)
     entry["path"] = open_path
     if "error" in entry:
         entry["error"]["message"] = entry["error"]["message"].replace(copy, open_path)
@@ -121,12 +123,13 @@ def connect(scheduler, timeout=10.0):
 
 
 def index_add(db, files, scheduler=None, *, client=None, label=None, corners_file=None, refine_to=0.0,
-              max_vertices=3_000_000, in_flight=None, ship_bytes=False, progress=True, connect_timeout=10.0):
+              max_vertices=3_000_000, in_flight=None, ship_bytes=False, progress=True, connect_timeout=10.0,
+              error_estimate=True):
     """Indexes ``files`` into the shape index ``db`` on a Dask cluster; returns ``index add --json``'s summary.
 
     scheduler: ``tcp://HOST:PORT`` (or pass a ``distributed.Client`` as ``client``). The cluster is reached
     before the index is opened, so an unreachable scheduler raises ClusterUnavailable with ``db`` untouched.
-    label / corners_file (a path or conformod.CornersFile) / refine_to / max_vertices: as Index.add.
+    label / corners_file (a path or conformod.CornersFile) / refine_to / max_vertices / error_estimate: as Index.add.
     in_flight: most tasks submitted at once (default 4 per worker thread, at least 8): client memory stays flat
     however many files there are. ship_bytes: send each file's bytes to the worker (no shared storage needed);
     otherwise workers open the absolute paths. progress: stderr progress lines.
@@ -174,7 +177,7 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
                     i, path = item
                     started = time.monotonic()
                     task = index.prepare(path, label=label, corners_file=corners_file, refine_to=refine_to,
-                                         max_vertices=max_vertices)
+                                         max_vertices=max_vertices, error_estimate=error_estimate)
                     if task.done is not None:
                         record(i, task.done)
                         continue
@@ -190,7 +193,7 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
                         with open(task.open_path, "rb") as f:
                             data = f.read()
                     future = client.submit(compute_entry, task.open_path, task.corners, task.refine_to,
-                                           task.max_vertices, data, pure=False)
+                                           task.max_vertices, data, task.error_estimate, pure=False)
                     pending[future] = (i, task, started, content)
                     if content is not None:
                         leaders[content] = future
@@ -245,6 +248,8 @@ def main(argv=None):
     p.add_argument("--in-flight", type=int, default=None, help="most tasks submitted at once (default 4 per thread)")
     p.add_argument("--ship-bytes", action="store_true", help="send file bytes to the workers (no shared storage)")
     p.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to reach the scheduler (default 10)")
+    p.add_argument("--no-error-estimate", action="store_true",
+                   help="circle domains: skip the error estimate (as `conformod index add`)")
     p.add_argument("--json", action="store_true", help="print the per-file outcomes as JSON")
     args = p.parse_args(argv)
     if args.in_flight is not None and args.in_flight < 1:
@@ -254,7 +259,8 @@ def main(argv=None):
     try:
         s = index_add(args.db, args.files, args.scheduler, label=args.label, corners_file=args.corners_file,
                       refine_to=args.refine_to, max_vertices=args.max_vertices, in_flight=args.in_flight,
-                      ship_bytes=args.ship_bytes, connect_timeout=args.connect_timeout)
+                      ship_bytes=args.ship_bytes, connect_timeout=args.connect_timeout,
+                      error_estimate=not args.no_error_estimate)
     except (conformod.Error, ClusterUnavailable) as e:
         print(f"conformod: error: {e}", file=sys.stderr)
         return _exit_code(e)

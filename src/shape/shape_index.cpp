@@ -197,9 +197,15 @@ constexpr const char* kInsert =
     "total_s, version, added_at) VALUES(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,"
     "?22,?23)";
 
+/// Whether an existing row can stand for a new computation: same library version, and not a circle-domain row
+/// from before the error estimate (whose uncertainty is unknown, shape_descriptor.h).
+bool isCurrent(const IndexEntry& e) {
+  return e.version == kVersion && !(e.ok && e.descriptor.uncertaintySource == "roundness");
+}
+
 /// Fills everything describeFile computes after the hash; throws conformod errors.
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
-                  double refineTolerance, int maxVertices) {
+                  double refineTolerance, int maxVertices, bool errorEstimate) {
   const auto t0 = Clock::now();
   std::optional<SurfaceMesh> connectivity;
   const TriangleMesh mesh = loadTriangleMesh(path, &connectivity);
@@ -211,6 +217,7 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
   request.corners = corners;
   request.refineTolerance = refineTolerance;
   request.maxVertices = maxVertices;
+  request.errorEstimate = errorEstimate;
   const auto t1 = Clock::now();
   const ModuleReport report = computeModule(mesh, conn, request);
   e.descriptor = describe(report);
@@ -220,9 +227,9 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
 
 /// computeEntry that records a failure as an error row (message naming `given`) instead of throwing.
 void computeOrRecordError(IndexEntry& e, const std::string& given, const std::optional<CornerIds>& corners,
-                          double refineTolerance, int maxVertices) {
+                          double refineTolerance, int maxVertices, bool errorEstimate) {
   try {
-    computeEntry(e, given, corners, refineTolerance, maxVertices);
+    computeEntry(e, given, corners, refineTolerance, maxVertices, errorEstimate);
   } catch (const Error& err) {
     e.ok = false;
     e.errorKind = errorKindName(err.kind());
@@ -256,20 +263,21 @@ bool hashInto(IndexEntry& e, const std::string& given) {
 }  // namespace
 
 IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners,
-                             double refineTolerance, int maxVertices) {
+                             double refineTolerance, int maxVertices, bool errorEstimate) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate);
   e.version = kVersion;
-  if (hashInto(e, path)) computeOrRecordError(e, path, corners, refineTolerance, maxVertices);
+  if (hashInto(e, path)) computeOrRecordError(e, path, corners, refineTolerance, maxVertices, errorEstimate);
   e.totalSeconds = secondsSince(t0);
   e.addedAt = utcNow();
   return e;
 }
 
-std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance) {
+std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate) {
   std::string key = "corners=" + cornerListToString(corners);
+  if (!errorEstimate) key += ";no-estimate";
   if (refineTolerance > 0) {
     std::ostringstream s;
     s.precision(17);
@@ -280,15 +288,15 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 }
 
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                        int maxVertices) {
+                        int maxVertices, bool errorEstimate) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate);
   const ContentHash h = hashFile(path);
   e.contentHash = h.hex();
   e.fileBytes = static_cast<long long>(h.bytes);
-  computeEntry(e, path, corners, refineTolerance, maxVertices);
+  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate);
   e.totalSeconds = secondsSince(t0);
   e.version = kVersion;
   e.addedAt = utcNow();
@@ -447,13 +455,13 @@ IndexTask ShapeIndex::prepare(const std::string& path, const IndexAddOptions& op
     if (const auto* c = options.cornersFile->find(path)) task.corners = *c;
   IndexEntry& e = task.entry;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(task.corners, options.refineTolerance);
+  e.request = indexRequestKey(task.corners, options.refineTolerance, options.errorEstimate);
   e.label = options.label.value_or("");
   e.version = kVersion;
   task.readable = hashInto(e, path);
   if (task.readable) {
     std::lock_guard<std::mutex> g(impl_->lock);
-    if (auto existing = impl_->findLocked(e.contentHash, e.request); existing && existing->version == kVersion)
+    if (auto existing = impl_->findLocked(e.contentHash, e.request); existing && isCurrent(*existing))
       task.done = impl_->unchangedLocked(path, e.path, *existing, options);
   }
   return task;
@@ -475,7 +483,7 @@ IndexAddOutcome ShapeIndex::commit(const IndexTask& task, IndexEntry e, const In
   // The same content may have been indexed meanwhile (duplicate files in one batch).
   std::optional<IndexEntry> raced;
   if (hashed) raced = impl_->findLocked(e.contentHash, e.request);
-  if (raced && raced->version == kVersion) {
+  if (raced && isCurrent(*raced)) {
     out = impl_->unchangedLocked(task.path, e.path, *raced, options);
   } else {
     std::optional<IndexEntry> previous = impl_->byPathLocked(e.path, e.request);
@@ -500,14 +508,14 @@ IndexAddOutcome ShapeIndex::commit(const IndexTask& task, IndexEntry e, const In
 }
 
 IndexEntry ShapeIndex::describeQuery(const std::string& path, const std::optional<CornerIds>& corners,
-                                     double refineTolerance, bool* fromIndex) const {
+                                     double refineTolerance, bool* fromIndex, bool errorEstimate) const {
   const ContentHash h = hashFile(path);
-  if (auto e = find(h.hex(), indexRequestKey(corners, refineTolerance)); e && e->ok) {
+  if (auto e = find(h.hex(), indexRequestKey(corners, refineTolerance, errorEstimate)); e && e->ok && isCurrent(*e)) {
     if (fromIndex) *fromIndex = true;
     return *e;
   }
   if (fromIndex) *fromIndex = false;
-  return describeFile(path, corners, refineTolerance);
+  return describeFile(path, corners, refineTolerance, 3'000'000, errorEstimate);
 }
 
 IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
@@ -529,7 +537,9 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
       out = *task.done;
     } else {
       IndexEntry e = task.entry;
-      if (task.readable) computeOrRecordError(e, paths[i], task.corners, options.refineTolerance, options.maxVertices);
+      if (task.readable)
+        computeOrRecordError(e, paths[i], task.corners, options.refineTolerance, options.maxVertices,
+                             options.errorEstimate);
       e.totalSeconds = secondsSince(tFile);
       out = commit(task, std::move(e), options);
     }
