@@ -28,6 +28,7 @@ std::string invariantsText(const ShapeDescriptor& d) {
   switch (d.kind) {
     case ModuleKind::Quadrilateral: s << "quadrilateral h = " << d.invariants[0]; break;
     case ModuleKind::Annulus: s << "annulus r = " << d.invariants[0]; break;
+    case ModuleKind::Torus: s << "torus tau = " << d.invariants[0] << " + " << d.invariants[1] << "i"; break;
     case ModuleKind::CircleDomain: {
       s << "circle domain (" << d.loopCount << " loops) [";
       for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];
@@ -36,6 +37,8 @@ std::string invariantsText(const ShapeDescriptor& d) {
     }
   }
   if (d.bounds) s << "  bracket [" << d.bounds->lo << ", " << d.bounds->hi << "]";
+  else if (d.kind == ModuleKind::Torus)
+    s << "  box Re +-" << std::setprecision(3) << d.uncertainty[0] << ", Im +-" << d.uncertainty[1];
   else s << std::setprecision(3) << "  roundness " << d.quality;
   if (d.corners) s << "  corners " << cornerListToString(d.corners);
   return s.str();

@@ -5,6 +5,7 @@
 #include "cli_common.h"
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/torus_generators.h"
 
 namespace conformod::cli {
 namespace {
@@ -19,6 +20,8 @@ struct GenerateArgs {
   std::vector<double> holes;  // cx, cy, r triples
   std::string input;
   int times = 1;
+  double ringRadius = 2, tubeRadius = 1;
+  int tubeResolution = 0, twist = 0;
 };
 
 GeneratedSurface generate(const GenerateArgs& g) {
@@ -35,6 +38,9 @@ GeneratedSurface generate(const GenerateArgs& g) {
   if (k == "cylinder") return cylinderMesh(g.radius, g.H, g.n);
   if (k == "frustum") return coneFrustumMesh(g.R1, g.R2, g.L, g.n);
   if (k == "catenoid") return catenoidMesh(g.c, g.H, g.n);
+  if (k == "torus")
+    return torusOfRevolutionMesh(g.ringRadius, g.tubeRadius, g.n, g.tubeResolution > 0 ? g.tubeResolution : std::max(3, g.n / 2),
+                                 g.twist);
   if (k == "circle-domain") {
     if (g.holes.size() % 3 != 0) throw UsageError("--holes takes cx,cy,r triples");
     std::vector<Eigen::Vector2d> centers;
@@ -65,17 +71,17 @@ void registerGenerateCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "generate",
       "Write a surface with a known module: rectangle, bent-rectangle, disk, cap, polygon, cylinder, frustum, "
-      "catenoid, circle-domain; or subdivide an existing mesh (midpoint 1-to-4, same surface)");
+      "catenoid, circle-domain, torus; or subdivide an existing mesh (midpoint 1-to-4, same surface)");
   auto g = std::make_shared<GenerateArgs>();
   cmd->add_option("KIND", g->kind, "surface kind")
       ->required()
       ->check(CLI::IsMember({"rectangle", "bent-rectangle", "disk", "cap", "polygon", "cylinder", "frustum",
-                             "catenoid", "circle-domain", "subdivide"}));
+                             "catenoid", "circle-domain", "torus", "subdivide"}));
   cmd->add_option("OUT", g->out, "output OBJ file")->required();
   cmd->add_option("--width", g->a, "rectangle width (p1->p2)");
   cmd->add_option("--height", g->b, "rectangle height");
   cmd->add_option("--radius", g->radius, "cylinder / bending radius");
-  cmd->add_option("-n,--resolution", g->n, "grid cells along the width, or vertices around")->check(CLI::PositiveNumber);
+  cmd->add_option("-n,--resolution", g->n, "grid cells along the width, or vertices around (torus: along the ring)")->check(CLI::PositiveNumber);
   cmd->add_option("--max-edge", g->maxEdge, "target edge length for disk, cap, polygon, circle-domain");
   cmd->add_option("--angles", g->angles, "disk/cap: four marked boundary angles (radians)")->delimiter(',');
   cmd->add_option("--A", g->cornerA, "polygon: third corner x,y (corners 0, 1, A, B)")->delimiter(',');
@@ -87,6 +93,11 @@ void registerGenerateCommand(CLI::App& app) {
   cmd->add_option("--half-height,-H", g->H, "cylinder height, or catenoid half height");
   cmd->add_option("--z-cut", g->zCut, "cap: keep the unit sphere above z = Z");
   cmd->add_option("--holes", g->holes, "circle-domain: cx,cy,r,cx,cy,r,...")->delimiter(',');
+  cmd->add_option("--ring-radius", g->ringRadius, "torus: distance R of the tube's centre from the axis");
+  cmd->add_option("--tube-radius", g->tubeRadius, "torus: tube radius r < R");
+  cmd->add_option("--tube-resolution", g->tubeResolution, "torus: vertices around the tube (default: n/2)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--twist", g->twist, "torus: shift the rows along the ring by this many cells over one turn of the tube");
   cmd->add_option("--input", g->input, "subdivide: mesh to subdivide");
   cmd->add_option("--times", g->times, "subdivide: number of 1-to-4 rounds")->check(CLI::Range(1, 6));
   cmd->callback([g] {
@@ -95,6 +106,7 @@ void registerGenerateCommand(CLI::App& app) {
     nlohmann::json j = {{"path", g->out}, {"kind", g->kind}, {"vertices", s.V.rows()}, {"faces", s.F.rows()}};
     if (s.marked.size() == 4) j["corners"] = s.marked;
     if (s.exactModule > 0) j["exact_module"] = s.exactModule;
+    if (g->kind == "torus") j["exact_tau"] = {0.0, s.exactModule};
     printJson(j);
   });
 }

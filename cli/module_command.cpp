@@ -51,6 +51,35 @@ void writeUvObj(const std::string& path, const LoadedMesh& m, const PlanarMap& m
   writeObj(path, m.soup.points, F, &uv, texture.mtlLib, texture.material);
 }
 
+/// Torus: the surface cut open along its homology basis (seam vertices duplicated, so vertex ids are those of
+/// the cut mesh) with the flat-torus coordinates z / 4 as uv: the lattice vector 1 spans four checker squares.
+void writeCutUvObj(const std::string& path, const PlanarMap& map) {
+  const Eigen::MatrixX2d uv = map.uv / 4.0;  // one lattice unit = 1/4 texture repeat = 4 checker squares
+  const UvTextureFiles texture = writeUvTexture(path);
+  writeObj(path, map.V, map.F, &uv, texture.mtlLib, texture.material);
+}
+
+/// The torus part of the JSON (torus.h conventions).
+nlohmann::json torusJson(const TorusResult& t, const TriangleMesh& mesh) {
+  auto loop = [&mesh](const std::vector<int>& l) {
+    std::vector<int> ids;
+    for (int v : l) ids.push_back(mesh.inputVertex[v]);
+    return ids;
+  };
+  return {{"re", t.tau.real()},
+          {"im", t.tau.imag()},
+          {"box", {{"re", {t.re.lo, t.re.hi}}, {"im", {t.im.lo, t.im.hi}}}},
+          {"convention", "0 <= Re tau <= 1/2, |tau| >= 1: mirror images identified"},
+          {"oriented", {{"re", t.tauOriented.real()}, {"im", t.tauOriented.imag()},
+                        {"box", {{"re", {t.reOriented.lo, t.reOriented.hi}}, {"im", {t.im.lo, t.im.hi}}}},
+                        {"convention", "-1/2 <= Re tau < 1/2, |tau| >= 1, Re tau <= 0 on |tau| = 1"}}},
+          {"unreduced", {{"re", t.tauUnreduced.real()}, {"im", t.tauUnreduced.imag()}}},
+          {"periods", {{"a", {1.0, 0.0}}, {"b", {t.tauUnreduced.real(), t.tauUnreduced.imag()}}}},
+          {"reduction", t.reduction},
+          {"homology_basis", {{"a", loop(t.loopA)}, {"b", loop(t.loopB)}}},
+          {"energies", {{"0,1", t.energies[0]}, {"1,0", t.energies[1]}, {"1,1", t.energies[2]}, {"1,-1", t.energies[3]}}}};
+}
+
 /// The planar image as a flat mesh (z = 0).
 void writeMapObj(const std::string& path, const PlanarMap& map) {
   Eigen::MatrixX3d P = Eigen::MatrixX3d::Zero(map.uv.rows(), 3);
@@ -87,11 +116,15 @@ void run(const ModuleArgs& args) {
   const PlanarMap& map = report.map();
   const auto tWrite = Clock::now();
   if (!mapFile.empty()) writeMapObj(mapFile, map);
-  if (!uvFile.empty()) writeUvObj(uvFile, m, map);
+  if (!uvFile.empty()) {
+    if (report.torus) writeCutUvObj(uvFile, map);
+    else writeUvObj(uvFile, m, map);
+  }
   if (!args.pngPath.empty() || !args.svgPath.empty()) {
     const std::string title = std::filesystem::path(args.path).filename().string();
     const PlanarScene scene = report.quadrilateral ? quadrilateralPlanarScene(*report.quadrilateral, title)
                               : report.annulus     ? annulusPlanarScene(*report.annulus, title)
+                              : report.torus       ? torusPlanarScene(*report.torus, title)
                                                    : circleDomainPlanarScene(*report.circleDomain, title);
     RenderOptions options;
     options.width = args.width;
@@ -136,6 +169,12 @@ void run(const ModuleArgs& args) {
                  {"seconds", c.flow.seconds},
                  {"step_seconds", c.flow.stepSeconds}};
     solver = {{"symbolic_analyses", c.flow.symbolicAnalyses}};
+  } else if (report.torus) {
+    const auto& t = *report.torus;
+    j["tau"] = torusJson(t, m.mesh);
+    j["refinement"] = {{"rounds", t.refinementRounds}, {"vertices", t.vertices}, {"limited", t.refinementLimited}};
+    solver = {{"analyze_s", t.solver.analyzeSeconds}, {"factor_s", t.solver.factorSeconds},
+              {"solve_s", t.solver.solveSeconds}, {"factorizations", t.solver.factorCount}};
   } else {
     const auto& a = *report.annulus;
     j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
@@ -164,7 +203,12 @@ void run(const ModuleArgs& args) {
               << report.corners[1] << "," << report.corners[2] << "," << report.corners[3] << ")\n";
   else if (report.annulus)
     std::cout << "annulus module r = " << report.module << "\n";
-  if (report.hasBounds) {
+  if (report.torus) {
+    const auto& t = *report.torus;
+    std::cout << "torus modulus tau = " << t.tau.real() << " + " << t.tau.imag() << " i  (mirror images identified)\n"
+              << "rigorous box Re [" << t.re.lo << ", " << t.re.hi << "] x Im [" << t.im.lo << ", " << t.im.hi
+              << "]\n";
+  } else if (report.hasBounds) {
     std::cout << "rigorous bounds [" << report.bounds.lo << ", " << report.bounds.hi << "]  (relative width "
               << std::setprecision(3) << report.bounds.width() / report.module << ")\n";
   } else {
@@ -189,7 +233,8 @@ void run(const ModuleArgs& args) {
 
 void registerModuleCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "module", "Conformal invariants: quadrilateral (disk + 4 corners), annulus (2 loops), circle domain (3+ loops)");
+      "module", "Conformal invariants: quadrilateral (disk + 4 corners), annulus (2 loops), circle domain (3+ loops), "
+      "torus (closed genus 1)");
   auto args = std::make_shared<ModuleArgs>();
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   addCornersOption(*cmd, "--corners", args->corners,
@@ -197,7 +242,9 @@ void registerModuleCommand(CLI::App& app) {
                   "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   cmd->add_option("--map", args->mapPath, "write the planar image (rectangle or annulus) as OBJ");
-  cmd->add_option("--uv", args->uvPath, "write the input surface with the map as texture coordinates (OBJ)");
+  cmd->add_option("--uv", args->uvPath,
+                  "write the input surface with the map as texture coordinates (OBJ); a torus is cut open along its "
+                  "homology basis (seam vertices duplicated)");
   cmd->add_option("--png", args->pngPath, "draw the planar image (mesh, loops by role, corners, caption) as PNG");
   cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
   cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));

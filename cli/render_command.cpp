@@ -94,8 +94,11 @@ void run(const RenderArgs& args) {
     } else if (report.annulus) {
       scene = annulusSurfaceScene(*report.annulus, args.isoLines, title);
       summary = "annulus r = " + formatNumber(report.module);
+    } else if (report.torus) {
+      scene = torusSurfaceScene(*report.torus, args.isoLines, title);
+      summary = "torus tau = " + formatNumber(report.torus->tau.real()) + " + " + formatNumber(report.torus->tau.imag()) + "i";
     } else {
-      throw TopologyError("render supports disks, annuli and circle domains");
+      throw TopologyError("render supports disks, annuli, circle domains and tori");
     }
     for (const auto& w : report.warnings) std::cerr << "conformod: warning: " << w << "\n";
   }
@@ -116,8 +119,8 @@ void registerRenderCommand(CLI::App& app) {
   cmd->add_option("--width", args->width, "image width in pixels (16..16384; the height follows the surface)")
       ->check(CLI::Range(16, 16384));
   cmd->add_option("--iso", args->isoLines,
-                  "draw N-1 iso-lines of f1 and f2 (quadrilateral), f and g (annulus) or log|z| and arg z (circle "
-                  "domain); 0: none")
+                  "draw N-1 iso-lines of f1 and f2 (quadrilateral), f and g (annulus), log|z| and arg z (circle "
+                  "domain) or Re z and Im z (torus); 0: none")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--up", args->up, "world direction shown up: x, y, z, -x, -y, -z or a vector a,b,c (default y)");
   cmd->callback([args] { run(*args); });

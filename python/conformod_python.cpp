@@ -4,6 +4,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/complex.h>
 #include <pybind11/stl.h>
 
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
@@ -34,6 +36,7 @@ struct ModuleResult {
   py::dict topology;
   py::list loops;
   py::list circles;
+  py::object torus = py::none();
   py::dict energies;
   py::dict solver;
   std::vector<std::string> warnings;
@@ -150,15 +153,43 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
     }
     out.solver["newton_steps"] = r.circleDomain->flow.newtonSteps;
     out.solver["final_curvature_error"] = r.circleDomain->flow.finalCurvatureError;
+  } else if (r.torus) {
+    const TorusResult& t = *r.torus;
+    auto ids = [&mesh](const std::vector<int>& loop) {
+      std::vector<int> out;
+      for (int v : loop) out.push_back(mesh.inputVertex[v]);
+      return out;
+    };
+    py::dict d;
+    d["tau"] = t.tau;
+    d["box"] = py::make_tuple(py::make_tuple(t.re.lo, t.re.hi), py::make_tuple(t.im.lo, t.im.hi));
+    d["tau_oriented"] = t.tauOriented;
+    d["tau_unreduced"] = t.tauUnreduced;
+    d["reduction"] = t.reduction;
+    d["homology_basis"] = py::make_tuple(ids(t.loopA), ids(t.loopB));
+    out.torus = d;
+    out.energies["0,1"] = t.energies[0];
+    out.energies["1,0"] = t.energies[1];
+    out.energies["1,1"] = t.energies[2];
+    out.energies["1,-1"] = t.energies[3];
+    out.solver = solverDict(t.solver);
   }
   const PlanarMap& map = r.map();
   out.mapVertices = map.V;
   out.mapFaces = map.F;
   out.mapUv = map.uv;
-  // The map's first rows are the cleaned mesh's vertices (refinement only appends).
+  // The map's first rows are the cleaned mesh's vertices (refinement only appends); a torus map is cut open,
+  // and each input vertex gets the first of its copies.
   out.uv = Eigen::MatrixX2d::Constant(mesh.nInputVertices, 2, std::numeric_limits<double>::quiet_NaN());
+  std::vector<int> row(map.uv.rows());
+  for (Eigen::Index i = 0; i < map.uv.rows(); ++i) row[i] = static_cast<int>(i);
+  if (r.torus) {
+    row.assign(mesh.V.rows(), -1);
+    for (std::size_t i = r.torus->cutVertex.size(); i-- > 0;)
+      if (r.torus->cutVertex[i] < mesh.V.rows()) row[r.torus->cutVertex[i]] = static_cast<int>(i);
+  }
   for (int i = 0; i < mesh.nInputVertices; ++i)
-    if (const int v = mesh.internalVertex[i]; v >= 0) out.uv.row(i) = map.uv.row(v);
+    if (const int v = mesh.internalVertex[i]; v >= 0 && row[v] >= 0) out.uv.row(i) = map.uv.row(row[v]);
   return out;
 }
 
@@ -226,14 +257,17 @@ PYBIND11_MODULE(conformod, m) {
   py::register_exception<UsageError>(m, "UsageError", error.ptr());
 
   py::class_<ModuleResult>(m, "ModuleResult", "The conformal invariants of one surface.")
-      .def_readonly("kind", &ModuleResult::kind, "'quadrilateral', 'annulus' or 'circle_domain'")
-      .def_readonly("module", &ModuleResult::module, "quadrilateral h, annulus r, circle domain r1")
+      .def_readonly("kind", &ModuleResult::kind, "'quadrilateral', 'annulus', 'circle_domain' or 'torus'")
+      .def_readonly("module", &ModuleResult::module, "quadrilateral h, annulus r, circle domain r1, torus Im tau")
       .def_readonly("bounds", &ModuleResult::bounds, "(lo, hi), rigorous for the piecewise-linear surface; None for circle domains")
-      .def_readonly("invariants", &ModuleResult::invariants, "[h], [r], or [r1, c2, r2, c3x, c3y, r3, ...]")
+      .def_readonly("invariants", &ModuleResult::invariants, "[h], [r], [r1, c2, r2, c3x, c3y, r3, ...] or [Re tau, Im tau]")
       .def_readonly("corners", &ModuleResult::corners, "quadrilateral corners p1..p4 (input ids), else None")
       .def_readonly("topology", &ModuleResult::topology)
       .def_readonly("loops", &ModuleResult::loops, "boundary loops by decreasing 3D length")
       .def_readonly("circles", &ModuleResult::circles, "circle domains: one dict per loop")
+      .def_readonly("torus", &ModuleResult::torus,
+                    "tori: dict with tau (complex, 0 <= Re <= 1/2, |tau| >= 1), box ((re lo, hi), (im lo, hi)), "
+                    "tau_oriented, tau_unreduced, reduction, homology_basis (two input-id loops); else None")
       .def_readonly("energies", &ModuleResult::energies, "Dirichlet energies of the harmonic functions")
       .def_readonly("solver", &ModuleResult::solver)
       .def_readonly("warnings", &ModuleResult::warnings)
@@ -322,4 +356,8 @@ PYBIND11_MODULE(conformod, m) {
         "Circular cylinder (radius, height, vertices per ring); exact r = exp(-height / radius) for the smooth one.");
   m.def("cone_frustum", &coneFrustumMesh, py::arg("r1"), py::arg("r2"), py::arg("slant"), py::arg("n_around"),
         "Cone frustum with radii r1 < r2 and slant length; exact r = (r1/r2)^(slant/(r2-r1)).");
+  m.def("torus_of_revolution", &torusOfRevolutionMesh, py::arg("R"), py::arg("r"), py::arg("n_around"),
+        py::arg("n_tube"), py::arg("twist") = 0,
+        "Torus of revolution (ring radius R, tube radius r < R); exact tau = i max(s, 1/s), s = sqrt(R^2 - r^2) / r "
+        "(exact_module = Im tau).");
 }

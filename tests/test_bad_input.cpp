@@ -155,10 +155,9 @@ const std::vector<FileCase> kFileCases = {
     {"NonManifoldVertexBowtie", "bowtie.obj", 3, 3, {"vertex 0", "non-manifold"}},
     {"NonManifoldVertexPinchedClosed", "pinched_tetrahedra.obj", 3, 3, {"vertex 0", "non-manifold"}},
     {"MoebiusStrip", "moebius.obj", 3, 3, {"not orientable"}},
-    {"ClosedTetrahedron", "tetrahedron.obj", 0, 4, {"closed surface"}},
-    {"ClosedTetrahedronOff", "tetrahedron.off", 0, 4, {"closed surface"}},
-    {"ClosedTorus", "torus.obj", 0, 4, {"closed surface"}},
-    {"TorusWithHole", "torus_with_hole.obj", 0, 4, {"genus 1"}},
+    {"ClosedTetrahedron", "tetrahedron.obj", 0, 4, {"closed genus-0 surface has no conformal modulus", "sphere"}},
+    {"ClosedTetrahedronOff", "tetrahedron.off", 0, 4, {"closed genus-0 surface has no conformal modulus", "sphere"}},
+    {"TorusWithHole", "torus_with_hole.obj", 0, 4, {"genus 1", "1 boundary loop", "must be closed"}},
     {"TwoComponents", "two_components.obj", 0, 4, {"2 connected components"}},
 };
 

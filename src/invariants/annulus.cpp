@@ -11,6 +11,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/invariants/cut_forms.h"
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/solve/harmonic.h"
@@ -69,34 +70,6 @@ std::vector<int> shortestCut(const SurfaceMesh& conn, const Eigen::VectorXd& len
   return path;
 }
 
-/// Corner shifts s(h) for interior halfedges h (value at the tail corner of h, i.e. at vertex tail(h) in face(h)):
-/// 1 on the faces to the left of the cut, so g + s is continuous on the cut-open surface.
-std::vector<char> cutShifts(const SurfaceMesh& conn, const std::vector<int>& cut) {
-  std::vector<char> shift(conn.nInteriorHalfedges(), 0);
-  const int k = static_cast<int>(cut.size()) - 1;
-  auto halfedgeTo = [&](int v, int w) {
-    for (int h : conn.outgoingHalfedges(v))
-      if (conn.tipVertex(h) == w) return h;
-    throw NumericalError("annulus: cut path is not an edge path");
-  };
-  for (int i = 0; i <= k; ++i) {
-    const int v = cut[i];
-    std::vector<int> out = conn.outgoingHalfedges(v);
-    const int forward = i < k ? halfedgeTo(v, cut[i + 1]) : -1;
-    if (i > 0 && i < k)  // interior vertex: start the full turn at the forward edge
-      std::rotate(out.begin(), std::find(out.begin(), out.end(), forward), out.end());
-    const int backward = i > 0 ? halfedgeTo(v, cut[i - 1]) : -1;
-    // Faces counter-clockwise from the forward edge up to (not including) the backward edge lie on the left.
-    bool inside = (i == k);  // at the inner end the left faces run from the fan's start up to `backward`
-    for (int h : out) {
-      if (h == forward) inside = true;
-      if (h == backward) inside = false;
-      if (inside && !conn.isBoundaryHalfedge(h)) shift[h] = 1;
-    }
-  }
-  return shift;
-}
-
 struct AnnulusSolve {
   Eigen::VectorXd f, g;
   double ef = 0, eg = 0;
@@ -122,26 +95,16 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, in
     a.ef = dirichletEnergy(solver.laplacian(), a.f);
   }
   a.cut = shortestCut(conn, l, a.outer, a.inner, cutStart);
-  a.shift = cutShifts(conn, a.cut);
-  // Energy Σ_faces Σ_h w_h (g_j − g_i + ω_h)² with ω_h = s(next h) − s(h): assemble c = Σ w ω (e_j − e_i).
-  Eigen::VectorXd halfW(conn.nInteriorHalfedges());
-  const Eigen::VectorXd area = faceAreas(conn, l);
-  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double x = l[conn.edge(h)], y = l[conn.edge(conn.next(h))], z = l[conn.edge(conn.prev(h))];
-    halfW[h] = area[h / 3] > 0 ? (y * y + z * z - x * x) / (8 * area[h / 3]) : 0.0;
-  }
-  auto omega = [&](int h) { return double(a.shift[conn.next(h)]) - double(a.shift[h]); };
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(nV);
-  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double wo = halfW[h] * omega(h);
-    c[conn.tipVertex(h)] += wo;
-    c[conn.tailVertex(h)] -= wo;
-  }
+  a.shift = cutShifts(conn, a.cut, /*closed=*/false);
+  // Energy Σ_faces Σ_h w_h (g_j − g_i + ω_h)² with ω the jump form of the cut (cut_forms.h).
+  const Eigen::VectorXd halfW = halfedgeCotanWeights(conn, l);
+  const Eigen::VectorXd omega = jumpForm(conn, a.shift);
+  const Eigen::VectorXd c = closedFormRhs(conn, halfW, omega);
   std::vector<char> pin(nV, 0);
   pin[conn.boundaryLoops()[a.outer][0]] = 1;  // g is defined up to a constant
   a.g = solver.solve(pin, Eigen::VectorXd::Zero(nV), c);
   for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double d = a.g[conn.tipVertex(h)] - a.g[conn.tailVertex(h)] + omega(h);
+    const double d = a.g[conn.tipVertex(h)] - a.g[conn.tailVertex(h)] + omega[h];
     a.eg += halfW[h] * d * d;
   }
   if (!(a.ef > 0 && a.eg > 0) || !std::isfinite(a.ef) || !std::isfinite(a.eg))

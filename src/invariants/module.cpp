@@ -12,6 +12,7 @@ std::string toString(ModuleKind kind) {
     case ModuleKind::Quadrilateral: return "quadrilateral";
     case ModuleKind::Annulus: return "annulus";
     case ModuleKind::CircleDomain: return "circle_domain";
+    case ModuleKind::Torus: return "torus";
   }
   return "unknown";
 }
@@ -32,6 +33,7 @@ void setLinearResult(ModuleReport& report, double module, const Interval& bounds
 const PlanarMap& ModuleReport::map() const {
   if (quadrilateral) return quadrilateral->map;
   if (annulus) return annulus->map;
+  if (torus) return torus->map;
   return circleDomain->map;
 }
 
@@ -40,12 +42,23 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
   ModuleReport report;
   report.topology = analyzeTopology(mesh, conn);
   const TopologyInfo& topo = report.topology;
-  if (topo.topologyClass == TopologyClass::Closed)
-    throw TopologyError("mesh is a closed surface; conformal modules need a surface with boundary");
   if (topo.components != 1)
     throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
-  if (topo.genus != 0)
-    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + "; conformal modules need a genus-0 surface");
+  const std::string supported =
+      "conformod computes the modulus of genus-0 surfaces with boundary (quadrilateral, annulus, circle domain) and "
+      "of closed genus-1 surfaces (torus)";
+  if (topo.topologyClass == TopologyClass::Closed) {
+    if (topo.genus == 0)
+      throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
+    if (topo.genus >= 2)
+      throw TopologyError("mesh is a closed surface of genus " + std::to_string(topo.genus) +
+                          ", which is not supported; " + supported);
+  } else if (topo.genus != 0) {
+    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + " and " + std::to_string(topo.loops.size()) +
+                        " boundary loop" + (topo.loops.size() == 1 ? "" : "s") +
+                        ", which is not supported (a genus-1 surface must be closed for its torus modulus); " +
+                        supported);
+  }
 
   if (topo.topologyClass != TopologyClass::MultiplyConnected &&
       (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
@@ -101,7 +114,20 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       report.circleDomain = std::move(c);
       break;
     }
-    case TopologyClass::Closed:
+    case TopologyClass::Closed: {
+      if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh is a closed torus");
+      if (request.cutStartVertex >= 0)
+        throw InvalidRequestError("--cut-vertex applies to annuli only; this mesh is a closed torus");
+      report.kind = ModuleKind::Torus;
+      TorusOptions opt;
+      opt.refineTolerance = request.refineTolerance;
+      opt.maxVertices = request.maxVertices;
+      auto t = computeTorusModule(mesh, conn, opt);
+      setLinearResult(report, t.tau.imag(), t.im, t.refinementLimited);
+      report.invariants = {t.tau.real(), t.tau.imag()};
+      report.torus = std::move(t);
+      break;
+    }
     case TopologyClass::Unsupported:
       throw TopologyError("unsupported topology");
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <limits>
 
@@ -245,6 +246,62 @@ SurfaceScene circleDomainSurfaceScene(const CircleDomainResult& result, int isoL
                                   (holes == 1 ? " hole" : " holes") +
                                   (scene.isoFunctions.empty() ? "" : "   iso-lines: log|z| red, arg z black"),
                               sizeLine(map, 0));
+  return scene;
+}
+
+namespace {
+
+std::string torusCaption(const TorusResult& result) {
+  return "torus  tau = " + formatNumber(result.tau.real()) + " + " + formatNumber(result.tau.imag()) +
+         "i   box Re [" + formatNumber(result.re.lo) + ", " + formatNumber(result.re.hi) + "] x Im [" +
+         formatNumber(result.im.lo) + ", " + formatNumber(result.im.hi) + "]";
+}
+
+}  // namespace
+
+PlanarScene torusPlanarScene(const TorusResult& result, const std::string& title) {
+  const PlanarMap& map = result.map;
+  requireMap(map, "torus picture");
+  // Every face translated by the lattice vector that brings its centroid into the cell {s + tτ : 0 <= s, t < 1}:
+  // the image of the whole torus tiles that fundamental parallelogram.
+  const std::complex<double> tau = result.tauOriented;
+  PlanarScene scene;
+  scene.uv.resize(3 * map.F.rows() + 4, 2);
+  scene.F.resize(map.F.rows(), 3);
+  for (Eigen::Index f = 0; f < map.F.rows(); ++f) {
+    std::complex<double> z[3], centroid = 0;
+    for (int k = 0; k < 3; ++k) {
+      z[k] = {map.uv(map.F(f, k), 0), map.uv(map.F(f, k), 1)};
+      centroid += z[k] / 3.0;
+    }
+    const double tt = centroid.imag() / tau.imag();  // centroid = ss + tt·τ
+    const double t = std::floor(tt), s = std::floor(centroid.real() - tt * tau.real());
+    for (int k = 0; k < 3; ++k) {
+      const std::complex<double> w = z[k] - s - t * tau;
+      scene.uv.row(3 * f + k) << w.real(), w.imag();
+      scene.F(f, k) = static_cast<int>(3 * f + k);
+    }
+  }
+  const Eigen::Index c = 3 * map.F.rows();
+  const std::complex<double> corner[4] = {0.0, 1.0, 1.0 + tau, tau};
+  for (int k = 0; k < 4; ++k) scene.uv.row(c + k) << corner[k].real(), corner[k].imag();
+  scene.curves = {{static_cast<int>(c), static_cast<int>(c + 1), static_cast<int>(c + 2), static_cast<int>(c + 3)}};
+  scene.curveRoles = {"side"};
+  scene.curveClosed = {true};
+  scene.caption = joinCaption(title, torusCaption(result) + "   lattice (1, " + formatNumber(tau.real()) + " + " +
+                                         formatNumber(tau.imag()) + "i)",
+                              sizeLine(map, result.refinementRounds));
+  return scene;
+}
+
+SurfaceScene torusSurfaceScene(const TorusResult& result, int isoLines, const std::string& title) {
+  const PlanarMap& map = result.map;
+  SurfaceScene scene = surfaceSceneOf(map, "torus surface picture", isoLines);
+  scene.checker = SurfaceScene::Checker::Cartesian;
+  scene.checkerSize = 1.0 / 8;  // the lattice vector 1 spans 8 squares
+  if (isoLines > 0) scene.isoFunctions = {map.uv.col(0), map.uv.col(1)};
+  scene.caption = joinCaption(title, torusCaption(result) + (isoLines > 0 ? "   iso-lines: Re z red, Im z black" : ""),
+                              sizeLine(map, result.refinementRounds));
   return scene;
 }
 

@@ -41,6 +41,7 @@ std::size_t ShapeDescriptor::expectedSize(ModuleKind kind, int loopCount) {
     case ModuleKind::Quadrilateral:
     case ModuleKind::Annulus: return 1;
     case ModuleKind::CircleDomain: return loopCount >= 3 ? static_cast<std::size_t>(3 * loopCount - 6) : 1;
+    case ModuleKind::Torus: return 2;
   }
   return 0;
 }
@@ -48,6 +49,7 @@ std::size_t ShapeDescriptor::expectedSize(ModuleKind kind, int loopCount) {
 std::string ShapeDescriptor::classKey() const { return toString(kind) + "/" + std::to_string(loopCount); }
 
 bool ShapeDescriptor::isRadiusEntry(std::size_t i) const {
+  if (kind == ModuleKind::Torus) return false;  // τ is compared in the hyperbolic metric (shape_distance.h)
   if (kind != ModuleKind::CircleDomain || i == 0) return true;
   // r1, c2, r2, then (cx, cy, r) triples.
   if (i == 1) return false;
@@ -86,6 +88,19 @@ ShapeDescriptor describe(const ModuleReport& report) {
         d.quality = kInf;
       }
       break;
+    case ModuleKind::Torus:
+      // The enclosure box as half-widths about τ (a box that contains the reported one).
+      if (report.torus) {
+        const TorusResult& t = *report.torus;
+        d.invariants = {t.tau.real(), t.tau.imag()};
+        d.uncertainty = {std::max(t.re.hi - t.tau.real(), t.tau.real() - t.re.lo),
+                         std::max(t.im.hi - t.tau.imag(), t.tau.imag() - t.im.lo)};
+        d.quality = std::max(t.re.width(), t.im.width()) / t.tau.imag();
+      } else {
+        d.uncertainty.assign(d.invariants.size(), kInf);
+        d.quality = kInf;
+      }
+      break;
   }
   validateDescriptor(d);
   return d;
@@ -108,6 +123,8 @@ void validateDescriptor(const ShapeDescriptor& d) {
     throw InvalidRequestError(what + "an annulus has exactly two boundary loops");
   if (d.kind == ModuleKind::CircleDomain && d.loopCount < 3)
     throw InvalidRequestError(what + "a circle domain has at least three boundary loops");
+  if (d.kind == ModuleKind::Torus && d.loopCount != 0)
+    throw InvalidRequestError(what + "a torus has no boundary loops");
   const std::size_t n = ShapeDescriptor::expectedSize(d.kind, d.loopCount);
   if (d.invariants.size() != n)
     throw InvalidRequestError(what + "expected " + std::to_string(n) + " invariants, got " +
@@ -121,8 +138,11 @@ void validateDescriptor(const ShapeDescriptor& d) {
       throw InvalidRequestError(what + "radius/module entry " + std::to_string(i) + " is not positive");
     if (!(d.uncertainty[i] >= 0)) throw InvalidRequestError(what + "negative or NaN uncertainty");
   }
+  if (d.kind == ModuleKind::Torus && !(d.invariants[1] > 0))
+    throw InvalidRequestError(what + "Im tau is not positive");
   if (d.bounds) {
-    if (d.kind == ModuleKind::CircleDomain) throw InvalidRequestError(what + "circle domains have no 1-D bracket");
+    if (d.kind == ModuleKind::CircleDomain || d.kind == ModuleKind::Torus)
+      throw InvalidRequestError(what + "circle domains and tori have no 1-D bracket");
     if (!(d.bounds->lo > 0) || !(d.bounds->lo <= d.invariants[0]) || !(d.invariants[0] <= d.bounds->hi))
       throw InvalidRequestError(what + "bracket does not contain the module");
   }
@@ -164,7 +184,8 @@ ModuleKind moduleKindFromString(const std::string& name) {
   if (name == "quadrilateral") return ModuleKind::Quadrilateral;
   if (name == "annulus") return ModuleKind::Annulus;
   if (name == "circle_domain") return ModuleKind::CircleDomain;
-  throw InvalidInputError("unknown shape class '" + name + "' (expected quadrilateral, annulus or circle_domain)");
+  if (name == "torus") return ModuleKind::Torus;
+  throw InvalidInputError("unknown shape class '" + name + "' (expected quadrilateral, annulus, circle_domain or torus)");
 }
 
 }  // namespace conformod

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "conformod/errors.h"
+#include "conformod/invariants/torus.h"
 
 namespace conformod {
 namespace {
@@ -18,6 +19,7 @@ std::string describeClass(const ShapeDescriptor& d) {
     case ModuleKind::Quadrilateral: return "a quadrilateral (" + loops + ")";
     case ModuleKind::Annulus: return "an annulus (" + loops + ")";
     case ModuleKind::CircleDomain: return "a circle domain (" + loops + ")";
+    case ModuleKind::Torus: return "a torus (closed, genus 1)";
   }
   return "an unknown shape";
 }
@@ -45,6 +47,20 @@ Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, d
     }
   }
   return {coordinate(d, i, lo, logScale), coordinate(d, i, hi, logScale)};
+}
+
+std::complex<double> tauOf(const ShapeDescriptor& d) { return {d.invariants[0], d.invariants[1]}; }
+
+/// Hyperbolic radius of a torus descriptor's box about its τ: the farthest corner (the distance from a point is
+/// quasi-convex, so its maximum over a rectangle is at a corner). Infinite if the box leaves the half plane.
+double torusBoxRadius(const ShapeDescriptor& d) {
+  const double x = d.invariants[0], y = d.invariants[1], ux = d.uncertainty[0], uy = d.uncertainty[1];
+  if (!(y - uy > 0) || !std::isfinite(ux) || !std::isfinite(uy)) return kInf;
+  (void)x;
+  double rho = 0;
+  for (double cy : {y - uy, y + uy})  // corners (x ± ux, cy): the same distance for both signs
+    rho = std::max(rho, std::acosh(1 + (ux * ux + (cy - y) * (cy - y)) / (2 * y * cy)));
+  return rho;
 }
 
 }  // namespace
@@ -83,6 +99,8 @@ void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b) {
 }
 
 double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric) {
+  if (a.kind == ModuleKind::Torus)
+    return metric == DistanceMetric::Log ? moduliDistance(tauOf(a), tauOf(b)) : std::abs(tauOf(a) - tauOf(b));
   const bool logScale = metric == DistanceMetric::Log;
   double sum = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
@@ -102,6 +120,34 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   ShapeComparison c;
   c.distance = shapeDistanceUnchecked(a, b, options.metric);
   c.rigorous = a.bounds.has_value() && b.bounds.has_value();
+  if (a.kind == ModuleKind::Torus) {
+    // Verdict in the hyperbolic metric whatever the reported metric (see the header).
+    const double d = moduliDistance(tauOf(a), tauOf(b)), rho = torusBoxRadius(a) + torusBoxRadius(b);
+    c.rigorous = true;
+    if (options.metric == DistanceMetric::Log) {
+      c.distanceBounds = {std::max(0.0, d - rho), d + rho};
+    } else {  // Euclidean: the boxes' half-diagonals
+      const double r = std::hypot(a.uncertainty[0], a.uncertainty[1]) + std::hypot(b.uncertainty[0], b.uncertainty[1]);
+      c.distanceBounds = {std::max(0.0, c.distance - r), c.distance + r};
+    }
+    std::ostringstream why;
+    why.precision(4);
+    if (d > rho) {
+      c.equivalent = Equivalence::No;
+      why << "the enclosures of tau are disjoint in the moduli space (hyperbolic gap " << d - rho
+          << "): the piecewise-linear surfaces are not conformally equivalent";
+    } else if (d + rho <= options.tolerance) {
+      c.equivalent = Equivalence::Yes;
+      why << "the enclosures of tau overlap and lie within hyperbolic distance " << d + rho << " (tolerance "
+          << options.tolerance << ")";
+    } else {
+      c.equivalent = Equivalence::Undecided;
+      why << "the enclosures of tau overlap but only bound the hyperbolic distance by " << d + rho << " (tolerance "
+          << options.tolerance << "); refine (--refine-to) or raise --tolerance";
+    }
+    c.reason = why.str();
+    return c;
+  }
 
   // Distance range over the product of the entry intervals: it separates per entry.
   const bool metricLog = options.metric == DistanceMetric::Log;

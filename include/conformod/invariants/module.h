@@ -1,7 +1,7 @@
 #pragma once
 /// \file module.h
 /// One entry point for "the conformal module of this mesh": picks the method from the topology
-/// (disk → quadrilateral, two loops → annulus, three or more → circle domain) and reports the result
+/// (disk → quadrilateral, two loops → annulus, three or more → circle domain, closed genus 1 → torus) and reports the result
 /// with stable input vertex ids. Shared by the CLI, the shape index and the Python module.
 
 #include <array>
@@ -12,6 +12,7 @@
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/quadrilateral.h"
+#include "conformod/invariants/torus.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
@@ -32,23 +33,26 @@ struct ModuleRequest {
   double curvatureTolerance = 1e-10;  ///< circle domains: Newton stops at max |K − K*| below this
 };
 
-enum class ModuleKind { Quadrilateral, Annulus, CircleDomain };
-/// "quadrilateral", "annulus", "circle_domain".
+enum class ModuleKind { Quadrilateral, Annulus, CircleDomain, Torus };
+/// "quadrilateral", "annulus", "circle_domain", "torus".
 std::string toString(ModuleKind kind);
 
 struct ModuleReport {
   ModuleKind kind = ModuleKind::Quadrilateral;
   TopologyInfo topology;
-  double module = 0;            ///< quadrilateral h, annulus r, circle domain r1
+  double module = 0;            ///< quadrilateral h, annulus r, circle domain r1, torus Im τ
   /// Rigorous bracket of module for the piecewise-linear surface (quadrilateral, annulus); for circle domains
   /// there is none (hasBounds false, bounds NaN): their quality figures are the circles' roundness.
+  /// Torus: the Im τ side of the enclosure box (torus->re, torus->im hold the whole box).
   Interval bounds;
   bool hasBounds = true;
-  std::vector<double> invariants;  ///< quadrilateral [h], annulus [r], circle domain r1, c2, r2, c3x, c3y, r3, ...
+  std::vector<double> invariants;  ///< quadrilateral [h], annulus [r], circle domain r1, c2, r2, c3x, c3y, r3, ...;
+                                   ///< torus [Re τ, Im τ] (mirror images identified, torus.h)
   std::array<long long, 4> corners{};  ///< quadrilateral corners as input ids
   std::optional<QuadrilateralResult> quadrilateral;
   std::optional<AnnulusResult> annulus;
   std::optional<CircleDomainResult> circleDomain;
+  std::optional<TorusResult> torus;
   std::vector<std::string> warnings;
   double solveSeconds = 0;
 
@@ -56,7 +60,8 @@ struct ModuleReport {
   const PlanarMap& map() const;
 };
 
-/// \throw TopologyError for closed, higher-genus or multi-component meshes and other unsupported topologies;
+/// \throw TopologyError for closed surfaces other than tori, genus >= 1 with boundary, multi-component meshes and
+/// other unsupported topologies;
 /// InvalidRequestError for bad corners; NumericalError if a solve fails.
 ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request = {});
 

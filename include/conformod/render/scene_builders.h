@@ -8,6 +8,7 @@
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/planar_map.h"
 #include "conformod/invariants/quadrilateral.h"
+#include "conformod/invariants/torus.h"
 #include "conformod/render/scene.h"
 
 namespace conformod {
@@ -54,5 +55,16 @@ std::string formatNumber(double x, int significantDigits = 6);
 /// The surface of a circle domain textured with the polar checkerboard of its map (conformal squares around the
 /// concentric circle's centre, the origin), with iso-lines of log|z| and of arg z when isoLines > 0.
 SurfaceScene circleDomainSurfaceScene(const CircleDomainResult& result, int isoLines = 0, const std::string& title = "");
+
+/// Torus image: the fundamental parallelogram 0, 1, 1 + τ, τ of the lattice Z + τZ (τ = tauOriented, role "side")
+/// tiled by the image of every face, each translated by the lattice vector that brings its centroid into the
+/// parallelogram (faces are unwelded), and a caption with τ, its box and the lattice.
+/// \throw InvalidInputError if the map is empty.
+PlanarScene torusPlanarScene(const TorusResult& result, const std::string& title = "");
+
+/// The surface of a torus textured with the Cartesian checkerboard of its flat coordinates (8 squares per lattice
+/// unit; seamless across the cut along b only when Im τ·8 is an integer), with iso-lines of Re z and Im z when
+/// isoLines > 0. Requires an embedded result (map.V the cut-open surface).
+SurfaceScene torusSurfaceScene(const TorusResult& result, int isoLines = 0, const std::string& title = "");
 
 }  // namespace conformod

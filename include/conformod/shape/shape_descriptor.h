@@ -8,7 +8,8 @@
 /// Invariant vector (MATH.md):
 ///  - quadrilateral: [h], h the rectangle height for width 1 (corners p1..p4 as input ids);
 ///  - annulus: [r], the round-annulus inner radius (outer loop = longer loop in 3D);
-///  - circle domain (n >= 3 loops): [r1, c2, r2, c3x, c3y, r3, ...] in the canonical normalization (mobius.h).
+///  - circle domain (n >= 3 loops): [r1, c2, r2, c3x, c3y, r3, ...] in the canonical normalization (mobius.h);
+///  - torus (closed genus 1, class "torus/0"): [Re τ, Im τ], reduced with mirror images identified (torus.h).
 ///
 /// Precision:
 ///  - quadrilateral / annulus: `bounds` is the rigorous bracket of the module for the piecewise-linear surface
@@ -17,6 +18,8 @@
 ///    roundness (max radial deviation of a loop's vertices from its fitted circle, outer radius = 1): the image
 ///    is a circle domain only up to that deviation, so its invariants are not defined more finely. `quality` is
 ///    that roundness; for 1-D kinds it is the bracket's relative width (hi − lo)/m.
+///  - torus: uncertainty = half-widths of a box about τ containing the rigorous enclosure box (bounds empty);
+///    quality = max(box widths) / Im τ.
 
 #include <array>
 #include <optional>

@@ -12,6 +12,9 @@
 ///    reciprocity (h ↦ 1/h), scale-free, and for annuli 2π times the difference of the ring moduli
 ///    −log(r)/(2π). Both metrics satisfy the triangle inequality (each is a Euclidean norm of a fixed
 ///    coordinate transform of the invariant vector).
+///  - Tori: Log is the hyperbolic (Poincaré) distance between the reduced τ's, minimised over their SL(2, Z) and
+///    mirror images (moduliDistance, torus.h): the distance on the moduli space, which for τ = iy₁, iy₂ is
+///    |log y₁ − log y₂| like the 1-D kinds. L2 is |τ₁ − τ₂| of the reduced values.
 ///
 /// Equivalence (compareShapes) uses intervals, not just the distance: each entry of each descriptor is an
 /// interval, on the log scale for radius entries:
@@ -26,6 +29,9 @@
 ///  - Yes: every entry's intervals overlap and their hull is at most `tolerance` wide: every pair of values
 ///    consistent with both computations is within the tolerance (relative, for radii).
 ///  - Undecided: the intervals overlap but are too wide to tell (refine with --refine-to, or raise the tolerance).
+///  - Tori (rigorous): each enclosure box lies within hyperbolic distance ρ of its τ (the farthest box corner), so
+///    the moduli-space distance of the true values is within d ± (ρ₁ + ρ₂) by the triangle inequality: "no" when
+///    d > ρ₁ + ρ₂, "yes" when d + ρ₁ + ρ₂ <= tolerance.
 
 #include <optional>
 #include <string>

@@ -25,6 +25,10 @@ class HarmonicSolver {
   /// \throw NumericalError if the reduced matrix is not positive definite.
   Eigen::VectorXd solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
                         const Eigen::VectorXd& c = Eigen::VectorXd());
+  /// The same problem for k right-hand sides at once, with one factorization: column j of the #V by k result
+  /// uses column j of `values` and of `c` (#V by k each; `c` may be empty).
+  Eigen::MatrixXd solve(const std::vector<char>& isFixed, const Eigen::MatrixXd& values,
+                        const Eigen::MatrixXd& c);
 
   const Eigen::SparseMatrix<double>& laplacian() const { return L_; }
   const FactorizationStats& stats() const { return cholesky_.stats(); }

@@ -1,0 +1,493 @@
+#include "conformod/invariants/torus.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <queue>
+
+#include <Eigen/LU>
+
+#include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/invariants/cut_forms.h"
+#include "conformod/mesh/generators.h"
+#include "conformod/mesh/topology.h"
+#include "conformod/solve/harmonic.h"
+
+namespace conformod {
+namespace {
+
+using Complex = std::complex<double>;
+/// Relative widening of the energies covering floating-point rounding in their sums (of |w_e| ω_e²).
+constexpr double kRoundingMargin = 1e-11;
+/// Slack of the feasibility test of the enclosure's candidate corners (it can only enlarge the box).
+constexpr double kFeasibilitySlack = 1e-9;
+
+void requireClosedGenusOne(const SurfaceMesh& conn) {
+  const int b = static_cast<int>(conn.boundaryLoops().size());
+  if (conn.nComponents() != 1)
+    throw TopologyError("the torus modulus needs one connected surface; this mesh has " +
+                        std::to_string(conn.nComponents()) + " components");
+  const int genus = (2 - b - conn.eulerCharacteristic()) / 2;
+  if (b != 0)
+    throw TopologyError("the torus modulus needs a closed surface; this mesh has genus " + std::to_string(genus) +
+                        " and " + std::to_string(b) + " boundary loop" + (b == 1 ? "" : "s"));
+  if (genus != 1)
+    throw TopologyError("the torus modulus needs a closed genus-1 surface; this mesh has genus " + std::to_string(genus));
+}
+
+/// Homology basis of a closed genus-1 surface by tree–cotree (Eppstein 2003): a shortest-path tree T of the
+/// vertices, a spanning tree of the faces across the edges not in T; each of the two remaining edges closes a
+/// cycle in T (trimmed at the lowest common ancestor, so it is simple).
+std::array<std::vector<int>, 2> homologyBasis(const SurfaceMesh& conn, const Eigen::VectorXd& l) {
+  const int nV = conn.nVertices();
+  std::vector<double> dist(nV, std::numeric_limits<double>::infinity());
+  std::vector<int> parent(nV, -1), parentEdge(nV, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  dist[0] = 0;
+  queue.emplace(0.0, 0);
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    for (int h : conn.outgoingHalfedges(v)) {
+      const int w = conn.tipVertex(h);
+      const double nd = d + l[conn.edge(h)];
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        parent[w] = v;
+        parentEdge[w] = conn.edge(h);
+        queue.emplace(nd, w);
+      }
+    }
+  }
+  std::vector<char> used(conn.nEdges(), 0);  // in T or crossed by the cotree
+  for (int v = 0; v < nV; ++v)
+    if (parentEdge[v] >= 0) used[parentEdge[v]] = 1;
+  std::vector<char> seen(conn.nFaces(), 0);
+  std::vector<int> stack{0};
+  seen[0] = 1;
+  while (!stack.empty()) {
+    const int f = stack.back();
+    stack.pop_back();
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * f + k, e = conn.edge(h), g = conn.face(conn.twin(h));
+      if (used[e] || seen[g]) continue;
+      used[e] = 1;
+      seen[g] = 1;
+      stack.push_back(g);
+    }
+  }
+  std::array<std::vector<int>, 2> loops;
+  int found = 0;
+  auto chainToRoot = [&](int v) {
+    std::vector<int> c;
+    for (; v >= 0; v = parent[v]) c.push_back(v);
+    std::reverse(c.begin(), c.end());
+    return c;
+  };
+  for (int e = 0; e < conn.nEdges(); ++e) {
+    if (used[e]) continue;
+    if (found == 2) throw NumericalError("tree-cotree found more than two homology generators on a genus-1 surface");
+    const int h = conn.edgeHalfedge(e);
+    const std::vector<int> ru = chainToRoot(conn.tailVertex(h)), rv = chainToRoot(conn.tipVertex(h));
+    std::size_t k = 0;
+    while (k < ru.size() && k < rv.size() && ru[k] == rv[k]) ++k;
+    std::vector<int>& loop = loops[found++];
+    loop.assign(ru.begin() + static_cast<long>(k) - 1, ru.end());
+    loop.insert(loop.end(), rv.rbegin(), rv.rend() - static_cast<long>(k));
+  }
+  if (found != 2) throw NumericalError("tree-cotree found fewer than two homology generators on a genus-1 surface");
+  return loops;
+}
+
+/// The same cycle on the midpoint-subdivided mesh (`fine`): every edge (u, w) becomes u, midpoint, w.
+std::vector<int> subdivideLoop(const SurfaceMesh& fine, int nCoarse, const std::vector<int>& loop) {
+  std::vector<int> out;
+  const std::size_t n = loop.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const int u = loop[i], w = loop[(i + 1) % n];
+    out.push_back(u);
+    int mid = -1;
+    for (int h : fine.outgoingHalfedges(u)) {
+      const int m = fine.tipVertex(h);
+      if (m < nCoarse) continue;
+      for (int g : fine.outgoingHalfedges(m))
+        if (fine.tipVertex(g) == w) mid = m;
+      if (mid >= 0) break;
+    }
+    if (mid < 0) throw NumericalError("torus: homology loop lost under subdivision");
+    out.push_back(mid);
+  }
+  return out;
+}
+
+Complex tauFromForm(double m11, double m12, double m22) {
+  return Complex(-m12, std::sqrt(std::max(0.0, m11 * m22 - m12 * m12))) / m22;
+}
+
+/// Harmonic 1-forms of one mesh: H_k = dg_k + η_k for the jump forms η_a, η_b of the two cuts, and the
+/// coefficients (in H_a, H_b) of the forms F1, F2 with periods (1, 0) and (0, 1) along (a, b).
+struct TorusSolve {
+  std::array<std::vector<int>, 2> loops;
+  std::array<std::vector<char>, 2> shift;
+  Eigen::MatrixXd g;                 // #V by 2
+  Eigen::MatrixXd formEdge;          // #E by 2: H_a, H_b on edgeHalfedge(e)
+  Eigen::VectorXd w;                 // #E cotan weights
+  std::array<Eigen::Vector2d, 2> unit;  // coefficients of F1, F2
+  FactorizationStats stats;
+
+  /// Energy of Σ_k c_k H_k summed per edge, and the same sum with |w_e| (for the rounding margin).
+  std::pair<double, double> energy(const Eigen::Vector2d& c) const {
+    double s = 0, sAbs = 0;
+    for (Eigen::Index e = 0; e < w.size(); ++e) {
+      const double x = c[0] * formEdge(e, 0) + c[1] * formEdge(e, 1);
+      s += w[e] * x * x;
+      sAbs += std::abs(w[e]) * x * x;
+    }
+    return {s, sAbs};
+  }
+  double energyUpper(const Eigen::Vector2d& c) const {
+    const auto [s, sAbs] = energy(c);
+    return s + kRoundingMargin * sAbs;
+  }
+  /// Coefficients of the form with periods (p, q) along (a', b') = reduced basis of matrix (α, β, γ, δ).
+  Eigen::Vector2d reducedForm(const std::array<int, 4>& m, double p, double q) const {
+    const double pa = m[0] * p - m[2] * q, pb = -m[1] * p + m[3] * q;
+    return pa * unit[0] + pb * unit[1];
+  }
+};
+
+TorusSolve solveTorus(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::array<std::vector<int>, 2> loops) {
+  TorusSolve s;
+  s.loops = std::move(loops);
+  const int nV = conn.nVertices();
+  const Eigen::VectorXd halfW = halfedgeCotanWeights(conn, l);
+  std::array<Eigen::VectorXd, 2> eta;
+  Eigen::MatrixXd C(nV, 2);
+  for (int k = 0; k < 2; ++k) {
+    s.shift[k] = cutShifts(conn, s.loops[k], /*closed=*/true);
+    eta[k] = jumpForm(conn, s.shift[k]);
+    C.col(k) = closedFormRhs(conn, halfW, eta[k]);
+  }
+  HarmonicSolver solver(cotanLaplacian(conn, l));
+  std::vector<char> pin(nV, 0);
+  pin[0] = 1;  // the potentials are defined up to a constant
+  s.g = solver.solve(pin, Eigen::MatrixXd::Zero(nV, 2), C);
+  s.stats = solver.stats();
+  s.w = cotanWeights(conn, l);
+  s.formEdge.resize(conn.nEdges(), 2);
+  for (int e = 0; e < conn.nEdges(); ++e) {
+    const int h = conn.edgeHalfedge(e);
+    for (int k = 0; k < 2; ++k)
+      s.formEdge(e, k) = s.g(conn.tipVertex(h), k) - s.g(conn.tailVertex(h), k) + eta[k][h];
+  }
+  // Periods of the jump forms along the loops (exact small integers: the intersection numbers).
+  Eigen::Matrix2d period;
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 2; ++k) {
+      double sum = 0;
+      const auto& loop = s.loops[k];
+      for (std::size_t j = 0; j < loop.size(); ++j)
+        sum += eta[i][halfedgeBetween(conn, loop[j], loop[(j + 1) % loop.size()])];
+      period(i, k) = sum;
+    }
+  if (std::abs(std::abs(period.determinant()) - 1) > 0.5)
+    throw NumericalError("torus: the cut loops do not form a homology basis (period determinant " +
+                         std::to_string(period.determinant()) + ")");
+  const Eigen::Matrix2d inv = period.transpose().inverse();  // Πᵀ c = P
+  s.unit = {inv.col(0), inv.col(1)};
+  return s;
+}
+
+/// Corner values Σ_k c_k (g_k + s_k) of the complex form with coefficients c (per interior halfedge: the corner
+/// at its tail in its face).
+Complex cornerPotential(const TorusSolve& s, const SurfaceMesh& conn, int h, const Eigen::Vector2cd& c) {
+  const int v = conn.tailVertex(h);
+  return c[0] * (s.g(v, 0) + s.shift[0][h]) + c[1] * (s.g(v, 1) + s.shift[1][h]);
+}
+
+struct Box {
+  Interval re, im;
+};
+
+/// Bounding box of {τ : |pτ − q|² ≤ E Im τ for every constraint}: extremes of each boundary circle and the
+/// pairwise intersections of the boundaries, kept when feasible (convexity: the box's sides touch the region
+/// at such points). `inside` is a point known to be feasible.
+Box enclosureBox(const std::array<std::array<double, 3>, 4>& constraints, Complex inside) {
+  auto feasible = [&](double x, double y) {
+    if (!(y > 0)) return false;
+    for (const auto& [p, q, E] : constraints) {
+      const double d = std::norm(Complex(p * x - q, p * y));
+      if (d > E * y * (1 + kFeasibilitySlack)) return false;
+    }
+    return true;
+  };
+  std::vector<Complex> candidates{inside};
+  struct Circle { double cx, cy, r; };
+  std::vector<Circle> circles;
+  double line = 0;
+  for (const auto& [p, q, E] : constraints) {
+    if (p == 0) {
+      line = std::max(line, q * q / E);  // Im τ ≥ q²/E
+    } else {
+      circles.push_back({q / p, E / (2 * p * p), E / (2 * p * p)});
+    }
+  }
+  for (const Circle& c : circles) {
+    candidates.insert(candidates.end(), {Complex(c.cx - c.r, c.cy), Complex(c.cx + c.r, c.cy),
+                                         Complex(c.cx, c.cy + c.r), Complex(c.cx, c.cy - c.r)});
+    const double dy = line - c.cy;
+    if (std::abs(dy) <= c.r) {
+      const double dx = std::sqrt(c.r * c.r - dy * dy);
+      candidates.insert(candidates.end(), {Complex(c.cx - dx, line), Complex(c.cx + dx, line)});
+    }
+  }
+  for (std::size_t i = 0; i < circles.size(); ++i)
+    for (std::size_t j = i + 1; j < circles.size(); ++j) {
+      const Complex c0(circles[i].cx, circles[i].cy), c1(circles[j].cx, circles[j].cy);
+      const double r0 = circles[i].r, r1 = circles[j].r, d = std::abs(c1 - c0);
+      if (d == 0 || d > r0 + r1 || d < std::abs(r0 - r1)) continue;
+      const double a = (r0 * r0 - r1 * r1 + d * d) / (2 * d), hgt = std::sqrt(std::max(0.0, r0 * r0 - a * a));
+      const Complex u = (c1 - c0) / d, m = c0 + a * u;
+      candidates.push_back(m + Complex(0, hgt) * u);
+      candidates.push_back(m - Complex(0, hgt) * u);
+    }
+  Box b{{inside.real(), inside.real()}, {inside.imag(), inside.imag()}};
+  for (const Complex& z : candidates) {
+    if (!feasible(z.real(), z.imag())) continue;
+    b.re = {std::min(b.re.lo, z.real()), std::max(b.re.hi, z.real())};
+    b.im = {std::min(b.im.lo, z.imag()), std::max(b.im.hi, z.imag())};
+  }
+  // Cover the rounding of the candidates themselves.
+  const double pad = 1e-12 * (1 + std::abs(inside));
+  b.re = {b.re.lo - pad, b.re.hi + pad};
+  b.im = {std::max(0.0, b.im.lo - pad), b.im.hi + pad};
+  return b;
+}
+
+/// One mesh level of the computation: all of TorusResult but the map and the refinement bookkeeping.
+struct TorusLevel {
+  TorusSolve solve;
+  std::array<int, 4> reduction{1, 0, 0, 1};
+  Complex tauUnreduced, tauOriented;
+  Box box;  // oriented frame
+  std::array<double, 4> energies{};
+  double relativeWidth() const { return std::max(box.re.width(), box.im.width()) / tauOriented.imag(); }
+};
+
+TorusLevel computeLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::array<std::vector<int>, 2> loops) {
+  TorusLevel t;
+  t.solve = solveTorus(conn, l, std::move(loops));
+  TorusSolve& s = t.solve;
+  auto quadratic = [&](const Eigen::Vector2d& x, const Eigen::Vector2d& y) {
+    double sum = 0;
+    for (Eigen::Index e = 0; e < s.w.size(); ++e)
+      sum += s.w[e] * (x[0] * s.formEdge(e, 0) + x[1] * s.formEdge(e, 1)) * (y[0] * s.formEdge(e, 0) + y[1] * s.formEdge(e, 1));
+    return sum;
+  };
+  Complex tau = tauFromForm(quadratic(s.unit[0], s.unit[0]), quadratic(s.unit[0], s.unit[1]),
+                            quadratic(s.unit[1], s.unit[1]));
+  // Orientation: the map z = ∫ (F1 + τ F2) must keep the faces counter-clockwise; otherwise b is reversed.
+  double area = 0;
+  const Eigen::Vector2cd phi = s.unit[0].cast<Complex>() + tau * s.unit[1].cast<Complex>();
+  for (int f = 0; f < conn.nFaces(); ++f) {
+    const Complex z0 = cornerPotential(s, conn, 3 * f, phi), z1 = cornerPotential(s, conn, 3 * f + 1, phi),
+                  z2 = cornerPotential(s, conn, 3 * f + 2, phi);
+    area += std::imag(std::conj(z1 - z0) * (z2 - z0));
+  }
+  if (area < 0) {
+    s.unit[1] = -s.unit[1];
+    std::reverse(s.loops[1].begin(), s.loops[1].end());
+    tau = -std::conj(tau);
+  }
+  t.tauUnreduced = tau;
+  reduceModulus(tau, false, &t.reduction);
+  const std::array<std::array<double, 2>, 4> pq{{{0, 1}, {1, 0}, {1, 1}, {1, -1}}};
+  for (int pass = 0; pass < 2; ++pass) {
+    std::array<double, 4> raw{};
+    for (int k = 0; k < 4; ++k) {
+      const auto [e, eAbs] = s.energy(s.reducedForm(t.reduction, pq[k][0], pq[k][1]));
+      raw[k] = e;
+      t.energies[k] = e + kRoundingMargin * eAbs;
+    }
+    if (!std::all_of(raw.begin(), raw.end(), [](double e) { return e > 0 && std::isfinite(e); }))
+      throw NumericalError("torus: harmonic energies are not positive and finite");
+    t.tauOriented = tauFromForm(raw[1], (raw[2] - raw[3]) / 4, raw[0]);
+    std::array<int, 4> again{};
+    const Complex reduced = reduceModulus(t.tauOriented, false, &again);
+    if (again == std::array<int, 4>{1, 0, 0, 1}) break;
+    // Rounding put the estimate just outside the domain: compose and evaluate the energies in the new basis.
+    const auto& m = t.reduction;
+    t.reduction = {again[0] * m[0] + again[1] * m[2], again[0] * m[1] + again[1] * m[3],
+                   again[2] * m[0] + again[3] * m[2], again[2] * m[1] + again[3] * m[3]};
+    t.tauOriented = reduced;
+  }
+  std::array<std::array<double, 3>, 4> constraints;
+  for (int k = 0; k < 4; ++k) constraints[k] = {pq[k][0], pq[k][1], t.energies[k]};
+  t.box = enclosureBox(constraints, t.tauOriented);
+  return t;
+}
+
+/// Midpoint subdivision of connectivity and intrinsic lengths: every triangle splits into four similar ones of
+/// half the size in its own flat metric (the same numbering as subdivideMidpoint).
+std::pair<Eigen::MatrixX3i, Eigen::VectorXd> subdivideIntrinsic(const SurfaceMesh& conn, const Eigen::VectorXd& l,
+                                                                 std::unique_ptr<SurfaceMesh>& fine) {
+  Eigen::MatrixX3d dummy = Eigen::MatrixX3d::Zero(conn.nVertices(), 3);
+  Eigen::MatrixX3i F = conn.faces();
+  subdivideMidpoint(dummy, F);
+  fine = std::make_unique<SurfaceMesh>(F, static_cast<int>(dummy.rows()));
+  Eigen::VectorXd l2(fine->nEdges());
+  for (int f = 0; f < conn.nFaces(); ++f) {
+    // Halfedges a→b, b→c, c→a of the coarse face; children as in subdivideMidpoint.
+    const double ab = l[conn.edge(3 * f)] / 2, bc = l[conn.edge(3 * f + 1)] / 2, ca = l[conn.edge(3 * f + 2)] / 2;
+    const double child[4][3] = {{ab, bc, ca}, {ab, bc, ca}, {ab, bc, ca}, {ca, ab, bc}};
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k < 3; ++k) l2[fine->edge(3 * (4 * f + c) + k)] = child[c][k];
+  }
+  return {F, l2};
+}
+
+TorusResult assemble(TorusLevel& t, const SurfaceMesh& conn, const Eigen::MatrixX3d* V) {
+  TorusResult r;
+  r.tauOriented = t.tauOriented;
+  r.tauUnreduced = t.tauUnreduced;
+  r.reduction = t.reduction;
+  r.energies = t.energies;
+  r.reOriented = t.box.re;
+  r.im = t.box.im;
+  const bool mirrored = t.tauOriented.real() < 0;
+  r.tau = mirrored ? -std::conj(t.tauOriented) : t.tauOriented;
+  r.re = mirrored ? Interval{-t.box.re.hi, -t.box.re.lo} : t.box.re;
+  r.vertices = conn.nVertices();
+  const TorusSolve& s = t.solve;
+  // Flat coordinates: X with periods (1, Re τ) and Y with (0, Im τ) along the reduced basis.
+  const Eigen::Vector2d x = s.reducedForm(t.reduction, 1, t.tauOriented.real()),
+                        y = s.reducedForm(t.reduction, 0, t.tauOriented.imag());
+  const Eigen::Vector2cd c = x.cast<Complex>() + Complex(0, 1) * y.cast<Complex>();
+  // Cut-open mesh: one vertex per (vertex, side of a, side of b).
+  std::vector<int> id(4 * static_cast<std::size_t>(conn.nVertices()), -1);
+  std::vector<Complex> z;
+  r.map.F.resize(conn.nFaces(), 3);
+  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
+    const int v = conn.tailVertex(h);
+    int& slot = id[4 * static_cast<std::size_t>(v) + 2 * s.shift[0][h] + s.shift[1][h]];
+    if (slot < 0) {
+      slot = static_cast<int>(z.size());
+      z.push_back(cornerPotential(s, conn, h, c));
+      r.cutVertex.push_back(v);
+    }
+    r.map.F(h / 3, h % 3) = slot;
+  }
+  r.map.uv.resize(static_cast<Eigen::Index>(z.size()), 2);
+  r.map.V = Eigen::MatrixX3d::Zero(static_cast<Eigen::Index>(z.size()), 3);
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    r.map.uv.row(static_cast<Eigen::Index>(i)) << z[i].real(), z[i].imag();
+    if (V) r.map.V.row(static_cast<Eigen::Index>(i)) = V->row(r.cutVertex[i]);
+    else r.map.V.row(static_cast<Eigen::Index>(i)) << z[i].real(), z[i].imag(), 0.0;
+  }
+  return r;
+}
+
+/// The refinement loop shared by both entry points; V (may be empty: intrinsic) is subdivided alongside.
+TorusResult computeTorus(const SurfaceMesh& conn0, const Eigen::VectorXd& l0, Eigen::MatrixX3d V,
+                         const TorusOptions& options) {
+  requireClosedGenusOne(conn0);
+  const bool embedded = V.rows() > 0;
+  TorusLevel level = computeLevel(conn0, l0, homologyBasis(conn0, l0));
+  const std::array<std::vector<int>, 2> basis = level.solve.loops;  // b oriented as the computation uses it
+  FactorizationStats stats = level.solve.stats;
+  std::unique_ptr<SurfaceMesh> fine;
+  Eigen::VectorXd l = l0;
+  int rounds = 0;
+  bool limited = false;
+  std::array<std::vector<int>, 2> loops = basis;  // the same cycles on the refined meshes
+  while (options.refineTolerance > 0 && level.relativeWidth() > options.refineTolerance) {
+    const SurfaceMesh& coarse = fine ? *fine : conn0;
+    if (coarse.nVertices() + coarse.nEdges() > options.maxVertices) {
+      limited = true;
+      break;
+    }
+    std::unique_ptr<SurfaceMesh> next;
+    auto [F2, l2] = subdivideIntrinsic(coarse, l, next);
+    if (embedded) {
+      Eigen::MatrixX3i F = coarse.faces();
+      subdivideMidpoint(V, F);
+      l2 = edgeLengths(*next, V);
+    }
+    for (auto& loop : loops) loop = subdivideLoop(*next, coarse.nVertices(), loop);
+    fine = std::move(next);
+    l = std::move(l2);
+    level = computeLevel(*fine, l, loops);
+    stats += level.solve.stats;
+    loops = level.solve.loops;
+    ++rounds;
+  }
+  const SurfaceMesh& finalConn = fine ? *fine : conn0;
+  TorusResult r = assemble(level, finalConn, embedded ? &V : nullptr);
+  r.loopA = basis[0];
+  r.loopB = basis[1];
+  r.refinementRounds = rounds;
+  r.refinementLimited = limited;
+  r.solver = stats;
+  return r;
+}
+
+}  // namespace
+
+std::complex<double> reduceModulus(std::complex<double> tau, bool mirror, std::array<int, 4>* matrix) {
+  if (!(tau.imag() > 0) || !std::isfinite(tau.real()) || !std::isfinite(tau.imag()))
+    throw InvalidRequestError("a torus modulus needs Im tau > 0 and finite");
+  std::array<int, 4> m{1, 0, 0, 1};  // (α, β, γ, δ)
+  for (int iter = 0; iter < 10000; ++iter) {
+    const double n = std::floor(tau.real() + 0.5);  // Re τ − n ∈ [−½, ½)
+    if (n != 0) {
+      tau -= n;
+      const int k = static_cast<int>(n);
+      m = {m[0] - k * m[2], m[1] - k * m[3], m[2], m[3]};
+    }
+    const double r2 = std::norm(tau);
+    if (r2 < 1 || (r2 == 1 && tau.real() > 0)) {
+      tau = -1.0 / tau;
+      m = {-m[2], -m[3], m[0], m[1]};
+      continue;
+    }
+    break;
+  }
+  if (matrix) *matrix = m;
+  if (mirror && tau.real() < 0) tau = -std::conj(tau);
+  return tau;
+}
+
+double moduliDistance(std::complex<double> tau1, std::complex<double> tau2, bool mirror) {
+  const Complex a = reduceModulus(tau1, mirror), b = reduceModulus(tau2, mirror);
+  auto hyperbolic = [](Complex z, Complex w) {
+    return std::acosh(1 + std::norm(z - w) / (2 * z.imag() * w.imag()));
+  };
+  // Both points lie in the fundamental domain, so the nearest images of b are those under the elements of
+  // SL(2, Z) with small entries (the domain's neighbours); |entries| <= 2 covers them.
+  double best = std::numeric_limits<double>::infinity();
+  for (int al = -2; al <= 2; ++al)
+    for (int be = -2; be <= 2; ++be)
+      for (int ga = -2; ga <= 2; ++ga)
+        for (int de = -2; de <= 2; ++de) {
+          if (al * de - be * ga != 1) continue;
+          const Complex img = (double(al) * b + double(be)) / (double(ga) * b + double(de));
+          best = std::min(best, hyperbolic(a, img));
+          if (mirror) best = std::min(best, hyperbolic(a, -std::conj(img)));
+        }
+  return best;
+}
+
+TorusResult computeTorusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const TorusOptions& options) {
+  return computeTorus(conn, edgeLengths(conn, mesh.V), mesh.V, options);
+}
+
+TorusResult computeTorusModule(const SurfaceMesh& conn, const Eigen::VectorXd& lengths, const TorusOptions& options) {
+  if (lengths.size() != conn.nEdges()) throw InvalidRequestError("torus: one length per edge is needed");
+  return computeTorus(conn, lengths, Eigen::MatrixX3d(), options);
+}
+
+}  // namespace conformod
