@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/triangle_mesh.h"
 
@@ -41,7 +42,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Scan {
   const char* name;  ///< benchmark name
-  const char* file;  ///< in CONFORMOD_MESH_DIR
+  const char* file;  ///< in CONFORMOD_MESH_DIR; nullptr: the generated 100K-vertex torus of revolution (R, r) = (2, 1)
 };
 /// A scan and how many times it is subdivided; `large` cases (over 200K vertices) are left out by --quick.
 struct Case {
@@ -57,6 +58,7 @@ const Case kCases[] = {
     {{"face_bff", "disk_face_bff.obj"}, 2, true},                        // 273K
     {{"amoeba", "annulus_amoeba_planar_choi.obj"}, 3, true},             // 459K
     {{"brain_cortex", "disk_brain_cortex_choi.obj"}, 2, true},           // 775K
+    {{"torus", nullptr}, 0, false},                                      // 100K, closed genus 1 (tau + box)
 };
 
 fs::path workDir = fs::path(CONFORMOD_CLI_PATH).parent_path() / "bench" / "meshes";
@@ -64,6 +66,14 @@ std::string cliPath = CONFORMOD_CLI_PATH;
 
 /// The scan subdivided `levels` times, written once (atomically) into workDir.
 fs::path subdividedMesh(const Scan& scan, int levels) {
+  if (!scan.file) {
+    const fs::path out = workDir / "torus_R2_r1_448x224.obj";
+    if (fs::exists(out)) return out;
+    const conformod::GeneratedSurface t = conformod::torusOfRevolutionMesh(2, 1, 448, 224);  // 100,352 vertices
+    fs::create_directories(workDir);
+    conformod::writeObj(out.string(), t.V, t.F);
+    return out;
+  }
   const fs::path out = workDir / (fs::path(scan.file).stem().string() + "_sub" + std::to_string(levels) + ".obj");
   if (fs::exists(out)) return out;
   const conformod::TriangleMesh m = conformod::loadTriangleMesh(std::string(CONFORMOD_MESH_DIR) + "/" + scan.file);

@@ -288,9 +288,9 @@ PlanarScene torusPlanarScene(const TorusResult& result, const std::string& title
   scene.curves = {{static_cast<int>(c), static_cast<int>(c + 1), static_cast<int>(c + 2), static_cast<int>(c + 3)}};
   scene.curveRoles = {"side"};
   scene.curveClosed = {true};
-  scene.caption = joinCaption(title, torusCaption(result) + "   lattice (1, " + formatNumber(tau.real()) + " + " +
-                                         formatNumber(tau.imag()) + "i)",
-                              sizeLine(map, result.refinementRounds));
+  scene.caption = joinCaption(title, torusCaption(result),
+                              sizeLine(map, result.refinementRounds) + "   cell 0, 1, 1 + t, t   (oriented t = " +
+                                  formatNumber(tau.real()) + " + " + formatNumber(tau.imag()) + "i)");
   return scene;
 }
 
@@ -300,8 +300,8 @@ SurfaceScene torusSurfaceScene(const TorusResult& result, int isoLines, const st
   scene.checker = SurfaceScene::Checker::Cartesian;
   scene.checkerSize = 1.0 / 8;  // the lattice vector 1 spans 8 squares
   if (isoLines > 0) scene.isoFunctions = {map.uv.col(0), map.uv.col(1)};
-  scene.caption = joinCaption(title, torusCaption(result) + (isoLines > 0 ? "   iso-lines: Re z red, Im z black" : ""),
-                              sizeLine(map, result.refinementRounds));
+  scene.caption = joinCaption(title, torusCaption(result),
+                              sizeLine(map, result.refinementRounds) + (isoLines > 0 ? "   iso-lines: Re z red, Im z black" : ""));
   return scene;
 }
 

@@ -153,5 +153,22 @@ class RealScans(unittest.TestCase):
         self.assertEqual(r.topology["boundary_loops"], 4)
 
 
+class Torus(unittest.TestCase):
+    def test_torus_of_revolution(self):
+        # tau = i sqrt(3) for (R, r) = (2, 1); 64 x 32 vertices: error 3.5e-3 (second order, tests/test_torus.cpp).
+        g = cm.torus_of_revolution(2.0, 1.0, 64, 32)
+        r = cm.module(g.V, g.F)
+        self.assertEqual(r.kind, "torus")
+        tau = r.torus["tau"]
+        self.assertAlmostEqual(tau.imag, g.exact_module, delta=5e-3)
+        self.assertAlmostEqual(tau.real, 0.0, delta=1e-12)
+        (re_lo, re_hi), (im_lo, im_hi) = r.torus["box"]
+        self.assertTrue(re_lo <= tau.real <= re_hi and im_lo <= tau.imag <= im_hi)
+        self.assertEqual(r.invariants, [tau.real, tau.imag])
+        a, b = r.torus["homology_basis"]
+        self.assertTrue(all(0 <= v < len(g.V) for v in a + b))
+        self.assertTrue(np.isfinite(r.uv).all())
+
+
 if __name__ == "__main__":
     unittest.main()
