@@ -135,9 +135,11 @@ TEST(TorusOfRevolution, InvariantUnderConformalMapsAndRemeshing) {
   // of the same conformal class, so τ agrees at the discretisation accuracy and converges to the same value.
   // Measured at n = 32 (errors vs the smooth value): cyclides 3.5e-3, twisted 3.5e-3; at n = 64 0.87e-3.
   const Complex exact = exactTorusOfRevolution(2, 1);
-  for (const Eigen::RowVector3d& centre : {Eigen::RowVector3d(0.7, -0.4, 3.1), Eigen::RowVector3d(0, 0, 0.2)}) {
-    // The second centre lies inside the hole (|x| = 0.2 < R − r), also off the surface.
-    const TorusResult cyclide = torusModule(invert(g.V, centre, 2.0), g.F);
+  // Spheres missing the torus: centre above it (distance 2.32 from the surface, radius 2) and in the hole
+  // (distance 1.01, radius 0.9).
+  for (const auto& [centre, radius] : {std::pair{Eigen::RowVector3d(0.7, -0.4, 3.1), 2.0},
+                                       std::pair{Eigen::RowVector3d(0, 0, 0.2), 0.9}}) {
+    const TorusResult cyclide = torusModule(invert(g.V, centre, radius), g.F);
     EXPECT_NEAR(std::abs(cyclide.tau - exact), std::abs(base.tau - exact), 2e-4);
     EXPECT_LT(std::abs(cyclide.tau - exact), 4e-3);
   }
