@@ -56,7 +56,8 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
   } else if (topo.genus != 0) {
     throw TopologyError("mesh has genus " + std::to_string(topo.genus) + " and " + std::to_string(topo.loops.size()) +
                         " boundary loop" + (topo.loops.size() == 1 ? "" : "s") +
-                        ", which is not supported (a genus-1 surface must be closed for its torus modulus); " +
+                        ", which is not supported" +
+                        (topo.genus == 1 ? " (a genus-1 surface must be closed for its torus modulus)" : "") + "; " +
                         supported);
   }
 
