@@ -341,6 +341,10 @@ TEST(TorusCli, JsonUvAndPictures) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/fd.png"));
   const test::CliResult pic = test::runCli({"render", mesh, "--png", dir + "/surface.png", "--width", "200"});
   EXPECT_EQ(pic.exitCode, 0) << pic.err;
+  // The 24-vertex torus of the bad-input corpus (refused before tori were supported) is now a valid input.
+  const test::CliResult coarse = test::runCli({"module", test::testDataPath("bad/torus.obj"), "--json"});
+  ASSERT_EQ(coarse.exitCode, 0) << coarse.err;
+  EXPECT_EQ(nlohmann::json::parse(coarse.out)["method"], "torus");
   // Flags of other methods are refused.
   const test::CliResult corners = test::runCli({"module", mesh, "--corners", "0,1,2,3"});
   EXPECT_EQ(corners.exitCode, 4);

@@ -12,7 +12,6 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
 #include "conformod/mesh/generators.h"
-#include "conformod/mesh/topology.h"
 #include "conformod/solve/harmonic.h"
 
 namespace conformod {
@@ -139,20 +138,20 @@ struct TorusSolve {
   std::array<Eigen::Vector2d, 2> unit;  // coefficients of F1, F2
   FactorizationStats stats;
 
-  /// Energy of Σ_k c_k H_k summed per edge, and the same sum with |w_e| (for the rounding margin).
-  std::pair<double, double> energy(const Eigen::Vector2d& c) const {
+  /// Value on edge e of the form Σ_k c_k H_k.
+  double edgeValue(Eigen::Index e, const Eigen::Vector2d& c) const { return c[0] * formEdge(e, 0) + c[1] * formEdge(e, 1); }
+  /// Σ_e w_e x_e y_e for the forms with coefficients x and y, and Σ_e |w_e x_e y_e| (for the rounding margin).
+  std::pair<double, double> inner(const Eigen::Vector2d& x, const Eigen::Vector2d& y) const {
     double s = 0, sAbs = 0;
     for (Eigen::Index e = 0; e < w.size(); ++e) {
-      const double x = c[0] * formEdge(e, 0) + c[1] * formEdge(e, 1);
-      s += w[e] * x * x;
-      sAbs += std::abs(w[e]) * x * x;
+      const double t = w[e] * edgeValue(e, x) * edgeValue(e, y);
+      s += t;
+      sAbs += std::abs(t);
     }
     return {s, sAbs};
   }
-  double energyUpper(const Eigen::Vector2d& c) const {
-    const auto [s, sAbs] = energy(c);
-    return s + kRoundingMargin * sAbs;
-  }
+  /// Energy of Σ_k c_k H_k summed per edge, Σ_e w_e ω_e² (not uᵀLu), and the same sum with |w_e|.
+  std::pair<double, double> energy(const Eigen::Vector2d& c) const { return inner(c, c); }
   /// Coefficients of the form with periods (p, q) along (a', b') = reduced basis of matrix (α, β, γ, δ).
   Eigen::Vector2d reducedForm(const std::array<int, 4>& m, double p, double q) const {
     const double pa = m[0] * p - m[2] * q, pb = -m[1] * p + m[3] * q;
@@ -282,12 +281,7 @@ TorusLevel computeLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::
   TorusLevel t;
   t.solve = solveTorus(conn, l, std::move(loops));
   TorusSolve& s = t.solve;
-  auto quadratic = [&](const Eigen::Vector2d& x, const Eigen::Vector2d& y) {
-    double sum = 0;
-    for (Eigen::Index e = 0; e < s.w.size(); ++e)
-      sum += s.w[e] * (x[0] * s.formEdge(e, 0) + x[1] * s.formEdge(e, 1)) * (y[0] * s.formEdge(e, 0) + y[1] * s.formEdge(e, 1));
-    return sum;
-  };
+  auto quadratic = [&](const Eigen::Vector2d& x, const Eigen::Vector2d& y) { return s.inner(x, y).first; };
   Complex tau = tauFromForm(quadratic(s.unit[0], s.unit[0]), quadratic(s.unit[0], s.unit[1]),
                             quadratic(s.unit[1], s.unit[1]));
   // Orientation: the map z = ∫ (F1 + τ F2) must keep the faces counter-clockwise; otherwise b is reversed.
