@@ -39,6 +39,9 @@ find_package(Threads REQUIRED)
 file(GLOB_RECURSE CONFORMOD_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(conformod ${CONFORMOD_SOURCES})
 add_library(conformod::conformod ALIAS conformod)
+# The rigorous energy enclosures analyse every rounding; no fused multiply-adds there (outward_interval.h).
+set_source_files_properties(src/solve/lagrange_elements.cpp src/solve/outward_rounding.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(conformod PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -24,7 +24,9 @@ struct ModuleArgs {
   std::string pngPath;
   std::string svgPath;
   int width = 1024;
-  double refineTo = 0;
+  std::string refineTo;  // validated by refineTolerance()
+  bool refineToGiven = false;
+  int order = 2;
   int maxVertices = 3'000'000;
   long long cutVertex = -1;
   long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;
@@ -51,6 +53,22 @@ void writeUvObj(const std::string& path, const LoadedMesh& m, const PlanarMap& m
   writeObj(path, m.soup.points, F, &uv, texture.mtlLib, texture.material);
 }
 
+/// The JSON `refinement` object: the final mesh, the element order, and one entry per solve.
+nlohmann::json refinementJson(int rounds, const PlanarMap& map, bool limited, int order, int dofs,
+                              const std::vector<RefinementStep>& history, double tolerance) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : history)
+    steps.push_back({{"vertices", s.vertices}, {"dofs", s.dofs}, {"relative_width", s.relativeWidth},
+                     {"indicator", s.indicator}});
+  nlohmann::json j = {{"rounds", rounds}, {"vertices", map.V.rows()}, {"triangles", map.F.rows()},
+                      {"limited", limited}, {"order", order}, {"dofs", dofs},
+                      {"strategy", "adaptive (Dorfler 0.5 on the conformality defect, red-green)"},
+                      {"tolerance", tolerance}, {"relative_width", history.back().relativeWidth},
+                      {"reached", tolerance > 0 && history.back().relativeWidth <= tolerance}, {"history", steps}};
+  if (limited) j["missed_by"] = history.back().relativeWidth / tolerance;
+  return j;
+}
+
 /// The planar image as a flat mesh (z = 0).
 void writeMapObj(const std::string& path, const PlanarMap& map) {
   Eigen::MatrixX3d P = Eigen::MatrixX3d::Zero(map.uv.rows(), 3);
@@ -58,18 +76,33 @@ void writeMapObj(const std::string& path, const PlanarMap& map) {
   writeObj(path, P, map.F);
 }
 
+/// --refine-to: a positive finite number (absent: no refinement).
+double refineTolerance(const std::string& text) {
+  std::size_t used = 0;
+  double tol = 0;
+  try {
+    tol = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size()) throw UsageError("--refine-to: '" + text + "' is not a number");
+  if (!std::isfinite(tol) || !(tol > 0))
+    throw UsageError("--refine-to must be a positive finite relative width (got " + text + ")");
+  return tol;
+}
+
 void run(const ModuleArgs& args) {
   const auto t0 = Clock::now();
   ModuleRequest request;
   request.corners = parseCornersOption(args.corners);
-  request.refineTolerance = args.refineTo;
+  request.refineTolerance = args.refineToGiven ? refineTolerance(args.refineTo) : 0.0;
+  request.order = args.order;
   request.maxVertices = args.maxVertices;
   request.cutStartVertex = args.cutVertex;
   request.outerVertex = args.outerVertex;
   request.concentricVertex = args.concentricVertex;
   request.axisVertex = args.axisVertex;
   request.curvatureTolerance = args.curvatureTolerance;
-  if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
   // Output folders are checked before the work; the files appear all together at the end, or none do.
   StagedOutputs outputs;
   auto staged = [&outputs](const std::string& path) { return path.empty() ? path : outputs.stage(path); };
@@ -115,8 +148,10 @@ void run(const ModuleArgs& args) {
     const auto& q = *report.quadrilateral;
     j["corners"] = report.corners;
     j["energies"] = {{"f1", q.energyF1}, {"f2", q.energyF2}};
-    j["refinement"] = {{"rounds", q.refinementRounds}, {"vertices", q.map.V.rows()}, {"triangles", q.map.F.rows()},
-                       {"limited", q.refinementLimited}};
+    j["energy_bounds"] = {{"f1", {q.energyF1Bounds.lo, q.energyF1Bounds.hi}},
+                          {"f2", {q.energyF2Bounds.lo, q.energyF2Bounds.hi}}};
+    j["refinement"] = refinementJson(q.refinementRounds, q.map, q.refinementLimited, q.order, q.dofs,
+                                     q.refinementHistory, request.refineTolerance);
     solver = {{"analyze_s", q.solver.analyzeSeconds}, {"factor_s", q.solver.factorSeconds},
               {"solve_s", q.solver.solveSeconds}, {"factorizations", q.solver.factorCount}};
   } else if (report.circleDomain) {
@@ -143,8 +178,10 @@ void run(const ModuleArgs& args) {
     std::vector<int> cut;
     for (int v : a.cut) cut.push_back(v < m.mesh.V.rows() ? m.mesh.inputVertex[v] : -1);
     j["cut"] = {{"vertices", a.cut.size()}, {"start_vertex", cut.front()}, {"end_vertex", cut.back()}};
-    j["refinement"] = {{"rounds", a.refinementRounds}, {"vertices", a.map.V.rows()}, {"triangles", a.map.F.rows()},
-                       {"limited", a.refinementLimited}};
+    j["energy_bounds"] = {{"f", {a.energyFBounds.lo, a.energyFBounds.hi}},
+                          {"g", {a.energyGBounds.lo, a.energyGBounds.hi}}};
+    j["refinement"] = refinementJson(a.refinementRounds, a.map, a.refinementLimited, a.order, a.dofs,
+                                     a.refinementHistory, request.refineTolerance);
     solver = {{"analyze_s", a.solver.analyzeSeconds}, {"factor_s", a.solver.factorSeconds},
               {"solve_s", a.solver.solveSeconds}, {"factorizations", a.solver.factorCount}};
   }
@@ -201,8 +238,10 @@ void registerModuleCommand(CLI::App& app) {
   cmd->add_option("--png", args->pngPath, "draw the planar image (mesh, loops by role, corners, caption) as PNG");
   cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
   cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));
-  cmd->add_option("--refine-to", args->refineTo,
+  auto* refineTo = cmd->add_option("--refine-to", args->refineTo,
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
+  cmd->add_option("--order", args->order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)")
+      ->check(CLI::IsMember({1, 2}));
   cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
   cmd->add_option("--cut-vertex", args->cutVertex, "annulus: outer-loop vertex id where the cut path starts");
   cmd->add_option("--outer-vertex", args->outerVertex,
@@ -213,7 +252,10 @@ void registerModuleCommand(CLI::App& app) {
                   "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
   cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
                   "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
-  cmd->callback([args] { run(*args); });
+  cmd->callback([args, refineTo] {
+    args->refineToGiven = refineTo->count() > 0;
+    run(*args);
+  });
 }
 
 }  // namespace conformod::cli

@@ -43,19 +43,23 @@ Eigen::VectorXd cornerAnglesOpposite(const SurfaceMesh& mesh, const Eigen::Vecto
   return angle;
 }
 
-Eigen::VectorXd cotanWeights(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(mesh.nEdges());
+Eigen::VectorXd cotanOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
+  Eigen::VectorXd cot = Eigen::VectorXd::Zero(mesh.nInteriorHalfedges());
   for (int f = 0; f < mesh.nFaces(); ++f) {
-    const double la = l[mesh.edge(3 * f)], lb = l[mesh.edge(3 * f + 1)], lc = l[mesh.edge(3 * f + 2)];
-    const double area = triangleArea(la, lb, lc);
+    const double area = triangleArea(l[mesh.edge(3 * f)], l[mesh.edge(3 * f + 1)], l[mesh.edge(3 * f + 2)]);
     if (area <= 0) continue;
-    for (int k = 0; k < 3; ++k) {
-      const int h = 3 * f + k;
+    for (int h = 3 * f; h < 3 * f + 3; ++h) {
       const double a = l[mesh.edge(h)], b = l[mesh.edge(mesh.next(h))], c = l[mesh.edge(mesh.prev(h))];
-      // cot of the angle opposite a: (b² + c² − a²) / (4 A); halved for the weight.
-      w[mesh.edge(h)] += (b * b + c * c - a * a) / (8 * area);
+      cot[h] = (b * b + c * c - a * a) / (4 * area);
     }
   }
+  return cot;
+}
+
+Eigen::VectorXd cotanWeights(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
+  const Eigen::VectorXd cot = cotanOpposite(mesh, l);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(mesh.nEdges());
+  for (int h = 0; h < mesh.nInteriorHalfedges(); ++h) w[mesh.edge(h)] += 0.5 * cot[h];
   return w;
 }
 

@@ -11,16 +11,16 @@
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
-#include "conformod/mesh/generators.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/solve/harmonic.h"
+#include "conformod/solve/lagrange_elements.h"
+#include "conformod/solve/outward_rounding.h"
+#include "conformod/mesh/refinement.h"
 
 namespace conformod {
 namespace {
 
 constexpr double kTwoPi = 2 * std::numbers::pi;
-/// Relative widening of the energies covering floating-point rounding in their sums.
-constexpr double kRoundingMargin = 1e-11;
 
 /// Shortest edge path from the outer loop (or from `start`) to the inner loop whose intermediate vertices
 /// are interior, so that cutting along it leaves a topological disk.
@@ -98,54 +98,48 @@ std::vector<char> cutShifts(const SurfaceMesh& conn, const std::vector<int>& cut
 }
 
 struct AnnulusSolve {
-  Eigen::VectorXd f, g;
-  double ef = 0, eg = 0;
+  Eigen::VectorXd f, g;  // #dofs
+  Interval ef, eg;
+  Interval bounds;
+  double module = 0;
   std::vector<int> cut;
-  std::vector<char> shift;
+  CutShifts shifts;
   int outer = -1, inner = -1;
   FactorizationStats stats;
 };
 
-AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, int outerLoop, int cutStart) {
+double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
+
+AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& l, int outerLoop,
+                          int cutStart, int order) {
   AnnulusSolve a;
   a.outer = outerLoop;
   a.inner = 1 - outerLoop;
-  const Eigen::VectorXd l = edgeLengths(conn, V);
-  HarmonicSolver solver(cotanLaplacian(conn, l));
+  HarmonicSolver solver(lagrangeStiffness(conn, l, order));
   const int nV = conn.nVertices();
   {
     std::vector<char> fixed(nV, 0);
     Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
     for (int v : conn.boundaryLoops()[a.outer]) fixed[v] = 1;
     for (int v : conn.boundaryLoops()[a.inner]) fixed[v] = 1, values[v] = 1;
+    extendDirichletData(conn, order, fixed, values);
     a.f = solver.solve(fixed, values);
-    a.ef = dirichletEnergy(solver.laplacian(), a.f);
+    a.ef = dirichletEnergyEnclosure(conn, V, order, a.f);
   }
   a.cut = shortestCut(conn, l, a.outer, a.inner, cutStart);
-  a.shift = cutShifts(conn, a.cut);
-  // Energy Σ_faces Σ_h w_h (g_j − g_i + ω_h)² with ω_h = s(next h) − s(h): assemble c = Σ w ω (e_j − e_i).
-  Eigen::VectorXd halfW(conn.nInteriorHalfedges());
-  const Eigen::VectorXd area = faceAreas(conn, l);
-  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double x = l[conn.edge(h)], y = l[conn.edge(conn.next(h))], z = l[conn.edge(conn.prev(h))];
-    halfW[h] = area[h / 3] > 0 ? (y * y + z * z - x * x) / (8 * area[h / 3]) : 0.0;
-  }
-  auto omega = [&](int h) { return double(a.shift[conn.next(h)]) - double(a.shift[h]); };
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(nV);
-  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double wo = halfW[h] * omega(h);
-    c[conn.tipVertex(h)] += wo;
-    c[conn.tailVertex(h)] -= wo;
-  }
-  std::vector<char> pin(nV, 0);
+  a.shifts.corner = cutShifts(conn, a.cut);
+  // Minimise the energy of g + σ (σ: the face-local shifts, jump 1 across the cut): K g = −c, c = Σ_T K_T σ_T.
+  const int n = lagrangeDofCount(conn, order);
+  std::vector<char> pin(n, 0);
   pin[conn.boundaryLoops()[a.outer][0]] = 1;  // g is defined up to a constant
-  a.g = solver.solve(pin, Eigen::VectorXd::Zero(nV), c);
-  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double d = a.g[conn.tipVertex(h)] - a.g[conn.tailVertex(h)] + omega(h);
-    a.eg += halfW[h] * d * d;
-  }
-  if (!(a.ef > 0 && a.eg > 0) || !std::isfinite(a.ef) || !std::isfinite(a.eg))
+  a.g = solver.solve(pin, Eigen::VectorXd::Zero(n), cutShiftLoad(conn, l, order, a.shifts));
+  a.eg = dirichletEnergyEnclosure(conn, V, order, a.g, &a.shifts);
+  if (!(a.ef.lo > 0 && a.eg.lo > 0) || !std::isfinite(a.ef.hi) || !std::isfinite(a.eg.hi))
     throw NumericalError("annulus: harmonic energies are not positive and finite");
+  // r >= exp(−2π E(g)) and r <= exp(−2π / E(f)) for any upper bounds of the discrete energies.
+  const Interval twoPi = twoPiEnclosure();
+  a.bounds = {expDown(-roundedUp(twoPi.hi * a.eg.hi)), expUp(-roundedDown(twoPi.lo / a.ef.hi))};
+  a.module = std::exp(-kTwoPi * std::sqrt(midpoint(a.eg) / midpoint(a.ef)));
   a.stats = solver.stats();
   return a;
 }
@@ -159,18 +153,25 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   const int outer = conn.boundaryLoopOf(info.loops[0].vertices[0]);
 
   AnnulusResult r;
+  r.order = options.order;
   Eigen::MatrixX3d V = mesh.V;
   Eigen::MatrixX3i F = mesh.F;
-  AnnulusSolve s = solveAnnulus(conn, V, outer, options.cutStartVertex);
-  r.solver += s.stats;
-  auto relativeWidth = [](const AnnulusSolve& x) {
-    return (std::exp(-kTwoPi / x.ef) - std::exp(-kTwoPi * x.eg)) / std::exp(-kTwoPi * std::sqrt(x.eg / x.ef));
-  };
   std::unique_ptr<SurfaceMesh> refined;
-  while (options.refineTolerance > 0 && relativeWidth(s) > options.refineTolerance) {
+  const SurfaceMesh* current = &conn;
+  Eigen::VectorXd lengths = edgeLengths(conn, V);
+  AnnulusSolve s = solveAnnulus(conn, V, lengths, outer, options.cutStartVertex, options.order);
+  r.solver += s.stats;
+  for (;;) {
+    const double relativeWidth = s.bounds.width() / s.module;
+    // The defect of h·f + i·g per face (h = −log r / 2π): where the bracket's gap lives.
+    const double h = std::sqrt(midpoint(s.eg) / midpoint(s.ef));
+    const Eigen::VectorXd defect = facePairIntegrals(*current, lengths, options.order, s.g, s.f, &s.shifts).defect(h);
+    r.refinementHistory.push_back({static_cast<int>(V.rows()), static_cast<int>(s.f.size()), relativeWidth,
+                                   defect.sum()});
+    if (!(options.refineTolerance > 0 && relativeWidth > options.refineTolerance)) break;
     Eigen::MatrixX3d V2 = V;
     Eigen::MatrixX3i F2 = F;
-    subdivideMidpoint(V2, F2);
+    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta));
     if (V2.rows() > options.maxVertices) {
       r.refinementLimited = true;
       break;
@@ -178,18 +179,24 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
     V = std::move(V2);
     F = std::move(F2);
     refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
-    // Loop ids follow boundary order, which subdivision preserves; find the outer loop by an old vertex.
-    s = solveAnnulus(*refined, V, refined->boundaryLoopOf(info.loops[0].vertices[0]), options.cutStartVertex);
+    current = refined.get();
+    lengths = edgeLengths(*current, V);
+    // Loop ids follow boundary order, which refinement preserves; find the outer loop by an old vertex.
+    s = solveAnnulus(*current, V, lengths, current->boundaryLoopOf(info.loops[0].vertices[0]), options.cutStartVertex,
+                     options.order);
     r.solver += s.stats;
     ++r.refinementRounds;
   }
-  const SurfaceMesh& finalConn = refined ? *refined : conn;
+  const SurfaceMesh& finalConn = *current;
 
-  r.energyF = s.ef;
-  r.energyG = s.eg;
-  r.bounds = {std::exp(-kTwoPi * s.eg * (1 + kRoundingMargin)), std::exp(-kTwoPi / (s.ef * (1 + kRoundingMargin)))};
-  const double logModulus = kTwoPi * std::sqrt(s.eg / s.ef);  // −log r
-  r.module = std::exp(-logModulus);
+  r.energyFBounds = s.ef;
+  r.energyGBounds = s.eg;
+  r.energyF = midpoint(s.ef);
+  r.energyG = midpoint(s.eg);
+  r.bounds = s.bounds;
+  r.module = s.module;
+  const double logModulus = kTwoPi * std::sqrt(r.energyG / r.energyF);  // −log r
+  r.dofs = static_cast<int>(s.f.size());
   r.outerLoop = s.outer;
   r.innerLoop = s.inner;
   r.cut = s.cut;
@@ -198,7 +205,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   // is counter-clockwise. Corner values use the cut shifts, so faces along the cut are mapped consistently.
   auto image = [&](int h, double sigma) {
     const int v = finalConn.tailVertex(h);
-    return std::exp(std::complex<double>(-logModulus * s.f[v], kTwoPi * sigma * (s.g[v] + s.shift[h])));
+    return std::exp(std::complex<double>(-logModulus * s.f[v], kTwoPi * sigma * (s.g[v] + s.shifts.corner[h])));
   };
   double orientation = 0;
   for (int fc = 0; fc < finalConn.nFaces(); ++fc) {
@@ -207,8 +214,9 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   }
   const double sigma = orientation >= 0 ? 1.0 : -1.0;
   if (sigma < 0) s.g = -s.g;
-  r.f = std::move(s.f);
-  r.g = std::move(s.g);
+  const Eigen::Index nV = V.rows();
+  r.f = s.f.head(nV);
+  r.g = s.g.head(nV);
   r.map.V = std::move(V);
   r.map.F = std::move(F);
   r.map.uv.resize(r.f.size(), 2);

@@ -1,6 +1,9 @@
 #include "conformod/invariants/module.h"
 
 #include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <limits>
 
 #include "conformod/errors.h"
@@ -19,12 +22,19 @@ std::string toString(ModuleKind kind) {
 namespace {
 
 /// Quadrilateral and annulus: a module with a rigorous bracket, possibly from a capped refinement.
-void setLinearResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited) {
+void setLinearResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited,
+                     const ModuleRequest& request, int vertices) {
   report.module = module;
   report.bounds = bounds;
   report.invariants = {module};
-  if (refinementLimited)
-    report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+  if (refinementLimited) {
+    const double width = bounds.width() / module;
+    std::ostringstream w;
+    w << std::setprecision(3) << "refinement stopped at the vertex limit (" << request.maxVertices
+      << "; the last mesh has " << vertices << " vertices) with relative bracket width " << width << ", "
+      << width / request.refineTolerance << " times the requested " << request.refineTolerance;
+    report.warnings.push_back(w.str());
+  }
 }
 
 }  // namespace
@@ -37,6 +47,10 @@ const PlanarMap& ModuleReport::map() const {
 
 ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
+    throw InvalidRequestError("refinement tolerance must be a positive finite number (or 0: no refinement)");
+  if (request.order != 1 && request.order != 2)
+    throw InvalidRequestError("element order " + std::to_string(request.order) + " is not supported (1 or 2)");
   ModuleReport report;
   report.topology = analyzeTopology(mesh, conn);
   const TopologyInfo& topo = report.topology;
@@ -64,9 +78,10 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       QuadrilateralOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
+      opt.order = request.order;
       auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
       for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
-      setLinearResult(report, q.module, q.bounds, q.refinementLimited);
+      setLinearResult(report, q.module, q.bounds, q.refinementLimited, request, static_cast<int>(q.map.V.rows()));
       report.quadrilateral = std::move(q);
       break;
     }
@@ -76,9 +91,10 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       AnnulusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
+      opt.order = request.order;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
       auto a = computeAnnulusModule(mesh, conn, opt);
-      setLinearResult(report, a.module, a.bounds, a.refinementLimited);
+      setLinearResult(report, a.module, a.bounds, a.refinementLimited, request, static_cast<int>(a.map.V.rows()));
       report.annulus = std::move(a);
       break;
     }

@@ -2,18 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/solve/harmonic.h"
+#include "conformod/solve/lagrange_elements.h"
+#include "conformod/solve/outward_rounding.h"
 
 namespace conformod {
 namespace {
-
-/// Relative outward widening of the bracket covering floating-point rounding in the energy sums.
-constexpr double kRoundingMargin = 1e-11;
 
 /// Position of each corner on the (single) boundary loop and the walking direction p1 → p2 → p3 → p4.
 struct CornerWalk {
@@ -52,34 +52,35 @@ void markArc(const CornerWalk& w, int a, int b, double value, std::vector<char>&
 }
 
 struct QuadSolve {
-  Eigen::VectorXd f1, f2;
-  double e1 = 0, e2 = 0;
+  Eigen::VectorXd f1, f2;  // #dofs
+  Interval e1, e2;
+  double relativeWidth = 0;
   FactorizationStats stats;
 };
 
-QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const std::array<int, 4>& corners) {
+double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
+
+QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
+                             const std::array<int, 4>& corners, int order) {
   const CornerWalk walk = cornerWalk(conn, corners);
-  HarmonicSolver solver(cotanLaplacian(conn, edgeLengths(conn, V)));
+  HarmonicSolver solver(lagrangeStiffness(conn, lengths, order));
   const int nV = conn.nVertices();
+  auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo) {
+    std::vector<char> fixed(nV, 0);
+    Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
+    markArc(walk, zeroFrom, zeroTo, 0.0, fixed, values);
+    markArc(walk, oneFrom, oneTo, 1.0, fixed, values);
+    extendDirichletData(conn, order, fixed, values);
+    return solver.solve(fixed, values);
+  };
   QuadSolve q;
-  {
-    std::vector<char> fixed(nV, 0);
-    Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
-    markArc(walk, 0, 1, 0.0, fixed, values);  // γ1 = p1 → p2
-    markArc(walk, 2, 3, 1.0, fixed, values);  // γ3 = p3 → p4
-    q.f1 = solver.solve(fixed, values);
-  }
-  {
-    std::vector<char> fixed(nV, 0);
-    Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
-    markArc(walk, 1, 2, 0.0, fixed, values);  // γ2 = p2 → p3
-    markArc(walk, 3, 0, 1.0, fixed, values);  // γ4 = p4 → p1
-    q.f2 = solver.solve(fixed, values);
-  }
-  q.e1 = dirichletEnergy(solver.laplacian(), q.f1);
-  q.e2 = dirichletEnergy(solver.laplacian(), q.f2);
-  if (!(q.e1 > 0 && q.e2 > 0) || !std::isfinite(q.e1) || !std::isfinite(q.e2))
+  q.f1 = solveWith(0, 1, 2, 3);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4
+  q.f2 = solveWith(1, 2, 3, 0);  // 0 on γ2 = p2 → p3, 1 on γ4 = p4 → p1
+  q.e1 = dirichletEnergyEnclosure(conn, V, order, q.f1);
+  q.e2 = dirichletEnergyEnclosure(conn, V, order, q.f2);
+  if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
     throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
+  q.relativeWidth = (q.e2.hi - 1 / q.e1.hi) / std::sqrt(midpoint(q.e2) / midpoint(q.e1));
   q.stats = solver.stats();
   return q;
 }
@@ -140,34 +141,51 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   requireGenusZeroWithLoops(analyzeTopology(mesh, conn), 1, "the quadrilateral module");
   QuadrilateralResult r;
   r.corners = corners;
+  r.order = options.order;
   Eigen::MatrixX3d V = mesh.V;
   Eigen::MatrixX3i F = mesh.F;
-  QuadSolve q = solveQuadrilateral(conn, V, corners);
+  std::unique_ptr<SurfaceMesh> refined;
+  const SurfaceMesh* current = &conn;
+  Eigen::VectorXd lengths = edgeLengths(conn, V);
+  QuadSolve q = solveQuadrilateral(conn, V, lengths, corners, options.order);
   r.solver += q.stats;
-  auto relativeWidth = [](const QuadSolve& s) { return (s.e2 - 1 / s.e1) / std::sqrt(s.e2 / s.e1); };
-  if (options.refineTolerance > 0) {
-    CornerRefiner refiner(V, F, {corners.begin(), corners.end()});
-    while (relativeWidth(q) > options.refineTolerance) {
-      if (!refiner.refine(options.maxVertices)) {
-        r.refinementLimited = true;
-        break;
-      }
-      q = solveQuadrilateral(SurfaceMesh(refiner.F(), static_cast<int>(refiner.V().rows())), refiner.V(), corners);
-      r.solver += q.stats;
-      ++r.refinementRounds;
+  for (;;) {
+    // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
+    const double lambda = std::sqrt(midpoint(q.e2) / midpoint(q.e1));
+    const Eigen::VectorXd defect =
+        facePairIntegrals(*current, lengths, options.order, q.f2, q.f1).defect(lambda);
+    r.refinementHistory.push_back({static_cast<int>(V.rows()), static_cast<int>(q.f1.size()), q.relativeWidth,
+                                   defect.sum()});
+    if (!(options.refineTolerance > 0 && q.relativeWidth > options.refineTolerance)) break;
+    Eigen::MatrixX3d V2 = V;
+    Eigen::MatrixX3i F2 = F;
+    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta));
+    if (V2.rows() > options.maxVertices) {
+      r.refinementLimited = true;
+      break;
     }
-    V = refiner.V();
-    F = refiner.F();
+    V = std::move(V2);
+    F = std::move(F2);
+    refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
+    current = refined.get();
+    lengths = edgeLengths(*current, V);
+    q = solveQuadrilateral(*current, V, lengths, corners, options.order);
+    r.solver += q.stats;
+    ++r.refinementRounds;
   }
-  r.energyF1 = q.e1;
-  r.energyF2 = q.e2;
-  r.bounds = {(1 / q.e1) * (1 - kRoundingMargin), q.e2 * (1 + kRoundingMargin)};
-  r.module = std::sqrt(q.e2 / q.e1);
-  r.f1 = std::move(q.f1);
-  r.f2 = std::move(q.f2);
+  r.energyF1Bounds = q.e1;
+  r.energyF2Bounds = q.e2;
+  r.energyF1 = midpoint(q.e1);
+  r.energyF2 = midpoint(q.e2);
+  r.bounds = {roundedDown(1 / q.e1.hi), q.e2.hi};
+  r.module = std::sqrt(r.energyF2 / r.energyF1);
+  r.dofs = static_cast<int>(q.f1.size());
+  const Eigen::Index nV = V.rows();
+  r.f1 = q.f1.head(nV);
+  r.f2 = q.f2.head(nV);
   r.map.V = std::move(V);
   r.map.F = std::move(F);
-  r.map.uv.resize(r.f1.size(), 2);
+  r.map.uv.resize(nV, 2);
   r.map.uv.col(0) = 1.0 - r.f2.array();
   r.map.uv.col(1) = r.module * r.f1.array();
   return r;

@@ -71,6 +71,22 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
   return static_cast<int>(extra.size());
 }
 
+std::vector<char> dorflerMarking(const Eigen::VectorXd& indicator, double theta) {
+  const Eigen::Index n = indicator.size();
+  std::vector<int> order(n);
+  for (Eigen::Index f = 0; f < n; ++f) order[f] = static_cast<int>(f);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return indicator[a] > indicator[b]; });
+  const double target = theta * indicator.cwiseMax(0.0).sum();
+  std::vector<char> marked(n, 0);
+  double sum = 0;
+  for (int f : order) {
+    if (sum >= target) break;
+    marked[f] = 1;
+    sum += std::max(indicator[f], 0.0);
+  }
+  return marked;
+}
+
 CornerRefiner::CornerRefiner(Eigen::MatrixX3d V, Eigen::MatrixX3i F, std::vector<int> focus)
     : V_(std::move(V)), F_(std::move(F)), focus_(std::move(focus)) {}
 

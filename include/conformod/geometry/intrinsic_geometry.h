@@ -24,6 +24,10 @@ Eigen::VectorXd faceAreas(const SurfaceMesh& mesh, const Eigen::VectorXd& length
 /// Indexed by interior halfedge: entry h is the angle opposite h in face(h). Size 3·#F.
 Eigen::VectorXd cornerAnglesOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths);
 
+/// Cotangent of the angle opposite each interior halfedge h in face(h): (b² + c² − a²) / (4 A), with a the
+/// length of h. Size 3·#F; 0 on faces of zero area (they carry no energy).
+Eigen::VectorXd cotanOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths);
+
 /// Cotan weights per edge, w_e = (cot α + cot β)/2 with α, β the angles opposite e (one term for
 /// boundary edges). Size #E. Negative for non-Delaunay edges; this is still the exact P1 stiffness.
 Eigen::VectorXd cotanWeights(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths);

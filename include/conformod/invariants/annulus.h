@@ -16,18 +16,29 @@ namespace conformod {
 struct AnnulusOptions {
   /// Internal id of the vertex on the outer loop where the cut starts; -1: the globally shortest cut.
   int cutStartVertex = -1;
-  /// Refine by 1-to-4 midpoint subdivision until bounds.width()/module <= refineTolerance. 0: none.
+  /// Refine adaptively (Dörfler marking of the conformality defect ∫_T |∇g ± h J∇f|², red–green refinement at
+  /// edge midpoints; the piecewise-linear surface is unchanged) until bounds.width()/module <= refineTolerance.
+  /// 0: none.
   double refineTolerance = 0;
   int maxVertices = 3'000'000;
+  int order = 2;              ///< Lagrange elements: 1 (P1) or 2 (P2)
+  double dorflerTheta = 0.5;  ///< each round refines the faces carrying this fraction of the defect
 };
 
 struct AnnulusResult {
   double module = 0;        ///< r = exp(-2π sqrt(E(g)/E(f)))
-  Interval bounds;          ///< [exp(-2π E(g)), exp(-2π / E(f))]: rigorous for the piecewise-linear surface
-  double energyF = 0;
+  /// [exp(-2π E(g)), exp(-2π / E(f))] with the energies enclosed in outward-rounded interval arithmetic (and
+  /// exp, 2π enclosed): rigorous for the piecewise-linear surface of the (refined) mesh
+  Interval bounds;
+  double energyF = 0;       ///< midpoint of energyFBounds
   double energyG = 0;
-  Eigen::VectorXd f;        ///< #V': 0 on the outer loop, 1 on the inner loop
+  Interval energyFBounds;   ///< encloses the exact energy of the computed f
+  Interval energyGBounds;
+  Eigen::VectorXd f;        ///< #V': 0 on the outer loop, 1 on the inner loop (P2: sampled at the vertices)
   Eigen::VectorXd g;        ///< #V': conjugate harmonic, defined up to its period 1 (multi-valued across the cut)
+  int order = 2;
+  int dofs = 0;             ///< unknowns of the final solve
+  std::vector<RefinementStep> refinementHistory;  ///< one entry per solve (the first is the input mesh)
   std::vector<int> cut;     ///< internal vertex path from the outer loop to the inner loop
   int outerLoop = -1;       ///< index into SurfaceMesh::boundaryLoops()
   int innerLoop = -1;

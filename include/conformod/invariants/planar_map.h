@@ -16,6 +16,14 @@ struct Interval {
   double width() const { return hi - lo; }
 };
 
+/// One solve of a refinement sequence (`--refine-to`): the mesh, and the bracket and indicator it gave.
+struct RefinementStep {
+  int vertices = 0;
+  int dofs = 0;              ///< finite-element unknowns (vertices for P1, vertices + edges for P2)
+  double relativeWidth = 0;  ///< bracket width / module
+  double indicator = 0;      ///< Σ_T of the conformality defect driving the marking (≈ the bracket gap)
+};
+
 /// The planar image of a conformal map, per vertex of the mesh it was computed on.
 /// When a computation refined the mesh, the input mesh's vertices come first (rows 0..#V-1) and keep their ids.
 struct PlanarMap {

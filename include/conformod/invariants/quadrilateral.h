@@ -5,6 +5,7 @@
 /// Convention (MATH.md): the conformal map onto a rectangle sends p1→0, p2→1, p3→1+ih, p4→ih; module = h.
 
 #include <array>
+#include <vector>
 
 #include "conformod/invariants/planar_map.h"
 #include "conformod/mesh/surface_mesh.h"
@@ -13,19 +14,29 @@
 namespace conformod {
 
 struct QuadrilateralOptions {
-  /// Refine (midpoint bisection of edges near the corners, then 1-to-4 subdivision; the piecewise-linear
-  /// surface is unchanged) until bounds.width()/module <= refineTolerance. 0: no refinement.
+  /// Refine adaptively (Dörfler marking of the conformality defect ∫_T |∇f2 + λ J∇f1|², red–green refinement at
+  /// edge midpoints, so the piecewise-linear surface is unchanged) until bounds.width()/module <= refineTolerance.
+  /// 0: no refinement.
   double refineTolerance = 0;
   int maxVertices = 3'000'000;  ///< refinement stops (refinementLimited) before exceeding this
+  int order = 2;                ///< Lagrange elements: 1 (P1, cotan Laplacian) or 2 (P2, edge-midpoint nodes)
+  double dorflerTheta = 0.5;    ///< each round refines the faces carrying this fraction of the defect
 };
 
 struct QuadrilateralResult {
   double module = 0;      ///< h = sqrt(E(f2)/E(f1)), the conjugate scale λ (geometric mean of the bounds)
-  Interval bounds;        ///< [1/E(f1), E(f2)], widened by 1e-11 relative for rounding: rigorous for the PL surface
-  double energyF1 = 0;    ///< E(f1) = f1ᵀ L f1
+  /// [1/E(f1), E(f2)] with the energies enclosed in outward-rounded interval arithmetic: rigorous for the
+  /// piecewise-linear surface of the (refined) mesh.
+  Interval bounds;
+  double energyF1 = 0;    ///< E(f1) (midpoint of energyF1Bounds)
   double energyF2 = 0;
-  Eigen::VectorXd f1;     ///< #V': 0 on p1→p2, 1 on p3→p4
+  Interval energyF1Bounds;  ///< encloses the exact energy of the computed f1
+  Interval energyF2Bounds;
+  Eigen::VectorXd f1;     ///< #V': 0 on p1→p2, 1 on p3→p4 (for P2: the solution sampled at the vertices)
   Eigen::VectorXd f2;     ///< #V': 0 on p2→p3, 1 on p4→p1
+  int order = 2;
+  int dofs = 0;           ///< unknowns of the final solve
+  std::vector<RefinementStep> refinementHistory;  ///< one entry per solve (the first is the input mesh)
   PlanarMap map;          ///< rectangle [0,1] x [0,h]: uv = (1 - f2, h·f1)
   std::array<int, 4> corners{};  ///< internal ids of p1..p4 on the final mesh (same as input ids' internal ids)
   int refinementRounds = 0;

@@ -13,6 +13,10 @@ namespace conformod {
 /// \param marked #F flags. Returns the number of vertices added.
 int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked);
 
+/// Dörfler (bulk) marking: the smallest set of faces, taken in decreasing order of indicator, whose indicators
+/// sum to at least theta · the total. \param indicator #F non-negative values; theta in (0, 1]. Returns #F flags.
+std::vector<char> dorflerMarking(const Eigen::VectorXd& indicator, double theta);
+
 /// Graded refinement around focus vertices (quadrilateral corners, where harmonic functions have
 /// square-root singularities). Each round halves the mesh size within a few rings of every focus vertex;
 /// every third round refines the whole mesh once, so the smooth part of the error shrinks too.

@@ -1,0 +1,246 @@
+#include "conformod/solve/lagrange_elements.h"
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "outward_interval.h"
+
+namespace conformod {
+namespace {
+
+/// The per-face form of lagrange_elements.h: for halfedge k, q_k = (cSq·Σ_i δ_i² + cSum·(Σ_i δ_i)²) / den with
+/// δ = D_k u_local (rows × local nodes); all coefficients are small integers, exact in floating point.
+struct LocalForm {
+  int nodes = 3, rows = 1;
+  double cSq = 1, cSum = 0, den = 2;
+  std::array<std::array<std::array<double, 6>, 3>, 3> D{};  // [k][row][node]
+};
+
+const LocalForm& localForm(int order) {
+  static const LocalForm p1 = [] {
+    LocalForm f;
+    for (int k = 0; k < 3; ++k) f.D[k][0][k] = 1, f.D[k][0][(k + 1) % 3] = -1;
+    return f;
+  }();
+  static const LocalForm p2 = [] {
+    LocalForm f;
+    f.nodes = 6, f.rows = 3, f.cSum = 1, f.den = 24;
+    for (int k = 0; k < 3; ++k) {
+      const int a = k, b = (k + 1) % 3;
+      const int ab = 3 + k, bc = 3 + (k + 1) % 3, ca = 3 + (k + 2) % 3;
+      auto& D = f.D[k];
+      D[0][a] = 3, D[0][b] = 1, D[0][ab] = -4;             // δ_a
+      D[1][a] = -1, D[1][b] = -3, D[1][ab] = 4;            // δ_b
+      D[2][a] = -1, D[2][b] = 1, D[2][ca] = 4, D[2][bc] = -4;  // δ_c
+    }
+    return f;
+  }();
+  if (order == 1) return p1;
+  if (order == 2) return p2;
+  throw InvalidRequestError("finite-element order " + std::to_string(order) + " is not supported (1 or 2)");
+}
+
+/// M_k[p][q]: the matrix of q_k, so that K_T = Σ_k cot θ_k M_k.
+using LocalMatrix = std::array<std::array<double, 6>, 6>;
+std::array<LocalMatrix, 3> localMatrices(const LocalForm& form) {
+  std::array<LocalMatrix, 3> M{};
+  for (int k = 0; k < 3; ++k)
+    for (int p = 0; p < form.nodes; ++p)
+      for (int q = 0; q < form.nodes; ++q) {
+        double sq = 0, sp = 0, sqq = 0;
+        for (int i = 0; i < form.rows; ++i) {
+          sq += form.D[k][i][p] * form.D[k][i][q];
+          sp += form.D[k][i][p];
+          sqq += form.D[k][i][q];
+        }
+        M[k][p][q] = (form.cSq * sq + form.cSum * sp * sqq) / form.den;
+      }
+  return M;
+}
+
+/// Local node values of face f (plus cut shifts).
+void localValues(const SurfaceMesh& mesh, int order, int f, const Eigen::VectorXd& u, const CutShifts* shifts,
+                 double* out) {
+  int dofs[6];
+  faceDofs(mesh, order, f, dofs);
+  const int n = order == 1 ? 3 : 6;
+  for (int i = 0; i < n; ++i) out[i] = u[dofs[i]];
+  if (!shifts) return;
+  const auto& s = shifts->corner;
+  for (int k = 0; k < 3; ++k) {
+    out[k] += s[3 * f + k];
+    if (order == 2) out[3 + k] += s[3 * f + k] * s[3 * f + (k + 1) % 3];
+  }
+}
+
+}  // namespace
+
+int lagrangeDofCount(const SurfaceMesh& mesh, int order) {
+  (void)localForm(order);
+  return order == 1 ? mesh.nVertices() : mesh.nVertices() + mesh.nEdges();
+}
+
+void faceDofs(const SurfaceMesh& mesh, int order, int f, int* dofs) {
+  for (int k = 0; k < 3; ++k) dofs[k] = mesh.faces()(f, k);
+  if (order == 2)
+    for (int k = 0; k < 3; ++k) dofs[3 + k] = mesh.nVertices() + mesh.edge(3 * f + k);
+}
+
+Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order) {
+  if (order == 1) return cotanLaplacian(mesh, lengths);
+  const LocalForm& form = localForm(order);
+  const auto M = localMatrices(form);
+  const Eigen::VectorXd cot = cotanOpposite(mesh, lengths);
+  const int n = lagrangeDofCount(mesh, order);
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<std::size_t>(mesh.nFaces()) * form.nodes * form.nodes);
+  int dofs[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < form.nodes; ++p)
+      for (int q = 0; q < form.nodes; ++q)
+        triplets.emplace_back(dofs[p], dofs[q],
+                              cot[3 * f] * M[0][p][q] + cot[3 * f + 1] * M[1][p][q] + cot[3 * f + 2] * M[2][p][q]);
+  }
+  Eigen::SparseMatrix<double> K(n, n);
+  K.setFromTriplets(triplets.begin(), triplets.end());
+  K.makeCompressed();
+  return K;
+}
+
+Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const CutShifts& shifts) {
+  const LocalForm& form = localForm(order);
+  const auto M = localMatrices(form);
+  const Eigen::VectorXd cot = cotanOpposite(mesh, lengths);
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(lagrangeDofCount(mesh, order));
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(c.size());
+  int dofs[6];
+  double sigma[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    if (!shifts.corner[3 * f] && !shifts.corner[3 * f + 1] && !shifts.corner[3 * f + 2]) continue;
+    faceDofs(mesh, order, f, dofs);
+    localValues(mesh, order, f, zero, &shifts, sigma);
+    for (int p = 0; p < form.nodes; ++p)
+      for (int q = 0; q < form.nodes; ++q)
+        c[dofs[p]] += (cot[3 * f] * M[0][p][q] + cot[3 * f + 1] * M[1][p][q] + cot[3 * f + 2] * M[2][p][q]) * sigma[q];
+  }
+  return c;
+}
+
+Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
+                                  const Eigen::VectorXd& u, const CutShifts* shifts) {
+  using outward::Iv;
+  const LocalForm& form = localForm(order);
+  if (u.size() != lagrangeDofCount(mesh, order))
+    throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
+  // Sum in blocks, then the block sums: the outward widening grows with the block size plus the block count
+  // instead of with #F.
+  constexpr int kBlock = 1024;
+  Iv total{0, 0}, block{0, 0};
+  double values[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    std::array<std::array<Iv, 3>, 3> x;
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
+    localValues(mesh, order, f, u, shifts, values);
+    Iv face{0, 0};
+    bool degenerate = false;
+    for (int k = 0; k < 3; ++k) {
+      // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
+      const auto& a = x[k];
+      const auto& b = x[(k + 1) % 3];
+      const auto& c = x[(k + 2) % 3];
+      const std::array<Iv, 3> p{a[0] - c[0], a[1] - c[1], a[2] - c[2]}, q{b[0] - c[0], b[1] - c[1], b[2] - c[2]};
+      const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+      const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
+                         square(p[0] * q[1] - p[1] * q[0]);
+      if (crossSq.hi == 0) {  // exactly collinear corners: no area, no energy
+        degenerate = true;
+        break;
+      }
+      if (!(crossSq.lo > 0)) {  // the area may vanish: the cotangent is unbounded
+        face = {-INFINITY, INFINITY};
+        break;
+      }
+      const Iv cot = dot / outward::sqrt(crossSq);
+      Iv sumSq{0, 0}, sum{0, 0};
+      for (int i = 0; i < form.rows; ++i) {
+        Iv delta{0, 0};
+        for (int j = 0; j < form.nodes; ++j)
+          if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * outward::point(values[j]);
+        sumSq = sumSq + square(delta);
+        sum = sum + delta;
+      }
+      const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
+      face = face + cot * qk;
+    }
+    if (degenerate) continue;
+    block = block + face;
+    if ((f + 1) % kBlock == 0) total = total + block, block = {0, 0};
+  }
+  total = total + block;
+  return {total.lo, total.hi};
+}
+
+void extendDirichletData(const SurfaceMesh& mesh, int order, std::vector<char>& isFixed, Eigen::VectorXd& values) {
+  const int nV = mesh.nVertices();
+  const int n = lagrangeDofCount(mesh, order);
+  if (n == nV) return;
+  isFixed.resize(n, 0);
+  values.conservativeResize(n);
+  values.tail(n - nV).setZero();
+  for (int e = 0; e < mesh.nEdges(); ++e) {
+    if (!mesh.isBoundaryEdge(e)) continue;
+    const int h = mesh.edgeHalfedge(e);
+    const int a = mesh.tailVertex(h), b = mesh.tipVertex(h);
+    if (isFixed[a] && isFixed[b] && values[a] == values[b]) isFixed[nV + e] = 1, values[nV + e] = values[a];
+  }
+}
+
+FacePairIntegrals facePairIntegrals(const SurfaceMesh& mesh, const Eigen::VectorXd& l, int order,
+                                    const Eigen::VectorXd& a, const Eigen::VectorXd& b, const CutShifts* shiftsA) {
+  const int nF = mesh.nFaces();
+  FacePairIntegrals r{Eigen::VectorXd::Zero(nF), Eigen::VectorXd::Zero(nF), Eigen::VectorXd::Zero(nF)};
+  double ua[6], ub[6];
+  for (int f = 0; f < nF; ++f) {
+    // Local coordinates: corner 0 at the origin, corner 1 on the x axis, corner 2 above it (counter-clockwise).
+    const double l0 = l[mesh.edge(3 * f)], l1 = l[mesh.edge(3 * f + 1)], l2 = l[mesh.edge(3 * f + 2)];
+    const double area = triangleArea(l0, l1, l2);
+    if (area <= 0) continue;
+    const double x2 = (l0 * l0 + l2 * l2 - l1 * l1) / (2 * l0), y2 = 2 * area / l0;
+    const Eigen::Vector2d xs[3] = {{0, 0}, {l0, 0}, {x2, y2}};
+    Eigen::Vector2d gradLambda[3];
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector2d e = xs[(c + 2) % 3] - xs[(c + 1) % 3];
+      gradLambda[c] = Eigen::Vector2d(-e.y(), e.x()) / (2 * area);
+    }
+    localValues(mesh, order, f, a, shiftsA, ua);
+    localValues(mesh, order, f, b, nullptr, ub);
+    auto gradient = [&](const double* u, const double* lambda) {
+      Eigen::Vector2d g = Eigen::Vector2d::Zero();
+      for (int c = 0; c < 3; ++c) {
+        double coefficient = u[c];  // ∂u/∂λ_c
+        if (order == 2) {
+          coefficient = u[c] * (4 * lambda[c] - 1) + 4 * u[3 + c] * lambda[(c + 1) % 3] +
+                        4 * u[3 + (c + 2) % 3] * lambda[(c + 2) % 3];
+        }
+        g += coefficient * gradLambda[c];
+      }
+      return g;
+    };
+    for (int k = 0; k < 3; ++k) {  // edge-midpoint rule, exact for the quadratic integrands
+      double lambda[3] = {0, 0, 0};
+      lambda[k] = lambda[(k + 1) % 3] = 0.5;
+      const Eigen::Vector2d ga = gradient(ua, lambda), gb = gradient(ub, lambda);
+      r.aa[f] += ga.squaredNorm() * area / 3;
+      r.bb[f] += gb.squaredNorm() * area / 3;
+      r.ab[f] += ga.dot(Eigen::Vector2d(-gb.y(), gb.x())) * area / 3;
+    }
+  }
+  return r;
+}
+
+}  // namespace conformod

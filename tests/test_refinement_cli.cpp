@@ -1,0 +1,94 @@
+// `conformod module` flags of issue #10: --refine-to validation, --order, and a capped refinement reported in the
+// JSON and as a warning. The P2 bracket of the CLI must contain the exact disk value (elliptic formula).
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/test_support.h"
+
+using conformod::test::runCli;
+using conformod::test::scratchDir;
+using nlohmann::json;
+
+namespace {
+
+struct Disk {
+  std::string path, corners;
+};
+
+Disk generatedDisk(const std::string& name, const std::string& maxEdge) {
+  const std::string dir = scratchDir(name);
+  const auto g = runCli({"generate", "disk", dir + "/disk.obj", "--angles", "0,1,2.5,4", "--max-edge", maxEdge});
+  EXPECT_EQ(g.exitCode, 0) << g.err;
+  std::string corners;
+  const json gj = json::parse(g.out);
+  for (int c : gj["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
+  return {dir + "/disk.obj", corners};
+}
+
+}  // namespace
+
+TEST(RefinementCli, RefineToMustBeAPositiveFiniteNumber) {
+  const Disk d = generatedDisk("refine_to_values", "0.2");
+  for (const std::string bad : {"0", "-1e-3", "nan", "inf", "-inf", "abc", "1e-3x", ""}) {
+    const auto r = runCli({"module", d.path, "--corners", d.corners, "--refine-to", bad});
+    EXPECT_EQ(r.exitCode, 2) << "--refine-to '" << bad << "': " << r.err;
+    EXPECT_NE(r.err.find("--refine-to"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
+TEST(RefinementCli, UnsupportedOrderIsAUsageError) {
+  const Disk d = generatedDisk("order_values", "0.2");
+  for (const std::string bad : {"3", "0", "-1", "two"}) {
+    const auto r = runCli({"module", d.path, "--corners", d.corners, "--order", bad});
+    EXPECT_EQ(r.exitCode, 2) << "--order " << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--order"), std::string::npos) << r.err;
+  }
+}
+
+TEST(RefinementCli, BothOrdersBracketTheEllipticValueAndP2IsNarrower) {
+  const Disk d = generatedDisk("orders", "0.08");
+  constexpr double exact = 1.156355937353167;  // K'(r)/K(r) for the angles (0, 1, 2.5, 4) (MATH.md)
+  double width[3] = {0, 0, 0};
+  for (int order : {1, 2}) {
+    const auto r = runCli({"module", d.path, "--corners", d.corners, "--order", std::to_string(order), "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const json j = json::parse(r.out);
+    const double lo = j["bounds"][0], hi = j["bounds"][1];
+    // The disk is polygonal here; its module differs from the round disk's by O(max-edge²) ≈ 1e-3, which the
+    // coarse brackets (≥ 1e-2 wide) dwarf.
+    EXPECT_LT(lo, exact);
+    EXPECT_GT(hi, exact);
+    EXPECT_EQ(j["refinement"]["order"], order);
+    width[order] = hi - lo;
+    // The energy enclosures are reported and consistent with the bracket.
+    EXPECT_LE(j["energy_bounds"]["f2"][1].get<double>(), hi);
+    EXPECT_GE(1.0 / j["energy_bounds"]["f1"][1].get<double>(), lo);
+  }
+  EXPECT_LT(width[2], 0.5 * width[1]);
+}
+
+TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
+  const Disk d = generatedDisk("limit", "0.1");
+  const auto r = runCli({"module", d.path, "--corners", d.corners, "--refine-to", "1e-9", "--max-vertices", "1500",
+                         "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& ref = j["refinement"];
+  EXPECT_TRUE(ref["limited"].get<bool>());
+  EXPECT_FALSE(ref["reached"].get<bool>());
+  EXPECT_LE(ref["vertices"].get<int>(), 1500);
+  const double width = ref["relative_width"];
+  EXPECT_NEAR(ref["missed_by"].get<double>(), width / 1e-9, 1e-6 * width / 1e-9);
+  EXPECT_GT(ref["missed_by"].get<double>(), 1.0);
+  EXPECT_EQ(ref["history"].size(), ref["rounds"].get<std::size_t>() + 1);
+  // History widths shrink round by round (nested spaces).
+  for (std::size_t i = 1; i < ref["history"].size(); ++i)
+    EXPECT_LE(ref["history"][i]["relative_width"].get<double>(), ref["history"][i - 1]["relative_width"].get<double>());
+  bool warned = false;
+  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("times the requested") != std::string::npos;
+  EXPECT_TRUE(warned) << j["warnings"];
+}
