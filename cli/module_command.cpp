@@ -62,7 +62,7 @@ nlohmann::json refinementJson(int rounds, const PlanarMap& map, bool limited, in
                      {"indicator", s.indicator}});
   nlohmann::json j = {{"rounds", rounds}, {"vertices", map.V.rows()}, {"triangles", map.F.rows()},
                       {"limited", limited}, {"order", order}, {"dofs", dofs},
-                      {"strategy", "adaptive (Dorfler 0.5 on the conformality defect, red-green)"},
+                      {"strategy", "adaptive (Dorfler 0.8 on the conformality defect, red-green)"},
                       {"tolerance", tolerance}, {"relative_width", history.back().relativeWidth},
                       {"reached", tolerance > 0 && history.back().relativeWidth <= tolerance}, {"history", steps}};
   if (limited) j["missed_by"] = history.back().relativeWidth / tolerance;

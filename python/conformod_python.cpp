@@ -168,10 +168,12 @@ struct Request {
   int maxVertices;
   long long cutVertex, outerVertex, concentricVertex, axisVertex;
   double curvatureTolerance;
+  int order;
 };
 
 ModuleRequest toRequest(const Request& q) {
-  if (q.refineTo < 0) throw InvalidRequestError("refine_to must be positive (or 0: no refinement)");
+  if (!(q.refineTo >= 0) || std::isinf(q.refineTo))
+    throw InvalidRequestError("refine_to must be a positive finite number (or 0: no refinement)");
   if (q.maxVertices <= 0) throw InvalidRequestError("max_vertices must be positive");
   if (!(q.curvatureTolerance > 0)) throw InvalidRequestError("curvature_tolerance must be positive");
   ModuleRequest r;
@@ -183,6 +185,7 @@ ModuleRequest toRequest(const Request& q) {
   r.concentricVertex = q.concentricVertex;
   r.axisVertex = q.axisVertex;
   r.curvatureTolerance = q.curvatureTolerance;
+  r.order = q.order;
   return r;
 }
 
@@ -198,7 +201,7 @@ ModuleResult moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const M
 #define CONFORMOD_REQUEST_ARGS                                                                              \
   py::arg("corners") = py::none(), py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,        \
       py::arg("cut_vertex") = -1, py::arg("outer_vertex") = -1, py::arg("concentric_vertex") = -1,         \
-      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10
+      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10, py::arg("order") = 2
 
 const char* kRequestDoc = R"(
 corners: None or 'auto' (automatic corners for a disk), or four boundary vertex ids p1..p4 in cyclic order.
@@ -206,6 +209,7 @@ refine_to: refine without changing the surface until the bracket's relative widt
 max_vertices: vertex limit of that refinement. cut_vertex: annulus, outer-loop vertex where the cut starts.
 outer_vertex / concentric_vertex / axis_vertex: circle domains, a vertex on the loop to make the unit circle /
 concentric / centred on the +imaginary axis. curvature_tolerance: circle domains, Newton stopping tolerance.
+order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2, default; narrower brackets).
 
 Returns a ModuleResult. Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
 InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";
@@ -252,9 +256,9 @@ PYBIND11_MODULE(conformod, m) {
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& V,
          const py::array_t<long long, py::array::c_style | py::array::forcecast>& F, const py::object& corners,
          double refineTo, int maxVertices, long long cutVertex, long long outerVertex, long long concentricVertex,
-         long long axisVertex, double curvatureTolerance) {
-        const ModuleRequest request = toRequest(
-            {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+         long long axisVertex, double curvatureTolerance, int order) {
+        const ModuleRequest request = toRequest({corners, refineTo, maxVertices, cutVertex, outerVertex,
+                                                 concentricVertex, axisVertex, curvatureTolerance, order});
         const TriangleMesh mesh = triangleMeshFromArrays(pointsFromArray(V), facesFromArray(F));
         const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
         return moduleOf(mesh, conn, request);
@@ -266,9 +270,10 @@ PYBIND11_MODULE(conformod, m) {
   m.def(
       "module_file",
       [](const std::string& path, const py::object& corners, double refineTo, int maxVertices, long long cutVertex,
-         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance) {
-        const ModuleRequest request = toRequest(
-            {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
+         int order) {
+        const ModuleRequest request = toRequest({corners, refineTo, maxVertices, cutVertex, outerVertex,
+                                                 concentricVertex, axisVertex, curvatureTolerance, order});
         std::optional<SurfaceMesh> conn;
         std::optional<TriangleMesh> mesh;
         {

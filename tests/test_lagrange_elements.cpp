@@ -270,3 +270,35 @@ TEST(LagrangeElements, AnnulusP2BracketInsideP1AndRefinementNests) {
   // the conjugate pair must satisfy E(f)·E(g) ≈ 1 (Cauchy–Riemann), to the bracket's accuracy.
   EXPECT_NEAR(a3.energyF * a3.energyG, 1.0, 1e-4);
 }
+
+TEST(LagrangeElements, RefinedFacesKnowTheirExactPlaceOnTheInputSurface) {
+  // Red–green refinement records each face's input face and dyadic barycentric corners: they reproduce the
+  // (rounded) refined vertex positions, and the enclosure evaluated from them (measured 1.1e-12 relative) overlaps the one from the rounded
+  // positions (the two surfaces differ by ulps).
+  const GeneratedSurface g = sphericalCapMesh({0, 1.3, 2.2, 4.4}, 0.3, 0.15);
+  Eigen::MatrixX3d V = g.V;
+  Eigen::MatrixX3i F = g.F;
+  FaceOrigin origin = FaceOrigin::identity(static_cast<int>(F.rows()));
+  std::mt19937 rng(3);
+  for (int round = 0; round < 4; ++round) {
+    std::vector<char> marked(F.rows());
+    for (auto& m : marked) m = (rng() % 3) == 0;
+    refineRedGreen(V, F, marked, &origin);
+  }
+  ASSERT_EQ(origin.face.size(), static_cast<std::size_t>(F.rows()));
+  double worst = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      Eigen::RowVector3d x = Eigen::RowVector3d::Zero();
+      for (int j = 0; j < 3; ++j) x += origin.bary[f][3 * k + j] * g.V.row(g.F(origin.face[f], j));
+      worst = std::max(worst, (x - V.row(F(f, k))).norm());
+    }
+  EXPECT_LT(worst, 1e-15);
+  const SurfaceMesh m(F, static_cast<int>(V.rows()));
+  const Eigen::VectorXd u = randomFunction(lagrangeDofCount(m, 2), 11);
+  const ExactSurface exact{&g.V, &g.F, &origin};
+  const Interval onInput = dirichletEnergyEnclosure(m, V, 2, u, nullptr, &exact);
+  const Interval onRounded = dirichletEnergyEnclosure(m, V, 2, u);
+  EXPECT_LE(std::max(onInput.lo, onRounded.lo), std::min(onInput.hi, onRounded.hi));
+  EXPECT_LT(onInput.width(), 3e-12 * onInput.hi) << onInput.lo << " " << onInput.hi << " " << onRounded.lo << " " << onRounded.hi;
+}

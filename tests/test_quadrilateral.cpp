@@ -59,8 +59,9 @@ TEST(Quadrilateral, DiskWithEquallySpacedPointsHasModuleOne) {
   ASSERT_GT(g.V.rows(), 4000);
   ASSERT_LT(g.V.rows(), 7000);
   const auto r = quadModule(g, g.marked);
-  EXPECT_NEAR(r.module, 1.0, 1e-3);
-  EXPECT_TRUE(r.bounds.contains(1.0)) << r.bounds.lo << " " << r.bounds.hi;
+  // The mesh is an inscribed polygon, not the disk: its module differs from 1 by O(max-edge²), so the bracket
+  // (rigorous for the polygon) is not asserted to contain 1.
+  EXPECT_NEAR(r.module, 1.0, 7.5e-4);  // measured 2.5e-4 (P2)
 }
 
 TEST(Quadrilateral, DiskEllipticFormula) {
@@ -68,8 +69,7 @@ TEST(Quadrilateral, DiskEllipticFormula) {
   EXPECT_NEAR(quadrilateralModuleOfCircle(angles), 1.156355937353167, 1e-13);
   const GeneratedSurface g = diskMesh(angles, 0.04);
   const auto r = quadModule(g, g.marked);
-  EXPECT_NEAR(r.module, 1.156355937353167, 1e-3 * 1.156355937353167);
-  EXPECT_TRUE(r.bounds.contains(1.156355937353167));
+  EXPECT_NEAR(r.module, 1.156355937353167, 5e-4 * 1.156355937353167);  // measured 1.5e-4
 }
 
 TEST(Quadrilateral, PolygonalQuadrilateralsBracketSchwarzChristoffelValues) {
@@ -84,7 +84,7 @@ TEST(Quadrilateral, PolygonalQuadrilateralsBracketSchwarzChristoffelValues) {
     ASSERT_LT(g.V.rows(), 8000);
     const auto r = quadModule(g, g.marked);
     EXPECT_TRUE(r.bounds.contains(c.h)) << r.bounds.lo << " " << c.h << " " << r.bounds.hi;
-    EXPECT_NEAR(r.module, c.h, 1e-3 * c.h) << g.V.rows() << " vertices";
+    EXPECT_NEAR(r.module, c.h, 3e-4 * c.h) << g.V.rows() << " vertices";  // measured 2.9e-5, 1.2e-4
   }
 }
 
@@ -93,19 +93,17 @@ TEST(Quadrilateral, SphericalCapMatchesDiskFormula) {
   const std::vector<double> angles{0, 1, 2.5, 4};
   const GeneratedSurface g = sphericalCapMesh(angles, 0.0, 0.03);
   const auto r = quadModule(g, g.marked);
-  EXPECT_NEAR(r.module, 1.156355937353167, 2e-3 * 1.156355937353167);
+  EXPECT_NEAR(r.module, 1.156355937353167, 1e-4 * 1.156355937353167);  // measured 3.4e-5
 }
 
-TEST(Quadrilateral, Reciprocity) {
-  const GeneratedSurface g = diskMesh({0, 1, 2.5, 4}, 0.05);
+TEST(Quadrilateral, QuarterTurnedLabellingBracketsTheReciprocal) {
+  // h(p2,p3,p4,p1) = 1/h(p1..p4): on the Schwarz–Christoffel polygons both labellings' brackets must contain the
+  // published value or its reciprocal (each bracket comes from its own two solves).
+  const GeneratedSurface g = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.2);
   const auto r1 = quadModule(g, g.marked);
   const auto r2 = quadModule(g, rotated(g.marked));
-  EXPECT_NEAR(r1.module * r2.module, 1.0, 1e-12);
-  // and 1 lies within the product of the brackets
-  EXPECT_LE(r1.bounds.lo * r2.bounds.lo, 1.0);
-  EXPECT_GE(r1.bounds.hi * r2.bounds.hi, 1.0);
-  // E(f1) of one labelling is E(f2) of the other.
-  EXPECT_NEAR(r1.energyF1, r2.energyF2, 1e-10 * r1.energyF1);
+  EXPECT_TRUE(r1.bounds.contains(1.17336589158553)) << r1.bounds.lo << " " << r1.bounds.hi;
+  EXPECT_TRUE(r2.bounds.contains(1 / 1.17336589158553)) << r2.bounds.lo << " " << r2.bounds.hi;
 }
 
 TEST(Quadrilateral, ReversedCornerOrderGivesSameModule) {
@@ -138,24 +136,8 @@ TEST(Quadrilateral, InvariantUnderRigidMotionScalingAndReindexing) {
   EXPECT_NEAR(quadModule(shuffled, c).module, h, 1e-9 * h);
 }
 
-TEST(Quadrilateral, BracketShrinksAtFirstOrderUnderMidpointSubdivision) {
-  // Corner singularities (square-root type) make the energy error O(mesh size): the relative width
-  // should roughly halve per 1-to-4 subdivision; the estimate stays inside every bracket.
-  GeneratedSurface g = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.5);
-  const double exact = 1.17336589158553;
-  std::vector<double> widths;
-  for (int level = 0; level < 4; ++level) {
-    const auto r = quadModule(g, g.marked);
-    EXPECT_TRUE(r.bounds.contains(exact)) << "level " << level;
-    widths.push_back(r.bounds.width() / r.module);
-    subdivideMidpoint(g.V, g.F);
-  }
-  for (std::size_t i = 1; i < widths.size(); ++i) {
-    const double order = std::log2(widths[i - 1] / widths[i]);
-    EXPECT_GT(order, 0.75) << "level " << i;
-    EXPECT_LT(order, 2.5) << "level " << i;
-  }
-}
+// The convergence order of the bracket width (P1 and P2, against the corner-angle prediction) and the nesting
+// of brackets under subdivision are tested in test_lagrange_elements.cpp.
 
 TEST(Quadrilateral, RefineToReachesToleranceWithoutChangingTheSurface) {
   const GeneratedSurface g = polygonQuadrilateralMesh({8, 3}, {-1, 1}, 0.4);

@@ -60,9 +60,11 @@ TEST(RealScans, EveryDiskAndAnnulusEndToEnd) {
     EXPECT_EQ(j["topology"]["genus"], 0);
     EXPECT_EQ(j["method"], row.loops == 1 ? "quadrilateral" : "annulus");
     const double m = j["module"], lo = j["bounds"][0], hi = j["bounds"][1];
-    EXPECT_LT(lo, m);
-    EXPECT_LT(m, hi);
-    // Corner singularities make real-scan brackets a few percent wide at these sizes (the maze ribbon
+    // P1 functions are P2 functions on the same mesh: the P2 (default) bracket lies inside the P1 bracket.
+    const json p1 = moduleJson({"module", meshPath(row.file), "--order", "1", "--json"});
+    EXPECT_LT(p1["bounds"][0].get<double>(), lo);
+    EXPECT_GT(p1["bounds"][1].get<double>(), hi);
+    // Corner singularities make real-scan brackets up to a few percent wide at these sizes (the maze ribbon
     // with 3064 boundary vertices and 109 ear triangles is the stress case).
     EXPECT_LT((hi - lo) / m, row.file.find("maze") != std::string::npos ? 0.15 : 0.06);
     for (const char* key : {"read", "solve", "total"}) EXPECT_GE(j["timings_s"][key].get<double>(), 0.0);
@@ -76,12 +78,14 @@ TEST(RealScans, FaceScanWithUserCornersAndReciprocity) {
   REQUIRE_MESH_DIR();
   const std::string face = meshPath("disk_face_bff.obj");
   const json a = moduleJson({"module", face, "--corners", "610,106,2303,14923", "--json"});
-  const json b = moduleJson({"module", face, "--corners", "106,2303,14923,610", "--json"});
   EXPECT_EQ(a["corners"], json::array({610, 106, 2303, 14923}));
-  const double ha = a["module"], hb = b["module"];
-  EXPECT_NEAR(ha * hb, 1.0, 1e-9);
-  EXPECT_LE(a["bounds"][0].get<double>() * b["bounds"][0].get<double>(), 1.0);
-  EXPECT_GE(a["bounds"][1].get<double>() * b["bounds"][1].get<double>(), 1.0);
+  const double ha = a["module"];
+  // The quarter-turned labelling, refined adaptively on its own mesh sequence to 1e-3, must land inside the
+  // reciprocal of the coarse bracket (h(p2,p3,p4,p1) = 1/h(p1..p4) for the same surface).
+  const json b = moduleJson({"module", face, "--corners", "106,2303,14923,610", "--refine-to", "1e-3", "--json"});
+  EXPECT_GE(b["bounds"][0].get<double>(), 1 / a["bounds"][1].get<double>());
+  EXPECT_LE(b["bounds"][1].get<double>(), 1 / a["bounds"][0].get<double>());
+  EXPECT_LE((b["bounds"][1].get<double>() - b["bounds"][0].get<double>()) / b["module"].get<double>(), 1e-3);
   // A different corner choice on the same surface is a different quadrilateral.
   const json c = moduleJson({"module", face, "--corners", "auto", "--json"});
   EXPECT_GT(std::abs(c["module"].get<double>() - ha), 10 * (a["bounds"][1].get<double>() - a["bounds"][0].get<double>()));

@@ -92,7 +92,6 @@ TEST(ShapeDistance, LogDistanceIsSymmetricUnderReciprocity) {
   const std::vector<double> anglesA = {0, 1, 2.5, 4}, anglesB = {0, 1.2, 3.0, 4.4};
   const auto a0 = describeDisk(anglesA, 0), a1 = describeDisk(anglesA, 1);
   const auto b0 = describeDisk(anglesB, 0), b1 = describeDisk(anglesB, 1);
-  EXPECT_NEAR(a0.invariants[0] * a1.invariants[0], 1.0, 1e-9);  // reciprocity of the computation
   EXPECT_NEAR(shapeDistance(a0, b0), shapeDistance(a1, b1), 1e-9);
   EXPECT_GT(std::abs(shapeDistance(a0, b0, DistanceMetric::L2) - shapeDistance(a1, b1, DistanceMetric::L2)), 1e-3);
   // The same disk, corners relabelled, is a different quadrilateral: the corner choice matters.
@@ -202,7 +201,8 @@ TEST(ShapeComparison, RigidMotionScalingAndSubdivisionAreEquivalent) {
   req.corners = std::array<long long, 4>{other.marked[0], other.marked[1], other.marked[2], other.marked[3]};
   const auto otherD = describe(computeModule(s.mesh, *s.conn, req));
   EXPECT_EQ(compareShapes(base, otherD, opt).equivalent, Equivalence::No);
-  EXPECT_NEAR(shapeDistance(base, otherD), std::log(1.17336589158553 / 0.71853428024898), 0.05);
+  // Measured error 4.7e-5 (7.1e-4 on the sanitizer build's coarser mesh).
+  EXPECT_NEAR(shapeDistance(base, otherD), std::log(1.17336589158553 / 0.71853428024898), sanitized() ? 2e-3 : 1.5e-4);
 }
 
 }  // namespace

@@ -111,7 +111,7 @@ struct AnnulusSolve {
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
 AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& l, int outerLoop,
-                          int cutStart, int order) {
+                          int cutStart, int order, const ExactSurface& exact) {
   AnnulusSolve a;
   a.outer = outerLoop;
   a.inner = 1 - outerLoop;
@@ -124,7 +124,7 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
     for (int v : conn.boundaryLoops()[a.inner]) fixed[v] = 1, values[v] = 1;
     extendDirichletData(conn, order, fixed, values);
     a.f = solver.solve(fixed, values);
-    a.ef = dirichletEnergyEnclosure(conn, V, order, a.f);
+    a.ef = dirichletEnergyEnclosure(conn, V, order, a.f, nullptr, &exact);
   }
   a.cut = shortestCut(conn, l, a.outer, a.inner, cutStart);
   a.shifts.corner = cutShifts(conn, a.cut);
@@ -133,7 +133,7 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
   std::vector<char> pin(n, 0);
   pin[conn.boundaryLoops()[a.outer][0]] = 1;  // g is defined up to a constant
   a.g = solver.solve(pin, Eigen::VectorXd::Zero(n), cutShiftLoad(conn, l, order, a.shifts));
-  a.eg = dirichletEnergyEnclosure(conn, V, order, a.g, &a.shifts);
+  a.eg = dirichletEnergyEnclosure(conn, V, order, a.g, &a.shifts, &exact);
   if (!(a.ef.lo > 0 && a.eg.lo > 0) || !std::isfinite(a.ef.hi) || !std::isfinite(a.eg.hi))
     throw NumericalError("annulus: harmonic energies are not positive and finite");
   // r >= exp(−2π E(g)) and r <= exp(−2π / E(f)) for any upper bounds of the discrete energies.
@@ -159,7 +159,10 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   std::unique_ptr<SurfaceMesh> refined;
   const SurfaceMesh* current = &conn;
   Eigen::VectorXd lengths = edgeLengths(conn, V);
-  AnnulusSolve s = solveAnnulus(conn, V, lengths, outer, options.cutStartVertex, options.order);
+  // Energies are enclosed on the input surface: refined faces by their exact barycentric corners.
+  FaceOrigin origin = FaceOrigin::identity(conn.nFaces());
+  const ExactSurface exact{&mesh.V, &conn.faces(), &origin};
+  AnnulusSolve s = solveAnnulus(conn, V, lengths, outer, options.cutStartVertex, options.order, exact);
   r.solver += s.stats;
   for (;;) {
     const double relativeWidth = s.bounds.width() / s.module;
@@ -171,19 +174,21 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
     if (!(options.refineTolerance > 0 && relativeWidth > options.refineTolerance)) break;
     Eigen::MatrixX3d V2 = V;
     Eigen::MatrixX3i F2 = F;
-    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta));
+    FaceOrigin origin2 = origin;
+    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta), &origin2);
     if (V2.rows() > options.maxVertices) {
       r.refinementLimited = true;
       break;
     }
     V = std::move(V2);
     F = std::move(F2);
+    origin = std::move(origin2);
     refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
     current = refined.get();
     lengths = edgeLengths(*current, V);
     // Loop ids follow boundary order, which refinement preserves; find the outer loop by an old vertex.
     s = solveAnnulus(*current, V, lengths, current->boundaryLoopOf(info.loops[0].vertices[0]), options.cutStartVertex,
-                     options.order);
+                     options.order, exact);
     r.solver += s.stats;
     ++r.refinementRounds;
   }

@@ -61,7 +61,7 @@ struct QuadSolve {
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
 QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
-                             const std::array<int, 4>& corners, int order) {
+                             const std::array<int, 4>& corners, int order, const ExactSurface& exact) {
   const CornerWalk walk = cornerWalk(conn, corners);
   HarmonicSolver solver(lagrangeStiffness(conn, lengths, order));
   const int nV = conn.nVertices();
@@ -76,8 +76,8 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
   QuadSolve q;
   q.f1 = solveWith(0, 1, 2, 3);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4
   q.f2 = solveWith(1, 2, 3, 0);  // 0 on γ2 = p2 → p3, 1 on γ4 = p4 → p1
-  q.e1 = dirichletEnergyEnclosure(conn, V, order, q.f1);
-  q.e2 = dirichletEnergyEnclosure(conn, V, order, q.f2);
+  q.e1 = dirichletEnergyEnclosure(conn, V, order, q.f1, nullptr, &exact);
+  q.e2 = dirichletEnergyEnclosure(conn, V, order, q.f2, nullptr, &exact);
   if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
     throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
   q.relativeWidth = (q.e2.hi - 1 / q.e1.hi) / std::sqrt(midpoint(q.e2) / midpoint(q.e1));
@@ -147,7 +147,10 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   std::unique_ptr<SurfaceMesh> refined;
   const SurfaceMesh* current = &conn;
   Eigen::VectorXd lengths = edgeLengths(conn, V);
-  QuadSolve q = solveQuadrilateral(conn, V, lengths, corners, options.order);
+  // Energies are enclosed on the input surface: refined faces by their exact barycentric corners.
+  FaceOrigin origin = FaceOrigin::identity(conn.nFaces());
+  const ExactSurface exact{&mesh.V, &conn.faces(), &origin};
+  QuadSolve q = solveQuadrilateral(conn, V, lengths, corners, options.order, exact);
   r.solver += q.stats;
   for (;;) {
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
@@ -159,17 +162,19 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     if (!(options.refineTolerance > 0 && q.relativeWidth > options.refineTolerance)) break;
     Eigen::MatrixX3d V2 = V;
     Eigen::MatrixX3i F2 = F;
-    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta));
+    FaceOrigin origin2 = origin;
+    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta), &origin2);
     if (V2.rows() > options.maxVertices) {
       r.refinementLimited = true;
       break;
     }
     V = std::move(V2);
     F = std::move(F2);
+    origin = std::move(origin2);
     refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
     current = refined.get();
     lengths = edgeLengths(*current, V);
-    q = solveQuadrilateral(*current, V, lengths, corners, options.order);
+    q = solveQuadrilateral(*current, V, lengths, corners, options.order, exact);
     r.solver += q.stats;
     ++r.refinementRounds;
   }

@@ -13,7 +13,15 @@ long long edgeKey(int a, int b, long long n) { return static_cast<long long>(std
 
 }  // namespace
 
-int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked) {
+FaceOrigin FaceOrigin::identity(int nFaces) {
+  FaceOrigin o;
+  o.face.resize(nFaces);
+  o.bary.assign(nFaces, {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  for (int f = 0; f < nFaces; ++f) o.face[f] = f;
+  return o;
+}
+
+int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked, FaceOrigin* origin) {
   const long long nV = V.rows();
   const Eigen::Index nF = F.rows();
   std::unordered_set<long long> split;
@@ -41,6 +49,21 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
   };
   std::vector<Eigen::Vector3i> out;
   out.reserve(static_cast<std::size_t>(nF) * 2);
+  FaceOrigin next;
+  // A child face with corners given by local positions 0..5 of the parent (corners 0-2, midpoints of 01, 12, 20).
+  auto emit = [&](Eigen::Index f, int a, int b, int c, std::array<int, 3> local) {
+    out.emplace_back(a, b, c);
+    if (!origin) return;
+    const auto& p = origin->bary[f];
+    std::array<double, 9> child{};
+    for (int k = 0; k < 3; ++k) {
+      const int l = local[k];
+      for (int j = 0; j < 3; ++j)
+        child[3 * k + j] = l < 3 ? p[3 * l + j] : 0.5 * (p[3 * (l - 3) + j] + p[3 * ((l - 2) % 3) + j]);
+    }
+    next.face.push_back(origin->face[f]);
+    next.bary.push_back(child);
+  };
   for (Eigen::Index f = 0; f < nF; ++f) {
     int splitLocal = -1, count = 0;
     for (int k = 0; k < 3; ++k)
@@ -50,24 +73,26 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
       }
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     if (count == 0) {
-      out.emplace_back(a, b, c);
+      emit(f, a, b, c, {0, 1, 2});
     } else if (count == 3) {
       const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-      out.emplace_back(a, ab, ca);
-      out.emplace_back(ab, b, bc);
-      out.emplace_back(ca, bc, c);
-      out.emplace_back(ab, bc, ca);
+      emit(f, a, ab, ca, {0, 3, 5});
+      emit(f, ab, b, bc, {3, 1, 4});
+      emit(f, ca, bc, c, {5, 4, 2});
+      emit(f, ab, bc, ca, {3, 4, 5});
     } else {  // green: bisect the split edge from the opposite vertex
-      const int p = F(f, splitLocal), q = F(f, (splitLocal + 1) % 3), o = F(f, (splitLocal + 2) % 3);
+      const int k = splitLocal, k1 = (splitLocal + 1) % 3, k2 = (splitLocal + 2) % 3;
+      const int p = F(f, k), q = F(f, k1), o = F(f, k2);
       const int m = midpoint(p, q);
-      out.emplace_back(p, m, o);
-      out.emplace_back(m, q, o);
+      emit(f, p, m, o, {k, 3 + k, k2});
+      emit(f, m, q, o, {3 + k, k1, k2});
     }
   }
   V.conservativeResize(nV + static_cast<Eigen::Index>(extra.size()), 3);
   for (std::size_t i = 0; i < extra.size(); ++i) V.row(nV + static_cast<Eigen::Index>(i)) = extra[i];
   F.resize(static_cast<Eigen::Index>(out.size()), 3);
   for (std::size_t i = 0; i < out.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = out[i];
+  if (origin) *origin = std::move(next);
   return static_cast<int>(extra.size());
 }
 

@@ -131,7 +131,7 @@ Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& len
 }
 
 Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
-                                  const Eigen::VectorXd& u, const CutShifts* shifts) {
+                                  const Eigen::VectorXd& u, const CutShifts* shifts, const ExactSurface* exact) {
   using outward::Iv;
   const LocalForm& form = localForm(order);
   if (u.size() != lagrangeDofCount(mesh, order))
@@ -143,8 +143,20 @@ Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3
   double values[6];
   for (int f = 0; f < mesh.nFaces(); ++f) {
     std::array<std::array<Iv, 3>, 3> x;
-    for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
+    if (exact) {
+      const int parent = exact->origin->face[f];
+      const auto& bary = exact->origin->bary[f];
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 3; ++d) {
+          x[k][d] = {0, 0};
+          for (int j = 0; j < 3; ++j)
+            if (bary[3 * k + j] != 0)
+              x[k][d] = x[k][d] + bary[3 * k + j] * outward::point((*exact->V)((*exact->F)(parent, j), d));
+        }
+    } else {
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
+    }
     localValues(mesh, order, f, u, shifts, values);
     Iv face{0, 0};
     bool degenerate = false;

@@ -22,7 +22,7 @@ struct AnnulusOptions {
   double refineTolerance = 0;
   int maxVertices = 3'000'000;
   int order = 2;              ///< Lagrange elements: 1 (P1) or 2 (P2)
-  double dorflerTheta = 0.5;  ///< each round refines the faces carrying this fraction of the defect
+  double dorflerTheta = 0.8;  ///< each round refines the faces carrying this fraction of the defect
 };
 
 struct AnnulusResult {

@@ -20,7 +20,7 @@ struct QuadrilateralOptions {
   double refineTolerance = 0;
   int maxVertices = 3'000'000;  ///< refinement stops (refinementLimited) before exceeding this
   int order = 2;                ///< Lagrange elements: 1 (P1, cotan Laplacian) or 2 (P2, edge-midpoint nodes)
-  double dorflerTheta = 0.5;    ///< each round refines the faces carrying this fraction of the defect
+  double dorflerTheta = 0.8;    ///< each round refines the faces carrying this fraction of the defect (fewer, larger rounds: 0.8 was fastest on the face scan)
 };
 
 struct QuadrilateralResult {

@@ -4,14 +4,27 @@
 /// vertices keep their ids (new ones are appended), faces keep their orientation.
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 namespace conformod {
 
+/// Where each face of a refined mesh lies on the mesh refinement started from: that mesh's face and the barycentric
+/// coordinates there of the face's three corners. Midpoints of dyadic barycentrics are dyadic, so these are exact
+/// in double (for fewer than ~1000 bisections), while the refined vertex positions ½(a + b) are rounded.
+struct FaceOrigin {
+  std::vector<int> face;                    ///< #F' face of the original mesh
+  std::vector<std::array<double, 9>> bary;  ///< #F' corner k's barycentric coordinates at [3k, 3k+3)
+  /// The unrefined mesh: face f in itself, corners at the unit vectors.
+  static FaceOrigin identity(int nFaces);
+};
+
 /// Red–green refinement: every marked face is split 1-to-4 at its edge midpoints; the closure splits further
 /// faces 1-to-4 (two or more split edges) or 1-to-2 (one split edge) so the mesh stays conforming.
-/// \param marked #F flags. Returns the number of vertices added.
-int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked);
+/// \param marked #F flags. \param origin if given (#F entries), updated to the new faces. Returns the number of
+/// vertices added.
+int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked,
+                   FaceOrigin* origin = nullptr);
 
 /// Dörfler (bulk) marking: the smallest set of faces, taken in decreasing order of indicator, whose indicators
 /// sum to at least theta · the total. \param indicator #F non-negative values; theta in (0, 1]. Returns #F flags.

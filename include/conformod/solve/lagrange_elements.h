@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "conformod/invariants/planar_map.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
@@ -43,13 +44,25 @@ struct CutShifts {
 /// Load vector c = Σ_T K_T σ_T of the shifts σ, so that minimising (u+σ)ᵀK(u+σ) is uᵀKu + 2uᵀc + const.
 Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const CutShifts& shifts);
 
+/// The exact surface an enclosure refers to: the input mesh (#V0 by 3 positions, #F0 faces) and where each face of
+/// the evaluated (refined) mesh lies on it. Refined vertices are rounded midpoints; their exact positions are the
+/// barycentric combinations in `origin`.
+struct ExactSurface {
+  const Eigen::MatrixX3d* V = nullptr;
+  const Eigen::MatrixX3i* F = nullptr;
+  const FaceOrigin* origin = nullptr;
+};
+
 /// Rigorous enclosure of the exact Dirichlet energy ∫|∇u|² of the finite-element function u (#dofs; plus the
 /// shifts, if given) on the exact piecewise-flat surface with vertices V (#V by 3). Every operation — edge
 /// vectors, cotangents (p·q)/|p×q| from the coordinates, the per-face forms, the blocked sum — is done in
 /// interval arithmetic rounded outward (outward_rounding.h), so [lo, hi] contains the real value.
-/// Faces whose three vertices are exactly collinear contribute 0 (no area); nearly collinear ones may make hi = inf.
+/// With `exact`, each face's corners are Σ_j bary_j · (input corner j), also in interval arithmetic, so the
+/// enclosure is of the energy on the input surface itself. Faces whose three vertices are exactly collinear
+/// contribute 0 (no area); nearly collinear ones may make hi = inf.
 Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
-                                  const Eigen::VectorXd& u, const CutShifts* shifts = nullptr);
+                                  const Eigen::VectorXd& u, const CutShifts* shifts = nullptr,
+                                  const ExactSurface* exact = nullptr);
 
 /// Extends Dirichlet data given on vertices (#V flags and values) to the P2 edge nodes: the node of a boundary edge
 /// is fixed when both endpoints are fixed to the same value (the data is constant on boundary arcs). Returns #dofs
