@@ -7,7 +7,7 @@ CMAKE_ARGS ?=
 CLI        := $(BUILD)/conformod
 SAMPLES    := $(BUILD)/samples
 
-.PHONY: all deps build build-asan run test test-all test-release test-asan bench gallery install clean
+.PHONY: all deps build build-asan run test test-all test-release test-asan bench bench-brackets gallery install clean
 
 all: build
 
@@ -45,6 +45,10 @@ test-all: test
 
 bench: build
 	@scripts/run-bench.sh $(BUILD)
+
+# Issue #10's bracket targets (width, time, memory per CLI process; JSON in $(BUILD)/bench/bracket_targets.json).
+bench-brackets: build
+	@CONFORMOD_MESH_DIR=$(MESH_DIR) python3 bench/bracket_targets.py $(BUILD)
 
 # Pictures of the maps of the real scans (PNG/SVG into $(BUILD)/gallery, not committed).
 gallery: build

@@ -36,13 +36,14 @@ def run_measured(args):
         err.seek(0)
         if p.returncode != 0:
             raise RuntimeError(f"{args}: exit {p.returncode}: {err.read().decode()}")
-        return json.loads(out.read()), wall, usage.ru_maxrss / 1024.0
+        return json.loads(out.read()), wall, usage.ru_maxrss / 1024.0, usage.ru_utime + usage.ru_stime
 
 
 def best_of(args, repeats=3):
     runs = [run_measured(args) for _ in range(repeats)]
     walls = sorted(r[1] for r in runs)
-    return runs[0][0], walls[len(walls) // 2], walls[0], max(r[2] for r in runs)
+    cpus = sorted(r[3] for r in runs)
+    return runs[0][0], walls[len(walls) // 2], walls[0], max(r[2] for r in runs), cpus[len(cpus) // 2]
 
 
 def relative_width(j):
@@ -84,9 +85,9 @@ def main():
 
     # Target 1: face scan, relative width <= 1e-4 in <= 1 s and <= 1e-5 in <= 3 s (whole process).
     for tol, limit in ((1e-4, 1.0), (1e-5, 3.0)):
-        j, median, fastest, rss = best_of(["module", FACE, "--corners", FACE_CORNERS, "--refine-to", str(tol), "--json"])
+        j, median, fastest, rss, cpu = best_of(["module", FACE, "--corners", FACE_CORNERS, "--refine-to", str(tol), "--json"])
         results["targets"].append({"case": "disk_face_bff", "tolerance": tol, "time_limit_s": limit,
-                                   "relative_width": relative_width(j), "median_s": median, "fastest_s": fastest,
+                                   "relative_width": relative_width(j), "median_s": median, "fastest_s": fastest, "cpu_s": cpu,
                                    "peak_rss_mb": rss, "vertices": j["refinement"]["vertices"],
                                    "rounds": j["refinement"]["rounds"]})
 
@@ -96,20 +97,20 @@ def main():
         g = subprocess.run([CLI, "generate", "polygon", path, "--A", str(A[0]), str(A[1]), "--B", str(B[0]), str(B[1]),
                             "--max-edge", "0.4"], capture_output=True, check=True)
         corners = ",".join(str(c) for c in json.loads(g.stdout)["corners"])
-        j, median, fastest, rss = best_of(["module", path, "--corners", corners, "--refine-to", "1e-6", "--json"])
+        j, median, fastest, rss, cpu = best_of(["module", path, "--corners", corners, "--refine-to", "1e-6", "--json"])
         lo, hi = j["bounds"]
         results["targets"].append({"case": f"SC A={A} B={B}", "tolerance": 1e-6, "time_limit_s": 3.0,
                                    "relative_width": relative_width(j), "contains_published": lo <= h <= hi,
-                                   "median_s": median, "fastest_s": fastest, "peak_rss_mb": rss,
+                                   "median_s": median, "fastest_s": fastest, "cpu_s": cpu, "peak_rss_mb": rss,
                                    "vertices": j["refinement"]["vertices"], "rounds": j["refinement"]["rounds"]})
         results.setdefault("sc_paths", []).append((path, corners))
 
     # Target 3: a thin annulus (the face scan with a punched hole), --refine-to 1e-4 within 10 s and 1 GB.
     ring = punched_annulus(FACE, os.path.join(tmp, "face_punched.obj"))
-    j, median, fastest, rss = best_of(["module", ring, "--refine-to", "1e-4", "--json"], repeats=1)
+    j, median, fastest, rss, cpu = best_of(["module", ring, "--refine-to", "1e-4", "--json"], repeats=1)
     results["targets"].append({"case": "face scan, punched one-ring (annulus)", "tolerance": 1e-4, "time_limit_s": 10.0,
                                "module": j["module"], "relative_width": relative_width(j), "median_s": median,
-                               "fastest_s": fastest, "peak_rss_mb": rss, "vertices": j["refinement"]["vertices"],
+                               "fastest_s": fastest, "cpu_s": cpu, "peak_rss_mb": rss, "vertices": j["refinement"]["vertices"],
                                "rounds": j["refinement"]["rounds"]})
 
     # Width against vertex count: P1 uniform (midpoint subdivision), P1 and P2 adaptive (the refinement history).
@@ -118,14 +119,14 @@ def main():
         series = {}
         current, uniform = path, []
         for level in range(3 if name == "disk_face_bff" else 5):
-            j, _, _ = run_measured(["module", current, "--corners", corners, "--order", "1", "--json"])
+            j, _, _, _ = run_measured(["module", current, "--corners", corners, "--order", "1", "--json"])
             uniform.append((j["refinement"]["vertices"], relative_width(j)))
             nxt = os.path.join(tmp, f"uniform_{level}_{os.path.basename(path)}")
             subprocess.run([CLI, "generate", "subdivide", nxt, "--input", current], capture_output=True, check=True)
             current = nxt
         series["P1 uniform"] = uniform
         for order in (1, 2):
-            j, _, _ = run_measured(["module", path, "--corners", corners, "--order", str(order), "--refine-to",
+            j, _, _, _ = run_measured(["module", path, "--corners", corners, "--order", str(order), "--refine-to",
                                     str(tol if order == 2 else 10 * tol), "--max-vertices", "400000", "--json"])
             series[f"P{order} adaptive"] = [(s["vertices"], s["relative_width"]) for s in j["refinement"]["history"]]
         for label, points in series.items():
@@ -137,12 +138,14 @@ def main():
     with open(OUT, "w") as f:
         json.dump(results, f, indent=1)
 
-    print("| case | tolerance | relative width reached | median (fastest) s | limit s | peak RSS MB | vertices | rounds |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} (wall times on a shared machine; CPU = user + system)")
+    print()
+    print("| case | tolerance | relative width reached | wall median (fastest) s | CPU s | limit s | peak RSS MB | vertices | rounds |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for t in results["targets"]:
         extra = "" if "contains_published" not in t else (" (contains published)" if t["contains_published"] else " (MISSES published)")
         print(f"| {t['case']} | {t['tolerance']:.0e} | {t['relative_width']:.2e}{extra} | {t['median_s']:.2f} "
-              f"({t['fastest_s']:.2f}) | {t['time_limit_s']} | {t['peak_rss_mb']:.0f} | {t['vertices']} | {t['rounds']} |")
+              f"({t['fastest_s']:.2f}) | {t['cpu_s']:.2f} | {t['time_limit_s']} | {t['peak_rss_mb']:.0f} | {t['vertices']} | {t['rounds']} |")
     print()
     print("| case | series | (vertices, relative width) | fitted order in N (second half) |")
     print("|---|---|---|---:|")

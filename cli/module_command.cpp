@@ -26,7 +26,7 @@ struct ModuleArgs {
   int width = 1024;
   std::string refineTo;  // validated by refineTolerance()
   bool refineToGiven = false;
-  int order = 2;
+  int order = 0;  // 0: not given (P2)
   int maxVertices = 3'000'000;
   long long cutVertex = -1;
   long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;

@@ -201,7 +201,7 @@ ModuleResult moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const M
 #define CONFORMOD_REQUEST_ARGS                                                                              \
   py::arg("corners") = py::none(), py::arg("refine_to") = 0.0, py::arg("max_vertices") = 3'000'000,        \
       py::arg("cut_vertex") = -1, py::arg("outer_vertex") = -1, py::arg("concentric_vertex") = -1,         \
-      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10, py::arg("order") = 2
+      py::arg("axis_vertex") = -1, py::arg("curvature_tolerance") = 1e-10, py::arg("order") = 0
 
 const char* kRequestDoc = R"(
 corners: None or 'auto' (automatic corners for a disk), or four boundary vertex ids p1..p4 in cyclic order.
@@ -209,7 +209,7 @@ refine_to: refine without changing the surface until the bracket's relative widt
 max_vertices: vertex limit of that refinement. cut_vertex: annulus, outer-loop vertex where the cut starts.
 outer_vertex / concentric_vertex / axis_vertex: circle domains, a vertex on the loop to make the unit circle /
 concentric / centred on the +imaginary axis. curvature_tolerance: circle domains, Newton stopping tolerance.
-order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2, default; narrower brackets).
+order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2); 0 (default): P2.
 
 Returns a ModuleResult. Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
 InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";

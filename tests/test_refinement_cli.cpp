@@ -92,3 +92,13 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
   for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("times the requested") != std::string::npos;
   EXPECT_TRUE(warned) << j["warnings"];
 }
+
+TEST(RefinementCli, OrderOnACircleDomainIsRefused) {
+  // Circle domains use no finite elements of selectable order: the flag must not be silently ignored.
+  const std::string dir = scratchDir("order_circle_domain");
+  ASSERT_EQ(runCli({"generate", "circle-domain", dir + "/cd.obj", "--holes", "0.4,0,0.15,-0.4,0,0.15", "--max-edge",
+                    "0.2"}).exitCode, 0);
+  const auto r = runCli({"module", dir + "/cd.obj", "--order", "1"});
+  EXPECT_EQ(r.exitCode, 4) << r.err;
+  EXPECT_NE(r.err.find("--order"), std::string::npos) << r.err;
+}

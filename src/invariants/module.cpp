@@ -49,8 +49,9 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
   const auto t0 = std::chrono::steady_clock::now();
   if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
     throw InvalidRequestError("refinement tolerance must be a positive finite number (or 0: no refinement)");
-  if (request.order != 1 && request.order != 2)
+  if (request.order < 0 || request.order > 2)
     throw InvalidRequestError("element order " + std::to_string(request.order) + " is not supported (1 or 2)");
+  const int order = request.order == 0 ? 2 : request.order;
   ModuleReport report;
   report.topology = analyzeTopology(mesh, conn);
   const TopologyInfo& topo = report.topology;
@@ -61,6 +62,9 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
   if (topo.genus != 0)
     throw TopologyError("mesh has genus " + std::to_string(topo.genus) + "; conformal modules need a genus-0 surface");
 
+  if (topo.topologyClass == TopologyClass::MultiplyConnected && request.order != 0)
+    throw InvalidRequestError("--order applies to quadrilaterals and annuli; this mesh has " +
+                              std::to_string(topo.loops.size()) + " boundary loops (a circle domain)");
   if (topo.topologyClass != TopologyClass::MultiplyConnected &&
       (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
     throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to surfaces with 3 or more "
@@ -78,7 +82,7 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       QuadrilateralOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
-      opt.order = request.order;
+      opt.order = order;
       auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
       for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
       setLinearResult(report, q.module, q.bounds, q.refinementLimited, request, static_cast<int>(q.map.V.rows()));
@@ -91,7 +95,7 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       AnnulusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
-      opt.order = request.order;
+      opt.order = order;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
       auto a = computeAnnulusModule(mesh, conn, opt);
       setLinearResult(report, a.module, a.bounds, a.refinementLimited, request, static_cast<int>(a.map.V.rows()));

@@ -23,7 +23,8 @@ struct ModuleRequest {
   std::optional<std::array<long long, 4>> corners;
   double refineTolerance = 0;   ///< see QuadrilateralOptions / AnnulusOptions
   int maxVertices = 3'000'000;
-  int order = 2;                ///< quadrilateral / annulus: Lagrange element order, 1 or 2
+  /// Quadrilateral / annulus: Lagrange element order, 1 or 2; 0 = the default (2). Circle domains refuse 1 and 2.
+  int order = 0;
   long long cutStartVertex = -1;  ///< annulus: input id on the outer loop where the cut starts (-1: shortest cut)
   /// Circle domains (>= 3 loops), input ids, -1 for the default rule (circle_domain.h): a vertex on the loop
   /// to map to the unit circle, on the loop to make concentric, on the loop whose centre goes on +i·R.
