@@ -1,6 +1,9 @@
 #include "conformod/invariants/module.h"
 
 #include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <limits>
 
 #include "conformod/errors.h"
@@ -20,12 +23,19 @@ std::string toString(ModuleKind kind) {
 namespace {
 
 /// Quadrilateral and annulus: a module with a rigorous bracket, possibly from a capped refinement.
-void setLinearResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited) {
+void setLinearResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited,
+                     const ModuleRequest& request, int vertices) {
   report.module = module;
   report.bounds = bounds;
   report.invariants = {module};
-  if (refinementLimited)
-    report.warnings.push_back("refinement stopped at the vertex limit before reaching the requested tolerance");
+  if (refinementLimited) {
+    const double width = bounds.width() / module;
+    std::ostringstream w;
+    w << std::setprecision(3) << "refinement stopped at the vertex limit (" << request.maxVertices
+      << "; the last mesh has " << vertices << " vertices) with relative bracket width " << width << ", "
+      << width / request.refineTolerance << " times the requested " << request.refineTolerance;
+    report.warnings.push_back(w.str());
+  }
 }
 
 }  // namespace
@@ -39,6 +49,11 @@ const PlanarMap& ModuleReport::map() const {
 
 ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
+    throw InvalidRequestError("refinement tolerance must be a positive finite number (or 0: no refinement)");
+  if (request.order < 0 || request.order > 2)
+    throw InvalidRequestError("element order " + std::to_string(request.order) + " is not supported (1 or 2)");
+  const int order = request.order == 0 ? 2 : request.order;
   ModuleReport report;
   report.topology = analyzeTopology(mesh, conn);
   const TopologyInfo& topo = report.topology;
@@ -61,6 +76,9 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
                         supported);
   }
 
+  if (topo.topologyClass == TopologyClass::MultiplyConnected && request.order != 0)
+    throw InvalidRequestError("--order applies to quadrilaterals and annuli; this mesh has " +
+                              std::to_string(topo.loops.size()) + " boundary loops (a circle domain)");
   if (topo.topologyClass != TopologyClass::MultiplyConnected &&
       (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
     throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to surfaces with 3 or more "
@@ -78,9 +96,10 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       QuadrilateralOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
+      opt.order = order;
       auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
       for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
-      setLinearResult(report, q.module, q.bounds, q.refinementLimited);
+      setLinearResult(report, q.module, q.bounds, q.refinementLimited, request, static_cast<int>(q.map.V.rows()));
       report.quadrilateral = std::move(q);
       break;
     }
@@ -90,9 +109,10 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       AnnulusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
+      opt.order = order;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
       auto a = computeAnnulusModule(mesh, conn, opt);
-      setLinearResult(report, a.module, a.bounds, a.refinementLimited);
+      setLinearResult(report, a.module, a.bounds, a.refinementLimited, request, static_cast<int>(a.map.V.rows()));
       report.annulus = std::move(a);
       break;
     }
@@ -120,12 +140,14 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh is a closed torus");
       if (request.cutStartVertex >= 0)
         throw InvalidRequestError("--cut-vertex applies to annuli only; this mesh is a closed torus");
+      if (request.order == 2)
+        throw InvalidRequestError("--order 2 is not implemented for tori (they use P1 elements); omit --order");
       report.kind = ModuleKind::Torus;
       TorusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       auto t = computeTorusModule(mesh, conn, opt);
-      setLinearResult(report, t.tau.imag(), t.im, t.refinementLimited);
+      setLinearResult(report, t.tau.imag(), t.im, t.refinementLimited, request, static_cast<int>(t.map.V.rows()));
       report.invariants = {t.tau.real(), t.tau.imag()};
       report.torus = std::move(t);
       break;
