@@ -4,10 +4,12 @@ ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc)
 MESH_DIR   ?= $(abspath ../shared/data/meshes)
 CMAKE_ARGS ?=
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
 CLI        := $(BUILD)/conformod
 SAMPLES    := $(BUILD)/samples
 
-.PHONY: all deps build build-asan run test test-all test-release test-asan bench gallery install clean
+.PHONY: all deps build build-asan run test test-all test-release test-asan test-fuzz fuzz bench gallery install clean
 
 all: build
 
@@ -38,8 +40,18 @@ test-asan: build-asan
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  CONFORMOD_SANITIZED=1 ctest --output-on-failure -j $(JOBS)
 
-# Release suite, then the same suite under ASan + UBSan (a fresh clone: about 12 minutes in all on 2 cores).
-test: test-release test-asan
+# libFuzzer harnesses of the readers and of read + clean + topology (clang-14, ASan + UBSan, only the mesh
+# sources in their own small build folder): `make fuzz` runs each for FUZZ_SECONDS (default 60),
+# `make test` for 10 s each, so every run fuzzes (tests/fuzz/README.md).
+fuzz: deps
+	tests/fuzz/run-fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
+test-fuzz: deps
+	tests/fuzz/run-fuzz.sh $(FUZZ_BUILD) 10
+
+# Release suite, then the same suite under ASan + UBSan (a fresh clone: about 12 minutes in all on 2 cores),
+# then 10 s of fuzzing per reader.
+test: test-release test-asan test-fuzz
 
 test-all: test
 
@@ -54,4 +66,4 @@ install: build
 	cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)

@@ -10,17 +10,27 @@ namespace conformod::cli {
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-LoadedMesh loadMesh(const std::string& path) {
+LoadedMesh loadMesh(const std::string& path, const CleanOptions& options) {
   LoadedMesh m;
   m.path = path;
   auto t0 = Clock::now();
   m.soup = readPolygonSoup(path);
   m.readSeconds = secondsSince(t0);
   t0 = Clock::now();
-  m.mesh = cleanPolygonSoup(m.soup, &m.conn);
-  m.topology = analyzeTopology(m.mesh, *m.conn);
+  aboutFile(path, [&] {
+    m.mesh = cleanPolygonSoup(m.soup, &m.conn, options);
+    m.topology = analyzeTopology(m.mesh, *m.conn);
+  });
   m.cleanSeconds = secondsSince(t0);
   return m;
+}
+
+CLI::Option* addWeldOption(CLI::App& cmd, std::string& weld) {
+  return cmd.add_option("--weld", weld,
+                        "'none' (default): OBJ/OFF/PLY vertices are one only if the faces say so; 'exact': also merge "
+                        "exactly coincident points where the surface stays a manifold with the same components "
+                        "(STL is always welded by coordinates)")
+      ->check(CLI::IsMember({"none", "exact"}));
 }
 
 nlohmann::json loopJson(const BoundaryLoop& loop) {
@@ -57,6 +67,9 @@ CLI::Option* addCornersOption(CLI::App& cmd, const std::string& name, std::strin
           "", "non-empty"));
 }
 
-void printJson(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+// Text from files and file names need not be UTF-8: invalid bytes are written as U+FFFD (documented).
+void printJson(const nlohmann::json& j) {
+  std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
+}
 
 }  // namespace conformod::cli

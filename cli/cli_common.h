@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "conformod/errors.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
@@ -29,8 +30,22 @@ struct LoadedMesh {
   double cleanSeconds = 0;
 };
 
-/// Reads, cleans and analyses a mesh file. Throws conformod errors.
-LoadedMesh loadMesh(const std::string& path);
+/// Reads, cleans and analyses a mesh file. Throws conformod errors whose messages start with the path.
+LoadedMesh loadMesh(const std::string& path, const CleanOptions& options = {});
+
+/// Runs f(); a conformod error it throws is rethrown with "<path>: " in front (if not already there), so
+/// that every error line names the file it is about.
+template <typename F>
+auto aboutFile(const std::string& path, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    rethrowWithContext(e, path);
+  }
+}
+
+/// Adds `--weld none|exact` (how exactly coincident points of OBJ/OFF/PLY files are treated).
+CLI::Option* addWeldOption(CLI::App& cmd, std::string& weld);
 
 nlohmann::json loopJson(const BoundaryLoop& loop);
 nlohmann::json topologyJson(const TopologyInfo& info);

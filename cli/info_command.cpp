@@ -8,10 +8,12 @@ void registerInfoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "Topology and boundary loops of a mesh");
   auto path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto weld = std::make_shared<std::string>("none");
   cmd->add_option("MESH", *path, "mesh file (.obj, .off, .ply, .stl)")->required();
   cmd->add_flag("--json", *json, "print one JSON object");
-  cmd->callback([path, json] {
-    const LoadedMesh m = loadMesh(*path);
+  addWeldOption(*cmd, *weld);
+  cmd->callback([path, json, weld] {
+    const LoadedMesh m = loadMesh(*path, CleanOptions{weldModeFromString(*weld)});
     nlohmann::json loops = nlohmann::json::array();
     for (const auto& l : m.topology.loops) loops.push_back(loopJson(l));
     if (*json) {
@@ -19,6 +21,7 @@ void registerInfoCommand(CLI::App& app) {
                  {"topology", topologyJson(m.topology)},
                  {"loops", loops},
                  {"repairs", m.mesh.repairs},
+                 {"warnings", m.mesh.warnings},
                  {"timings_s", {{"read", m.readSeconds}, {"clean", m.cleanSeconds}}}});
       return;
     }
@@ -31,6 +34,7 @@ void registerInfoCommand(CLI::App& app) {
                 << ", smallest vertex id " << l.minVertex << "\n";
     }
     for (const auto& r : m.mesh.repairs) std::cout << "repaired: " << r << "\n";
+    for (const auto& w : m.mesh.warnings) std::cerr << "conformod: warning: " << w << "\n";
   });
 }
 

@@ -29,6 +29,9 @@ struct ModuleArgs {
   long long cutVertex = -1;
   long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;
   double curvatureTolerance = 1e-10;
+  std::string weld = "none";
+  bool curvatureToleranceGiven = false;  ///< set from the parsed options: a flag must never do nothing
+  bool maxVerticesGiven = false;
 };
 
 
@@ -76,10 +79,20 @@ void run(const ModuleArgs& args) {
   const std::string mapFile = staged(args.mapPath), uvFile = staged(args.uvPath), pngFile = staged(args.pngPath),
                     svgFile = staged(args.svgPath);
 
-  const LoadedMesh m = loadMesh(args.path);
-  const ModuleReport report = computeModule(m.mesh, *m.conn, request);
+  const LoadedMesh m = loadMesh(args.path, CleanOptions{weldModeFromString(args.weld)});
+  const ModuleReport report = aboutFile(args.path, [&] {
+    const TopologyClass c = m.topology.topologyClass;
+    if (args.curvatureToleranceGiven && c != TopologyClass::MultiplyConnected && c != TopologyClass::Closed &&
+        c != TopologyClass::Unsupported)
+      throw InvalidRequestError("--curvature-tolerance applies to circle domains (3 or more boundary loops); this "
+                                "mesh is " + std::string(c == TopologyClass::Disk ? "a disk" : "an annulus"));
+    if (args.maxVerticesGiven && !(args.refineTo > 0))
+      throw InvalidRequestError("--max-vertices limits --refine-to, which is not given");
+    return computeModule(m.mesh, *m.conn, request);
+  });
   std::vector<std::string> warnings = m.mesh.repairs;
   for (auto& w : warnings) w = "repaired: " + w;
+  warnings.insert(warnings.end(), m.mesh.warnings.begin(), m.mesh.warnings.end());
   if (report.kind == ModuleKind::Quadrilateral && !request.corners && args.corners != "auto")
     warnings.push_back("no --corners given: used --corners auto");
   warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
@@ -203,7 +216,8 @@ void registerModuleCommand(CLI::App& app) {
   cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));
   cmd->add_option("--refine-to", args->refineTo,
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
-  cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+  auto* maxVertices =
+      cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
   cmd->add_option("--cut-vertex", args->cutVertex, "annulus: outer-loop vertex id where the cut path starts");
   cmd->add_option("--outer-vertex", args->outerVertex,
                   "circle domain: a vertex on the loop that becomes the unit circle (default: the longest loop)");
@@ -211,9 +225,15 @@ void registerModuleCommand(CLI::App& app) {
                   "circle domain: a vertex on the loop made concentric (default: largest concentric radius)");
   cmd->add_option("--axis-vertex", args->axisVertex,
                   "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
-  cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
-                  "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
-  cmd->callback([args] { run(*args); });
+  auto* curvatureTolerance = cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
+                                             "circle domain: stop Newton when max |K - K*| is below this")
+                                 ->check(CLI::PositiveNumber);
+  addWeldOption(*cmd, args->weld);
+  cmd->callback([args, maxVertices, curvatureTolerance] {
+    args->maxVerticesGiven = maxVertices->count() > 0;
+    args->curvatureToleranceGiven = curvatureTolerance->count() > 0;
+    run(*args);
+  });
 }
 
 }  // namespace conformod::cli

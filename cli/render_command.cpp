@@ -28,6 +28,7 @@ struct RenderArgs {
   std::string up;
   int width = 1024;
   int isoLines = 0;
+  std::string weld = "none";
 };
 
 
@@ -71,13 +72,14 @@ void run(const RenderArgs& args) {
   const std::optional<std::array<long long, 4>> corners = parseCornersOption(args.corners);
 
   std::optional<SurfaceMesh> connectivity;
-  const TriangleMesh mesh = loadTriangleMesh(args.path, &connectivity);
+  const TriangleMesh mesh = loadTriangleMesh(args.path, &connectivity, CleanOptions{weldModeFromString(args.weld)});
   const SurfaceMesh& conn = *connectivity;
   const TopologyInfo topology = analyzeTopology(mesh, conn);
   const std::string title = fileName(args.path);
 
   SurfaceScene scene;
   std::string summary;
+  aboutFile(args.path, [&] {
   if (topology.topologyClass == TopologyClass::MultiplyConnected) {
     if (corners) throw UsageError("--corners applies to disks (quadrilaterals) only; this mesh has " +
                                   std::to_string(topology.loops.size()) + " boundary loops");
@@ -99,6 +101,7 @@ void run(const RenderArgs& args) {
     }
     for (const auto& w : report.warnings) std::cerr << "conformod: warning: " << w << "\n";
   }
+  });
   const RgbaImage image = renderSurface(scene, options);
   writePng(image, args.pngPath);
   std::cout << "wrote " << args.pngPath << " (" << image.width << "x" << image.height << "): " << summary << "\n";
@@ -120,6 +123,7 @@ void registerRenderCommand(CLI::App& app) {
                   "domain); 0: none")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--up", args->up, "world direction shown up: x, y, z, -x, -y, -z or a vector a,b,c (default y)");
+  addWeldOption(*cmd, args->weld);
   cmd->callback([args] { run(*args); });
 }
 

@@ -266,35 +266,48 @@ PYBIND11_MODULE(conformod, m) {
   m.def(
       "module_file",
       [](const std::string& path, const py::object& corners, double refineTo, int maxVertices, long long cutVertex,
-         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance) {
+         long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
+         const std::string& weld) {
         const ModuleRequest request = toRequest(
             {corners, refineTo, maxVertices, cutVertex, outerVertex, concentricVertex, axisVertex, curvatureTolerance});
+        const CleanOptions options{weldModeFromString(weld)};
         std::optional<SurfaceMesh> conn;
         std::optional<TriangleMesh> mesh;
         {
           py::gil_scoped_release release;
-          mesh.emplace(loadTriangleMesh(path, &conn));
+          mesh.emplace(loadTriangleMesh(path, &conn, options));
         }
-        return moduleOf(*mesh, *conn, request);
+        try {  // every message names the file
+          return moduleOf(*mesh, *conn, request);
+        } catch (const Error& e) {
+          rethrowWithContext(e, path);
+        }
       },
-      py::arg("path"), CONFORMOD_REQUEST_ARGS,
+      py::arg("path"), CONFORMOD_REQUEST_ARGS, py::arg("weld") = "none",
       (std::string("Conformal module of a mesh file (OBJ, OFF, PLY, STL). Vertex ids are positions in the file.\n") +
        kRequestDoc).c_str());
 
   m.def(
       "read_mesh",
-      [](const std::string& path) {
+      [](const std::string& path, const std::string& weld) {
+        const CleanOptions options{weldModeFromString(weld)};
         const PolygonSoup soup = readPolygonSoup(path);
-        const TriangleMesh mesh = cleanPolygonSoup(soup);
+        TriangleMesh mesh;
+        try {
+          mesh = cleanPolygonSoup(soup, nullptr, options);
+        } catch (const Error& e) {
+          rethrowWithContext(e, path);
+        }
         Eigen::MatrixX3i F(mesh.F.rows(), 3);
         for (Eigen::Index f = 0; f < F.rows(); ++f)
           for (int k = 0; k < 3; ++k) F(f, k) = mesh.inputVertex[mesh.F(f, k)];
         return py::make_tuple(soup.points, F, mesh.repairs);
       },
-      py::arg("path"),
-      "(V, F, repairs): the file's vertices in file order, its triangles (polygons fan-triangulated, exact "
-      "duplicates welded onto the smallest id, orientation made consistent) as file ids, and the repairs made. "
-      "Raises InvalidInputError for anything that `conformod module` would refuse.");
+      py::arg("path"), py::arg("weld") = "none",
+      "(V, F, repairs): the file's vertices in file order, its triangles (polygons triangulated without creating "
+      "an edge the file already has, orientation made consistent; with weld='exact' exact duplicates merged onto "
+      "the smallest id where the surface stays a manifold) as file ids, and the repairs made. Raises "
+      "InvalidInputError (its message starting with the path) for anything that `conformod module` would refuse.");
 
   m.def(
       "topology",

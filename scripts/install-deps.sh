@@ -7,6 +7,8 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libcairo2-dev libsqlite3-dev pybind11-dev python3-dev python3-numpy
+  clang-14
+  libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -371,10 +371,19 @@ TEST(Repair, UnreferencedVerticesAreDroppedAndIdsKept) {
   expectRepaired("unreferenced_vertices.obj", "2,6,16,12", "dropped 2 unreferenced vertices", {2, 6, 16, 12});
 }
 
-TEST(Repair, ExactDuplicatesAreMerged) {
+TEST(Repair, ExactDuplicatesAreMergedOnlyWithWeldExact) {
+  // The file's faces use copies of vertices 2 and 14 so that, as the file connects them, two boundary loops
+  // touch at vertex 2: refused (the file's own topology), with the hint; --weld exact merges the copies.
+  expectFailure(runCli({"info", bad("duplicate_vertices.obj")}), 3,
+                {"duplicate_vertices.obj", "vertex 2 is non-manifold", "--weld exact"});
+  const CliResult r = runCli({"module", bad("duplicate_vertices.obj"), "--corners", "0,4,15,10", "--weld", "exact",
+                              "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json j = json::parse(r.out);
   // Vertex 15 is a copy of corner 14: either id names that corner, reported as the smallest.
-  expectRepaired("duplicate_vertices.obj", "0,4,15,10", "merged 2 exactly duplicated vertices", {0, 4, 14, 10});
-  EXPECT_NEAR(moduleJson(bad("duplicate_vertices.obj"), "0,4,14,10")["module"].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(j["module"].get<double>(), 0.5, 1e-9);
+  EXPECT_TRUE(contains(j["warnings"], "repaired: merged 2 exactly duplicated vertices")) << j["warnings"];
+  EXPECT_EQ(j["corners"], json({0, 4, 14, 10}));
 }
 
 TEST(Repair, InconsistentOrientationIsFixed) {

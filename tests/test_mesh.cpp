@@ -120,7 +120,7 @@ TEST(Mesh, RepairsKeepInputVertexIds) {
     if (f == 1) std::swap(p[1], p[2]);  // flipped
     soup.addPolygon(p);
   }
-  const TriangleMesh m = cleanPolygonSoup(soup);
+  const TriangleMesh m = cleanPolygonSoup(soup, nullptr, {WeldMode::Exact});
   EXPECT_EQ(m.V.rows(), 6);
   EXPECT_EQ(m.nInputVertices, 8);
   EXPECT_EQ(m.internalVertex[6], -1);
@@ -185,17 +185,19 @@ TEST(Mesh, HighDegreeFanBuildsTheSameStructures) {
 }
 
 TEST(Mesh, PositiveAndNegativeZeroCoordinatesWeld) {
-  // Two triangles sharing an edge, one of them written with -0.0 where the other has 0.0.
+  // Two triangles sharing vertex 2 and, geometrically, the edge (1, 2): the second one names vertex 1 by its
+  // copy 4, written with -0.0 where vertex 1 has 0.0. As the file connects them they touch only at vertex 2
+  // (refused); --weld exact merges 4 into 1, which makes the edge (1, 2) shared and the surface a disk.
   PolygonSoup soup;
-  soup.points.resize(6, 3);
-  soup.points << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 1, -0.0, 0, -0.0, 1, -0.0;
+  soup.points.resize(5, 3);
+  soup.points << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 1, -0.0, 0;
   soup.addPolygon(std::array<int, 3>{0, 1, 2});
-  soup.addPolygon(std::array<int, 3>{4, 3, 5});
-  const TriangleMesh m = cleanPolygonSoup(soup);
+  soup.addPolygon(std::array<int, 3>{4, 3, 2});
+  EXPECT_THROW(cleanPolygonSoup(soup), InvalidInputError);
+  const TriangleMesh m = cleanPolygonSoup(soup, nullptr, {WeldMode::Exact});
   EXPECT_EQ(m.V.rows(), 4);
   EXPECT_EQ(m.internalVertex[4], m.internalVertex[1]);
-  EXPECT_EQ(m.internalVertex[5], m.internalVertex[2]);
-  EXPECT_EQ(m.inputVertex[m.internalVertex[5]], 2);  // merged onto the smaller id
+  EXPECT_EQ(m.inputVertex[m.internalVertex[4]], 1);  // merged onto the smaller id
 }
 
 TEST(Mesh, MidpointSubdivisionKeepsIdsAndSurface) {

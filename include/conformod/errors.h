@@ -68,4 +68,12 @@ class UsageError : public Error {
   explicit UsageError(const std::string& m) : Error(ErrorKind::Usage, m) {}
 };
 
+/// Rethrows `e` as the same exception type with "<context>: " before its message, unless the message already
+/// starts with it (so a file name is never repeated). Used to make every message name the file it is about.
+[[noreturn]] void rethrowWithContext(const Error& e, const std::string& context);
+
+/// `text` with every byte sequence that is not valid UTF-8 replaced by U+FFFD, so that it can go into JSON
+/// or the index whatever a file (or a file name) contained.
+std::string validUtf8(const std::string& text);
+
 }  // namespace conformod

@@ -35,8 +35,9 @@ const PlanarMap& ModuleReport::map() const {
   return circleDomain->map;
 }
 
-ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request) {
+ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, const ModuleRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
+  const TriangleMesh mesh = normalizedMesh(input);  // the invariants are scale-free; the arithmetic is not
   ModuleReport report;
   report.topology = analyzeTopology(mesh, conn);
   const TopologyInfo& topo = report.topology;
@@ -51,6 +52,17 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
     throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to surfaces with 3 or more "
                               "boundary loops; this mesh has " + std::to_string(topo.loops.size()));
+
+  // A flag that does not apply to this class would do nothing: refuse it instead.
+  if (topo.topologyClass != TopologyClass::Annulus && request.cutStartVertex >= 0)
+    throw InvalidRequestError("--cut-vertex applies to annuli (2 boundary loops) only; this mesh is " +
+                              std::string(topo.topologyClass == TopologyClass::Disk ? "a disk" : "a circle domain") +
+                              " with " + std::to_string(topo.loops.size()) + " boundary loop" +
+                              (topo.loops.size() == 1 ? "" : "s"));
+  if (topo.topologyClass == TopologyClass::MultiplyConnected && request.refineTolerance > 0)
+    throw InvalidRequestError("--refine-to applies to quadrilaterals and annuli (rigorous brackets); a circle domain "
+                              "has no bracket to refine (this mesh has " + std::to_string(topo.loops.size()) +
+                              " boundary loops)");
 
   switch (topo.topologyClass) {
     case TopologyClass::Disk: {

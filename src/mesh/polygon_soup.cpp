@@ -10,6 +10,7 @@
 // for million-vertex scans).
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <climits>
@@ -90,16 +91,19 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-/// A token as it may appear in a message: printable ASCII only, at most 24 characters.
-std::string quoted(std::string_view token) {
-  std::string s = "'";
+/// Text from the file as it may appear in a message (and so in JSON or the index): printable ASCII only
+/// (other bytes become '?', so the result is valid UTF-8), at most 24 characters.
+std::string printable(std::string_view token) {
+  std::string s;
   for (std::size_t i = 0; i < token.size() && i < 24; ++i) {
     const unsigned char c = static_cast<unsigned char>(token[i]);
     s += (c >= 32 && c < 127) ? static_cast<char>(c) : '?';
   }
   if (token.size() > 24) s += "...";
-  return s + "'";
+  return s;
 }
+
+std::string quoted(std::string_view token) { return "'" + printable(token) + "'"; }
 
 std::string str(long long n) { return std::to_string(n); }
 
@@ -364,6 +368,7 @@ PolygonSoup readOff(const Failer& fail, std::string_view text) {
       }
       header = Tokens{line};
       header.next(token);  // counts on the header line
+      if (prefix == "n") header.next(token);  // ... after the dimension
     }
   } else {
     long long n = 0;
@@ -479,7 +484,8 @@ struct PlyProperty {
 };
 
 struct PlyElement {
-  std::string name;
+  std::string name;   ///< as in the file (compared, never printed)
+  std::string label;  ///< the name as it may appear in a message (printable ASCII)
   long long count = 0;
   std::vector<PlyProperty> properties;
 };
@@ -569,6 +575,18 @@ class PlyBody {
   long long line_;
 };
 
+/// Appends the triangles of one triangle strip: (s0,s1,s2), (s2,s1,s3), (s2,s3,s4), ... so that consecutive
+/// triangles keep one orientation; triangles repeating an index (the strip's turns) are skipped.
+void addStripTriangles(const std::vector<int>& s, PolygonSoup& soup) {
+  for (std::size_t k = 2; k < s.size(); ++k) {
+    const bool even = k % 2 == 0;
+    const std::array<int, 3> t = even ? std::array<int, 3>{s[k - 2], s[k - 1], s[k]}
+                                      : std::array<int, 3>{s[k - 1], s[k - 2], s[k]};
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+    soup.addPolygon(t);
+  }
+}
+
 PolygonSoup readPly(const Failer& fail, std::string_view text) {
   Lines lines{text};
   std::string_view line, token;
@@ -597,6 +615,7 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
       if (!t.next(token) || !t.next(countText) || !parseInteger(countText, e.count) || e.count < 0)
         fail.at(lines.number, "malformed PLY element line " + quoted(line));
       e.name = token;
+      e.label = printable(token);
       elements.push_back(std::move(e));
     } else if (token == "property") {
       if (elements.empty()) fail.at(lines.number, "PLY property before any element");
@@ -624,17 +643,19 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
   const std::string_view body = text.substr(std::min(lines.pos, text.size()));
   PlyBody in(fail, body, format, lines.number + 1);
 
-  // Locate x, y, z and the face index list; check that the declared sizes fit in the file.
+  // Locate x, y, z and the index lists (faces, triangle strips); check that the declared sizes fit in the file.
   const PlyElement* vertexElement = nullptr;
   const PlyElement* faceElement = nullptr;
+  const PlyElement* stripElement = nullptr;
   long long minTotal = 0;
   for (const auto& e : elements) {
     if (e.name == "vertex" || e.name == "vertices") vertexElement = &e;
     if (e.name == "face" || e.name == "faces") faceElement = &e;
+    if (e.name == "tristrips") stripElement = &e;
     long long perItem = 0;
     for (const auto& p : e.properties) perItem += in.minBytes(1, p.isList ? p.countType : p.type) + in.ascii();
     if (perItem > 0 && e.count > static_cast<long long>(body.size()) / perItem + 1)
-      fail("PLY header declares " + str(e.count) + " '" + e.name + "' elements, but only " +
+      fail("PLY header declares " + str(e.count) + " '" + e.label + "' elements, but only " +
            str(static_cast<long long>(body.size())) + " bytes follow (truncated or corrupt)");
     minTotal += e.count * perItem;
     if (minTotal > static_cast<long long>(body.size()) + 1)
@@ -642,8 +663,9 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
            " bytes that follow can hold (truncated or corrupt)");
   }
   if (!vertexElement) fail("PLY file has no 'vertex' element");
-  if (!faceElement) fail("PLY file has no 'face' element");
-  if (vertexElement->count > kMaxCount || faceElement->count > kMaxCount) fail("too many vertices or faces");
+  if (!faceElement && !stripElement) fail("PLY file has no 'face' (or 'tristrips') element");
+  if (vertexElement->count > kMaxCount || (faceElement && faceElement->count > kMaxCount))
+    fail("too many vertices or faces");
   int xyz[3] = {-1, -1, -1};
   for (std::size_t k = 0; k < vertexElement->properties.size(); ++k) {
     const auto& p = vertexElement->properties[k];
@@ -651,22 +673,26 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
       if (!p.isList && p.name == std::string(1, static_cast<char>('x' + c))) xyz[c] = static_cast<int>(k);
   }
   if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) fail("PLY vertex element lacks an x, y or z property");
-  int indexList = -1;
-  for (std::size_t k = 0; k < faceElement->properties.size(); ++k) {
-    const auto& p = faceElement->properties[k];
-    if (p.isList && (p.name == "vertex_indices" || p.name == "vertex_index")) indexList = static_cast<int>(k);
-  }
-  if (indexList < 0) fail("PLY face element has no 'vertex_indices' list");
+  auto indexListOf = [&](const PlyElement* e) {
+    if (!e) return -1;
+    for (std::size_t k = 0; k < e->properties.size(); ++k) {
+      const auto& p = e->properties[k];
+      if (p.isList && (p.name == "vertex_indices" || p.name == "vertex_index")) return static_cast<int>(k);
+    }
+    fail("PLY " + e->label + " element has no 'vertex_indices' list");
+  };
+  const int faceList = indexListOf(faceElement), stripList = indexListOf(stripElement);
 
   std::vector<double> coords;
   PolygonSoup soup;
+  std::vector<int> strip;
   for (const auto& e : elements) {
-    const bool isVertex = &e == vertexElement, isFace = &e == faceElement;
+    const bool isVertex = &e == vertexElement, isFace = &e == faceElement, isStrip = &e == stripElement;
     if (isVertex) coords.resize(static_cast<std::size_t>(3 * e.count));
     if (isFace) soup.offsets.reserve(static_cast<std::size_t>(e.count + 1));
     if (e.properties.empty()) continue;
     for (long long i = 0; i < e.count; ++i) {
-      const PlyWhere where{e.name, i};
+      const PlyWhere where{e.label, i};
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
         const auto& p = e.properties[k];
         if (!p.isList) {
@@ -680,21 +706,30 @@ PolygonSoup readPly(const Failer& fail, std::string_view text) {
         if (n < 0 || n > static_cast<long long>(in.remaining()) ||
             in.minBytes(n, p.type) > static_cast<long long>(in.remaining()))
           in.failAt(where.str() + " claims a list of " + str(n) + " values, more than the rest of the file holds (truncated or corrupt)");
-        const bool indices = isFace && static_cast<int>(k) == indexList;
+        const bool indices = isFace && static_cast<int>(k) == faceList;
+        const bool stripIndices = isStrip && static_cast<int>(k) == stripList;
         if (indices && n < 3) in.failAt("face " + str(i) + " has " + str(n) + " vertices; at least 3 are needed");
+        strip.clear();
         for (long long j = 0; j < n; ++j) {
-          if (!plyIsInteger(p.type) && !indices) {
+          if (!plyIsInteger(p.type) && !indices && !stripIndices) {
             in.real(p.type, where);
             continue;
           }
           const long long idx = in.integer(p.type, where);
-          if (!indices) continue;
+          if (!indices && !stripIndices) continue;
+          if (stripIndices && idx == -1) {  // restart
+            addStripTriangles(strip, soup);
+            strip.clear();
+            continue;
+          }
           if (idx < 0 || idx >= vertexElement->count)
-            in.failAt("face " + str(i) + " refers to vertex " + str(idx) + " but the file has " +
+            in.failAt(where.str() + " refers to vertex " + str(idx) + " but the file has " +
                       str(vertexElement->count) + " vertices");
-          soup.indices.push_back(static_cast<int>(idx));
+          (indices ? soup.indices : strip).push_back(static_cast<int>(idx));
         }
         if (indices) soup.offsets.push_back(soup.indices.size());
+        if (stripIndices) addStripTriangles(strip, soup);
+        if (soup.offsets.size() > static_cast<std::size_t>(kMaxCount)) fail("too many faces");
       }
     }
   }
@@ -734,6 +769,7 @@ PolygonSoup weldTriangles(const std::vector<Real>& corners) {
     }
   }
   PolygonSoup soup;
+  soup.weldedByCoordinates = true;
   soup.indices = std::move(id);
   soup.offsets.reserve(n / 3 + 1);
   for (std::size_t t = 1; t <= n / 3; ++t) soup.offsets.push_back(3 * t);
@@ -845,13 +881,21 @@ PolygonSoup readPolygonSoup(const std::string& path) {
   if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
     throw InvalidInputError(path + ": unsupported file extension '" + ext + "' (expected .obj, .off, .ply or .stl)");
   const FileBytes data(path);  // refuses non-regular and empty files
-  std::string_view text = data.view();
+  return readPolygonSoupFromBytes(data.view(), ext, path);
+}
+
+PolygonSoup readPolygonSoupFromBytes(std::string_view bytes, const std::string& extension, const std::string& name) {
+  std::string ext = extension;
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::string_view text = bytes;
   if (ext != ".stl" && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
-  const Failer fail(path);
+  const Failer fail(name);
+  if (text.empty()) fail("file is empty");
   if (ext == ".obj") return readObj(fail, text);
   if (ext == ".off") return readOff(fail, text);
   if (ext == ".ply") return readPly(fail, text);
-  return readStl(fail, text);
+  if (ext == ".stl") return readStl(fail, text);
+  fail("unsupported file extension '" + printable(ext) + "' (expected .obj, .off, .ply or .stl)");
 }
 
 void writeFileAtomically(const std::string& path, const std::string& contents) {

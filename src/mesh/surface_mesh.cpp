@@ -6,22 +6,9 @@
 
 #include "conformod/errors.h"
 #include "halfedge_order.h"
+#include "union_find.h"
 
 namespace conformod {
-namespace {
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
-
-}  // namespace
-
 SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames)
     : nVertices_(nVertices), faces_(F) {
   auto name = [vertexNames](int v) { return std::to_string(vertexNames ? (*vertexNames)[v] : v); };
@@ -137,7 +124,7 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     boundaryLoops_.push_back(std::move(loop));
   }
 
-  UnionFind uf(nVertices);
+  detail::UnionFind uf(nVertices);
   for (int f = 0; f < nF; ++f) {
     uf.unite(F(f, 0), F(f, 1));
     uf.unite(F(f, 1), F(f, 2));

@@ -32,6 +32,7 @@ TopologyInfo analyzeTopology(const TriangleMesh& mesh, const SurfaceMesh& conn) 
       loop.minVertex = std::min(loop.minVertex, mesh.inputVertex[v]);
       loop.length += (mesh.V.row(w) - mesh.V.row(v)).norm();
     }
+    loop.length *= mesh.lengthUnit;  // in the file's units
     info.loops.push_back(std::move(loop));
   }
   std::sort(info.loops.begin(), info.loops.end(), [](const BoundaryLoop& a, const BoundaryLoop& b) {

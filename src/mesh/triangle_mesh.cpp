@@ -6,12 +6,17 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <span>
 
 #include "conformod/errors.h"
 #include "conformod/mesh/surface_mesh.h"
+#include "exact_weld.h"
 #include "halfedge_order.h"
+#include "id_list.h"
+#include "polygon_triangulation.h"
+#include "union_find.h"
 
 namespace conformod {
 namespace {
@@ -38,21 +43,23 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
     std::size_t j = i;
     while (j < order.size() && edgeKey(order[j]) == edge) ++j;
     if (j - i > 2) {
-      // The commonest cause in real files is a face listed twice: name it.
+      // The commonest cause in real files is a face listed twice: name it (sorting the k faces, not k² pairs).
       auto sortedFace = [&](int h) {
         std::array<int, 3> t{F(h / 3, 0), F(h / 3, 1), F(h / 3, 2)};
         std::sort(t.begin(), t.end());
         return t;
       };
-      for (std::size_t x = i; x < j; ++x)
-        for (std::size_t y = x + 1; y < j; ++y)
-          if (sortedFace(order[x]) == sortedFace(order[y])) {
-            const int f = order[x] / 3, g = order[y] / 3;
-            throw InvalidInputError("faces " + std::to_string(faceNames[std::min(f, g)]) + " and " +
-                                    std::to_string(faceNames[std::max(f, g)]) + " are the same triangle (vertices " +
-                                    std::to_string(names[F(f, 0)]) + ", " + std::to_string(names[F(f, 1)]) + ", " +
-                                    std::to_string(names[F(f, 2)]) + "): duplicate face");
-          }
+      std::vector<std::pair<std::array<int, 3>, int>> faces;
+      for (std::size_t x = i; x < j; ++x) faces.emplace_back(sortedFace(order[x]), order[x] / 3);
+      std::sort(faces.begin(), faces.end());
+      for (std::size_t x = 0; x + 1 < faces.size(); ++x)
+        if (faces[x].first == faces[x + 1].first) {
+          const int f = faces[x].second, g = faces[x + 1].second;
+          throw InvalidInputError("faces " + std::to_string(faceNames[std::min(f, g)]) + " and " +
+                                  std::to_string(faceNames[std::max(f, g)]) + " are the same triangle (vertices " +
+                                  std::to_string(names[F(f, 0)]) + ", " + std::to_string(names[F(f, 1)]) + ", " +
+                                  std::to_string(names[F(f, 2)]) + "): duplicate face");
+        }
       const long long a = edge / nVertices, b = edge % nVertices;
       throw InvalidInputError("non-manifold edge (" + std::to_string(names[a]) + ", " + std::to_string(names[b]) +
                               ") is shared by " + std::to_string(j - i) + " faces");
@@ -144,9 +151,43 @@ std::vector<int> weldRepresentatives(const Eigen::MatrixX3d& P) {
   return representative;
 }
 
+/// Centre and size of the bounding box of the points in use; the size is the diagonal, computed without
+/// overflow or underflow for any finite coordinates.
+void boundingBox(const Eigen::MatrixX3d& P, const std::vector<char>& used, Eigen::RowVector3d& centre, double& size) {
+  Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (Eigen::Index i = 0; i < P.rows(); ++i)
+    if (used[static_cast<std::size_t>(i)]) lo = lo.cwiseMin(P.row(i)), hi = hi.cwiseMax(P.row(i));
+  centre = lo / 2 + hi / 2;
+  const Eigen::RowVector3d extent = hi / 2 - lo / 2;  // half extents: finite for finite coordinates
+  const double m = extent.cwiseAbs().maxCoeff();
+  size = m > 0 ? 2 * m * (extent / m).norm() : 0;
+}
+
+std::string coincide(int a, int b) {
+  return "vertex " + std::to_string(a) + " and its exact duplicate " + std::to_string(b) + " are at the same point";
+}
+
 }  // namespace
 
-TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity) {
+WeldMode weldModeFromString(const std::string& text) {
+  if (text == "none") return WeldMode::None;
+  if (text == "exact") return WeldMode::Exact;
+  throw UsageError("--weld takes 'none' or 'exact', not '" + text + "'");
+}
+
+TriangleMesh normalizedMesh(const TriangleMesh& mesh) {
+  TriangleMesh out = mesh;
+  Eigen::RowVector3d centre;
+  double size = 0;
+  boundingBox(mesh.V, std::vector<char>(static_cast<std::size_t>(mesh.V.rows()), 1), centre, size);
+  if (!(size > 0) || !std::isfinite(size)) return out;
+  out.V = ((mesh.V.rowwise() - centre) / size).eval();
+  out.lengthUnit = mesh.lengthUnit * size;
+  return out;
+}
+
+TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity,
+                              const CleanOptions& options) {
   const int nIn = static_cast<int>(soup.points.rows());
   if (nIn == 0 || soup.nPolygons() == 0) throw InvalidInputError("mesh has no vertices or no faces");
   for (int i = 0; i < nIn; ++i)
@@ -157,94 +198,176 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
   mesh.nInputVertices = nIn;
   mesh.nInputFaces = static_cast<int>(soup.nPolygons());
 
-  // Weld exactly coincident points onto the smallest input id.
-  const std::vector<int> representative = weldRepresentatives(soup.points);
-
-  // Triangulate (fan), validating each polygon.
-  std::vector<std::array<int, 3>> tris;
-  std::vector<int> triFace;  // input face of each triangle, for messages
-  tris.reserve(soup.nPolygons());
-  triFace.reserve(soup.nPolygons());
-  int nPolygons = 0;
-  std::vector<int> reps;
+  // Polygons as the file has them: indices in range, no vertex twice.
+  std::vector<char> used(nIn, 0);
   for (std::size_t f = 0; f < soup.nPolygons(); ++f) {
     const std::span<const int> poly = soup.polygon(f);
     if (poly.size() < 3) throw InvalidInputError("face " + std::to_string(f) + " has fewer than 3 vertices");
-    for (int idx : poly)
+    for (int idx : poly) {
       if (idx < 0 || idx >= nIn)
         throw InvalidInputError("face " + std::to_string(f) + " references vertex " + std::to_string(idx) +
                                 " but the mesh has only " + std::to_string(nIn) + " vertices");
-    reps.clear();
-    for (int idx : poly) reps.push_back(representative[idx]);
-    for (std::size_t i = 0; i < poly.size(); ++i)
-      for (std::size_t j = i + 1; j < poly.size(); ++j)
-        if (reps[i] == reps[j]) {
-          const bool merged = poly[i] != poly[j];
-          throw InvalidInputError("face " + std::to_string(f) + " is degenerate: it uses vertex " +
-                                  std::to_string(poly[i]) + (merged ? " and its exact duplicate " + std::to_string(poly[j])
-                                                                    : std::string(" twice")));
-        }
-    if (poly.size() > 3) ++nPolygons;
-    for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
-      tris.push_back({reps[0], reps[k], reps[k + 1]});
-      triFace.push_back(static_cast<int>(f));
+      if (used[idx] == 2)
+        throw InvalidInputError("face " + std::to_string(f) + " is degenerate: it uses vertex " + std::to_string(idx) +
+                                " twice");
+      used[idx] = 2;
     }
+    for (int idx : poly) used[idx] = 1;
   }
 
-  // Compact: referenced representatives only.
-  mesh.internalVertex.assign(nIn, -1);
-  std::vector<int> compact(nIn, -1);
-  for (const auto& t : tris)
-    for (int v : t)
-      if (compact[v] < 0) compact[v] = 0;
-  int nV = 0;
-  for (int v = 0; v < nIn; ++v)
-    if (compact[v] == 0) {
-      compact[v] = nV++;
-      mesh.inputVertex.push_back(v);
+  // Normalised positions: nothing below depends on the file's units (1e-150 and 1e150 read like 1).
+  Eigen::RowVector3d centre;
+  double size = 0;
+  boundingBox(soup.points, used, centre, size);
+  if (!(size > 0)) throw InvalidInputError("all vertices are at one point (zero area)");
+  const Eigen::MatrixX3d P = ((soup.points.rowwise() - centre) / size).eval();
+
+  const detail::SoupTriangles tri = detail::triangulatePolygons(soup, P);
+  const std::vector<int> position = weldRepresentatives(soup.points);
+
+  // Base vertices: the file's points, or for STL (welded by the reader) each triangle corner, re-glued here
+  // with the manifold guard.
+  const bool corners = soup.weldedByCoordinates;
+  const int nT = static_cast<int>(tri.triangles.size());
+  std::vector<std::array<int, 3>> baseTriangles = tri.triangles;
+  std::vector<int> name(corners ? 3 * static_cast<std::size_t>(nT) : nIn), basePosition(name.size());
+  if (corners) {
+    for (int t = 0; t < nT; ++t)
+      for (int k = 0; k < 3; ++k) {
+        name[3 * t + k] = basePosition[3 * t + k] = tri.triangles[t][k];
+        baseTriangles[t][k] = 3 * t + k;
+      }
+  } else {
+    std::iota(name.begin(), name.end(), 0);
+    basePosition = position;
+  }
+  std::vector<int> classOf(name.size());
+  std::iota(classOf.begin(), classOf.end(), 0);
+  long long nMerged = 0;
+  if (corners || options.weld == WeldMode::Exact) {
+    std::vector<int> component;
+    if (!corners) {  // the file's own pieces, which welding must not join
+      detail::UnionFind uf(nIn);
+      for (const auto& t : tri.triangles) uf.unite(t[0], t[1]), uf.unite(t[1], t[2]);
+      component.resize(nIn);
+      for (int v = 0; v < nIn; ++v) component[v] = uf.find(v);
     }
-  int nMerged = 0, nDropped = 0;
-  for (int v = 0; v < nIn; ++v) {
-    const int r = representative[v];
-    mesh.internalVertex[v] = compact[r];
-    if (compact[r] < 0) ++nDropped;
-    else if (r != v) ++nMerged;
+    detail::WeldResult weld =
+        detail::weldAlongEdges(baseTriangles, basePosition, corners ? nullptr : &component, name);
+    classOf = std::move(weld.classOf);
+    nMerged = weld.merged;
+    for (auto& note : weld.notMerged) mesh.warnings.push_back(std::move(note));
+  } else {
+    // Count the exact duplicates the file keeps apart.
+    std::vector<int> inUse(nIn, 0);
+    long long duplicates = 0;
+    for (int v = 0; v < nIn; ++v)
+      if (used[v] && inUse[position[v]]++ > 0) ++duplicates;
+    if (duplicates > 0)
+      mesh.warnings.push_back(std::to_string(duplicates) + (duplicates == 1 ? " vertex is an exact duplicate" : " vertices are exact duplicates") +
+                              " of another vertex (same coordinates); kept distinct as the faces connect them "
+                              "(--weld exact merges them where the surface stays a manifold)");
+  }
+
+  // Compact: one internal vertex per class in use, named by the smallest input id in it.
+  const std::size_t nBase = name.size();
+  std::vector<int> compact(nBase, -1);
+  int nV = 0;
+  for (const auto& t : baseTriangles)
+    for (int b : t) {
+      const int c = classOf[b];
+      if (compact[c] < 0) {
+        compact[c] = nV++;
+        mesh.inputVertex.push_back(name[c]);
+      }
+    }
+  mesh.internalVertex.assign(nIn, -1);
+  for (std::size_t b = 0; b < nBase; ++b) {
+    const int v = compact[classOf[b]];
+    if (v < 0) continue;
+    mesh.inputVertex[v] = std::min(mesh.inputVertex[v], name[b]);
+    if (mesh.internalVertex[name[b]] < 0) mesh.internalVertex[name[b]] = v;
+  }
+  int nDropped = 0;
+  for (int v = 0; v < nIn; ++v) nDropped += mesh.internalVertex[v] < 0;
+  // Internal ids in increasing input id, as before, so that results do not depend on face order.
+  {
+    std::vector<int> order(nV);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return mesh.inputVertex[a] < mesh.inputVertex[b]; });
+    std::vector<int> rank(nV);
+    for (int i = 0; i < nV; ++i) rank[order[i]] = i;
+    std::vector<int> sortedInput(nV);
+    for (int i = 0; i < nV; ++i) sortedInput[i] = mesh.inputVertex[order[i]];
+    mesh.inputVertex = std::move(sortedInput);
+    for (auto& v : mesh.internalVertex)
+      if (v >= 0) v = rank[v];
+    for (auto& c : compact)
+      if (c >= 0) c = rank[c];
   }
   mesh.V.resize(nV, 3);
-  for (int i = 0; i < nV; ++i) mesh.V.row(i) = soup.points.row(mesh.inputVertex[i]);
-  mesh.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (std::size_t f = 0; f < tris.size(); ++f)
-    for (int k = 0; k < 3; ++k) mesh.F(static_cast<Eigen::Index>(f), k) = compact[tris[f][k]];
+  for (std::size_t b = 0; b < nBase; ++b) {
+    const int v = compact[classOf[b]];
+    if (v >= 0) mesh.V.row(v) = soup.points.row(name[b]);
+  }
+  mesh.F.resize(nT, 3);
+  for (int t = 0; t < nT; ++t)
+    for (int k = 0; k < 3; ++k) mesh.F(t, k) = compact[classOf[baseTriangles[t][k]]];
 
   // Degenerate (zero-area) triangles make cotan weights undefined: refuse them.
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    const int face = tri.face[static_cast<std::size_t>(f)];
+    const std::span<const int> poly = soup.polygon(static_cast<std::size_t>(face));
+    if (mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) || mesh.F(f, 0) == mesh.F(f, 2))
+      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
+                              ") would repeat a vertex after welding");
+    const Eigen::Vector3d a = P.row(name[classOf[baseTriangles[f][0]]]), b = P.row(name[classOf[baseTriangles[f][1]]]),
+                          c = P.row(name[classOf[baseTriangles[f][2]]]);  // normalised: no underflow
     const double twiceArea = (b - a).cross(c - a).norm();
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     if (!(twiceArea > 1e-14 * longest2)) {
       // Name the input face (not the triangle: polygons were split) and the vertices as the file lists them.
-      const int face = triFace[static_cast<std::size_t>(f)];
-      const std::span<const int> poly = soup.polygon(static_cast<std::size_t>(face));
-      std::string ids;
-      for (std::size_t k = 0; k < poly.size(); ++k) ids += (k ? ", " : "") + std::to_string(poly[k]);
-      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + ids + ") is degenerate (zero area)" +
+      for (std::size_t x = 0; x < poly.size(); ++x)
+        for (std::size_t y = x + 1; y < poly.size() && poly.size() <= 16; ++y)
+          if (position[poly[x]] == position[poly[y]])
+            throw InvalidInputError("face " + std::to_string(face) + " is degenerate: " +
+                                    coincide(std::min(poly[x], poly[y]), std::max(poly[x], poly[y])));
+      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
+                              ") is degenerate (zero area)" +
                               (poly.size() > 3 ? " or splits into a zero-area triangle" : ""));
     }
   }
 
-  const int nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, triFace);
-  SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex);  // also checks vertex-manifoldness
-  if (connectivity) connectivity->emplace(std::move(conn));
+  int nFlipped = 0;
+  try {
+    nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, tri.face);
+    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex);  // also checks vertex-manifoldness
+    if (connectivity) connectivity->emplace(std::move(conn));
+  } catch (const InvalidInputError& e) {
+    if (mesh.warnings.empty() || corners || options.weld == WeldMode::Exact) throw;
+    // The file's own connectivity is broken: say whether welding its exact duplicates might help.
+    throw InvalidInputError(std::string(e.what()) + "; the file has exact duplicate vertices, which it does not "
+                            "connect: --weld exact merges them where that keeps a manifold");
+  }
 
-  if (nPolygons > 0) mesh.repairs.push_back("triangulated " + count(nPolygons, "polygon", "polygons") + " with more than 3 sides");
+  if (tri.nTriangulated > 0)
+    mesh.repairs.push_back("triangulated " + count(tri.nTriangulated, "polygon", "polygons") + " with more than 3 sides");
   if (nDropped > 0) mesh.repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
-  if (nMerged > 0) mesh.repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
+  if (nMerged > 0 && !corners)
+    mesh.repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
   if (nFlipped > 0) mesh.repairs.push_back("flipped " + count(nFlipped, "face", "faces") + " to orient the surface consistently");
   return mesh;
 }
 
-TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity) {
-  return cleanPolygonSoup(readPolygonSoup(path), connectivity);
+TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity,
+                              const CleanOptions& options) {
+  const PolygonSoup soup = readPolygonSoup(path);  // its errors name the file already
+  try {
+    return cleanPolygonSoup(soup, connectivity, options);
+  } catch (const Error& e) {
+    rethrowWithContext(e, path);
+  }
 }
 
 TriangleMesh triangleMeshFromArrays(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {

@@ -407,7 +407,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
       hashed = true;
     } catch (const Error& err) {
       e.errorKind = errorKindName(err.kind());
-      e.errorMessage = err.what();
+      e.errorMessage = validUtf8(err.what());
     }
 
     auto unchangedOutcome = [&](const IndexEntry& existing) {
@@ -440,7 +440,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
           e.ok = false;
           e.errorKind = errorKindName(err.kind());
           const std::string what = err.what();
-          e.errorMessage = what.rfind(given, 0) == 0 ? what : given + ": " + what;
+          e.errorMessage = validUtf8(what.rfind(given, 0) == 0 ? what : given + ": " + what);
         } catch (const std::bad_alloc&) {
           e.ok = false;
           e.errorKind = "numerical";
@@ -448,7 +448,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
         } catch (const std::exception& err) {
           e.ok = false;
           e.errorKind = "internal";
-          e.errorMessage = given + ": internal error: " + err.what();
+          e.errorMessage = validUtf8(given + ": internal error: " + err.what());
         }
       }
       e.totalSeconds = secondsSince(tFile);

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace conformod {
@@ -16,6 +17,9 @@ struct PolygonSoup {
   Eigen::MatrixX3d points;              ///< #P by 3
   std::vector<int> indices;             ///< the point indices of all polygons, concatenated
   std::vector<std::size_t> offsets{0};  ///< polygon f is indices[offsets[f], offsets[f + 1])
+  /// True for STL, which has no indices: the reader made the points by welding exactly equal corner
+  /// coordinates, so the connectivity comes from coordinates (cleanPolygonSoup re-checks that welding).
+  bool weldedByCoordinates = false;
 
   std::size_t nPolygons() const { return offsets.size() - 1; }
   std::span<const int> polygon(std::size_t f) const {
@@ -32,6 +36,11 @@ struct PolygonSoup {
 /// so STL vertex ids are the positions in that welded list.
 /// \throw InvalidInputError if the file is missing, unreadable, empty, truncated or not a mesh.
 PolygonSoup readPolygonSoup(const std::string& path);
+
+/// The same readers on bytes in memory (fuzzing, tests): `extension` (".obj", ".off", ".ply" or ".stl")
+/// chooses the reader and `name` is what messages call the file.
+/// \throw InvalidInputError as readPolygonSoup.
+PolygonSoup readPolygonSoupFromBytes(std::string_view bytes, const std::string& extension, const std::string& name);
 
 /// Writes an OBJ file atomically (temp file + rename), so a failure never leaves a partial file.
 /// `uv` (optional, #V by 2) is written as texture coordinates with one `vt` per vertex.

@@ -12,33 +12,60 @@
 
 namespace conformod {
 
-/// A validated triangle mesh: finite coordinates, no unreferenced or exactly duplicated vertices,
-/// no degenerate faces, manifold, consistently oriented. Internal vertex ids are 0..#V-1;
-/// every id a user sees is an *input* id (0-based position in the file), obtained via inputVertex.
+/// How exactly coincident points of a file are treated (the file's indices are always kept).
+enum class WeldMode {
+  None,   ///< OBJ/OFF/PLY: two vertices are one only if the faces say so (duplicates are counted in a warning)
+  Exact,  ///< also merge exactly coincident points where the surface stays a manifold with the same components
+};
+
+/// "none" or "exact". \throw UsageError for any other text.
+WeldMode weldModeFromString(const std::string& text);
+
+struct CleanOptions {
+  WeldMode weld = WeldMode::None;  ///< ignored for STL, which is always welded by coordinates (with the guard)
+};
+
+/// A validated triangle mesh: finite coordinates, no unreferenced vertices, no degenerate faces, manifold,
+/// consistently oriented. Internal vertex ids are 0..#V-1; every id a user sees is an *input* id (0-based
+/// position in the file), obtained via inputVertex.
 struct TriangleMesh {
-  Eigen::MatrixX3d V;              ///< #V by 3 positions
+  Eigen::MatrixX3d V;              ///< #V by 3 positions (in the file's units, unless normalizedMesh made them)
+  double lengthUnit = 1;           ///< file-unit length of a unit length in V (1 unless normalised)
   Eigen::MatrixX3i F;              ///< #F by 3 internal vertex ids, consistently oriented
   std::vector<int> inputVertex;    ///< #V: smallest input vertex id merged into each internal vertex
   std::vector<int> internalVertex; ///< #input vertices: internal id, or -1 if the vertex was dropped
   int nInputVertices = 0;
   int nInputFaces = 0;             ///< polygons in the file (before triangulation)
   std::vector<std::string> repairs; ///< human-readable notes on every repair applied
+  std::vector<std::string> warnings; ///< notes on what was found and deliberately not repaired
 
   /// Internal id of input vertex `id`. \throw InvalidRequestError if out of range or dropped.
   int internalFromInput(long long id) const;
 };
 
-/// Builds a TriangleMesh from a polygon soup. Repairs applied (and reported in `repairs`): polygons
-/// fan-triangulated, unreferenced vertices dropped, exactly coincident vertices merged, orientation made
-/// consistent.
+/// Builds a TriangleMesh from a polygon soup, keeping the soup's connectivity. Repairs applied (and reported
+/// in `repairs`): polygons triangulated without creating an edge or triangle the file already has
+/// (detail/polygon_triangulation), unreferenced vertices dropped, orientation made consistent, and with
+/// WeldMode::Exact (always for STL) exactly coincident points merged where the result stays a manifold with the
+/// same number of components (what is left apart is reported in `warnings`). Without welding, exact duplicate
+/// points are counted in `warnings`.
 /// \throw InvalidInputError for empty input, non-finite coordinates, indices out of range, polygons with
-/// repeated vertices, degenerate (zero-area) triangles, non-manifold edges or vertices, non-orientable surfaces.
+/// repeated vertices, polygons that cannot be triangulated safely, degenerate (zero-area) triangles,
+/// non-manifold edges or vertices, non-orientable surfaces. Messages name at most a few ids.
 /// \param connectivity if given, receives the halfedge connectivity built to validate the mesh, so that
 /// callers need not build it a second time.
-TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity = nullptr);
+TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity = nullptr,
+                              const CleanOptions& options = {});
 
 /// readPolygonSoup + cleanPolygonSoup.
-TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity = nullptr);
+/// Errors name the file ("<path>: <what>").
+TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity = nullptr,
+                              const CleanOptions& options = {});
+
+/// The same mesh centred and divided by its bounding-box diagonal (lengthUnit multiplied by the diagonal), so
+/// that no computation depends on the file's scale: 1e-150 and 1e150 give what 1 gives, without underflow or
+/// overflow. Conformal invariants are scale-free; lengths reported from it are multiplied back by lengthUnit.
+TriangleMesh normalizedMesh(const TriangleMesh& mesh);
 
 /// A mesh built in memory from (V, F) arrays, with input ids equal to rows of V (same validation).
 TriangleMesh triangleMeshFromArrays(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);

@@ -1,0 +1,28 @@
+#pragma once
+// Internal: triangulating a file's polygons without creating defects.
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "conformod/mesh/polygon_soup.h"
+
+namespace conformod::detail {
+
+struct SoupTriangles {
+  std::vector<std::array<int, 3>> triangles;  ///< file vertex ids
+  std::vector<int> face;                      ///< the file polygon of each triangle
+  int nTriangulated = 0;                      ///< polygons with more than 3 sides
+};
+
+/// Triangles of every polygon of `soup` (whose indices are in range and repeat no vertex within a polygon).
+/// Triangles stay triangles. A polygon with more than 3 sides is cut by ear clipping on its best-fit plane
+/// (Newell normal), always clipping the ear with the shortest new diagonal among the ears that are
+/// convex and non-degenerate, contain no other polygon vertex, and whose diagonal is not an edge already
+/// present in the file or added before: so no edge becomes shared by more than two faces and no triangle
+/// is created twice (two quads sharing two edges get the diagonals that keep them apart). O(n log n) per
+/// convex polygon, O(n r) with r reflex vertices. `P` are the (normalised) positions of the file's points.
+/// \throw InvalidInputError naming the polygon if no such triangulation is found.
+SoupTriangles triangulatePolygons(const PolygonSoup& soup, const Eigen::MatrixX3d& P);
+
+}  // namespace conformod::detail
