@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "conformod/errors.h"
@@ -28,7 +29,9 @@ void readAndClean(benchmark::State& state, const std::string& obj, conformod::We
 }
 
 std::string point(double x, double y, double z) {
-  return "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+  char line[96];
+  std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", x, y, z);
+  return line;
 }
 
 /// One edge (1, 2) shared by n faces (a book of n pages): refused as a non-manifold edge.
@@ -39,7 +42,9 @@ std::string edgeInManyFaces(int n) {
   return s;
 }
 
-/// One polygon with n vertices: a regular n-gon (triangulated) or n collinear points (degenerate).
+/// One polygon with n vertices: a regular n-gon (triangulated) or n collinear points (degenerate). Written with
+/// all 17 digits: rounded to 6 decimals the million-gon has many flat (reflex) vertices, and ear clipping is then
+/// O(n r) (r reflex vertices), still quadratic for such a polygon (see bench/RESULTS.md).
 std::string bigPolygon(int n, bool collinear) {
   std::string s, f = "f";
   for (int k = 0; k < n; ++k) {
