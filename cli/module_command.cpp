@@ -33,6 +33,9 @@ struct ModuleArgs {
   long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;
   double curvatureTolerance = 1e-10;
   bool noErrorEstimate = false;
+  std::string weld = "none";
+  CLI::Option* maxVerticesOption = nullptr;         // set by addRequestOptions: a flag must never do nothing
+  CLI::Option* curvatureToleranceOption = nullptr;
 };
 
 /// --refine-to: a positive finite number (absent: no refinement).
@@ -70,6 +73,7 @@ std::vector<std::string> moduleWarnings(const ModuleArgs& args, const ModuleRequ
                                         const ModuleReport& report) {
   std::vector<std::string> warnings = m.mesh.repairs;
   for (auto& w : warnings) w = "repaired: " + w;
+  warnings.insert(warnings.end(), m.mesh.warnings.begin(), m.mesh.warnings.end());
   if (report.kind == ModuleKind::Quadrilateral && !request.corners && args.corners != "auto")
     warnings.push_back("no --corners given: used --corners auto");
   warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
@@ -85,7 +89,8 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
   cmd.add_option("--order", args.order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)")
       ->check(CLI::IsMember({1, 2}));
-  cmd.add_option("--max-vertices", args.maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
+  args.maxVerticesOption =
+      cmd.add_option("--max-vertices", args.maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
   cmd.add_option("--cut-vertex", args.cutVertex, "annulus: outer-loop vertex id where the cut path starts");
   cmd.add_option("--outer-vertex", args.outerVertex,
                   "circle domain: a vertex on the loop that becomes the unit circle (default: the longest loop)");
@@ -93,7 +98,7 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
                   "circle domain: a vertex on the loop made concentric (default: largest concentric radius)");
   cmd.add_option("--axis-vertex", args.axisVertex,
                   "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
-  cmd.add_option("--curvature-tolerance", args.curvatureTolerance,
+  args.curvatureToleranceOption = cmd.add_option("--curvature-tolerance", args.curvatureTolerance,
                   "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
   cmd.add_flag("--no-error-estimate", args.noErrorEstimate, kNoErrorEstimateHelp);
 }
@@ -181,8 +186,17 @@ void run(const ModuleArgs& args) {
   const std::string mapFile = staged(args.mapPath), uvFile = staged(args.uvPath), pngFile = staged(args.pngPath),
                     svgFile = staged(args.svgPath);
 
-  const LoadedMesh m = loadMesh(args.path);
-  const ModuleReport report = computeModule(m.mesh, *m.conn, request);
+  const LoadedMesh m = loadMesh(args.path, CleanOptions{weldModeFromString(args.weld)});
+  const ModuleReport report = aboutFile(args.path, [&] {
+    const TopologyClass c = m.topology.topologyClass;
+    if (args.curvatureToleranceOption && args.curvatureToleranceOption->count() > 0 &&
+        c != TopologyClass::MultiplyConnected && c != TopologyClass::Closed && c != TopologyClass::Unsupported)
+      throw InvalidRequestError("--curvature-tolerance applies to circle domains (3 or more boundary loops); this "
+                                "mesh is " + std::string(c == TopologyClass::Disk ? "a disk" : "an annulus"));
+    if (args.maxVerticesOption && args.maxVerticesOption->count() > 0 && !(request.refineTolerance > 0))
+      throw InvalidRequestError("--max-vertices limits --refine-to, which is not given");
+    return computeModule(m.mesh, *m.conn, request);
+  });
   const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
 
   const PlanarMap& map = report.map();
@@ -354,6 +368,7 @@ void registerModuleCommand(CLI::App& app) {
   cmd->add_option("--png", args->pngPath, "draw the planar image (mesh, loops by role, corners, caption) as PNG");
   cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
   cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));
+  addWeldOption(*cmd, args->weld);
   cmd->callback([args] { run(*args); });
 }
 

@@ -11,6 +11,8 @@ packages=(
   python3-distributed
   libcpp-httplib-dev
   chromium
+  clang-14
+  libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

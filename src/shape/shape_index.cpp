@@ -234,7 +234,7 @@ void computeOrRecordError(IndexEntry& e, const std::string& given, const std::op
     e.ok = false;
     e.errorKind = errorKindName(err.kind());
     const std::string what = err.what();
-    e.errorMessage = what.rfind(given, 0) == 0 ? what : given + ": " + what;
+    e.errorMessage = validUtf8(what.rfind(given, 0) == 0 ? what : given + ": " + what);
   } catch (const std::bad_alloc&) {
     e.ok = false;
     e.errorKind = "numerical";
@@ -242,7 +242,7 @@ void computeOrRecordError(IndexEntry& e, const std::string& given, const std::op
   } catch (const std::exception& err) {
     e.ok = false;
     e.errorKind = "internal";
-    e.errorMessage = given + ": internal error: " + err.what();
+    e.errorMessage = validUtf8(given + ": internal error: " + err.what());
   }
 }
 
@@ -255,7 +255,7 @@ bool hashInto(IndexEntry& e, const std::string& given) {
     return true;
   } catch (const Error& err) {
     e.errorKind = errorKindName(err.kind());
-    e.errorMessage = err.what();
+    e.errorMessage = validUtf8(err.what());
     return false;
   }
 }
