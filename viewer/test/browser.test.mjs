@@ -62,7 +62,8 @@ async function clickCorners(page, ids) {
 }
 
 const text = (page, selector) => page.$eval(selector, (e) => e.textContent);
-const cliError = (r) => r.stderr.trim().replace(/^conformod: error: /, '');
+// The CLI's line is `conformod: error: <file>: <what>`; the page shows <what> for the mesh it holds.
+const cliError = (r) => r.stderr.trim().replace(/^conformod: error: /, '').replace(/^\S+\.(obj|off|ply|stl): /, '');
 
 /// Boundary ids at 0, 1/5, 1/2 and 3/4 of the loop (cyclic), and a vertex in the middle of the surface.
 async function cornerChoice(page) {
