@@ -1,0 +1,258 @@
+#include "conformod/geometry/hyperbolic_flow.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "conformod/errors.h"
+#include "conformod/solve/sparse_cholesky.h"
+
+namespace conformod {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+/// Newton steps are scaled so that no u_i moves by more than this (hyperbolic lengths change by a bounded factor).
+constexpr double kMaxStep = 2.0;
+
+/// Coefficients c_k = 2 ζ(2k) / ((2π)^{2k} · 2k (2k+1)) of Cl₂(θ) = θ − θ log|θ| + Σ_k c_k θ^{2k+1}, |θ| < 2π
+/// (Abramowitz–Stegun 27.8.2 with |B_2k| = 2 (2k)! ζ(2k) / (2π)^{2k}).
+constexpr int kClausenTerms = 30;
+const std::array<double, kClausenTerms>& clausenCoefficients() {
+  static const std::array<double, kClausenTerms> c = [] {
+    std::array<double, kClausenTerms> out{};
+    const double pi2 = kPi * kPi;
+    // ζ(2k) exactly for k <= 5, then the direct sum (its tail beyond n = 200 is < 200^{-11}).
+    const double exact[5] = {pi2 / 6, pi2 * pi2 / 90, pi2 * pi2 * pi2 / 945, pi2 * pi2 * pi2 * pi2 / 9450,
+                             pi2 * pi2 * pi2 * pi2 * pi2 / 93555};
+    for (int k = 1; k <= kClausenTerms; ++k) {
+      double zeta = 0;
+      if (k <= 5) {
+        zeta = exact[k - 1];
+      } else {
+        for (int n = 200; n >= 1; --n) zeta += std::pow(static_cast<double>(n), -2.0 * k);
+      }
+      out[k - 1] = 2 * zeta / (std::pow(2 * kPi, 2.0 * k) * (2.0 * k) * (2.0 * k + 1));
+    }
+    return out;
+  }();
+  return c;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+/// Boundary flags of the vertices of a triangulation (an endpoint of a halfedge without twin).
+std::vector<char> boundaryVertices(const IntrinsicTriangulation& tri) {
+  std::vector<char> b(tri.nVertices(), 0);
+  for (int h = 0; h < tri.nHalfedges(); ++h)
+    if (tri.twin(h) < 0) b[tri.tailVertex(h)] = b[tri.tipVertex(h)] = 1;
+  return b;
+}
+
+/// Hyperbolic lengths l̃ = 2 asinh(ℓ e^{(u_i+u_j)/2}) of all edges.
+Eigen::VectorXd hyperbolicLengths(const IntrinsicTriangulation& tri, const Eigen::VectorXd& u) {
+  return (2 * tri.lengths(u).array().asinh()).matrix();
+}
+
+}  // namespace
+
+double clausen2(double theta) {
+  if (!std::isfinite(theta)) return std::numeric_limits<double>::quiet_NaN();
+  // Reduce to (−π, π]: Cl₂ is 2π-periodic and odd.
+  double t = std::remainder(theta, 2 * kPi);
+  if (t == 0) return 0;
+  const double x = std::abs(t);
+  const double x2 = x * x;
+  const auto& c = clausenCoefficients();
+  double series = 0;
+  for (int k = kClausenTerms - 1; k >= 0; --k) series = series * x2 + c[k];  // Horner in x², from the small end
+  const double value = x - x * std::log(x) + series * x2 * x;
+  return t < 0 ? -value : value;
+}
+
+double lobachevsky(double x) { return 0.5 * clausen2(2 * x); }
+
+Eigen::Vector3d hyperbolicTriangleAngles(double a, double b, double c, bool* degenerate) {
+  const double p = 0.5 * (a + b + c);
+  const double xa = p - a, xb = p - b, xc = p - c;
+  if (!(xa > 0 && xb > 0 && xc > 0)) {
+    // Convex extension (BPS 2015): π opposite the longest side, 0 elsewhere.
+    if (degenerate) *degenerate = true;
+    if (a >= b && a >= c) return {kPi, 0, 0};
+    if (b >= c) return {0, kPi, 0};
+    return {0, 0, kPi};
+  }
+  if (degenerate) *degenerate = false;
+  const double sp = std::sinh(p), sa = std::sinh(xa), sb = std::sinh(xb), sc = std::sinh(xc);
+  return {2 * std::atan(std::sqrt(sb * sc / (sp * sa))), 2 * std::atan(std::sqrt(sa * sc / (sp * sb))),
+          2 * std::atan(std::sqrt(sa * sb / (sp * sc)))};
+}
+
+double annulusCoreGeodesicLength(double r) {
+  if (!(r > 0 && r < 1)) throw InvalidRequestError("annulus core geodesic: the module r must lie in (0, 1)");
+  return 2 * kPi * kPi / -std::log(r);
+}
+
+HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen::VectorXd& u) {
+  const int nV = tri.nVertices(), nE = tri.nEdges();
+  const std::vector<char> isBoundary = boundaryVertices(tri);
+  const Eigen::VectorXd ell = tri.lengths(u);  // sinh(l̃/2)
+  HyperbolicEnergy out;
+  out.gradient.resize(nV);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(nE);
+  double energy = 0;
+  for (int v = 0; v < nV; ++v) {
+    const double theta = isBoundary[v] ? kPi : 2 * kPi;
+    out.gradient[v] = theta;
+    energy += theta * u[v];
+  }
+  for (int f = 0; f < tri.nFaces(); ++f) {
+    // Corner k sits at tail(3f+k) and faces the edge of halfedge 3f+(k+1)%3.
+    int opp[3];
+    double l[3];
+    for (int k = 0; k < 3; ++k) {
+      opp[k] = tri.edge(3 * f + (k + 1) % 3);
+      l[k] = 2 * std::asinh(ell[opp[k]]);
+    }
+    bool degenerate = false;
+    const Eigen::Vector3d alpha = hyperbolicTriangleAngles(l[0], l[1], l[2], &degenerate);
+    const double sum = alpha.sum();
+    out.area += kPi - sum;
+    if (degenerate) ++out.degenerateTriangles;
+    for (int k = 0; k < 3; ++k) {
+      const int v = tri.tailVertex(3 * f + k);
+      const double beta = 0.5 * (kPi + 2 * alpha[k] - sum);
+      out.gradient[v] -= alpha[k];
+      // f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (MATH.md).
+      energy += -alpha[k] * u[v] + beta * 2 * std::log(tri.referenceLength(opp[k])) + lobachevsky(alpha[k]) +
+                lobachevsky(beta);
+      if (!degenerate) weight[opp[k]] += 0.5 / std::tan(beta);
+    }
+    energy += lobachevsky(0.5 * (kPi - sum));
+  }
+  out.energy = energy;
+  // duᵀ H du = Σ_e w_e [(du_i − du_j)² + tanh²(l̃_e/2)(du_i + du_j)²], w_e = ½ Σ cot β over the corners facing e.
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(4 * static_cast<std::size_t>(nE) + nV);
+  for (int v = 0; v < nV; ++v) t.emplace_back(v, v, 0.0);
+  for (int e = 0; e < nE; ++e) {
+    const int h = tri.edgeHalfedge(e);
+    const int i = tri.tailVertex(h), j = tri.tipVertex(h);
+    const double s = ell[e], tanh2 = s * s / (1 + s * s), w = weight[e];
+    t.emplace_back(i, i, w * (1 + tanh2));
+    t.emplace_back(j, j, w * (1 + tanh2));
+    t.emplace_back(i, j, w * (tanh2 - 1));
+    t.emplace_back(j, i, w * (tanh2 - 1));
+  }
+  out.hessian.resize(nV, nV);
+  out.hessian.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+
+HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
+                                        const HyperbolicFlowOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nLoops = static_cast<int>(mesh.boundaryLoops().size());
+  if (nLoops < 3)
+    throw TopologyError("hyperbolic boundary lengths need a genus-0 surface with >= 3 boundary loops; this one has " +
+                        std::to_string(nLoops) + (nLoops == 2 ? " (an annulus: use its module r, L = 2π²/ln(1/r))" : ""));
+  if (mesh.nVertices() - mesh.nEdges() + mesh.nFaces() != 2 - nLoops)
+    throw TopologyError("hyperbolic boundary lengths need one connected genus-0 surface (Euler characteristic " +
+                        std::to_string(2 - nLoops) + " for " + std::to_string(nLoops) + " loops)");
+  if (lengths.size() != mesh.nEdges() || !lengths.allFinite() || lengths.minCoeff() <= 0)
+    throw InvalidInputError("hyperbolic flow: need one positive finite length per edge");
+
+  IntrinsicTriangulation tri(mesh, lengths);
+  HyperbolicFlowStats stats;
+  configureSolverThreads();
+  // Scale-free start: small hyperbolic triangles have l̃ ≈ 2ℓe^u, so a constant u0 with 4 e^{2u0} · Euclidean area =
+  // 2π(n − 2) (Gauss–Bonnet) starts near the right size; rescaling the input only shifts u0.
+  double euclideanArea = 0;
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    const double a = lengths[mesh.edge(3 * f)], b = lengths[mesh.edge(3 * f + 1)], c = lengths[mesh.edge(3 * f + 2)];
+    const double p = (a + b + c) * (-a + b + c) * (a - b + c) * (a + b - c);
+    euclideanArea += p > 0 ? 0.25 * std::sqrt(p) : 0.0;
+  }
+  Eigen::VectorXd u = Eigen::VectorXd::Constant(
+      mesh.nVertices(), 0.5 * std::log(2 * kPi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
+
+  auto evaluate = [&](const Eigen::VectorXd& x) {
+    return hyperbolicEnergy(tri, x);
+  };
+  auto maxError = [](const HyperbolicEnergy& ev) {
+    return ev.gradient.allFinite() && std::isfinite(ev.energy) ? ev.gradient.cwiseAbs().maxCoeff()
+                                                               : std::numeric_limits<double>::infinity();
+  };
+  HyperbolicEnergy ev = evaluate(u);
+  double error = maxError(ev);
+  if (!std::isfinite(error)) throw NumericalError("hyperbolic flow: the start metric is not finite");
+  SparseCholesky cholesky;
+  while (error > options.angleTolerance) {
+    if (stats.newtonSteps >= options.maxNewtonSteps)
+      throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
+                           " Newton steps (angle error " + fmt(error) + ")");
+    if (!cholesky.analyzed()) cholesky.analyzePattern(ev.hessian);  // fixed triangulation: one pattern
+    cholesky.factorize(ev.hessian);  // positive definite (convex energy): NumericalError otherwise
+    const Eigen::VectorXd d = -cholesky.solve(ev.gradient);
+    const double slope = ev.gradient.dot(d);  // < 0: a descent direction
+    double alpha = std::min(1.0, kMaxStep / std::max(d.cwiseAbs().maxCoeff(), 1e-300));
+    bool accepted = false;
+    for (int ls = 0; ls < 50; ++ls) {
+      const Eigen::VectorXd trial = u + alpha * d;
+      HyperbolicEnergy evTrial = evaluate(trial);
+      const double trialError = maxError(evTrial);
+      // Armijo on E. Near the solution the decrease of E falls below the rounding of E itself (a sum of ~#V
+      // terms of size 2π|u|), so a step that lowers |∇E| by the same sufficient fraction is accepted as well.
+      const bool finite = std::isfinite(trialError);
+      const bool armijo = finite && evTrial.energy <= ev.energy + 1e-4 * alpha * slope;
+      const bool gradientDecrease =
+          finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * ev.gradient.squaredNorm();
+      if (armijo || gradientDecrease) {
+        u = trial;
+        ev = std::move(evTrial);
+        error = trialError;
+        accepted = true;
+        break;
+      }
+      alpha *= 0.5;
+      ++stats.lineSearchHalvings;
+    }
+    if (!accepted) {
+      if (error <= 1e3 * options.angleTolerance) break;  // rounding floor just above a tight tolerance
+      throw NumericalError("hyperbolic flow stalled after " + std::to_string(stats.newtonSteps) +
+                           " Newton steps (angle error " + fmt(error) + ")");
+    }
+    ++stats.newtonSteps;
+    if (options.log)
+      options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(error) +
+                  ", step " + fmt(alpha));
+  }
+
+  HyperbolicMetricResult result{u, tri, hyperbolicLengths(tri, u), {}, ev.area, 0, stats};
+  result.loopLengths.assign(nLoops, 0.0);
+  // Boundary edges never flip, so the mesh's boundary edge ids still name them.
+  for (int bh = mesh.nInteriorHalfedges(); bh < mesh.nHalfedges(); ++bh) {
+    const int ih = mesh.twin(bh);
+    result.loopLengths[mesh.boundaryLoopOf(mesh.tailVertex(ih))] += result.lengths[mesh.edge(ih)];
+  }
+  const std::vector<char> isBoundary = boundaryVertices(tri);
+  for (int v = 0; v < tri.nVertices(); ++v)
+    if (isBoundary[v]) result.maxGeodesicCurvature = std::max(result.maxGeodesicCurvature, std::abs(ev.gradient[v]));
+  result.stats.degenerateTriangles = ev.degenerateTriangles;
+  result.stats.finalAngleError = error;
+  result.stats.seconds = secondsSince(t0);
+  return result;
+}
+
+}  // namespace conformod

@@ -1,0 +1,142 @@
+// Hyperbolic metric with geodesic boundary (MATH.md "Hyperbolic boundary lengths"): the Clausen function
+// against known constants and its duplication formula, the flow's gradient and Hessian against finite
+// differences, the exact pillowcase pair of pants (boundary lengths (2a, 2b, 2c) at every mesh size),
+// Gauss–Bonnet and geodesic boundary at the solution, and refusal of fewer than three loops.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+#include "conformod/errors.h"
+#include "conformod/geometry/hyperbolic_flow.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/mesh/generators.h"
+#include "support/hyperbolic_surfaces.h"
+
+using namespace conformod;
+
+namespace {
+
+TEST(Clausen, KnownValues) {
+  const double catalan = 0.915965594177219015054603514932;
+  const double clPi3 = 1.014941606409653625021202554275;  // the maximum of Cl₂
+  EXPECT_NEAR(clausen2(M_PI / 2), catalan, 2e-16);
+  EXPECT_NEAR(clausen2(M_PI / 3), clPi3, 2e-16);
+  EXPECT_NEAR(clausen2(2 * M_PI / 3), 2.0 / 3.0 * clPi3, 2e-16);
+  EXPECT_NEAR(clausen2(5 * M_PI / 3), -clPi3, 4e-16);  // odd and 2π-periodic
+  EXPECT_NEAR(clausen2(M_PI), 0, 4e-16);
+  EXPECT_EQ(clausen2(0), 0);
+  EXPECT_NEAR(lobachevsky(M_PI / 4), catalan / 2, 2e-16);
+  EXPECT_NEAR(lobachevsky(M_PI / 6), clPi3 / 2, 2e-16);
+}
+
+TEST(Clausen, DuplicationFormula) {
+  // Cl₂(2θ) = 2 Cl₂(θ) − 2 Cl₂(π − θ): ties the series at different arguments together.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(0.01, M_PI - 0.01);
+  for (int k = 0; k < 200; ++k) {
+    const double t = angle(rng);
+    EXPECT_NEAR(clausen2(2 * t), 2 * clausen2(t) - 2 * clausen2(M_PI - t), 2e-15) << t;
+  }
+}
+
+TEST(HyperbolicTriangle, AnglesMatchTheHyperbolicLawOfCosines) {
+  const double a = 0.7, b = 1.1, c = 1.4;
+  const Eigen::Vector3d alpha = hyperbolicTriangleAngles(a, b, c);
+  // cosh a = cosh b cosh c − sinh b sinh c cos α_a.
+  EXPECT_NEAR(std::cos(alpha[0]), (std::cosh(b) * std::cosh(c) - std::cosh(a)) / (std::sinh(b) * std::sinh(c)), 1e-14);
+  EXPECT_NEAR(std::cos(alpha[1]), (std::cosh(a) * std::cosh(c) - std::cosh(b)) / (std::sinh(a) * std::sinh(c)), 1e-14);
+  EXPECT_NEAR(std::cos(alpha[2]), (std::cosh(a) * std::cosh(b) - std::cosh(c)) / (std::sinh(a) * std::sinh(b)), 1e-14);
+  bool degenerate = false;
+  const Eigen::Vector3d ext = hyperbolicTriangleAngles(1.0, 3.0, 1.5, &degenerate);
+  EXPECT_TRUE(degenerate);
+  EXPECT_EQ(ext, Eigen::Vector3d(0, M_PI, 0));
+}
+
+/// A small 3-loop planar surface with a generic, non-solution u.
+struct EnergyCase {
+  SurfaceMesh conn;
+  Eigen::VectorXd lengths;
+  Eigen::VectorXd u;
+};
+
+EnergyCase energyCase() {
+  const GeneratedSurface s = circleDomainMesh({{0.4, 0.1}, {-0.35, -0.2}}, {0.2, 0.15}, 0.2);
+  SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
+  Eigen::VectorXd lengths = edgeLengths(conn, s.V);
+  Eigen::VectorXd u(s.V.rows());
+  for (int v = 0; v < u.size(); ++v) u[v] = 1.2 + 0.3 * std::sin(3 * s.V(v, 0) + 2 * s.V(v, 1));
+  return {std::move(conn), std::move(lengths), std::move(u)};
+}
+
+TEST(HyperbolicEnergy, GradientAndHessianMatchFiniteDifferences) {
+  const EnergyCase c = energyCase();
+  const IntrinsicTriangulation tri(c.conn, c.lengths);
+  const HyperbolicEnergy e0 = hyperbolicEnergy(tri, c.u);
+  ASSERT_EQ(e0.degenerateTriangles, 0);
+  const double h = 1e-4;
+  double maxGradError = 0, maxHessError = 0, gradScale = 0, hessScale = 0;
+  const Eigen::MatrixXd H = Eigen::MatrixXd(e0.hessian);
+  for (int v = 0; v < c.u.size(); v += 7) {
+    Eigen::VectorXd up = c.u, um = c.u;
+    up[v] += h;
+    um[v] -= h;
+    const HyperbolicEnergy ep = hyperbolicEnergy(tri, up), em = hyperbolicEnergy(tri, um);
+    maxGradError = std::max(maxGradError, std::abs((ep.energy - em.energy) / (2 * h) - e0.gradient[v]));
+    gradScale = std::max(gradScale, std::abs(e0.gradient[v]));
+    const Eigen::VectorXd column = (ep.gradient - em.gradient) / (2 * h);
+    maxHessError = std::max(maxHessError, (column - H.col(v)).cwiseAbs().maxCoeff());
+    hessScale = std::max(hessScale, H.col(v).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(gradScale, 0.1);
+  EXPECT_GT(hessScale, 0.1);
+  // Central differences: O(h²) truncation ≈ 1e-10 relative, O(ε/h) rounding of E ≈ 1e-9.
+  EXPECT_LT(maxGradError, 1e-7 * gradScale);
+  EXPECT_LT(maxHessError, 1e-7 * hessScale);
+  // Positive definite: no gauge.
+  const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H).eigenvalues();
+  EXPECT_GT(eig.minCoeff(), 0);
+}
+
+TEST(HyperbolicFlow, PillowcaseBoundaryLengthsAreExactAtEveryMeshSize) {
+  {
+    for (int m : {2, 4, 8, 16, 32}) {
+      const PillowcasePants p = pillowcasePants(0.5, 1.0, 1.5, m);
+      const HyperbolicMetricResult r = hyperbolicMetric(p.conn, p.lengths);
+      ASSERT_EQ(r.loopLengths.size(), 3u);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(r.loopLengths[p.loopOfSide[k]], p.exactLengths[k], 1e-9) << "m " << m << " side " << k;
+      EXPECT_NEAR(r.area, 2 * M_PI, 1e-9);
+      EXPECT_LT(r.maxGeodesicCurvature, 1e-10);
+      EXPECT_LE(r.stats.newtonSteps, 12) << "m " << m;
+      EXPECT_EQ(r.stats.degenerateTriangles, 0);
+    }
+  }
+}
+
+TEST(HyperbolicFlow, PillowcaseSymmetricSeams) {
+  const PillowcasePants p = pillowcasePants(1.0, 1.0, 1.0, 6);
+  EXPECT_NEAR(p.seamLength, 1.704912832, 1e-9);  // the construction itself (MATH.md)
+  const HyperbolicMetricResult r = hyperbolicMetric(p.conn, p.lengths);
+  for (double L : r.loopLengths) EXPECT_NEAR(L, 2.0, 1e-9);
+}
+
+TEST(HyperbolicFlow, RefusesFewerThanThreeLoops) {
+  const GeneratedSurface s = circleDomainMesh({{0.2, 0.1}}, {0.3}, 0.2);
+  const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
+  EXPECT_THROW(hyperbolicMetric(conn, edgeLengths(conn, s.V)), TopologyError);
+  EXPECT_NEAR(annulusCoreGeodesicLength(0.1), 8.57262946, 1e-8);
+  EXPECT_NEAR(annulusCoreGeodesicLength(0.5), 28.4776587, 1e-7);
+}
+
+TEST(HyperbolicFlow, NonConvergenceIsANumericalError) {
+  const EnergyCase c = energyCase();
+  HyperbolicFlowOptions opt;
+  opt.maxNewtonSteps = 1;
+  EXPECT_THROW(hyperbolicMetric(c.conn, c.lengths, opt), NumericalError);
+}
+
+}  // namespace
