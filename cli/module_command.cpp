@@ -29,6 +29,7 @@ struct ModuleArgs {
   long long cutVertex = -1;
   long long outerVertex = -1, concentricVertex = -1, axisVertex = -1;
   double curvatureTolerance = 1e-10;
+  bool noErrorEstimate = false;
 };
 
 
@@ -69,6 +70,7 @@ void run(const ModuleArgs& args) {
   request.concentricVertex = args.concentricVertex;
   request.axisVertex = args.axisVertex;
   request.curvatureTolerance = args.curvatureTolerance;
+  request.errorEstimate = !args.noErrorEstimate;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
   // Output folders are checked before the work; the files appear all together at the end, or none do.
   StagedOutputs outputs;
@@ -127,8 +129,17 @@ void run(const ModuleArgs& args) {
                          {"role", circle.role},
                          {"center", {circle.center.x(), circle.center.y()}},
                          {"radius", circle.radius},
-                         {"roundness", circle.roundness}});
+                         {"roundness", circle.roundness},
+                         {"hyperbolic_length", circle.hyperbolicLength},
+                         {"hyperbolic_length_uncertainty", circle.hyperbolicLengthUncertainty}});
     j["circles"] = circles;
+    j["hyperbolic"] = {{"area", c.hyperbolicArea},
+                       {"newton_steps", c.hyperbolicFlow.newtonSteps},
+                       {"final_angle_error", c.hyperbolicFlow.finalAngleError},
+                       {"degenerate_triangles", c.hyperbolicFlow.degenerateTriangles},
+                       {"seconds", c.hyperbolicSeconds},
+                       {"error_estimate", !args.noErrorEstimate},
+                       {"tie_tolerance", c.tieTolerance}};
     j["flow"] = {{"newton_steps", c.flow.newtonSteps},
                  {"flips", c.flow.flips},
                  {"final_curvature_error", c.flow.finalCurvatureError},
@@ -140,6 +151,9 @@ void run(const ModuleArgs& args) {
     const auto& a = *report.annulus;
     j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
     j["outer_loop"] = loopJson(report.topology.loops[0]);
+    // Core geodesic of the annulus (MATH.md), increasing in r: the bracket of r gives its bracket.
+    j["hyperbolic_length"] = annulusCoreGeodesicLength(report.module);
+    j["hyperbolic_length_bounds"] = {annulusCoreGeodesicLength(report.bounds.lo), annulusCoreGeodesicLength(report.bounds.hi)};
     std::vector<int> cut;
     for (int v : a.cut) cut.push_back(v < m.mesh.V.rows() ? m.mesh.inputVertex[v] : -1);
     j["cut"] = {{"vertices", a.cut.size()}, {"start_vertex", cut.front()}, {"end_vertex", cut.back()}};
@@ -163,7 +177,8 @@ void run(const ModuleArgs& args) {
     std::cout << "quadrilateral module h = " << report.module << "  (corners " << report.corners[0] << ","
               << report.corners[1] << "," << report.corners[2] << "," << report.corners[3] << ")\n";
   else if (report.annulus)
-    std::cout << "annulus module r = " << report.module << "\n";
+    std::cout << "annulus module r = " << report.module << "  (core geodesic hyperbolic length "
+              << annulusCoreGeodesicLength(report.module) << ")\n";
   if (report.hasBounds) {
     std::cout << "rigorous bounds [" << report.bounds.lo << ", " << report.bounds.hi << "]  (relative width "
               << std::setprecision(3) << report.bounds.width() / report.module << ")\n";
@@ -175,8 +190,8 @@ void run(const ModuleArgs& args) {
     for (const auto& circle : c.circles)
       std::cout << "  " << std::setw(10) << std::left << circle.role << std::right << " loop min_vertex "
                 << circle.minVertex << ": center (" << circle.center.x() << ", " << circle.center.y()
-                << ") radius " << circle.radius << "  roundness " << std::setprecision(2) << circle.roundness
-                << std::setprecision(8) << "\n";
+                << ") radius " << circle.radius << "  hyperbolic length " << circle.hyperbolicLength
+                << "  roundness " << std::setprecision(2) << circle.roundness << std::setprecision(8) << "\n";
     std::cout << "invariants:";
     for (double x : report.invariants) std::cout << " " << x;
     std::cout << "\n";
@@ -211,6 +226,9 @@ void registerModuleCommand(CLI::App& app) {
                   "circle domain: a vertex on the loop made concentric (default: largest concentric radius)");
   cmd->add_option("--axis-vertex", args->axisVertex,
                   "circle domain: a vertex on the loop whose centre goes on the +imaginary axis");
+  cmd->add_flag("--no-error-estimate", args->noErrorEstimate,
+               "circle domain: skip the second solve on the midpoint subdivision (no uncertainties; ties of the "
+               "hyperbolic lengths then use a relative tolerance of 1e-8)");
   cmd->add_option("--curvature-tolerance", args->curvatureTolerance,
                   "circle domain: stop Newton when max |K - K*| is below this")->check(CLI::PositiveNumber);
   cmd->callback([args] { run(*args); });

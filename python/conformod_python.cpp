@@ -34,6 +34,9 @@ struct ModuleResult {
   py::dict topology;
   py::list loops;
   py::list circles;
+  /// Annulus: the core geodesic length 2π²/ln(1/r) and its bracket (from r's); else None.
+  std::optional<double> hyperbolicLength;
+  std::optional<std::pair<double, double>> hyperbolicLengthBounds;
   py::dict energies;
   py::dict solver;
   std::vector<std::string> warnings;
@@ -135,6 +138,8 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
   } else if (r.annulus) {
     out.energies["f"] = r.annulus->energyF;
     out.energies["g"] = r.annulus->energyG;
+    out.hyperbolicLength = annulusCoreGeodesicLength(r.module);
+    out.hyperbolicLengthBounds = std::make_pair(annulusCoreGeodesicLength(r.bounds.lo), annulusCoreGeodesicLength(r.bounds.hi));
     out.solver = solverDict(r.annulus->solver);
   } else if (r.circleDomain) {
     for (const auto& c : r.circleDomain->circles) {
@@ -146,6 +151,8 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
       d["center"] = py::make_tuple(c.center.x(), c.center.y());
       d["radius"] = c.radius;
       d["roundness"] = c.roundness;
+      d["hyperbolic_length"] = c.hyperbolicLength;
+      d["hyperbolic_length_uncertainty"] = c.hyperbolicLengthUncertainty;
       out.circles.append(d);
     }
     out.solver["newton_steps"] = r.circleDomain->flow.newtonSteps;
@@ -234,6 +241,10 @@ PYBIND11_MODULE(conformod, m) {
       .def_readonly("topology", &ModuleResult::topology)
       .def_readonly("loops", &ModuleResult::loops, "boundary loops by decreasing 3D length")
       .def_readonly("circles", &ModuleResult::circles, "circle domains: one dict per loop")
+      .def_readonly("hyperbolic_length", &ModuleResult::hyperbolicLength,
+                    "annulus: core geodesic length 2*pi^2/ln(1/r), else None (circle domains: per circle)")
+      .def_readonly("hyperbolic_length_bounds", &ModuleResult::hyperbolicLengthBounds,
+                    "annulus: its bracket from the bracket of r, else None")
       .def_readonly("energies", &ModuleResult::energies, "Dirichlet energies of the harmonic functions")
       .def_readonly("solver", &ModuleResult::solver)
       .def_readonly("warnings", &ModuleResult::warnings)

@@ -46,7 +46,14 @@ std::vector<Circle> circles(const Domain& d) {
   return c;
 }
 
-CircleDomainResult solve(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const CircleDomainOptions& o = {}) {
+/// Without the hyperbolic lengths' error estimate (tested in test_hyperbolic_labelling): a second solve on 4x the mesh.
+CircleDomainOptions noEstimate() {
+  CircleDomainOptions o;
+  o.errorEstimate = false;
+  return o;
+}
+
+CircleDomainResult solve(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const CircleDomainOptions& o = noEstimate()) {
   const TriangleMesh mesh = triangleMeshFromArrays(V, F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
   return computeCircleDomain(mesh, conn, o);
@@ -58,7 +65,7 @@ void expectSameInvariants(const std::vector<double>& a, const std::vector<double
 }
 
 /// Checks every documented property of a result on an n-loop surface.
-void expectWellFormed(const CircleDomainResult& r, int nLoops) {
+void expectWellFormed(const CircleDomainResult& r, int nLoops, bool ruleLabelling = true) {
   ASSERT_EQ(static_cast<int>(r.circles.size()), nLoops);
   EXPECT_EQ(r.circles[0].role, "outer");
   EXPECT_EQ(r.circles[1].role, "concentric");
@@ -78,9 +85,48 @@ void expectWellFormed(const CircleDomainResult& r, int nLoops) {
     EXPECT_LT(c.roundness, 1e-8) << "loop " << c.loop;  // inscribed-polygon targets: concyclic to rounding
     EXPECT_LE(c.center.norm() + c.radius, 1 + 1e-9);
   }
-  for (int k = 2; k < nLoops; ++k) EXPECT_GE(r.circles[k - 1].concentricRadius, r.circles[k].concentricRadius);
+  // n >= 3: roles by decreasing hyperbolic length, up to ties (lengths within their uncertainties).
+  for (int k = 1; ruleLabelling && nLoops >= 3 && k < nLoops; ++k) {
+    const auto &a = r.circles[k - 1], &b = r.circles[k];
+    const double tol = std::isnan(a.hyperbolicLengthUncertainty)
+                           ? kUnestimatedTieTolerance * a.hyperbolicLength
+                           : a.hyperbolicLengthUncertainty + b.hyperbolicLengthUncertainty;
+    EXPECT_GE(a.hyperbolicLength + tol, b.hyperbolicLength) << "position " << k;
+  }
   EXPECT_EQ(r.map.uv.rows(), r.map.V.rows());
   EXPECT_LE(r.map.uv.rowwise().norm().maxCoeff(), 1 + 1e-9);
+}
+
+/// The exact invariants of domain d in the labelling the computation chose (loops matched to the domain's circles
+/// by the mean of their vertices; the unit circle is the loop with mean nearest to... the largest radius).
+std::vector<double> exactInvariantsInLabelling(const Domain& d, const CircleDomainResult& r, const Eigen::MatrixX3d& V,
+                                               const SurfaceMesh& conn) {
+  auto holeOf = [&](int li) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    double rmax = 0;
+    for (int v : conn.boundaryLoops()[li]) {
+      mean += V.row(v).head<2>().transpose();
+      rmax = std::max(rmax, V.row(v).head<2>().norm());
+    }
+    mean /= static_cast<double>(conn.boundaryLoops()[li].size());
+    if (rmax > 1 - 1e-9) return -1;  // the unit circle
+    int best = 0;
+    for (std::size_t k = 1; k < d.centers.size(); ++k)
+      if ((d.centers[k] - mean).norm() < (d.centers[best] - mean).norm()) best = static_cast<int>(k);
+    return best;
+  };
+  std::vector<Circle> inner = circles(d);
+  std::vector<int> label(inner.size());  // inner index -> hole (-1: the old unit circle)
+  std::iota(label.begin(), label.end(), 0);
+  const int outerHole = holeOf(r.circles[0].loop);
+  if (outerHole >= 0) {
+    inner = withInnerCircleAsOuter(inner, outerHole);
+    label[outerHole] = -1;
+  }
+  std::vector<int> order;
+  for (std::size_t k = 1; k < r.circles.size(); ++k)
+    order.push_back(static_cast<int>(std::find(label.begin(), label.end(), holeOf(r.circles[k].loop)) - label.begin()));
+  return normalizeCircleDomainInOrder(inner, order).invariants;
 }
 
 Eigen::MatrixX3d liftToSphere(const Eigen::MatrixX3d& V, double scale) {
@@ -104,8 +150,10 @@ TEST(CircleDomain, PlanarCircleDomainsAreReproduced) {
     const CircleDomainResult r = solve(s.V, s.F);
     SCOPED_TRACE(d.radii.size());
     expectWellFormed(r, static_cast<int>(d.radii.size()) + 1);
-    const CircleDomainNormalization exact = normalizeCircleDomain(circles(d));
-    expectSameInvariants(r.invariants, exact.invariants, sanitized() ? 5e-3 : 1e-3);
+    const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
+    const std::vector<double> exact = d.radii.size() == 1 ? normalizeCircleDomain(circles(d)).invariants
+                                                          : exactInvariantsInLabelling(d, r, s.V, conn);
+    expectSameInvariants(r.invariants, exact, sanitized() ? 5e-3 : 1e-3);
   }
 }
 
@@ -185,12 +233,11 @@ TEST(CircleDomain, LoopChoiceOptions) {
   const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(3000));
   const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-  const CircleDomainResult ref = computeCircleDomain(mesh, conn);
-  // Default outer loop: the longest in 3D (the unit circle).
-  const TopologyInfo info = analyzeTopology(mesh, conn);
-  EXPECT_EQ(ref.circles[0].loop, conn.boundaryLoopOf(info.loops[0].vertices[0]));
+  const CircleDomainResult ref = computeCircleDomain(mesh, conn, noEstimate());
+  // Default outer loop: the largest hyperbolic length.
+  for (const auto& c : ref.circles) EXPECT_LE(c.hyperbolicLength, ref.circles[0].hyperbolicLength);
   // Overriding concentric and axis circles: the last free circle becomes concentric, the concentric one axis.
-  CircleDomainOptions o;
+  CircleDomainOptions o = noEstimate();
   const auto& loops = conn.boundaryLoops();
   o.concentricVertex = loops[ref.circles.back().loop][0];
   o.axisVertex = loops[ref.circles[1].loop][0];
@@ -199,19 +246,25 @@ TEST(CircleDomain, LoopChoiceOptions) {
   EXPECT_EQ(over.circles[2].loop, ref.circles[1].loop);
   EXPECT_NEAR(over.invariants[0], ref.circles.back().concentricRadius, 1e-9);
   // Choosing an inner loop as the outer one gives another (valid) circle domain.
-  CircleDomainOptions outer;
+  CircleDomainOptions outer = noEstimate();
   outer.outerVertex = loops[ref.circles[2].loop][0];
   const CircleDomainResult swapped = computeCircleDomain(mesh, conn, outer);
   EXPECT_EQ(swapped.circles[0].loop, ref.circles[2].loop);
-  expectWellFormed(swapped, 5);
+  expectWellFormed(swapped, 5, false);
   // Bad requests.
   int interior = 0;
   while (conn.isBoundaryVertex(interior)) ++interior;
   CircleDomainOptions bad;
   bad.outerVertex = interior;
   EXPECT_THROW(computeCircleDomain(mesh, conn, bad), InvalidRequestError);
+  // The rule's outer loop requested as concentric: the rule then takes the next loop as the outer one.
+  CircleDomainOptions concentricOuter = noEstimate();
+  concentricOuter.concentricVertex = loops[ref.circles[0].loop][0];
+  const CircleDomainResult co = computeCircleDomain(mesh, conn, concentricOuter);
+  EXPECT_EQ(co.circles[1].loop, ref.circles[0].loop);
+  EXPECT_EQ(co.circles[0].loop, ref.circles[1].loop);
   bad = {};
-  bad.concentricVertex = loops[ref.circles[0].loop][0];
+  bad.outerVertex = bad.concentricVertex = loops[ref.circles[1].loop][0];
   EXPECT_THROW(computeCircleDomain(mesh, conn, bad), InvalidRequestError);
   bad = {};
   bad.concentricVertex = bad.axisVertex = loops[ref.circles[1].loop][0];
@@ -252,7 +305,7 @@ TEST(CircleDomain, RefusesUnsupportedTopology) {
 TEST(CircleDomain, NonConvergenceIsANumericalError) {
   const Domain& d = kDomains[1];
   const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(2000));
-  CircleDomainOptions o;
+  CircleDomainOptions o = noEstimate();
   o.maxNewtonSteps = 1;
   o.curvatureTolerance = 1e-14;
   try {
@@ -281,10 +334,8 @@ TEST(CircleDomain, RealScansConverge) {
     SCOPED_TRACE(c.file);
     const TriangleMesh mesh = loadTriangleMesh(test::meshPath(c.file));
     const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-    const CircleDomainResult r = computeCircleDomain(mesh, conn);
+    const CircleDomainResult r = computeCircleDomain(mesh, conn, noEstimate());
     expectWellFormed(r, c.loops);
-    // Loops keep their 3D identity: the outer circle is the longest loop.
-    for (const auto& circle : r.circles) EXPECT_LE(circle.length, r.circles[0].length);
     for (const auto& circle : r.circles) RecordProperty(std::string(c.file) + ":" + std::to_string(circle.minVertex),
                                                         std::to_string(circle.roundness));
   }

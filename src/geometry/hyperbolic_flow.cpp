@@ -203,7 +203,27 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
                            " Newton steps (angle error " + fmt(error) + ")");
     if (!cholesky.analyzed()) cholesky.analyzePattern(ev.hessian);  // fixed triangulation: one pattern
-    cholesky.factorize(ev.hessian);  // positive definite (convex energy): NumericalError otherwise
+    // The Hessian of the convex energy is positive definite, but near-degenerate triangles (cot β → ±∞ in
+    // cancelling pairs) can make the rounded matrix indefinite: then a growing diagonal shift (Levenberg) is added,
+    // which keeps a descent direction for the Armijo search.
+    double shift = 0;
+    const double diagScale = std::max(ev.hessian.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+    for (;;) {
+      try {
+        if (shift == 0) {
+          cholesky.factorize(ev.hessian);
+        } else {
+          Eigen::SparseMatrix<double> shifted = ev.hessian;
+          for (int v = 0; v < shifted.rows(); ++v) shifted.coeffRef(v, v) += shift;
+          cholesky.factorize(shifted);
+        }
+        break;
+      } catch (const NumericalError&) {
+        shift = shift == 0 ? 1e-12 * diagScale : 10 * shift;
+        ++stats.hessianShifts;
+        if (shift > diagScale) throw NumericalError("hyperbolic flow: the Newton system stays indefinite");
+      }
+    }
     const Eigen::VectorXd d = -cholesky.solve(ev.gradient);
     const double slope = ev.gradient.dot(d);  // < 0: a descent direction
     double alpha = std::min(1.0, kMaxStep / std::max(d.cwiseAbs().maxCoeff(), 1e-300));

@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/invariants/error_estimate.h"
+#include "conformod/mesh/generators.h"
 #include "conformod/mesh/topology.h"
 
 namespace conformod {
@@ -49,6 +52,68 @@ Circle fitCircle(const std::vector<Complex>& z) {
   return {c + mean, r};
 }
 
+/// Order of the hyperbolic lengths' discretisation error under midpoint subdivision. Measured successive-difference
+/// ratios on planar 4-loop domains are 3.0–3.7 (order 1.6–1.9); 1.5 keeps the Richardson estimate on the safe side.
+constexpr double kHyperbolicLengthOrder = 1.5;
+/// Largest number of tied labellings compared (7! : seven mutually tied loops).
+constexpr long long kMaxTieCandidates = 5040;
+
+struct LoopHyperbolicLengths {
+  std::vector<double> value, uncertainty;  ///< per SurfaceMesh loop
+  HyperbolicMetricResult coarse;
+  double seconds = 0;
+};
+
+/// Hyperbolic boundary lengths of the mesh and, with the estimate, their Richardson error from a second solve on the
+/// midpoint subdivision (old vertices keep their ids, so each loop is found again by its first vertex).
+LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                            const CircleDomainOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  HyperbolicFlowOptions ho;
+  ho.log = options.log;
+  LoopHyperbolicLengths out{{}, {}, hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho), 0};
+  out.value = out.coarse.loopLengths;
+  out.uncertainty.assign(out.value.size(), std::numeric_limits<double>::quiet_NaN());
+  if (options.errorEstimate) {
+    Eigen::MatrixX3d V = mesh.V;
+    Eigen::MatrixX3i F = mesh.F;
+    subdivideMidpoint(V, F);
+    const SurfaceMesh fine(F, static_cast<int>(V.rows()));
+    const HyperbolicMetricResult r = hyperbolicMetric(fine, edgeLengths(fine, V), ho);
+    for (std::size_t li = 0; li < out.value.size(); ++li) {
+      const double f = r.loopLengths[fine.boundaryLoopOf(conn.boundaryLoops()[li].front())];
+      out.uncertainty[li] = richardson(out.value[li], f, kHyperbolicLengthOrder).coarseError;
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+/// Role assignment: position 0 outer, 1 concentric, 2 axis, then free; entries are SurfaceMesh loop indices.
+using Labelling = std::vector<int>;
+
+/// The invariant vector of a labelling, from the circles of one layout (loop `layoutOuter` is the unit circle,
+/// `circleOf[li]` the fitted circle of every other loop): other outer loops by a Möbius re-normalization.
+std::vector<double> invariantsOf(const Labelling& lab, int layoutOuter, const std::vector<Circle>& circleOf) {
+  const int n = static_cast<int>(circleOf.size());
+  std::vector<int> innerLoops;
+  std::vector<Circle> inner;
+  for (int li = 0; li < n; ++li)
+    if (li != layoutOuter) {
+      innerLoops.push_back(li);
+      inner.push_back(circleOf[li]);
+    }
+  if (lab[0] != layoutOuter) {
+    const int k = static_cast<int>(std::find(innerLoops.begin(), innerLoops.end(), lab[0]) - innerLoops.begin());
+    inner = withInnerCircleAsOuter(inner, k);
+    innerLoops[k] = layoutOuter;  // entry k is now the old outer circle
+  }
+  std::vector<int> order;
+  for (std::size_t p = 1; p < lab.size(); ++p)
+    order.push_back(static_cast<int>(std::find(innerLoops.begin(), innerLoops.end(), lab[p]) - innerLoops.begin()));
+  return normalizeCircleDomainInOrder(inner, order).invariants;
+}
+
 double roundness(const std::vector<Complex>& z, const Circle& c) {
   double dev = 0;
   for (const Complex& p : z) dev = std::max(dev, std::abs(std::abs(p - c.center) - c.radius));
@@ -89,8 +154,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     loopMinVertex[li] = bl.minVertex;
     loopSize[li] = static_cast<int>(bl.vertices.size());
   }
-  const int outerLoop = options.outerVertex >= 0 ? loopOfVertex(options.outerVertex, "--outer-vertex")
-                                                 : conn.boundaryLoopOf(info.loops.front().vertices.front());
+  int outerLoop = options.outerVertex >= 0 ? loopOfVertex(options.outerVertex, "--outer-vertex") : -1;
   int concentricLoop = -1, axisLoop = -1;
   if (options.concentricVertex >= 0) {
     concentricLoop = loopOfVertex(options.concentricVertex, "--concentric-vertex");
@@ -104,6 +168,42 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     if (axisLoop == concentricLoop)
       throw InvalidRequestError("--axis-vertex: the vertex is on the concentric loop; pick another inner loop");
     if (nLoops < 3) throw InvalidRequestError("--axis-vertex needs at least 3 boundary loops");
+  }
+
+  // Labelling (circle_domain.h): n >= 3 by decreasing hyperbolic length, overrides in their positions.
+  CircleDomainResult result;
+  std::optional<LoopHyperbolicLengths> hyperbolic;
+  Labelling base;                          // the rule's labelling (ties unresolved)
+  std::vector<std::vector<int>> tieGroups;  // loops the rule cannot order (each sorted by loop index)
+  if (nLoops >= 3) {
+    hyperbolic = hyperbolicLoopLengths(mesh, conn, options);
+    const auto& L = hyperbolic->value;
+    const auto& U = hyperbolic->uncertainty;
+    if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
+    auto tied = [&](int a, int b) {
+      const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
+      return std::abs(L[a] - L[b]) <= tol;
+    };
+    std::vector<int> free;  // loops without an override, by decreasing length
+    for (int li = 0; li < nLoops; ++li)
+      if (li != outerLoop && li != concentricLoop && li != axisLoop) free.push_back(li);
+    std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
+    for (std::size_t k = 0; k < free.size(); ++k) {
+      if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
+      else tieGroups.push_back({free[k]});
+    }
+    std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
+    for (auto& g : tieGroups) std::sort(g.begin(), g.end());
+    base.assign(nLoops, -1);
+    if (outerLoop >= 0) base[0] = outerLoop;
+    if (concentricLoop >= 0) base[1] = concentricLoop;
+    if (axisLoop >= 0) base[2] = axisLoop;
+    std::size_t next = 0;
+    for (int& slot : base)
+      if (slot < 0) slot = free[next++];
+    outerLoop = base[0];
+  } else if (outerLoop < 0) {
+    outerLoop = conn.boundaryLoopOf(info.loops.front().vertices.front());  // n = 2: the longest loop in 3D
   }
 
   FlowOptions flowOptions;
@@ -129,6 +229,87 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     Z(v, 0) = z.real();
     Z(v, 1) = z.imag();
   }
+  auto fitInner = [&](int outer) {
+    std::vector<Circle> circleOf(nLoops);
+    for (int li = 0; li < nLoops; ++li)
+      if (li != outer) circleOf[li] = fitCircle(loopPoints(li, Z));
+    for (int li = 0; li < nLoops; ++li)
+      if (li != outer && !(std::abs(circleOf[li].center) + circleOf[li].radius < 1))
+        throw NumericalError("circle domain: an inner circle of the layout is not inside the outer circle");
+    return circleOf;
+  };
+  std::vector<Circle> circleOf = fitInner(outerLoop);
+
+  Labelling labelling = base;
+  if (!tieGroups.empty()) {
+    // Ties: every permutation of the tied loops is a candidate; the smallest invariant vector wins (circle_domain.h).
+    long long count = 1;
+    for (const auto& g : tieGroups)
+      for (std::size_t k = 2; k <= g.size(); ++k) count *= static_cast<long long>(k);
+    auto describeGroups = [&] {
+      std::string text;
+      for (const auto& g : tieGroups) {
+        text += text.empty() ? "" : "; ";
+        for (std::size_t k = 0; k < g.size(); ++k)
+          text += (k ? ", " : "") + std::to_string(loopMinVertex[g[k]]);
+      }
+      return text;
+    };
+    if (count > kMaxTieCandidates) {
+      result.warnings.push_back("hyperbolic lengths tie among loops (min vertex) " + describeGroups() + ": " +
+                                std::to_string(count) + " labellings are too many to compare; kept the order of the "
+                                "computed lengths, which is not conformally invariant");
+    } else {
+      std::vector<std::vector<int>> perm = tieGroups;
+      std::vector<std::pair<std::vector<double>, Labelling>> candidates;
+      for (long long c = 0; c < count; ++c) {
+        // Positions of each group's loops in `base` receive the group's current permutation.
+        Labelling lab = base;
+        for (std::size_t gi = 0; gi < tieGroups.size(); ++gi) {
+          std::vector<int> slots;
+          for (int p = 0; p < nLoops; ++p)
+            if (std::find(tieGroups[gi].begin(), tieGroups[gi].end(), base[p]) != tieGroups[gi].end()) slots.push_back(p);
+          for (std::size_t k = 0; k < slots.size(); ++k) lab[slots[k]] = perm[gi][k];
+        }
+        candidates.emplace_back(invariantsOf(lab, outerLoop, circleOf), lab);
+        for (auto& g : perm)  // odometer over the groups' permutations
+          if (std::next_permutation(g.begin(), g.end())) break;
+      }
+      std::sort(candidates.begin(), candidates.end());
+      labelling = candidates.front().second;
+      // Unbreakable: another labelling gives the same invariants within the tie tolerance.
+      double delta = kUnestimatedTieTolerance;
+      if (options.errorEstimate)
+        for (const auto& g : tieGroups)
+          for (int li : g) delta = std::max(delta, hyperbolic->uncertainty[li] / hyperbolic->value[li]);
+      const auto& best = candidates.front().first;
+      bool unbreakable = false;
+      for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
+        bool same = true;
+        for (std::size_t k = 0; k < best.size() && same; ++k)
+          same = std::abs(best[k] - candidates[c].first[k]) <= delta * std::max(1.0, std::abs(best[k]));
+        unbreakable = same;
+      }
+      if (unbreakable)
+        result.warnings.push_back(
+            "hyperbolic lengths tie among loops (min vertex) " + describeGroups() +
+            " and the labellings give the same invariants within " + std::to_string(delta) +
+            " (a symmetric surface?): the roles of these loops are not determined by the conformal class; chose the "
+            "labelling with the lexicographically smallest invariant vector");
+    }
+    if (labelling[0] != outerLoop) {
+      // Re-normalize the layout so the chosen loop is the unit circle: z ↦ ρ / (z − c) (mobius.h).
+      const Circle c = circleOf[labelling[0]];
+      for (int v = 0; v < Z.rows(); ++v) {
+        const Complex w = c.radius / (Complex(Z(v, 0), Z(v, 1)) - c.center);
+        Z(v, 0) = w.real();
+        Z(v, 1) = w.imag();
+      }
+      outerLoop = labelling[0];
+      circleOf = fitInner(outerLoop);
+    }
+  }
+
   std::vector<int> innerLoops;
   std::vector<Circle> innerCircles;
   std::vector<int> tieBreak;
@@ -138,15 +319,19 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     if (li == concentricLoop) concentricIndex = static_cast<int>(innerLoops.size());
     if (li == axisLoop) axisIndex = static_cast<int>(innerLoops.size());
     innerLoops.push_back(li);
-    innerCircles.push_back(fitCircle(loopPoints(li, Z)));
+    innerCircles.push_back(circleOf[li]);
     tieBreak.push_back(loopMinVertex[li]);
   }
-  for (const Circle& c : innerCircles)
-    if (!(std::abs(c.center) + c.radius < 1))
-      throw NumericalError("circle domain: an inner circle of the layout is not inside the outer circle");
-  const CircleDomainNormalization norm = normalizeCircleDomain(innerCircles, concentricIndex, axisIndex, tieBreak);
+  CircleDomainNormalization norm;
+  if (nLoops >= 3) {
+    std::vector<int> order;
+    for (std::size_t p = 1; p < labelling.size(); ++p)
+      order.push_back(static_cast<int>(std::find(innerLoops.begin(), innerLoops.end(), labelling[p]) - innerLoops.begin()));
+    norm = normalizeCircleDomainInOrder(innerCircles, order);
+  } else {
+    norm = normalizeCircleDomain(innerCircles, concentricIndex, axisIndex, tieBreak);
+  }
 
-  CircleDomainResult result;
   result.flow = flow.stats;
   result.map.V = mesh.V;
   result.map.F = mesh.F;
@@ -167,6 +352,10 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     out.radius = c.radius;
     out.roundness = roundness(loopPoints(li, result.map.uv), c);
     out.concentricRadius = cr;
+    if (hyperbolic) {
+      out.hyperbolicLength = hyperbolic->value[li];
+      out.hyperbolicLengthUncertainty = hyperbolic->uncertainty[li];
+    }
     return out;
   };
   result.circles.push_back(makeCircle(outerLoop, "outer", Circle{0, 1}, 0));
@@ -176,6 +365,11 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   }
   result.invariants = norm.invariants;
   result.module = norm.invariants.front();
+  if (hyperbolic) {
+    result.hyperbolicFlow = hyperbolic->coarse.stats;
+    result.hyperbolicArea = hyperbolic->coarse.area;
+    result.hyperbolicSeconds = hyperbolic->seconds;
+  }
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

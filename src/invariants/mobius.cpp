@@ -66,6 +66,18 @@ CircleDomainNormalization normalizeCircleDomain(const std::vector<Circle>& inner
   for (int i : rank)
     if (std::find(out.order.begin(), out.order.end(), i) == out.order.end()) out.order.push_back(i);
 
+  return normalizeCircleDomainInOrder(inner, out.order);
+}
+
+CircleDomainNormalization normalizeCircleDomainInOrder(const std::vector<Circle>& inner, const std::vector<int>& order) {
+  const int n = static_cast<int>(inner.size());
+  std::vector<int> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (int k = 0; k < static_cast<int>(sorted.size()); ++k)
+    if (static_cast<int>(sorted.size()) != n || sorted[k] != k)
+      throw InvalidRequestError("circle-domain normalization: the order must be a permutation of the inner circles");
+  CircleDomainNormalization out;
+  out.order = order;
   DiskAutomorphism phi = concentricAutomorphism(inner[out.order[0]]);
   if (n >= 2) {
     const Complex w = imageOfCircle(phi, inner[out.order[1]]).center;
@@ -74,7 +86,7 @@ CircleDomainNormalization normalizeCircleDomain(const std::vector<Circle>& inner
   out.map = phi;
   for (int i : out.order) {
     out.circles.push_back(imageOfCircle(phi, inner[i]));
-    out.concentricRadii.push_back(r[i]);
+    out.concentricRadii.push_back(concentricRadius(inner[i]));
   }
   out.circles[0].center = 0;  // exact by construction
   out.invariants.push_back(out.circles[0].radius);
@@ -88,6 +100,23 @@ CircleDomainNormalization normalizeCircleDomain(const std::vector<Circle>& inner
     out.invariants.push_back(out.circles[k].center.imag());
     out.invariants.push_back(out.circles[k].radius);
   }
+  return out;
+}
+
+std::vector<Circle> withInnerCircleAsOuter(const std::vector<Circle>& inner, int k) {
+  if (k < 0 || k >= static_cast<int>(inner.size()))
+    throw InvalidRequestError("circle-domain re-normalization: circle index out of range");
+  const Complex ck = inner[k].center;
+  const double rk = inner[k].radius;
+  // ζ ↦ 1/ζ maps |ζ − d| = ρ to the circle of centre conj(d)/(|d|² − ρ²) and radius ρ/||d|² − ρ²|.
+  auto image = [&](const Circle& c) {
+    const Complex d = c.center - ck;
+    const double q = std::norm(d) - c.radius * c.radius;
+    return Circle{rk * std::conj(d) / q, rk * c.radius / std::abs(q)};
+  };
+  std::vector<Circle> out(inner.size());
+  for (std::size_t j = 0; j < inner.size(); ++j)
+    out[j] = static_cast<int>(j) == k ? image(Circle{0, 1}) : image(inner[j]);
   return out;
 }
 

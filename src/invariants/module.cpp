@@ -93,7 +93,9 @@ ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, co
       opt.outerVertex = internal(request.outerVertex);
       opt.concentricVertex = internal(request.concentricVertex);
       opt.axisVertex = internal(request.axisVertex);
+      opt.errorEstimate = request.errorEstimate;
       auto c = computeCircleDomain(mesh, conn, opt);
+      report.warnings.insert(report.warnings.end(), c.warnings.begin(), c.warnings.end());
       report.module = c.module;
       report.hasBounds = false;
       report.bounds = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};

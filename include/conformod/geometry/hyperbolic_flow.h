@@ -58,6 +58,7 @@ struct HyperbolicFlowOptions {
 struct HyperbolicFlowStats {
   int newtonSteps = 0;
   int lineSearchHalvings = 0;
+  int hessianShifts = 0;           ///< factorizations retried with a diagonal shift (rounded Hessian indefinite)
   int degenerateTriangles = 0;     ///< triangles in the convex extension at the solution
   double finalAngleError = 0;      ///< max_i |Θ_i − angle sum_i| at the solution
   double seconds = 0;

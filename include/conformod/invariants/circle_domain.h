@@ -9,14 +9,25 @@
 /// position) → outer loop scaled onto the unit circle → least-squares circle fit of every inner loop
 /// (roundness = max radial deviation, in units of the outer radius) → Möbius normalization (mobius.h).
 ///
-/// Loop roles (conformally invariant, documented in mobius.h): the outer loop is the longest loop in 3D
-/// (TopologyInfo order) unless `outerVertex` is given; "concentric" is the inner circle of largest concentric
-/// radius (the modulus of the ring between the outer circle and that circle alone), "axis" the next one,
-/// "free" the rest in decreasing concentric radius.
+/// Loop roles for n >= 3 loops (the seed's rule, conformally invariant): the loops are sorted by their hyperbolic
+/// lengths (geometry/hyperbolic_flow.h: lengths of the boundary geodesics of the hyperbolic metric in the
+/// conformal class), in decreasing order; the longest is the outer circle, the next is made concentric, the next
+/// goes on the +imaginary axis ("axis"), the rest ("free") follow in that order. `outerVertex`,
+/// `concentricVertex`, `axisVertex` override a role; the other loops keep the rule's order.
+///
+/// Ties: two loops whose lengths agree within their uncertainties (the sum of the two Richardson estimates, or a
+/// relative kUnestimatedTieTolerance without the error estimate) are tied. Every labelling that permutes tied loops
+/// is then a candidate; the one with the lexicographically smallest invariant vector is taken (depends only on
+/// the conformal class). If the smallest and another candidate agree within the tie tolerance in every entry,
+/// the tie cannot be broken by the invariants (e.g. a symmetric surface): the choice is still the smallest
+/// vector, the invariants are the same either way, and `warnings` says which loops were tied.
+/// n = 2: the outer loop is the longest loop in 3D (the annulus module does not depend on it).
 
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "conformod/geometry/hyperbolic_flow.h"
 #include "conformod/geometry/yamabe_flow.h"
 #include "conformod/invariants/mobius.h"
 #include "conformod/invariants/planar_map.h"
@@ -29,7 +40,10 @@ struct CircleDomainOptions {
   double curvatureTolerance = 1e-10;  ///< Newton stops when max |K − K*| over all vertices is below this
   int maxNewtonSteps = 200;
   bool keepDelaunay = true;           ///< intrinsic Delaunay (Ptolemy flips) during the flow
-  int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: longest loop in 3D
+  /// n >= 3: Richardson estimate of the hyperbolic lengths' discretisation error (a second hyperbolic solve on
+  /// the midpoint subdivision, the same surface); false: no estimate, ties use kUnestimatedTieTolerance.
+  bool errorEstimate = true;
+  int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: the rule (see above)
   int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
   int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
   std::function<void(const std::string&)> log;  ///< optional progress lines
@@ -44,8 +58,17 @@ struct CircleDomainCircle {
   Eigen::Vector2d center{0, 0};
   double radius = 0;
   double roundness = 0;      ///< max_i | |z_i − center| − radius | over the loop's vertices (outer radius = 1)
-  double concentricRadius = 0;  ///< labelling key (0 for the outer loop)
+  double concentricRadius = 0;  ///< concentric radius in the final domain (0 for the outer loop)
+  /// n >= 3: length of the loop's boundary geodesic in the hyperbolic metric of the mesh (a conformal invariant of
+  /// the piecewise-flat surface, exact under Möbius maps / inversions); NaN for n = 2.
+  double hyperbolicLength = std::numeric_limits<double>::quiet_NaN();
+  /// Richardson estimate of |hyperbolicLength − smooth-surface value| (NaN without the error estimate or n = 2).
+  double hyperbolicLengthUncertainty = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// Relative tolerance under which two hyperbolic lengths count as tied when no error estimate was computed
+/// (CircleDomainOptions::errorEstimate = false): a few hundred times the flow's own precision.
+inline constexpr double kUnestimatedTieTolerance = 1e-8;
 
 struct CircleDomainResult {
   /// One per boundary loop: outer first, then concentric, axis, then free circles (decreasing concentric radius).
@@ -56,6 +79,12 @@ struct CircleDomainResult {
   PlanarMap map;             ///< input mesh (V, F) and the canonical circle-domain image uv (#V by 2)
   FlowStats flow;
   double layoutSeconds = 0;  ///< layout + fit + normalization
+  HyperbolicFlowStats hyperbolicFlow;  ///< n >= 3: the hyperbolic solve on the mesh
+  double hyperbolicArea = 0;           ///< n >= 3: Σ of hyperbolic triangle areas (2π(n − 2) by Gauss–Bonnet)
+  double hyperbolicSeconds = 0;        ///< n >= 3: hyperbolic solves (mesh, and its subdivision for the estimate)
+  /// Relative tie tolerance used when no estimate was computed (kUnestimatedTieTolerance), else NaN.
+  double tieTolerance = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::string> warnings;   ///< e.g. a tie the invariants cannot break
 };
 
 /// \pre `conn` is the connectivity of `mesh`.

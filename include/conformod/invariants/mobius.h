@@ -62,4 +62,13 @@ struct CircleDomainNormalization {
 CircleDomainNormalization normalizeCircleDomain(const std::vector<Circle>& inner, int concentric = -1,
                                                 int axis = -1, const std::vector<int>& tieBreak = {});
 
+/// The same normalization for a given full order (indices into `inner`: concentric, axis, then free circles).
+/// \throw InvalidRequestError unless `order` is a permutation of 0..#inner−1.
+CircleDomainNormalization normalizeCircleDomainInOrder(const std::vector<Circle>& inner, const std::vector<int>& order);
+
+/// The circles of a circle domain re-normalized so that inner circle `k` becomes the outer unit circle, by the
+/// Möbius map z ↦ ρ_k / (z − c_k) (holes stay holes: the old outer circle becomes an inner one).
+/// Returns #inner circles: entry k is the image of the old unit circle, the others keep their index.
+std::vector<Circle> withInnerCircleAsOuter(const std::vector<Circle>& inner, int k);
+
 }  // namespace conformod

@@ -30,6 +30,7 @@ struct ModuleRequest {
   long long concentricVertex = -1;
   long long axisVertex = -1;
   double curvatureTolerance = 1e-10;  ///< circle domains: Newton stops at max |K − K*| below this
+  bool errorEstimate = true;          ///< circle domains: CircleDomainOptions::errorEstimate
 };
 
 enum class ModuleKind { Quadrilateral, Annulus, CircleDomain };
