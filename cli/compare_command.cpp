@@ -117,8 +117,9 @@ void registerCompareCommand(CLI::App& app) {
   addCornersOption(*cmd, "--corners-a", args->cornersA, "corners of A (P1,P2,P3,P4 or 'auto')");
   addCornersOption(*cmd, "--corners-b", args->cornersB, "corners of B (P1,P2,P3,P4 or 'auto')");
   cmd->add_option("--metric", args->metric,
-                  "'log' (default): |log m1 - log m2|, log on every radius; 'l2': the paper's Euclidean distance")
-      ->check(CLI::IsMember({"log", "l2"}));
+                  "'log' (default): |log m1 - log m2|, log on every radius; 'l2': the paper's Euclidean distance; "
+                  "'hyperbolic': circle domains, the sorted hyperbolic boundary lengths (labelling-free)")
+      ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
   cmd->add_option("--tolerance", args->tolerance,
                   "largest hull of the two brackets (log scale, i.e. relative) still called equivalent (default 0.05)");
   cmd->add_option("--allowance", args->allowance,

@@ -390,7 +390,8 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("MESH", args->mesh, "query mesh file")->required();
     cmd->add_option("-k", args->k, "neighbours (default 5)")->check(CLI::PositiveNumber);
     addCornersOption(*cmd, "--corners", args->corners, "quadrilateral corners of the query (P1,P2,P3,P4 or 'auto')");
-    cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
+    cmd->add_option("--metric", args->metric, "'log' (default), 'l2' or 'hyperbolic' (circle domains)")
+        ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
     cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
     cmd->add_flag("--json", args->json, "print one JSON object on stdout");
@@ -441,7 +442,8 @@ void registerIndexCommand(CLI::App& app) {
     auto args = std::make_shared<ListArgs>();
     addFilterOptions(cmd, args);
     cmd->add_option("--csv", args->csv, "output CSV file ('-': stdout)")->required();
-    cmd->add_option("--metric", args->metric, "'log' (default) or 'l2'")->check(CLI::IsMember({"log", "l2"}));
+    cmd->add_option("--metric", args->metric, "'log' (default), 'l2' or 'hyperbolic' (circle domains)")
+        ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
     cmd->callback([args] { runMatrix(*args); });
   }
 }

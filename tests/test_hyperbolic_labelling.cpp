@@ -20,6 +20,10 @@
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/error_estimate.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/topology.h"
+#include "conformod/errors.h"
+#include "conformod/shape/shape_descriptor.h"
+#include "conformod/shape/shape_distance.h"
 #include "support/test_support.h"
 
 using namespace conformod;
@@ -103,6 +107,34 @@ TEST(HyperbolicLabelling, MobiusImagesHaveTheSameLengthsLabellingAndInvariants) 
   // the Euclidean flow sees the same discrete conformal class too).
   expectSameInvariants(disk.invariants, ref.invariants, 1e-9);
   expectSameInvariants(inv.invariants, ref.invariants, 1e-9);
+}
+
+TEST(HyperbolicLabelling, HyperbolicMetricIsLabellingFreeAndReadsOldLabellings) {
+  const GeneratedSurface s = circleDomainMesh(kCenters, kRadii, edgeFor(1500));
+  const TopologyInfo topo = analyzeTopology(triangleMeshFromArrays(s.V, s.F), SurfaceMesh(s.F, static_cast<int>(s.V.rows())));
+  const std::complex<double> p(kCenters[1].x(), kCenters[1].y());
+  const ShapeDescriptor a = describe(solve(s.V, s.F, true), topo);
+  const ShapeDescriptor b = describe(solve(mapPlane(s.V, [&](auto z) { return 1.0 / (z - p); }), s.F, true), topo);
+  ComparisonOptions o;
+  o.metric = DistanceMetric::Hyperbolic;
+  const ShapeComparison same = compareShapes(a, b, o);
+  EXPECT_LT(same.distance, 1e-9);
+  EXPECT_EQ(same.equivalent, Equivalence::Yes) << same.reason;
+  // Another domain (one hole moved): different sorted lengths, and the verdict says so.
+  std::vector<Eigen::Vector2d> moved = kCenters;
+  moved[2] = {-0.05, -0.1};
+  const GeneratedSurface t = circleDomainMesh(moved, kRadii, edgeFor(1500));
+  const ShapeDescriptor c = describe(solve(t.V, t.F, true), topo);
+  const ShapeComparison other = compareShapes(a, c, o);
+  EXPECT_GT(other.distance, 0.1);
+  EXPECT_EQ(other.equivalent, Equivalence::No) << other.reason;
+  // The lengths travel in the labelling JSON; a labelling written before them reads back without lengths.
+  ShapeDescriptor back = a;
+  labellingFromJson(labellingToJson(a), back);
+  EXPECT_EQ(back.sortedHyperbolicLengths(), a.sortedHyperbolicLengths());
+  labellingFromJson(R"({"loops":[{"min_vertex":0,"vertices":10,"length":6.2,"role":"outer","roundness":0}]})", back);
+  EXPECT_TRUE(back.sortedHyperbolicLengths().empty());
+  EXPECT_THROW(compareShapes(a, back, o), InvalidRequestError);
 }
 
 TEST(HyperbolicLabelling, InversionOfSpaceKeepsLengthsAndLabelling) {

@@ -174,6 +174,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     throw InvalidInputError("hyperbolic flow: need one positive finite length per edge");
 
   IntrinsicTriangulation tri(mesh, lengths);
+  if (options.intrinsicDelaunayStart) tri.makeDelaunayIsometric();  // boundary edges never flip: loop ids stay valid
   HyperbolicFlowStats stats;
   configureSolverThreads();
   // Scale-free start: small hyperbolic triangles have l̃ ≈ 2ℓe^u, so a constant u0 with 4 e^{2u0} · Euclidean area =
@@ -198,6 +199,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   double error = maxError(ev);
   if (!std::isfinite(error)) throw NumericalError("hyperbolic flow: the start metric is not finite");
   SparseCholesky cholesky;
+  int tinySteps = 0;
   while (error > options.angleTolerance) {
     if (stats.newtonSteps >= options.maxNewtonSteps)
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
@@ -254,6 +256,11 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
                            " Newton steps (angle error " + fmt(error) + ")");
     }
     ++stats.newtonSteps;
+    // Crawling (tiny accepted steps): near-degenerate triangles of the fixed triangulation; fail fast.
+    tinySteps = alpha < 1e-6 ? tinySteps + 1 : 0;
+    if (tinySteps >= 5)
+      throw NumericalError("hyperbolic flow stalled after " + std::to_string(stats.newtonSteps) +
+                           " Newton steps (angle error " + fmt(error) + ")");
     if (options.log)
       options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(error) +
                   ", step " + fmt(alpha));

@@ -62,6 +62,7 @@ struct LoopHyperbolicLengths {
   std::vector<double> value, uncertainty;  ///< per SurfaceMesh loop
   HyperbolicMetricResult coarse;
   double seconds = 0;
+  bool delaunayStart = false;  ///< the input triangulation stalled: solved on its intrinsic Delaunay triangulation
 };
 
 /// Hyperbolic boundary lengths of the mesh and, with the estimate, their Richardson error from a second solve on the
@@ -71,7 +72,16 @@ LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const Surf
   const auto t0 = std::chrono::steady_clock::now();
   HyperbolicFlowOptions ho;
   ho.log = options.log;
-  LoopHyperbolicLengths out{{}, {}, hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho), 0};
+  std::optional<HyperbolicMetricResult> coarse;
+  try {
+    coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
+  } catch (const NumericalError&) {
+    // Sliver triangles can stall the fixed-triangulation flow: retry on the intrinsic Delaunay triangulation.
+    ho.intrinsicDelaunayStart = true;
+    coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
+  }
+  LoopHyperbolicLengths out{{}, {}, std::move(*coarse), 0};
+  out.delaunayStart = ho.intrinsicDelaunayStart;
   out.value = out.coarse.loopLengths;
   out.uncertainty.assign(out.value.size(), std::numeric_limits<double>::quiet_NaN());
   if (options.errorEstimate) {
@@ -177,6 +187,10 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   std::vector<std::vector<int>> tieGroups;  // loops the rule cannot order (each sorted by loop index)
   if (nLoops >= 3) {
     hyperbolic = hyperbolicLoopLengths(mesh, conn, options);
+    if (hyperbolic->delaunayStart)
+      result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
+                                "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same surface), "
+                                "so they are Möbius-invariant only up to their discretisation error");
     const auto& L = hyperbolic->value;
     const auto& U = hyperbolic->uncertainty;
     if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;

@@ -1,5 +1,9 @@
 #include "conformod/shape/shape_descriptor.h"
 
+#include <functional>
+
+#include <algorithm>
+
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -26,7 +30,8 @@ void describeCircleDomainInto(ShapeDescriptor& d, const CircleDomainResult& resu
   d.loops.clear();
   double roundness = 0;
   for (const CircleDomainCircle& c : result.circles) {
-    d.loops.push_back({c.minVertex, c.nVertices, c.length, c.role, c.roundness});
+    d.loops.push_back({c.minVertex, c.nVertices, c.length, c.role, c.roundness, c.hyperbolicLength,
+                       c.hyperbolicLengthUncertainty});
     roundness = std::max(roundness, c.roundness);
   }
   d.quality = roundness;
@@ -128,11 +133,23 @@ void validateDescriptor(const ShapeDescriptor& d) {
   }
 }
 
+std::vector<std::pair<double, double>> ShapeDescriptor::sortedHyperbolicLengths() const {
+  std::vector<std::pair<double, double>> out;
+  for (const LoopLabel& l : loops) {
+    if (!std::isfinite(l.hyperbolicLength)) return {};
+    out.emplace_back(l.hyperbolicLength, std::isfinite(l.hyperbolicLengthUncertainty) ? l.hyperbolicLengthUncertainty : 0.0);
+  }
+  std::sort(out.begin(), out.end(), std::greater<>());
+  return out;
+}
+
 std::string labellingToJson(const ShapeDescriptor& d) {
   nlohmann::json loops = nlohmann::json::array();
   for (const LoopLabel& l : d.loops) {
     nlohmann::json j = {{"min_vertex", l.minVertex}, {"vertices", l.vertices}, {"length", l.length}, {"role", l.role}};
     if (d.kind == ModuleKind::CircleDomain || l.roundness != 0) j["roundness"] = l.roundness;
+    if (std::isfinite(l.hyperbolicLength)) j["hyperbolic_length"] = l.hyperbolicLength;
+    if (std::isfinite(l.hyperbolicLengthUncertainty)) j["hyperbolic_length_uncertainty"] = l.hyperbolicLengthUncertainty;
     loops.push_back(std::move(j));
   }
   nlohmann::json j = {{"loops", loops}};
@@ -151,6 +168,9 @@ void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
       label.length = l.at("length").get<double>();
       label.role = l.at("role").get<std::string>();
       label.roundness = l.value("roundness", 0.0);
+      // Absent in index files written before the hyperbolic lengths: NaN (unknown).
+      label.hyperbolicLength = l.value("hyperbolic_length", std::numeric_limits<double>::quiet_NaN());
+      label.hyperbolicLengthUncertainty = l.value("hyperbolic_length_uncertainty", std::numeric_limits<double>::quiet_NaN());
       d.loops.push_back(std::move(label));
     }
     if (j.contains("corners")) d.corners = j.at("corners").get<std::array<long long, 4>>();

@@ -47,12 +47,58 @@ Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, d
   return {coordinate(d, i, lo, logScale), coordinate(d, i, hi, logScale)};
 }
 
+/// The sorted hyperbolic lengths, or InvalidRequestError naming why there are none.
+std::vector<std::pair<double, double>> hyperbolicLengthsOf(const ShapeDescriptor& d) {
+  auto l = d.sortedHyperbolicLengths();
+  if (l.empty())
+    throw InvalidRequestError("--metric hyperbolic needs hyperbolic boundary lengths: circle domains with >= 3 loops "
+                              "(index entries written before they existed have none; re-add them)");
+  return l;
+}
+
+/// Verdict and distance range for DistanceMetric::Hyperbolic: entry i is the interval L_i ± u_i (sorted lengths),
+/// widened to the relative discretization allowance; compared on the log scale like radii.
+ShapeComparison compareHyperbolic(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
+  const auto la = hyperbolicLengthsOf(a), lb = hyperbolicLengthsOf(b);
+  ShapeComparison c;
+  c.distance = shapeDistanceUnchecked(a, b, DistanceMetric::Hyperbolic);
+  auto interval = [&](const std::pair<double, double>& l) {
+    return Interval{std::min(l.first - l.second, l.first * std::exp(-options.discretizationAllowance)),
+                    std::max(l.first + l.second, l.first * std::exp(options.discretizationAllowance))};
+  };
+  double minSq = 0, maxSq = 0, widestHull = 0;
+  std::ostringstream why;
+  why.precision(4);
+  for (std::size_t i = 0; i < la.size(); ++i) {
+    const Interval ia = interval(la[i]), ib = interval(lb[i]);
+    const double gap = std::max({0.0, ia.lo - ib.hi, ib.lo - ia.hi});
+    const double spread = std::max(ia.hi - ib.lo, ib.hi - ia.lo);
+    minSq += gap * gap;
+    maxSq += spread * spread;
+    if (gap > 0 && c.equivalent != Equivalence::No) {
+      c.equivalent = Equivalence::No;
+      why << "hyperbolic length " << i << " (sorted) differs by more than both uncertainty intervals (gap " << gap
+          << "; Richardson estimate and discretization allowance, not rigorous)";
+    }
+    widestHull = std::max(widestHull, std::log(std::max(ia.hi, ib.hi) / std::max(1e-300, std::min(ia.lo, ib.lo))));
+  }
+  c.distanceBounds = {std::sqrt(minSq), std::sqrt(maxSq)};
+  if (c.equivalent != Equivalence::No) {
+    c.equivalent = widestHull <= options.tolerance ? Equivalence::Yes : Equivalence::Undecided;
+    why << "the sorted hyperbolic lengths' uncertainty intervals overlap; widest hull " << widestHull
+        << " (log scale, tolerance " << options.tolerance << ")";
+  }
+  c.reason = why.str();
+  return c;
+}
+
 }  // namespace
 
 std::string toString(DistanceMetric metric) {
   switch (metric) {
     case DistanceMetric::L2: return "l2";
     case DistanceMetric::Log: return "log";
+    case DistanceMetric::Hyperbolic: return "hyperbolic";
   }
   return "unknown";
 }
@@ -60,7 +106,8 @@ std::string toString(DistanceMetric metric) {
 DistanceMetric distanceMetricFromString(const std::string& name) {
   if (name == "l2") return DistanceMetric::L2;
   if (name == "log") return DistanceMetric::Log;
-  throw UsageError("unknown distance metric '" + name + "' (expected 'log' or 'l2')");
+  if (name == "hyperbolic") return DistanceMetric::Hyperbolic;
+  throw UsageError("unknown distance metric '" + name + "' (expected 'log', 'l2' or 'hyperbolic')");
 }
 
 std::string toString(Equivalence e) {
@@ -83,6 +130,12 @@ void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b) {
 }
 
 double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric) {
+  if (metric == DistanceMetric::Hyperbolic) {
+    const auto la = hyperbolicLengthsOf(a), lb = hyperbolicLengthsOf(b);
+    double sum = 0;
+    for (std::size_t i = 0; i < la.size() && i < lb.size(); ++i) sum += (la[i].first - lb[i].first) * (la[i].first - lb[i].first);
+    return std::sqrt(sum);
+  }
   const bool logScale = metric == DistanceMetric::Log;
   double sum = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
@@ -99,6 +152,7 @@ double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, Distanc
 
 ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
   requireComparable(a, b);
+  if (options.metric == DistanceMetric::Hyperbolic) return compareHyperbolic(a, b, options);
   ShapeComparison c;
   c.distance = shapeDistanceUnchecked(a, b, options.metric);
   c.rigorous = a.bounds.has_value() && b.bounds.has_value();

@@ -646,7 +646,7 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
   f.loops = query.loopCount;
   Where w = whereOf(f);
   if (labelledOnly) w.sql += " AND label<>''";
-  Statement s(db, dbPath, "SELECT id, content_hash, invariants FROM entries" + w.sql);
+  Statement s(db, dbPath, "SELECT id, content_hash, invariants, labelling FROM entries" + w.sql);
   for (std::size_t i = 0; i < w.texts.size(); ++i) s.bind(static_cast<int>(i + 1), w.texts[i]);
   // Max-heap of the k best so far: only the numeric columns are decoded for the scan.
   std::priority_queue<Candidate> best;
@@ -657,6 +657,10 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
     if (!excludeHash.empty() && s.text(1) == excludeHash) continue;
     s.doubles(2, scratch.invariants);
     if (scratch.invariants.size() != query.invariants.size()) continue;
+    if (metric == DistanceMetric::Hyperbolic) {
+      labellingFromJson(s.text(3), scratch);  // the lengths live in the labelling
+      if (scratch.sortedHyperbolicLengths().empty()) continue;  // entries from before the hyperbolic lengths
+    }
     const Candidate c{shapeDistanceUnchecked(query, scratch, metric), s.integer(0)};
     if (best.size() < k) best.push(c);
     else if (c < best.top()) {

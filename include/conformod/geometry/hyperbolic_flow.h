@@ -52,6 +52,9 @@ Eigen::Vector3d hyperbolicTriangleAngles(double a, double b, double c, bool* deg
 struct HyperbolicFlowOptions {
   double angleTolerance = 1e-11;  ///< stop when max_i |Θ_i − angle sum_i| (all vertices) is below this
   int maxNewtonSteps = 100;
+  /// Start from the intrinsic Delaunay triangulation of the input (isometric flips, the same surface) instead of the
+  /// input triangulation: robust on sliver meshes, but exact Möbius invariance then holds only up to discretisation.
+  bool intrinsicDelaunayStart = false;
   std::function<void(const std::string&)> log;  ///< optional, one line per Newton step; library code never prints
 };
 

@@ -19,6 +19,8 @@
 ///    that roundness; for 1-D kinds it is the bracket's relative width (hi − lo)/m.
 
 #include <array>
+#include <limits>
+#include <utility>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +39,10 @@ struct LoopLabel {
   /// quadrilateral: "boundary"; annulus: "outer" / "inner"; circle domain: "outer", "concentric", "axis", "free".
   std::string role;
   double roundness = 0;   ///< circle domain: max radial deviation from the fitted circle (outer radius 1); else 0
+  /// Circle domains with >= 3 loops: hyperbolic boundary length and its uncertainty (circle_domain.h); NaN when
+  /// unknown (other kinds, --no-error-estimate for the uncertainty, index entries written before these fields).
+  double hyperbolicLength = std::numeric_limits<double>::quiet_NaN();
+  double hyperbolicLengthUncertainty = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ShapeDescriptor {
@@ -56,6 +62,9 @@ struct ShapeDescriptor {
   std::string classKey() const;
   /// Whether invariant i is a radius/module (positive; compared on a log scale) rather than a centre coordinate.
   bool isRadiusEntry(std::size_t i) const;
+  /// The labelling-free descriptor: the loops' hyperbolic lengths in decreasing order (with their uncertainties,
+  /// 0 where unknown). Empty unless every loop has a hyperbolic length.
+  std::vector<std::pair<double, double>> sortedHyperbolicLengths() const;
 };
 
 /// Descriptor of a computed module. Circle-domain reports are read through report.circleDomain (roles and

@@ -35,17 +35,22 @@
 
 namespace conformod {
 
-enum class DistanceMetric { L2, Log };
-/// "l2" / "log".
+///  - DistanceMetric::Hyperbolic: labelling-free, the Euclidean norm of the difference of the loops' hyperbolic
+///    lengths sorted in decreasing order (circle domains with >= 3 loops; circle_domain.h). It needs no Möbius
+///    normalization; its verdict uses the length intervals L ± uncertainty (widened to the relative
+///    discretization allowance) in place of the invariant vector's.
+enum class DistanceMetric { L2, Log, Hyperbolic };
+/// "l2" / "log" / "hyperbolic".
 std::string toString(DistanceMetric metric);
-/// \throw UsageError for anything but "l2" / "log".
+/// \throw UsageError for anything but "l2" / "log" / "hyperbolic".
 DistanceMetric distanceMetricFromString(const std::string& name);
 
 /// \throw InvalidRequestError (CLI exit 4) if the descriptors differ in class or loop count, with a message
 /// saying which (e.g. "cannot compare a quadrilateral (1 loop) with an annulus (2 loops): ...").
 void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b);
 
-/// Distance of the invariant vectors. \throw InvalidRequestError as requireComparable.
+/// Distance of the invariant vectors (or of the sorted hyperbolic lengths). \throw InvalidRequestError as
+/// requireComparable, or for DistanceMetric::Hyperbolic when a descriptor has no hyperbolic lengths.
 double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric = DistanceMetric::Log);
 
 /// Same as shapeDistance without the comparability check (\pre same class and size); for hot loops.
