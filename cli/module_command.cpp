@@ -251,7 +251,9 @@ void run(const ModuleArgs& args) {
                          {"roundness", circle.roundness},
                          {"uncertainty", {{"center", {numberOrNull(circle.centerUncertainty.x()),
                                                       numberOrNull(circle.centerUncertainty.y())}},
-                                          {"radius", numberOrNull(circle.radiusUncertainty)}}}});
+                                          {"radius", numberOrNull(circle.radiusUncertainty)}}},
+                         {"hyperbolic_length", numberOrNull(circle.hyperbolicLength)},
+                         {"hyperbolic_length_uncertainty", numberOrNull(circle.hyperbolicLengthUncertainty)}});
     j["circles"] = circles;
     nlohmann::json uncertainty = nlohmann::json::array();
     for (double u : c.uncertainty) uncertainty.push_back(numberOrNull(u));
@@ -268,6 +270,13 @@ void run(const ModuleArgs& args) {
     j["map_faces"] = "intrinsic_delaunay";
     j["flipped_triangles"] = c.flippedInputTriangles;
     j["map_flipped_triangles"] = c.mapFlippedTriangles;
+    j["hyperbolic"] = {{"area", c.hyperbolicArea},
+                       {"newton_steps", c.hyperbolicFlow.newtonSteps},
+                       {"final_angle_error", c.hyperbolicFlow.finalAngleError},
+                       {"degenerate_triangles", c.hyperbolicFlow.degenerateTriangles},
+                       {"seconds", c.hyperbolicSeconds},
+                       {"error_estimate", !args.noErrorEstimate},
+                       {"tie_tolerance", c.tieTolerance}};
     j["flow"] = {{"newton_steps", c.flow.newtonSteps},
                  {"flips", c.flow.flips},
                  {"final_curvature_error", c.flow.finalCurvatureError},
@@ -285,6 +294,9 @@ void run(const ModuleArgs& args) {
     const auto& a = *report.annulus;
     j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
     j["outer_loop"] = loopJson(report.topology.loops[0]);
+    // Core geodesic of the annulus (MATH.md), increasing in r: the bracket of r gives its bracket.
+    j["hyperbolic_length"] = annulusCoreGeodesicLength(report.module);
+    j["hyperbolic_length_bounds"] = {annulusCoreGeodesicLength(report.bounds.lo), annulusCoreGeodesicLength(report.bounds.hi)};
     std::vector<int> cut;
     for (int v : a.cut) cut.push_back(v < m.mesh.V.rows() ? m.mesh.inputVertex[v] : -1);
     j["cut"] = {{"vertices", a.cut.size()}, {"start_vertex", cut.front()}, {"end_vertex", cut.back()}};
@@ -310,7 +322,8 @@ void run(const ModuleArgs& args) {
     std::cout << "quadrilateral module h = " << report.module << "  (corners " << report.corners[0] << ","
               << report.corners[1] << "," << report.corners[2] << "," << report.corners[3] << ")\n";
   else if (report.annulus)
-    std::cout << "annulus module r = " << report.module << "\n";
+    std::cout << "annulus module r = " << report.module << "  (core geodesic hyperbolic length "
+              << annulusCoreGeodesicLength(report.module) << ")\n";
   if (report.torus) {
     const auto& t = *report.torus;
     std::cout << "torus modulus tau = " << t.tau.real() << " + " << t.tau.imag() << " i  (mirror images identified)\n"
@@ -327,8 +340,8 @@ void run(const ModuleArgs& args) {
     for (const auto& circle : c.circles)
       std::cout << "  " << std::setw(10) << std::left << circle.role << std::right << " loop min_vertex "
                 << circle.minVertex << ": center (" << circle.center.x() << ", " << circle.center.y()
-                << ") radius " << circle.radius << "  roundness " << std::setprecision(2) << circle.roundness
-                << std::setprecision(8) << "\n";
+                << ") radius " << circle.radius << "  hyperbolic length " << circle.hyperbolicLength
+                << "  roundness " << std::setprecision(2) << circle.roundness << std::setprecision(8) << "\n";
     std::cout << "invariants:";
     for (double x : report.invariants) std::cout << " " << x;
     std::cout << "\nuncertainty:" << std::setprecision(2);
