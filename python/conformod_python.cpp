@@ -39,6 +39,9 @@ struct ModuleResult {
   py::list loops;
   py::list circles;
   py::object torus = py::none();
+  /// Annulus: the core geodesic length 2π²/ln(1/r) and its bracket (from r's); else None.
+  std::optional<double> hyperbolicLength;
+  std::optional<std::pair<double, double>> hyperbolicLengthBounds;
   py::dict energies;
   py::dict solver;
   std::vector<std::string> warnings;
@@ -141,6 +144,8 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
   } else if (r.annulus) {
     out.energies["f"] = r.annulus->energyF;
     out.energies["g"] = r.annulus->energyG;
+    out.hyperbolicLength = annulusCoreGeodesicLength(r.module);
+    out.hyperbolicLengthBounds = std::make_pair(annulusCoreGeodesicLength(r.bounds.lo), annulusCoreGeodesicLength(r.bounds.hi));
     out.solver = solverDict(r.annulus->solver);
   } else if (r.circleDomain) {
     for (const auto& c : r.circleDomain->circles) {
@@ -154,6 +159,8 @@ ModuleResult toResult(const TriangleMesh& mesh, const ModuleReport& r) {
       d["roundness"] = c.roundness;
       d["center_uncertainty"] = py::make_tuple(c.centerUncertainty.x(), c.centerUncertainty.y());
       d["radius_uncertainty"] = c.radiusUncertainty;
+      d["hyperbolic_length"] = c.hyperbolicLength;
+      d["hyperbolic_length_uncertainty"] = c.hyperbolicLengthUncertainty;
       out.circles.append(d);
     }
     if (r.circleDomain->estimate.computed) out.uncertainty = r.circleDomain->uncertainty;
@@ -294,6 +301,10 @@ PYBIND11_MODULE(_conformod, m) {
       .def_readonly("torus", &ModuleResult::torus,
                     "tori: dict with tau (complex, 0 <= Re <= 1/2, |tau| >= 1), box ((re lo, hi), (im lo, hi)), "
                     "tau_oriented, tau_unreduced, reduction, homology_basis (two input-id loops); else None")
+      .def_readonly("hyperbolic_length", &ModuleResult::hyperbolicLength,
+                    "annulus: core geodesic length 2*pi^2/ln(1/r), else None (circle domains: per circle)")
+      .def_readonly("hyperbolic_length_bounds", &ModuleResult::hyperbolicLengthBounds,
+                    "annulus: its bracket from the bracket of r, else None")
       .def_readonly("energies", &ModuleResult::energies, "Dirichlet energies of the harmonic functions")
       .def_readonly("solver", &ModuleResult::solver)
       .def_readonly("warnings", &ModuleResult::warnings)
