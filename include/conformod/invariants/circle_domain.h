@@ -41,14 +41,12 @@ struct CircleDomainOptions {
   double curvatureTolerance = 1e-10;  ///< Newton stops when max |K − K*| over all vertices is below this
   int maxNewtonSteps = 200;
   bool keepDelaunay = true;           ///< intrinsic Delaunay (Ptolemy flips) during the flow
-  /// n >= 3: Richardson estimate of the hyperbolic lengths' discretisation error (a second hyperbolic solve on
-  /// the midpoint subdivision, the same surface); false: no estimate, ties use kUnestimatedTieTolerance.
-  bool errorEstimate = true;
   int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: the rule (see above)
   int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
   int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
-  /// Estimate the discretisation error of every invariant by a second solve on the midpoint subdivision
-  /// (circle_domain_estimate.h); false: one solve, uncertainties unknown (NaN).
+  /// Estimate the discretisation error of every invariant, the hyperbolic lengths included, by second solves on
+  /// the midpoint subdivision (the same surface; circle_domain_estimate.h); false: one solve, uncertainties
+  /// unknown (NaN), ties of hyperbolic lengths decided with kUnestimatedTieTolerance.
   bool errorEstimate = true;
   Eigen::VectorXd initialU;           ///< optional start of the flow (FlowOptions::initialU); empty: u = 0
   std::function<void(const std::string&)> log;  ///< optional progress lines
