@@ -9,6 +9,7 @@
 #include <ctime>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <new>
@@ -518,73 +519,66 @@ IndexEntry ShapeIndex::describeQuery(const std::string& path, const std::optiona
   return describeFile(path, corners, refineTolerance, 3'000'000, errorEstimate);
 }
 
-IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
-  if (options.jobs < 1) throw UsageError("--jobs must be at least 1");
+namespace {
+/// One file of add(): prepare, compute here unless already indexed (an unreadable file commits its error row),
+/// commit.
+IndexAddOutcome indexFile(ShapeIndex& index, const std::string& path, const IndexAddOptions& options) {
   const auto t0 = Clock::now();
-  IndexAddSummary summary;
-  std::vector<std::optional<IndexAddOutcome>> outcomes(paths.size());
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::mutex progressLock;
-  std::size_t done = 0;
-  std::exception_ptr firstError;
+  const IndexTask task = index.prepare(path, options);
+  IndexAddOutcome out;
+  if (task.done) {
+    out = *task.done;
+  } else {
+    IndexEntry e = task.entry;
+    if (task.readable)
+      computeOrRecordError(e, path, task.corners, options.refineTolerance, options.maxVertices, options.errorEstimate);
+    e.totalSeconds = secondsSince(t0);
+    out = index.commit(task, std::move(e), options);
+  }
+  out.seconds = secondsSince(t0);
+  return out;
+}
 
-  auto indexOne = [&](std::size_t i) {
-    const auto tFile = Clock::now();
-    IndexTask task = prepare(paths[i], options);
-    IndexAddOutcome out;
-    if (task.done) {
-      out = *task.done;
-    } else {
-      IndexEntry e = task.entry;
-      if (task.readable)
-        computeOrRecordError(e, paths[i], task.corners, options.refineTolerance, options.maxVertices,
-                             options.errorEstimate);
-      e.totalSeconds = secondsSince(tFile);
-      out = commit(task, std::move(e), options);
-    }
-    out.seconds = secondsSince(tFile);
-    std::lock_guard<std::mutex> g(progressLock);
-    outcomes[i] = out;
-    ++done;
-    if (options.progress) {
-      IndexProgress p{done, paths.size(), &*outcomes[i]};
-      options.progress(p);
-    }
-  };
-
-  const int jobs = static_cast<int>(std::min<std::size_t>(options.jobs, std::max<std::size_t>(paths.size(), 1)));
-  // With several workers, start the largest files first (longest-processing-time-first scheduling): a big scan
-  // picked up last would leave the other workers idle. One worker keeps the input order.
+/// The order in which `jobs` workers take the files: with several, the largest first (longest-processing-time-first
+/// scheduling: a big scan picked up last would leave the other workers idle); one worker keeps the input order.
+std::vector<std::size_t> processingOrder(const std::vector<std::string>& paths, int jobs) {
   std::vector<std::size_t> order(paths.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (jobs > 1) {
-    std::vector<std::uintmax_t> bytes(paths.size(), 0);
-    for (std::size_t i = 0; i < paths.size(); ++i) {
-      std::error_code ec;
-      const auto n = fs::file_size(paths[i], ec);
-      bytes[i] = ec ? 0 : n;
-    }
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
+  if (jobs <= 1) return order;
+  std::vector<std::uintmax_t> bytes(paths.size(), 0);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    std::error_code ec;
+    const auto n = fs::file_size(paths[i], ec);
+    bytes[i] = ec ? 0 : n;
   }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bytes[a] > bytes[b]; });
+  return order;
+}
 
+/// Calls work(0), work(1), ... work(count - 1) on `jobs` threads (the calling one if jobs <= 1), each index once,
+/// until all are done or `cancel` is set (no new index starts). The first exception stops the others from starting
+/// new work and is rethrown here once every thread has finished.
+void forEachInParallel(std::size_t count, int jobs, const std::atomic<bool>* cancel,
+                       const std::function<void(std::size_t)>& work) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex errorLock;
+  std::exception_ptr firstError;
   auto worker = [&] {
     for (;;) {
-      if (stop.load() || (options.cancel && options.cancel->load())) return;
+      if (stop.load() || (cancel && cancel->load())) return;
       const std::size_t slot = next.fetch_add(1);
-      if (slot >= paths.size()) return;
-      const std::size_t i = order[slot];
+      if (slot >= count) return;
       try {
-        indexOne(i);
+        work(slot);
       } catch (...) {
-        std::lock_guard<std::mutex> g(progressLock);
+        std::lock_guard<std::mutex> g(errorLock);
         if (!firstError) firstError = std::current_exception();
         stop = true;
         return;
       }
     }
   };
-
   if (jobs <= 1) {
     worker();
   } else {
@@ -593,7 +587,11 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
     for (auto& t : threads) t.join();
   }
   if (firstError) std::rethrow_exception(firstError);
+}
 
+/// The summary of a batch: outcomes in input order and their counts; files never started make it `cancelled`.
+IndexAddSummary summarize(std::vector<std::optional<IndexAddOutcome>>& outcomes) {
+  IndexAddSummary summary;
   for (auto& o : outcomes) {
     if (!o) {
       summary.cancelled = true;
@@ -608,6 +606,27 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
     }
     summary.outcomes.push_back(std::move(*o));
   }
+  return summary;
+}
+}  // namespace
+
+IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
+  if (options.jobs < 1) throw UsageError("--jobs must be at least 1");
+  const auto t0 = Clock::now();
+  const int jobs = static_cast<int>(std::min<std::size_t>(options.jobs, std::max<std::size_t>(paths.size(), 1)));
+  const std::vector<std::size_t> order = processingOrder(paths, jobs);
+  std::vector<std::optional<IndexAddOutcome>> outcomes(paths.size());
+  std::mutex progressLock;
+  std::size_t done = 0;
+  forEachInParallel(paths.size(), jobs, options.cancel, [&](std::size_t slot) {
+    const std::size_t i = order[slot];
+    IndexAddOutcome out = indexFile(*this, paths[i], options);
+    std::lock_guard<std::mutex> g(progressLock);
+    outcomes[i] = std::move(out);
+    ++done;
+    if (options.progress) options.progress(IndexProgress{done, paths.size(), &*outcomes[i]});
+  });
+  IndexAddSummary summary = summarize(outcomes);
   summary.seconds = secondsSince(t0);
   return summary;
 }
