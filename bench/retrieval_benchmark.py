@@ -145,6 +145,33 @@ def retrieval_scores(D, labels):
     return {"NN": nn / n, "FT": ft / n, "ST": st / n, "mAP": ap / n}
 
 
+def pair_type(a, b):
+    """How two members of one class are related (member names as members() gives them): the same mesh up to a
+    similarity or a midpoint subdivision (the same piecewise-linear surface), one a 3D inversion of the other's
+    mesh, or two different meshes of the smooth surface (another triangulation or, for annuli, another frustum)."""
+    if a[0] != b[0]:
+        return "different meshes"
+    return "inversion" if "inverted" in a + b else "same PL surface"
+
+
+def verdict_confusion(members, tolerance):
+    """compare()'s verdicts over the pairs of one kind's (class id, member name, descriptor): by ground truth, and
+    for the same-class pairs by pair_type()."""
+    verdict = lambda e: "undecided" if e is None else str(e).lower()
+    table = {truth: {"true": 0, "false": 0, "undecided": 0} for truth in ("same class", "different class")}
+    same = {}
+    for a in range(len(members)):
+        for b in range(a + 1, len(members)):
+            (ca, na, da), (cb, nb, db) = members[a], members[b]
+            if da.class_key != db.class_key:
+                continue
+            v = verdict(cm.compare(da, db, tolerance=tolerance).equivalent)
+            table["same class" if ca == cb else "different class"][v] += 1
+            if ca == cb:
+                same.setdefault(pair_type(na, nb), {"true": 0, "false": 0, "undecided": 0})[v] += 1
+    return table, same
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--json", help="write the results here")
@@ -168,40 +195,39 @@ def main():
     labels = [o[0] for o in objects]
     print(f"{len(classes)} classes, {n} surfaces, descriptors in {time.monotonic() - t0:.1f} s", file=sys.stderr)
 
-    results = {"classes": classes, "objects": n, "retrieval": {}, "retrieval_by_kind": {}, "confusion": {}}
-    matrices = {}
+    results = {"classes": classes, "objects": n, "retrieval": {}, "retrieval_by_kind": {}, "confusion": {},
+               "confusion_same_class_by_pair": {}}
+    kinds = ("quadrilateral", "annulus", "circle_domain")
+    matrices = {}  # name -> (distance matrix, the kinds it applies to)
     for metric in args.metrics.split(","):
         D = np.full((n, n), np.inf)
+        applies = set(kinds)
         try:
             for i in range(n):
                 for j in range(n):
-                    if objects[i][3].class_key == objects[j][3].class_key:
-                        D[i, j] = cm.distance(objects[i][3], objects[j][3], metric=metric)
+                    if objects[i][1] in applies and objects[i][3].class_key == objects[j][3].class_key:
+                        try:
+                            D[i, j] = cm.distance(objects[i][3], objects[j][3], metric=metric)
+                        except cm.InvalidRequestError:  # e.g. hyperbolic: circle domains only
+                            applies.discard(objects[i][1])
         except cm.UsageError as e:
             print(f"metric {metric}: {e}", file=sys.stderr)
             continue
-        matrices[f"conformal ({metric})"] = D
+        matrices[f"conformal ({metric})"] = (D, [k for k in kinds if k in applies])
     H = np.array([o[4] for o in objects])
-    matrices["D2 baseline"] = np.abs(H[:, None, :] - H[None, :, :]).sum(axis=2)
-    for name, D in matrices.items():
-        results["retrieval"][name] = retrieval_scores(D, labels)
-        for kind in ("quadrilateral", "annulus", "circle_domain"):
+    matrices["D2 baseline"] = (np.abs(H[:, None, :] - H[None, :, :]).sum(axis=2), list(kinds))
+    for name, (D, applies) in matrices.items():
+        idx = [i for i, o in enumerate(objects) if o[1] in applies]  # all objects unless the metric is partial
+        results["retrieval"][name] = {**retrieval_scores(D[np.ix_(idx, idx)], [labels[i] for i in idx]),
+                                      "kinds": applies}
+        for kind in applies:
             idx = [i for i, o in enumerate(objects) if o[1] == kind]
             results["retrieval_by_kind"].setdefault(name, {})[kind] = retrieval_scores(
                 D[np.ix_(idx, idx)], [labels[i] for i in idx])
 
-    for kind in ("quadrilateral", "annulus", "circle_domain"):
-        table = {truth: {"true": 0, "false": 0, "undecided": 0} for truth in ("same class", "different class")}
-        idx = [i for i, o in enumerate(objects) if o[1] == kind]
-        for a in range(len(idx)):
-            for b in range(a + 1, len(idx)):
-                i, j = idx[a], idx[b]
-                if objects[i][3].class_key != objects[j][3].class_key:
-                    continue
-                e = cm.compare(objects[i][3], objects[j][3], tolerance=args.tolerance).equivalent
-                truth = "same class" if labels[i] == labels[j] else "different class"
-                table[truth]["undecided" if e is None else str(e).lower()] += 1
-        results["confusion"][kind] = table
+    for kind in kinds:
+        results["confusion"][kind], results["confusion_same_class_by_pair"][kind] = verdict_confusion(
+            [(o[0], o[2], o[3]) for o in objects if o[1] == kind], args.tolerance)
 
     # The spread of each class (what the verdicts see): largest log distance between two members.
     spread = {}
@@ -210,7 +236,7 @@ def main():
         spread[c["class"]] = max(cm.distance(a, b) for a in ds for b in ds if a.class_key == b.class_key)
     results["class_spread_log"] = spread
     # ... against the closest pair of members of different classes of the same kind.
-    Dlog = matrices.get("conformal (log)")
+    Dlog = matrices.get("conformal (log)", (None,))[0]
     if Dlog is not None:
         gap = {}
         for kind in ("quadrilateral", "annulus", "circle_domain"):
@@ -222,18 +248,22 @@ def main():
             within = max(spread[c["class"]] for c in classes if c["kind"] == kind)
             print(f"| {kind} | {within:.4f} | {gap[kind]:.4f} |")
     results["seconds"] = time.monotonic() - t0
+    results["descriptors"] = [{"class": classes[o[0]]["class"], "member": o[2], "descriptor": o[3].to_dict()}
+                              for o in objects]
 
-    print("| descriptor | NN | FT | ST | mAP |\n|---|---:|---:|---:|---:|")
+    print("| descriptor | surfaces | NN | FT | ST | mAP | mAP quadrilaterals | mAP annuli | mAP circle domains |\n"
+          "|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, s in results["retrieval"].items():
-        print(f"| {name} | {s['NN']:.3f} | {s['FT']:.3f} | {s['ST']:.3f} | {s['mAP']:.3f} |")
-    print("\n| descriptor | quadrilaterals mAP | annuli mAP | circle domains mAP |\n|---|---:|---:|---:|")
-    for name, by in results["retrieval_by_kind"].items():
-        print(f"| {name} | {by['quadrilateral']['mAP']:.3f} | {by['annulus']['mAP']:.3f} | "
-              f"{by['circle_domain']['mAP']:.3f} |")
+        by = results["retrieval_by_kind"][name]
+        per_kind = " | ".join(f"{by[k]['mAP']:.3f}" if k in by else "—" for k in kinds)
+        which = "all" if len(s["kinds"]) == len(kinds) else ", ".join(s["kinds"])
+        print(f"| {name} | {which} | {s['NN']:.3f} | {s['FT']:.3f} | {s['ST']:.3f} | {s['mAP']:.3f} | {per_kind} |")
     print(f"\n| compare (tolerance {args.tolerance}) | truth | true | false | undecided |\n|---|---|---:|---:|---:|")
     for kind, table in results["confusion"].items():
         for truth, t in table.items():
             print(f"| {kind} | {truth} | {t['true']} | {t['false']} | {t['undecided']} |")
+        for pair, t in sorted(results["confusion_same_class_by_pair"][kind].items()):
+            print(f"| {kind} | same class: {pair} | {t['true']} | {t['false']} | {t['undecided']} |")
     print("\nlargest within-class log distance per class:", file=sys.stderr)
     for c, s in spread.items():
         print(f"  {s:.4f}  {c}", file=sys.stderr)

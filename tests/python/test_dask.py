@@ -15,6 +15,7 @@ import unittest
 import conformod as cm
 
 try:
+    import dask
     import distributed
     import conformod.dask as cd
 except ImportError as e:  # noqa: F841
@@ -78,6 +79,15 @@ def rows(db, significant=None):
     return out
 
 
+def committed_rows(db):
+    """Rows committed so far (0 before the index exists), read as another process would."""
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as c:
+            return c.execute("SELECT COUNT(*) FROM entries").fetchone()[0]
+    except sqlite3.Error:
+        return 0
+
+
 def cli(*args, timeout=120):
     return subprocess.run([CLI, *args], capture_output=True, text=True, timeout=timeout)
 
@@ -91,8 +101,9 @@ class LocalClusterIndexing(unittest.TestCase):
         with cm.Index(cls.reference) as index:
             index.add(cls.files, jobs=1, label="corpus", corners_file=cls.corners)
         os.environ["PYTHONPATH"] = PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", "")
-        cls.cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=40)
+        with dask.config.set(cd.WORKER_CONFIG):
+            cls.cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                                   dashboard_address=None, silence_logs=40)
         cls.client = distributed.Client(cls.cluster, set_as_default=False)
 
     @classmethod
@@ -129,6 +140,69 @@ class LocalClusterIndexing(unittest.TestCase):
         self.assertEqual(rows(db), rows(self.reference))
 
 
+    def test_a_file_the_workers_cannot_read_becomes_an_error_row_naming_it(self):
+        # The client hashes the file, then it is gone before a worker opens it (as when the workers' storage lacks
+        # it): its row is an error naming it, with no content hash, so the same command computes it once it is back.
+        folder = tempfile.mkdtemp(dir=self.tmp.name)
+        path = os.path.join(folder, "vanishing.obj")
+        g = cm.rectangle(1.0, 2.0, 8, 16)
+        cm.write_obj(path, g.V, g.F)
+        with open(path, "rb") as f:
+            content = f.read()
+        db = os.path.join(folder, "vanishing.db")
+        prepare = cm.Index.prepare
+
+        def prepare_then_remove(index, p, **options):
+            task = prepare(index, p, **options)
+            os.remove(p)
+            return task
+
+        cm.Index.prepare = prepare_then_remove
+        try:
+            s = cd.index_add(db, [path], client=self.client, progress=False)
+        finally:
+            cm.Index.prepare = prepare
+        self.assertEqual((s["failed"], s["added"]), (1, 0), s)
+        self.assertIn(path, s["files"][0]["message"])
+        with cm.Index(db, readonly=True) as index:
+            (row,) = list(index)
+        self.assertEqual((row["status"], row["content_hash"]), ("error", None), row)
+        self.assertIn(path, row["error"]["message"])
+        with open(path, "wb") as f:
+            f.write(content)
+        again = cd.index_add(db, [path], client=self.client, progress=False)
+        self.assertEqual((again["updated"], again["failed"]), (1, 0), again)
+
+    def test_sigterm_exits_130_keeps_the_committed_rows_and_the_same_command_resumes(self):
+        folder = tempfile.mkdtemp(dir=self.tmp.name)
+        files = []
+        for k, cells in enumerate((8, 90, 8, 8)):  # the second is slow enough to be in flight at the signal
+            path = os.path.join(folder, f"m{k}.obj")
+            g = cm.rectangle(1.0, 1.0 + 0.25 * k, cells, cells)
+            cm.write_obj(path, g.V, g.F)
+            files.append(path)
+        db = os.path.join(folder, "interrupted.db")
+        command = [CLI, "index", "add", db, *files, "--scheduler", self.cluster.scheduler_address, "--in-flight", "1"]
+        run = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and run.poll() is None and committed_rows(db) < 1:
+            time.sleep(0.01)
+        self.assertIsNone(run.poll(), "the batch finished before the signal")
+        run.send_signal(signal.SIGTERM)
+        _, err = run.communicate(timeout=60)
+        self.assertEqual(run.returncode, 130, err)
+        errors = [line for line in err.splitlines() if "error" in line]
+        self.assertEqual(len(errors), 1, err)
+        self.assertIn("run the same command again", errors[0])
+        committed = committed_rows(db)
+        self.assertGreaterEqual(committed, 1)
+        self.assertLess(committed, len(files))
+        again = subprocess.run(command + ["--json"], capture_output=True, text=True, timeout=120)
+        self.assertEqual(again.returncode, 0, again.stderr)
+        s = json.loads(again.stdout)
+        self.assertEqual((s["unchanged"], s["added"]), (committed, len(files) - committed), s)
+
+
 class UnreachableScheduler(unittest.TestCase):
     def test_one_error_line_exit_6_and_the_index_untouched(self):
         with tempfile.TemporaryDirectory() as folder:
@@ -152,7 +226,8 @@ class RealClusterWorkerKilled(unittest.TestCase):
             files, corners = write_corpus(folder, rectangles=16, n=28)
             port = free_port()
             address = f"tcp://127.0.0.1:{port}"
-            env = dict(os.environ, PYTHONPATH=PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", ""))
+            env = dict(os.environ, PYTHONPATH=PACKAGE_DIR + os.pathsep + os.environ.get("PYTHONPATH", ""),
+                       **cd.worker_environment())
             procs = []
             try:
                 procs.append(subprocess.Popen(
