@@ -26,6 +26,38 @@ import conformod
 EXIT_CLUSTER = 6  #: the scheduler cannot be reached, or Dask's distributed package is missing
 
 
+#: Dask settings for a cluster that runs conformod tasks (long, CPU-bound, few): the statistical profiler off (it
+#: samples every worker thread's stack every 10 ms), and the event-loop tick, memory and system monitors polled
+#: 50-10x less often. Measured here (bench/dask_throughput.py), an idle LocalCluster of 2 workers used 0.12 CPU s
+#: per wall second with Dask's defaults and 0.02 with these; that background is paid per second, not per task.
+#: Apply with ``dask.config.set(WORKER_CONFIG)`` before starting a LocalCluster, or as environment variables
+#: (``worker_environment()``) for ``dask scheduler`` / ``dask worker``.
+WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
+#: Process settings of a worker: what the ``conformod`` executable gives itself (serial OpenBLAS, glibc's huge-page
+#: malloc; cli/main.cpp), without which a worker computes 1.2-1.7x slower (README, Performance), and one OpenMP
+#: thread: a single-threaded worker process is meant to use one core.
+WORKER_PROCESS_ENVIRONMENT = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "GLIBC_TUNABLES": "glibc.malloc.hugetlb=1",
+}
+
+
+def worker_environment():
+    """Environment variables for ``dask scheduler`` / ``dask worker`` processes: WORKER_CONFIG in Dask's
+    ``DASK_...`` form plus WORKER_PROCESS_ENVIRONMENT."""
+    env = dict(WORKER_PROCESS_ENVIRONMENT)
+    for key, value in WORKER_CONFIG.items():
+        env["DASK_" + "__".join(part.upper().replace("-", "_") for part in key.split("."))] = str(value)
+    return env
+
+
 class ClusterUnavailable(RuntimeError):
     """The Dask scheduler cannot be reached (nothing was written), or distributed is not installed."""
 
