@@ -1,18 +1,23 @@
 #!/usr/bin/env python3
-"""Throughput of distributed indexing against local threads, on the same corpus in one run:
-`conformod index add DB FILES --jobs 2` and `conformod index add DB FILES --scheduler ADDR` with a LocalCluster of
-2 single-threaded worker processes on this machine (the whole CLI process timed, fresh index each time, the two
-paths interleaved `--repeats` times). Dask overhead per task = (t_dask - t_local) / t_local in wall-clock time,
-and, robust to other load on the machine, in CPU time: the CPU seconds of every process of each path (the CLI
-process; for Dask also the client it execs, the two workers and the scheduler) per file.
+"""Throughput and per-task CPU overhead of distributed indexing against local threads, on the same corpus in one run:
+`conformod index add DB FILES --jobs 2`, then `conformod index add DB FILES --scheduler ADDR` on LocalClusters of 2
+single-threaded worker processes, one with Dask's default settings and one with conformod.dask.WORKER_CONFIG.
+
+CPU accounting, robust to other load on the machine (wall-clock time is not): every process of a path is measured,
+user + system CPU seconds. Local: the CLI process. Dask: the CLI and the Python client it execs (children of this
+script), the two worker processes (psutil), and the scheduler and nannies (they run in this script's process, which
+otherwise sleeps in waitpid). Per task = (CPU of the run - the fixed CPU of re-running the same command, when every
+file is unchanged and nothing is computed) / files. The Dask daemons also burn CPU per wall-clock second whatever the
+tasks do (event-loop ticks, heartbeats, profiler, monitors): that rate is measured on the idle cluster for 10 s just
+before its run, and reported with its share of the per-task figure (it grows with the wall time, so with the load).
 
     PYTHONPATH=build/python python3 bench/dask_throughput.py build/conformod [--files 200] [--grid 140] [--json OUT]
 """
 import argparse
+import importlib
 import json
 import os
 import resource
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -21,12 +26,99 @@ import time
 import numpy as np
 
 import conformod as cm
+import conformod.dask as cd
 
 
-def worker_cpu():
-    """CPU seconds (user + system) of the calling process (run on each worker with Client.run)."""
+def own_cpu():
     r = resource.getrusage(resource.RUSAGE_SELF)
     return r.ru_utime + r.ru_stime
+
+
+def children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def make_corpus(folder, n, grid):
+    files = []
+    rng = np.random.default_rng(7)
+    for k in range(n):
+        g = cm.rectangle(1.0, 0.5 + 0.005 * k, grid, grid)
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        path = os.path.join(folder, f"mesh{k:04d}.obj")
+        cm.write_obj(path, g.V @ Q.T, g.F)
+        files.append(path)
+    return files
+
+
+def install_task_timer():
+    """On a worker: wrap conformod.dask.compute_entry (the task the client submits by name) to add up the task's own
+    thread CPU seconds, i.e. the conformod computation (hash, read, solve) without any of Dask's work."""
+    import conformod.dask as m
+    if not hasattr(m, "_bench_task_cpu"):
+        m._bench_task_cpu, original = [0.0], m.compute_entry
+
+        def timed(*args, **kwargs):
+            t0 = time.thread_time()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                m._bench_task_cpu[0] += time.thread_time() - t0
+        m.compute_entry = timed
+
+
+def task_cpu():
+    import conformod.dask as m
+    return m._bench_task_cpu[0]
+
+
+class Cluster:
+    """A LocalCluster of 2 single-threaded worker processes and the CPU seconds of all its processes."""
+
+    def __init__(self, config):
+        import dask
+        import distributed
+        import psutil
+        with dask.config.set(config):
+            self.cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                                    dashboard_address=None, silence_logs=40)
+        with distributed.Client(self.cluster, set_as_default=False) as c:
+            self.workers = [psutil.Process(pid) for pid in c.run(os.getpid).values()]
+            c.run(importlib.import_module, "conformod.dask")  # each worker's one-time import, before measuring
+            c.run(install_task_timer)
+        self.distributed = distributed
+        self.address = self.cluster.scheduler_address
+
+    def cpu(self):
+        """(workers, scheduler + nannies, inside the tasks) CPU seconds so far."""
+        workers = sum(p.cpu_times().user + p.cpu_times().system for p in self.workers)
+        with self.distributed.Client(self.cluster, set_as_default=False) as c:
+            tasks = sum(c.run(task_cpu).values())
+        return workers, own_cpu(), tasks
+
+    def idle_rate(self, seconds=10.0):
+        w0, s0, _ = self.cpu()
+        t0 = time.monotonic()
+        time.sleep(seconds)
+        w1, s1, _ = self.cpu()
+        return ((w1 - w0) + (s1 - s0)) / (time.monotonic() - t0)
+
+    def close(self):
+        self.cluster.close()
+
+
+def run_cli(cli, db, files, extra, env, cluster=None):
+    """One `index add` run: (wall s, CPU s by process group, summary)."""
+    c0 = children_cpu()
+    k0 = cluster.cpu() if cluster else (0.0, 0.0, 0.0)
+    t0 = time.monotonic()
+    out = subprocess.run([cli, "index", "add", db, *files, *extra, "--json"], env=env, capture_output=True, text=True)
+    seconds = time.monotonic() - t0
+    k1 = cluster.cpu() if cluster else (0.0, 0.0, 0.0)
+    if out.returncode != 0:
+        raise SystemExit(f"{extra}: exit {out.returncode}: {out.stderr}")
+    cpu = {"client": children_cpu() - c0, "workers": k1[0] - k0[0], "scheduler": k1[1] - k0[1]}
+    return seconds, cpu, k1[2] - k0[2], json.loads(out.stdout)
 
 
 def main():
@@ -34,87 +126,64 @@ def main():
     p.add_argument("cli", help="the conformod executable")
     p.add_argument("--files", type=int, default=200)
     p.add_argument("--grid", type=int, default=140, help="grid cells per side ((grid+1)^2 vertices; 140: 19,881)")
-    p.add_argument("--repeats", type=int, default=2)
     p.add_argument("--json", help="write the results here")
+    p.add_argument("--paths", default="local,default,quiet",
+                   help="which of local (--jobs 2), default (Dask's settings), quiet (WORKER_CONFIG) to run")
     args = p.parse_args()
-    import distributed
-    from distributed import LocalCluster
-
+    # The workers get the process settings the conformod executable gives itself (WORKER_PROCESS_ENVIRONMENT).
+    for key, value in cd.WORKER_PROCESS_ENVIRONMENT.items():
+        os.environ.setdefault(key, value)
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(cm.__file__)))
+    paths = {"local --jobs 2": None, "dask, default settings": {}, "dask, WORKER_CONFIG": cd.WORKER_CONFIG}
+    chosen = dict(zip(("local", "default", "quiet"), paths))
+    paths = {chosen[k]: paths[chosen[k]] for k in args.paths.split(",")}
+    results = {"files": args.files, "vertices": (args.grid + 1) ** 2, "paths": {}}
     with tempfile.TemporaryDirectory(prefix="conformod-throughput-") as folder:
-        files = []
-        rng = np.random.default_rng(7)
-        for k in range(args.files):
-            g = cm.rectangle(1.0, 0.5 + 0.005 * k, args.grid, args.grid)
-            Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-            path = os.path.join(folder, f"mesh{k:04d}.obj")
-            cm.write_obj(path, g.V @ Q.T, g.F)
-            files.append(path)
-        vertices = (args.grid + 1) ** 2
-        print(f"{len(files)} meshes of {vertices} vertices", file=sys.stderr)
-        env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(cm.__file__)))
-        times = {"local --jobs 2": [], "dask, 2 local workers": []}
-        cpu = {"local --jobs 2": [], "dask, 2 local workers": []}
-        fixed = {"local --jobs 2": [], "dask, 2 local workers": []}
-        # The workers get the process settings the conformod executable gives itself (cli/main.cpp): serial
-        # OpenBLAS and glibc's huge-page malloc. Without them a worker computes 1.2-1.7x slower (README).
-        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-        os.environ.setdefault("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1")
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=40) as cluster:
-            for r in range(args.repeats):
-                for name, extra in (("local --jobs 2", ["--jobs", "2"]),
-                                    ("dask, 2 local workers", ["--scheduler", cluster.scheduler_address])):
-                    db = os.path.join(folder, f"bench{r}_{len(times[name])}_{extra[0][2:]}.db")
-                    if extra[0] == "--scheduler":
-                        with distributed.Client(cluster, set_as_default=False) as c:
-                            workers0 = sum(c.run(worker_cpu).values())
-                    self0 = worker_cpu()
-                    children0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                    t0 = time.monotonic()
-                    out = subprocess.run([args.cli, "index", "add", db, *files, *extra, "--json"], env=env,
-                                         capture_output=True, text=True)
-                    seconds = time.monotonic() - t0
-                    children1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                    used = (children1.ru_utime + children1.ru_stime) - (children0.ru_utime + children0.ru_stime)
-                    if extra[0] == "--scheduler":
-                        used += worker_cpu() - self0  # the scheduler runs in this process
-                        with distributed.Client(cluster, set_as_default=False) as c:
-                            used += sum(c.run(worker_cpu).values()) - workers0
-                    cpu[name].append(used)
-                    if out.returncode != 0:
-                        raise SystemExit(f"{name}: exit {out.returncode}: {out.stderr}")
-                    s = json.loads(out.stdout)
-                    assert s["added"] == len(files), s
-                    # The same command again: every file is unchanged, nothing is computed. Its CPU time is the
-                    # path's fixed cost (process start-up, Python and Dask imports, connecting, hashing the files).
-                    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                    again = subprocess.run([args.cli, "index", "add", db, *files, *extra, "--json"], env=env,
-                                           capture_output=True, text=True)
-                    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-                    assert json.loads(again.stdout)["unchanged"] == len(files), again.stdout
-                    fixed[name].append((c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime))
-                    times[name].append(seconds)
-                    print(f"  {name}: {seconds:.2f} s ({len(files) / seconds:.2f} files/s), {used:.1f} CPU s, "
-                          f"load {os.getloadavg()[0]:.1f}", file=sys.stderr)
-    local, dask = statistics.median(times["local --jobs 2"]), statistics.median(times["dask, 2 local workers"])
-    results = {"files": len(files), "vertices": vertices, "seconds": times, "load_average": os.getloadavg(),
-               "files_per_s": {"local --jobs 2": len(files) / local, "dask, 2 local workers": len(files) / dask},
-               "dask_overhead_per_task": dask / local - 1, "cpu_seconds": cpu,
-               "cpu_s_per_file": {k: statistics.median(v) / len(files) for k, v in cpu.items()}}
-    results["fixed_cpu_s"] = {k: statistics.median(v) for k, v in fixed.items()}
-    per_task = {k: (statistics.median(cpu[k]) - results["fixed_cpu_s"][k]) / len(files) for k in cpu}
-    results["cpu_s_per_task_without_fixed_cost"] = per_task
-    results["dask_cpu_overhead_per_task"] = per_task["dask, 2 local workers"] / per_task["local --jobs 2"] - 1
-    print(f"| path ({len(files)} meshes x {vertices} vertices) | seconds (median of {args.repeats}) | files/s "
-          "| CPU s in all | fixed CPU s (re-run, nothing to compute) | CPU s per task without it |")
-    print("|---|---:|---:|---:|---:|---:|")
-    for name in times:
-        t = statistics.median(times[name])
-        print(f"| {name} | {t:.2f} | {len(files) / t:.2f} | {statistics.median(cpu[name]):.1f} | "
-              f"{results['fixed_cpu_s'][name]:.2f} | {per_task[name]:.4f} |")
-    print(f"\nDask overhead per task: {100 * results['dask_overhead_per_task']:+.1f} % wall clock, "
-          f"{100 * results['dask_cpu_overhead_per_task']:+.1f} % CPU per task beyond the fixed cost (load average at the end "
-          f"{os.getloadavg()[0]:.1f})")
+        files = make_corpus(folder, args.files, args.grid)
+        print(f"{len(files)} meshes of {results['vertices']} vertices", file=sys.stderr)
+        for k, (name, config) in enumerate(paths.items()):
+            cluster = Cluster(config) if config is not None else None
+            extra = ["--scheduler", cluster.address] if cluster else ["--jobs", "2"]
+            idle = cluster.idle_rate() if cluster else 0.0
+            db = os.path.join(folder, f"bench{k}.db")
+            seconds, cpu, in_tasks, s = run_cli(args.cli, db, files, extra, env, cluster)
+            assert s["added"] == len(files), s
+            # The same command again: every file is unchanged, nothing is computed: the path's fixed cost
+            # (process start-up, Python and Dask imports, connecting, hashing the files, the SQLite look-ups).
+            _, fixed, _, again = run_cli(args.cli, db, files, extra, env, cluster)
+            assert again["unchanged"] == len(files), again
+            if cluster:
+                cluster.close()
+            total, fixed_total = sum(cpu.values()), sum(fixed.values())
+            per_task = (total - fixed_total) / len(files)
+            results["paths"][name] = {"seconds": seconds, "files_per_s": len(files) / seconds, "cpu_s": cpu,
+                                      "fixed_cpu_s": fixed_total, "cpu_s_per_task": per_task,
+                                      "idle_cpu_s_per_wall_s": idle,
+                                      "load_average": os.getloadavg()[0]}
+            if cluster:
+                # Robust to load: what Dask adds, against the tasks' own CPU, both measured in this run.
+                r = results["paths"][name]
+                r["task_cpu_s_per_task"] = in_tasks / len(files)
+                r["dask_cpu_s_per_task"] = per_task - in_tasks / len(files)
+                r["overhead_vs_task_cpu"] = r["dask_cpu_s_per_task"] / r["task_cpu_s_per_task"]
+            print(f"  {name}: {seconds:.1f} s ({len(files) / seconds:.2f} files/s), CPU {cpu}, fixed {fixed_total:.2f}, "
+                  f"idle {idle:.3f} CPU s/s, load {os.getloadavg()[0]:.1f}", file=sys.stderr)
+    base = results["paths"].get("local --jobs 2", {}).get("cpu_s_per_task")
+    print(f"| path ({args.files} meshes x {results['vertices']} vertices) | wall s | files/s | CPU s: client / workers "
+          "/ scheduler+nannies | fixed CPU s | CPU s per task | in the task itself | Dask's, per task | "
+          "overhead vs the task | vs the local path's CPU per file |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, r in results["paths"].items():
+        c = r["cpu_s"]
+        vs_local = f"{100 * (r['cpu_s_per_task'] / base - 1):+.1f} %" if base else "—"
+        task = (f"{r['task_cpu_s_per_task']:.4f} | {r['dask_cpu_s_per_task']:.4f} | "
+                f"{100 * r['overhead_vs_task_cpu']:+.1f} %") if "task_cpu_s_per_task" in r else "— | — | —"
+        print(f"| {name} | {r['seconds']:.1f} | {r['files_per_s']:.2f} | {c['client']:.1f} / {c['workers']:.1f} / "
+              f"{c['scheduler']:.1f} | {r['fixed_cpu_s']:.2f} | {r['cpu_s_per_task']:.4f} | {task} | {vs_local} |")
+    for name, r in results["paths"].items():
+        if "idle_cpu_s_per_wall_s" in r and r["idle_cpu_s_per_wall_s"]:
+            print(f"{name}: idle cluster {r['idle_cpu_s_per_wall_s']:.3f} CPU s per wall second")
+    print(f"\nload average at the end {os.getloadavg()[0]:.1f}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

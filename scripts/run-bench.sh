@@ -37,5 +37,5 @@ echo "run-bench: wrote $out/bench_solver.json $out/bench_module.json $out/RESULT
 PYTHONPATH="$build/python" /usr/bin/python3 "$here/../bench/retrieval_benchmark.py" --json "$out/retrieval.json" \
   > "$out/retrieval.md"
 PYTHONPATH="$build/python" /usr/bin/python3 "$here/../bench/dask_throughput.py" "$build/conformod" \
-  $([ "$quick" = "--quick" ] && echo "--files 40 --repeats 1") --json "$out/dask_throughput.json" > "$out/dask_throughput.md"
+  $([ "$quick" = "--quick" ] && echo "--files 40") --json "$out/dask_throughput.json" > "$out/dask_throughput.md"
 echo "run-bench: wrote $out/retrieval.{json,md} $out/dask_throughput.{json,md}" >&2
