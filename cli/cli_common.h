@@ -22,7 +22,7 @@ double secondsSince(Clock::time_point t0);
 
 /// Help of the --no-error-estimate flag (module, compare, index add/query/classify).
 inline constexpr const char* kNoErrorEstimateHelp =
-    "circle domains: skip the second solve on the midpoint subdivision that estimates each invariant's error "
+    "circle domains: skip the second solve on the subdivided mesh that estimates each invariant's error "
     "(faster; uncertainties are then unknown and equivalence verdicts undecided)";
 
 struct LoadedMesh {

@@ -259,7 +259,7 @@ void run(const ModuleArgs& args) {
     for (double u : c.uncertainty) uncertainty.push_back(numberOrNull(u));
     j["uncertainty"] = uncertainty;
     j["error_estimate"] = c.estimate.computed
-                              ? nlohmann::json{{"method", "richardson_midpoint_subdivision"},
+                              ? nlohmann::json{{"method", "richardson_interpolatory_subdivision"},
                                                {"reported", "coarse"},
                                                {"order", c.estimate.order},
                                                {"safety", c.estimate.safety},
@@ -346,7 +346,7 @@ void run(const ModuleArgs& args) {
     for (double x : report.invariants) std::cout << " " << x;
     std::cout << "\nuncertainty:" << std::setprecision(2);
     for (double u : c.uncertainty) std::cout << " " << u;
-    std::cout << (c.estimate.computed ? "  (Richardson estimate, mesh vs midpoint subdivision)" : "  (not estimated)")
+    std::cout << (c.estimate.computed ? "  (Richardson estimate, mesh vs interpolatory subdivision)" : "  (not estimated)")
               << "\ninput faces flipped by the map: " << c.flippedInputTriangles << std::setprecision(8) << "\n";
   }
   std::cout << "time " << std::setprecision(3) << secondsSince(t0) << " s\n";

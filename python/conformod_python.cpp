@@ -261,7 +261,7 @@ refine_to: refine without changing the surface until the bracket's relative widt
 max_vertices: vertex limit of that refinement. cut_vertex: annulus, outer-loop vertex where the cut starts.
 outer_vertex / concentric_vertex / axis_vertex: circle domains, a vertex on the loop to make the unit circle /
 concentric / centred on the +imaginary axis. curvature_tolerance: circle domains, Newton stopping tolerance.
-error_estimate: circle domains, estimate each invariant's error by a second solve on the midpoint subdivision
+error_estimate: circle domains, estimate each invariant's error by a second solve on the interpolatory subdivision
 (False: faster, uncertainty None).
 order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2); 0 (default): P2.
 
@@ -292,7 +292,7 @@ PYBIND11_MODULE(_conformod, m) {
       .def_readonly("bounds", &ModuleResult::bounds, "(lo, hi), rigorous for the piecewise-linear surface; None for circle domains")
       .def_readonly("invariants", &ModuleResult::invariants, "[h], [r], [r1, c2, r2, c3x, c3y, r3, ...] or [Re tau, Im tau]")
       .def_readonly("uncertainty", &ModuleResult::uncertainty,
-                    "circle domains: estimated error of each invariant (Richardson, mesh vs midpoint subdivision); "
+                    "circle domains: estimated error of each invariant (Richardson, mesh vs interpolatory subdivision); "
                     "None without the estimate and for the bracketed kinds (see bounds)")
       .def_readonly("corners", &ModuleResult::corners, "quadrilateral corners p1..p4 (input ids), else None")
       .def_readonly("topology", &ModuleResult::topology)

@@ -5,7 +5,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/error_estimate.h"
-#include "conformod/mesh/generators.h"
+#include "conformod/mesh/interpolatory_subdivision.h"
 
 namespace conformod {
 namespace {
@@ -41,7 +41,7 @@ TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
   TriangleMesh fine;
   fine.V = mesh.V;
   fine.F = mesh.F;
-  subdivideMidpoint(fine.V, fine.F);
+  subdivideInterpolatory(fine.V, fine.F);  // the smooth surface the mesh samples, at h/2
   const int nOld = static_cast<int>(mesh.V.rows()), nNew = static_cast<int>(fine.V.rows());
   fine.nInputVertices = mesh.nInputVertices + (nNew - nOld);
   fine.nInputFaces = static_cast<int>(fine.F.rows());

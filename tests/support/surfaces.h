@@ -3,7 +3,9 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <memory>
+#include <vector>
 #include <numeric>
 
 #include "conformod/mesh/generators.h"
@@ -23,6 +25,25 @@ inline Surface makeSurface(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F)
   return s;
 }
 inline Surface makeSurface(const GeneratedSurface& g) { return makeSurface(g.V, g.F); }
+
+/// circleDomainMesh with every boundary vertex moved radially onto its circle (the unit circle or a hole's): the
+/// mesher puts Steiner points on the chords, and a mesh of the smooth circle domain has them on the circles.
+inline GeneratedSurface circleDomainMeshOnCircles(const std::vector<Eigen::Vector2d>& centers,
+                                                  const std::vector<double>& radii, double maxEdge) {
+  GeneratedSurface s = circleDomainMesh(centers, radii, maxEdge);
+  const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
+  for (int v = 0; v < s.V.rows(); ++v) {
+    if (!conn.isBoundaryVertex(v)) continue;
+    Eigen::Vector2d z = s.V.row(v).head<2>().transpose(), center = Eigen::Vector2d::Zero();
+    double radius = 1;
+    for (std::size_t k = 0; k < centers.size(); ++k)
+      if (std::abs((z - centers[k]).norm() - radii[k]) < std::abs((z - center).norm() - radius))
+        center = centers[k], radius = radii[k];
+    z = center + radius * (z - center).normalized();
+    s.V.row(v) << z.x(), z.y(), 0;
+  }
+  return s;
+}
 
 /// A fixed rotation (about a generic axis), scale and translation.
 inline Eigen::MatrixX3d rigidMotion(const Eigen::MatrixX3d& V, double scale) {

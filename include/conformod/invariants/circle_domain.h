@@ -44,8 +44,9 @@ struct CircleDomainOptions {
   int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: the rule (see above)
   int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
   int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
-  /// Estimate the discretisation error of every invariant, the hyperbolic lengths included, by second solves on
-  /// the midpoint subdivision (the same surface; circle_domain_estimate.h); false: one solve, uncertainties
+  /// Estimate the discretisation error of every invariant, the hyperbolic lengths included, by second solves on a
+  /// subdivision (interpolatory for the invariants, circle_domain_estimate.h; midpoint for the hyperbolic lengths,
+  /// the same piecewise-linear surface); false: one solve, uncertainties
   /// unknown (NaN), ties of hyperbolic lengths decided with kUnestimatedTieTolerance.
   bool errorEstimate = true;
   Eigen::VectorXd initialU;           ///< optional start of the flow (FlowOptions::initialU); empty: u = 0
@@ -78,7 +79,7 @@ struct CircleDomainEstimate {
   bool computed = false;     ///< false with options.errorEstimate = false
   double order = 0;          ///< assumed convergence order p of the invariants in the mesh size
   double safety = 0;         ///< factor applied to the Richardson estimate
-  int fineVertices = 0;      ///< vertices of the midpoint subdivision
+  int fineVertices = 0;      ///< vertices of the interpolatory subdivision
   FlowStats fineFlow;        ///< the second flow
   double seconds = 0;        ///< subdivision + second solve
 };

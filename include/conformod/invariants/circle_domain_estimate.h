@@ -1,9 +1,11 @@
 #pragma once
 /// \file circle_domain_estimate.h
 /// Discretisation-error estimate of every circle-domain invariant (centres, radii, the invariant vector r1, c2,
-/// r2, c3x, c3y, r3, ...): the circle domain is computed a second time on the midpoint subdivision of the mesh
-/// (the same piecewise-linear surface, mesh size h/2) and the two values of each quantity are combined by
-/// Richardson extrapolation (error_estimate.h) with order p = kCircleDomainErrorOrder.
+/// r2, c3x, c3y, r3, ...) relative to the smooth surface the mesh samples: the circle domain is computed a second
+/// time on the interpolatory subdivision of the mesh (mesh/interpolatory_subdivision.h: old vertices kept, new ones
+/// on the surface and boundary curves fitted through their neighbours, mesh size h/2), so both error sources, the
+/// discrete flow and the piecewise-linear approximation of the surface, shrink by ~4, and the two values of each
+/// quantity are combined by Richardson extrapolation (error_estimate.h) with order p = kCircleDomainErrorOrder.
 ///
 /// The subdivided mesh keeps the old vertices first, so the coarse run's loop roles are passed to the second run
 /// explicitly (outer, concentric and axis loops by a vertex; free circles matched by their smallest input id):
@@ -11,22 +13,23 @@
 ///
 /// Reported value and error: the *coarse* value (the one the map, the circles and the picture show) with the
 /// estimate of its own error, kCircleDomainErrorSafety · |x_h − x_{h/2}| · 2^p / (2^p − 1). Validated in
-/// tests/test_circle_domain_estimate.cpp against exact circle domains (planar, univalent images, spherical lifts,
-/// inversions) over several mesh sizes; the measured order and the choice of the safety factor are in the README
-/// ("Error estimate of circle domains").
+/// tests/test_circle_domain_estimate.cpp against the smooth exact values of exact circle domains (planar, Möbius
+/// images, univalent images, spherical lifts, rolls onto a cylinder, inversions) over three mesh sizes; the measured
+/// coverage, order and the choice of the safety factor are in the README ("Error estimate of circle domains").
 
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/mesh/triangle_mesh.h"
 
 namespace conformod {
 
-/// Convergence order of the invariants under midpoint subdivision (measured ≈ 2, see the test).
+/// Convergence order of the invariants' error (against the smooth domain) under interpolatory subdivision (measured
+/// median 2.04, see the test).
 inline constexpr double kCircleDomainErrorOrder = 2;
 /// Factor on the Richardson estimate (see the README for the measurement that fixes it).
 inline constexpr double kCircleDomainErrorSafety = 1.5;
 
-/// Midpoint subdivision of `mesh` (mesh/generators.h subdivideMidpoint): internal vertices 0..#V−1 keep their
-/// ids and input ids; the new vertices get input ids above every input id, so every boundary loop keeps its
+/// Interpolatory subdivision of `mesh` (mesh/interpolatory_subdivision.h; subdivideMidpoint's connectivity):
+/// internal vertices 0..#V−1 keep their ids, positions and input ids; the new vertices get input ids above every input id, so every boundary loop keeps its
 /// smallest input id (its name) and every diagnostic naming a vertex still names an input vertex.
 TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh);
 
@@ -41,7 +44,7 @@ CircleDomainOptions optionsWithRolesOf(const CircleDomainResult& reference, cons
 std::vector<double> invariantsInOrderOf(const CircleDomainResult& other, const CircleDomainResult& reference);
 
 /// Fills result.uncertainty, every circle's centre/radius uncertainty and result.estimate from a second solve on
-/// the midpoint subdivision. \pre result = computeCircleDomain(mesh, conn, options without the estimate).
+/// the interpolatory subdivision. \pre result = computeCircleDomain(mesh, conn, options without the estimate).
 /// \throw NumericalError if the second flow does not converge (the same failure as the first, on a finer mesh).
 void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& mesh, const SurfaceMesh& conn,
                                const CircleDomainOptions& options);

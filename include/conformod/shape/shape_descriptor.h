@@ -15,7 +15,7 @@
 ///  - quadrilateral / annulus: `bounds` is the rigorous bracket of the module for the piecewise-linear surface
 ///    (MATH.md "Rigorous bounds"); uncertainty[0] = max(hi − m, m − lo).
 ///  - circle domain: no rigorous bracket. uncertainty[i] is the Richardson error estimate of invariant i
-///    (circle_domain_estimate.h: mesh vs its midpoint subdivision, relative to the piecewise-linear surface);
+///    (circle_domain_estimate.h: mesh vs its interpolatory subdivision, relative to the smooth surface sampled);
 ///    +inf when the estimate was skipped (--no-error-estimate) or the descriptor predates it (see
 ///    uncertaintySource). `quality` is the largest loop roundness; for 1-D kinds it is the bracket's relative
 ///    width (hi − lo)/m.

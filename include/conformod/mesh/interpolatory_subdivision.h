@@ -1,0 +1,33 @@
+#pragma once
+/// \file interpolatory_subdivision.h
+/// 1-to-4 subdivision that keeps the connectivity of midpoint subdivision (mesh/generators.h subdivideMidpoint: old
+/// vertices keep their ids, one new vertex per edge appended, face f becomes faces 4f..4f+3) but places the new
+/// vertices on the smooth surface the mesh samples instead of on the chords:
+/// - a boundary edge (a, b) with loop neighbours a⁻, b⁺ gets the mean of the arc midpoints of the circles through
+///   a⁻, a, b and a, b, b⁺ (a circle-preserving variant of the 4-point scheme, after Sabin and Dodgson 2005): exactly on the circle when
+///   the four points are on one, O(h⁴) from a smooth curve on uniform spacing; the linear 4-point scheme
+///   (−1, 9, 9, −1)/16 where the loop is jagged;
+/// - an interior edge gets the midpoint moved along the edge normal onto a sphere-or-plane fitted to the vertices of
+///   the faces around a, b and the two opposite vertices, corrected by a quadric height field fitted to the
+///   residual: exactly on the sphere or plane when the patch is on one, O(h³) from any smooth surface, on any mesh
+///   (irregular, next to the boundary, where the butterfly stencils lose their accuracy); the midpoint where a fit
+///   is rank deficient.
+/// Circles and spheres are what a Möbius map of space keeps, so a mesh whose circle-domain flow is exact (a planar
+/// circle domain with its vertices on the circles, and its Möbius images, inversions and stereographic lifts: the
+/// discrete flow is Möbius invariant) has a subdivision of the same kind.
+/// Old vertices are kept (interpolatory), so a mesh of a smooth surface and its subdivision sample the same
+/// surface, and the fine piecewise-linear surface is O(h³) from it at the new vertices instead of O(h²): the
+/// error of a quantity from the piecewise-linear approximation shrinks with the mesh size as the discretisation
+/// error does (the circle-domain error estimate, circle_domain_estimate.h, relies on it). A planar mesh stays
+/// planar, with interior new vertices at the midpoints.
+
+#include <Eigen/Core>
+
+namespace conformod {
+
+/// \param V #V by 3 positions, \param F #F by 3 faces of a manifold, consistently oriented mesh; replaced by the
+/// #V + #E vertices and 4·#F faces of the subdivision (layout of subdivideMidpoint).
+/// \throw InvalidInputError if F is not a manifold oriented mesh (SurfaceMesh).
+void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
+
+}  // namespace conformod
