@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "conformod/invariants/annulus.h"
+#include "conformod/invariants/exact_moduli.h"
 #include "support/surfaces.h"
 
 using namespace conformod;
@@ -17,12 +18,6 @@ namespace {
 AnnulusResult annulusModule(const GeneratedSurface& g, const AnnulusOptions& opt = {}) {
   const auto s = makeSurface(g);
   return computeAnnulusModule(s.mesh, *s.conn, opt);
-}
-
-/// MATH.md: concentric radius of the unit disk minus one eccentric hole (centre distance c, radius rho).
-double eccentricAnnulusModule(double c, double rho) {
-  const double b = 1 - c * c + rho * rho;
-  return (b - std::sqrt(b * b - 4 * rho * rho)) / (2 * rho);
 }
 
 }  // namespace
@@ -37,7 +32,7 @@ TEST(Annulus, CylinderIsExactForItsPolyhedralSurface) {
   EXPECT_NEAR(r.module, exactPL, 1e-10);
   EXPECT_TRUE(r.bounds.contains(exactPL));
   EXPECT_NEAR(r.bounds.width(), 0.0, 1e-9);
-  EXPECT_NEAR(r.module, std::exp(-H / R), 2e-3 * std::exp(-H / R));
+  EXPECT_NEAR(r.module, cylinderModule(R, H), 2e-3 * cylinderModule(R, H));
 }
 
 TEST(Annulus, ConeFrustumAndCatenoidAt50KVertices) {
@@ -132,9 +127,7 @@ TEST(Annulus, MapIsOntoTheRoundAnnulusAndOrientationPreserving) {
   EXPECT_EQ(negative, 0);
   EXPECT_GT(positive, 0);
   // The planar domain is already conformal to the annulus by a Möbius map: compare with the closed form.
-  const double c = std::hypot(0.3, 0.1), rho = 0.25;
-  const double b = 1 - c * c + rho * rho;
-  EXPECT_NEAR(r.module, (b - std::sqrt(b * b - 4 * rho * rho)) / (2 * rho), 3e-3);
+  EXPECT_NEAR(r.module, eccentricAnnulusModule(std::hypot(0.3, 0.1), 0.25), 3e-3);
 }
 
 TEST(Annulus, RefineToReachesTolerance) {

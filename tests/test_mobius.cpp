@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "conformod/errors.h"
+#include "conformod/invariants/exact_moduli.h"
 #include "conformod/invariants/mobius.h"
 
 using namespace conformod;
@@ -48,8 +49,7 @@ TEST(Mobius, ConcentricAutomorphismAndRadiusFormula) {
     EXPECT_LT(std::abs(img.center), 1e-13);
     EXPECT_NEAR(img.radius, concentricRadius(c), 1e-13);
     // The closed form of MATH.md, b = 1 − c² + ρ², r = [b − √(b² − 4ρ²)]/(2ρ).
-    const double d = std::abs(c.center), b = 1 - d * d + c.radius * c.radius;
-    EXPECT_NEAR(concentricRadius(c), (b - std::sqrt(b * b - 4 * c.radius * c.radius)) / (2 * c.radius), 1e-13);
+    EXPECT_NEAR(concentricRadius(c), eccentricAnnulusModule(std::abs(c.center), c.radius), 1e-13);
   }
   EXPECT_DOUBLE_EQ(concentricRadius({{0, 0}, 0.37}), 0.37);
 }

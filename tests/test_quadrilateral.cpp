@@ -7,6 +7,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/quadrilateral.h"
+#include "conformod/invariants/exact_moduli.h"
 #include "support/surfaces.h"
 
 using namespace conformod;

@@ -12,6 +12,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/invariants/exact_moduli.h"
 #include "conformod/invariants/cut_forms.h"
 #include "conformod/invariants/module.h"
 #include "conformod/invariants/torus.h"

@@ -16,6 +16,7 @@
 #include <unordered_map>
 
 #include "conformod/errors.h"
+#include "conformod/invariants/exact_moduli.h"
 
 namespace conformod {
 namespace {
@@ -156,15 +157,6 @@ GeneratedSurface polygonQuadrilateralMesh(const Eigen::Vector2d& A, const Eigen:
   return meshPlanarDomain(d, maxEdge);
 }
 
-double quadrilateralModuleOfCircle(const std::vector<double>& angles) {
-  if (angles.size() != 4) throw InvalidRequestError("circle quadrilateral needs four angles");
-  std::array<std::complex<double>, 4> z;
-  for (int k = 0; k < 4; ++k) z[k] = std::polar(1.0, angles[k]);
-  const double c = std::abs(z[0] - z[2]) * std::abs(z[1] - z[3]) / (std::abs(z[0] - z[1]) * std::abs(z[2] - z[3]));
-  const double r = 1 / std::sqrt(c);
-  return std::comp_ellint_1(std::sqrt(1 - r * r)) / std::comp_ellint_1(r);
-}
-
 GeneratedSurface diskMesh(const std::vector<double>& markedAngles, double maxEdge) {
   std::vector<int> markedIdx;
   PlanarDomain d;
@@ -219,7 +211,7 @@ GeneratedSurface revolutionMesh(double T, int nAround, Profile profile) {
         s.F.row(f++) << b, c, d;
       }
     }
-  s.exactModule = std::exp(-T);
+  s.exactModule = revolutionAnnulusModule(T);
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "conformod/errors.h"
+#include "conformod/invariants/exact_moduli.h"
 #include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
@@ -36,11 +37,6 @@ Eigen::MatrixX3i gridTorusFaces(int n, int m, int wrapShift, Diagonal firstDiago
 }
 
 }  // namespace
-
-std::complex<double> exactTorusOfRevolution(double R, double r) {
-  const double s = std::sqrt(R * R - r * r) / r;
-  return {0.0, std::max(s, 1 / s)};
-}
 
 GeneratedSurface torusOfRevolutionMesh(double R, double r, int nAround, int nTube, int twist) {
   if (!(r > 0 && R > r)) throw InvalidRequestError("torus of revolution needs radii 0 < r < R");

@@ -1,7 +1,8 @@
 #pragma once
 /// \file generators.h
 /// Surfaces with known conformal invariants (MATH.md "Exact answers"), for tests, demos and users
-/// (`conformod generate`). Each returns positions, faces and marked boundary vertices.
+/// (`conformod generate`). Each returns positions, faces and marked boundary vertices; the exact values
+/// themselves are formulas in invariants/exact_moduli.h.
 
 #include <Eigen/Core>
 #include <string>
@@ -41,25 +42,22 @@ GeneratedSurface bentRectangleMesh(double a, double b, double radius, int nx, in
 GeneratedSurface polygonQuadrilateralMesh(const Eigen::Vector2d& A, const Eigen::Vector2d& B, double maxEdge);
 
 /// Unit disk (as an inscribed polygon with boundary edges of about maxEdge) whose boundary contains vertices at
-/// the four given angles (radians, increasing). exactModule = quadrilateralModuleOfCircle(angles).
+/// the four given angles (radians, increasing). exactModule = quadrilateralModuleOfCircle(angles)
+/// (invariants/exact_moduli.h).
 GeneratedSurface diskMesh(const std::vector<double>& markedAngles, double maxEdge);
 
 /// Spherical cap of the unit sphere above the plane z = zCut (−1 < zCut < 1), marked rim vertices at the
 /// given angles: stereographic projection keeps rim angles, so exactModule is the disk formula.
 GeneratedSurface sphericalCapMesh(const std::vector<double>& markedAngles, double zCut, double maxEdge);
 
-/// Quadrilateral module h of the unit disk with marked boundary points at the given four angles
-/// (cross-ratio + complete elliptic integrals, MATH.md).
-double quadrilateralModuleOfCircle(const std::vector<double>& angles);
-
 /// Circular cylinder, radius R, height H, nAround vertices per ring; rings spaced to make near-square
-/// triangles. exactModule = exp(−H/R).
+/// triangles. exactModule = cylinderModule(R, H).
 GeneratedSurface cylinderMesh(double R, double H, int nAround);
 
-/// Cone frustum with radii R1 < R2 and slant length L. exactModule = (R1/R2)^(L/(R2−R1)).
+/// Cone frustum with radii R1 < R2 and slant length L. exactModule = coneFrustumModule(R1, R2, L).
 GeneratedSurface coneFrustumMesh(double R1, double R2, double L, int nAround);
 
-/// Catenoid ρ(z) = c cosh(z/c) over z ∈ [−H, H]. exactModule = exp(−2H/c).
+/// Catenoid ρ(z) = c cosh(z/c) over z ∈ [−H, H]. exactModule = catenoidModule(c, H).
 GeneratedSurface catenoidMesh(double c, double H, int nAround);
 
 /// Unit disk minus circular holes (centres, radii), each circle an inscribed polygon with edges of about

@@ -12,12 +12,10 @@ namespace conformod {
 /// Torus of revolution: ring radius R about the z axis, tube radius r < R; nAround vertices along the ring,
 /// nTube around the tube. Row j (angle 2πj/nTube around the tube) is shifted along the ring by twist·j/nTube
 /// cells, so `twist` (an integer) twists the triangulation, not the surface. Faces are oriented with the outward
-/// normal. exactModule = Im τ of the smooth torus, τ = i·max(s, 1/s), s = √(R² − r²)/r (exactTorusOfRevolution).
+/// normal. exactModule = Im τ of the smooth torus, τ = i·max(s, 1/s), s = √(R² − r²)/r (exactTorusOfRevolution,
+/// invariants/exact_moduli.h).
 /// \throw InvalidRequestError unless 0 < r < R and nAround, nTube >= 3.
 GeneratedSurface torusOfRevolutionMesh(double R, double r, int nAround, int nTube, int twist = 0);
-
-/// τ of the smooth torus of revolution (R, r), reduced: i·max(s, 1/s), s = √(R² − r²)/r.
-std::complex<double> exactTorusOfRevolution(double R, double r);
 
 /// An intrinsically flat torus: the parallelogram with corners 0, 1, τ₀, 1 + τ₀ (Im τ₀ > 0), opposite sides
 /// identified, triangulated by an n by m grid of translated copies (each cell cut along its shorter diagonal).
