@@ -195,7 +195,7 @@ void run(const ModuleArgs& args) {
                                 "mesh is " + std::string(c == TopologyClass::Disk ? "a disk" : "an annulus"));
     if (args.maxVerticesOption && args.maxVerticesOption->count() > 0 && !(request.refineTolerance > 0))
       throw InvalidRequestError("--max-vertices limits --refine-to, which is not given");
-    return computeModule(m.mesh, *m.conn, request);
+    return computeModule(m.mesh, *m.conn, m.topology, request);
   });
   const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
 

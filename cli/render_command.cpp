@@ -85,14 +85,14 @@ void run(const RenderArgs& args) {
                                   std::to_string(topology.loops.size()) + " boundary loops");
     CircleDomainOptions options;
     options.errorEstimate = false;  // the picture needs the map only, not the estimate's second flow
-    CircleDomainResult result = computeCircleDomain(mesh, conn, options);
+    CircleDomainResult result = computeCircleDomain(mesh, conn, topology, options);
     result.map.F = mesh.F;  // the picture textures the input surface (like --uv), not the intrinsic faces of --map
     scene = circleDomainSurfaceScene(result, args.isoLines, title);
     summary = "circle domain r1 = " + formatNumber(result.module);
   } else {
     ModuleRequest request;
     request.corners = corners;
-    const ModuleReport report = computeModule(mesh, conn, request);
+    const ModuleReport report = computeModule(mesh, conn, topology, request);
     if (report.quadrilateral) {
       scene = quadrilateralSurfaceScene(*report.quadrilateral, args.isoLines, title);
       summary = "quadrilateral h = " + formatNumber(report.module);

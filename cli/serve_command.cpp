@@ -67,7 +67,7 @@ void reply(httplib::Response& res, int status, const nlohmann::json& body) {
 void run(const ServeArgs& args, const ModuleRequestOptions& options) {
   const ModuleRequest baseRequest = options.request();
   const LoadedMesh m = loadMesh(args.path);
-  const ModuleReport report = computeModule(m.mesh, *m.conn, baseRequest);
+  const ModuleReport report = computeModule(m.mesh, *m.conn, m.topology, baseRequest);
   const std::string page = viewerPage({{"title", std::filesystem::path(args.path).filename().string()},
                                        {"live", true},
                                        {"mesh", viewerMeshJson(m, args.displayTriangles)},
@@ -82,7 +82,7 @@ void run(const ServeArgs& args, const ModuleRequestOptions& options) {
       ModuleRequest request = baseRequest;
       request.corners = requestedCorners(req, m.mesh.nInputVertices);
       std::lock_guard lock(solveMutex);
-      const ModuleReport r = computeModule(m.mesh, *m.conn, request);
+      const ModuleReport r = computeModule(m.mesh, *m.conn, m.topology, request);
       reply(res, 200, viewerResultJson(m, r, options.warnings(request, m, r)));
     } catch (const BadRequest& e) {
       reply(res, 400, {{"error", e.what()}});

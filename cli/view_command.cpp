@@ -23,7 +23,7 @@ void run(const ViewArgs& args, const ModuleRequestOptions& options) {
   StagedOutputs outputs;
   const std::string htmlFile = outputs.stage(args.htmlPath);
   const LoadedMesh m = loadMesh(args.path);
-  const ModuleReport report = computeModule(m.mesh, *m.conn, request);
+  const ModuleReport report = computeModule(m.mesh, *m.conn, m.topology, request);
   const nlohmann::json data = {{"title", std::filesystem::path(args.path).filename().string()},
                                {"live", false},
                                {"mesh", viewerMeshJson(m, args.displayTriangles)},

@@ -120,7 +120,11 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
 }  // namespace
 
 AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const AnnulusOptions& options) {
-  const TopologyInfo info = analyzeTopology(mesh, conn);
+  return computeAnnulusModule(mesh, conn, analyzeTopology(mesh, conn), options);
+}
+
+AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
+                                   const AnnulusOptions& options) {
   requireGenusZeroWithLoops(info, 2, "the annulus module");
   // Outer = longer loop in 3D (info.loops is sorted by length).
   const int outer = conn.boundaryLoopOf(info.loops[0].vertices[0]);

@@ -135,7 +135,11 @@ double roundness(const std::vector<Complex>& z, const Circle& c) {
 
 CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn,
                                        const CircleDomainOptions& options) {
-  const TopologyInfo info = analyzeTopology(mesh, conn);
+  return computeCircleDomain(mesh, conn, analyzeTopology(mesh, conn), options);
+}
+
+CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
+                                       const CircleDomainOptions& options) {
   const int nLoops = static_cast<int>(info.loops.size());
   if (info.components != 1)
     throw TopologyError("circle domain needs one connected surface; this mesh has " +

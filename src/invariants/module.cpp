@@ -48,6 +48,11 @@ const PlanarMap& ModuleReport::map() const {
 }
 
 ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, const ModuleRequest& request) {
+  return computeModule(input, conn, analyzeTopology(input, conn), request);
+}
+
+ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, const TopologyInfo& topology,
+                           const ModuleRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
   const TriangleMesh mesh = normalizedMesh(input);  // the invariants are scale-free; the arithmetic is not
   if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
@@ -56,7 +61,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
     throw InvalidRequestError("element order " + std::to_string(request.order) + " is not supported (1 or 2)");
   const int order = request.order == 0 ? 2 : request.order;
   ModuleReport report;
-  report.topology = analyzeTopology(mesh, conn);
+  report.topology = topology;  // of the input; normalizing changes only the rounding of the loop lengths
   const TopologyInfo& topo = report.topology;
   if (topo.components != 1)
     throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
@@ -109,7 +114,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       opt.order = order;
-      auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
+      auto q = computeQuadrilateralModule(mesh, conn, topo, corners, opt);
       for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
       setLinearResult(report, q.module, q.bounds, q.refinementLimited, request, static_cast<int>(q.map.V.rows()));
       report.quadrilateral = std::move(q);
@@ -123,7 +128,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.maxVertices = request.maxVertices;
       opt.order = order;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
-      auto a = computeAnnulusModule(mesh, conn, opt);
+      auto a = computeAnnulusModule(mesh, conn, topo, opt);
       setLinearResult(report, a.module, a.bounds, a.refinementLimited, request, static_cast<int>(a.map.V.rows()));
       report.annulus = std::move(a);
       break;
@@ -141,7 +146,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.concentricVertex = internal(request.concentricVertex);
       opt.axisVertex = internal(request.axisVertex);
       opt.errorEstimate = request.errorEstimate;
-      auto c = computeCircleDomain(mesh, conn, opt);
+      auto c = computeCircleDomain(mesh, conn, topo, opt);
       report.warnings.insert(report.warnings.end(), c.warnings.begin(), c.warnings.end());
       report.module = c.module;
       report.hasBounds = false;

@@ -138,7 +138,13 @@ std::array<int, 4> autoCorners(const TriangleMesh& mesh, const SurfaceMesh& conn
 
 QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const SurfaceMesh& conn,
                                                const std::array<int, 4>& corners, const QuadrilateralOptions& options) {
-  requireGenusZeroWithLoops(analyzeTopology(mesh, conn), 1, "the quadrilateral module");
+  return computeQuadrilateralModule(mesh, conn, analyzeTopology(mesh, conn), corners, options);
+}
+
+QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                               const TopologyInfo& topology, const std::array<int, 4>& corners,
+                                               const QuadrilateralOptions& options) {
+  requireGenusZeroWithLoops(topology, 1, "the quadrilateral module");
   QuadrilateralResult r;
   r.corners = corners;
   r.order = options.order;

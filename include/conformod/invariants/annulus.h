@@ -9,6 +9,7 @@
 
 #include "conformod/invariants/planar_map.h"
 #include "conformod/mesh/surface_mesh.h"
+#include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
 
 namespace conformod {
@@ -50,5 +51,9 @@ struct AnnulusResult {
 
 /// \pre mesh is a genus-0 annulus. \throw TopologyError otherwise; NumericalError if a solve fails.
 AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const AnnulusOptions& options = {});
+/// The same with the caller's topology (\pre topology == analyzeTopology(mesh, conn), up to the unit of the loop
+/// lengths), so that one call computes it once.
+AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& topology,
+                                   const AnnulusOptions& options = {});
 
 }  // namespace conformod

@@ -33,6 +33,7 @@
 #include "conformod/invariants/mobius.h"
 #include "conformod/invariants/planar_map.h"
 #include "conformod/mesh/surface_mesh.h"
+#include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
 
 namespace conformod {
@@ -119,6 +120,10 @@ struct CircleDomainResult {
 ///        InvalidRequestError for an option vertex out of range / not on a suitable loop;
 ///        NumericalError if the flow does not converge (CLI exit 5).
 CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                       const CircleDomainOptions& options = {});
+/// The same with the caller's topology (\pre topology == analyzeTopology(mesh, conn), up to the unit of the loop
+/// lengths), so that one call computes it once.
+CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& topology,
                                        const CircleDomainOptions& options = {});
 
 }  // namespace conformod

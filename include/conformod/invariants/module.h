@@ -67,5 +67,9 @@ struct ModuleReport {
 /// other unsupported topologies;
 /// InvalidRequestError for bad corners; NumericalError if a solve fails.
 ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request = {});
+/// The same with the caller's topology of `mesh` (\pre topology == analyzeTopology(mesh, conn)): the topology is
+/// computed once per call and passed to the invariant (the CLI has it from loading the file).
+ModuleReport computeModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& topology,
+                           const ModuleRequest& request = {});
 
 }  // namespace conformod

@@ -9,6 +9,7 @@
 
 #include "conformod/invariants/planar_map.h"
 #include "conformod/mesh/surface_mesh.h"
+#include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
 
 namespace conformod {
@@ -57,6 +58,10 @@ std::array<int, 4> autoCorners(const TriangleMesh& mesh, const SurfaceMesh& conn
 /// \throw TopologyError if the mesh is not a disk; NumericalError if a solve fails.
 QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const SurfaceMesh& conn,
                                                const std::array<int, 4>& corners,
+                                               const QuadrilateralOptions& options = {});
+/// The same with the caller's topology (\pre topology == analyzeTopology(mesh, conn)), computed once per call.
+QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                               const TopologyInfo& topology, const std::array<int, 4>& corners,
                                                const QuadrilateralOptions& options = {});
 
 }  // namespace conformod
