@@ -9,6 +9,7 @@
 #include <string>
 
 #include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/solve/sparse_cholesky.h"
 
 namespace conformod {
@@ -180,11 +181,8 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   // Scale-free start: small hyperbolic triangles have l̃ ≈ 2ℓe^u, so a constant u0 with 4 e^{2u0} · Euclidean area =
   // 2π(n − 2) (Gauss–Bonnet) starts near the right size; rescaling the input only shifts u0.
   double euclideanArea = 0;
-  for (int f = 0; f < mesh.nFaces(); ++f) {
-    const double a = lengths[mesh.edge(3 * f)], b = lengths[mesh.edge(3 * f + 1)], c = lengths[mesh.edge(3 * f + 2)];
-    const double p = (a + b + c) * (-a + b + c) * (a - b + c) * (a + b - c);
-    euclideanArea += p > 0 ? 0.25 * std::sqrt(p) : 0.0;
-  }
+  for (int f = 0; f < mesh.nFaces(); ++f)
+    euclideanArea += triangleArea(lengths[mesh.edge(3 * f)], lengths[mesh.edge(3 * f + 1)], lengths[mesh.edge(3 * f + 2)]);
   Eigen::VectorXd u = Eigen::VectorXd::Constant(
       mesh.nVertices(), 0.5 * std::log(2 * kPi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
 

@@ -17,15 +17,6 @@ Eigen::VectorXd edgeLengths(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V) 
   return l;
 }
 
-double triangleArea(double a, double b, double c) {
-  // Kahan: sort a >= b >= c, then A = 1/4 sqrt((a+(b+c))(c-(a-b))(c+(a-b))(a+(b-c))).
-  if (a < b) std::swap(a, b);
-  if (a < c) std::swap(a, c);
-  if (b < c) std::swap(b, c);
-  const double p = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
-  return p > 0 ? 0.25 * std::sqrt(p) : 0.0;
-}
-
 Eigen::VectorXd faceAreas(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
   Eigen::VectorXd A(mesh.nFaces());
   for (int f = 0; f < mesh.nFaces(); ++f)
@@ -36,9 +27,7 @@ Eigen::VectorXd faceAreas(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
 Eigen::VectorXd cornerAnglesOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
   Eigen::VectorXd angle(mesh.nInteriorHalfedges());
   for (int h = 0; h < mesh.nInteriorHalfedges(); ++h) {
-    const double a = l[mesh.edge(h)], b = l[mesh.edge(mesh.next(h))], c = l[mesh.edge(mesh.prev(h))];
-    const double cosA = std::clamp((b * b + c * c - a * a) / (2 * b * c), -1.0, 1.0);
-    angle[h] = std::acos(cosA);
+    angle[h] = cornerAngle(l[mesh.edge(mesh.next(h))], l[mesh.edge(mesh.prev(h))], l[mesh.edge(h)]);
   }
   return angle;
 }
@@ -49,8 +38,7 @@ Eigen::VectorXd cotanOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& l)
     const double area = triangleArea(l[mesh.edge(3 * f)], l[mesh.edge(3 * f + 1)], l[mesh.edge(3 * f + 2)]);
     if (area <= 0) continue;
     for (int h = 3 * f; h < 3 * f + 3; ++h) {
-      const double a = l[mesh.edge(h)], b = l[mesh.edge(mesh.next(h))], c = l[mesh.edge(mesh.prev(h))];
-      cot[h] = (b * b + c * c - a * a) / (4 * area);
+      cot[h] = cornerCotan(l[mesh.edge(mesh.next(h))], l[mesh.edge(mesh.prev(h))], l[mesh.edge(h)], area);
     }
   }
   return cot;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
 
 namespace conformod {
 
@@ -57,13 +58,10 @@ bool IntrinsicTriangulation::flipImpl(int e, bool euclidean) {
       (lambda_[ca.edge] * lambda_[db.edge] + lambda_[bc.edge] * lambda_[ad.edge]) / lambda_[e];
   if (euclidean) {
     // Lay the two triangles out on either side of a→b and measure c–d: the metric is unchanged.
-    const double lab = lambda_[e], lbc = lambda_[bc.edge], lca = lambda_[ca.edge], lad = lambda_[ad.edge],
-                 ldb = lambda_[db.edge];
-    const double xc = (lca * lca - lbc * lbc + lab * lab) / (2 * lab);
-    const double yc = std::sqrt(std::max(0.0, lca * lca - xc * xc));
-    const double xd = (lad * lad - ldb * ldb + lab * lab) / (2 * lab);
-    const double yd = -std::sqrt(std::max(0.0, lad * lad - xd * xd));
-    lambdaNew = std::hypot(xc - xd, yc - yd);
+    // d is laid out on the other side of a→b: reflect its (left-hand) position.
+    const Eigen::Vector2d pc = layoutThirdCorner(lambda_[e], lambda_[bc.edge], lambda_[ca.edge]);
+    const Eigen::Vector2d pd = layoutThirdCorner(lambda_[e], lambda_[db.edge], lambda_[ad.edge]);
+    lambdaNew = std::hypot(pc.x() - pd.x(), pc.y() + pd.y());
   }
 
   auto set = [&](int slot, int tail, const Side& s) {
@@ -113,9 +111,7 @@ int IntrinsicTriangulation::makeDelaunayImpl(const Eigen::VectorXd& u, long long
     if (t < 0) continue;
     const double le = len(h);
     const double a = len(next(h)), b = len(prev(h)), c = len(next(t)), d = len(prev(t));
-    // cos α + cos β, up to the factor 2 (GSC 2021 Delaunay criterion, valid for any positive lengths).
-    const double s = (a * a + b * b - le * le) / (a * b) + (c * c + d * d - le * le) / (c * d);
-    if (s >= -1e-12) continue;
+    if (delaunayCosineSum(le, a, b, c, d) >= -1e-12) continue;
     const int quad[4] = {edge_[next(h)], edge_[prev(h)], edge_[next(t)], edge_[prev(t)]};
     flipImpl(e, euclidean);
     if (++flips > maxFlips)

@@ -43,13 +43,7 @@ Eigen::VectorXd jumpForm(const SurfaceMesh& conn, const std::vector<char>& shift
 }
 
 Eigen::VectorXd halfedgeCotanWeights(const SurfaceMesh& conn, const Eigen::VectorXd& l) {
-  Eigen::VectorXd halfW(conn.nInteriorHalfedges());
-  const Eigen::VectorXd area = faceAreas(conn, l);
-  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
-    const double x = l[conn.edge(h)], y = l[conn.edge(conn.next(h))], z = l[conn.edge(conn.prev(h))];
-    halfW[h] = area[h / 3] > 0 ? (y * y + z * z - x * x) / (8 * area[h / 3]) : 0.0;
-  }
-  return halfW;
+  return 0.5 * cotanOpposite(conn, l);
 }
 
 Eigen::VectorXd closedFormRhs(const SurfaceMesh& conn, const Eigen::VectorXd& halfW, const Eigen::VectorXd& omega) {

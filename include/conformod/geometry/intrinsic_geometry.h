@@ -1,10 +1,15 @@
 #pragma once
 /// \file intrinsic_geometry.h
 /// Intrinsic quantities of a triangle mesh computed from edge lengths only (geometry-central style), so the
-/// same code serves embedded meshes and the metrics visited by a curvature flow.
+/// same code serves embedded meshes and the metrics visited by a curvature flow. The per-triangle formulas
+/// (area, corner angle, cotangent, layout, Delaunay test) are written here once, inline because the flows call them
+/// in their innermost loops; the per-mesh functions below and every flow use them.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <utility>
 
 #include "conformod/mesh/surface_mesh.h"
 
@@ -14,8 +19,41 @@ namespace conformod {
 Eigen::VectorXd edgeLengths(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V);
 
 /// Area of a triangle with side lengths a, b, c (Kahan's stable Heron formula; 0 if the lengths
-/// violate the triangle inequality).
-double triangleArea(double a, double b, double c);
+/// violate the triangle inequality: the convex extension of Bobenko, Pinkall, Springborn 2015).
+inline double triangleArea(double a, double b, double c) {
+  // Kahan: sort a >= b >= c, then A = 1/4 sqrt((a+(b+c))(c-(a-b))(c+(a-b))(a+(b-c))).
+  if (a < b) std::swap(a, b);
+  if (a < c) std::swap(a, c);
+  if (b < c) std::swap(b, c);
+  const double p = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
+  return p > 0 ? 0.25 * std::sqrt(p) : 0.0;
+}
+
+/// Interior angle between the sides a and b of a triangle whose third side is `opposite` (law of cosines, clamped:
+/// 0 or π when the triangle inequality fails, the convex extension).
+inline double cornerAngle(double a, double b, double opposite) {
+  return std::acos(std::clamp((a * a + b * b - opposite * opposite) / (2 * a * b), -1.0, 1.0));
+}
+
+/// Cotangent of the angle between sides a and b (third side `opposite`) of a triangle of the given area > 0:
+/// (a² + b² − opposite²) / (4 area).
+inline double cornerCotan(double a, double b, double opposite, double area) {
+  return (a * a + b * b - opposite * opposite) / (4 * area);
+}
+
+/// Planar position of corner c of the triangle (a, b, c) laid out with a at the origin and b at (|ab|, 0), c on the
+/// left (y >= 0; clamped to the line when the triangle inequality fails).
+inline Eigen::Vector2d layoutThirdCorner(double lab, double lbc, double lca) {
+  const double x = (lca * lca - lbc * lbc + lab * lab) / (2 * lab);
+  return {x, std::sqrt(std::max(0.0, lca * lca - x * x))};
+}
+
+/// Intrinsic Delaunay test of an interior edge of length e whose two triangles have the other sides (a, b) and
+/// (c, d): cos α + cos β (times 2), (a²+b²−e²)/(ab) + (c²+d²−e²)/(cd), >= 0 iff the edge is Delaunay. Defined for any
+/// positive lengths, even when a triangle violates the triangle inequality (Gillespie, Springborn, Crane 2021).
+inline double delaunayCosineSum(double e, double a, double b, double c, double d) {
+  return (a * a + b * b - e * e) / (a * b) + (c * c + d * d - e * e) / (c * d);
+}
 
 /// #F face areas from edge lengths.
 Eigen::VectorXd faceAreas(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths);

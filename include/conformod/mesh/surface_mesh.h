@@ -1,7 +1,7 @@
 #pragma once
 /// \file surface_mesh.h
 /// Compact array-based halfedge connectivity of a manifold, consistently oriented triangle mesh
-/// with boundary. Geometry lives elsewhere (geometry/edge_lengths.h): this is connectivity only.
+/// with boundary. Geometry lives elsewhere (geometry/intrinsic_geometry.h): this is connectivity only.
 ///
 /// Halfedges 3f, 3f+1, 3f+2 belong to face f, and halfedge 3f+k runs from F(f,k) to F(f,(k+1)%3).
 /// Boundary halfedges (face -1) are numbered from 3·#F on; each one is the twin of an interior halfedge
