@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -89,6 +90,7 @@ struct ProcessResult {
   int status = -1;
   std::string out;
   double wallSeconds = 0;
+  double cpuSeconds = 0;  ///< the child's user + system time (wait4): the better guide on a loaded machine
 };
 
 /// This process's environment; with `smallPages`, CONFORMOD_HUGE_PAGES=0 (the CLI then keeps glibc's defaults).
@@ -133,7 +135,10 @@ ProcessResult runProcess(const std::vector<std::string>& args, const std::vector
   for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) r.out.append(buf, std::size_t(n));
   close(fds[0]);
   int status = 0;
-  waitpid(pid, &status, 0);
+  struct rusage usage {};
+  wait4(pid, &status, 0, &usage);
+  r.cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                 1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   r.wallSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return r;
@@ -160,6 +165,7 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool s
   const std::vector<std::string> env = childEnvironment(smallPages);
   nlohmann::json last;
   double sums[7] = {};
+  double cpu = 0;
   for (auto _ : state) {
     const ProcessResult r = runProcess(args, env, errPath);
     if (r.status != 0) {
@@ -170,6 +176,7 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool s
       return;
     }
     state.SetIterationTime(r.wallSeconds);
+    cpu += r.cpuSeconds;
     try {
       last = nlohmann::json::parse(r.out);
     } catch (const std::exception& e) {
@@ -185,6 +192,7 @@ void moduleProcess(benchmark::State& state, const Scan& scan, int levels, bool s
   const double n = double(state.iterations());
   const char* names[7] = {"read_s", "clean_s", "solve_s", "cli_total_s", "analyze_s", "factor_s", "backsolve_s"};
   for (int k = 0; k < 7; ++k) state.counters[names[k]] = sums[k] / n;
+  state.counters["cpu_s"] = cpu / n;
   state.counters["vertices"] = last["input"].value("mesh_vertices", 0.0);
   state.counters["factorizations"] = last.contains("solver") ? last["solver"].value("factorizations", 0.0) : 0.0;
   state.counters["module"] = last.value("module", 0.0);
@@ -232,20 +240,26 @@ int main(int argc, char** argv) {
           ->ComputeStatistics("min", minimum)
           ->ReportAggregatesOnly(true);
     }
-  // Circle domains (issue #9): the 14K-vertex 4-loop face with and without the error estimate's second flow.
-  static const Scan kFace{"face_alex_4loops", "multi4_face_alex_eyes_mouth_choi.obj"};
-  for (bool estimate : {true, false}) {
-    const std::string name = std::string("circle_domain_process/face_alex_4loops/") + (estimate ? "estimate" : "no_estimate");
-    benchmark::RegisterBenchmark(name.c_str(), [estimate](benchmark::State& s) {
-      moduleProcess(s, kFace, 0, false, estimate ? std::vector<std::string>{} : std::vector<std::string>{"--no-error-estimate"});
-    })
-        ->UseManualTime()
-        ->Unit(benchmark::kMillisecond)
-        ->Iterations(1)
-        ->Repetitions(5)
-        ->ComputeStatistics("min", minimum)
-        ->ReportAggregatesOnly(true);
-  }
+  // Circle domains (issues #9, #13): every real scan with n >= 3 loops, with and without the error estimate's
+  // second flow (the Euclidean flow dominates both; `cpu_s` is the child's CPU time).
+  static const Scan kCircleDomains[] = {{"face_alex_4loops", "multi4_face_alex_eyes_mouth_choi.obj"},
+                                        {"face_mask_4loops", "multi4_face_mask_eyes_mouth_choi.obj"},
+                                        {"bunny_5loops", "multi5_stanford_bunny_scan_gpp.off"},
+                                        {"lion_6loops", "multi6_chinese_lion_choi.obj"},
+                                        {"beetle_11loops", "multi11_beetle_bff.obj"}};
+  for (const Scan& scan : kCircleDomains)
+    for (bool estimate : {true, false}) {
+      const std::string name = std::string("circle_domain_process/") + scan.name + (estimate ? "/estimate" : "/no_estimate");
+      benchmark::RegisterBenchmark(name.c_str(), [estimate, &scan](benchmark::State& s) {
+        moduleProcess(s, scan, 0, false, estimate ? std::vector<std::string>{} : std::vector<std::string>{"--no-error-estimate"});
+      })
+          ->UseManualTime()
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1)
+          ->Repetitions(3)
+          ->ComputeStatistics("min", minimum)
+          ->ReportAggregatesOnly(true);
+    }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

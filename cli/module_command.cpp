@@ -282,7 +282,8 @@ void run(const ModuleArgs& args) {
                  {"final_curvature_error", c.flow.finalCurvatureError},
                  {"max_gauss_bonnet_error", c.flow.maxGaussBonnetError},
                  {"seconds", c.flow.seconds},
-                 {"step_seconds", c.flow.stepSeconds}};
+                 {"step_seconds", c.flow.stepSeconds},
+                 {"pivoting_fallbacks", c.flow.pivotingFallbacks}};
     solver = {{"symbolic_analyses", c.flow.symbolicAnalyses}};
   } else if (report.torus) {
     const auto& t = *report.torus;

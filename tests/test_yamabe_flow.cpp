@@ -180,6 +180,10 @@ TEST(YamabeFlow, GaussBonnetQuadraticConvergenceAndConcyclicLoops) {
   EXPECT_LT(s.maxGaussBonnetError, 1e-9);
   ASSERT_GE(s.curvatureErrors.size(), 3u);
   EXPECT_EQ(s.curvatureErrors.size(), static_cast<std::size_t>(s.newtonSteps) + 1);
+  // Stage A's steps are damped on its convex energy (a wrong energy or gradient would make that test fail and the
+  // flow stall); no L D Lᵀ solve of stage B needed the pivoting fallback on this mesh.
+  EXPECT_GT(s.energyArmijoSteps, 0);
+  EXPECT_EQ(s.pivotingFallbacks, 0);
   // Newton's quadratic convergence at the end: the last step squares the error (up to a constant).
   const double last = s.curvatureErrors.back(), before = s.curvatureErrors[s.curvatureErrors.size() - 2];
   EXPECT_LT(last, std::max(1e-13, 100 * before * before));

@@ -2,7 +2,6 @@
 
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
-#include <Eigen/CholmodSupport>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,20 +12,27 @@
 #include <string>
 
 #include "conformod/errors.h"
+#include "conformod/geometry/hyperbolic_flow.h"
+#include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/solve/sparse_cholesky.h"
+#include "conformod/solve/symmetric_indefinite.h"
 
 namespace conformod {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-/// Newton steps are scaled so that no u_i moves by more than this (metrics change by at most e^1 per step).
-constexpr double kMaxStep = 1.0;
-/// Stage A (convex, fixed outer targets) hands over to exact Newton below this exact curvature error.
-constexpr double kSwitchTolerance = 1e-2;
-constexpr int kMaxFixedPointRounds = 60;
+/// The Armijo test on Φ_A is meaningful only while the predicted decrease exceeds the rounding error of the energy
+/// sum, taken as this many units of roundoff of Σ |terms| (a sum of ~10⁵ terms loses up to ~√10⁵ ulps).
+constexpr double kEnergyRoundingUlps = 1e4;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
 }
 
 /// One boundary loop: vertices in order (surface on the left) and edge e_k from v_k to v_{k+1}.
@@ -36,23 +42,45 @@ struct LoopData {
   double sign = -1;  ///< +1 outer (turning +2π), −1 inner (−2π)
 };
 
-struct LoopState {
-  double R = 0;
-  std::vector<double> phi2;  ///< per loop edge: φ''(y_e) = 2x/√(1−x²), x = l_e / 2R
-};
+/// The boundary loops of `mesh` with their edges; loop `outerLoop` is the outer one.
+std::vector<LoopData> circleLoops(const SurfaceMesh& mesh, int outerLoop) {
+  // Boundary edge of each boundary vertex in loop direction: interior halfedge twin of a boundary halfedge.
+  std::vector<int> outEdge(mesh.nVertices(), -1), outTip(mesh.nVertices(), -1);
+  for (int bh = mesh.nInteriorHalfedges(); bh < mesh.nHalfedges(); ++bh) {
+    const int ih = mesh.twin(bh);
+    outEdge[mesh.tailVertex(ih)] = mesh.edge(ih);
+    outTip[mesh.tailVertex(ih)] = mesh.tipVertex(ih);
+  }
+  std::vector<LoopData> loops;
+  const auto& boundary = mesh.boundaryLoops();
+  for (int li = 0; li < static_cast<int>(boundary.size()); ++li) {
+    LoopData d;
+    d.vertices = boundary[li];
+    d.sign = li == outerLoop ? 1.0 : -1.0;
+    const int m = static_cast<int>(d.vertices.size());
+    for (int k = 0; k < m; ++k) {
+      const int v = d.vertices[k];
+      if (outTip[v] != d.vertices[(k + 1) % m])
+        throw NumericalError("circle-domain flow: boundary loop " + std::to_string(li) + " is not a simple cycle");
+      d.edges.push_back(outEdge[v]);
+    }
+    loops.push_back(std::move(d));
+  }
+  return loops;
+}
 
-/// Everything the Newton step needs at one u (on the Delaunay triangulation for that u).
-struct Evaluation {
-  bool feasible = false;
-  Eigen::VectorXd lengths;   ///< #E
-  Eigen::VectorXd weights;   ///< #E cotan weights (cot α + cot β)/2, 0 for degenerate triangles
-  Eigen::VectorXd residual;  ///< #V K − K*
-  std::vector<LoopState> loops;
-  double maxError = 0;       ///< max |residual| over all vertices (of the current stage's problem)
-  double exactError = 0;     ///< the same for the exact circle-domain problem
-  double freeNorm2 = 0;      ///< |residual|² over free vertices
-  double gaussBonnetError = 0;
-};
+/// Three vertices of the outer loop at (nearly) equal arc length: the gauge (stage A pins the first only).
+std::vector<int> gaugeVertices(const LoopData& outer, const Eigen::VectorXd& lengths) {
+  double total = 0;
+  for (int e : outer.edges) total += lengths[e];
+  std::vector<int> pins;
+  double acc = 0;
+  for (int k = 0; k < static_cast<int>(outer.vertices.size()) && pins.size() < 3; ++k) {
+    if (acc >= static_cast<double>(pins.size()) * total / 3) pins.push_back(outer.vertices[k]);
+    acc += lengths[outer.edges[k]];
+  }
+  return pins;
+}
 
 /// Solves Σ_e 2 asin(l_e / 2R) = 2π for R (the polygon with these sides inscribed in a circle around its
 /// centre). Returns false when no such R exists (an edge longer than the rest can close around a centre).
@@ -71,7 +99,7 @@ bool inscribedRadius(const std::vector<double>& l, double& R) {
   double lo = std::max(0.5 * lmax, sum / (2 * kPi)), hi = std::max(lo, sum / 4);
   if (g(lo) < 0) return false;
   double r = 0.5 * (lo + hi);
-  for (int it = 0; it < 200; ++it) {
+  for (int it = 0; it < 200; ++it) {  // safeguarded Newton: converges in a few steps, the bound is never reached
     const double gr = g(r);
     if (gr > 0) lo = r; else hi = r;
     double dg = 0;
@@ -91,259 +119,159 @@ bool inscribedRadius(const std::vector<double>& l, double& R) {
   return true;
 }
 
-using LdltSolver = Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+/// The problem one stage solves: stage A (convex) with fixed outer targets and one pinned vertex, or stage B
+/// (exact) with the outer circle term and three pinned vertices.
+struct Stage {
+  bool convex = false;
+  Eigen::VectorXd outerTarget;  ///< #V fixed turning targets k*_i on the outer loop (stage A), 0 elsewhere
+  std::vector<int> freeIndex;   ///< #V: index among the free unknowns, −1 for a pinned vertex
+  int nFree = 0;
+};
 
-class CircleFlowSolver {
+struct LoopState {
+  double R = 0;
+  std::vector<double> phi2;  ///< per loop edge: φ''(y_e) = 2x/√(1−x²), x = l_e / 2R
+};
+
+/// Everything the Newton step needs at one u (on the Delaunay triangulation for that u).
+struct Evaluation {
+  bool feasible = false;
+  Eigen::VectorXd lengths;   ///< #E
+  Eigen::VectorXd weights;   ///< #E cotan weights (cot α + cot β)/2, 0 for degenerate triangles
+  Eigen::VectorXd residual;  ///< #V K − K* = ∇Φ of the stage's problem
+  std::vector<LoopState> loops;
+  double maxError = 0;       ///< max |residual| over all vertices (of the current stage's problem)
+  double exactError = 0;     ///< the same for the exact circle-domain problem
+  double freeNorm2 = 0;      ///< |residual|² over free vertices
+  double gaussBonnetError = 0;
+  double energy = std::numeric_limits<double>::quiet_NaN();  ///< Φ_A (stage A only)
+  double energyScale = 0;    ///< Σ |terms| of `energy`: its rounding error is a few ulps of this
+};
+
+/// The stage A energy Φ_A = E − Σ k*_i u_i + Σ_inner F_ℓ (see yamabe_flow.h) is accumulated term by term.
+struct EnergySum {
+  double value = 0, scale = 0;
+  void add(double term) {
+    value += term;
+    scale += std::abs(term);
+  }
+};
+
+/// Evaluates curvature residuals, cotan weights, loop circle terms and (stage A) the energy at a metric u, after
+/// the Ptolemy flips that make the triangulation Delaunay for u.
+class FlowEvaluator {
  public:
-  CircleFlowSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int outerLoop, const FlowOptions& options)
-      : mesh_(mesh), tri_(mesh, lengths), options_(options) {
-    // Start from the intrinsic Delaunay triangulation of the input surface itself (isometric flips): the
-    // discrete conformal class of a Delaunay triangulation is the one that approximates the smooth surface.
-    if (options.keepDelaunay) initialFlips_ = tri_.makeDelaunayIsometric();
-    solver_.cholmod().print = 0;  // library code stays silent; failures surface as exceptions
-    const int nV = mesh.nVertices();
-    // Boundary edge of each boundary vertex in loop direction: interior halfedge twin of a boundary halfedge.
-    std::vector<int> outEdge(nV, -1), outTip(nV, -1);
-    for (int bh = mesh.nInteriorHalfedges(); bh < mesh.nHalfedges(); ++bh) {
-      const int ih = mesh.twin(bh);
-      outEdge[mesh.tailVertex(ih)] = mesh.edge(ih);
-      outTip[mesh.tailVertex(ih)] = mesh.tipVertex(ih);
-    }
-    const auto& loops = mesh.boundaryLoops();
-    for (int li = 0; li < static_cast<int>(loops.size()); ++li) {
-      LoopData d;
-      d.vertices = loops[li];
-      d.sign = li == outerLoop ? 1.0 : -1.0;
-      const int m = static_cast<int>(d.vertices.size());
-      for (int k = 0; k < m; ++k) {
-        const int v = d.vertices[k];
-        if (outTip[v] != d.vertices[(k + 1) % m])
-          throw NumericalError("circle-domain flow: boundary loop " + std::to_string(li) + " is not a simple cycle");
-        d.edges.push_back(outEdge[v]);
-      }
-      loops_.push_back(std::move(d));
-    }
-    chi_ = mesh.nVertices() - mesh.nEdges() + mesh.nFaces();
-    isBoundary_.assign(nV, 0);
+  FlowEvaluator(IntrinsicTriangulation& tri, const std::vector<LoopData>& loops, int outerLoop, bool keepDelaunay)
+      : tri_(tri), loops_(loops), outerLoop_(outerLoop), keepDelaunay_(keepDelaunay) {
+    isBoundary_.assign(tri.nVertices(), 0);
     for (const auto& lp : loops_)
       for (int v : lp.vertices) isBoundary_[v] = 1;
-
-    // Gauge candidates: three outer-loop vertices at (nearly) equal arc length.
-    outerLoop_ = outerLoop;
-    const LoopData& outer = loops_[outerLoop];
-    double total = 0;
-    for (int e : outer.edges) total += lengths[e];
-    double acc = 0;
-    int next = 0;
-    for (int k = 0; k < static_cast<int>(outer.vertices.size()) && next < 3; ++k) {
-      if (acc >= next * total / 3) {
-        pinCandidates_.push_back(outer.vertices[k]);
-        ++next;
-      }
-      acc += lengths[outer.edges[k]];
-    }
-    outerTarget_ = Eigen::VectorXd::Zero(nV);
-    setStage(false, Evaluation{});
+    chi_ = tri.nVertices() - tri.nEdges() + tri.nFaces();
   }
 
-  CircleFlowResult run() {
-    const auto t0 = std::chrono::steady_clock::now();
-    FlowStats stats;
-    stats.flips = initialFlips_;
-    stats.initialFlips = initialFlips_;
-    configureSolverThreads();
-    Eigen::VectorXd u = options_.initialU.size() == mesh_.nVertices() ? options_.initialU
-                                                                      : Eigen::VectorXd::Zero(mesh_.nVertices());
-    // Stage A (convex): the outer loop gets *fixed* turning targets, those of the inscribed polygon with the
-    // current edge lengths; inner loops keep their exact circle terms. Φ_A = E − Σ k*_i u_i + Σ_inner F_ℓ is
-    // convex (one pinned vertex removes the scale), so Newton with a line search is globally convergent.
-    // The targets are refreshed from the new lengths (a fixed-point iteration on the outer loop) until the
-    // exact problem's error is small enough for stage B.
-    Evaluation ev = evaluate(u, stats);
-    if (!ev.feasible)
-      throw NumericalError("circle-domain flow: a boundary loop cannot be inscribed in a circle at the start");
-    stats.curvatureErrors.push_back(ev.exactError);
-    stats.maxGaussBonnetError = ev.gaussBonnetError;
-    int rounds = 0;
-    for (int attempt = 0; attempt < 4; ++attempt) {
-      const double switchTol = attempt == 0 ? kSwitchTolerance : kSwitchTolerance * std::pow(0.1, attempt);
-      while (ev.exactError > std::max(switchTol, options_.curvatureTolerance) && rounds < kMaxFixedPointRounds) {
-        ++rounds;
-        setStage(true, ev);
-        ev = evaluate(u, stats);
-        const double target = std::max(options_.curvatureTolerance, 0.05 * ev.exactError);
-        newton(u, ev, target, stats);
-        if (options_.log)
-          options_.log("fixed-point round " + std::to_string(rounds) + ": exact curvature error " + fmt(ev.exactError));
-      }
-      // Stage B: exact Newton on ∇Φ = 0 (three pinned outer vertices remove scale and disk automorphisms).
-      setStage(false, ev);
-      ev = evaluate(u, stats);
-      if (newton(u, ev, options_.curvatureTolerance, stats)) break;
-      if (rounds >= kMaxFixedPointRounds || stats.newtonSteps >= options_.maxNewtonSteps) break;
-    }
-    if (ev.exactError > options_.curvatureTolerance) {
-      if (stats.newtonSteps >= options_.maxNewtonSteps)
-        throw NumericalError("circle-domain flow did not converge in " + std::to_string(options_.maxNewtonSteps) +
-                             " Newton steps (curvature error " + fmt(ev.exactError) + ")");
-      throw NumericalError("circle-domain flow stalled after " + std::to_string(stats.newtonSteps) +
-                           " Newton steps (curvature error " + fmt(ev.exactError) + ")");
-    }
-    stats.finalCurvatureError = ev.exactError;
-    stats.symbolicAnalyses = analyses_;
-    stats.seconds = secondsSince(t0);
-    CircleFlowResult result{u, tri_, ev.lengths, stats};
-    return result;
-  }
-
- private:
-  /// Newton iterations on the current stage until ev.maxError <= tol. Returns false if the line search stalls
-  /// or the step budget runs out (ev, u keep the last accepted state).
-  bool newton(Eigen::VectorXd& u, Evaluation& ev, double tol, FlowStats& stats) {
-    while (ev.maxError > tol) {
-      if (stats.newtonSteps >= options_.maxNewtonSteps) return false;
-      const auto ts = std::chrono::steady_clock::now();
-      const Eigen::VectorXd d = newtonDirection(ev);
-      // Backtracking on |∇Φ|² over the free vertices (the Newton direction is a descent direction for it).
-      double alpha = 1;
-      const double dmax = d.cwiseAbs().maxCoeff();
-      if (dmax * alpha > kMaxStep) alpha = kMaxStep / dmax;  // trial metrics within e^kMaxStep of the current one
-      Evaluation trial;
-      bool accepted = false;
-      Eigen::VectorXd uTrial;
-      for (int ls = 0; ls < 40; ++ls) {
-        uTrial = u + alpha * d;
-        trial = evaluate(uTrial, stats);
-        if (trial.feasible && trial.freeNorm2 <= (1 - 1e-4 * alpha) * ev.freeNorm2) {
-          accepted = true;
-          break;
-        }
-        alpha *= 0.5;
-        ++stats.lineSearchHalvings;
-      }
-      if (!accepted) {
-        // At the rounding floor just above a tight tolerance the line search cannot improve: accept it.
-        return ev.maxError <= 1e3 * tol && tol <= 1e-9;
-      }
-      u = uTrial;
-      ev = std::move(trial);
-      ++stats.newtonSteps;
-      stats.curvatureErrors.push_back(ev.exactError);
-      stats.maxGaussBonnetError = std::max(stats.maxGaussBonnetError, ev.gaussBonnetError);
-      stats.stepSeconds.push_back(secondsSince(ts));
-      if (options_.log)
-        options_.log(std::string(fixedOuter_ ? "  convex" : "  exact") + " newton step " +
-                     std::to_string(stats.newtonSteps) + ": error " + fmt(ev.maxError) + " (exact " +
-                     fmt(ev.exactError) + "), step " + fmt(alpha) + ", flips " + std::to_string(stats.flips));
-      if (!fixedOuter_ && alpha < 1e-3 && stats.newtonSteps > 0) {
-        // Exact Newton crawling: the start is outside its basin; let the caller return to stage A.
-        if (++slowSteps_ >= 3) {
-          slowSteps_ = 0;
-          return ev.maxError <= tol;
-        }
-      } else {
-        slowSteps_ = 0;
-      }
-    }
-    return true;
-  }
-
-  /// Switches between stage A (fixed outer targets from the current lengths, one pinned vertex) and stage B
-  /// (exact outer circle terms, three pinned outer vertices).
-  void setStage(bool fixedOuter, const Evaluation& ev) {
-    fixedOuter_ = fixedOuter;
-    if (fixedOuter) {
-      const LoopData& lp = loops_[outerLoop_];
-      const int m = static_cast<int>(lp.edges.size());
-      outerTarget_.setZero();
-      const LoopState& st = ev.loops[outerLoop_];
-      double total = 0;
-      for (int e : lp.edges) total += ev.lengths[e];
-      for (int k = 0; k < m; ++k) {
-        // Half central angle of edge k (or, if the outer polygon cannot be inscribed, its share of 2π).
-        const double half = st.R > 0 ? std::asin(std::min(1.0, ev.lengths[lp.edges[k]] / (2 * st.R)))
-                                     : kPi * ev.lengths[lp.edges[k]] / total;
-        outerTarget_[lp.vertices[k]] += half;
-        outerTarget_[lp.vertices[(k + 1) % m]] += half;
-      }
-    }
-    const int nV = mesh_.nVertices();
-    freeIndex_.assign(nV, 0);
-    const int nPins = fixedOuter ? 1 : 3;
-    for (int k = 0; k < nPins; ++k) freeIndex_[pinCandidates_[k]] = -1;
-    nFree_ = 0;
-    for (int v = 0; v < nV; ++v) freeIndex_[v] = freeIndex_[v] == 0 ? nFree_++ : -1;
-    analyzedVersion_ = -1;  // new pattern
-    ldltAnalyzed_ = -2;
-    cholesky_ = SparseCholesky();
-  }
-
- private:
-  static std::string fmt(double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", x);
-    return buf;
-  }
-
-  Evaluation evaluate(const Eigen::VectorXd& u, FlowStats& stats) {
+  /// `flips` is incremented by the Ptolemy flips done.
+  Evaluation evaluate(const Eigen::VectorXd& u, const Stage& stage, int& flips) {
     Evaluation ev;
-    if (options_.keepDelaunay) stats.flips += tri_.makeDelaunay(u);
-    const int nE = tri_.nEdges(), nV = tri_.nVertices();
+    if (keepDelaunay_) flips += tri_.makeDelaunay(u);
     ev.lengths = tri_.lengths(u);
     if (!ev.lengths.allFinite()) return ev;
-    ev.weights = Eigen::VectorXd::Zero(nE);
+    EnergySum energy;
+    const Eigen::VectorXd theta = anglesAndWeights(ev, stage.convex ? &energy : nullptr);
+    curvatureResidual(ev, theta, u, stage, energy);
+    if (!loopTerms(ev, stage, energy)) return ev;
+    if (!ev.residual.allFinite()) return ev;
+    ev.maxError = ev.residual.cwiseAbs().maxCoeff();
+    ev.exactError = std::max(ev.exactError, ev.maxError);  // loopTerms measured the outer loop's exact error
+    ev.freeNorm2 = 0;
+    for (int v = 0; v < tri_.nVertices(); ++v)
+      if (stage.freeIndex[v] >= 0) ev.freeNorm2 += ev.residual[v] * ev.residual[v];
+    if (stage.convex) {
+      ev.energy = energy.value;
+      ev.energyScale = energy.scale;
+    }
+    ev.feasible = true;
+    return ev;
+  }
+
+ private:
+  /// Angle sums Θ (#V) and the cotan weights; with `energy`, the face terms of E.
+  Eigen::VectorXd anglesAndWeights(Evaluation& ev, EnergySum* energy) const {
+    const int nV = tri_.nVertices();
+    ev.weights = Eigen::VectorXd::Zero(tri_.nEdges());
+    Eigen::VectorXd logLength;
+    if (energy) logLength = ev.lengths.array().log();
     Eigen::VectorXd theta = Eigen::VectorXd::Zero(nV);
     for (int f = 0; f < tri_.nFaces(); ++f) {
       double l[3];
       for (int k = 0; k < 3; ++k) l[k] = ev.lengths[tri_.edge(3 * f + k)];
-      // Kahan-stable area; zero when the triangle inequality fails (convex extension, BPS 2015).
-      double s[3] = {l[0], l[1], l[2]};
-      std::sort(s, s + 3);
-      const double p = (s[2] + (s[1] + s[0])) * (s[0] - (s[2] - s[1])) * (s[0] + (s[2] - s[1])) *
-                       (s[2] + (s[1] - s[0]));
-      const double area = p > 0 ? 0.25 * std::sqrt(p) : 0.0;
+      // Zero area when the triangle inequality fails: angles 0, 0, π and no weights (convex extension, BPS 2015).
+      const double area = triangleArea(l[0], l[1], l[2]);
       for (int k = 0; k < 3; ++k) {
         // Corner at tail(3f+k): adjacent edges 3f+k and prev; opposite edge next.
         const double a = l[k], b = l[(k + 2) % 3], o = l[(k + 1) % 3];
-        const double num = a * a + b * b - o * o;
-        theta[tri_.tailVertex(3 * f + k)] += std::acos(std::clamp(num / (2 * a * b), -1.0, 1.0));
-        if (area > 0) ev.weights[tri_.edge(3 * f + (k + 1) % 3)] += num / (8 * area);
+        const double alpha = cornerAngle(a, b, o);
+        theta[tri_.tailVertex(3 * f + k)] += alpha;
+        if (area > 0) ev.weights[tri_.edge(3 * f + (k + 1) % 3)] += 0.5 * cornerCotan(a, b, o, area);
+        if (energy) {
+          // (2α − π) log l_opposite + 2 Л(α): with λ = 2 log l this is SSP 2008's 2 f_T − (π/2) Σ λ.
+          energy->add((2 * alpha - kPi) * logLength[tri_.edge(3 * f + (k + 1) % 3)]);
+          energy->add(2 * lobachevsky(alpha));
+        }
       }
     }
+    return theta;
+  }
+
+  /// residual = K − (fixed outer target in stage A); Gauss–Bonnet error; the linear terms of Φ_A.
+  void curvatureResidual(Evaluation& ev, const Eigen::VectorXd& theta, const Eigen::VectorXd& u, const Stage& stage,
+                         EnergySum& energy) const {
+    const int nV = tri_.nVertices();
     ev.residual.resize(nV);
     double sumK = 0;
     for (int v = 0; v < nV; ++v) {
-      ev.residual[v] = (isBoundary_[v] ? kPi : 2 * kPi) - theta[v];
+      const double targetAngle = isBoundary_[v] ? kPi : 2 * kPi;
+      ev.residual[v] = targetAngle - theta[v];
       sumK += ev.residual[v];
+      if (stage.convex) energy.add((targetAngle - stage.outerTarget[v]) * u[v]);
     }
     ev.gaussBonnetError = std::abs(sumK - 2 * kPi * chi_);
+  }
+
+  /// Loop circle terms: inner loops (and the outer loop in stage B) subtract the inscribed-polygon turning
+  /// ±(θ_prev + θ_next)/2 and record φ''; in stage A the outer loop subtracts its fixed targets and the exact error
+  /// is measured against the inscribed targets. Returns false if a loop with a circle term cannot be inscribed.
+  bool loopTerms(Evaluation& ev, const Stage& stage, EnergySum& energy) const {
     ev.loops.resize(loops_.size());
-    bool exactInfeasible = false;
-    std::vector<double> exactOuter;
-    if (fixedOuter_) exactOuter.assign(nV, 0.0);
+    ev.exactError = 0;
     for (std::size_t li = 0; li < loops_.size(); ++li) {
       const LoopData& lp = loops_[li];
       const int m = static_cast<int>(lp.edges.size());
       std::vector<double> l(m);
       for (int k = 0; k < m; ++k) l[k] = ev.lengths[lp.edges[k]];
       LoopState& st = ev.loops[li];
-      const bool fixedTargets = fixedOuter_ && static_cast<int>(li) == outerLoop_;
-      if (!inscribedRadius(l, st.R)) {
-        if (!fixedTargets) return ev;
-        st.R = 0;  // the exact error is then unknown: report it as large
-        exactInfeasible = true;
-        for (int v : lp.vertices) ev.residual[v] -= outerTarget_[v];
-        continue;
-      }
+      const bool fixedTargets = stage.convex && static_cast<int>(li) == outerLoop_;
+      const bool inscribed = inscribedRadius(l, st.R);
       if (fixedTargets) {
+        for (int v : lp.vertices) ev.residual[v] -= stage.outerTarget[v];
+        if (!inscribed) {
+          st.R = 0;  // the exact error is then unknown: report it as large
+          ev.exactError = std::numeric_limits<double>::infinity();
+          continue;
+        }
+        // The exact problem differs only on this loop: residual + fixed target − inscribed target.
+        std::vector<double> exactTarget(m, 0.0);
         for (int k = 0; k < m; ++k) {
           const double halfTheta = std::asin(std::min(1.0, l[k] / (2 * st.R)));
-          exactOuter[lp.vertices[k]] += halfTheta;
-          exactOuter[lp.vertices[(k + 1) % m]] += halfTheta;
+          exactTarget[k] += halfTheta;
+          exactTarget[(k + 1) % m] += halfTheta;
         }
-        for (int v : lp.vertices) ev.residual[v] -= outerTarget_[v];
+        for (int k = 0; k < m; ++k) {
+          const int v = lp.vertices[k];
+          ev.exactError = std::max(ev.exactError, std::abs(ev.residual[v] + stage.outerTarget[v] - exactTarget[k]));
+        }
         continue;
       }
+      if (!inscribed) return false;
       st.phi2.resize(m);
       for (int k = 0; k < m; ++k) {
         const double x = std::min(1.0, l[k] / (2 * st.R));
@@ -352,62 +280,102 @@ class CircleFlowSolver {
         // Target turning ±(θ_prev + θ_next)/2 shared by the edge's two end vertices.
         ev.residual[lp.vertices[k]] -= lp.sign * halfTheta;
         ev.residual[lp.vertices[(k + 1) % m]] -= lp.sign * halfTheta;
+        // F_ℓ = Σ_e 2 Ai(x_e) + 2π log R, Ai(x) = θ log(2x) + Л(θ) (stage A has inner loops only here).
+        if (stage.convex) energy.add(2 * (halfTheta * std::log(2 * x) + lobachevsky(halfTheta)));
       }
+      if (stage.convex) energy.add(2 * kPi * std::log(st.R));
     }
-    if (!ev.residual.allFinite()) return ev;
-    ev.maxError = ev.residual.cwiseAbs().maxCoeff();
-    ev.exactError = ev.maxError;
-    if (fixedOuter_) {
-      // The exact problem differs only on the outer loop: residual + fixed target − inscribed target.
-      double outerErr = 0;
-      for (int v : loops_[outerLoop_].vertices)
-        outerErr = std::max(outerErr, std::abs(ev.residual[v] + outerTarget_[v] - exactOuter[v]));
-      ev.exactError = exactInfeasible ? std::numeric_limits<double>::infinity() : std::max(ev.maxError, outerErr);
-    }
-    ev.freeNorm2 = 0;
-    for (int v = 0; v < nV; ++v)
-      if (freeIndex_[v] >= 0) ev.freeNorm2 += ev.residual[v] * ev.residual[v];
-    ev.feasible = true;
-    return ev;
+    return true;
   }
 
-  /// Solves ∇²Φ d = −∇Φ on the free vertices (sparse part by CHOLMOD, rank-one loop terms by Woodbury).
-  Eigen::VectorXd newtonDirection(const Evaluation& ev) {
-    LdltSolver& solver = solver_;
-    long long& analyzedVersion = analyzedVersion_;
+  IntrinsicTriangulation& tri_;
+  const std::vector<LoopData>& loops_;
+  int outerLoop_;
+  bool keepDelaunay_;
+  std::vector<char> isBoundary_;
+  int chi_ = 0;
+};
+
+/// The Newton system ∇²Φ d = −∇Φ on the free vertices: the sparse part (cotan Laplacian + loop terms B) is factored
+/// by solve/ (Cholesky in stage A, the checked L D Lᵀ in stage B), the loops' rank-one terms by Woodbury.
+class NewtonSystem {
+ public:
+  NewtonSystem(const IntrinsicTriangulation& tri, const std::vector<LoopData>& loops, int outerLoop,
+               const FlowOptions& options)
+      : tri_(tri), loops_(loops), outerLoop_(outerLoop), indefiniteOptions_{options.backwardErrorTolerance},
+        indefinite_(indefiniteOptions_) {}
+
+  /// A new stage: new unknowns, hence new patterns.
+  void resetPattern() {
+    analyzedVersion_ = -1;
+    indefiniteVersion_ = -2;
+    cholesky_ = SparseCholesky();
+  }
+
+  Eigen::VectorXd direction(const Evaluation& ev, const Stage& stage) {
     const int nL = static_cast<int>(loops_.size());
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + nFree_);
-    for (int i = 0; i < nFree_; ++i) t.emplace_back(i, i, 0.0);
-    auto add = [&](int vi, int vj, double wij) {
-      // Adds wij (u_i − u_j)² / 2-type Laplacian entries: +w on diagonals, −w off-diagonal.
-      const int i = freeIndex_[vi], j = freeIndex_[vj];
-      if (i >= 0) t.emplace_back(i, i, wij);
-      if (j >= 0) t.emplace_back(j, j, wij);
-      if (i >= 0 && j >= 0) {
-        t.emplace_back(i, j, -wij);
-        t.emplace_back(j, i, -wij);
-      }
-    };
-    for (int e = 0; e < tri_.nEdges(); ++e) {
-      const int h = tri_.edgeHalfedge(e);
-      add(tri_.tailVertex(h), tri_.tipVertex(h), ev.weights[e]);
+    Eigen::MatrixXd U;
+    Eigen::VectorXd capacitanceDiag;  // D^{-1}
+    const Eigen::SparseMatrix<double> S = sparsePart(ev, stage, U, capacitanceDiag);
+    if (analyzedVersion_ != tri_.connectivityVersion()) {
+      analyzedVersion_ = tri_.connectivityVersion();
+      ++analyses_;
     }
-    Eigen::MatrixXd U = Eigen::MatrixXd::Zero(nFree_, nL);
-    Eigen::VectorXd capacitanceDiag(nL);  // D^{-1}
+    Eigen::MatrixXd rhs(stage.nFree, nL + 1);
+    for (int v = 0; v < tri_.nVertices(); ++v)
+      if (stage.freeIndex[v] >= 0) rhs(stage.freeIndex[v], 0) = ev.residual[v];
+    rhs.rightCols(nL) = U;
+    const Eigen::MatrixXd Y = solveSparse(S, rhs, stage.convex);
+
+    Eigen::MatrixXd C = U.transpose() * Y.rightCols(nL);
+    C.diagonal() += capacitanceDiag;
+    const Eigen::VectorXd corr = C.fullPivLu().solve(U.transpose() * Y.col(0));
+    const Eigen::VectorXd x = Y.col(0) - Y.rightCols(nL) * corr;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(tri_.nVertices());
+    for (int v = 0; v < tri_.nVertices(); ++v)
+      if (stage.freeIndex[v] >= 0) d[v] = -x[stage.freeIndex[v]];
+    if (!d.allFinite()) throw NumericalError("circle-domain flow: Newton step is not finite");
+    return d;
+  }
+
+  int symbolicAnalyses() const { return analyses_; }
+  int pivotingFallbacks() const { return indefinite_.pivotingFallbacks(); }
+
+ private:
+  /// Sparse part on the free vertices; U (#free by #loops) and capacitanceDiag (#loops) carry the rank-one terms.
+  Eigen::SparseMatrix<double> sparsePart(const Evaluation& ev, const Stage& stage, Eigen::MatrixXd& U,
+                                         Eigen::VectorXd& capacitanceDiag) const {
+    const int nL = static_cast<int>(loops_.size());
+    const std::vector<int>& freeIndex = stage.freeIndex;
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + stage.nFree);
+    for (int i = 0; i < stage.nFree; ++i) t.emplace_back(i, i, 0.0);
+    for (int e = 0; e < tri_.nEdges(); ++e) {
+      // Laplacian entries of w (u_i − u_j)²/2: +w on diagonals, −w off-diagonal.
+      const int h = tri_.edgeHalfedge(e);
+      const int i = freeIndex[tri_.tailVertex(h)], j = freeIndex[tri_.tipVertex(h)];
+      const double w = ev.weights[e];
+      if (i >= 0) t.emplace_back(i, i, w);
+      if (j >= 0) t.emplace_back(j, j, w);
+      if (i >= 0 && j >= 0) {
+        t.emplace_back(i, j, -w);
+        t.emplace_back(j, i, -w);
+      }
+    }
+    U = Eigen::MatrixXd::Zero(stage.nFree, nL);
+    capacitanceDiag.resize(nL);
     for (int li = 0; li < nL; ++li) {
       const LoopData& lp = loops_[li];
       const LoopState& st = ev.loops[li];
       const int m = static_cast<int>(lp.edges.size());
-      if (fixedOuter_ && li == outerLoop_) {
+      if (stage.convex && li == outerLoop_) {
         capacitanceDiag[li] = 1;  // fixed targets: no curvature term, U column stays zero
         continue;
       }
       double c = 0;
       for (int k = 0; k < m; ++k) {
-        const int vi = lp.vertices[k], vj = lp.vertices[(k + 1) % m];
         const double q = 0.25 * st.phi2[k] * (-lp.sign);  // −s·B: B has +φ''/4 in all four entries
-        const int i = freeIndex_[vi], j = freeIndex_[vj];
+        const int i = freeIndex[lp.vertices[k]], j = freeIndex[lp.vertices[(k + 1) % m]];
         if (i >= 0) t.emplace_back(i, i, q);
         if (j >= 0) t.emplace_back(j, j, q);
         if (i >= 0 && j >= 0) {
@@ -421,74 +389,207 @@ class CircleFlowSolver {
       // Hessian term + s · b bᵀ / c  ⇒  D_ℓ = s / c, D^{-1} = s · c.
       capacitanceDiag[li] = lp.sign * c;
     }
-    Eigen::SparseMatrix<double> S(nFree_, nFree_);
+    Eigen::SparseMatrix<double> S(stage.nFree, stage.nFree);
     S.setFromTriplets(t.begin(), t.end());
-    // Stage A: L + Σ_inner B_ℓ with one pinned vertex is positive definite: supernodal Cholesky.
-    // Stage B: the sparse part is symmetric but indefinite (the concave outer-loop term acts on the near-constant
-    // mode that the pinned gauge leaves soft), so it is factored as L D Lᵀ.
-    // Both reuse the symbolic analysis while the intrinsic connectivity (and the stage) does not change.
-    const bool changed = analyzedVersion != tri_.connectivityVersion();
-    if (changed) {
-      analyzedVersion = tri_.connectivityVersion();
-      ++analyses_;
-    }
-    Eigen::MatrixXd rhs(nFree_, nL + 1);
-    for (int v = 0; v < tri_.nVertices(); ++v)
-      if (freeIndex_[v] >= 0) rhs(freeIndex_[v], 0) = ev.residual[v];
-    rhs.rightCols(nL) = U;
-    Eigen::MatrixXd Y;
-    bool useCholesky = fixedOuter_;
-    if (useCholesky) {
-      try {
-        if (changed || !cholesky_.analyzed()) cholesky_.analyzePattern(S);
-        cholesky_.factorize(S);
-        Y = cholesky_.solve(rhs);
-      } catch (const NumericalError&) {
-        useCholesky = false;  // rounding made it indefinite: L D Lᵀ below
-        ldltAnalyzed_ = -1;
-      }
-    }
-    if (!useCholesky) {
-      if (ldltAnalyzed_ != analyzedVersion) {
-        solver.analyzePattern(S);
-        ldltAnalyzed_ = analyzedVersion;
-      }
-      solver.factorize(S);
-      if (solver.info() != Eigen::Success)
-        throw NumericalError("circle-domain flow: the Newton system is singular (zero pivot in L D Lᵀ)");
-      Y = solver.solve(rhs);
-    }
-
-    Eigen::MatrixXd C = U.transpose() * Y.rightCols(nL);
-    C.diagonal() += capacitanceDiag;
-    const Eigen::VectorXd corr = C.fullPivLu().solve(U.transpose() * Y.col(0));
-    const Eigen::VectorXd x = Y.col(0) - Y.rightCols(nL) * corr;
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(tri_.nVertices());
-    for (int v = 0; v < tri_.nVertices(); ++v)
-      if (freeIndex_[v] >= 0) d[v] = -x[freeIndex_[v]];
-    if (!d.allFinite()) throw NumericalError("circle-domain flow: Newton step is not finite");
-    return d;
+    return S;
   }
 
-  const SurfaceMesh& mesh_;
+  /// Stage A: L + Σ_inner B_ℓ with one pinned vertex is positive definite: supernodal Cholesky (if rounding makes it
+  /// indefinite, the checked L D Lᵀ). Stage B: the sparse part is symmetric but indefinite (the concave outer-loop
+  /// term acts on the near-constant mode that the pinned gauge leaves soft). Both reuse the symbolic analysis while
+  /// the intrinsic connectivity (and the stage) does not change.
+  Eigen::MatrixXd solveSparse(const Eigen::SparseMatrix<double>& S, const Eigen::MatrixXd& rhs, bool convex) {
+    if (convex) {
+      try {
+        if (analyzedVersion_ != choleskyVersion_ || !cholesky_.analyzed()) {
+          cholesky_.analyzePattern(S);
+          choleskyVersion_ = analyzedVersion_;
+        }
+        cholesky_.factorize(S);
+        return cholesky_.solve(rhs);
+      } catch (const NumericalError&) {
+        indefiniteVersion_ = -1;  // rounding made it indefinite: L D Lᵀ below
+      }
+    }
+    if (indefiniteVersion_ != analyzedVersion_) {
+      indefinite_.analyzePattern(S);
+      indefiniteVersion_ = analyzedVersion_;
+    }
+    indefinite_.factorize(S);
+    return indefinite_.solve(rhs);
+  }
+
+  const IntrinsicTriangulation& tri_;
+  const std::vector<LoopData>& loops_;
+  int outerLoop_;
+  IndefiniteSolverOptions indefiniteOptions_;
+  SparseCholesky cholesky_;
+  SymmetricIndefiniteSolver indefinite_;
+  long long analyzedVersion_ = -1;    ///< connectivity of the current pattern
+  long long choleskyVersion_ = -3;    ///< pattern the Cholesky factor was analysed for
+  long long indefiniteVersion_ = -2;  ///< pattern the L D Lᵀ factor was analysed for
+  int analyses_ = 0;
+};
+
+/// The two-stage Newton solve of yamabe_flow.h: stage control, Newton iterations and their line search.
+class CircleFlowSolver {
+ public:
+  CircleFlowSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int outerLoop, const FlowOptions& options)
+      : nV_(mesh.nVertices()), tri_(mesh, lengths), options_(options), loops_(circleLoops(mesh, outerLoop)),
+        outerLoop_(outerLoop), pins_(gaugeVertices(loops_[outerLoop], lengths)),
+        evaluator_(tri_, loops_, outerLoop, options.keepDelaunay), system_(tri_, loops_, outerLoop, options) {
+    // Start from the intrinsic Delaunay triangulation of the input surface itself (isometric flips): the
+    // discrete conformal class of a Delaunay triangulation is the one that approximates the smooth surface.
+    if (options.keepDelaunay) initialFlips_ = tri_.makeDelaunayIsometric();
+    stage_ = makeStage(false, Evaluation{});
+  }
+
+  CircleFlowResult run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    stats_ = FlowStats{};
+    stats_.flips = initialFlips_;
+    stats_.initialFlips = initialFlips_;
+    configureSolverThreads();
+    Eigen::VectorXd u = options_.initialU.size() == nV_ ? options_.initialU : Eigen::VectorXd::Zero(nV_);
+    Evaluation ev = evaluate(u);
+    if (!ev.feasible)
+      throw NumericalError("circle-domain flow: a boundary loop cannot be inscribed in a circle at the start");
+    stats_.curvatureErrors.push_back(ev.exactError);
+    stats_.maxGaussBonnetError = ev.gaussBonnetError;
+    int rounds = 0;
+    for (int attempt = 0; attempt < options_.maxStageAttempts; ++attempt) {
+      // Stage A (convex): fixed outer targets from the current lengths, refreshed each round (a fixed-point
+      // iteration on the outer loop) until the exact problem's error is small enough for stage B.
+      const double switchTol = options_.switchTolerance * std::pow(0.1, attempt);
+      while (ev.exactError > std::max(switchTol, options_.curvatureTolerance) && rounds < options_.maxFixedPointRounds) {
+        ++rounds;
+        setStage(true, ev);
+        ev = evaluate(u);
+        newton(u, ev, std::max(options_.curvatureTolerance, options_.roundReduction * ev.exactError));
+        if (options_.log)
+          options_.log("fixed-point round " + std::to_string(rounds) + ": exact curvature error " + fmt(ev.exactError));
+      }
+      // Stage B: exact Newton on ∇Φ = 0 (three pinned outer vertices remove scale and disk automorphisms).
+      setStage(false, ev);
+      ev = evaluate(u);
+      if (newton(u, ev, options_.curvatureTolerance)) break;
+      if (rounds >= options_.maxFixedPointRounds || stats_.newtonSteps >= options_.maxNewtonSteps) break;
+    }
+    if (ev.exactError > options_.curvatureTolerance) {
+      if (stats_.newtonSteps >= options_.maxNewtonSteps)
+        throw NumericalError("circle-domain flow did not converge in " + std::to_string(options_.maxNewtonSteps) +
+                             " Newton steps (curvature error " + fmt(ev.exactError) + ")");
+      throw NumericalError("circle-domain flow stalled after " + std::to_string(stats_.newtonSteps) +
+                           " Newton steps (curvature error " + fmt(ev.exactError) + ")");
+    }
+    stats_.finalCurvatureError = ev.exactError;
+    stats_.symbolicAnalyses = system_.symbolicAnalyses();
+    stats_.pivotingFallbacks = system_.pivotingFallbacks();
+    stats_.seconds = secondsSince(t0);
+    return CircleFlowResult{u, tri_, ev.lengths, stats_};
+  }
+
+ private:
+  Evaluation evaluate(const Eigen::VectorXd& u) { return evaluator_.evaluate(u, stage_, stats_.flips); }
+
+  /// Newton iterations on the current stage until ev.maxError <= tol. Returns false if the line search fails, the
+  /// step budget runs out or stage B crawls (ev, u keep the last accepted state).
+  bool newton(Eigen::VectorXd& u, Evaluation& ev, double tol) {
+    int crawlSteps = 0;
+    while (ev.maxError > tol) {
+      if (stats_.newtonSteps >= options_.maxNewtonSteps) return false;
+      const auto ts = std::chrono::steady_clock::now();
+      const Eigen::VectorXd d = system_.direction(ev, stage_);
+      double alpha = 0;
+      if (!lineSearch(u, ev, d, alpha)) return false;
+      ++stats_.newtonSteps;
+      stats_.curvatureErrors.push_back(ev.exactError);
+      stats_.maxGaussBonnetError = std::max(stats_.maxGaussBonnetError, ev.gaussBonnetError);
+      stats_.stepSeconds.push_back(secondsSince(ts));
+      if (options_.log)
+        options_.log(std::string(stage_.convex ? "  convex" : "  exact") + " newton step " +
+                     std::to_string(stats_.newtonSteps) + ": error " + fmt(ev.maxError) + " (exact " +
+                     fmt(ev.exactError) + "), step " + fmt(alpha) + ", flips " + std::to_string(stats_.flips));
+      // Exact Newton crawling: the start is outside its basin; let the caller return to stage A.
+      crawlSteps = !stage_.convex && alpha < options_.crawlStep ? crawlSteps + 1 : 0;
+      if (crawlSteps >= options_.maxCrawlSteps) return ev.maxError <= tol;
+    }
+    return true;
+  }
+
+  /// Backtracking along d from u (at most maxStep per vertex) until sufficient decrease: Armijo on Φ_A in stage A
+  /// (below the energy's rounding error, and for a direction that is not a descent direction for it, on |∇Φ|²);
+  /// on |∇Φ|² over the free vertices in stage B. On success u, ev and alpha are the accepted step.
+  bool lineSearch(Eigen::VectorXd& u, Evaluation& ev, const Eigen::VectorXd& d, double& alpha) {
+    double slope = 0;  // ∇Φ · d over the free vertices (d is 0 at pinned ones)
+    for (int v = 0; v < nV_; ++v) slope += ev.residual[v] * d[v];
+    const double energyRounding = kEnergyRoundingUlps * std::numeric_limits<double>::epsilon() * ev.energyScale;
+    alpha = 1;
+    const double dmax = d.cwiseAbs().maxCoeff();
+    if (dmax * alpha > options_.maxStep) alpha = options_.maxStep / dmax;
+    const double c = options_.armijoConstant;
+    for (int ls = 0; ls < options_.maxHalvings; ++ls) {
+      const Eigen::VectorXd uTrial = u + alpha * d;
+      Evaluation trial = evaluate(uTrial);
+      if (trial.feasible) {
+        const bool onEnergy = stage_.convex && slope < 0 && -alpha * slope > energyRounding;
+        const bool decrease = onEnergy ? trial.energy <= ev.energy + c * alpha * slope
+                                       : trial.freeNorm2 <= (1 - c * alpha) * ev.freeNorm2;
+        if (decrease) {
+          stats_.energyArmijoSteps += onEnergy;
+          u = uTrial;
+          ev = std::move(trial);
+          return true;
+        }
+      }
+      alpha *= 0.5;
+      ++stats_.lineSearchHalvings;
+    }
+    return false;
+  }
+
+  /// Switches between stage A and stage B (see Stage), with the fixed outer targets of stage A taken from `ev`.
+  void setStage(bool convex, const Evaluation& ev) {
+    stage_ = makeStage(convex, ev);
+    system_.resetPattern();
+  }
+
+  Stage makeStage(bool convex, const Evaluation& ev) const {
+    Stage s;
+    s.convex = convex;
+    s.outerTarget = Eigen::VectorXd::Zero(nV_);
+    if (convex) {
+      const LoopData& lp = loops_[outerLoop_];
+      const int m = static_cast<int>(lp.edges.size());
+      const LoopState& st = ev.loops[outerLoop_];
+      double total = 0;
+      for (int e : lp.edges) total += ev.lengths[e];
+      for (int k = 0; k < m; ++k) {
+        // Half central angle of edge k (or, if the outer polygon cannot be inscribed, its share of 2π).
+        const double half = st.R > 0 ? std::asin(std::min(1.0, ev.lengths[lp.edges[k]] / (2 * st.R)))
+                                     : kPi * ev.lengths[lp.edges[k]] / total;
+        s.outerTarget[lp.vertices[k]] += half;
+        s.outerTarget[lp.vertices[(k + 1) % m]] += half;
+      }
+    }
+    s.freeIndex.assign(nV_, 0);
+    const int nPins = convex ? 1 : 3;
+    for (int k = 0; k < nPins; ++k) s.freeIndex[pins_[k]] = -1;
+    for (int v = 0; v < nV_; ++v) s.freeIndex[v] = s.freeIndex[v] == 0 ? s.nFree++ : -1;
+    return s;
+  }
+
+  int nV_;
   IntrinsicTriangulation tri_;
   FlowOptions options_;
   std::vector<LoopData> loops_;
-  std::vector<char> isBoundary_;
-  std::vector<int> freeIndex_;
-  int nFree_ = 0;
-  int analyses_ = 0;
+  int outerLoop_;
+  std::vector<int> pins_;
+  FlowEvaluator evaluator_;
+  NewtonSystem system_;
+  Stage stage_;
+  FlowStats stats_;
   int initialFlips_ = 0;
-  int outerLoop_ = -1;
-  bool fixedOuter_ = false;
-  int slowSteps_ = 0;
-  long long analyzedVersion_ = -1;
-  LdltSolver solver_;
-  SparseCholesky cholesky_;
-  long long ldltAnalyzed_ = -2;
-  std::vector<int> pinCandidates_;
-  Eigen::VectorXd outerTarget_;
-  int chi_ = 0;
 };
 
 }  // namespace
@@ -518,12 +619,11 @@ Eigen::MatrixX2d layoutFlatMetric(const IntrinsicTriangulation& tri, const Eigen
                  lca = l[tri.edge(IntrinsicTriangulation::prev(h))];
     const Eigen::Vector2d e = (pb - pa) / (pb - pa).norm();
     const Eigen::Vector2d n(-e.y(), e.x());
-    const double x = (lca * lca - lbc * lbc + lab * lab) / (2 * lab);
-    const double y = std::sqrt(std::max(0.0, lca * lca - x * x));
+    const Eigen::Vector2d c = layoutThirdCorner(lab, lbc, lca);
     const int f = h / 3;
     corner[h] = pa;
     corner[IntrinsicTriangulation::next(h)] = pb;
-    corner[IntrinsicTriangulation::prev(h)] = pa + x * e + y * n;
+    corner[IntrinsicTriangulation::prev(h)] = pa + c.x() * e + c.y() * n;
     faceDone[f] = 1;
     for (int k = 0; k < 3; ++k) {
       const int v = tri.tailVertex(3 * f + k);

@@ -19,22 +19,29 @@
 /// so the whole system is ∇Φ = 0 with Φ = E − F_outer + Σ_inner F_ℓ, a symmetric problem. Its Hessian is
 ///   ∇²Φ = L − B_outer + Σ B_inner + b_o b_oᵀ/c_o − Σ_inner b_ℓ b_ℓᵀ/c_ℓ,
 /// with sparse loop terms B (from ∂²/∂u²) and one rank-one term per loop (eliminating ρ_ℓ); Newton solves it
-/// with one CHOLMOD factorization of the sparse part (symbolic analysis reused while the connectivity does
+/// with one sparse factorization of the sparse part (symbolic analysis reused while the connectivity does
 /// not change) and a Woodbury correction for the n rank-one terms.
 ///
 /// Φ is not convex (−F_outer is concave), so the solve runs in two stages:
-///  - Stage A (convex, globally convergent): the outer loop gets *fixed* turning targets, those of the
-///    inscribed polygon with the current lengths; Φ_A = E − Σ k*_i u_i + Σ_inner F_ℓ is convex, one pinned vertex
-///    removes the scale, its Hessian is positive definite (supernodal Cholesky). The targets are refreshed
-///    from the new lengths (a fixed-point iteration on the outer loop) until the exact error is below 1e-2.
+///  - Stage A (convex): the outer loop gets *fixed* turning targets, those of the inscribed polygon with the
+///    current lengths; Φ_A = E − Σ k*_i u_i + Σ_inner F_ℓ is convex, one pinned vertex removes the scale, its
+///    Hessian is positive definite (supernodal Cholesky, solve/sparse_cholesky.h). Newton's steps are damped by an
+///    Armijo line search on Φ_A itself, Φ_A(u + αd) ≤ Φ_A(u) + c α ∇Φ_Aᵀd, so each round converges from any start;
+///    E(u) = Σ_i Θ*_i u_i + Σ_T Σ_k [(2α_k − π) log l_k + 2Л(α_k)] (Springborn, Schröder, Pinkall 2008; α_k the
+///    angle opposite side k, Л the Lobachevsky function) and F_ℓ = Σ_e 2 Ai(l_e / 2R_ℓ) + 2π log R_ℓ with
+///    Ai(x) = θ log(2x) + Л(θ), θ = asin x. Once the predicted decrease is below the energy's rounding error the
+///    test falls back to the decrease of |∇Φ_A|². The targets are refreshed from the new lengths (a fixed-point
+///    iteration on the outer loop) until the exact error is below FlowOptions::switchTolerance.
 ///  - Stage B (exact Newton, quadratic): the full ∇Φ = 0; the sparse part is symmetric indefinite, factored as
-///    L D Lᵀ (CHOLMOD simplicial). If it crawls, the solver returns to stage A with a tighter hand-over.
+///    L D Lᵀ (solve/symmetric_indefinite.h: every solve is checked by its backward error and redone with a
+///    pivoting LU when a pivot is near zero). Φ is not convex, so the line search asks for a decrease of |∇Φ|²
+///    over the free vertices (the Newton direction is a descent direction for it). If Newton crawls, the solver
+///    returns to stage A with a tighter hand-over.
 ///
 /// Gauge in stage B: the solutions form an orbit of the disk automorphisms (vertex scaling by log|f'| is exactly
 /// a Möbius transformation of the vertices) times global scale: 3 real dimensions, removed by pinning u at
 /// three outer-loop vertices at equal arc length; their equations are then implied as long as no triangle is
-/// degenerate (the residual is still checked at every vertex). The line search minimises |∇Φ|² over the free
-/// vertices (the Newton direction is a descent direction for it). Gauss–Bonnet, Σ K = 2πχ, holds at every
+/// degenerate (the residual is still checked at every vertex). Gauss–Bonnet, Σ K = 2πχ, holds at every
 /// accepted step (recorded in FlowStats).
 ///
 /// Triangulation: the input is first made intrinsic Delaunay by *isometric* flips (same surface), then kept
@@ -60,8 +67,28 @@ namespace conformod {
 
 struct FlowOptions {
   double curvatureTolerance = 1e-10;  ///< stop when max_i |K_i − K*_i| (all vertices) is below this
-  int maxNewtonSteps = 200;
+  int maxNewtonSteps = 200;           ///< over both stages; NumericalError when exceeded
   bool keepDelaunay = true;           ///< intrinsic Ptolemy flips keep cotan weights >= 0
+  /// A Newton step is shortened so that no u_i moves by more than this (lengths change by at most e^maxStep).
+  double maxStep = 1.0;
+  /// Stage A hands over to exact Newton once the exact problem's curvature error is below this.
+  double switchTolerance = 1e-2;
+  /// Hand-overs from stage A to stage B; each retry (after stage B crawled) divides switchTolerance by 10.
+  int maxStageAttempts = 4;
+  /// Refreshes of the outer targets in stage A, over all attempts.
+  int maxFixedPointRounds = 60;
+  /// Each stage-A round solves its own problem down to this fraction of the exact error it started from.
+  double roundReduction = 0.05;
+  /// Sufficient-decrease constant c of the line search (Armijo on Φ_A in stage A, on |∇Φ|² in stage B).
+  double armijoConstant = 1e-4;
+  /// Step halvings before the line search gives up (the flow then reports a stall).
+  int maxHalvings = 40;
+  /// Stage B steps shorter than this count as crawling (the start is outside Newton's basin)...
+  double crawlStep = 1e-3;
+  /// ...and this many crawling steps in a row hand the solve back to stage A.
+  int maxCrawlSteps = 3;
+  /// Stage-B L D Lᵀ solves with a larger normwise backward error are redone with a pivoting LU.
+  double backwardErrorTolerance = 1e-10;
   /// Optional start (#V log scale factors, e.g. a coarser solution interpolated); empty: u = 0.
   Eigen::VectorXd initialU;
   /// Optional progress log (one line per Newton step); library code never prints.
@@ -80,6 +107,10 @@ struct FlowStats {
   std::vector<double> curvatureErrors; ///< max |K − K*| after each accepted step (first entry: at u = 0)
   int lineSearchHalvings = 0;
   int symbolicAnalyses = 0;
+  int pivotingFallbacks = 0;           ///< stage-B factorizations redone with pivoting (near-zero L D Lᵀ pivot)
+  /// Steps accepted by the Armijo test on the stage-A energy (the others, below its rounding error or in stage B,
+  /// by the decrease of |∇Φ|²).
+  int energyArmijoSteps = 0;
 };
 
 /// Result: u and the final intrinsic triangulation (same vertex set as the input mesh).
