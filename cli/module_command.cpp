@@ -195,7 +195,7 @@ void run(const ModuleArgs& args) {
                                 "mesh is " + std::string(c == TopologyClass::Disk ? "a disk" : "an annulus"));
     if (args.maxVerticesOption && args.maxVerticesOption->count() > 0 && !(request.refineTolerance > 0))
       throw InvalidRequestError("--max-vertices limits --refine-to, which is not given");
-    return computeModule(m.mesh, *m.conn, request);
+    return computeModule(m.mesh, *m.conn, m.topology, request);
   });
   const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
 
@@ -282,7 +282,8 @@ void run(const ModuleArgs& args) {
                  {"final_curvature_error", c.flow.finalCurvatureError},
                  {"max_gauss_bonnet_error", c.flow.maxGaussBonnetError},
                  {"seconds", c.flow.seconds},
-                 {"step_seconds", c.flow.stepSeconds}};
+                 {"step_seconds", c.flow.stepSeconds},
+                 {"pivoting_fallbacks", c.flow.pivotingFallbacks}};
     solver = {{"symbolic_analyses", c.flow.symbolicAnalyses}};
   } else if (report.torus) {
     const auto& t = *report.torus;
