@@ -5,6 +5,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/shape/corners_file.h"
+#include "conformod/shape/module_json.h"
 
 namespace conformod::cli {
 
@@ -33,17 +34,10 @@ CLI::Option* addWeldOption(CLI::App& cmd, std::string& weld) {
       ->check(CLI::IsMember({"none", "exact"}));
 }
 
-nlohmann::json loopJson(const BoundaryLoop& loop) {
-  return {{"min_vertex", loop.minVertex}, {"vertices", loop.vertices.size()}, {"length", loop.length}};
-}
+// The module JSON's own fragments (shape/module_json.h), so `info` and `module` agree field for field.
+nlohmann::json loopJson(const BoundaryLoop& loop) { return nlohmann::json::parse(boundaryLoopToJson(loop)); }
 
-nlohmann::json topologyJson(const TopologyInfo& info) {
-  return {{"genus", info.genus},
-          {"boundary_loops", info.loops.size()},
-          {"components", info.components},
-          {"euler_characteristic", info.eulerCharacteristic},
-          {"class", toString(info.topologyClass)}};
-}
+nlohmann::json topologyJson(const TopologyInfo& info) { return nlohmann::json::parse(topologyToJson(info)); }
 
 nlohmann::json inputJson(const LoadedMesh& m) {
   return {{"path", m.path},

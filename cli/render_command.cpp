@@ -93,15 +93,15 @@ void run(const RenderArgs& args) {
     ModuleRequest request;
     request.corners = corners;
     const ModuleReport report = computeModule(mesh, conn, request);
-    if (report.quadrilateral) {
-      scene = quadrilateralSurfaceScene(*report.quadrilateral, args.isoLines, title);
+    if (const QuadrilateralModule* q = report.quadrilateral()) {
+      scene = quadrilateralSurfaceScene(*q, args.isoLines, title);
       summary = "quadrilateral h = " + formatNumber(report.module);
-    } else if (report.annulus) {
-      scene = annulusSurfaceScene(*report.annulus, args.isoLines, title);
+    } else if (const AnnulusResult* a = report.annulus()) {
+      scene = annulusSurfaceScene(*a, args.isoLines, title);
       summary = "annulus r = " + formatNumber(report.module);
-    } else if (report.torus) {
-      scene = torusSurfaceScene(*report.torus, args.isoLines, title);
-      summary = "torus tau = " + formatNumber(report.torus->tau.real()) + " + " + formatNumber(report.torus->tau.imag()) + "i";
+    } else if (const TorusResult* t = report.torus()) {
+      scene = torusSurfaceScene(*t, args.isoLines, title);
+      summary = "torus tau = " + formatNumber(t->tau.real()) + " + " + formatNumber(t->tau.imag()) + "i";
     } else {
       throw TopologyError("render supports disks, annuli, circle domains and tori");
     }

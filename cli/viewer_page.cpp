@@ -129,29 +129,29 @@ nlohmann::json viewerResultJson(const LoadedMesh& m, const ModuleReport& report,
     for (int k = 0; k < 2; ++k) uv[2 * v + k] = static_cast<float>(map.uv(v, k));
   std::vector<std::string> roles(m.conn->boundaryLoops().size(), "boundary");
   nlohmann::json circles = nlohmann::json::array();
-  if (report.annulus) {
+  if (report.annulus()) {
     for (size_t i = 0; i < report.topology.loops.size(); ++i)
       roles[m.conn->boundaryLoopOf(report.topology.loops[i].vertices.front())] = i == 0 ? "outer" : "inner";
-  } else if (report.circleDomain) {
-    for (const auto& c : report.circleDomain->circles) {
+  } else if (const CircleDomainResult* cd = report.circleDomain()) {
+    for (const auto& c : cd->circles) {
       roles[c.loop] = c.role;
       circles.push_back({{"loop", c.loop}, {"role", c.role}, {"min_vertex", c.minVertex},
                          {"center", {c.center.x(), c.center.y()}}, {"radius", c.radius}, {"roundness", c.roundness}});
     }
   }
-  nlohmann::json j = {{"method", toString(report.kind)},
+  nlohmann::json j = {{"method", toString(report.kind())},
                       {"module", report.module},
-                      {"bounds", report.hasBounds ? nlohmann::json{report.bounds.lo, report.bounds.hi} : nlohmann::json()},
+                      {"bounds", report.bounds ? nlohmann::json{report.bounds->lo, report.bounds->hi} : nlohmann::json()},
                       {"invariants", report.invariants},
                       {"warnings", warnings},
                       {"uv", base64(uv)},
                       {"loop_roles", roles},
                       {"circles", circles},
                       {"solve_s", report.solveSeconds}};
-  if (report.quadrilateral) {
-    j["corners"] = report.corners;
+  if (const QuadrilateralModule* q = report.quadrilateral()) {
+    j["corners"] = q->inputCorners;
     nlohmann::json internal = nlohmann::json::array();
-    for (int c : report.quadrilateral->corners) internal.push_back(c);
+    for (int c : q->corners) internal.push_back(c);
     j["corner_vertices"] = internal;  // internal ids (rows of the page's vertex arrays)
   }
   return j;

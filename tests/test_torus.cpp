@@ -253,11 +253,11 @@ TEST(TorusModule, RoutingDescriptorsAndComparison) {
   const GeneratedSurface g = torusOfRevolutionMesh(2, 1, 48, 24);
   const auto s = makeSurface(g);
   const ModuleReport report = computeModule(s.mesh, *s.conn);
-  EXPECT_EQ(report.kind, ModuleKind::Torus);
-  EXPECT_EQ(toString(report.kind), "torus");
-  ASSERT_TRUE(report.torus);
+  EXPECT_EQ(report.kind(), ModuleKind::Torus);
+  EXPECT_EQ(toString(report.kind()), "torus");
+  ASSERT_TRUE(report.torus());
   EXPECT_EQ(report.invariants.size(), 2u);
-  EXPECT_EQ(report.module, report.torus->tau.imag());
+  EXPECT_EQ(report.module, report.torus()->tau.imag());
   const ShapeDescriptor d = describe(report);
   EXPECT_EQ(d.classKey(), "torus/0");
   EXPECT_EQ(moduleKindFromString("torus"), ModuleKind::Torus);

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
-#include <limits>
 
 #include "conformod/errors.h"
 
@@ -22,9 +21,10 @@ std::string toString(ModuleKind kind) {
 
 namespace {
 
-/// Quadrilateral and annulus: a module with a rigorous bracket, possibly from a capped refinement.
-void setLinearResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited,
-                     const ModuleRequest& request, int vertices) {
+/// Quadrilateral, annulus, torus: a module with a rigorous bracket, possibly from a capped refinement.
+void setBracketedResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited,
+                        int vertices) {
+  const ModuleRequest& request = report.request;
   report.module = module;
   report.bounds = bounds;
   report.invariants = {module};
@@ -41,21 +41,30 @@ void setLinearResult(ModuleReport& report, double module, const Interval& bounds
 }  // namespace
 
 const PlanarMap& ModuleReport::map() const {
-  if (quadrilateral) return quadrilateral->map;
-  if (annulus) return annulus->map;
-  if (torus) return torus->map;
-  return circleDomain->map;
+  return std::visit([](const auto& r) -> const PlanarMap& { return r.map; }, result);
+}
+
+void validateRequest(const ModuleRequest& request) {
+  if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
+    throw InvalidRequestError("--refine-to (refine_to) must be a positive finite relative width, or 0 for no "
+                              "refinement");
+  if (request.maxVertices <= 0)
+    throw InvalidRequestError("--max-vertices (max_vertices) must be positive (got " +
+                              std::to_string(request.maxVertices) + ")");
+  if (request.order < 0 || request.order > 2)
+    throw InvalidRequestError("--order (order): element order " + std::to_string(request.order) +
+                              " is not supported (1 or 2)");
+  if (!(request.curvatureTolerance > 0) || std::isinf(request.curvatureTolerance))
+    throw InvalidRequestError("--curvature-tolerance (curvature_tolerance) must be a positive finite number");
 }
 
 ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, const ModuleRequest& request) {
   const auto t0 = std::chrono::steady_clock::now();
   const TriangleMesh mesh = normalizedMesh(input);  // the invariants are scale-free; the arithmetic is not
-  if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
-    throw InvalidRequestError("refinement tolerance must be a positive finite number (or 0: no refinement)");
-  if (request.order < 0 || request.order > 2)
-    throw InvalidRequestError("element order " + std::to_string(request.order) + " is not supported (1 or 2)");
+  validateRequest(request);
   const int order = request.order == 0 ? 2 : request.order;
   ModuleReport report;
+  report.request = request;
   report.topology = analyzeTopology(mesh, conn);
   const TopologyInfo& topo = report.topology;
   if (topo.components != 1)
@@ -98,7 +107,6 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
 
   switch (topo.topologyClass) {
     case TopologyClass::Disk: {
-      report.kind = ModuleKind::Quadrilateral;
       std::array<int, 4> corners{};
       if (request.corners) {
         corners = resolveCorners(mesh, conn, *request.corners);
@@ -109,30 +117,28 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       opt.order = order;
-      auto q = computeQuadrilateralModule(mesh, conn, corners, opt);
-      for (int k = 0; k < 4; ++k) report.corners[k] = mesh.inputVertex[corners[k]];
-      setLinearResult(report, q.module, q.bounds, q.refinementLimited, request, static_cast<int>(q.map.V.rows()));
-      report.quadrilateral = std::move(q);
+      QuadrilateralModule q{computeQuadrilateralModule(mesh, conn, corners, opt)};
+      for (int k = 0; k < 4; ++k) q.inputCorners[k] = mesh.inputVertex[corners[k]];
+      setBracketedResult(report, q.module, q.bounds, q.refinementLimited, static_cast<int>(q.map.V.rows()));
+      report.result = std::move(q);
       break;
     }
     case TopologyClass::Annulus: {
       if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh is an annulus");
-      report.kind = ModuleKind::Annulus;
       AnnulusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       opt.order = order;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
       auto a = computeAnnulusModule(mesh, conn, opt);
-      setLinearResult(report, a.module, a.bounds, a.refinementLimited, request, static_cast<int>(a.map.V.rows()));
-      report.annulus = std::move(a);
+      setBracketedResult(report, a.module, a.bounds, a.refinementLimited, static_cast<int>(a.map.V.rows()));
+      report.result = std::move(a);
       break;
     }
     case TopologyClass::MultiplyConnected: {
       if (request.corners)
         throw InvalidRequestError("--corners applies to disks only; this mesh has " +
                                   std::to_string(topo.loops.size()) + " boundary loops");
-      report.kind = ModuleKind::CircleDomain;
       CircleDomainOptions opt;
       opt.curvatureTolerance = request.curvatureTolerance;
       opt.errorEstimate = request.errorEstimate;
@@ -140,14 +146,11 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.outerVertex = internal(request.outerVertex);
       opt.concentricVertex = internal(request.concentricVertex);
       opt.axisVertex = internal(request.axisVertex);
-      opt.errorEstimate = request.errorEstimate;
       auto c = computeCircleDomain(mesh, conn, opt);
       report.warnings.insert(report.warnings.end(), c.warnings.begin(), c.warnings.end());
       report.module = c.module;
-      report.hasBounds = false;
-      report.bounds = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
       report.invariants = c.invariants;
-      report.circleDomain = std::move(c);
+      report.result = std::move(c);
       break;
     }
     case TopologyClass::Closed: {
@@ -156,14 +159,13 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
         throw InvalidRequestError("--cut-vertex applies to annuli only; this mesh is a closed torus");
       if (request.order == 2)
         throw InvalidRequestError("--order 2 is not implemented for tori (they use P1 elements); omit --order");
-      report.kind = ModuleKind::Torus;
       TorusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       auto t = computeTorusModule(mesh, conn, opt);
-      setLinearResult(report, t.tau.imag(), t.im, t.refinementLimited, request, static_cast<int>(t.map.V.rows()));
+      setBracketedResult(report, t.tau.imag(), t.im, t.refinementLimited, static_cast<int>(t.map.V.rows()));
       report.invariants = {t.tau.real(), t.tau.imag()};
-      report.torus = std::move(t);
+      report.result = std::move(t);
       break;
     }
     case TopologyClass::Unsupported:

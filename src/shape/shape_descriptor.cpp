@@ -67,28 +67,29 @@ bool ShapeDescriptor::isRadiusEntry(std::size_t i) const {
 
 ShapeDescriptor describe(const ModuleReport& report) {
   ShapeDescriptor d;
-  d.kind = report.kind;
+  d.kind = report.kind();
   d.loopCount = static_cast<int>(report.topology.loops.size());
   d.invariants = report.invariants;
   if (d.invariants.empty()) d.invariants = {report.module};
-  switch (report.kind) {
+  switch (report.kind()) {
     case ModuleKind::Quadrilateral:
     case ModuleKind::Annulus: {
       const double m = d.invariants[0];
-      d.bounds = report.bounds;
-      d.uncertainty = {std::max(report.bounds.hi - m, m - report.bounds.lo)};
-      d.quality = m > 0 ? report.bounds.width() / m : kInf;
-      if (report.kind == ModuleKind::Quadrilateral) {
+      const Interval& b = *report.bounds;
+      d.bounds = b;
+      d.uncertainty = {std::max(b.hi - m, m - b.lo)};
+      d.quality = m > 0 ? b.width() / m : kInf;
+      if (const QuadrilateralModule* q = report.quadrilateral()) {
         d.loops = topologyLoops(report.topology, "boundary", "boundary");
-        d.corners = report.corners;
+        d.corners = q->inputCorners;
       } else {
         d.loops = topologyLoops(report.topology, "outer", "inner");
       }
       break;
     }
     case ModuleKind::CircleDomain:
-      if (report.circleDomain) {
-        describeCircleDomainInto(d, *report.circleDomain);
+      if (const CircleDomainResult* c = report.circleDomain()) {
+        describeCircleDomainInto(d, *c);
       } else {
         // No per-circle data: keep the vector, say honestly that its precision is unknown.
         d.loops = topologyLoops(report.topology, "outer", "unlabelled");
@@ -99,8 +100,8 @@ ShapeDescriptor describe(const ModuleReport& report) {
       break;
     case ModuleKind::Torus:
       // The enclosure box as half-widths about τ (a box that contains the reported one).
-      if (report.torus) {
-        const TorusResult& t = *report.torus;
+      if (const TorusResult* torus = report.torus()) {
+        const TorusResult& t = *torus;
         d.invariants = {t.tau.real(), t.tau.imag()};
         d.uncertainty = {std::max(t.re.hi - t.tau.real(), t.tau.real() - t.re.lo),
                          std::max(t.im.hi - t.tau.imag(), t.tau.imag() - t.im.lo)};

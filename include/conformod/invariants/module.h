@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "conformod/invariants/annulus.h"
@@ -36,32 +37,48 @@ struct ModuleRequest {
   bool errorEstimate = true;          ///< circle domains: CircleDomainOptions::errorEstimate
 };
 
+/// The order of the alternatives of ModuleResult.
 enum class ModuleKind { Quadrilateral, Annulus, CircleDomain, Torus };
 /// "quadrilateral", "annulus", "circle_domain", "torus".
 std::string toString(ModuleKind kind);
 
+/// A quadrilateral's solve plus its corners p1..p4 as input vertex ids (QuadrilateralResult::corners are internal).
+struct QuadrilateralModule : QuadrilateralResult {
+  std::array<long long, 4> inputCorners{};
+};
+
+/// The typed result of the method that ran: exactly one per topology class, in ModuleKind order.
+using ModuleResult = std::variant<QuadrilateralModule, AnnulusResult, CircleDomainResult, TorusResult>;
+
+/// What computeModule reports. Serialised by conformod/shape/module_json.h (the CLI's and Python's JSON):
+/// a new field goes into the typed result (or here) and into that one serializer.
 struct ModuleReport {
-  ModuleKind kind = ModuleKind::Quadrilateral;
+  ModuleRequest request;  ///< what was asked (the JSON reports the refinement tolerance and error-estimate switch)
   TopologyInfo topology;
-  double module = 0;            ///< quadrilateral h, annulus r, circle domain r1, torus Im τ
-  /// Rigorous bracket of module for the piecewise-linear surface (quadrilateral, annulus); for circle domains
-  /// there is none (hasBounds false, bounds NaN): their quality figures are the circles' roundness.
-  /// Torus: the Im τ side of the enclosure box (torus->re, torus->im hold the whole box).
-  Interval bounds;
-  bool hasBounds = true;
+  double module = 0;  ///< quadrilateral h, annulus r, circle domain r1, torus Im τ
+  /// Rigorous bracket of module for the piecewise-linear surface (quadrilateral, annulus, torus: the Im τ side of
+  /// the enclosure box, TorusResult holds the whole box); none for circle domains, whose quality figures are the
+  /// circles' roundness and the estimated uncertainties.
+  std::optional<Interval> bounds;
   std::vector<double> invariants;  ///< quadrilateral [h], annulus [r], circle domain r1, c2, r2, c3x, c3y, r3, ...;
                                    ///< torus [Re τ, Im τ] (mirror images identified, torus.h)
-  std::array<long long, 4> corners{};  ///< quadrilateral corners as input ids
-  std::optional<QuadrilateralResult> quadrilateral;
-  std::optional<AnnulusResult> annulus;
-  std::optional<CircleDomainResult> circleDomain;
-  std::optional<TorusResult> torus;
+  ModuleResult result;
   std::vector<std::string> warnings;
   double solveSeconds = 0;
 
+  ModuleKind kind() const { return static_cast<ModuleKind>(result.index()); }
+  /// The typed result if it is of that class, else nullptr.
+  const QuadrilateralModule* quadrilateral() const { return std::get_if<QuadrilateralModule>(&result); }
+  const AnnulusResult* annulus() const { return std::get_if<AnnulusResult>(&result); }
+  const CircleDomainResult* circleDomain() const { return std::get_if<CircleDomainResult>(&result); }
+  const TorusResult* torus() const { return std::get_if<TorusResult>(&result); }
   /// The planar image of whichever method ran.
   const PlanarMap& map() const;
 };
+
+/// The request's own consistency (ranges of the tolerances, limits and element order), independent of the mesh;
+/// computeModule calls it first. Front ends need no checks of their own. \throw InvalidRequestError.
+void validateRequest(const ModuleRequest& request);
 
 /// \throw TopologyError for closed surfaces other than tori, genus >= 1 with boundary, multi-component meshes and
 /// other unsupported topologies;

@@ -1,0 +1,188 @@
+#include "conformod/shape/module_json.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <variant>
+
+namespace conformod {
+namespace {
+
+using nlohmann::json;
+
+/// A double whose absence is NaN / inf (an unknown uncertainty) → null.
+json numberOrNull(double x) { return std::isfinite(x) ? json(x) : json(); }
+json interval(const Interval& i) { return {i.lo, i.hi}; }
+
+json loopObject(const BoundaryLoop& loop) {
+  return {{"min_vertex", loop.minVertex}, {"vertices", loop.vertices.size()}, {"length", loop.length}};
+}
+
+json topologyObject(const TopologyInfo& info) {
+  return {{"genus", info.genus},
+          {"boundary_loops", info.loops.size()},
+          {"components", info.components},
+          {"euler_characteristic", info.eulerCharacteristic},
+          {"class", toString(info.topologyClass)}};
+}
+
+json factorizationObject(const FactorizationStats& s) {
+  return {{"analyze_s", s.analyzeSeconds}, {"factor_s", s.factorSeconds}, {"solve_s", s.solveSeconds},
+          {"factorizations", s.factorCount}, {"inlined_openmp_regions", s.inlinedOpenMPRegions}};
+}
+
+/// The `refinement` object of the bracketed finite-element classes: final mesh, element order, one entry per solve.
+template <typename Result>
+json refinementObject(const Result& r, double tolerance) {
+  json steps = json::array();
+  for (const auto& s : r.refinementHistory)
+    steps.push_back({{"vertices", s.vertices}, {"dofs", s.dofs}, {"relative_width", s.relativeWidth},
+                     {"indicator", s.indicator}});
+  const double width = r.refinementHistory.back().relativeWidth;
+  json j = {{"rounds", r.refinementRounds}, {"vertices", r.map.V.rows()}, {"triangles", r.map.F.rows()},
+            {"limited", r.refinementLimited}, {"order", r.order}, {"dofs", r.dofs},
+            {"strategy", "adaptive (Dorfler 0.8 on the conformality defect, red-green)"},
+            {"tolerance", tolerance}, {"relative_width", width},
+            {"reached", tolerance > 0 && width <= tolerance}, {"history", steps}};
+  if (r.refinementLimited) j["missed_by"] = width / tolerance;
+  return j;
+}
+
+/// Each class adds its own fields to the common document j (one function per alternative of ModuleResult).
+struct ClassFields {
+  const ModuleReport& report;
+  const TriangleMesh& mesh;
+  json& j;
+
+  void operator()(const QuadrilateralModule& q) const {
+    j["corners"] = q.inputCorners;
+    j["energies"] = {{"f1", q.energyF1}, {"f2", q.energyF2}};
+    j["energy_bounds"] = {{"f1", interval(q.energyF1Bounds)}, {"f2", interval(q.energyF2Bounds)}};
+    j["refinement"] = refinementObject(q, report.request.refineTolerance);
+    j["solver"] = factorizationObject(q.solver);
+  }
+
+  void operator()(const AnnulusResult& a) const {
+    j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
+    j["outer_loop"] = loopObject(report.topology.loops[0]);
+    // Core geodesic of the annulus (MATH.md), increasing in r: the bracket of r gives its bracket.
+    j["hyperbolic_length"] = annulusCoreGeodesicLength(report.module);
+    j["hyperbolic_length_bounds"] = {annulusCoreGeodesicLength(report.bounds->lo),
+                                     annulusCoreGeodesicLength(report.bounds->hi)};
+    auto inputId = [this](int v) { return v < mesh.V.rows() ? mesh.inputVertex[v] : -1; };  // -1: added by refinement
+    j["cut"] = {{"vertices", a.cut.size()}, {"start_vertex", inputId(a.cut.front())},
+                {"end_vertex", inputId(a.cut.back())}};
+    j["energy_bounds"] = {{"f", interval(a.energyFBounds)}, {"g", interval(a.energyGBounds)}};
+    j["refinement"] = refinementObject(a, report.request.refineTolerance);
+    j["solver"] = factorizationObject(a.solver);
+  }
+
+  void operator()(const CircleDomainResult& c) const {
+    json circles = json::array();
+    for (const auto& circle : c.circles)
+      circles.push_back(
+          {{"loop", {{"min_vertex", circle.minVertex}, {"vertices", circle.nVertices}, {"length", circle.length}}},
+           {"role", circle.role},
+           {"center", {circle.center.x(), circle.center.y()}},
+           {"radius", circle.radius},
+           {"roundness", circle.roundness},
+           {"uncertainty", {{"center", {numberOrNull(circle.centerUncertainty.x()),
+                                        numberOrNull(circle.centerUncertainty.y())}},
+                            {"radius", numberOrNull(circle.radiusUncertainty)}}},
+           {"hyperbolic_length", numberOrNull(circle.hyperbolicLength)},
+           {"hyperbolic_length_uncertainty", numberOrNull(circle.hyperbolicLengthUncertainty)}});
+    j["circles"] = circles;
+    json uncertainty = json::array();
+    for (double u : c.uncertainty) uncertainty.push_back(numberOrNull(u));
+    j["uncertainty"] = uncertainty;
+    j["error_estimate"] = c.estimate.computed ? json{{"method", "richardson_midpoint_subdivision"},
+                                                     {"reported", "coarse"},
+                                                     {"order", c.estimate.order},
+                                                     {"safety", c.estimate.safety},
+                                                     {"fine_vertices", c.estimate.fineVertices},
+                                                     {"fine_newton_steps", c.estimate.fineFlow.newtonSteps},
+                                                     {"seconds", c.estimate.seconds}}
+                                              : json();
+    j["map_faces"] = "intrinsic_delaunay";
+    j["flipped_triangles"] = c.flippedInputTriangles;
+    j["map_flipped_triangles"] = c.mapFlippedTriangles;
+    j["hyperbolic"] = {{"area", c.hyperbolicArea},
+                       {"newton_steps", c.hyperbolicFlow.newtonSteps},
+                       {"final_angle_error", c.hyperbolicFlow.finalAngleError},
+                       {"degenerate_triangles", c.hyperbolicFlow.degenerateTriangles},
+                       {"seconds", c.hyperbolicSeconds},
+                       {"error_estimate", report.request.errorEstimate},
+                       {"tie_tolerance", c.tieTolerance}};
+    j["flow"] = {{"newton_steps", c.flow.newtonSteps},
+                 {"flips", c.flow.flips},
+                 {"final_curvature_error", c.flow.finalCurvatureError},
+                 {"max_gauss_bonnet_error", c.flow.maxGaussBonnetError},
+                 {"seconds", c.flow.seconds},
+                 {"step_seconds", c.flow.stepSeconds}};
+    j["solver"] = {{"symbolic_analyses", c.flow.symbolicAnalyses}};
+  }
+
+  /// torus.h conventions.
+  void operator()(const TorusResult& t) const {
+    auto inputIds = [this](const std::vector<int>& loop) {
+      std::vector<int> ids;
+      for (int v : loop) ids.push_back(mesh.inputVertex[v]);
+      return ids;
+    };
+    j["tau"] = {
+        {"re", t.tau.real()},
+        {"im", t.tau.imag()},
+        {"box", {{"re", interval(t.re)}, {"im", interval(t.im)}}},
+        {"convention", "0 <= Re tau <= 1/2, |tau| >= 1: mirror images identified"},
+        {"oriented", {{"re", t.tauOriented.real()}, {"im", t.tauOriented.imag()},
+                      {"box", {{"re", interval(t.reOriented)}, {"im", interval(t.im)}}},
+                      {"convention", "-1/2 <= Re tau < 1/2, |tau| >= 1, Re tau <= 0 on |tau| = 1"}}},
+        {"unreduced", {{"re", t.tauUnreduced.real()}, {"im", t.tauUnreduced.imag()}}},
+        {"periods", {{"a", {1.0, 0.0}}, {"b", {t.tauUnreduced.real(), t.tauUnreduced.imag()}}}},
+        {"reduction", t.reduction},
+        {"homology_basis", {{"a", inputIds(t.loopA)}, {"b", inputIds(t.loopB)}}},
+        {"energies", {{"0,1", t.energies[0]}, {"1,0", t.energies[1]}, {"1,1", t.energies[2]}, {"1,-1", t.energies[3]}}}};
+    j["refinement"] = {{"rounds", t.refinementRounds}, {"vertices", t.vertices}, {"limited", t.refinementLimited}};
+    j["solver"] = factorizationObject(t.solver);
+  }
+};
+
+/// Text from files and file names need not be UTF-8: invalid bytes are written as U+FFFD.
+std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+}  // namespace
+
+std::vector<std::string> moduleWarnings(const TriangleMesh& mesh, const ModuleReport& report,
+                                        const std::vector<std::string>& requestNotes) {
+  std::vector<std::string> warnings;
+  for (const auto& w : mesh.repairs) warnings.push_back("repaired: " + w);
+  warnings.insert(warnings.end(), mesh.warnings.begin(), mesh.warnings.end());
+  warnings.insert(warnings.end(), requestNotes.begin(), requestNotes.end());
+  warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
+  return warnings;
+}
+
+std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJsonContext& context) {
+  json loops = json::array();
+  for (const auto& l : report.topology.loops) loops.push_back(loopObject(l));
+  json j = {{"input", {{"path", context.path ? json(*context.path) : json()},
+                       {"vertices", mesh.nInputVertices},
+                       {"faces", mesh.nInputFaces},
+                       {"mesh_vertices", mesh.V.rows()},
+                       {"mesh_triangles", mesh.F.rows()}}},
+            {"topology", topologyObject(report.topology)},
+            {"method", toString(report.kind())},
+            {"module", report.module},
+            {"bounds", report.bounds ? interval(*report.bounds) : json()},
+            {"invariants", report.invariants},
+            {"loops", loops}};
+  std::visit(ClassFields{report, mesh, j}, report.result);
+  j["warnings"] = context.warnings;
+  j["timings_s"] = {{"read", context.readSeconds}, {"clean", context.cleanSeconds}, {"solve", report.solveSeconds},
+                    {"write", context.writeSeconds}, {"total", context.totalSeconds}};
+  return dump(j);
+}
+
+std::string boundaryLoopToJson(const BoundaryLoop& loop) { return dump(loopObject(loop)); }
+std::string topologyToJson(const TopologyInfo& info) { return dump(topologyObject(info)); }
+
+}  // namespace conformod
