@@ -8,7 +8,8 @@ set_target_properties(conformod_python PROPERTIES OUTPUT_NAME _conformod
 target_link_libraries(conformod_python PRIVATE conformod)
 target_compile_options(conformod_python PRIVATE -Wall -Wextra)
 target_compile_definitions(conformod_python PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
-file(GLOB CONFORMOD_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/conformod/*.py)
+file(GLOB CONFORMOD_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/conformod/*.py
+     ${CMAKE_CURRENT_SOURCE_DIR}/conformod/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/conformod/py.typed)
 foreach(py ${CONFORMOD_PYTHON_SOURCES})
   get_filename_component(name ${py} NAME)
   configure_file(${py} ${CMAKE_CURRENT_BINARY_DIR}/conformod/${name} COPYONLY)

@@ -22,6 +22,7 @@
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
 #include "conformod/shape/shape_json.h"
+#include "python_common.h"
 
 namespace py = pybind11;
 using namespace conformod;
@@ -38,24 +39,13 @@ bool isPath(const py::handle& x) {
 }
 std::string pathOf(const py::handle& x) { return py::module_::import("os").attr("fspath")(x).cast<std::string>(); }
 
-/// None / 'auto' / "p1,p2,p3,p4" / four ids.
-std::optional<CornerIds> cornersOf(const py::object& corners) {
-  if (corners.is_none()) return std::nullopt;
-  if (py::isinstance<py::str>(corners)) return parseCornerList(corners.cast<std::string>(), "corners");
-  std::vector<long long> ids;
-  try {
-    ids = corners.cast<std::vector<long long>>();
-  } catch (const py::cast_error&) {
-    throw InvalidRequestError("corners must be None, 'auto' or four vertex ids");
-  }
-  if (ids.size() != 4) throw InvalidRequestError("corners must be four vertex ids, got " + std::to_string(ids.size()));
-  return CornerIds{ids[0], ids[1], ids[2], ids[3]};
-}
+using python::CornersArg;
+using python::cornersOf;  // None / 'auto' / "p1,p2,p3,p4" / four ids, shared with module()
 
 ShapeDescriptor descriptorFromDict(const py::handle& d) { return descriptorFromJson(toJson(d)); }
 
 /// describe() for a path: the same computation as `conformod compare` / `index add` (describeFile).
-IndexEntry describePath(const std::string& path, const py::object& corners, double refineTo, int maxVertices) {
+IndexEntry describePath(const std::string& path, const CornersArg& corners, double refineTo, int maxVertices) {
   const auto c = cornersOf(corners);
   py::gil_scoped_release release;
   return describeFile(path, c, refineTo, maxVertices);
@@ -65,7 +55,7 @@ IndexEntry describePath(const std::string& path, const py::object& corners, doub
 ShapeDescriptor asDescriptor(const py::handle& x) {
   if (py::isinstance<ShapeDescriptor>(x)) return x.cast<ShapeDescriptor>();
   if (py::isinstance<py::dict>(x)) return descriptorFromDict(x);
-  if (isPath(x)) return describePath(pathOf(x), py::none(), 0, 3'000'000).descriptor;
+  if (isPath(x)) return describePath(pathOf(x), std::nullopt, 0, 3'000'000).descriptor;
   if (py::hasattr(x, "descriptor")) {
     py::object d = x.attr("descriptor");
     if (d.is_none()) throw InvalidRequestError("this module result has no descriptor (non-finite invariants)");
@@ -117,8 +107,10 @@ struct PyIndex {
 
 IndexAddOptions addOptions(const py::object& label, const CornersFile* cornersFile, double refineTo, int maxVertices,
                            bool errorEstimate = true) {
-  if (refineTo < 0) throw InvalidRequestError("refine_to must be positive (or 0: no refinement)");
-  if (maxVertices <= 0) throw InvalidRequestError("max_vertices must be positive");
+  ModuleRequest limits;  // the library's range checks, as for module()
+  limits.refineTolerance = refineTo;
+  limits.maxVertices = maxVertices;
+  validateRequest(limits);
   IndexAddOptions o;
   if (!label.is_none()) o.label = label.cast<std::string>();
   o.cornersFile = cornersFile;
@@ -138,7 +130,7 @@ EntryFilter filterOf(const py::object& kind, const py::object& loops, const py::
 }
 
 /// The query of Index.query / classify: (descriptor, content hash or "").
-std::pair<ShapeDescriptor, std::string> queryOf(const PyIndex& self, const py::object& x, const py::object& corners,
+std::pair<ShapeDescriptor, std::string> queryOf(const PyIndex& self, const py::object& x, const CornersArg& corners,
                                                 double refineTo) {
   if (!isPath(x)) return {asDescriptor(x), ""};
   const std::string path = pathOf(x);
@@ -216,9 +208,9 @@ void registerShapeBindings(py::module_ m) {
 
   m.def(
       "describe",
-      [m](const py::object& x, const py::object& F, const py::object& corners, double refineTo, int maxVertices) {
+      [m](const py::object& x, const py::object& F, const CornersArg& corners, double refineTo, int maxVertices) {
         if (!F.is_none())
-          return m.attr("module")(x, F, py::arg("corners") = corners, py::arg("refine_to") = refineTo,
+          return m.attr("module")(x, F, py::arg("corners") = py::cast(corners), py::arg("refine_to") = refineTo,
                                   py::arg("max_vertices") = maxVertices)
               .attr("descriptor")
               .cast<ShapeDescriptor>();
@@ -258,7 +250,7 @@ void registerShapeBindings(py::module_ m) {
 
   m.def(
       "index_entry",
-      [](const py::object& path, const py::object& corners, double refineTo, int maxVertices, bool errorEstimate) {
+      [](const py::object& path, const CornersArg& corners, double refineTo, int maxVertices, bool errorEstimate) {
         const std::string p = pathOf(path);
         const auto c = cornersOf(corners);
         std::string json;
@@ -401,7 +393,7 @@ void registerShapeBindings(py::module_ m) {
       .def(
           "query",
           [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
-             double allowance, const py::object& corners, double refineTo) {
+             double allowance, const CornersArg& corners, double refineTo) {
             const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
             const auto [q, hash] = queryOf(self, x, corners, refineTo);
             std::vector<Neighbour> ns;
@@ -418,7 +410,7 @@ void registerShapeBindings(py::module_ m) {
       .def(
           "classify",
           [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
-             double allowance, const py::object& corners, double refineTo, bool includeSelf) {
+             double allowance, const CornersArg& corners, double refineTo, bool includeSelf) {
             const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
             const auto [q, hash] = queryOf(self, x, corners, refineTo);
             std::optional<Classification> c;

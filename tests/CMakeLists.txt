@@ -36,7 +36,7 @@ if(TARGET conformod_python)
     ENVIRONMENT "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
   # The shape layer and the Dask indexer (LocalCluster, and a real scheduler + two workers, one SIGKILLed):
   # CI=true turns a missing python3-distributed into a failure instead of a skip.
-  foreach(suite shape dask)
+  foreach(suite shape dask results)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 300 ENVIRONMENT

@@ -6,5 +6,6 @@ on a Dask cluster lives in ``conformod.dask`` (import it explicitly; it needs py
 """
 from ._conformod import *  # noqa: F401,F403
 from ._conformod import __doc__ as _compiled_doc, __version__  # noqa: F401
+from .results import *  # noqa: F401,F403  (typed results: ModuleResult, Interval, ...)
 
 __doc__ = (__doc__ or "") + "\n" + (_compiled_doc or "")

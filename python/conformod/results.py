@@ -1,0 +1,471 @@
+"""Typed results of ``conformod.module`` / ``module_file``, built from the one JSON serializer of the library
+(include/conformod/shape/module_json.h), so ``ModuleResult.to_dict()`` is exactly what ``conformod module --json``
+prints for the same mesh and request (only ``input.path`` is None for arrays and the timings differ).
+
+Every nested object is a frozen dataclass (``Interval`` and the pairs are NamedTuples, so ``lo, hi = r.bounds``
+still works). The nested objects also answer ``obj["json_name"]`` like the dicts of earlier versions did (with
+their old keys, e.g. ``circle["radius_uncertainty"]``), and ``obj.to_dict()`` gives their JSON. A JSON field
+that has no typed attribute yet (added to the serializer, not here) is still reachable as ``obj.name`` and in
+``to_dict()``.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+from typing import Any, Callable, ClassVar, Dict, List, NamedTuple, Optional, Tuple, Union
+
+__all__ = [
+    "Interval", "InputInfo", "Topology", "Loop", "RefinementStep", "Refinement", "FactorizationSolver",
+    "CircleDomainSolver", "QuadrilateralEnergies", "QuadrilateralEnergyBounds", "AnnulusEnergies",
+    "AnnulusEnergyBounds", "TorusEnergies", "Cut", "CircleUncertainty", "Circle", "ErrorEstimate",
+    "HyperbolicMetric", "Flow", "TorusBox", "HomologyBasis", "OrientedTau", "TorusPeriods", "Torus", "Timings",
+    "ModuleResult",
+]
+
+
+class Interval(NamedTuple):
+    """A bracket [lo, hi]; its repr shows both ends at full precision."""
+    lo: float
+    hi: float
+
+    @property
+    def width(self) -> float:
+        return self.hi - self.lo
+
+    def __contains__(self, x: object) -> bool:  # type: ignore[override]
+        return isinstance(x, (int, float)) and self.lo <= x <= self.hi
+
+
+def _interval(x: Optional[List[float]]) -> Optional[Interval]:
+    return None if x is None else Interval(x[0], x[1])
+
+
+class _Record:
+    """Base of the typed records: dict-style access by JSON name, to_dict() / to_json(), and attribute access to
+    JSON fields that have no typed attribute yet."""
+    _json: Dict[str, Any]
+    #: JSON name -> attribute name (a keyword, or a name that is not an identifier).
+    _renames: ClassVar[Dict[str, str]] = {}
+    #: old dict keys of earlier versions -> how to get the value.
+    _legacy: ClassVar[Dict[str, Callable[[Any], Any]]] = {}
+    #: attribute -> how to build it from the JSON value (nested records).
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {}
+
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any], **extra: Any) -> Any:
+        kwargs: Dict[str, Any] = {}
+        for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+            if f.name == "_json" or f.name in extra:
+                continue
+            key = next((k for k, a in cls._renames.items() if a == f.name), f.name)
+            if key in d:
+                value = d[key]
+                kwargs[f.name] = cls._build[f.name](value) if f.name in cls._build and value is not None else value
+        return cls(_json=d, **kwargs, **extra)  # type: ignore[call-arg]
+
+    def to_dict(self) -> Dict[str, Any]:
+        """This object's part of the CLI's JSON."""
+        return copy.deepcopy(self._json)
+
+    def to_json(self) -> str:
+        return json.dumps(self._json)
+
+    def __getitem__(self, key: str) -> Any:
+        if key in self._legacy:
+            return self._legacy[key](self)
+        if key in self._json:
+            name = self._renames.get(key, key)
+            return getattr(self, name)
+        raise KeyError(key)
+
+    def get(self, key: str, default: Any = None) -> Any:
+        try:
+            return self[key]
+        except KeyError:
+            return default
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._json or key in self._legacy
+
+    def keys(self) -> List[str]:
+        return list(self._json)
+
+    def __getattr__(self, name: str) -> Any:  # only for names that are not attributes
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self.__dict__["_json"][name]
+        except KeyError:
+            raise AttributeError(f"{type(self).__name__} has no attribute {name!r}") from None
+
+
+def _record(cls: Any) -> Any:
+    """A frozen dataclass whose JSON is kept (out of repr and comparisons) for to_dict()."""
+    cls.__annotations__["_json"] = "Dict[str, Any]"
+    cls._json = dataclasses.field(default_factory=dict, repr=False, compare=False)
+    return dataclasses.dataclass(frozen=True)(cls)
+
+
+def _list_of(build: Callable[[Any], Any]) -> Callable[[List[Any]], List[Any]]:
+    return lambda xs: [build(x) for x in xs]
+
+
+@_record
+class InputInfo(_Record):
+    path: Optional[str] = None
+    vertices: int = 0
+    faces: int = 0
+    mesh_vertices: int = 0
+    mesh_triangles: int = 0
+
+
+@_record
+class Topology(_Record):
+    genus: int = 0
+    boundary_loops: int = 0
+    components: int = 0
+    euler_characteristic: int = 0
+    topology_class: str = ""  #: JSON "class": 'disk', 'annulus', 'multiply_connected', 'closed', 'unsupported'
+    _renames: ClassVar[Dict[str, str]] = {"class": "topology_class"}
+
+
+@_record
+class Loop(_Record):
+    min_vertex: int = 0  #: smallest input vertex id on the loop (its stable name)
+    vertices: int = 0
+    length: float = 0.0
+
+
+@_record
+class RefinementStep(_Record):
+    vertices: int = 0
+    dofs: int = 0
+    relative_width: float = 0.0
+    indicator: float = 0.0
+
+
+@_record
+class Refinement(_Record):
+    """Quadrilaterals and annuli: every field; tori: rounds, vertices, limited."""
+    rounds: int = 0
+    vertices: int = 0
+    limited: bool = False
+    triangles: Optional[int] = None
+    order: Optional[int] = None
+    dofs: Optional[int] = None
+    strategy: Optional[str] = None
+    tolerance: Optional[float] = None
+    relative_width: Optional[float] = None
+    reached: Optional[bool] = None
+    history: List[RefinementStep] = dataclasses.field(default_factory=list)
+    missed_by: Optional[float] = None
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"history": _list_of(RefinementStep.from_dict)}
+
+
+@_record
+class FactorizationSolver(_Record):
+    """Quadrilaterals, annuli, tori: CHOLMOD timings and counts."""
+    analyze_s: float = 0.0
+    factor_s: float = 0.0
+    solve_s: float = 0.0
+    factorizations: int = 0
+    inlined_openmp_regions: int = 0
+
+
+@_record
+class CircleDomainSolver(_Record):
+    """Circle domains. The last three are not in the JSON's "solver" (they are the result's flipped_triangles and
+    flow.newton_steps / flow.final_curvature_error); kept for callers of earlier versions."""
+    symbolic_analyses: int = 0
+    flipped_triangles: int = 0
+    newton_steps: int = 0
+    final_curvature_error: float = 0.0
+    _legacy: ClassVar[Dict[str, Callable[[Any], Any]]] = {
+        "flipped_triangles": lambda s: s.flipped_triangles, "newton_steps": lambda s: s.newton_steps,
+        "final_curvature_error": lambda s: s.final_curvature_error}
+
+
+@_record
+class QuadrilateralEnergies(_Record):
+    f1: float = 0.0
+    f2: float = 0.0
+
+
+@_record
+class QuadrilateralEnergyBounds(_Record):
+    f1: Interval = Interval(0.0, 0.0)
+    f2: Interval = Interval(0.0, 0.0)
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"f1": _interval, "f2": _interval}
+
+
+@_record
+class AnnulusEnergies(_Record):
+    f: float = 0.0
+    g: float = 0.0
+
+
+@_record
+class AnnulusEnergyBounds(_Record):
+    f: Interval = Interval(0.0, 0.0)
+    g: Interval = Interval(0.0, 0.0)
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"f": _interval, "g": _interval}
+
+
+@_record
+class TorusEnergies(_Record):
+    """Dirichlet energies of the harmonic one-forms of the classes (0,1), (1,0), (1,1), (1,-1)."""
+    e_0_1: float = 0.0
+    e_1_0: float = 0.0
+    e_1_1: float = 0.0
+    e_1_m1: float = 0.0
+    _renames: ClassVar[Dict[str, str]] = {"0,1": "e_0_1", "1,0": "e_1_0", "1,1": "e_1_1", "1,-1": "e_1_m1"}
+
+
+@_record
+class Cut(_Record):
+    """Annuli: the cut path from the outer to the inner loop (-1: a vertex added by refinement)."""
+    vertices: int = 0
+    start_vertex: int = 0
+    end_vertex: int = 0
+
+
+@_record
+class CircleUncertainty(_Record):
+    center: Tuple[Optional[float], Optional[float]] = (None, None)
+    radius: Optional[float] = None
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"center": tuple}
+
+
+@_record
+class Circle(_Record):
+    loop: Loop = Loop()
+    role: str = ""  #: 'outer', 'concentric', 'axis' or 'free'
+    center: Tuple[float, float] = (0.0, 0.0)
+    radius: float = 0.0
+    roundness: float = 0.0
+    uncertainty: CircleUncertainty = CircleUncertainty()
+    hyperbolic_length: Optional[float] = None
+    hyperbolic_length_uncertainty: Optional[float] = None
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {
+        "loop": Loop.from_dict, "center": tuple, "uncertainty": CircleUncertainty.from_dict}
+    _legacy: ClassVar[Dict[str, Callable[[Any], Any]]] = {
+        "min_vertex": lambda c: c.loop.min_vertex, "vertices": lambda c: c.loop.vertices,
+        "length": lambda c: c.loop.length, "center_uncertainty": lambda c: c.uncertainty.center,
+        "radius_uncertainty": lambda c: c.uncertainty.radius}
+
+    @property
+    def min_vertex(self) -> int:
+        return self.loop.min_vertex
+
+
+@_record
+class ErrorEstimate(_Record):
+    method: str = ""
+    reported: str = ""
+    order: float = 0.0
+    safety: float = 0.0
+    fine_vertices: int = 0
+    fine_newton_steps: int = 0
+    seconds: float = 0.0
+
+
+@_record
+class HyperbolicMetric(_Record):
+    area: float = 0.0
+    newton_steps: int = 0
+    final_angle_error: float = 0.0
+    degenerate_triangles: int = 0
+    seconds: float = 0.0
+    error_estimate: bool = False
+    tie_tolerance: Optional[float] = None
+
+
+@_record
+class Flow(_Record):
+    newton_steps: int = 0
+    flips: int = 0
+    final_curvature_error: float = 0.0
+    max_gauss_bonnet_error: float = 0.0
+    seconds: float = 0.0
+    step_seconds: List[float] = dataclasses.field(default_factory=list)
+
+
+class TorusBox(NamedTuple):
+    """The rigorous enclosure box of tau: (re, im) brackets."""
+    re: Interval
+    im: Interval
+
+
+def _box(d: Dict[str, List[float]]) -> TorusBox:
+    return TorusBox(Interval(*d["re"]), Interval(*d["im"]))
+
+
+class HomologyBasis(NamedTuple):
+    """The two loops a, b of the homology basis, as input vertex ids."""
+    a: List[int]
+    b: List[int]
+
+
+@_record
+class OrientedTau(_Record):
+    """tau without identifying mirror images (-1/2 <= Re tau < 1/2)."""
+    tau: complex = 0j
+    box: TorusBox = TorusBox(Interval(0.0, 0.0), Interval(0.0, 0.0))
+    convention: str = ""
+
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any], **extra: Any) -> Any:
+        return super().from_dict(d, tau=complex(d["re"], d["im"]), box=_box(d["box"]))
+
+
+@_record
+class TorusPeriods(_Record):
+    a: complex = 1 + 0j
+    b: complex = 0j
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"a": lambda p: complex(*p), "b": lambda p: complex(*p)}
+
+
+@_record
+class Torus(_Record):
+    """Closed genus-1 surfaces (torus.h conventions). JSON: the result's "tau" object."""
+    tau: complex = 0j  #: 0 <= Re tau <= 1/2, |tau| >= 1 (mirror images identified)
+    box: TorusBox = TorusBox(Interval(0.0, 0.0), Interval(0.0, 0.0))
+    convention: str = ""
+    oriented: OrientedTau = OrientedTau()
+    unreduced: complex = 0j
+    periods: TorusPeriods = TorusPeriods()
+    reduction: List[int] = dataclasses.field(default_factory=list)
+    homology_basis: HomologyBasis = HomologyBasis([], [])
+    energies: TorusEnergies = TorusEnergies()
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {
+        "box": _box, "oriented": OrientedTau.from_dict, "unreduced": lambda u: complex(u["re"], u["im"]),
+        "periods": TorusPeriods.from_dict, "homology_basis": lambda h: HomologyBasis(h["a"], h["b"]),
+        "energies": TorusEnergies.from_dict}
+    _legacy: ClassVar[Dict[str, Callable[[Any], Any]]] = {
+        "tau": lambda t: t.tau, "tau_oriented": lambda t: t.oriented.tau, "tau_unreduced": lambda t: t.unreduced}
+
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any], **extra: Any) -> Any:
+        return super().from_dict(d, tau=complex(d["re"], d["im"]))
+
+
+@_record
+class Timings(_Record):
+    """Seconds: reading the file, cleaning, the solve, writing outputs (0 in Python), the whole call."""
+    read: float = 0.0
+    clean: float = 0.0
+    solve: float = 0.0
+    write: float = 0.0
+    total: float = 0.0
+
+
+Energies = Union[QuadrilateralEnergies, AnnulusEnergies, TorusEnergies]
+EnergyBounds = Union[QuadrilateralEnergyBounds, AnnulusEnergyBounds]
+Solver = Union[FactorizationSolver, CircleDomainSolver]
+
+
+@dataclasses.dataclass(frozen=True, eq=False, repr=False)
+class ModuleResult:
+    """The conformal invariants of one surface. Fields the class does not have are None (or empty lists)."""
+    kind: str  #: 'quadrilateral', 'annulus', 'circle_domain' or 'torus' (JSON "method")
+    module: float  #: quadrilateral h, annulus r, circle domain r1, torus Im tau
+    bounds: Optional[Interval]  #: rigorous for the piecewise-linear surface; None for circle domains
+    invariants: List[float]  #: [h], [r], [r1, c2, r2, c3x, c3y, r3, ...] or [Re tau, Im tau]
+    #: circle domains: estimated error of each invariant (Richardson, mesh vs midpoint subdivision); None without
+    #: the estimate and for the bracketed kinds (see bounds)
+    uncertainty: Optional[List[Optional[float]]]
+    corners: Optional[List[int]]  #: quadrilateral corners p1..p4 (input ids)
+    topology: Topology
+    loops: List[Loop]  #: boundary loops by decreasing 3D length
+    circles: List[Circle]  #: circle domains: one per loop
+    torus: Optional[Torus]
+    #: annulus: core geodesic length 2 pi^2 / ln(1/r) and its bracket (from r's); circle domains: per circle
+    hyperbolic_length: Optional[float]
+    hyperbolic_length_bounds: Optional[Interval]
+    energies: Optional[Energies]  #: Dirichlet energies of the harmonic functions (None for circle domains)
+    energy_bounds: Optional[EnergyBounds]
+    refinement: Optional[Refinement]
+    solver: Solver
+    warnings: List[str]
+    input: InputInfo
+    timings: Timings  #: JSON "timings_s"
+    outer_loop: Optional[Loop]  #: annuli
+    cut: Optional[Cut]  #: annuli
+    error_estimate: Optional[ErrorEstimate]  #: circle domains with the estimate
+    hyperbolic: Optional[HyperbolicMetric]  #: circle domains
+    flow: Optional[Flow]  #: circle domains
+    flipped_triangles: Optional[int]  #: circle domains: input faces the map flips
+    map_flipped_triangles: Optional[int]  #: circle domains: map faces flipped
+    uv: Any  #: (n_input, 2) image of each input vertex; NaN for dropped vertices
+    map_vertices: Any  #: the mesh the map lives on (refined if asked)
+    map_faces: Any  #: its triangles (circle domains: the flow's intrinsic Delaunay faces, JSON "map_faces")
+    map_uv: Any
+    descriptor: Any  #: the shape Descriptor (conformod.describe); None if the invariants are not finite
+    _json: Dict[str, Any] = dataclasses.field(repr=False)
+
+    @classmethod
+    def _from_compiled(cls, text: str, uv: Any, map_vertices: Any, map_faces: Any, map_uv: Any,
+                       descriptor: Any) -> "ModuleResult":
+        j = json.loads(text)
+        kind = j["method"]
+        opt = lambda key, build: build(j[key]) if j.get(key) is not None else None  # noqa: E731
+        energies: Optional[Energies] = None
+        energy_bounds: Optional[EnergyBounds] = None
+        if kind == "quadrilateral":
+            energies = QuadrilateralEnergies.from_dict(j["energies"])
+            energy_bounds = QuadrilateralEnergyBounds.from_dict(j["energy_bounds"])
+        elif kind == "annulus":
+            energies = AnnulusEnergies.from_dict(j["energies"])
+            energy_bounds = AnnulusEnergyBounds.from_dict(j["energy_bounds"])
+        torus = opt("tau", Torus.from_dict)
+        if torus is not None:
+            energies = torus.energies
+        if kind == "circle_domain":
+            solver: Solver = CircleDomainSolver.from_dict(
+                j["solver"], flipped_triangles=j["flipped_triangles"], newton_steps=j["flow"]["newton_steps"],
+                final_curvature_error=j["flow"]["final_curvature_error"])
+        else:
+            solver = FactorizationSolver.from_dict(j["solver"])
+        return cls(
+            kind=kind, module=j["module"], bounds=_interval(j["bounds"]), invariants=j["invariants"],
+            uncertainty=j["uncertainty"] if j.get("error_estimate") is not None else None,
+            corners=j.get("corners"), topology=Topology.from_dict(j["topology"]),
+            loops=[Loop.from_dict(x) for x in j["loops"]],
+            circles=[Circle.from_dict(x) for x in j.get("circles", [])], torus=torus,
+            hyperbolic_length=j.get("hyperbolic_length"),
+            hyperbolic_length_bounds=_interval(j.get("hyperbolic_length_bounds")), energies=energies,
+            energy_bounds=energy_bounds, refinement=opt("refinement", Refinement.from_dict), solver=solver,
+            warnings=j["warnings"], input=InputInfo.from_dict(j["input"]), timings=Timings.from_dict(j["timings_s"]),
+            outer_loop=opt("outer_loop", Loop.from_dict), cut=opt("cut", Cut.from_dict),
+            error_estimate=opt("error_estimate", ErrorEstimate.from_dict),
+            hyperbolic=opt("hyperbolic", HyperbolicMetric.from_dict), flow=opt("flow", Flow.from_dict),
+            flipped_triangles=j.get("flipped_triangles"), map_flipped_triangles=j.get("map_flipped_triangles"),
+            uv=uv, map_vertices=map_vertices, map_faces=map_faces, map_uv=map_uv, descriptor=descriptor, _json=j)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Exactly the JSON of `conformod module --json` (input.path None for arrays; timings differ)."""
+        return copy.deepcopy(self._json)
+
+    def to_json(self) -> str:
+        return json.dumps(self._json)
+
+    def __getattr__(self, name: str) -> Any:  # a JSON field without a typed attribute yet
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self.__dict__["_json"][name]
+        except KeyError:
+            raise AttributeError(f"ModuleResult has no attribute {name!r}") from None
+
+    def __repr__(self) -> str:
+        s = f"<conformod.ModuleResult {self.kind} module={self.module!r}"
+        if self.torus is not None:
+            s += f" tau={self.torus.tau!r} box={tuple(self.torus.box)!r}"
+        elif self.bounds is not None:
+            s += f" bounds=[{self.bounds.lo!r}, {self.bounds.hi!r}]"
+        elif self.uncertainty is not None:
+            s += f" invariants={self.invariants!r} uncertainty={self.uncertainty!r}"
+        else:
+            s += f" invariants={self.invariants!r}"
+        return s + ">"

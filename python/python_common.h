@@ -1,0 +1,66 @@
+#pragma once
+// What both binding files (conformod_python.cpp, shape_bindings.cpp) take from Python the same way: the corners
+// argument and the module request (checked by the library's validateRequest, the CLI's check too).
+
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "conformod/errors.h"
+#include "conformod/invariants/module.h"
+#include "conformod/shape/corners_file.h"
+
+namespace conformod::python {
+
+/// The `corners` argument: None or "auto" (automatic corners), "p1,p2,p3,p4", or a sequence of four ids.
+/// Typed so that the signature says so (Optional[Union[str, List[int]]]).
+using CornersArg = std::optional<std::variant<std::string, std::vector<long long>>>;
+
+/// \throw InvalidRequestError for anything else (a malformed string, not four ids).
+inline std::optional<CornerIds> cornersOf(const CornersArg& corners) {
+  if (!corners) return std::nullopt;
+  if (const auto* text = std::get_if<std::string>(&*corners)) {
+    try {
+      return parseCornerList(*text, "corners");
+    } catch (const UsageError& e) {
+      throw InvalidRequestError(e.what());
+    }
+  }
+  const auto& ids = std::get<std::vector<long long>>(*corners);
+  if (ids.size() != 4) throw InvalidRequestError("corners must be four vertex ids, got " + std::to_string(ids.size()));
+  return CornerIds{ids[0], ids[1], ids[2], ids[3]};
+}
+
+/// The keyword arguments of module() / module_file() (names and defaults: CONFORMOD_REQUEST_ARGS).
+struct RequestArgs {
+  CornersArg corners;
+  double refineTo = 0;
+  int maxVertices = 3'000'000;
+  long long cutVertex = -1, outerVertex = -1, concentricVertex = -1, axisVertex = -1;
+  double curvatureTolerance = 1e-10;
+  bool errorEstimate = true;
+  int order = 0;
+};
+
+/// The ModuleRequest, validated (validateRequest) before any file is read.
+inline ModuleRequest requestOf(const RequestArgs& a) {
+  ModuleRequest r;
+  r.corners = cornersOf(a.corners);
+  r.refineTolerance = a.refineTo;
+  r.maxVertices = a.maxVertices;
+  r.cutStartVertex = a.cutVertex;
+  r.outerVertex = a.outerVertex;
+  r.concentricVertex = a.concentricVertex;
+  r.axisVertex = a.axisVertex;
+  r.curvatureTolerance = a.curvatureTolerance;
+  r.errorEstimate = a.errorEstimate;
+  r.order = a.order;
+  validateRequest(r);
+  return r;
+}
+
+}  // namespace conformod::python
