@@ -94,8 +94,10 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
                   "either direction) or 'auto' (equal boundary arc length from the smallest boundary vertex id)");
   args.refineToOption = cmd.add_option("--refine-to", args.refineTo,
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
-  // The values' ranges are checked by validateRequest (makeRequest), the same for the CLI and Python.
-  cmd.add_option("--order", args.request.order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)");
+  // The values' ranges are checked by validateRequest (makeRequest), the same for the CLI and Python; only the
+  // flag's own rule stays here: --order 0 (the library's "default") is not a value a user may type.
+  cmd.add_option("--order", args.request.order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)")
+      ->check(CLI::IsMember({1, 2}));
   args.maxVerticesOption = cmd.add_option("--max-vertices", args.request.maxVertices, "vertex limit for --refine-to");
   cmd.add_option("--cut-vertex", args.request.cutStartVertex, "annulus: outer-loop vertex id where the cut path starts");
   cmd.add_option("--outer-vertex", args.request.outerVertex,

@@ -13,7 +13,6 @@ packages=(
   chromium
   clang-14
   libclang-rt-14-dev
-  python3-mypy
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -86,6 +86,7 @@ TEST(ModuleJsonContract, EveryReferenceFieldKeepsItsNameTypeAndValue) {
   ASSERT_EQ(cases.size(), 7u);
   const std::string dir = scratchDir("module_json_contract");
   std::set<std::string> methods;
+  std::vector<std::string> added;
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const std::string mesh = dir + "/" + c.name + ".obj";
@@ -105,12 +106,12 @@ TEST(ModuleJsonContract, EveryReferenceFieldKeepsItsNameTypeAndValue) {
               std::filesystem::path(ref["input"]["path"].get<std::string>()).filename());
     ref["input"].erase("path");
     got["input"].erase("path");
-    std::vector<std::string> added;
     expectSame(ref, got, c.name, false, added);
-    for (const auto& a : added) std::cout << "added field " << a << "\n";
     methods.insert(got["method"].get<std::string>());
   }
   EXPECT_EQ(methods, (std::set<std::string>{"quadrilateral", "annulus", "circle_domain", "torus"}));
+  // Printed after the last CLI run (a child process must not inherit unflushed output).
+  for (const auto& a : added) std::cout << "added field " << a << std::endl;
 }
 
 // One place checks the request's ranges (validateRequest, called by computeModule): the CLI reports its verdict as

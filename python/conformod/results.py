@@ -33,18 +33,17 @@ class Interval(NamedTuple):
     def width(self) -> float:
         return self.hi - self.lo
 
-    def __contains__(self, x: object) -> bool:  # type: ignore[override]
-        return isinstance(x, (int, float)) and self.lo <= x <= self.hi
-
 
 def _interval(x: Optional[List[float]]) -> Optional[Interval]:
     return None if x is None else Interval(x[0], x[1])
 
 
+@dataclasses.dataclass(frozen=True)
 class _Record:
-    """Base of the typed records: dict-style access by JSON name, to_dict() / to_json(), and attribute access to
-    JSON fields that have no typed attribute yet."""
-    _json: Dict[str, Any]
+    """Base of the typed records (frozen dataclasses): dict-style access by JSON name, to_dict() / to_json(), and
+    attribute access to JSON fields that have no typed attribute yet."""
+    #: this object's JSON, kept for to_dict() (out of repr and comparisons)
+    _json: Dict[str, Any] = dataclasses.field(default_factory=dict, repr=False, compare=False)
     #: JSON name -> attribute name (a keyword, or a name that is not an identifier).
     _renames: ClassVar[Dict[str, str]] = {}
     #: old dict keys of earlier versions -> how to get the value.
@@ -100,18 +99,11 @@ class _Record:
             raise AttributeError(f"{type(self).__name__} has no attribute {name!r}") from None
 
 
-def _record(cls: Any) -> Any:
-    """A frozen dataclass whose JSON is kept (out of repr and comparisons) for to_dict()."""
-    cls.__annotations__["_json"] = "Dict[str, Any]"
-    cls._json = dataclasses.field(default_factory=dict, repr=False, compare=False)
-    return dataclasses.dataclass(frozen=True)(cls)
-
-
 def _list_of(build: Callable[[Any], Any]) -> Callable[[List[Any]], List[Any]]:
     return lambda xs: [build(x) for x in xs]
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class InputInfo(_Record):
     path: Optional[str] = None
     vertices: int = 0
@@ -120,7 +112,7 @@ class InputInfo(_Record):
     mesh_triangles: int = 0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Topology(_Record):
     genus: int = 0
     boundary_loops: int = 0
@@ -130,14 +122,14 @@ class Topology(_Record):
     _renames: ClassVar[Dict[str, str]] = {"class": "topology_class"}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Loop(_Record):
     min_vertex: int = 0  #: smallest input vertex id on the loop (its stable name)
     vertices: int = 0
     length: float = 0.0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class RefinementStep(_Record):
     vertices: int = 0
     dofs: int = 0
@@ -145,7 +137,7 @@ class RefinementStep(_Record):
     indicator: float = 0.0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Refinement(_Record):
     """Quadrilaterals and annuli: every field; tori: rounds, vertices, limited."""
     rounds: int = 0
@@ -163,7 +155,7 @@ class Refinement(_Record):
     _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"history": _list_of(RefinementStep.from_dict)}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class FactorizationSolver(_Record):
     """Quadrilaterals, annuli, tori: CHOLMOD timings and counts."""
     analyze_s: float = 0.0
@@ -173,7 +165,7 @@ class FactorizationSolver(_Record):
     inlined_openmp_regions: int = 0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class CircleDomainSolver(_Record):
     """Circle domains. The last three are not in the JSON's "solver" (they are the result's flipped_triangles and
     flow.newton_steps / flow.final_curvature_error); kept for callers of earlier versions."""
@@ -186,33 +178,33 @@ class CircleDomainSolver(_Record):
         "final_curvature_error": lambda s: s.final_curvature_error}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class QuadrilateralEnergies(_Record):
     f1: float = 0.0
     f2: float = 0.0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class QuadrilateralEnergyBounds(_Record):
     f1: Interval = Interval(0.0, 0.0)
     f2: Interval = Interval(0.0, 0.0)
     _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"f1": _interval, "f2": _interval}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class AnnulusEnergies(_Record):
     f: float = 0.0
     g: float = 0.0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class AnnulusEnergyBounds(_Record):
     f: Interval = Interval(0.0, 0.0)
     g: Interval = Interval(0.0, 0.0)
     _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"f": _interval, "g": _interval}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class TorusEnergies(_Record):
     """Dirichlet energies of the harmonic one-forms of the classes (0,1), (1,0), (1,1), (1,-1)."""
     e_0_1: float = 0.0
@@ -222,7 +214,7 @@ class TorusEnergies(_Record):
     _renames: ClassVar[Dict[str, str]] = {"0,1": "e_0_1", "1,0": "e_1_0", "1,1": "e_1_1", "1,-1": "e_1_m1"}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Cut(_Record):
     """Annuli: the cut path from the outer to the inner loop (-1: a vertex added by refinement)."""
     vertices: int = 0
@@ -230,14 +222,14 @@ class Cut(_Record):
     end_vertex: int = 0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class CircleUncertainty(_Record):
     center: Tuple[Optional[float], Optional[float]] = (None, None)
     radius: Optional[float] = None
     _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"center": tuple}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Circle(_Record):
     loop: Loop = Loop()
     role: str = ""  #: 'outer', 'concentric', 'axis' or 'free'
@@ -259,7 +251,7 @@ class Circle(_Record):
         return self.loop.min_vertex
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class ErrorEstimate(_Record):
     method: str = ""
     reported: str = ""
@@ -270,7 +262,7 @@ class ErrorEstimate(_Record):
     seconds: float = 0.0
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class HyperbolicMetric(_Record):
     area: float = 0.0
     newton_steps: int = 0
@@ -281,7 +273,7 @@ class HyperbolicMetric(_Record):
     tie_tolerance: Optional[float] = None
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Flow(_Record):
     newton_steps: int = 0
     flips: int = 0
@@ -307,7 +299,7 @@ class HomologyBasis(NamedTuple):
     b: List[int]
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class OrientedTau(_Record):
     """tau without identifying mirror images (-1/2 <= Re tau < 1/2)."""
     tau: complex = 0j
@@ -319,14 +311,14 @@ class OrientedTau(_Record):
         return super().from_dict(d, tau=complex(d["re"], d["im"]), box=_box(d["box"]))
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class TorusPeriods(_Record):
     a: complex = 1 + 0j
     b: complex = 0j
     _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {"a": lambda p: complex(*p), "b": lambda p: complex(*p)}
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Torus(_Record):
     """Closed genus-1 surfaces (torus.h conventions). JSON: the result's "tau" object."""
     tau: complex = 0j  #: 0 <= Re tau <= 1/2, |tau| >= 1 (mirror images identified)
@@ -350,7 +342,7 @@ class Torus(_Record):
         return super().from_dict(d, tau=complex(d["re"], d["im"]))
 
 
-@_record
+@dataclasses.dataclass(frozen=True)
 class Timings(_Record):
     """Seconds: reading the file, cleaning, the solve, writing outputs (0 in Python), the whole call."""
     read: float = 0.0
