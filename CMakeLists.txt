@@ -37,28 +37,66 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 
-# ---- library ---------------------------------------------------------------
-file(GLOB_RECURSE CONFORMOD_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-add_library(conformod ${CONFORMOD_SOURCES})
-add_library(conformod::conformod ALIAS conformod)
+# ---- libraries, one per layer -----------------------------------------------
+# conformod::core        mesh, geometry, solve, invariants, errors (Eigen + CHOLMOD)
+# conformod::generators  the test surfaces with known answers, src/mesh/*generators.cpp (CGAL's 2D mesher)
+# conformod::shape       descriptors, distances, the SQLite index, JSON (nlohmann-json + SQLite)
+# conformod::render      pictures and textures (Cairo)
+# conformod::solver_tuning  the GOMP_parallel interposer (an object file; README "Solver tuning")
+# conformod::conformod   all four libraries, for existing users
+# Folders are globbed, so new files land in their layer's library.
+function(conformod_library name)
+  add_library(conformod_${name} STATIC ${ARGN})
+  add_library(conformod::${name} ALIAS conformod_${name})
+  set_target_properties(conformod_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(conformod_${name} PRIVATE -Wall -Wextra -Wswitch)
+  target_compile_definitions(conformod_${name} PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
+endfunction()
+
+file(GLOB CONFORMOD_GENERATOR_SOURCES CONFIGURE_DEPENDS src/mesh/*generators.cpp)
+file(GLOB CONFORMOD_CORE_SOURCES CONFIGURE_DEPENDS
+  src/*.cpp src/mesh/*.cpp src/geometry/*.cpp src/solve/*.cpp src/invariants/*.cpp)
+list(REMOVE_ITEM CONFORMOD_CORE_SOURCES ${CONFORMOD_GENERATOR_SOURCES})
+file(GLOB CONFORMOD_SHAPE_SOURCES CONFIGURE_DEPENDS src/shape/*.cpp)
+file(GLOB CONFORMOD_RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
+
+conformod_library(core ${CONFORMOD_CORE_SOURCES})
 # The rigorous energy enclosures analyse every rounding; no fused multiply-adds there (outward_interval.h).
 set_source_files_properties(src/solve/lagrange_elements.cpp src/solve/outward_rounding.cpp
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-target_include_directories(conformod PUBLIC
+target_include_directories(conformod_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(conformod
-  PUBLIC Eigen3::Eigen
-  PRIVATE CHOLMOD::CHOLMOD CGAL::CGAL PkgConfig::CAIRO SQLite::SQLite3 Threads::Threads nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-target_compile_options(conformod PRIVATE -Wall -Wextra -Wswitch)
-target_compile_definitions(conformod PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
-set_target_properties(conformod PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(conformod_core PUBLIC Eigen3::Eigen PRIVATE CHOLMOD::CHOLMOD Threads::Threads ${CMAKE_DL_LIBS})
+
+conformod_library(generators ${CONFORMOD_GENERATOR_SOURCES})
+target_link_libraries(conformod_generators PUBLIC conformod_core PRIVATE CGAL::CGAL)
+
+conformod_library(shape ${CONFORMOD_SHAPE_SOURCES})
+target_link_libraries(conformod_shape PUBLIC conformod_core
+  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads)
+
+conformod_library(render ${CONFORMOD_RENDER_SOURCES})
+target_link_libraries(conformod_render PUBLIC conformod_core PRIVATE PkgConfig::CAIRO)
+
+# Linked (as an object, so the linker keeps it) into the CLI, the tests and the benchmarks; into the Python module
+# only with CONFORMOD_PYTHON_SOLVER_TUNING. Defining GOMP_parallel takes over libgomp's entry point for the process.
+add_library(conformod_solver_tuning OBJECT src/solve/interposer/gomp_parallel.cpp)
+add_library(conformod::solver_tuning ALIAS conformod_solver_tuning)
+set_target_properties(conformod_solver_tuning PROPERTIES EXPORT_NAME solver_tuning POSITION_INDEPENDENT_CODE ON)
+target_compile_options(conformod_solver_tuning PRIVATE -Wall -Wextra)
+target_link_libraries(conformod_solver_tuning PUBLIC conformod_core ${CMAKE_DL_LIBS})
+
+add_library(conformod INTERFACE)
+add_library(conformod::conformod ALIAS conformod)
+target_link_libraries(conformod INTERFACE conformod_core conformod_generators conformod_shape conformod_render)
 
 # ---- command-line tool -----------------------------------------------------
 file(GLOB CONFORMOD_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(conformod_cli ${CONFORMOD_CLI_SOURCES})
 set_target_properties(conformod_cli PROPERTIES OUTPUT_NAME conformod)
-target_link_libraries(conformod_cli PRIVATE conformod nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(conformod_cli PRIVATE conformod_core conformod_generators conformod_shape conformod_render
+  conformod_solver_tuning nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_options(conformod_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(conformod_cli PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
 if(CONFORMOD_VIEWER)
@@ -73,22 +111,31 @@ endif()
 # ---- install + package config ----------------------------------------------
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS conformod EXPORT conformodTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set(CONFORMOD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
+# One export set per component, so find_package(conformod COMPONENTS core) needs only core's dependencies.
+foreach(component core generators shape render)
+  set(targets conformod_${component})
+  if(component STREQUAL "core")
+    list(APPEND targets conformod_solver_tuning)
+  endif()
+  install(TARGETS ${targets} EXPORT conformod-${component}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/conformod)
+  install(EXPORT conformod-${component} NAMESPACE conformod:: FILE conformod-${component}-targets.cmake
+    DESTINATION ${CONFORMOD_CMAKE_DIR})
+endforeach()
 install(TARGETS conformod_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/conformod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT conformodTargets NAMESPACE conformod::
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
-install(FILES cmake/FindCHOLMOD.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
+install(FILES cmake/FindCHOLMOD.cmake DESTINATION ${CONFORMOD_CMAKE_DIR})
 configure_package_config_file(cmake/conformodConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/conformodConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
+  INSTALL_DESTINATION ${CONFORMOD_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/conformodConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/conformodConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/conformodConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
+  DESTINATION ${CONFORMOD_CMAKE_DIR})
 
 # ---- Python module ---------------------------------------------------------
 if(CONFORMOD_BUILD_PYTHON AND NOT CONFORMOD_SANITIZE)
@@ -101,7 +148,7 @@ if(CONFORMOD_BUILD_PYTHON AND NOT CONFORMOD_SANITIZE)
   add_subdirectory(python)
   # `index add --scheduler` runs the package's conformod.dask with this interpreter (cli/distributed_add.cpp).
   target_compile_definitions(conformod_cli PRIVATE CONFORMOD_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}"
-                             CONFORMOD_PYTHON_INSTALL_DIR="${CONFORMOD_PYTHON_INSTALL_DIR}")
+    CONFORMOD_PYTHON_INSTALL_DIR="$<IF:$<BOOL:${CONFORMOD_PYTHON_SITE}>,${CONFORMOD_PYTHON_SITE},${CONFORMOD_PYTHON_VERSIONED_DIR}>")
 endif()
 
 # ---- tests and benchmarks --------------------------------------------------

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "conformod/solve/solver_tuning.h"
 #include "conformod/shape/content_hash.h"
 #include "conformod/shape/shape_index.h"
 
@@ -159,6 +160,7 @@ BENCHMARK(queryCircleDomains)->Name("query/circle_domain4_nearest_k5")->Unit(ben
 }  // namespace
 
 int main(int argc, char** argv) {
+  conformod::applySolverTuningDefault(true);  // as in the CLI, whose `index add` this measures
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];

@@ -3,8 +3,8 @@
 // refactorization (same pattern, memory reused, as for the second harmonic function), solve.
 //
 // Variants, all in one process:
-//   library            conformod::SparseCholesky defaults (CHOLMOD supernodal, AMD, OpenMP regions inline,
-//                      OpenBLAS on the calling thread)
+//   library            conformod::SparseCholesky defaults with the solver tuning on (CHOLMOD supernodal, AMD,
+//                      OpenMP regions inline, OpenBLAS on the calling thread; solver_tuning.h)
 //   stock_openmp       same, but with the stock threading: CHOLMOD's OpenMP regions through libgomp, OpenBLAS
 //                      with its own thread count
 //   parallel_blas      library, but OpenBLAS with its own thread count
@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "conformod/solve/solver_tuning.h"
 #include "conformod/solve/sparse_cholesky.h"
 
 namespace {
@@ -211,6 +212,7 @@ void registerAll() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  conformod::applySolverTuningDefault(true);  // the fast variants need it; stock_openmp opts out per solver
   registerAll();
   benchmark::AddCustomContext("cholmod", std::to_string(CHOLMOD_MAIN_VERSION) + "." +
                                              std::to_string(CHOLMOD_SUB_VERSION) + "." +

@@ -25,12 +25,15 @@ namespace fs = std::filesystem;
 
 namespace {
 /// Where the package `conformod` is: beside the executable in the build tree (build/python), else the install
-/// prefix's dist-packages (bin/../CONFORMOD_PYTHON_INSTALL_DIR). Empty if neither holds it.
+/// prefix's dist-packages (bin/../lib/python3/dist-packages for /usr, else bin/../CONFORMOD_PYTHON_INSTALL_DIR,
+/// as python/CMakeLists.txt installs it). Empty if none holds it.
 std::string packageFolder() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return "";
-  for (const fs::path& folder : {exe.parent_path() / "python", exe.parent_path().parent_path() / CONFORMOD_PYTHON_INSTALL_DIR})
+  const fs::path prefix = exe.parent_path().parent_path();
+  for (const fs::path& folder : {exe.parent_path() / "python", prefix / "lib/python3/dist-packages",
+                                 prefix / CONFORMOD_PYTHON_INSTALL_DIR})
     if (fs::exists(folder / "conformod" / "__init__.py", ec)) return folder.string();
   return "";
 }

@@ -17,6 +17,7 @@
 #include "shape_commands.h"
 #include "viewer_commands.h"
 #include "conformod/errors.h"
+#include "conformod/solve/solver_tuning.h"
 
 namespace {
 
@@ -27,8 +28,9 @@ namespace {
 ///   glibc's malloc backs its heap with transparent huge pages only with this tunable. Added when the kernel's
 ///   THP mode is "madvise" (Debian's default; "always" needs nothing, "never" would gain nothing), unless
 ///   CONFORMOD_HUGE_PAGES=0 or the user set the tunable.
-/// - OPENBLAS_NUM_THREADS=1 unless set: BLAS runs only inside CHOLMOD, on the calling thread by design
-///   (solve/sparse_cholesky.cpp), and an OpenBLAS worker started at load time spins for ~0.1 s of CPU.
+/// - OPENBLAS_NUM_THREADS=1 unless set, while the solver tuning is on (README "Solver tuning"; off with
+///   CONFORMOD_SOLVER_TUNING=0): BLAS runs only inside CHOLMOD, on the calling thread by design
+///   (solve/solver_tuning.cpp), and an OpenBLAS worker started at load time spins for ~0.1 s of CPU.
 /// If the exec fails the run continues with the settings it has.
 void reexecWithProcessSettings(char** argv) {
 #if !defined(__SANITIZE_ADDRESS__)
@@ -44,7 +46,7 @@ void reexecWithProcessSettings(char** argv) {
     const std::string value = (tunables ? previousTunables + ":" : std::string()) + "glibc.malloc.hugetlb=1";
     changed |= setenv("GLIBC_TUNABLES", value.c_str(), 1) == 0;
   }
-  const bool setBlasThreads = !std::getenv("OPENBLAS_NUM_THREADS");
+  const bool setBlasThreads = conformod::solverTuningEnabled() && !std::getenv("OPENBLAS_NUM_THREADS");
   if (setBlasThreads) changed |= setenv("OPENBLAS_NUM_THREADS", "1", 1) == 0;
   if (!changed) return;
   // The resolved path rather than /proc/self/exe itself, so the process keeps its name ("conformod" in ps, top).
@@ -62,6 +64,7 @@ void reexecWithProcessSettings(char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  conformod::applySolverTuningDefault(true);  // on, unless CONFORMOD_SOLVER_TUNING=0
   reexecWithProcessSettings(argv);
   CLI::App app{"conformod: conformal modules of triangle-mesh surfaces with boundary"};
   app.set_version_flag("--version", std::string("conformod ") + CONFORMOD_VERSION);

@@ -271,6 +271,7 @@ InvalidRequestError (bad corners or options) or NumericalError, all subclasses o
 }  // namespace
 
 void registerShapeBindings(py::module_ m);  // shape_bindings.cpp
+void registerSolverBindings(py::module_ m);  // solver_bindings.cpp
 
 // The compiled part of the package `conformod` (python/conformod/__init__.py re-exports it).
 PYBIND11_MODULE(_conformod, m) {
@@ -415,4 +416,5 @@ PYBIND11_MODULE(_conformod, m) {
         "(exact_module = Im tau).");
 
   registerShapeBindings(m);
+  registerSolverBindings(m);
 }

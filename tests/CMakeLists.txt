@@ -4,19 +4,28 @@ include(GoogleTest)
 file(GLOB CONFORMOD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 file(GLOB CONFORMOD_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(conformod_test_support STATIC ${CONFORMOD_TEST_SUPPORT})
-target_link_libraries(conformod_test_support PUBLIC conformod GTest::gtest nlohmann_json::nlohmann_json)
+target_link_libraries(conformod_test_support PUBLIC conformod::core conformod::generators GTest::gtest
+  nlohmann_json::nlohmann_json)
 target_include_directories(conformod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(conformod_test_support PUBLIC
   CONFORMOD_MESH_DIR="${CONFORMOD_MESH_DIR}"
   CONFORMOD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   CONFORMOD_CLI_PATH="$<TARGET_FILE:conformod_cli>"
   CONFORMOD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+# Each test links core, the generators and the layers whose headers it includes; and the solver-tuning interposer,
+# with the tuning on (CONFORMOD_SOLVER_TUNING=1) as in the CLI: the suite's time is the tuned solver's.
 foreach(src ${CONFORMOD_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE conformod_test_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE conformod_test_support conformod::solver_tuning GTest::gtest_main)
+  file(READ ${src} code)
+  foreach(layer shape render)
+    if(code MATCHES "conformod/${layer}/")
+      target_link_libraries(${name} PRIVATE conformod::${layer})
+    endif()
+  endforeach()
   add_dependencies(${name} conformod_cli)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT CONFORMOD_SOLVER_TUNING=1)
 endforeach()
 
 # `cmake --install` + find_package(conformod) from a separate project (Release build only: the sanitizer
@@ -36,6 +45,19 @@ if(TARGET conformod_python)
     ENVIRONMENT "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
   # The shape layer and the Dask indexer (LocalCluster, and a real scheduler + two workers, one SIGKILLed):
   # CI=true turns a missing python3-distributed into a failure instead of a skip.
+  # The solver-tuning switch, and whether the extension defines GOMP_parallel: only with the CMake option.
+  if(CONFORMOD_PYTHON_SOLVER_TUNING)
+    set(expect_inline 1)
+  else()
+    set(expect_inline 0)
+  endif()
+  add_test(NAME Python.solver_tuning COMMAND ${Python3_EXECUTABLE} -m unittest -v test_solver_tuning
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.solver_tuning PROPERTIES TIMEOUT 120 ENVIRONMENT
+    "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_EXPECT_INLINE_OPENMP=${expect_inline};PYTHONDONTWRITEBYTECODE=1")
+  add_test(NAME Python.gomp_parallel_export COMMAND ${CMAKE_COMMAND} -DEXPECT=${expect_inline}
+    -DMODULE=$<TARGET_FILE:conformod_python> -DCLI=$<TARGET_FILE:conformod_cli>
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gomp_export.cmake)
   foreach(suite shape dask)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)

@@ -113,49 +113,8 @@ struct IsoSpec {
   double period = 0;
 };
 
-}  // namespace
-
-RgbaImage renderSurface(const SurfaceScene& scene, const RenderOptions& options) {
-  render_detail::checkOptions(options);
-  validate(scene);
-  const Camera cam = fitCamera(scene, options);
-  const Eigen::Index nV = scene.V.rows(), nF = scene.F.rows();
-
-  Eigen::MatrixX3d screen(nV, 3);  // (x, y, depth) in world units
-  for (Eigen::Index v = 0; v < nV; ++v) {
-    const Eigen::Vector3d p = scene.V.row(v).transpose() - cam.center;
-    screen.row(v) << p.dot(cam.right), p.dot(cam.up), p.dot(cam.forward);
-  }
-  const Eigen::Vector3d lo = screen.colwise().minCoeff(), hi = screen.colwise().maxCoeff();
-  const double extent = std::max((hi - lo).head<2>().maxCoeff(), 1e-300);
-  const double bw = std::max(hi.x() - lo.x(), 1e-3 * extent), bh = std::max(hi.y() - lo.y(), 1e-3 * extent);
-  const int W = options.width;
-  const double margin = 0.04 * W;
-  double scale = (W - 2 * margin) / bw;
-  if (bh * scale + 2 * margin > options.maxAspect * W) scale = (options.maxAspect * W - 2 * margin) / bh;
-  const int contentHeight = static_cast<int>(std::ceil(bh * scale + 2 * margin));
-  const int ss = options.supersampling;
-  const int sw = W * ss, sh = contentHeight * ss;
-  const double sscale = scale * ss;
-  const double ox = 0.5 * sw - sscale * 0.5 * (lo.x() + hi.x());
-  const double oy = 0.5 * sh + sscale * 0.5 * (lo.y() + hi.y());
-
-  // Vertex normals: area-weighted face normals (Gouraud interpolation of normals, shaded per sample).
-  Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(nV, 3);
-  for (Eigen::Index f = 0; f < nF; ++f) {
-    const Eigen::Vector3d a = scene.V.row(scene.F(f, 0)), b = scene.V.row(scene.F(f, 1)), c = scene.V.row(scene.F(f, 2));
-    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();
-    for (int k = 0; k < 3; ++k) normals.row(scene.F(f, k)) += n;
-  }
-  for (Eigen::Index v = 0; v < nV; ++v) {
-    const double len = normals.row(v).norm();
-    if (len > 0) normals.row(v) /= len;
-  }
-  const Eigen::Vector3d toViewer = -cam.forward;
-  const Eigen::Vector3d light = (toViewer + 0.35 * cam.up + 0.25 * cam.right).normalized();
-  const Eigen::Vector3d halfway = (light + toViewer).normalized();
-
-  const bool textured = scene.uv.rows() == nV;
+/// Level spacing of each iso-line function (none unless scene.isoLines > 0).
+std::vector<IsoSpec> isoSpecs(const SurfaceScene& scene) {
   const int nIso = scene.isoLines > 0 ? static_cast<int>(scene.isoFunctions.size()) : 0;
   std::vector<IsoSpec> iso(nIso);
   for (int k = 0; k < nIso; ++k) {
@@ -170,117 +129,246 @@ RgbaImage renderSurface(const SurfaceScene& scene, const RenderOptions& options)
       s.lastLevel = fmax > fmin ? scene.isoLines - 1 : 0;
     }
   }
+  return iso;
+}
 
-  std::vector<float> depth(static_cast<std::size_t>(sw) * sh, std::numeric_limits<float>::infinity());
-  std::vector<float> color(static_cast<std::size_t>(sw) * sh * 3, 1.0f);
-  const double lineHalfWidth = 0.85 * ss;  // iso-lines about 1.7 output pixels wide
+/// Every vertex in camera coordinates: (x, y, depth) in world units.
+Eigen::MatrixX3d cameraCoordinates(const SurfaceScene& scene, const Camera& cam) {
+  Eigen::MatrixX3d screen(scene.V.rows(), 3);
+  for (Eigen::Index v = 0; v < scene.V.rows(); ++v) {
+    const Eigen::Vector3d p = scene.V.row(v).transpose() - cam.center;
+    screen.row(v) << p.dot(cam.right), p.dot(cam.up), p.dot(cam.forward);
+  }
+  return screen;
+}
 
-  for (Eigen::Index f = 0; f < nF; ++f) {
-    const int i0 = scene.F(f, 0), i1 = scene.F(f, 1), i2 = scene.F(f, 2);
-    const double x0 = ox + sscale * screen(i0, 0), y0 = oy - sscale * screen(i0, 1);
-    const double x1 = ox + sscale * screen(i1, 0), y1 = oy - sscale * screen(i1, 1);
-    const double x2 = ox + sscale * screen(i2, 0), y2 = oy - sscale * screen(i2, 1);
-    const double area2 = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
-    if (std::abs(area2) < 1e-12) continue;
-    const int xmin = std::max(0, static_cast<int>(std::floor(std::min({x0, x1, x2}))));
-    const int xmax = std::min(sw - 1, static_cast<int>(std::ceil(std::max({x0, x1, x2}))));
-    const int ymin = std::max(0, static_cast<int>(std::floor(std::min({y0, y1, y2}))));
-    const int ymax = std::min(sh - 1, static_cast<int>(std::ceil(std::max({y0, y1, y2}))));
-    if (xmin > xmax || ymin > ymax) continue;
+/// Where camera coordinates land in the supersampled picture: sample x = ox + sscale·x, y = oy − sscale·y.
+struct Viewport {
+  int width = 0, contentHeight = 0;  ///< output pixels (without the caption band)
+  int ss = 1, sw = 0, sh = 0;        ///< supersampling factor and sample grid size
+  double sscale = 1, ox = 0, oy = 0;
+};
 
-    const Eigen::Vector3d a = scene.V.row(i0), b = scene.V.row(i1), c = scene.V.row(i2);
-    const bool front = (b - a).cross(c - a).dot(toViewer) >= 0;
-    const double z0 = screen(i0, 2), z1 = screen(i1, 2), z2 = screen(i2, 2);
+/// Fits the drawing into options.width with a 4% margin, its height capped at options.maxAspect · width.
+Viewport fitViewport(const Eigen::MatrixX3d& screen, const RenderOptions& options) {
+  const Eigen::Vector3d lo = screen.colwise().minCoeff(), hi = screen.colwise().maxCoeff();
+  const double extent = std::max((hi - lo).head<2>().maxCoeff(), 1e-300);
+  const double bw = std::max(hi.x() - lo.x(), 1e-3 * extent), bh = std::max(hi.y() - lo.y(), 1e-3 * extent);
+  Viewport vp;
+  vp.width = options.width;
+  const double margin = 0.04 * vp.width;
+  double scale = (vp.width - 2 * margin) / bw;
+  if (bh * scale + 2 * margin > options.maxAspect * vp.width) scale = (options.maxAspect * vp.width - 2 * margin) / bh;
+  vp.contentHeight = static_cast<int>(std::ceil(bh * scale + 2 * margin));
+  vp.ss = options.supersampling;
+  vp.sw = vp.width * vp.ss, vp.sh = vp.contentHeight * vp.ss;
+  vp.sscale = scale * vp.ss;
+  vp.ox = 0.5 * vp.sw - vp.sscale * 0.5 * (lo.x() + hi.x());
+  vp.oy = 0.5 * vp.sh + vp.sscale * 0.5 * (lo.y() + hi.y());
+  return vp;
+}
 
-    // Per-face iso data: values unwrapped for periodic functions, screen-space gradient (levels per sample).
-    struct FaceIso {
-      double v0, d1, d2, gradNorm;
-    };
-    std::vector<FaceIso> faceIso(nIso);
-    for (int k = 0; k < nIso; ++k) {
-      const Eigen::VectorXd& fn = scene.isoFunctions[k];
-      double v0 = fn[i0], d1 = fn[i1] - v0, d2 = fn[i2] - v0;
-      if (iso[k].period > 0) {
-        d1 = std::remainder(d1, iso[k].period);
-        d2 = std::remainder(d2, iso[k].period);
-      }
-      // φ = v0 + λ1 d1 + λ2 d2 with ∇λ1 = (y2-y0, -(x2-x0))/A, ∇λ2 = (-(y1-y0), x1-x0)/A.
-      const double gx = (d1 * (y2 - y0) - d2 * (y1 - y0)) / area2;
-      const double gy = (-d1 * (x2 - x0) + d2 * (x1 - x0)) / area2;
-      faceIso[k] = {v0, d1, d2, std::hypot(gx, gy)};
+/// Area-weighted vertex normals (interpolated across each face, shaded per sample).
+Eigen::MatrixX3d vertexNormals(const SurfaceScene& scene) {
+  Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(scene.V.rows(), 3);
+  for (Eigen::Index f = 0; f < scene.F.rows(); ++f) {
+    const Eigen::Vector3d a = scene.V.row(scene.F(f, 0)), b = scene.V.row(scene.F(f, 1)), c = scene.V.row(scene.F(f, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();
+    for (int k = 0; k < 3; ++k) normals.row(scene.F(f, k)) += n;
+  }
+  for (Eigen::Index v = 0; v < scene.V.rows(); ++v) {
+    const double len = normals.row(v).norm();
+    if (len > 0) normals.row(v) /= len;
+  }
+  return normals;
+}
+
+/// One light above and right of the viewer; Blinn–Phong highlights.
+struct Lighting {
+  Eigen::Vector3d toViewer, light, halfway;
+  explicit Lighting(const Camera& cam)
+      : toViewer(-cam.forward),
+        light((toViewer + 0.35 * cam.up + 0.25 * cam.right).normalized()),
+        halfway((light + toViewer).normalized()) {}
+};
+
+/// Depth and linear colour of every sample (white background).
+struct SampleBuffer {
+  int sw, sh;
+  std::vector<float> depth, color;
+  SampleBuffer(int w, int h)
+      : sw(w), sh(h), depth(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity()),
+        color(static_cast<std::size_t>(w) * h * 3, 1.0f) {}
+};
+
+/// One face in sample coordinates, with barycentric coordinates of sample points.
+struct ScreenTriangle {
+  double x0, y0, x1, y1, x2, y2, area2;
+  /// (λ1, λ2) of the point (px, py); λ0 = 1 − λ1 − λ2.
+  std::pair<double, double> barycentric(double px, double py) const {
+    return {((px - x0) * (y2 - y0) - (x2 - x0) * (py - y0)) / area2,
+            ((x1 - x0) * (py - y0) - (px - x0) * (y1 - y0)) / area2};
+  }
+};
+
+/// An iso-line function on one face: φ = v0 + λ1 d1 + λ2 d2 (unwrapped if periodic), |∇φ| in levels per sample.
+struct FaceIso {
+  double v0, d1, d2, gradNorm;
+};
+
+std::vector<FaceIso> faceIsoData(const SurfaceScene& scene, const std::vector<IsoSpec>& iso, int i0, int i1, int i2,
+                                 const ScreenTriangle& t) {
+  std::vector<FaceIso> faceIso(iso.size());
+  for (std::size_t k = 0; k < iso.size(); ++k) {
+    const Eigen::VectorXd& fn = scene.isoFunctions[k];
+    double v0 = fn[i0], d1 = fn[i1] - v0, d2 = fn[i2] - v0;
+    if (iso[k].period > 0) {
+      d1 = std::remainder(d1, iso[k].period);
+      d2 = std::remainder(d2, iso[k].period);
     }
+    // φ = v0 + λ1 d1 + λ2 d2 with ∇λ1 = (y2-y0, -(x2-x0))/A, ∇λ2 = (-(y1-y0), x1-x0)/A.
+    const double gx = (d1 * (t.y2 - t.y0) - d2 * (t.y1 - t.y0)) / t.area2;
+    const double gy = (-d1 * (t.x2 - t.x0) + d2 * (t.x1 - t.x0)) / t.area2;
+    faceIso[k] = {v0, d1, d2, std::hypot(gx, gy)};
+  }
+  return faceIso;
+}
 
-    for (int y = ymin; y <= ymax; ++y) {
-      const double py = y + 0.5;
-      for (int x = xmin; x <= xmax; ++x) {
-        const double px = x + 0.5;
-        const double l1 = ((px - x0) * (y2 - y0) - (x2 - x0) * (py - y0)) / area2;
-        const double l2 = ((x1 - x0) * (py - y0) - (px - x0) * (y1 - y0)) / area2;
-        const double l0 = 1 - l1 - l2;
-        if (l0 < 0 || l1 < 0 || l2 < 0) continue;
-        const std::size_t idx = static_cast<std::size_t>(y) * sw + x;
-        const double z = l0 * z0 + l1 * z1 + l2 * z2;
-        if (!(z < depth[idx])) continue;
-        depth[idx] = static_cast<float>(z);
+/// `base` with the iso-lines through the sample (λ1, λ2) blended in, antialiased over lineHalfWidth samples.
+Rgb withIsoLines(Rgb base, const std::vector<IsoSpec>& iso, const std::vector<FaceIso>& faceIso, double l1, double l2,
+                 double lineHalfWidth) {
+  for (std::size_t k = 0; k < iso.size(); ++k) {
+    const FaceIso& fi = faceIso[k];
+    if (!(fi.gradNorm > 0)) continue;
+    const double value = fi.v0 + l1 * fi.d1 + l2 * fi.d2;
+    const double t = (value - iso[k].base) / iso[k].spacing;
+    const double level = std::round(t);
+    if (iso[k].period <= 0 && (level < iso[k].firstLevel || level > iso[k].lastLevel)) continue;
+    const double distance = std::abs(t - level) * iso[k].spacing / fi.gradNorm;  // in samples
+    const double coverage = std::clamp(lineHalfWidth + 0.5 - distance, 0.0, 1.0);
+    if (coverage <= 0) continue;
+    const Rgb& ic = kIsoColors[k % 4];
+    base = {base.r + coverage * (ic.r - base.r), base.g + coverage * (ic.g - base.g), base.b + coverage * (ic.b - base.b)};
+  }
+  return base;
+}
 
-        Rgb base{0.80, 0.80, 0.80};
-        if (textured)
-          base = checkerColor(scene, l0 * scene.uv(i0, 0) + l1 * scene.uv(i1, 0) + l2 * scene.uv(i2, 0),
-                              l0 * scene.uv(i0, 1) + l1 * scene.uv(i1, 1) + l2 * scene.uv(i2, 1));
-        for (int k = 0; k < nIso; ++k) {
-          const FaceIso& fi = faceIso[k];
-          if (!(fi.gradNorm > 0)) continue;
-          const double value = fi.v0 + l1 * fi.d1 + l2 * fi.d2;
-          const double t = (value - iso[k].base) / iso[k].spacing;
-          const double level = std::round(t);
-          if (iso[k].period <= 0 && (level < iso[k].firstLevel || level > iso[k].lastLevel)) continue;
-          const double distance = std::abs(t - level) * iso[k].spacing / fi.gradNorm;  // in samples
-          const double coverage = std::clamp(lineHalfWidth + 0.5 - distance, 0.0, 1.0);
-          if (coverage <= 0) continue;
-          const Rgb& ic = kIsoColors[k % 4];
-          base = {base.r + coverage * (ic.r - base.r), base.g + coverage * (ic.g - base.g), base.b + coverage * (ic.b - base.b)};
-        }
+/// Everything the per-sample shading of a scene needs.
+struct Shader {
+  const SurfaceScene& scene;
+  const Eigen::MatrixX3d& screen;
+  const Eigen::MatrixX3d& normals;
+  const Lighting& lighting;
+  const std::vector<IsoSpec>& iso;
+  double lineHalfWidth;
+};
 
-        Eigen::Vector3d n = l0 * normals.row(i0) + l1 * normals.row(i1) + l2 * normals.row(i2);
-        if (n.squaredNorm() == 0) n = (b - a).cross(c - a);
-        n.normalize();
-        if (n.dot(toViewer) < 0) n = -n;  // two-sided lighting
-        const double diffuse = std::max(0.0, n.dot(light));
-        const double specular = front ? 0.18 * std::pow(std::max(0.0, n.dot(halfway)), 48) : 0;
-        double shade = 0.30 + 0.70 * diffuse;
-        if (!front) shade *= 0.55;  // the inside of the surface, seen through a hole or past a fold
-        color[3 * idx + 0] = static_cast<float>(base.r * shade + specular);
-        color[3 * idx + 1] = static_cast<float>(base.g * shade + specular);
-        color[3 * idx + 2] = static_cast<float>(base.b * shade + specular);
-      }
+/// Draws face f into the buffer: depth test per sample, checker and iso-lines, two-sided Blinn–Phong shading.
+void rasterizeFace(const Shader& sh, const Viewport& vp, Eigen::Index f, SampleBuffer& buffer) {
+  const SurfaceScene& scene = sh.scene;
+  const int i0 = scene.F(f, 0), i1 = scene.F(f, 1), i2 = scene.F(f, 2);
+  ScreenTriangle t{vp.ox + vp.sscale * sh.screen(i0, 0), vp.oy - vp.sscale * sh.screen(i0, 1),
+                   vp.ox + vp.sscale * sh.screen(i1, 0), vp.oy - vp.sscale * sh.screen(i1, 1),
+                   vp.ox + vp.sscale * sh.screen(i2, 0), vp.oy - vp.sscale * sh.screen(i2, 1), 0};
+  t.area2 = (t.x1 - t.x0) * (t.y2 - t.y0) - (t.x2 - t.x0) * (t.y1 - t.y0);
+  if (std::abs(t.area2) < 1e-12) return;
+  const int xmin = std::max(0, static_cast<int>(std::floor(std::min({t.x0, t.x1, t.x2}))));
+  const int xmax = std::min(vp.sw - 1, static_cast<int>(std::ceil(std::max({t.x0, t.x1, t.x2}))));
+  const int ymin = std::max(0, static_cast<int>(std::floor(std::min({t.y0, t.y1, t.y2}))));
+  const int ymax = std::min(vp.sh - 1, static_cast<int>(std::ceil(std::max({t.y0, t.y1, t.y2}))));
+  if (xmin > xmax || ymin > ymax) return;
+
+  const Eigen::Vector3d a = scene.V.row(i0), b = scene.V.row(i1), c = scene.V.row(i2);
+  const Eigen::Vector3d& toViewer = sh.lighting.toViewer;
+  const bool front = (b - a).cross(c - a).dot(toViewer) >= 0;
+  const double z0 = sh.screen(i0, 2), z1 = sh.screen(i1, 2), z2 = sh.screen(i2, 2);
+  const std::vector<FaceIso> faceIso = faceIsoData(scene, sh.iso, i0, i1, i2, t);
+  const bool textured = scene.uv.rows() == scene.V.rows();
+
+  for (int y = ymin; y <= ymax; ++y) {
+    const double py = y + 0.5;
+    for (int x = xmin; x <= xmax; ++x) {
+      const auto [l1, l2] = t.barycentric(x + 0.5, py);
+      const double l0 = 1 - l1 - l2;
+      if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+      const std::size_t idx = static_cast<std::size_t>(y) * vp.sw + x;
+      const double z = l0 * z0 + l1 * z1 + l2 * z2;
+      if (!(z < buffer.depth[idx])) continue;
+      buffer.depth[idx] = static_cast<float>(z);
+
+      Rgb base{0.80, 0.80, 0.80};
+      if (textured)
+        base = checkerColor(scene, l0 * scene.uv(i0, 0) + l1 * scene.uv(i1, 0) + l2 * scene.uv(i2, 0),
+                            l0 * scene.uv(i0, 1) + l1 * scene.uv(i1, 1) + l2 * scene.uv(i2, 1));
+      base = withIsoLines(base, sh.iso, faceIso, l1, l2, sh.lineHalfWidth);
+
+      Eigen::Vector3d n = l0 * sh.normals.row(i0) + l1 * sh.normals.row(i1) + l2 * sh.normals.row(i2);
+      if (n.squaredNorm() == 0) n = (b - a).cross(c - a);
+      n.normalize();
+      if (n.dot(toViewer) < 0) n = -n;  // two-sided lighting
+      const double diffuse = std::max(0.0, n.dot(sh.lighting.light));
+      const double specular = front ? 0.18 * std::pow(std::max(0.0, n.dot(sh.lighting.halfway)), 48) : 0;
+      double shade = 0.30 + 0.70 * diffuse;
+      if (!front) shade *= 0.55;  // the inside of the surface, seen through a hole or past a fold
+      buffer.color[3 * idx + 0] = static_cast<float>(base.r * shade + specular);
+      buffer.color[3 * idx + 1] = static_cast<float>(base.g * shade + specular);
+      buffer.color[3 * idx + 2] = static_cast<float>(base.b * shade + specular);
     }
   }
+}
 
-  const int captionHeight =
-      options.drawCaption ? render_detail::captionBandHeight(scene.caption, false, W) : 0;
-  RgbaImage image(W, contentHeight + captionHeight);
+/// Box-filters the samples into an image of vp.width × (vp.contentHeight + extraRows) pixels (the extra rows left
+/// for the caption).
+RgbaImage downsample(const SampleBuffer& buffer, const Viewport& vp, int extraRows) {
+  RgbaImage image(vp.width, vp.contentHeight + extraRows);
+  const int ss = vp.ss;
   const double inv = 1.0 / (ss * ss);
-  for (int y = 0; y < contentHeight; ++y)
-    for (int x = 0; x < W; ++x) {
+  for (int y = 0; y < vp.contentHeight; ++y)
+    for (int x = 0; x < vp.width; ++x) {
       double sum[3] = {0, 0, 0};
       for (int dy = 0; dy < ss; ++dy)
         for (int dx = 0; dx < ss; ++dx) {
-          const std::size_t idx = static_cast<std::size_t>(y * ss + dy) * sw + (x * ss + dx);
-          for (int ch = 0; ch < 3; ++ch) sum[ch] += color[3 * idx + ch];
+          const std::size_t idx = static_cast<std::size_t>(y * ss + dy) * buffer.sw + (x * ss + dx);
+          for (int ch = 0; ch < 3; ++ch) sum[ch] += buffer.color[3 * idx + ch];
         }
       std::uint8_t* p = image.pixel(x, y);
       for (int ch = 0; ch < 3; ++ch) p[ch] = static_cast<std::uint8_t>(std::lround(std::clamp(sum[ch] * inv, 0.0, 1.0) * 255));
       p[3] = 255;
     }
-  if (captionHeight == 0) return image;
+  return image;
+}
 
+/// The scene's caption drawn with Cairo into the band below row `top`.
+RgbaImage withCaption(const RgbaImage& image, const std::string& caption, int top) {
   cairo_surface_t* surface = render_detail::surfaceFromImage(image);
   cairo_t* cr = cairo_create(surface);
-  render_detail::drawCaption(cr, scene.caption, {}, contentHeight, W);
+  render_detail::drawCaption(cr, caption, {}, top, image.width);
   cairo_destroy(cr);
   RgbaImage result = render_detail::imageFromSurface(surface);
   cairo_surface_destroy(surface);
   return result;
+}
+
+}  // namespace
+
+RgbaImage renderSurface(const SurfaceScene& scene, const RenderOptions& options) {
+  render_detail::checkOptions(options);
+  validate(scene);
+  const Camera cam = fitCamera(scene, options);
+  const Eigen::MatrixX3d screen = cameraCoordinates(scene, cam);
+  const Viewport vp = fitViewport(screen, options);
+  const Eigen::MatrixX3d normals = vertexNormals(scene);
+  const Lighting lighting(cam);
+  const std::vector<IsoSpec> iso = isoSpecs(scene);
+  const Shader shader{scene, screen, normals, lighting, iso, 0.85 * vp.ss};  // iso-lines ~1.7 output pixels wide
+
+  SampleBuffer buffer(vp.sw, vp.sh);
+  for (Eigen::Index f = 0; f < scene.F.rows(); ++f) rasterizeFace(shader, vp, f, buffer);
+
+  const int captionHeight = options.drawCaption ? render_detail::captionBandHeight(scene.caption, false, vp.width) : 0;
+  RgbaImage image = downsample(buffer, vp, captionHeight);
+  if (captionHeight == 0) return image;
+  return withCaption(image, scene.caption, vp.contentHeight);
 }
 
 void writeSurfacePng(const SurfaceScene& scene, const std::string& path, const RenderOptions& options) {

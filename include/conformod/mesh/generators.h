@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "conformod/mesh/refinement.h"  // subdivideMidpoint, which used to be declared here
+
 namespace conformod {
 
 struct GeneratedSurface {
@@ -66,10 +68,5 @@ GeneratedSurface catenoidMesh(double c, double H, int nAround);
 /// maxEdge. Used for circle-domain tests; exactModule = 0.
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
                                   double maxEdge);
-
-/// Midpoint (1-to-4) subdivision: the piecewise-linear surface is unchanged, old vertices keep their ids
-/// (new ones are appended). Face f = (a, b, c) becomes faces 4f..4f+3 = (a, ab, ca), (ab, b, bc), (ca, bc, c),
-/// (ab, bc, ca), where ab is the midpoint of edge a–b.
-void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
 
 }  // namespace conformod

@@ -49,4 +49,9 @@ class CornerRefiner {
   int rounds_ = 0;
 };
 
+/// Midpoint (1-to-4) subdivision: the piecewise-linear surface is unchanged, old vertices keep their ids
+/// (new ones are appended). Face f = (a, b, c) becomes faces 4f..4f+3 = (a, ab, ca), (ab, b, bc), (ca, bc, c),
+/// (ab, bc, ca), where ab is the midpoint of edge a–b.
+void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
+
 }  // namespace conformod

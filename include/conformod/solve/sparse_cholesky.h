@@ -18,7 +18,7 @@ struct FactorizationStats {
   int factorCount = 0;
   int solveCount = 0;
   /// CHOLMOD OpenMP regions run on the calling thread (CholeskyOptions::inlineOpenMP). 0 after a supernodal
-  /// factorization means the fast path is not active in this process (see sparse_cholesky.cpp).
+  /// factorization means the fast path is not active: tuning off, or the interposer not linked (solver_tuning.h).
   long long inlinedOpenMPRegions = 0;
 
   FactorizationStats& operator+=(const FactorizationStats& o) {
@@ -43,20 +43,19 @@ enum class FillOrdering {
 struct CholeskyOptions {
   FillOrdering ordering = FillOrdering::Amd;
   bool supernodal = true;   ///< false: CHOLMOD's simplicial factorization (no BLAS, no OpenMP); slower here
-  /// Run CHOLMOD's OpenMP parallel regions inline on the calling thread while this solver is inside CHOLMOD
-  /// (about 3x faster factorization on small machines; details in sparse_cholesky.cpp). false: libgomp as stock.
+  /// While the process-wide solver tuning is on (solver_tuning.h; off in the library unless a program turns it on):
+  /// run CHOLMOD's OpenMP regions inline on the calling thread (about 3x faster factorization on small machines;
+  /// needs the conformod::solver_tuning interposer linked in). false: libgomp as stock whatever the switch says.
   bool inlineOpenMP = true;
-  /// OpenBLAS on the calling thread during factorize/solve. Its thread count is process-wide, so it is 1 while any
-  /// SparseCholesky with this option is inside CHOLMOD and is restored afterwards. false: OpenBLAS as configured.
+  /// While the tuning is on: OpenBLAS on the calling thread during factorize/solve. Its thread count is
+  /// process-wide, so it is 1 while any such SparseCholesky is inside CHOLMOD and is restored afterwards.
   bool serialBlas = true;
 };
 
-/// One-time set-up of the solver's fast path, idempotent and thread-safe; called by every SparseCholesky.
-/// Resolves the OpenMP and OpenBLAS entry points behind CholeskyOptions. Sets no environment variables and, by
-/// itself, no thread counts. The one lasting process-wide change: if SuiteSparse's allocation hooks
+/// Applies the allocation part of the solver tuning (solver_tuning.h) when it is on: if SuiteSparse's hooks
 /// (SuiteSparse_config) are still the C library's malloc/calloc, they are replaced by ones that also ask for
-/// transparent huge pages on blocks of 4 MiB or more (same memory, released by the same free). The why is in
-/// sparse_cholesky.cpp.
+/// transparent huge pages on blocks of 4 MiB or more (same memory, released by the same free). Idempotent and
+/// thread-safe; called by every SparseCholesky and by the flows, which use CHOLMOD directly.
 void configureSolverThreads();
 
 class SparseCholesky {

@@ -1,0 +1,32 @@
+#pragma once
+/// \file solver_tuning.h
+/// One process-wide switch for the sparse solver's process-level tuning (README "Solver tuning"). While it is on,
+/// a SparseCholesky inside CHOLMOD
+/// - runs CHOLMOD's OpenMP regions inline on the calling thread, when the GOMP_parallel interposer
+///   (target conformod::solver_tuning) is linked into the program: libgomp's entry point is then this library's;
+/// - holds OpenBLAS at one thread (a process-wide setting, restored when the last solver leaves CHOLMOD);
+/// and SuiteSparse's allocation hooks ask for transparent huge pages on blocks of 4 MiB or more.
+/// The results are bit-identical either way (tests/test_solver_tuning.cpp); only the time differs.
+///
+/// Off in the library and the Python module unless a program turns it on; the `conformod` executable turns it on.
+/// The environment variable CONFORMOD_SOLVER_TUNING=0 (or 1) sets the starting value and overrides a program's
+/// default (applySolverTuningDefault); setSolverTuning itself always takes effect.
+
+namespace conformod {
+
+/// Whether the tuning is on now. Thread-safe.
+bool solverTuningEnabled();
+
+/// Turns the tuning on or off for the whole process (also installs or removes the allocation hooks). Call it
+/// while no solve runs on another thread; solvers already inside CHOLMOD finish with the setting they started with.
+void setSolverTuning(bool enabled);
+
+/// A program's default: CONFORMOD_SOLVER_TUNING when it is set (0: off, anything else: on), else `enabled`.
+/// The CLI calls applySolverTuningDefault(true) at start-up.
+void applySolverTuningDefault(bool enabled);
+
+/// True when the GOMP_parallel interposer (conformod::solver_tuning) is linked into this process, i.e. when the
+/// tuning can inline CHOLMOD's OpenMP regions. FactorizationStats::inlinedOpenMPRegions shows whether it did.
+bool solverTuningInlinesOpenMP();
+
+}  // namespace conformod
