@@ -44,7 +44,8 @@ if(TARGET conformod_python)
   set_tests_properties(Python.conformod PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
   # The shape layer and the Dask indexer (LocalCluster, and a real scheduler + two workers, one SIGKILLed):
-  # CI=true turns a missing python3-distributed into a failure instead of a skip.
+  # CI=true turns a missing python3-distributed into a failure instead of a skip. The workers get the CLI's solver
+  # settings (tuning on, OpenBLAS on one thread), so their rows equal the CLI's bit for bit (README "Solver tuning").
   # The solver-tuning switch, and whether the extension defines GOMP_parallel: only with the CMake option.
   if(CONFORMOD_PYTHON_SOLVER_TUNING)
     set(expect_inline 1)
@@ -62,7 +63,7 @@ if(TARGET conformod_python)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 300 ENVIRONMENT
-      "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_CLI=$<TARGET_FILE:conformod_cli>;PYTHONDONTWRITEBYTECODE=1")
+      "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_CLI=$<TARGET_FILE:conformod_cli>;PYTHONDONTWRITEBYTECODE=1;CONFORMOD_SOLVER_TUNING=1;OPENBLAS_NUM_THREADS=1")
   endforeach()
 endif()
 
