@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
