@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/triangle_mesh.h"

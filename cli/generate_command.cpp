@@ -5,6 +5,7 @@
 #include "cli_common.h"
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/torus_generators.h"
 
 namespace conformod::cli {

@@ -238,6 +238,7 @@ void run(const ModuleArgs& args) {
                           {"f2", {q.energyF2Bounds.lo, q.energyF2Bounds.hi}}};
     j["refinement"] = refinementJson(q.refinementRounds, q.map, q.refinementLimited, q.order, q.dofs,
                                      q.refinementHistory, request.refineTolerance);
+    j["refinement"]["corner_grading_levels"] = q.cornerGradingLevels;
     solver = {{"analyze_s", q.solver.analyzeSeconds}, {"factor_s", q.solver.factorSeconds},
               {"solve_s", q.solver.solveSeconds}, {"factorizations", q.solver.factorCount}};
   } else if (report.circleDomain) {

@@ -15,6 +15,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/shape/content_hash.h"
 #include "conformod/shape/corners_file.h"

@@ -20,6 +20,7 @@
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/error_estimate.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/errors.h"
 #include "conformod/shape/shape_descriptor.h"

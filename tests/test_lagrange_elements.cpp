@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
@@ -11,6 +12,7 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/quadrilateral.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/solve/lagrange_elements.h"
 #include "support/surfaces.h"
 
@@ -234,9 +236,13 @@ TEST(LagrangeElements, AdaptiveP2ReachesTightTolerancesOnSchwarzChristoffel) {
   EXPECT_LE(r.bounds.width() / r.module, tol);
   EXPECT_TRUE(r.bounds.contains(kSC2)) << r.bounds.lo - kSC2 << " " << r.bounds.hi - kSC2;
   EXPECT_LT(r.map.V.rows(), 20000);
-  // The history starts on the input mesh and the last entry is the reported bracket.
+  // The first solve is on the mesh graded a priori towards the corners (γ = π/(2α) < 2 at all four corners of
+  // this polygon but the right-angled one); the predicted grading reaches 1e-6 in two Dörfler rounds (measured 2).
+  // The last history entry is the reported bracket.
   ASSERT_EQ(static_cast<int>(r.refinementHistory.size()), r.refinementRounds + 1);
-  EXPECT_EQ(r.refinementHistory.front().vertices, g.V.rows());
+  EXPECT_GT(r.refinementHistory.front().vertices, g.V.rows());
+  EXPECT_LE(r.refinementRounds, sanitized() ? 2 : 3);
+  EXPECT_GT(*std::max_element(r.cornerGradingLevels.begin(), r.cornerGradingLevels.end()), 0);
   EXPECT_NEAR(r.refinementHistory.back().relativeWidth, r.bounds.width() / r.module, 1e-3 * tol);
   // The indicator tracks the gap: Σ defect ≈ 2 E(f2)·(relative width)/2 within a factor of 2 at the end.
   const double gap = r.bounds.width();

@@ -5,6 +5,7 @@
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/quadrilateral.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
 #include "support/surfaces.h"
 

@@ -146,7 +146,7 @@ TEST(Quadrilateral, RefineToReachesToleranceWithoutChangingTheSurface) {
   opt.refineTolerance = 2e-3;
   const auto r = computeQuadrilateralModule(s.mesh, *s.conn, internalCorners(s, g.marked), opt);
   EXPECT_FALSE(r.refinementLimited);
-  EXPECT_GT(r.refinementRounds, 0);
+  EXPECT_GT(r.map.V.rows(), g.V.rows());
   EXPECT_LE(r.bounds.width() / r.module, 2e-3);
   EXPECT_TRUE(r.bounds.contains(0.71853428024898)) << r.bounds.lo << " " << r.bounds.hi;
   // Old vertices keep their ids and positions; every new vertex lies inside the polygon (z = 0).

@@ -10,6 +10,7 @@
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/shape/shape_distance.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"

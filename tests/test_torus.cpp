@@ -15,6 +15,7 @@
 #include "conformod/invariants/cut_forms.h"
 #include "conformod/invariants/module.h"
 #include "conformod/invariants/torus.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/torus_generators.h"
 #include "conformod/shape/shape_descriptor.h"
 #include "conformod/shape/shape_distance.h"

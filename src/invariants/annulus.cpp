@@ -4,7 +4,6 @@
 #include <complex>
 #include <algorithm>
 #include <functional>
-#include <memory>
 #include <limits>
 #include <numbers>
 #include <queue>
@@ -127,45 +126,31 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
 
   AnnulusResult r;
   r.order = options.order;
-  Eigen::MatrixX3d V = mesh.V;
-  Eigen::MatrixX3i F = mesh.F;
-  std::unique_ptr<SurfaceMesh> refined;
-  const SurfaceMesh* current = &conn;
-  Eigen::VectorXd lengths = edgeLengths(conn, V);
+  AdaptiveMesh refined(mesh.V, mesh.F, conn);
   // Energies are enclosed on the input surface: refined faces by their exact barycentric corners.
-  FaceOrigin origin = FaceOrigin::identity(conn.nFaces());
-  const ExactSurface exact{&mesh.V, &conn.faces(), &origin};
-  AnnulusSolve s = solveAnnulus(conn, V, lengths, outer, options.cutStartVertex, options.order, exact);
-  r.solver += s.stats;
+  const ExactSurface exact{&mesh.V, &conn.faces(), &refined.origin()};
+  AnnulusSolve s;
   for (;;) {
+    const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
+    // Loop ids follow boundary order, which refinement preserves; find the outer loop by an old vertex.
+    s = solveAnnulus(refined.conn(), refined.V(), lengths, refined.conn().boundaryLoopOf(info.loops[0].vertices[0]),
+                     options.cutStartVertex, options.order, exact);
+    r.solver += s.stats;
     const double relativeWidth = s.bounds.width() / s.module;
     // The defect of h·f + i·g per face (h = −log r / 2π): where the bracket's gap lives.
     const double h = std::sqrt(midpoint(s.eg) / midpoint(s.ef));
-    const Eigen::VectorXd defect = facePairIntegrals(*current, lengths, options.order, s.g, s.f, &s.shifts).defect(h);
-    r.refinementHistory.push_back({static_cast<int>(V.rows()), static_cast<int>(s.f.size()), relativeWidth,
+    const Eigen::VectorXd defect =
+        facePairIntegrals(refined.conn(), lengths, options.order, s.g, s.f, &s.shifts).defect(h);
+    r.refinementHistory.push_back({static_cast<int>(refined.V().rows()), static_cast<int>(s.f.size()), relativeWidth,
                                    defect.sum()});
     if (!(options.refineTolerance > 0 && relativeWidth > options.refineTolerance)) break;
-    Eigen::MatrixX3d V2 = V;
-    Eigen::MatrixX3i F2 = F;
-    FaceOrigin origin2 = origin;
-    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta), &origin2);
-    if (V2.rows() > options.maxVertices) {
+    if (!refined.refine(dorflerMarking(defect, options.dorflerTheta), {}, options.maxVertices)) {
       r.refinementLimited = true;
       break;
     }
-    V = std::move(V2);
-    F = std::move(F2);
-    origin = std::move(origin2);
-    refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
-    current = refined.get();
-    lengths = edgeLengths(*current, V);
-    // Loop ids follow boundary order, which refinement preserves; find the outer loop by an old vertex.
-    s = solveAnnulus(*current, V, lengths, current->boundaryLoopOf(info.loops[0].vertices[0]), options.cutStartVertex,
-                     options.order, exact);
-    r.solver += s.stats;
     ++r.refinementRounds;
   }
-  const SurfaceMesh& finalConn = *current;
+  const SurfaceMesh& finalConn = refined.conn();
 
   r.energyFBounds = s.ef;
   r.energyGBounds = s.eg;
@@ -192,11 +177,11 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   }
   const double sigma = orientation >= 0 ? 1.0 : -1.0;
   if (sigma < 0) s.g = -s.g;
-  const Eigen::Index nV = V.rows();
+  const Eigen::Index nV = refined.V().rows();
   r.f = s.f.head(nV);
   r.g = s.g.head(nV);
-  r.map.V = std::move(V);
-  r.map.F = std::move(F);
+  r.map.V = refined.V();
+  r.map.F = refined.F();
   r.map.uv.resize(r.f.size(), 2);
   for (Eigen::Index v = 0; v < r.f.size(); ++v) {
     const auto z = std::exp(std::complex<double>(-logModulus * r.f[v], kTwoPi * r.g[v]));

@@ -10,7 +10,7 @@
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/error_estimate.h"
-#include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
 
 namespace conformod {

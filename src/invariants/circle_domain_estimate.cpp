@@ -5,7 +5,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/error_estimate.h"
-#include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 
 namespace conformod {
 namespace {
@@ -20,7 +20,7 @@ int matchingCircle(const CircleDomainResult& other, const CircleDomainCircle& ci
 }
 
 /// Warm start of the second flow: the coarse u at the old vertices, the mean of its two ends at each midpoint
-/// (subdivideMidpoint's face layout, generators.h). The flat metric's log scale factor is smooth, so this start is
+/// (subdivideMidpoint's face layout, mesh/refinement.h). The flat metric's log scale factor is smooth, so this start is
 /// within O(h²) of the fine solution and Newton needs fewer steps than from u = 0 (README "Performance").
 Eigen::VectorXd interpolateToSubdivision(const Eigen::VectorXd& u, const Eigen::MatrixX3i& F,
                                          const Eigen::MatrixX3i& fineF) {

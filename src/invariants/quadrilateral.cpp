@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
@@ -51,6 +52,9 @@ void markArc(const CornerWalk& w, int a, int b, double value, std::vector<char>&
   }
 }
 
+/// Fraction of the tolerated relative gap each corner's singular part may keep after grading.
+constexpr double kGradingShare = 0.1;
+
 struct QuadSolve {
   Eigen::VectorXd f1, f2;  // #dofs
   Interval e1, e2;
@@ -83,6 +87,62 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
   q.relativeWidth = (q.e2.hi - 1 / q.e1.hi) / std::sqrt(midpoint(q.e2) / midpoint(q.e1));
   q.stats = solver.stats();
   return q;
+}
+
+/// The corner singularity of the module's harmonic functions: near a corner of interior angle α the conformal map
+/// onto the rectangle (angle π/2 there) behaves like z^γ, γ = π/(2α), so f1, f2 ~ r^γ.
+struct CornerSingularity {
+  int vertex = -1;
+  double exponent = 1;   ///< γ
+  double relativeSize = 0;  ///< the corner's longest edge over the square root of the surface area
+};
+
+std::array<CornerSingularity, 4> cornerSingularities(const SurfaceMesh& conn, const Eigen::VectorXd& lengths,
+                                                     const std::array<int, 4>& corners) {
+  const Eigen::VectorXd angles = cornerAnglesOpposite(conn, lengths);
+  const double area = faceAreas(conn, lengths).sum();
+  std::array<CornerSingularity, 4> s{};
+  for (int k = 0; k < 4; ++k) {
+    double alpha = 0, h = 0;
+    for (int out : conn.outgoingHalfedges(corners[k])) {
+      h = std::max(h, lengths[conn.edge(out)]);
+      if (conn.face(out) >= 0) alpha += angles[conn.next(out)];  // the angle at tail(out), opposite next(out)
+    }
+    s[k] = {corners[k], alpha > 0 ? std::numbers::pi / (2 * alpha) : 1.0, h / std::sqrt(area)};
+  }
+  return s;
+}
+
+/// Mesh-size halvings that bring the corner's share of the relative gap below the tolerance before the first
+/// solve: per element of relative size ρ at the corner, the energy missed is about C·ρ^(2γ) (C ≈ 1 measured on
+/// the face scan and the SC quadrilaterals; over-refining a corner costs only some twenty vertices per level).
+std::vector<GradedVertex> aPrioriGrading(const std::array<CornerSingularity, 4>& singular, double tolerance,
+                                         int order) {
+  std::vector<GradedVertex> graded;
+  // Beyond γ = order the singular part converges at least as fast as the smooth one: no grading.
+  for (const CornerSingularity& s : singular) {
+    const double halvings = std::log2(std::pow(s.relativeSize, 2 * s.exponent) / (kGradingShare * tolerance)) /
+                            (2 * s.exponent);
+    graded.push_back({s.vertex, s.exponent < order ? std::clamp(static_cast<int>(std::ceil(halvings)), 0, 40) : 0});
+  }
+  return graded;
+}
+
+/// Halvings at each corner that bring its measured defect, assumed to shrink by 2^(−2γ) per halving, down to
+/// kGradingShare · `reduction` of its present value (the rest of the gap is left to the Dörfler marking).
+std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Eigen::VectorXd& defect,
+                                           const std::array<CornerSingularity, 4>& singular, double reduction) {
+  std::vector<GradedVertex> graded;
+  const double total = defect.sum();
+  for (const CornerSingularity& s : singular) {
+    double atCorner = 0;  // the corner's one-ring carries a fraction 1 − 2^(−2γ) of its graded part
+    for (int out : refined.conn().outgoingHalfedges(s.vertex))
+      if (refined.conn().face(out) >= 0) atCorner += defect[refined.conn().face(out)];
+    const double share = atCorner / (1 - std::exp2(-2 * s.exponent)) / total;
+    const double halvings = std::log2(share / (kGradingShare * reduction)) / (2 * s.exponent);
+    graded.push_back({s.vertex, std::clamp(static_cast<int>(std::ceil(halvings)) - 1, 0, 40)});
+  }
+  return graded;
 }
 
 }  // namespace
@@ -142,42 +202,37 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   QuadrilateralResult r;
   r.corners = corners;
   r.order = options.order;
-  Eigen::MatrixX3d V = mesh.V;
-  Eigen::MatrixX3i F = mesh.F;
-  std::unique_ptr<SurfaceMesh> refined;
-  const SurfaceMesh* current = &conn;
-  Eigen::VectorXd lengths = edgeLengths(conn, V);
+  AdaptiveMesh refined(mesh.V, mesh.F, conn);
   // Energies are enclosed on the input surface: refined faces by their exact barycentric corners.
-  FaceOrigin origin = FaceOrigin::identity(conn.nFaces());
-  const ExactSurface exact{&mesh.V, &conn.faces(), &origin};
-  QuadSolve q = solveQuadrilateral(conn, V, lengths, corners, options.order, exact);
-  r.solver += q.stats;
+  const ExactSurface exact{&mesh.V, &conn.faces(), &refined.origin()};
+  const std::array<CornerSingularity, 4> singular = cornerSingularities(conn, edgeLengths(conn, mesh.V), corners);
+  if (options.refineTolerance > 0) {
+    const std::vector<GradedVertex> graded = aPrioriGrading(singular, options.refineTolerance, options.order);
+    refined.refine({}, graded, options.maxVertices);  // when too large, the rounds below stop at the limit
+    for (int k = 0; k < 4; ++k) r.cornerGradingLevels[k] = graded[k].levels;
+  }
+  QuadSolve last;
   for (;;) {
+    const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
+    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, exact);
+    r.solver += q.stats;
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const double lambda = std::sqrt(midpoint(q.e2) / midpoint(q.e1));
-    const Eigen::VectorXd defect =
-        facePairIntegrals(*current, lengths, options.order, q.f2, q.f1).defect(lambda);
-    r.refinementHistory.push_back({static_cast<int>(V.rows()), static_cast<int>(q.f1.size()), q.relativeWidth,
-                                   defect.sum()});
+    const Eigen::VectorXd defect = facePairIntegrals(refined.conn(), lengths, options.order, q.f2, q.f1).defect(lambda);
+    r.refinementHistory.push_back({static_cast<int>(refined.V().rows()), static_cast<int>(q.f1.size()),
+                                   q.relativeWidth, defect.sum()});
+    last = q;
     if (!(options.refineTolerance > 0 && q.relativeWidth > options.refineTolerance)) break;
-    Eigen::MatrixX3d V2 = V;
-    Eigen::MatrixX3i F2 = F;
-    FaceOrigin origin2 = origin;
-    refineRedGreen(V2, F2, dorflerMarking(defect, options.dorflerTheta), &origin2);
-    if (V2.rows() > options.maxVertices) {
+    const std::vector<GradedVertex> graded =
+        predictedGrading(refined, defect, singular, options.refineTolerance / q.relativeWidth);
+    if (!refined.refine(dorflerMarking(defect, options.dorflerTheta), graded, options.maxVertices)) {
       r.refinementLimited = true;
       break;
     }
-    V = std::move(V2);
-    F = std::move(F2);
-    origin = std::move(origin2);
-    refined = std::make_unique<SurfaceMesh>(F, static_cast<int>(V.rows()));
-    current = refined.get();
-    lengths = edgeLengths(*current, V);
-    q = solveQuadrilateral(*current, V, lengths, corners, options.order, exact);
-    r.solver += q.stats;
+    for (int k = 0; k < 4; ++k) r.cornerGradingLevels[k] += graded[k].levels;
     ++r.refinementRounds;
   }
+  const QuadSolve& q = last;
   r.energyF1Bounds = q.e1;
   r.energyF2Bounds = q.e2;
   r.energyF1 = midpoint(q.e1);
@@ -185,11 +240,11 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   r.bounds = {roundedDown(1 / q.e1.hi), q.e2.hi};
   r.module = std::sqrt(r.energyF2 / r.energyF1);
   r.dofs = static_cast<int>(q.f1.size());
-  const Eigen::Index nV = V.rows();
+  const Eigen::Index nV = refined.V().rows();
   r.f1 = q.f1.head(nV);
   r.f2 = q.f2.head(nV);
-  r.map.V = std::move(V);
-  r.map.F = std::move(F);
+  r.map.V = refined.V();
+  r.map.F = refined.F();
   r.map.uv.resize(nV, 2);
   r.map.uv.col(0) = 1.0 - r.f2.array();
   r.map.uv.col(1) = r.module * r.f1.array();

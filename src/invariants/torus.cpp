@@ -11,7 +11,7 @@
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
-#include "conformod/mesh/generators.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/solve/harmonic.h"
 
 namespace conformod {

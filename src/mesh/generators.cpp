@@ -262,29 +262,4 @@ GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, c
   return s;
 }
 
-void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
-  const Eigen::Index nV = V.rows(), nF = F.rows();
-  std::unordered_map<long long, int> mid;
-  mid.reserve(static_cast<std::size_t>(3 * nF));
-  std::vector<Eigen::Vector3d> extra;
-  auto midpoint = [&](int a, int b) {
-    const long long key = static_cast<long long>(std::min(a, b)) * nV + std::max(a, b);
-    auto [it, fresh] = mid.emplace(key, static_cast<int>(nV + extra.size()));
-    if (fresh) extra.push_back(0.5 * (V.row(a) + V.row(b)).transpose());
-    return it->second;
-  };
-  Eigen::MatrixX3i G(4 * nF, 3);
-  for (Eigen::Index f = 0; f < nF; ++f) {
-    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
-    const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-    G.row(4 * f) << a, ab, ca;
-    G.row(4 * f + 1) << ab, b, bc;
-    G.row(4 * f + 2) << ca, bc, c;
-    G.row(4 * f + 3) << ab, bc, ca;
-  }
-  V.conservativeResize(nV + static_cast<Eigen::Index>(extra.size()), 3);
-  for (std::size_t i = 0; i < extra.size(); ++i) V.row(nV + static_cast<Eigen::Index>(i)) = extra[i];
-  F = G;
-}
-
 }  // namespace conformod

@@ -4,7 +4,6 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "conformod/mesh/generators.h"
 
 namespace conformod {
 namespace {
@@ -112,38 +111,41 @@ std::vector<char> dorflerMarking(const Eigen::VectorXd& indicator, double theta)
   return marked;
 }
 
-CornerRefiner::CornerRefiner(Eigen::MatrixX3d V, Eigen::MatrixX3i F, std::vector<int> focus)
-    : V_(std::move(V)), F_(std::move(F)), focus_(std::move(focus)) {}
+void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
+  refineRedGreen(V, F, std::vector<char>(F.rows(), 1));
+}
 
-bool CornerRefiner::refine(int maxVertices) {
+AdaptiveMesh::AdaptiveMesh(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const SurfaceMesh& input)
+    : V_(V), F_(F), origin_(FaceOrigin::identity(static_cast<int>(F.rows()))), input_(&input) {}
+
+bool AdaptiveMesh::refine(const std::vector<char>& marked, const std::vector<GradedVertex>& graded, int maxVertices) {
   Eigen::MatrixX3d V = V_;
   Eigen::MatrixX3i F = F_;
-  if (rounds_ % 3 == 2) {
-    subdivideMidpoint(V, F);
-  } else {
-    // Local size at each focus vertex: its longest incident edge.
-    std::vector<double> h(focus_.size(), 0.0);
+  FaceOrigin origin = origin_;
+  if (std::find(marked.begin(), marked.end(), 1) != marked.end()) refineRedGreen(V, F, marked, &origin);
+  int maxLevels = 0;
+  for (const GradedVertex& g : graded) maxLevels = std::max(maxLevels, g.levels);
+  for (int level = 0; level < maxLevels && V.rows() <= maxVertices; ++level) {
+    std::vector<double> radius(graded.size(), 0.0);  // kGradingRadius × the longest edge at each graded vertex
     for (Eigen::Index f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k)
-        for (std::size_t c = 0; c < focus_.size(); ++c)
-          if (F(f, k) == focus_[c]) {
-            h[c] = std::max({h[c], (V.row(F(f, 0)) - V.row(F(f, 1))).norm(), (V.row(F(f, 1)) - V.row(F(f, 2))).norm(),
-                             (V.row(F(f, 2)) - V.row(F(f, 0))).norm()});
-          }
-    constexpr double kRings = 4.0;  // refine the disc of about four rings around each corner
-    std::vector<char> marked(F.rows(), 0);
-    for (Eigen::Index f = 0; f < F.rows(); ++f)
-      for (std::size_t c = 0; c < focus_.size() && !marked[f]; ++c)
+      for (std::size_t g = 0; g < graded.size(); ++g)
         for (int k = 0; k < 3; ++k)
-          if ((V.row(F(f, k)) - V.row(focus_[c])).norm() <= kRings * h[c]) {
-            marked[f] = 1;
-            break;
-          }
-    refineRedGreen(V, F, marked);
+          if (F(f, k) == graded[g].vertex)
+            for (int j = 1; j < 3; ++j)
+              radius[g] = std::max(radius[g], kGradingRadius * (V.row(F(f, (k + j) % 3)) - V.row(F(f, k))).norm());
+    std::vector<char> near(F.rows(), 0);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (std::size_t g = 0; g < graded.size() && !near[f]; ++g)
+        if (level < graded[g].levels)
+          for (int k = 0; k < 3 && !near[f]; ++k)
+            near[f] = (V.row(F(f, k)) - V.row(graded[g].vertex)).norm() <= radius[g];
+    refineRedGreen(V, F, near, &origin);
   }
   if (V.rows() > maxVertices) return false;
   V_ = std::move(V);
   F_ = std::move(F);
+  origin_ = std::move(origin);
+  refined_ = std::make_unique<SurfaceMesh>(F_, static_cast<int>(V_.rows()));
   ++rounds_;
   return true;
 }

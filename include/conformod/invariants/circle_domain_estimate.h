@@ -25,7 +25,7 @@ inline constexpr double kCircleDomainErrorOrder = 2;
 /// Factor on the Richardson estimate (see the README for the measurement that fixes it).
 inline constexpr double kCircleDomainErrorSafety = 1.5;
 
-/// Midpoint subdivision of `mesh` (mesh/generators.h subdivideMidpoint): internal vertices 0..#V−1 keep their
+/// Midpoint subdivision of `mesh` (mesh/refinement.h subdivideMidpoint): internal vertices 0..#V−1 keep their
 /// ids and input ids; the new vertices get input ids above every input id, so every boundary loop keeps its
 /// smallest input id (its name) and every diagnostic naming a vertex still names an input vertex.
 TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh);

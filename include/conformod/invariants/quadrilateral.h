@@ -39,7 +39,10 @@ struct QuadrilateralResult {
   std::vector<RefinementStep> refinementHistory;  ///< one entry per solve (the first is the input mesh)
   PlanarMap map;          ///< rectangle [0,1] x [0,h]: uv = (1 - f2, h·f1)
   std::array<int, 4> corners{};  ///< internal ids of p1..p4 on the final mesh (same as input ids' internal ids)
-  int refinementRounds = 0;
+  int refinementRounds = 0;       ///< Dörfler rounds after the first solve
+  /// Halvings of the mesh size around each corner p1..p4 (graded towards the r^γ singularity, γ = π/(2α)): the
+  /// a-priori grading before the first solve plus the predicted ones of the rounds.
+  std::array<int, 4> cornerGradingLevels{};
   bool refinementLimited = false;  ///< refinement stopped by maxVertices before reaching the tolerance
   FactorizationStats solver;
 };

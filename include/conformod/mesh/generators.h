@@ -67,9 +67,4 @@ GeneratedSurface catenoidMesh(double c, double H, int nAround);
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
                                   double maxEdge);
 
-/// Midpoint (1-to-4) subdivision: the piecewise-linear surface is unchanged, old vertices keep their ids
-/// (new ones are appended). Face f = (a, b, c) becomes faces 4f..4f+3 = (a, ab, ca), (ab, b, bc), (ca, bc, c),
-/// (ab, bc, ca), where ab is the midpoint of edge a–b.
-void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
-
 }  // namespace conformod

@@ -5,7 +5,10 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <vector>
+
+#include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
 
@@ -30,22 +33,43 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
 /// sum to at least theta · the total. \param indicator #F non-negative values; theta in (0, 1]. Returns #F flags.
 std::vector<char> dorflerMarking(const Eigen::VectorXd& indicator, double theta);
 
-/// Graded refinement around focus vertices (quadrilateral corners, where harmonic functions have
-/// square-root singularities). Each round halves the mesh size within a few rings of every focus vertex;
-/// every third round refines the whole mesh once, so the smooth part of the error shrinks too.
-class CornerRefiner {
+/// Midpoint (1-to-4) subdivision: refineRedGreen with every face marked. Old vertices keep their ids, new ones are
+/// appended; face f = (a, b, c) becomes faces 4f..4f+3 = (a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca), where
+/// ab is the midpoint of edge a–b, numbered in the order the faces first meet their edges.
+void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
+
+/// A vertex around which the mesh size should shrink geometrically (a corner singularity) and by how many halvings.
+struct GradedVertex {
+  int vertex = -1;
+  int levels = 0;
+};
+
+/// A mesh under adaptive refinement: positions, faces, each face's origin on the input mesh, and the connectivity.
+/// The input's vertices keep their ids, so vertex ids of the input (corners, loops) stay valid.
+class AdaptiveMesh {
  public:
-  CornerRefiner(Eigen::MatrixX3d V, Eigen::MatrixX3i F, std::vector<int> focus);
-  /// One round. Returns false (and leaves the mesh unchanged) if the round would exceed maxVertices.
-  bool refine(int maxVertices);
+  AdaptiveMesh(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const SurfaceMesh& input);
+
+  /// One round: red–green refinement of the marked faces (#F flags, may be empty), then `levels` halvings around each
+  /// graded vertex, each refining the faces that have a vertex within kGradingRadius times the longest edge at that
+  /// vertex. Returns false, leaving the mesh unchanged, when the result would exceed maxVertices.
+  bool refine(const std::vector<char>& marked, const std::vector<GradedVertex>& graded, int maxVertices);
+
+  static constexpr double kGradingRadius = 2.0;
+
+  const SurfaceMesh& conn() const { return refined_ ? *refined_ : *input_; }
   const Eigen::MatrixX3d& V() const { return V_; }
   const Eigen::MatrixX3i& F() const { return F_; }
+  /// Where each current face lies on the input mesh (stable address: refinement updates it in place).
+  const FaceOrigin& origin() const { return origin_; }
   int rounds() const { return rounds_; }
 
  private:
   Eigen::MatrixX3d V_;
   Eigen::MatrixX3i F_;
-  std::vector<int> focus_;
+  FaceOrigin origin_;
+  const SurfaceMesh* input_;
+  std::unique_ptr<SurfaceMesh> refined_;
   int rounds_ = 0;
 };
 
