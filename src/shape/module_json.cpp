@@ -58,6 +58,7 @@ struct ClassFields {
     j["energies"] = {{"f1", q.energyF1}, {"f2", q.energyF2}};
     j["energy_bounds"] = {{"f1", interval(q.energyF1Bounds)}, {"f2", interval(q.energyF2Bounds)}};
     j["refinement"] = refinementObject(q, report.request.refineTolerance);
+    j["refinement"]["corner_grading_levels"] = q.cornerGradingLevels;
     j["solver"] = factorizationObject(q.solver);
   }
 
