@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -104,13 +105,25 @@ double annulusCoreGeodesicLength(double r) {
   return 2 * kPi * kPi / -std::log(r);
 }
 
-HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen::VectorXd& u) {
+namespace {
+
+/// One pass over the faces at u: gradient, area, the Hessian's edge weights and, if asked, the energy (the seven
+/// Lobachevsky terms per face are the costly part; Newton needs E only when the gradient test of its line search
+/// fails). The sparse Hessian is assembled separately (HessianAssembler), once per Newton step.
+struct FaceTerms {
+  double energy = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd gradient, weight, ell;  ///< #V; #E: w_e = ½ Σ cot β; #E: sinh(l̃/2)
+  double area = 0;
+  int degenerateTriangles = 0;
+};
+
+FaceTerms faceTerms(const IntrinsicTriangulation& tri, const std::vector<char>& isBoundary, const Eigen::VectorXd& u,
+                    bool withEnergy) {
   const int nV = tri.nVertices(), nE = tri.nEdges();
-  const std::vector<char> isBoundary = boundaryVertices(tri);
-  const Eigen::VectorXd ell = tri.lengths(u);  // sinh(l̃/2)
-  HyperbolicEnergy out;
+  FaceTerms out;
+  out.ell = tri.lengths(u);
   out.gradient.resize(nV);
-  Eigen::VectorXd weight = Eigen::VectorXd::Zero(nE);
+  out.weight = Eigen::VectorXd::Zero(nE);
   double energy = 0;
   for (int v = 0; v < nV; ++v) {
     const double theta = isBoundary[v] ? kPi : 2 * kPi;
@@ -123,7 +136,7 @@ HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen
     double l[3];
     for (int k = 0; k < 3; ++k) {
       opp[k] = tri.edge(3 * f + (k + 1) % 3);
-      l[k] = 2 * std::asinh(ell[opp[k]]);
+      l[k] = 2 * std::asinh(out.ell[opp[k]]);
     }
     bool degenerate = false;
     const Eigen::Vector3d alpha = hyperbolicTriangleAngles(l[0], l[1], l[2], &degenerate);
@@ -135,28 +148,74 @@ HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen
       const double beta = 0.5 * (kPi + 2 * alpha[k] - sum);
       out.gradient[v] -= alpha[k];
       // f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (MATH.md).
-      energy += -alpha[k] * u[v] + beta * 2 * std::log(tri.referenceLength(opp[k])) + lobachevsky(alpha[k]) +
-                lobachevsky(beta);
-      if (!degenerate) weight[opp[k]] += 0.5 / std::tan(beta);
+      if (withEnergy)
+        energy += -alpha[k] * u[v] + beta * 2 * std::log(tri.referenceLength(opp[k])) + lobachevsky(alpha[k]) +
+                  lobachevsky(beta);
+      if (!degenerate) out.weight[opp[k]] += 0.5 / std::tan(beta);
     }
-    energy += lobachevsky(0.5 * (kPi - sum));
+    if (withEnergy) energy += lobachevsky(0.5 * (kPi - sum));
   }
-  out.energy = energy;
-  // duᵀ H du = Σ_e w_e [(du_i − du_j)² + tanh²(l̃_e/2)(du_i + du_j)²], w_e = ½ Σ cot β over the corners facing e.
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(4 * static_cast<std::size_t>(nE) + nV);
-  for (int v = 0; v < nV; ++v) t.emplace_back(v, v, 0.0);
-  for (int e = 0; e < nE; ++e) {
-    const int h = tri.edgeHalfedge(e);
-    const int i = tri.tailVertex(h), j = tri.tipVertex(h);
-    const double s = ell[e], tanh2 = s * s / (1 + s * s), w = weight[e];
-    t.emplace_back(i, i, w * (1 + tanh2));
-    t.emplace_back(j, j, w * (1 + tanh2));
-    t.emplace_back(i, j, w * (tanh2 - 1));
-    t.emplace_back(j, i, w * (tanh2 - 1));
+  if (withEnergy) out.energy = energy;
+  return out;
+}
+
+/// duᵀ H du = Σ_e w_e [(du_i − du_j)² + tanh²(l̃_e/2)(du_i + du_j)²]. The triangulation is fixed, so the sparsity
+/// pattern is built once and each Newton step only rewrites the values (slot: the 4 value positions of each edge).
+class HessianAssembler {
+ public:
+  explicit HessianAssembler(const IntrinsicTriangulation& tri) : tri_(tri) {
+    const int nV = tri.nVertices(), nE = tri.nEdges();
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(4 * static_cast<std::size_t>(nE) + nV);
+    for (int v = 0; v < nV; ++v) t.emplace_back(v, v, 0.0);
+    for (int e = 0; e < nE; ++e) {
+      const int h = tri.edgeHalfedge(e);
+      const int i = tri.tailVertex(h), j = tri.tipVertex(h);
+      t.emplace_back(i, j, 0.0);
+      t.emplace_back(j, i, 0.0);
+    }
+    H_.resize(nV, nV);
+    H_.setFromTriplets(t.begin(), t.end());
+    slot_.resize(4 * static_cast<std::size_t>(nE));
+    const double* base = H_.valuePtr();
+    for (int e = 0; e < nE; ++e) {
+      const int h = tri.edgeHalfedge(e);
+      const int i = tri.tailVertex(h), j = tri.tipVertex(h);
+      slot_[4 * e] = static_cast<int>(&H_.coeffRef(i, i) - base);
+      slot_[4 * e + 1] = static_cast<int>(&H_.coeffRef(j, j) - base);
+      slot_[4 * e + 2] = static_cast<int>(&H_.coeffRef(i, j) - base);
+      slot_[4 * e + 3] = static_cast<int>(&H_.coeffRef(j, i) - base);
+    }
   }
-  out.hessian.resize(nV, nV);
-  out.hessian.setFromTriplets(t.begin(), t.end());
+  const Eigen::SparseMatrix<double>& operator()(const FaceTerms& terms) {
+    double* value = H_.valuePtr();
+    std::fill(value, value + H_.nonZeros(), 0.0);
+    for (int e = 0; e < tri_.nEdges(); ++e) {
+      const double s = terms.ell[e], tanh2 = s * s / (1 + s * s), w = terms.weight[e];
+      value[slot_[4 * e]] += w * (1 + tanh2);
+      value[slot_[4 * e + 1]] += w * (1 + tanh2);
+      value[slot_[4 * e + 2]] += w * (tanh2 - 1);
+      value[slot_[4 * e + 3]] += w * (tanh2 - 1);
+    }
+    return H_;
+  }
+
+ private:
+  const IntrinsicTriangulation& tri_;
+  Eigen::SparseMatrix<double> H_;
+  std::vector<int> slot_;
+};
+
+}  // namespace
+
+HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen::VectorXd& u) {
+  FaceTerms terms = faceTerms(tri, boundaryVertices(tri), u, true);
+  HyperbolicEnergy out;
+  out.energy = terms.energy;
+  out.hessian = HessianAssembler(tri)(terms);
+  out.gradient = std::move(terms.gradient);
+  out.area = terms.area;
+  out.degenerateTriangles = terms.degenerateTriangles;
   return out;
 }
 
@@ -187,35 +246,42 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   }
   Eigen::VectorXd u = Eigen::VectorXd::Constant(
       mesh.nVertices(), 0.5 * std::log(2 * kPi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
+  if (options.initialU.size() == mesh.nVertices() && options.initialU.allFinite()) u = options.initialU;
 
-  auto evaluate = [&](const Eigen::VectorXd& x) {
-    return hyperbolicEnergy(tri, x);
+  const std::vector<char> isBoundary = boundaryVertices(tri);
+  // The energy is evaluated only where the line search needs it (energyAt), the Hessian only at accepted points.
+  auto evaluate = [&](const Eigen::VectorXd& x) { return faceTerms(tri, isBoundary, x, false); };
+  auto energyAt = [&](FaceTerms& terms, const Eigen::VectorXd& x) {
+    if (std::isnan(terms.energy)) terms.energy = faceTerms(tri, isBoundary, x, true).energy;
+    return terms.energy;
   };
-  auto maxError = [](const HyperbolicEnergy& ev) {
-    return ev.gradient.allFinite() && std::isfinite(ev.energy) ? ev.gradient.cwiseAbs().maxCoeff()
-                                                               : std::numeric_limits<double>::infinity();
+  auto maxError = [](const FaceTerms& ev, const Eigen::VectorXd& x) {
+    return ev.gradient.allFinite() && x.allFinite() ? ev.gradient.cwiseAbs().maxCoeff()
+                                                    : std::numeric_limits<double>::infinity();
   };
-  HyperbolicEnergy ev = evaluate(u);
-  double error = maxError(ev);
+  FaceTerms ev = evaluate(u);
+  double error = maxError(ev, u);
   if (!std::isfinite(error)) throw NumericalError("hyperbolic flow: the start metric is not finite");
+  HessianAssembler assembleHessian(tri);
   SparseCholesky cholesky;
   int tinySteps = 0;
   while (error > options.angleTolerance) {
     if (stats.newtonSteps >= options.maxNewtonSteps)
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
                            " Newton steps (angle error " + fmt(error) + ")");
-    if (!cholesky.analyzed()) cholesky.analyzePattern(ev.hessian);  // fixed triangulation: one pattern
+    const Eigen::SparseMatrix<double>& hessian = assembleHessian(ev);
+    if (!cholesky.analyzed()) cholesky.analyzePattern(hessian);  // fixed triangulation: one pattern
     // The Hessian of the convex energy is positive definite, but near-degenerate triangles (cot β → ±∞ in
     // cancelling pairs) can make the rounded matrix indefinite: then a growing diagonal shift (Levenberg) is added,
     // which keeps a descent direction for the Armijo search.
     double shift = 0;
-    const double diagScale = std::max(ev.hessian.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+    const double diagScale = std::max(hessian.diagonal().cwiseAbs().maxCoeff(), 1e-300);
     for (;;) {
       try {
         if (shift == 0) {
-          cholesky.factorize(ev.hessian);
+          cholesky.factorize(hessian);
         } else {
-          Eigen::SparseMatrix<double> shifted = ev.hessian;
+          Eigen::SparseMatrix<double> shifted = hessian;
           for (int v = 0; v < shifted.rows(); ++v) shifted.coeffRef(v, v) += shift;
           cholesky.factorize(shifted);
         }
@@ -232,14 +298,16 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     bool accepted = false;
     for (int ls = 0; ls < 50; ++ls) {
       const Eigen::VectorXd trial = u + alpha * d;
-      HyperbolicEnergy evTrial = evaluate(trial);
-      const double trialError = maxError(evTrial);
+      FaceTerms evTrial = evaluate(trial);
+      const double trialError = maxError(evTrial, trial);
       // Armijo on E. Near the solution the decrease of E falls below the rounding of E itself (a sum of ~#V
-      // terms of size 2π|u|), so a step that lowers |∇E| by the same sufficient fraction is accepted as well.
+      // terms of size 2π|u|), so a step that lowers |∇E| by the same sufficient fraction is accepted as well
+      // (tested first: it needs no energy).
       const bool finite = std::isfinite(trialError);
-      const bool armijo = finite && evTrial.energy <= ev.energy + 1e-4 * alpha * slope;
       const bool gradientDecrease =
           finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * ev.gradient.squaredNorm();
+      const bool armijo =
+          finite && !gradientDecrease && energyAt(evTrial, trial) <= energyAt(ev, u) + 1e-4 * alpha * slope;
       if (armijo || gradientDecrease) {
         u = trial;
         ev = std::move(evTrial);
@@ -273,7 +341,6 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     const int ih = mesh.twin(bh);
     result.loopLengths[mesh.boundaryLoopOf(mesh.tailVertex(ih))] += result.lengths[mesh.edge(ih)];
   }
-  const std::vector<char> isBoundary = boundaryVertices(tri);
   for (int v = 0; v < tri.nVertices(); ++v)
     if (isBoundary[v]) result.maxGeodesicCurvature = std::max(result.maxGeodesicCurvature, std::abs(ev.gradient[v]));
   result.stats.degenerateTriangles = ev.degenerateTriangles;

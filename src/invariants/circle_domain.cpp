@@ -10,7 +10,6 @@
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/error_estimate.h"
-#include "conformod/mesh/generators.h"
 #include "conformod/mesh/topology.h"
 
 namespace conformod {
@@ -62,14 +61,17 @@ constexpr long long kMaxTieCandidates = 5040;
 struct LoopHyperbolicLengths {
   std::vector<double> value, uncertainty;  ///< per SurfaceMesh loop
   HyperbolicMetricResult coarse;
+  HyperbolicFlowStats fineStats;           ///< the solve on the estimate's fine mesh (if any)
   double seconds = 0;
   bool delaunayStart = false;  ///< the input triangulation stalled: solved on its intrinsic Delaunay triangulation
 };
 
-/// Hyperbolic boundary lengths of the mesh and, with the estimate, their Richardson error from a second solve on the
-/// midpoint subdivision (old vertices keep their ids, so each loop is found again by its first vertex).
+/// Hyperbolic boundary lengths of the mesh and, given the estimate's fine mesh, their Richardson error from a second
+/// solve on it (old vertices keep their ids, so each loop is found by its first vertex). That solve starts cold: the
+/// coarse solution prolonged (prolongToSubdivision) saved no Newton step on the alex face and cost 3 more on the bunny,
+/// whose degenerate triangles then need more line-search halvings (bench/RESULTS.md).
 LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const SurfaceMesh& conn,
-                                            const CircleDomainOptions& options) {
+                                            const CircleDomainOptions& options, const EstimateMesh* fine) {
   const auto t0 = std::chrono::steady_clock::now();
   HyperbolicFlowOptions ho;
   ho.log = options.log;
@@ -81,18 +83,15 @@ LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const Surf
     ho.intrinsicDelaunayStart = true;
     coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
   }
-  LoopHyperbolicLengths out{{}, {}, std::move(*coarse), 0};
+  LoopHyperbolicLengths out{{}, {}, std::move(*coarse), {}, 0};
   out.delaunayStart = ho.intrinsicDelaunayStart;
   out.value = out.coarse.loopLengths;
   out.uncertainty.assign(out.value.size(), std::numeric_limits<double>::quiet_NaN());
-  if (options.errorEstimate) {
-    Eigen::MatrixX3d V = mesh.V;
-    Eigen::MatrixX3i F = mesh.F;
-    subdivideMidpoint(V, F);
-    const SurfaceMesh fine(F, static_cast<int>(V.rows()));
-    const HyperbolicMetricResult r = hyperbolicMetric(fine, edgeLengths(fine, V), ho);
+  if (fine) {
+    const HyperbolicMetricResult r = hyperbolicMetric(fine->conn, edgeLengths(fine->conn, fine->mesh.V), ho);
+    out.fineStats = r.stats;
     for (std::size_t li = 0; li < out.value.size(); ++li) {
-      const double f = r.loopLengths[fine.boundaryLoopOf(conn.boundaryLoops()[li].front())];
+      const double f = r.loopLengths[fine->conn.boundaryLoopOf(conn.boundaryLoops()[li].front())];
       out.uncertainty[li] = richardson(out.value[li], f, kHyperbolicLengthOrder).coarseError;
     }
   }
@@ -186,29 +185,34 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   std::optional<LoopHyperbolicLengths> hyperbolic;
   Labelling base;                          // the rule's labelling (ties unresolved)
   std::vector<std::vector<int>> tieGroups;  // loops the rule cannot order (each sorted by loop index)
+  // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
+  std::optional<EstimateMesh> fine;
+  if (options.errorEstimate) fine = estimateFineMesh(mesh);
   if (nLoops >= 3) {
-    hyperbolic = hyperbolicLoopLengths(mesh, conn, options);
-    if (hyperbolic->delaunayStart)
-      result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
-                                "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same surface), "
-                                "so they are Möbius-invariant only up to their discretisation error");
-    const auto& L = hyperbolic->value;
-    const auto& U = hyperbolic->uncertainty;
-    if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
-    auto tied = [&](int a, int b) {
-      const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
-      return std::abs(L[a] - L[b]) <= tol;
-    };
-    std::vector<int> free;  // loops without an override, by decreasing length
+    std::vector<int> free;  // loops without an override, by decreasing hyperbolic length (or in loop order)
     for (int li = 0; li < nLoops; ++li)
       if (li != outerLoop && li != concentricLoop && li != axisLoop) free.push_back(li);
-    std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
-    for (std::size_t k = 0; k < free.size(); ++k) {
-      if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
-      else tieGroups.push_back({free[k]});
+    if (options.hyperbolicLabelling) {
+      hyperbolic = hyperbolicLoopLengths(mesh, conn, options, fine ? &*fine : nullptr);
+      if (hyperbolic->delaunayStart)
+        result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
+                                  "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
+                                  "surface), so they are Möbius-invariant only up to their discretisation error");
+      const auto& L = hyperbolic->value;
+      const auto& U = hyperbolic->uncertainty;
+      if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
+      auto tied = [&](int a, int b) {
+        const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
+        return std::abs(L[a] - L[b]) <= tol;
+      };
+      std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
+      for (std::size_t k = 0; k < free.size(); ++k) {
+        if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
+        else tieGroups.push_back({free[k]});
+      }
+      std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
+      for (auto& g : tieGroups) std::sort(g.begin(), g.end());
     }
-    std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
-    for (auto& g : tieGroups) std::sort(g.begin(), g.end());
     base.assign(nLoops, -1);
     if (outerLoop >= 0) base[0] = outerLoop;
     if (concentricLoop >= 0) base[1] = concentricLoop;
@@ -388,10 +392,11 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     result.hyperbolicFlow = hyperbolic->coarse.stats;
     result.hyperbolicArea = hyperbolic->coarse.area;
     result.hyperbolicSeconds = hyperbolic->seconds;
+    result.fineHyperbolicFlow = hyperbolic->fineStats;
   }
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.uncertainty.assign(result.invariants.size(), NAN);
-  if (options.errorEstimate) estimateCircleDomainError(result, mesh, conn, options);
+  if (fine) estimateCircleDomainError(result, mesh, conn, options, *fine);
   return result;
 }
 

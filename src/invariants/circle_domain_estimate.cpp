@@ -19,22 +19,6 @@ int matchingCircle(const CircleDomainResult& other, const CircleDomainCircle& ci
                        std::to_string(circle.minVertex) + " has no circle on the subdivided mesh");
 }
 
-/// Warm start of the second flow: the coarse u at the old vertices, the mean of its two ends at each midpoint
-/// (subdivideMidpoint's face layout, generators.h). The flat metric's log scale factor is smooth, so this start is
-/// within O(h²) of the fine solution and Newton needs fewer steps than from u = 0 (README "Performance").
-Eigen::VectorXd interpolateToSubdivision(const Eigen::VectorXd& u, const Eigen::MatrixX3i& F,
-                                         const Eigen::MatrixX3i& fineF) {
-  Eigen::VectorXd fineU(fineF.maxCoeff() + 1);
-  fineU.head(u.size()) = u;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
-    fineU[fineF(4 * f, 1)] = 0.5 * (u[a] + u[b]);
-    fineU[fineF(4 * f + 1, 2)] = 0.5 * (u[b] + u[c]);
-    fineU[fineF(4 * f, 2)] = 0.5 * (u[c] + u[a]);
-  }
-  return fineU;
-}
-
 }  // namespace
 
 TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
@@ -57,10 +41,33 @@ TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
   return fine;
 }
 
+EstimateMesh estimateFineMesh(const TriangleMesh& mesh) {
+  TriangleMesh fine = subdivideTriangleMesh(mesh);
+  SurfaceMesh conn(fine.F, static_cast<int>(fine.V.rows()), &fine.inputVertex);
+  return {std::move(fine), std::move(conn)};
+}
+
+Eigen::VectorXd prolongToSubdivision(const Eigen::VectorXd& u, const TriangleMesh& coarse, const TriangleMesh& fine) {
+  const Eigen::Index nF = coarse.F.rows();
+  if (u.size() != coarse.V.rows() || fine.F.rows() != 4 * nF) return {};
+  Eigen::VectorXd fineU = Eigen::VectorXd::Constant(fine.V.rows(), NAN);
+  fineU.head(u.size()) = u;
+  for (Eigen::Index f = 0; f < nF; ++f) {
+    const int a = coarse.F(f, 0), b = coarse.F(f, 1), c = coarse.F(f, 2);
+    const int ab = fine.F(4 * f, 1), bc = fine.F(4 * f + 1, 2), ca = fine.F(4 * f, 2);
+    if (fine.F(4 * f, 0) != a || fine.F(4 * f + 1, 1) != b || fine.F(4 * f + 2, 2) != c) return {};
+    fineU[ab] = 0.5 * (u[a] + u[b]);
+    fineU[bc] = 0.5 * (u[b] + u[c]);
+    fineU[ca] = 0.5 * (u[c] + u[a]);
+  }
+  return fineU.allFinite() ? fineU : Eigen::VectorXd();
+}
+
 CircleDomainOptions optionsWithRolesOf(const CircleDomainResult& reference, const SurfaceMesh& conn,
                                        const CircleDomainOptions& options) {
   CircleDomainOptions o = options;
   o.errorEstimate = false;
+  o.hyperbolicLabelling = false;
   const auto& loops = conn.boundaryLoops();
   auto vertexOf = [&](std::size_t k) { return k < reference.circles.size() ? loops[reference.circles[k].loop].front() : -1; };
   o.outerVertex = vertexOf(0);
@@ -86,13 +93,11 @@ std::vector<double> invariantsInOrderOf(const CircleDomainResult& other, const C
 }
 
 void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& mesh, const SurfaceMesh& conn,
-                               const CircleDomainOptions& options) {
+                               const CircleDomainOptions& options, const EstimateMesh& fineMesh) {
   const auto t0 = std::chrono::steady_clock::now();
-  const TriangleMesh fineMesh = subdivideTriangleMesh(mesh);
-  const SurfaceMesh fineConn(fineMesh.F, static_cast<int>(fineMesh.V.rows()), &fineMesh.inputVertex);
   CircleDomainOptions fineOptions = optionsWithRolesOf(result, conn, options);
-  fineOptions.initialU = interpolateToSubdivision(result.u, mesh.F, fineMesh.F);
-  const CircleDomainResult fine = computeCircleDomain(fineMesh, fineConn, fineOptions);
+  fineOptions.initialU = prolongToSubdivision(result.u, mesh, fineMesh.mesh);
+  const CircleDomainResult fine = computeCircleDomain(fineMesh.mesh, fineMesh.conn, fineOptions);
 
   auto error = [](double coarse, double fineValue) {
     return richardson(coarse, fineValue, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
@@ -109,7 +114,7 @@ void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& m
   result.estimate.computed = true;
   result.estimate.order = kCircleDomainErrorOrder;
   result.estimate.safety = kCircleDomainErrorSafety;
-  result.estimate.fineVertices = static_cast<int>(fineMesh.V.rows());
+  result.estimate.fineVertices = static_cast<int>(fineMesh.mesh.V.rows());
   result.estimate.fineFlow = fine.flow;
   result.estimate.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

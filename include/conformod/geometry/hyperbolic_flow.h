@@ -55,6 +55,9 @@ struct HyperbolicFlowOptions {
   /// Start from the intrinsic Delaunay triangulation of the input (isometric flips, the same surface) instead of the
   /// input triangulation: robust on sliver meshes, but exact Möbius invariance then holds only up to discretisation.
   bool intrinsicDelaunayStart = false;
+  /// Optional start (#V log scale factors, e.g. a coarser solution prolonged to a refinement); empty: the constant
+  /// Gauss–Bonnet start. The energy is strictly convex, so the start changes the cost, not the solution.
+  Eigen::VectorXd initialU;
   std::function<void(const std::string&)> log;  ///< optional, one line per Newton step; library code never prints
 };
 

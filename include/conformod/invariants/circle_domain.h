@@ -48,6 +48,10 @@ struct CircleDomainOptions {
   /// the midpoint subdivision (the same surface; circle_domain_estimate.h); false: one solve, uncertainties
   /// unknown (NaN), ties of hyperbolic lengths decided with kUnestimatedTieTolerance.
   bool errorEstimate = true;
+  /// n >= 3: solve the hyperbolic metric and order the loops without a role override by their hyperbolic lengths
+  /// (the rule above). false: no hyperbolic solve, those loops follow in SurfaceMesh loop order, no ties; for runs
+  /// whose roles are already known (the estimate's second run, optionsWithRolesOf in circle_domain_estimate.h).
+  bool hyperbolicLabelling = true;
   Eigen::VectorXd initialU;           ///< optional start of the flow (FlowOptions::initialU); empty: u = 0
   std::function<void(const std::string&)> log;  ///< optional progress lines
 };
@@ -108,7 +112,8 @@ struct CircleDomainResult {
   double layoutSeconds = 0;  ///< layout + fit + normalization
   HyperbolicFlowStats hyperbolicFlow;  ///< n >= 3: the hyperbolic solve on the mesh
   double hyperbolicArea = 0;           ///< n >= 3: Σ of hyperbolic triangle areas (2π(n − 2) by Gauss–Bonnet)
-  double hyperbolicSeconds = 0;        ///< n >= 3: hyperbolic solves (mesh, and its subdivision for the estimate)
+  double hyperbolicSeconds = 0;        ///< n >= 3: hyperbolic solves (mesh, and the estimate's fine mesh)
+  HyperbolicFlowStats fineHyperbolicFlow;  ///< n >= 3 with the estimate: the hyperbolic solve on the fine mesh
   /// Relative tie tolerance used when no estimate was computed (kUnestimatedTieTolerance), else NaN.
   double tieTolerance = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> warnings;   ///< e.g. a tie the invariants cannot break

@@ -30,8 +30,23 @@ inline constexpr double kCircleDomainErrorSafety = 1.5;
 /// smallest input id (its name) and every diagnostic naming a vertex still names an input vertex.
 TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh);
 
+/// The mesh of the estimate's second solves (the hyperbolic lengths' and the circle domain's), built once per run.
+struct EstimateMesh {
+  TriangleMesh mesh;  ///< old vertices first, with their ids
+  SurfaceMesh conn;
+};
+/// The one place that chooses the estimate's fine mesh: today the midpoint subdivision (subdivideTriangleMesh).
+EstimateMesh estimateFineMesh(const TriangleMesh& mesh);
+
+/// A vertex function of `coarse` carried to `fine`, the warm start of the fine solves: old vertices keep their
+/// values, each edge midpoint gets the mean of its edge's ends (subdivideMidpoint's face layout, generators.h).
+/// The log scale factors of both flows are smooth, so this start is within O(h²) of the fine solution.
+/// Returns an empty vector (a cold start) if `fine` does not have that layout.
+Eigen::VectorXd prolongToSubdivision(const Eigen::VectorXd& u, const TriangleMesh& coarse, const TriangleMesh& fine);
+
 /// Options for a run on a refinement of `mesh` (old vertices first) that gives the loops the roles they have in
-/// `reference`: outer, concentric and axis loops passed by one of their vertices; no nested estimate.
+/// `reference`: outer, concentric and axis loops passed by one of their vertices, the free loops in loop order
+/// (no hyperbolic solve: the roles are known; CircleDomainOptions::hyperbolicLabelling); no nested estimate.
 CircleDomainOptions optionsWithRolesOf(const CircleDomainResult& reference, const SurfaceMesh& conn,
                                        const CircleDomainOptions& options);
 
@@ -41,9 +56,10 @@ CircleDomainOptions optionsWithRolesOf(const CircleDomainResult& reference, cons
 std::vector<double> invariantsInOrderOf(const CircleDomainResult& other, const CircleDomainResult& reference);
 
 /// Fills result.uncertainty, every circle's centre/radius uncertainty and result.estimate from a second solve on
-/// the midpoint subdivision. \pre result = computeCircleDomain(mesh, conn, options without the estimate).
+/// `fine` = estimateFineMesh(mesh), warm-started from result.u and with the roles of result.
+/// \pre result = computeCircleDomain(mesh, conn, options without the estimate).
 /// \throw NumericalError if the second flow does not converge (the same failure as the first, on a finer mesh).
 void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& mesh, const SurfaceMesh& conn,
-                               const CircleDomainOptions& options);
+                               const CircleDomainOptions& options, const EstimateMesh& fine);
 
 }  // namespace conformod
