@@ -62,6 +62,11 @@ bench: build
 bench-brackets: build
 	@CONFORMOD_MESH_DIR=$(MESH_DIR) python3 bench/bracket_targets.py $(BUILD)
 
+# Issue #9's circle-domain speed against main's build (BASELINE=path/to/conformod); JSON beside the markdown.
+.PHONY: bench-circle-domains
+bench-circle-domains: build
+	@CONFORMOD_MESH_DIR=$(MESH_DIR) python3 bench/circle_domain_process.py $(BUILD) $(if $(BASELINE),--baseline $(BASELINE)) --json $(BUILD)/bench/circle_domain_process.json
+
 # Pictures of the maps of the real scans (PNG/SVG into $(BUILD)/gallery, not committed).
 gallery: build
 	@scripts/gallery.sh $(CLI) $(BUILD)/gallery $(MESH_DIR)
