@@ -85,7 +85,8 @@ def main():
                         "--benchmark_out=" + out, "--benchmark_out_format=json"],
                        check=True, stdout=subprocess.DEVNULL)
         for bm in json.load(open(out))["benchmarks"]:
-            if bm.get("aggregate_name") == "min":
+            # With repetitions: the "min" aggregate; a single repetition has only its iteration row.
+            if bm.get("aggregate_name") == "min" or (a.repeats == 1 and bm.get("run_type") == "iteration"):
                 solves.append({"name": bm["run_name"].split("/iterations")[0], "cpu_ms": bm["cpu_time"],
                                "newton_steps": bm.get("newton_steps"), "vertices": bm.get("vertices")})
     load = open("/proc/loadavg").read().split()[0]
