@@ -120,13 +120,13 @@ TEST(SolverTuning, QuadrilateralModuleAndBracketAreBitIdentical) {
   request.corners = std::array<long long, 4>{g.marked[0], g.marked[1], g.marked[2], g.marked[3]};
   const auto [off, on] = offAndOn<ModuleReport>([&] { return moduleOf(g, request); });
   EXPECT_EQ(off.module, on.module);
-  EXPECT_EQ(off.bounds.lo, on.bounds.lo);
-  EXPECT_EQ(off.bounds.hi, on.bounds.hi);
-  EXPECT_LE(on.bounds.lo, 1.17336589158553);  // the exact value, so the run is a real one
-  EXPECT_GE(on.bounds.hi, 1.17336589158553);
-  ASSERT_TRUE(on.quadrilateral && off.quadrilateral);
-  EXPECT_GT(on.quadrilateral->solver.inlinedOpenMPRegions, 0);
-  EXPECT_EQ(off.quadrilateral->solver.inlinedOpenMPRegions, 0);
+  EXPECT_EQ(off.bounds->lo, on.bounds->lo);
+  EXPECT_EQ(off.bounds->hi, on.bounds->hi);
+  EXPECT_LE(on.bounds->lo, 1.17336589158553);  // the exact value, so the run is a real one
+  EXPECT_GE(on.bounds->hi, 1.17336589158553);
+  ASSERT_TRUE(on.quadrilateral() && off.quadrilateral());
+  EXPECT_GT(on.quadrilateral()->solver.inlinedOpenMPRegions, 0);
+  EXPECT_EQ(off.quadrilateral()->solver.inlinedOpenMPRegions, 0);
 }
 
 TEST(SolverTuning, WithTwoBlasThreadsOffDiffersOnlyInRounding) {
@@ -135,21 +135,21 @@ TEST(SolverTuning, WithTwoBlasThreadsOffDiffersOnlyInRounding) {
   request.corners = std::array<long long, 4>{g.marked[0], g.marked[1], g.marked[2], g.marked[3]};
   const auto [off, on] = offAndOn<ModuleReport>([&] { return moduleOf(g, request); }, 2);
   EXPECT_NEAR(off.module, on.module, 1e-13 * on.module);
-  EXPECT_LE(off.bounds.lo, on.module);
-  EXPECT_GE(off.bounds.hi, on.module);
-  EXPECT_LE(on.bounds.lo, off.module);
-  EXPECT_GE(on.bounds.hi, off.module);
+  EXPECT_LE(off.bounds->lo, on.module);
+  EXPECT_GE(off.bounds->hi, on.module);
+  EXPECT_LE(on.bounds->lo, off.module);
+  EXPECT_GE(on.bounds->hi, off.module);
 }
 
 TEST(SolverTuning, AnnulusModuleAndBracketAreBitIdentical) {
   const GeneratedSurface g = coneFrustumMesh(1.0, 2.0, 1.5, 48);
   const auto [off, on] = offAndOn<ModuleReport>([&] { return moduleOf(g, {}); });
-  ASSERT_EQ(on.kind, ModuleKind::Annulus);
+  ASSERT_EQ(on.kind(), ModuleKind::Annulus);
   EXPECT_EQ(off.module, on.module);
-  EXPECT_EQ(off.bounds.lo, on.bounds.lo);
-  EXPECT_EQ(off.bounds.hi, on.bounds.hi);
-  EXPECT_LE(on.bounds.lo, g.exactModule * 1.01);  // the discrete bracket sits near the smooth r
-  EXPECT_GE(on.bounds.hi, g.exactModule * 0.99);
+  EXPECT_EQ(off.bounds->lo, on.bounds->lo);
+  EXPECT_EQ(off.bounds->hi, on.bounds->hi);
+  EXPECT_LE(on.bounds->lo, g.exactModule * 1.01);  // the discrete bracket sits near the smooth r
+  EXPECT_GE(on.bounds->hi, g.exactModule * 0.99);
 }
 
 TEST(SolverTuning, CircleDomainIsBitIdentical) {
@@ -157,12 +157,12 @@ TEST(SolverTuning, CircleDomainIsBitIdentical) {
   ModuleRequest request;
   request.errorEstimate = false;
   const auto [off, on] = offAndOn<ModuleReport>([&] { return moduleOf(g, request); });
-  ASSERT_EQ(on.kind, ModuleKind::CircleDomain);
+  ASSERT_EQ(on.kind(), ModuleKind::CircleDomain);
   ASSERT_EQ(off.invariants.size(), on.invariants.size());
   for (std::size_t i = 0; i < on.invariants.size(); ++i) EXPECT_EQ(off.invariants[i], on.invariants[i]) << i;
-  ASSERT_TRUE(on.circleDomain && off.circleDomain);
-  ASSERT_EQ(off.circleDomain->u.size(), on.circleDomain->u.size());
-  EXPECT_TRUE((off.circleDomain->u.array() == on.circleDomain->u.array()).all());
+  ASSERT_TRUE(on.circleDomain() && off.circleDomain());
+  ASSERT_EQ(off.circleDomain()->u.size(), on.circleDomain()->u.size());
+  EXPECT_TRUE((off.circleDomain()->u.array() == on.circleDomain()->u.array()).all());
 }
 
 TEST(SolverTuning, EnvironmentOverridesTheProgramDefault) {
