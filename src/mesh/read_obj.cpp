@@ -1,0 +1,81 @@
+// Wavefront OBJ: "v x y z" points and "f i j k ..." polygons (1-based or negative, relative indices; the
+// "/vt/vn" parts of a corner are skipped); other statements are ignored if OBJ defines them, refused if not.
+
+#include <algorithm>
+#include <iterator>
+
+#include "mesh_readers.h"
+#include "reader_tokens.h"
+
+namespace conformod::detail {
+namespace {
+
+bool isIgnoredObjStatement(std::string_view s) {
+  static constexpr std::string_view kIgnored[] = {
+      "vt", "vn", "vp", "o", "g", "s", "mg", "usemtl", "mtllib", "l", "p", "cstype", "deg", "bmat", "step",
+      "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "bevel", "c_interp",
+      "d_interp", "lod", "shadow_obj", "trace_obj", "ctech", "stech", "maplib", "usemap", "call", "csh",
+      "bsp", "bzp", "cdc", "cdp", "res"};
+  return std::find(std::begin(kIgnored), std::end(kIgnored), s) != std::end(kIgnored);
+}
+
+}  // namespace
+
+PolygonSoup readObj(const Failer& fail, std::string_view text) {
+  std::vector<double> coords;
+  PolygonSoup soup;
+  // A typical scan line is ~30 bytes and there are about two faces per vertex.
+  coords.reserve(text.size() / 30);
+  soup.indices.reserve(text.size() / 15);
+  soup.offsets.reserve(text.size() / 45);
+  long long maxIndex = -1, maxIndexLine = 0, maxIndexWritten = 0;
+  Lines lines{text};
+  std::string_view line, token;
+  while (lines.next(line)) {
+    Tokens t{line};
+    if (!t.next(token) || token[0] == '#') continue;
+    if (token == "v") {
+      for (int c = 0; c < 3; ++c) {
+        double x = 0;
+        if (!t.next(token)) fail.at(lines.number, "vertex has fewer than 3 coordinates");
+        if (!parseDouble(token, x)) fail.at(lines.number, "vertex coordinate " + quoted(token) + " is not a number");
+        coords.push_back(x);
+      }
+      if (static_cast<long long>(coords.size() / 3) > kMaxCount) fail("too many vertices");
+    } else if (token == "f") {
+      const std::size_t nCorners = soup.indices.size();
+      const long long nSoFar = static_cast<long long>(coords.size() / 3);
+      while (t.next(token)) {
+        long long i = 0;
+        if (!parseInteger(token.substr(0, token.find('/')), i))
+          fail.at(lines.number, "face index " + quoted(token) + " is not an integer");
+        if (i == 0) fail.at(lines.number, "face index 0 is invalid (OBJ indices start at 1)");
+        const long long idx = i > 0 ? i - 1 : nSoFar + i;  // negative: relative to the vertices read so far
+        if (idx < 0)
+          fail.at(lines.number, "relative face index " + str(i) + " points before the first vertex (only " +
+                                    str(nSoFar) + " vertices so far)");
+        if (idx >= kMaxCount) fail.at(lines.number, "face index " + str(i) + " is out of range");
+        if (idx > maxIndex) {
+          maxIndex = idx;
+          maxIndexLine = lines.number;
+          maxIndexWritten = i;
+        }
+        soup.indices.push_back(static_cast<int>(idx));
+      }
+      const long long n = static_cast<long long>(soup.indices.size() - nCorners);
+      if (n < 3)
+        fail.at(lines.number, "face has " + str(n) + (n == 1 ? " vertex" : " vertices") + "; at least 3 are needed");
+      soup.offsets.push_back(soup.indices.size());
+    } else if (!isIgnoredObjStatement(token)) {
+      fail.at(lines.number, "unrecognized OBJ statement " + quoted(token) + " (not an OBJ file?)");
+    }
+  }
+  const long long nV = static_cast<long long>(coords.size() / 3);
+  if (maxIndex >= nV)
+    fail.at(maxIndexLine, "face index " + str(maxIndexWritten) + " is out of range: the file has " + str(nV) +
+                              " vertices");
+  requireNonEmpty(fail, coords.size(), soup.nPolygons());
+  return withPoints(std::move(soup), coords);
+}
+
+}  // namespace conformod::detail
