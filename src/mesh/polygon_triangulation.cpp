@@ -2,11 +2,12 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <queue>
 #include <span>
 #include <string>
-#include <tuple>
 
 #include "conformod/errors.h"
 #include "edge_set.h"
@@ -15,115 +16,251 @@
 namespace conformod::detail {
 namespace {
 
+enum class ClipFailure { None, Flat, NoEar, TooIntricate };
+
 /// Ear clipping of one polygon (see the header). Appends the triangles and the diagonals it adds to `edges`.
+/// Candidate ears wait in a heap keyed by (squared diagonal length as float bits, vertex): 8-byte entries, built
+/// in O(n), stale entries recognised by their key. The reflex vertices that may block an ear sit in a kd-tree over
+/// the polygon's plane whose nodes count their vertices still reflex, so an ear test visits only the live nodes
+/// that meet the ear.
 class EarClipper {
  public:
-  EarClipper(std::span<const int> poly, const Eigen::MatrixX3d& P, EdgeSet& edges)
-      : poly_(poly), P_(P), edges_(edges), n_(static_cast<int>(poly.size())) {}
+  /// `shared[v]`: point v is used by more than one polygon of the file.
+  EarClipper(std::span<const int> poly, const Eigen::MatrixX3d& P, EdgeSet& edges, const std::vector<char>& shared)
+      : poly_(poly), P_(P), edges_(edges), shared_(shared), n_(static_cast<int>(poly.size())),
+        work_(kWorkPerVertex * static_cast<long long>(poly.size()) + kWorkBase) {}
 
-  /// False if the polygon has no area (its Newell normal vanishes) or an ear could not be found.
-  bool run(std::vector<std::array<int, 3>>& out, bool& flat) {
-    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d c = P_.row(poly_[0]);
-    for (int i = 0; i < n_; ++i)
-      normal += (point(i) - c).cross(point((i + 1) % n_) - c);
-    flat = !(normal.norm() > 0) || !normal.allFinite();
-    if (flat) return false;
-    normal.normalize();
-    const Eigen::Vector3d u = normal.unitOrthogonal(), w = normal.cross(u);
-    uv_.resize(n_);
-    for (int i = 0; i < n_; ++i) uv_[i] = {point(i).dot(u), point(i).dot(w)};
+  ClipFailure run(std::vector<std::array<int, 3>>& out) {
+    if (!project()) return ClipFailure::Flat;
     prev_.resize(n_);
     next_.resize(n_);
     for (int i = 0; i < n_; ++i) prev_[i] = (i + n_ - 1) % n_, next_[i] = (i + 1) % n_;
     removed_.assign(n_, 0);
-    stamp_.assign(n_, 0);
     reflex_.assign(n_, 0);
-    reflexList_.clear();
-    for (int i = 0; i < n_; ++i) classify(i);
-    for (int i = 0; i < n_; ++i) push(i);
+    late_.assign(n_, 0);
+    leaf_.assign(n_, -1);
+    for (int i = 0; i < n_; ++i) reflex_[i] = !convex(i);
+    buildTree();
+    std::vector<std::uint64_t> keys;
+    keys.reserve(n_);
+    for (int i = 0; i < n_; ++i)
+      if (!reflex_[i]) keys.push_back(key(i));
+    heap_ = Heap(std::greater<>(), std::move(keys));
     int left = n_;
     while (left > 3) {
-      if (heap_.empty()) {  // ears blocked earlier may have been freed by far-away clips: look again once
+      if (heap_.empty()) {  // ears blocked earlier may have been freed by far-away clips: look again, once
+        if (rescanned_) return ClipFailure::NoEar;
+        if ((work_ -= n_) < 0) return ClipFailure::TooIntricate;
         for (int i = 0; i < n_; ++i)
-          if (!removed_[i]) push(i);
-        if (heap_.empty()) return false;
+          if (!removed_[i] && !reflex_[i]) heap_.push(key(i));
+        if (heap_.empty()) return ClipFailure::NoEar;
+        rescanned_ = true;
       }
-      const auto [length2, i, stamp] = heap_.top();
+      const std::uint64_t k = heap_.top();
       heap_.pop();
-      if (removed_[i] || stamp != stamp_[i] || !isEar(i)) continue;
+      const int i = static_cast<int>(k & 0xFFFFFFFFu);
+      if (removed_[i] || reflex_[i] || key(i) != k) continue;  // clipped, no longer convex, or a stale key
+      const bool ear = isEar(i);
+      if (work_ < 0) return ClipFailure::TooIntricate;
+      if (!ear) continue;
       const int p = prev_[i], q = next_[i];
       out.push_back({poly_[p], poly_[i], poly_[q]});
-      edges_.insert(poly_[p], poly_[q]);
+      if (mayBeShared(p, q)) edges_.insert(poly_[p], poly_[q]);
       removed_[i] = 1;
       next_[p] = q;
       prev_[q] = p;
       --left;
+      rescanned_ = false;  // a clip may free other ears
       for (int v : {p, q}) {
-        ++stamp_[v];
         classify(v);
-        push(v);
+        if (!reflex_[v]) heap_.push(key(v));
       }
     }
     int i = 0;
     while (removed_[i]) ++i;
-    if (!convex(i)) return false;  // the last triangle is folded or has no area
+    if (!convex(i)) return ClipFailure::NoEar;  // the last triangle is folded or has no area
     out.push_back({poly_[prev_[i]], poly_[i], poly_[next_[i]]});
+    return ClipFailure::None;
+  }
+
+  int reflexCount() const { return nReflex_; }
+
+ private:
+  static constexpr long long kWorkPerVertex = 64, kWorkBase = 1 << 22;
+  static constexpr int kLeafSize = 8;
+
+  Eigen::Vector3d point(int i) const { return P_.row(poly_[i]); }
+
+  /// Whether the segment (i, j) can be an edge of another face or another polygon's diagonal: only if both
+  /// points belong to other faces too (one ear clipping never adds the same diagonal twice).
+  bool mayBeShared(int i, int j) const { return shared_[poly_[i]] && shared_[poly_[j]]; }
+
+  /// Coordinates in the best-fit plane (Newell normal); false if the polygon has no area.
+  bool project() {
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d c = P_.row(poly_[0]);
+    for (int i = 0; i < n_; ++i) normal += (point(i) - c).cross(point((i + 1) % n_) - c);
+    if (!(normal.norm() > 0) || !normal.allFinite()) return false;
+    normal.normalize();
+    const Eigen::Vector3d u = normal.unitOrthogonal(), w = normal.cross(u);
+    uv_.resize(n_);
+    for (int i = 0; i < n_; ++i) uv_[i] = {point(i).dot(u), point(i).dot(w)};
     return true;
   }
 
- private:
-  Eigen::Vector3d point(int i) const { return P_.row(poly_[i]); }
+  /// Heap key of vertex i's ear: squared 3D length of the diagonal it would add (a non-negative float's bits
+  /// order like the float), then the vertex.
+  std::uint64_t key(int i) const {
+    const float length2 = static_cast<float>((point(prev_[i]) - point(next_[i])).squaredNorm());
+    return (static_cast<std::uint64_t>(std::bit_cast<std::uint32_t>(length2)) << 32) | static_cast<std::uint32_t>(i);
+  }
 
-  /// Twice the signed area of (a, b, c) in the plane, and whether it is clearly positive.
-  bool positive(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) const {
+  /// Smallest twice-area a triangle with squared longest side `longest2` must have to count as non-degenerate:
+  /// relative to its size, plus the rounding of coordinates of magnitude <= 1 (the positions are normalised), so
+  /// that exactly collinear points of a tilted plane do not pass as a sliver.
+  static double flatArea2(double longest2) { return 1e-14 * longest2 + 4e-15 * std::sqrt(longest2); }
+
+  /// Whether (a, b, c) turns clearly left in the plane.
+  static bool positive(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
     const double area2 = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    return area2 > 1e-14 * longest2;
+    return area2 > flatArea2(longest2);
   }
   bool convex(int i) const { return positive(uv_[prev_[i]], uv_[i], uv_[next_[i]]); }
+
+  /// Re-tests vertex i after a neighbour was clipped: a tree vertex updates its nodes' live counts, another vertex
+  /// turning reflex (or flat) joins the late list.
   void classify(int i) {
-    const bool r = !convex(i);
-    if (r && !reflex_[i]) reflexList_.push_back(i);
-    reflex_[i] = r;
+    const bool was = reflex_[i];
+    reflex_[i] = !convex(i);
+    if (was == reflex_[i]) return;
+    if (leaf_[i] >= 0) {
+      for (int k = leaf_[i]; k >= 0; k = nodes_[k].parent) nodes_[k].live += reflex_[i] ? 1 : -1;
+    } else if (reflex_[i] && !late_[i]) {
+      lateList_.push_back(i);
+      late_[i] = 1;
+    }
   }
+
+  /// kd-tree over the initial reflex vertices: each node splits its vertices at the median of its longer side.
+  struct Node {
+    Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
+    int begin = 0, end = 0, left = -1, right = -1, parent = -1, live = 0;
+  };
+  void buildTree() {
+    for (int i = 0; i < n_; ++i)
+      if (reflex_[i]) items_.push_back(i);
+    nReflex_ = static_cast<int>(items_.size());
+    if (!items_.empty()) build(0, static_cast<int>(items_.size()), -1);
+  }
+  int build(int begin, int end, int parent) {
+    const int k = static_cast<int>(nodes_.size());
+    nodes_.push_back({});
+    Node node;
+    node.begin = begin, node.end = end, node.parent = parent, node.live = end - begin;
+    node.lo = node.hi = uv_[items_[begin]];
+    for (int j = begin; j < end; ++j) node.lo = node.lo.cwiseMin(uv_[items_[j]]), node.hi = node.hi.cwiseMax(uv_[items_[j]]);
+    if (end - begin <= kLeafSize) {
+      for (int j = begin; j < end; ++j) leaf_[items_[j]] = k;
+    } else {
+      const int axis = (node.hi - node.lo).x() >= (node.hi - node.lo).y() ? 0 : 1, mid = (begin + end) / 2;
+      std::nth_element(items_.begin() + begin, items_.begin() + mid, items_.begin() + end,
+                       [&](int a, int b) { return uv_[a][axis] < uv_[b][axis]; });
+      node.left = build(begin, mid, k);
+      node.right = build(mid, end, k);
+    }
+    nodes_[k] = node;
+    return k;
+  }
+
+  /// Whether reflex vertex r (not an ear corner) lies inside or on the ear (p, i, q).
+  bool blocks(int r, int p, int i, int q) const {
+    if (r == p || r == i || r == q) return false;
+    const Eigen::Vector2d& x = uv_[r];
+    return side(uv_[p], uv_[i], x) >= 0 && side(uv_[i], uv_[q], x) >= 0 && side(uv_[q], uv_[p], x) >= 0;
+  }
+  static double side(const Eigen::Vector2d& s, const Eigen::Vector2d& t, const Eigen::Vector2d& x) {
+    return (t - s).x() * (x - s).y() - (t - s).y() * (x - s).x();
+  }
+  /// False only if the box [lo, hi] certainly misses the ear: apart from its bounding box, or all four corners
+  /// strictly outside one side.
+  bool mayMeet(const Node& node, int p, int i, int q) const {
+    const Eigen::Vector2d a = uv_[p], b = uv_[i], c = uv_[q];
+    if ((node.hi.array() < a.cwiseMin(b).cwiseMin(c).array()).any() ||
+        (node.lo.array() > a.cwiseMax(b).cwiseMax(c).array()).any())
+      return false;
+    const Eigen::Vector2d corners[4] = {node.lo, {node.hi.x(), node.lo.y()}, node.hi, {node.lo.x(), node.hi.y()}};
+    for (const auto& [s, t] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+      bool allOutside = true;
+      for (const auto& x : corners) allOutside = allOutside && side(s, t, x) < 0;
+      if (allOutside) return false;
+    }
+    return true;
+  }
+  /// A live reflex vertex of the tree inside or on the ear; every node visited and vertex tested costs a unit of work.
+  bool treeBlocks(int p, int i, int q) {
+    if (nodes_.empty()) return false;
+    stack_.assign(1, 0);
+    while (!stack_.empty()) {
+      const Node& node = nodes_[stack_.back()];
+      stack_.pop_back();
+      --work_;
+      if (node.live == 0 || !mayMeet(node, p, i, q)) continue;
+      if (node.left < 0) {
+        for (int j = node.begin; j < node.end; ++j) {
+          const int r = items_[j];
+          --work_;
+          if (reflex_[r] && blocks(r, p, i, q)) return true;
+        }
+      } else {
+        stack_.push_back(node.left);
+        stack_.push_back(node.right);
+      }
+    }
+    return false;
+  }
+  /// A late reflex vertex inside or on the ear; vertices no longer reflex leave the list.
+  bool lateBlocks(int p, int i, int q) {
+    std::size_t kept = 0;
+    bool blocked = false;
+    for (int r : lateList_) {
+      if (removed_[r] || !reflex_[r]) {
+        late_[r] = 0;
+        continue;
+      }
+      lateList_[kept++] = r;
+      --work_;
+      blocked = blocked || blocks(r, p, i, q);
+    }
+    lateList_.resize(kept);
+    return blocked;
+  }
+
   /// Convex, non-degenerate in 3D, a new diagonal, and no reflex (or flat) vertex inside or on it.
   bool isEar(int i) {
     const int p = prev_[i], q = next_[i];
-    if (!convex(i) || edges_.contains(poly_[p], poly_[q])) return false;
+    if (!convex(i) || (mayBeShared(p, q) && edges_.contains(poly_[p], poly_[q]))) return false;
     const Eigen::Vector3d a = point(p), b = point(i), c = point(q);
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    if (!((b - a).cross(c - a).norm() > 1e-14 * longest2)) return false;
-    std::size_t kept = 0;
-    bool blocked = false;
-    for (int r : reflexList_) {
-      if (removed_[r] || !reflex_[r]) continue;
-      reflexList_[kept++] = r;
-      if (blocked || r == p || r == i || r == q) continue;
-      const Eigen::Vector2d& x = uv_[r];
-      // Inside or on the boundary: not strictly outside any edge.
-      auto side = [&](const Eigen::Vector2d& s, const Eigen::Vector2d& t) {
-        return (t - s).x() * (x - s).y() - (t - s).y() * (x - s).x();
-      };
-      if (side(uv_[p], uv_[i]) >= 0 && side(uv_[i], uv_[q]) >= 0 && side(uv_[q], uv_[p]) >= 0) blocked = true;
-    }
-    reflexList_.resize(kept);
-    return !blocked;
-  }
-  void push(int i) {
-    if (!isEar(i)) return;
-    heap_.emplace((point(prev_[i]) - point(next_[i])).squaredNorm(), i, stamp_[i]);
+    if (!((b - a).cross(c - a).norm() > flatArea2(longest2))) return false;
+    return !lateBlocks(p, i, q) && !treeBlocks(p, i, q);
   }
 
   std::span<const int> poly_;
   const Eigen::MatrixX3d& P_;
   EdgeSet& edges_;
+  const std::vector<char>& shared_;
   int n_;
+  long long work_;  ///< containment tests, cells and rescans left before the polygon counts as too intricate
+  bool rescanned_ = false;
+  int nReflex_ = 0;
   std::vector<Eigen::Vector2d> uv_;
-  std::vector<int> prev_, next_, stamp_, reflexList_;
-  std::vector<char> removed_, reflex_;
-  using Entry = std::tuple<double, int, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap_;
+  std::vector<int> prev_, next_;
+  std::vector<char> removed_, reflex_, late_;  ///< late: in lateList_ (turned reflex after the start)
+  std::vector<Node> nodes_;
+  std::vector<int> items_, leaf_, lateList_, stack_;  ///< tree vertices by node; each tree vertex's leaf (-1: none)
+  using Heap = std::priority_queue<std::uint64_t, std::vector<std::uint64_t>, std::greater<>>;
+  Heap heap_;
 };
 
 }  // namespace
@@ -142,23 +279,43 @@ SoupTriangles triangulatePolygons(const PolygonSoup& soup, const Eigen::MatrixX3
     }
     return out;
   }
-  EdgeSet edges(soup.indices.size());
-  for (std::size_t f = 0; f < soup.nPolygons(); ++f) {
-    const auto poly = soup.polygon(f);
-    for (std::size_t k = 0; k < poly.size(); ++k) edges.insert(poly[k], poly[(k + 1) % poly.size()]);
-  }
+  // Points used by several faces, and the edges between them (the file's and the diagonals to come): the only
+  // segments a new diagonal could duplicate.
+  std::vector<char> uses(static_cast<std::size_t>(P.rows()), 0);
+  for (int v : soup.indices) uses[v] = static_cast<char>(std::min(uses[v] + 1, 2));
+  std::vector<char> shared(uses.size());
+  for (std::size_t v = 0; v < uses.size(); ++v) shared[v] = uses[v] > 1;
+  auto forEachSharedEdge = [&](auto&& f) {
+    for (std::size_t p = 0; p < soup.nPolygons(); ++p) {
+      const auto poly = soup.polygon(p);
+      for (std::size_t k = 0; k < poly.size(); ++k)
+        if (shared[poly[k]] && shared[poly[(k + 1) % poly.size()]]) f(poly[k], poly[(k + 1) % poly.size()]);
+    }
+  };
+  std::size_t nShared = 0;
+  forEachSharedEdge([&](int, int) { ++nShared; });
+  EdgeSet edges(2 * nShared);  // room for as many diagonals
+  forEachSharedEdge([&](int a, int b) { edges.insert(a, b); });
   for (std::size_t f = 0; f < soup.nPolygons(); ++f) {
     const auto poly = soup.polygon(f);
     if (poly.size() == 3) {
       out.triangles.push_back({poly[0], poly[1], poly[2]});
     } else {
       ++out.nTriangulated;
-      EarClipper clipper(poly, P, edges);
-      bool flat = false;
-      if (!clipper.run(out.triangles, flat)) {
+      EarClipper clipper(poly, P, edges, shared);
+      const ClipFailure failure = clipper.run(out.triangles);
+      if (failure != ClipFailure::None) {
         const std::string what = "face " + std::to_string(f) + " (" + std::to_string(poly.size()) + " vertices: " +
                                  idList(poly) + ")";
-        if (flat) throw InvalidInputError(what + " is degenerate (zero area)");
+        switch (failure) {
+          case ClipFailure::Flat: throw InvalidInputError(what + " is degenerate (zero area)");
+          case ClipFailure::TooIntricate:
+            throw InvalidInputError(what + " is too intricate to triangulate in bounded time (" +
+                                    std::to_string(clipper.reflexCount()) +
+                                    " reflex vertices crowding its ears): split it into smaller polygons");
+          case ClipFailure::NoEar:
+          case ClipFailure::None: break;
+        }
         throw InvalidInputError(what + " cannot be triangulated without a fold, a zero-area triangle or an edge "
                                        "that another face already has");
       }
