@@ -21,6 +21,7 @@ struct CompareArgs {
   double refineTo = 0;
   bool noErrorEstimate = false;
   bool json = false;
+  std::string weld = "none";
 };
 
 std::string invariantsText(const ShapeDescriptor& d) {
@@ -62,10 +63,11 @@ void run(const CompareArgs& args) {
   const std::string cb = args.cornersB.empty() ? args.corners : args.cornersB;
   const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "--corners-a");
   const auto cornersB = cb.empty() ? std::nullopt : parseCornerList(cb, "--corners-b");
+  const WeldMode weld = weldModeFromString(args.weld);
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
     try {
-      return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate);
+      return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld);
     } catch (const Error& e) {
       const std::string what = e.what();
       const std::string msg = what.rfind(path, 0) == 0 ? what : path + ": " + what;
@@ -97,6 +99,7 @@ void run(const CompareArgs& args) {
     j["class"] = ea.descriptor.classKey();
     j["metric"] = toString(options.metric);
     j["tolerance"] = options.tolerance;
+    j["weld"] = args.weld;
     j["distances"] = {{toString(options.metric), c.distance},
                       {options.metric == DistanceMetric::Log ? "l2" : "log", otherDistance}};
     j["same_content"] = ea.contentHash == eb.contentHash;
@@ -136,6 +139,7 @@ void registerCompareCommand(CLI::App& app) {
   cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
   cmd->add_option("--refine-to", args->refineTo, "refine both brackets to this relative width first");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
+  addWeldOption(*cmd, args->weld);
   cmd->callback([args] { run(*args); });
 }
 

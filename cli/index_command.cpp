@@ -99,6 +99,7 @@ struct AddArgs {
   int maxVertices = 3'000'000;
   bool noErrorEstimate = false;
   bool json = false;
+  std::string weld = "none";
   std::string scheduler;   ///< Dask scheduler address: compute on the cluster (distributed_add.cpp)
   bool shipBytes = false;
   int inFlight = 0;
@@ -125,7 +126,11 @@ struct AddArgs {
 void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
   args.hasLabel = labelOption->count() > 0;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  const WeldMode weld = weldModeFromString(args.weld);
   if (!args.scheduler.empty()) {
+    if (weld != WeldMode::None)  // conformod.dask's workers clean with the default
+      throw InvalidRequestError("--weld exact is not available with --scheduler (the Dask workers read files without "
+                                "welding); index without --scheduler, or without --weld");
     if (!args.cornersFile.empty()) CornersFile::read(args.cornersFile);  // a bad corners file: exit 3 here
     runDistributedAdd(args, jobsOption->count() > 0);
   }
@@ -143,6 +148,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
     options.refineTolerance = args.refineTo;
     options.maxVertices = args.maxVertices;
     options.errorEstimate = !args.noErrorEstimate;
+    options.weld = weld;
     options.cancel = &gInterrupted;
     options.progress = [&](const IndexProgress& p) {
       if (p.last->status == AddStatus::Failed)
@@ -188,12 +194,14 @@ struct QueryArgs {
   bool noErrorEstimate = false;
   bool json = false;
   bool includeSelf = false;
+  std::string weld = "none";
 };
 
 /// The query's entry: reused from the index when this content and request are already there.
 IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
   const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "--corners");
-  return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex, !args.noErrorEstimate);
+  return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex, !args.noErrorEstimate,
+                             weldModeFromString(args.weld));
 }
 
 void printNeighbours(const std::vector<Neighbour>& ns) {
@@ -382,6 +390,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--max-vertices", args->maxVertices, "vertex limit for --refine-to")->check(CLI::PositiveNumber);
     cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print the per-file outcomes as JSON");
+    addWeldOption(*cmd, args->weld);
     cmd->add_option("--scheduler", args->scheduler,
                     "compute on a Dask cluster (tcp://HOST:PORT); this process stays the only writer (runs "
                     "python3 -m conformod.dask; exit 6 if the scheduler cannot be reached)");
@@ -403,6 +412,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
     cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print one JSON object on stdout");
+    addWeldOption(*cmd, args->weld);
   };
   {
     auto* cmd = index->add_subcommand("query", "Nearest neighbours of a mesh by descriptor distance");

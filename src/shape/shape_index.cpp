@@ -205,10 +205,10 @@ bool isCurrent(const IndexEntry& e) {
 
 /// Fills everything describeFile computes after the hash; throws conformod errors.
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
-                  double refineTolerance, int maxVertices, bool errorEstimate) {
+                  double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
   const auto t0 = Clock::now();
   std::optional<SurfaceMesh> connectivity;
-  const TriangleMesh mesh = loadTriangleMesh(path, &connectivity);
+  const TriangleMesh mesh = loadTriangleMesh(path, &connectivity, CleanOptions{weld});
   const SurfaceMesh& conn = *connectivity;
   e.vertices = mesh.nInputVertices;
   e.faces = mesh.nInputFaces;
@@ -227,9 +227,9 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
 
 /// computeEntry that records a failure as an error row (message naming `given`) instead of throwing.
 void computeOrRecordError(IndexEntry& e, const std::string& given, const std::optional<CornerIds>& corners,
-                          double refineTolerance, int maxVertices, bool errorEstimate) {
+                          double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
   try {
-    computeEntry(e, given, corners, refineTolerance, maxVertices, errorEstimate);
+    computeEntry(e, given, corners, refineTolerance, maxVertices, errorEstimate, weld);
   } catch (const Error& err) {
     e.ok = false;
     e.errorKind = errorKindName(err.kind());
@@ -263,21 +263,23 @@ bool hashInto(IndexEntry& e, const std::string& given) {
 }  // namespace
 
 IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners,
-                             double refineTolerance, int maxVertices, bool errorEstimate) {
+                             double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance, errorEstimate);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate, weld);
   e.version = kVersion;
-  if (hashInto(e, path)) computeOrRecordError(e, path, corners, refineTolerance, maxVertices, errorEstimate);
+  if (hashInto(e, path)) computeOrRecordError(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld);
   e.totalSeconds = secondsSince(t0);
   e.addedAt = utcNow();
   return e;
 }
 
-std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate) {
+std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate,
+                            WeldMode weld) {
   std::string key = "corners=" + cornerListToString(corners);
   if (!errorEstimate) key += ";no-estimate";
+  if (weld == WeldMode::Exact) key += ";weld=exact";
   if (refineTolerance > 0) {
     std::ostringstream s;
     s.precision(17);
@@ -288,15 +290,15 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 }
 
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                        int maxVertices, bool errorEstimate) {
+                        int maxVertices, bool errorEstimate, WeldMode weld) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance, errorEstimate);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate, weld);
   const ContentHash h = hashFile(path);
   e.contentHash = h.hex();
   e.fileBytes = static_cast<long long>(h.bytes);
-  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate);
+  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld);
   e.totalSeconds = secondsSince(t0);
   e.version = kVersion;
   e.addedAt = utcNow();
@@ -455,7 +457,7 @@ IndexTask ShapeIndex::prepare(const std::string& path, const IndexAddOptions& op
     if (const auto* c = options.cornersFile->find(path)) task.corners = *c;
   IndexEntry& e = task.entry;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(task.corners, options.refineTolerance, options.errorEstimate);
+  e.request = indexRequestKey(task.corners, options.refineTolerance, options.errorEstimate, options.weld);
   e.label = options.label.value_or("");
   e.version = kVersion;
   task.readable = hashInto(e, path);
@@ -508,14 +510,14 @@ IndexAddOutcome ShapeIndex::commit(const IndexTask& task, IndexEntry e, const In
 }
 
 IndexEntry ShapeIndex::describeQuery(const std::string& path, const std::optional<CornerIds>& corners,
-                                     double refineTolerance, bool* fromIndex, bool errorEstimate) const {
+                                     double refineTolerance, bool* fromIndex, bool errorEstimate, WeldMode weld) const {
   const ContentHash h = hashFile(path);
-  if (auto e = find(h.hex(), indexRequestKey(corners, refineTolerance, errorEstimate)); e && e->ok && isCurrent(*e)) {
+  if (auto e = find(h.hex(), indexRequestKey(corners, refineTolerance, errorEstimate, weld)); e && e->ok && isCurrent(*e)) {
     if (fromIndex) *fromIndex = true;
     return *e;
   }
   if (fromIndex) *fromIndex = false;
-  return describeFile(path, corners, refineTolerance, 3'000'000, errorEstimate);
+  return describeFile(path, corners, refineTolerance, 3'000'000, errorEstimate, weld);
 }
 
 IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
@@ -539,7 +541,7 @@ IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const Ind
       IndexEntry e = task.entry;
       if (task.readable)
         computeOrRecordError(e, paths[i], task.corners, options.refineTolerance, options.maxVertices,
-                             options.errorEstimate);
+                             options.errorEstimate, options.weld);
       e.totalSeconds = secondsSince(tFile);
       out = commit(task, std::move(e), options);
     }

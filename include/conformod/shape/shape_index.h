@@ -5,7 +5,7 @@
 ///
 /// Keys and updates. An entry is keyed by (content hash, request): the 64-bit FNV-1a hash of the file's bytes
 /// (content_hash.h) and the request text ("corners=auto" or "corners=p1,p2,p3,p4", plus ";no-estimate" without
-/// the circle-domain error estimate and ";refine=TOL").
+/// the circle-domain error estimate, ";refine=TOL" and ";weld=exact" with WeldMode::Exact).
 ///  - Re-adding a file whose (hash, request) is already indexed by this library version is a no-op (Unchanged);
 ///    with a new label it only updates the label (Relabelled). A copy of an indexed file at another path is
 ///    Unchanged too (one entry per content; its stored path is the first one seen).
@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "conformod/mesh/triangle_mesh.h"
 #include "conformod/shape/corners_file.h"
 #include "conformod/shape/shape_descriptor.h"
 #include "conformod/shape/shape_distance.h"
@@ -59,19 +60,23 @@ struct IndexEntry {
 };
 
 /// The request text for a corner choice, refinement tolerance and error-estimate choice (see the file comment).
-std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate = true);
+std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate = true,
+                            WeldMode weld = WeldMode::None);
 
 /// Hashes, loads and computes one file. \throw conformod::Error subclasses like computeModule / loadTriangleMesh.
 /// errorEstimate: circle domains, ModuleRequest::errorEstimate (false: +inf uncertainties, faster).
+/// weld: how the file is cleaned (CleanOptions::weld).
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
-                        double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true);
+                        double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true,
+                        WeldMode weld = WeldMode::None);
 
 /// Computes one file's entry exactly as ShapeIndex::add() does (hash, read, module, descriptor, timings), without
 /// touching any index, and never throws for a bad file: a file that cannot be read or computed comes back as an
 /// error row (ok = false, errorKind, errorMessage naming `path`; no content hash if it could not be read).
 /// Thread-safe. This is what a remote worker runs (conformod.dask); ShapeIndex::commit() stores the result.
 IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
-                             double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true);
+                             double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true,
+                             WeldMode weld = WeldMode::None);
 
 enum class AddStatus { Added, Updated, Unchanged, Relabelled, Failed };
 /// "added", "updated", "unchanged", "relabelled", "failed".
@@ -98,6 +103,7 @@ struct IndexAddOptions {
   double refineTolerance = 0;                ///< as ModuleRequest::refineTolerance
   int maxVertices = 3'000'000;
   bool errorEstimate = true;                 ///< as ModuleRequest::errorEstimate
+  WeldMode weld = WeldMode::None;            ///< how each file is cleaned (CleanOptions::weld; part of the request)
   /// Called after each file, from the worker thread that finished it, one call at a time.
   std::function<void(const IndexProgress&)> progress;
   /// When set (e.g. by a SIGINT handler), no new file is started; files in flight are finished and committed.
@@ -190,7 +196,7 @@ class ShapeIndex {
   /// The descriptor entry of a query file: the indexed row when this content and request are already in the index
   /// (`*fromIndex` true), else computed with describeFile(). 	hrow like describeFile.
   IndexEntry describeQuery(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                           bool* fromIndex = nullptr, bool errorEstimate = true) const;
+                           bool* fromIndex = nullptr, bool errorEstimate = true, WeldMode weld = WeldMode::None) const;
 
   /// Inserts entries as given (id ignored; ok entries must hold a valid descriptor), in one transaction, replacing
   /// rows with the same (hash, request). For synthetic descriptors, imports, tests and benchmarks.
