@@ -21,8 +21,10 @@ struct SoupTriangles {
 /// convex and non-degenerate, contain no other polygon vertex, and whose diagonal is not an edge already
 /// present in the file or added before: so no edge becomes shared by more than two faces and no triangle
 /// is created twice (two quads sharing two edges get the diagonals that keep them apart). O(n log n) per
-/// convex polygon, O(n r) with r reflex vertices. `P` are the (normalised) positions of the file's points.
-/// \throw InvalidInputError naming the polygon if no such triangulation is found.
+/// polygon: candidate ears in a heap, reflex vertices in a kd-tree with live counts, diagonals looked up only
+/// between points that other faces share. `P` are the (normalised) positions of the file's points.
+/// Each polygon has a linear work bound (kd-tree nodes and containment tests); beyond it the polygon is refused.
+/// \throw InvalidInputError naming the polygon if no such triangulation is found, or none within the work bound.
 SoupTriangles triangulatePolygons(const PolygonSoup& soup, const Eigen::MatrixX3d& P);
 
 }  // namespace conformod::detail
