@@ -213,8 +213,14 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   const ExactSurface exact{&mesh.V, &conn.faces(), &refined.origin()};
   const std::array<CornerSingularity, 4> singular = cornerSingularities(conn, edgeLengths(conn, mesh.V), corners);
   if (options.refineTolerance > 0) {
-    const std::vector<GradedVertex> graded = aPrioriGrading(singular, options.refineTolerance, options.order);
-    refined.refine({}, graded, options.maxVertices);  // when too large, the rounds below stop at the limit
+    // Within --max-vertices: when the predicted grading does not fit, halve its levels until it does.
+    std::vector<GradedVertex> graded = aPrioriGrading(singular, options.refineTolerance, options.order);
+    for (;;) {
+      bool any = false;
+      for (const GradedVertex& g : graded) any = any || g.levels > 0;
+      if (!any || refined.refine({}, graded, options.maxVertices)) break;
+      for (GradedVertex& g : graded) g.levels /= 2;
+    }
     for (int k = 0; k < 4; ++k) r.cornerGradingLevels[k] = graded[k].levels;
   }
   QuadSolve last;
@@ -229,11 +235,16 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
                                    q.relativeWidth, defect.sum()});
     last = q;
     if (!(options.refineTolerance > 0 && q.relativeWidth > options.refineTolerance)) break;
-    const std::vector<GradedVertex> graded =
+    std::vector<GradedVertex> graded =
         predictedGrading(refined, defect, singular, options.refineTolerance / q.relativeWidth);
-    if (!refined.refine(dorflerMarking(defect, options.dorflerTheta), graded, options.maxVertices)) {
-      r.refinementLimited = true;
-      break;
+    const std::vector<char> marked = dorflerMarking(defect, options.dorflerTheta);
+    if (!refined.refine(marked, graded, options.maxVertices)) {
+      graded.clear();  // near the limit: the marked faces alone may still fit
+      if (!refined.refine(marked, graded, options.maxVertices)) {
+        r.refinementLimited = true;
+        break;
+      }
+      graded.assign(4, GradedVertex{});
     }
     for (int k = 0; k < 4; ++k) r.cornerGradingLevels[k] += graded[k].levels;
     ++r.refinementRounds;

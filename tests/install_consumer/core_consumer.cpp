@@ -27,8 +27,8 @@ int main() {
   // Corners (0,0), (2,0), (2,1), (0,1): h = height / width of the side pair p1p2, p3p4.
   request.corners = std::array<long long, 4>{0, nx, (nx + 1) * (ny + 1) - 1, ny * (nx + 1)};
   const auto report = conformod::computeModule(mesh, conn, request);
-  std::printf("%.15f [%.15f, %.15f]\n", report.module, report.bounds.lo, report.bounds.hi);
+  std::printf("%.15f [%.15f, %.15f]\n", report.module, report.bounds->lo, report.bounds->hi);
   const bool exact = std::abs(report.module - 0.5) < 1e-12;
-  const bool bracketed = report.hasBounds && report.bounds.lo <= 0.5 + 1e-12 && report.bounds.hi >= 0.5 - 1e-12;
+  const bool bracketed = report.bounds && report.bounds->lo <= 0.5 && report.bounds->hi >= 0.5;  // rigorous: contains h
   return exact && bracketed ? 0 : 1;
 }
