@@ -2,6 +2,7 @@
 // vertices kept; exact on planes, spheres and circles (a planar circle domain and its stereographic lift stay on
 // their circles, plane and sphere); O(h³) from a quadratic graph and O(h⁴)-ish from its boundary curves on an
 // irregular mesh (midpoints: O(h²)).
+#include <vector>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -46,8 +47,11 @@ Deviation sphereDeviation(double maxEdge, bool interpolatory) {
   const SurfaceMesh fine(F, static_cast<int>(V.rows()));
   Deviation d;
   for (const auto& loop : fine.boundaryLoops()) {
-    const Eigen::Vector3d p0 = oldV.row(loop[0]), p1 = oldV.row(loop[2 * (loop.size() / 6)]),
-                          p2 = oldV.row(loop[4 * (loop.size() / 6)]);  // old vertices: even positions
+    std::vector<int> old;  // the loop's old vertices (the loop may start at a new one)
+    for (int v : loop)
+      if (v < oldV.rows()) old.push_back(v);
+    const Eigen::Vector3d p0 = oldV.row(old[0]), p1 = oldV.row(old[old.size() / 3]),
+                          p2 = oldV.row(old[2 * old.size() / 3]);
     const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
     for (int v : loop)
       if (v >= oldV.rows())
