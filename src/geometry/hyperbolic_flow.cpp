@@ -12,6 +12,7 @@
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/solve/sparse_cholesky.h"
+#include "../elapsed.h"
 
 namespace conformod {
 namespace {
@@ -44,9 +45,7 @@ const std::array<double, kClausenTerms>& clausenCoefficients() {
   return c;
 }
 
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using detail::secondsSince;
 
 std::string fmt(double x) {
   char buf[32];

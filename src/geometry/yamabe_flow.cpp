@@ -16,6 +16,7 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/solve/sparse_cholesky.h"
 #include "conformod/solve/symmetric_indefinite.h"
+#include "../elapsed.h"
 
 namespace conformod {
 namespace {
@@ -25,9 +26,7 @@ constexpr double kPi = std::numbers::pi;
 /// sum, taken as this many units of roundoff of Σ |terms| (a sum of ~10⁵ terms loses up to ~√10⁵ ulps).
 constexpr double kEnergyRoundingUlps = 1e4;
 
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using detail::secondsSince;
 
 std::string fmt(double x) {
   char buf[32];

@@ -21,6 +21,7 @@
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/triangle_mesh.h"
 #include "conformod/shape/content_hash.h"
+#include "../elapsed.h"
 
 #ifndef CONFORMOD_VERSION
 #define CONFORMOD_VERSION "unknown"
@@ -32,7 +33,7 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using detail::secondsSince;
 
 constexpr const char* kFormat = "conformod-shape-index";
 constexpr const char* kSchemaVersion = "1";

@@ -6,6 +6,7 @@
 
 #include "conformod/errors.h"
 #include "solver_tuning_internal.h"
+#include "../elapsed.h"
 
 // The process-level tuning (inline OpenMP regions, serial BLAS, huge-page hints) is solver_tuning.cpp's; here the
 // scopes mark where this class is inside CHOLMOD.
@@ -16,9 +17,7 @@ namespace {
 using detail::InlineOpenMPScope;
 using detail::SerialBlasScope;
 
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using detail::secondsSince;
 
 }  // namespace
 
