@@ -152,6 +152,16 @@ if(CONFORMOD_BUILD_PYTHON AND NOT CONFORMOD_SANITIZE)
 endif()
 
 # ---- tests and benchmarks --------------------------------------------------
+# Tests and benchmarks link core (and the generators) and, on top, the layers whose headers their source includes.
+function(conformod_link_included_layers target source)
+  file(READ ${source} code)
+  foreach(layer shape render)
+    if(code MATCHES "conformod/${layer}/")
+      target_link_libraries(${target} PRIVATE conformod::${layer})
+    endif()
+  endforeach()
+endfunction()
+
 if(CONFORMOD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -7,12 +7,7 @@ foreach(src ${CONFORMOD_BENCH_SOURCES})
   # The solver-tuning interposer: bench_solver compares the tuned and the stock solver in one process.
   target_link_libraries(${name} PRIVATE conformod::core conformod::generators conformod::solver_tuning
     benchmark::benchmark CHOLMOD::CHOLMOD nlohmann_json::nlohmann_json)
-  file(READ ${src} code)
-  foreach(layer shape render)
-    if(code MATCHES "conformod/${layer}/")
-      target_link_libraries(${name} PRIVATE conformod::${layer})
-    endif()
-  endforeach()
+  conformod_link_included_layers(${name} ${src})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   target_compile_definitions(${name} PRIVATE
     CONFORMOD_MESH_DIR="${CONFORMOD_MESH_DIR}" CONFORMOD_CLI_PATH="$<TARGET_FILE:conformod_cli>")
