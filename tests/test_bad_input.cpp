@@ -224,11 +224,12 @@ TEST(BadInput, ExtensionIsCaseInsensitive) {
 }
 
 TEST(BadInput, UnreadableFile) {
-  if (geteuid() == 0) GTEST_SKIP() << "root can read any file";
   const std::string path = scratchDir("in") + "/locked.obj";
   fs::copy_file(bad("rect.obj"), path);
   fs::permissions(path, fs::perms::none);
-  expectFailure(runCli({"info", path}), 3, {"cannot open for reading"});
+  const CliResult r = runCliWithoutPermissionOverride({"info", path});
+  ASSERT_NE(r.exitCode, 126) << "could not drop CAP_DAC_OVERRIDE for the child";
+  expectFailure(r, 3, {"cannot open for reading"});
 }
 
 TEST(BadInput, TopologyIsStillDescribedByInfo) {

@@ -110,9 +110,6 @@ TEST(RenderCli, FailuresHaveExitCodesAndLeaveNoFile) {
 
 TEST(RenderCli, ModulePicturesOfThePlanarImage) {
   REQUIRE_MESH_DIR();
-  const auto help = runCli({"module", "--help"});
-  if (help.out.find("--png") == std::string::npos || help.out.find("--svg") == std::string::npos)
-    GTEST_SKIP() << "`conformod module` has no --png/--svg options yet";
   const std::string dir = scratchDir("module-pictures");
   const auto r = runCli({"module", meshPath("annulus_face_sophie_mouth_choi.obj"), "--png", dir + "/map.png", "--svg",
                          dir + "/map.svg", "--width", "500"});

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <linux/capability.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,9 +39,8 @@ std::string slurp(const fs::path& p) {
   s << in.rdbuf();
   return s.str();
 }
-}  // namespace
 
-CliResult runCli(const std::vector<std::string>& args) {
+CliResult runCliProcess(const std::vector<std::string>& args, bool dropPermissionOverride) {
   const fs::path dir = fs::path(CONFORMOD_TEST_TMP_DIR) / ("cli." + std::to_string(getpid()));
   fs::create_directories(dir);
   static int counter = 0;
@@ -50,6 +51,9 @@ CliResult runCli(const std::vector<std::string>& args) {
     FILE* o = std::freopen(outPath.c_str(), "w", stdout);
     FILE* e = std::freopen(errPath.c_str(), "w", stderr);
     if (!o || !e) _exit(127);
+    if (dropPermissionOverride && (prctl(PR_CAPBSET_DROP, CAP_DAC_OVERRIDE, 0, 0, 0) != 0 ||
+                                   prctl(PR_CAPBSET_DROP, CAP_DAC_READ_SEARCH, 0, 0, 0) != 0))
+      _exit(126);
     std::vector<char*> argv;
     std::string exe = CONFORMOD_CLI_PATH;
     argv.push_back(exe.data());
@@ -68,6 +72,12 @@ CliResult runCli(const std::vector<std::string>& args) {
   fs::remove(outPath);
   fs::remove(errPath);
   return r;
+}
+}  // namespace
+
+CliResult runCli(const std::vector<std::string>& args) { return runCliProcess(args, false); }
+CliResult runCliWithoutPermissionOverride(const std::vector<std::string>& args) {
+  return runCliProcess(args, true);
 }
 
 }  // namespace conformod::test

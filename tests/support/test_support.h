@@ -23,6 +23,10 @@ struct CliResult {
 };
 /// Runs the conformod executable with the given arguments (no shell interpretation).
 CliResult runCli(const std::vector<std::string>& args);
+/// Same, but the child process cannot bypass file permissions even when the tests run as root (its
+/// CAP_DAC_OVERRIDE and CAP_DAC_READ_SEARCH are dropped from the bounding set before exec). Exit code 126 if
+/// the capabilities could not be dropped.
+CliResult runCliWithoutPermissionOverride(const std::vector<std::string>& args);
 
 }  // namespace conformod::test
 
