@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <numbers>
 
 #include "conformod/invariants/annulus.h"
@@ -143,4 +144,30 @@ TEST(Annulus, RefineToReachesTolerance) {
   // 16-gon cross-sections differ from circles by ~π²/(6·16²) in circumference, hence the loose match.
   EXPECT_TRUE(coarse.bounds.contains(r.bounds.lo) && coarse.bounds.contains(r.bounds.hi));
   EXPECT_NEAR(r.module, 0.25, 4e-3);
+}
+
+TEST(Annulus, InversionThatMakesTheInnerLoopLongerKeepsTheModuleAndSwapsTheMap) {
+  // z -> 1/(z - c) with c the hole's centre maps the eccentric annulus onto a conformally equivalent one in which
+  // the old inner circle (now radius 1/rho) is the longer loop. The round annulus has the automorphism z -> r/z
+  // that swaps its boundaries, so r is the same and the new map is r / (old map) up to a rotation.
+  const double c = 0.35, rho = 0.3;
+  const GeneratedSurface g = circleDomainMesh({{c, 0.0}}, {rho}, 0.04);
+  GeneratedSurface inverted = g;
+  for (int v = 0; v < g.V.rows(); ++v) {
+    const std::complex<double> w = 1.0 / (std::complex<double>(g.V(v, 0), g.V(v, 1)) - c);
+    inverted.V(v, 0) = w.real();
+    inverted.V(v, 1) = w.imag();
+  }
+  const auto before = annulusModule(g);
+  const auto after = annulusModule(inverted);
+  EXPECT_NE(before.outerLoop, after.outerLoop);  // the 3D-longer loop changed
+  // Both differ from the smooth r by their polygons' chord error (measured at 4.6K vertices: -1.3e-3 and +1.9e-4
+  // relative, 1.1e-3 in the map's radii), which the tolerances allow twice over.
+  const double exact = eccentricAnnulusModule(c, rho);
+  EXPECT_NEAR(before.module, exact, 2.5e-3 * exact);
+  EXPECT_NEAR(after.module, exact, 4e-4 * exact);
+  double worst = 0;
+  for (int v = 0; v < g.V.rows(); ++v)
+    worst = std::max(worst, std::abs(after.map.uv.row(v).norm() * before.map.uv.row(v).norm() - before.module));
+  EXPECT_LT(worst, 2.2e-3) << "|new map| * |old map| = r at every vertex";
 }
