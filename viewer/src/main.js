@@ -259,13 +259,15 @@ function showResult(r) {
     lines.push(`bracket  [${fmt(r.bounds[0])}, ${fmt(r.bounds[1])}]`);
     lines.push(`         relative width ${fmt((r.bounds[1] - r.bounds[0]) / r.module, 3)} (rigorous for the PL surface)`);
   } else {
-    lines.push('bracket  none for circle domains; roundness of each circle below');
+    lines.push(r.uncertainty ? 'bracket  none for circle domains; each invariant ± its error estimate (Richardson)'
+                             : 'bracket  none for circle domains (error estimate skipped)');
   }
   if (r.corners) lines.push(`corners  ${r.corners.join(',')}`);
   if (r.method === 'circle_domain') {
-    lines.push(`invariants ${r.invariants.map((x) => fmt(x, 8)).join(' ')}`);
+    const pm = (x, i) => (r.uncertainty ? `${fmt(x, 8)} ± ${fmt(r.uncertainty[i], 2)}` : fmt(x, 8));
+    lines.push(`invariants ${r.invariants.map(pm).join('  ')}`);
     for (const c of r.circles)
-      lines.push(`  ${c.role.padEnd(10)} loop ${c.min_vertex}: centre (${fmt(c.center[0], 6)}, ${fmt(c.center[1], 6)}) radius ${fmt(c.radius, 6)} roundness ${fmt(c.roundness, 2)}`);
+      lines.push(`  ${c.role.padEnd(10)} loop ${c.loop.min_vertex}: centre (${fmt(c.center[0], 6)}, ${fmt(c.center[1], 6)}) radius ${fmt(c.radius, 6)} hyperbolic length ${fmt(c.hyperbolic_length, 8)}`);
   }
   lines.push(`solve    ${fmt(r.solve_s, 3)} s`);
   $('result').textContent = lines.join('\n');

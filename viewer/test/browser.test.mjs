@@ -164,6 +164,13 @@ test('annulus and circle-domain pages load without errors and refuse corners lik
     const { page, errors, requests } = await openViewer(browser, pathToFileURL(html).href);
     assert.deepEqual(errors, []);
     assert.equal(requests.length, 1);
+    // The page's result is `module --json`'s document: the same invariants and uncertainties, shown as x ± dx.
+    const json = JSON.parse(ok('module', mesh, '--json'));
+    const shown = await page.evaluate(() => window.conformod.result());
+    assert.equal(shown.method, json.method);
+    for (const k of ['invariants', 'uncertainty'].filter((k) => json[k]))
+      json[k].forEach((x, i) => assert.ok(Math.abs(shown[k][i] - x) <= 1e-12 * Math.max(1, Math.abs(x)), `${k}[${i}]`));
+    if (json.method === 'circle_domain') assert.match(await text(page, '#result'), /invariants .* ± /);
     const loops = await page.evaluate(() => window.conformod.boundaryIds());
     const ids = [loops[0][0], loops[0][5], loops[0][10], loops[0][15]];
     const at = await nearBoundary(page, loops[0][0], loops[1][0]);
