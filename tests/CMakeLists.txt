@@ -41,7 +41,8 @@ if(TARGET conformod_python)
   # The shape layer and the Dask indexer (LocalCluster, and a real scheduler + two workers, one SIGKILLed):
   # CI=true turns a missing python3-distributed into a failure instead of a skip. The workers get the CLI's solver
   # settings (tuning on, OpenBLAS on one thread), so their rows equal the CLI's bit for bit (README "Solver tuning").
-  # The solver-tuning switch, and whether the extension defines GOMP_parallel: only with the CMake option.
+  # The solver-tuning switch, and whether the extension defines GOMP_parallel: its default build only with the CMake
+  # option, its inlining build (loaded when CONFORMOD_SOLVER_TUNING=1 at import, as for the Dask workers) always.
   if(CONFORMOD_PYTHON_SOLVER_TUNING)
     set(expect_inline 1)
   else()
@@ -52,7 +53,8 @@ if(TARGET conformod_python)
   set_tests_properties(Python.solver_tuning PROPERTIES TIMEOUT 120 ENVIRONMENT
     "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_EXPECT_INLINE_OPENMP=${expect_inline};PYTHONDONTWRITEBYTECODE=1")
   add_test(NAME Python.gomp_parallel_export COMMAND ${CMAKE_COMMAND} -DEXPECT=${expect_inline}
-    -DMODULE=$<TARGET_FILE:conformod_python> -DCLI=$<TARGET_FILE:conformod_cli>
+    -DMODULE=$<TARGET_FILE:conformod_python> -DINLINE_MODULE=$<TARGET_FILE:conformod_python_inline_openmp>
+    -DCLI=$<TARGET_FILE:conformod_cli>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gomp_export.cmake)
   foreach(suite shape dask results)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}

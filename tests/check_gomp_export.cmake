@@ -1,5 +1,6 @@
-# The GOMP_parallel interposer is in the CLI's dynamic symbol table (libcholmod binds to it) and in the Python
-# extension's only when it was built with CONFORMOD_PYTHON_SOLVER_TUNING (EXPECT=1). Expects MODULE, CLI, EXPECT.
+# The GOMP_parallel interposer is in the CLI's dynamic symbol table (libcholmod binds to it), in the inlining build of
+# the Python extension (INLINE_MODULE) and in its default build (MODULE) only when that was built with
+# CONFORMOD_PYTHON_SOLVER_TUNING (EXPECT=1). Expects MODULE, INLINE_MODULE, CLI, EXPECT.
 function(defines_gomp_parallel file result)
   execute_process(COMMAND nm -D --defined-only ${file} OUTPUT_VARIABLE symbols RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
@@ -13,9 +14,13 @@ function(defines_gomp_parallel file result)
 endfunction()
 defines_gomp_parallel(${CLI} cli)
 defines_gomp_parallel(${MODULE} module)
+defines_gomp_parallel(${INLINE_MODULE} inline_module)
 if(NOT cli EQUAL 1)
   message(FATAL_ERROR "the CLI does not export GOMP_parallel: the solver tuning cannot inline OpenMP regions")
 endif()
 if(NOT module EQUAL EXPECT)
   message(FATAL_ERROR "the Python extension defines GOMP_parallel: ${module}, expected ${EXPECT}")
+endif()
+if(NOT inline_module EQUAL 1)
+  message(FATAL_ERROR "${INLINE_MODULE} does not export GOMP_parallel: CONFORMOD_SOLVER_TUNING=1 cannot inline")
 endif()

@@ -26,35 +26,45 @@ import conformod
 EXIT_CLUSTER = 6  #: the scheduler cannot be reached, or Dask's distributed package is missing
 
 
+#: Process settings of a worker, i.e. what the ``conformod`` executable runs with: the solver tuning on
+#: (CONFORMOD_SOLVER_TUNING=1, which also makes ``import conformod`` load the module's build with the OpenMP
+#: interposer, so CHOLMOD's OpenMP regions run inline as in the CLI: without it a 20K-vertex file cost a worker
+#: 2.3x the CPU, its thread plus libgomp's team of 4 spinning on 2 cores; README "Solver tuning"), serial OpenBLAS
+#: and glibc's huge-page malloc (cli/main.cpp; 1.2-1.7x without, README Performance), and one OpenMP thread: a
+#: single-threaded worker process is meant to use one core.
+WORKER_PROCESS_ENVIRONMENT = {
+    "CONFORMOD_SOLVER_TUNING": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "GLIBC_TUNABLES": "glibc.malloc.hugetlb=1",
+}
+
 #: Dask settings for a cluster that runs conformod tasks (long, CPU-bound, few): the statistical profiler off (it
 #: samples every worker thread's stack every 10 ms), and the event-loop tick, memory and system monitors polled
 #: 50-10x less often. Measured here (bench/dask_throughput.py), an idle LocalCluster of 2 workers used 0.12 CPU s
 #: per wall second with Dask's defaults and 0.02 with these; that background is paid per second, not per task.
-#: Apply with ``dask.config.set(WORKER_CONFIG)`` before starting a LocalCluster, or as environment variables
+#: The nannies start their workers with WORKER_PROCESS_ENVIRONMENT (in place of Dask's pre-spawn environment, whose
+#: MALLOC_TRIM_THRESHOLD_=65536 _tune_worker_malloc would undo anyway); variables already set in the nanny's
+#: environment win (Dask's rule), so CONFORMOD_SOLVER_TUNING=0 there still runs the stock solver.
+#: Apply with ``dask.config.set(WORKER_CONFIG)`` before starting a LocalCluster (whose nannies live in the calling
+#: process: Dask sets these variables in its environment too), or as environment variables
 #: (``worker_environment()``) for ``dask scheduler`` / ``dask worker``.
 WORKER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
-}
-
-#: Process settings of a worker: what the ``conformod`` executable gives itself (serial OpenBLAS, glibc's huge-page
-#: malloc; cli/main.cpp), without which a worker computes 1.2-1.7x slower (README, Performance), and one OpenMP
-#: thread: a single-threaded worker process is meant to use one core.
-WORKER_PROCESS_ENVIRONMENT = {
-    "OPENBLAS_NUM_THREADS": "1",
-    "OMP_NUM_THREADS": "1",
-    "GLIBC_TUNABLES": "glibc.malloc.hugetlb=1",
+    "distributed.nanny.pre-spawn-environ": WORKER_PROCESS_ENVIRONMENT,
 }
 
 
 def worker_environment():
-    """Environment variables for ``dask scheduler`` / ``dask worker`` processes: WORKER_CONFIG in Dask's
-    ``DASK_...`` form plus WORKER_PROCESS_ENVIRONMENT."""
+    """Environment variables for ``dask scheduler`` / ``dask worker`` processes: WORKER_PROCESS_ENVIRONMENT plus
+    the rest of WORKER_CONFIG in Dask's ``DASK_...`` form."""
     env = dict(WORKER_PROCESS_ENVIRONMENT)
     for key, value in WORKER_CONFIG.items():
-        env["DASK_" + "__".join(part.upper().replace("-", "_") for part in key.split("."))] = str(value)
+        if not isinstance(value, dict):
+            env["DASK_" + "__".join(part.upper().replace("-", "_") for part in key.split("."))] = str(value)
     return env
 
 

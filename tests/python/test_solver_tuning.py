@@ -1,8 +1,12 @@
-"""The solver-tuning switch from Python: off unless turned on, the OpenMP interposer absent unless the module was
-built with -DCONFORMOD_PYTHON_SOLVER_TUNING=ON (CONFORMOD_EXPECT_INLINE_OPENMP says which), and the same numbers,
-bit for bit, with the switch on and off when OpenBLAS runs on one thread (its multi-threaded kernels round
-differently, README "Solver tuning"), set here before conformod loads OpenBLAS."""
+"""The solver-tuning switch from Python: off unless turned on, the OpenMP interposer absent from the default build of
+the module unless it was built with -DCONFORMOD_PYTHON_SOLVER_TUNING=ON (CONFORMOD_EXPECT_INLINE_OPENMP says which),
+present in the build `import conformod` loads when CONFORMOD_SOLVER_TUNING=1 is set at import (the Dask workers'),
+and the same numbers, bit for bit, with the switch on and off and in both builds when OpenBLAS runs on one thread (its
+multi-threaded kernels round differently, README "Solver tuning"), set here before conformod loads OpenBLAS."""
+import json
 import os
+import subprocess
+import sys
 import unittest
 
 os.environ["OPENBLAS_NUM_THREADS"] = "1"
@@ -40,6 +44,46 @@ class SolverTuning(unittest.TestCase):
             else:
                 self.assertEqual(inlined, 0)
             self.assertEqual(off.solver["inlined_openmp_regions"], 0)
+
+
+CASES = """
+import json, sys
+import conformod as cm
+g = cm.disk([0.0, 1.0, 2.5, 4.0], 0.08)
+c = cm.cone_frustum(1.0, 2.0, 1.5, 32)
+out = {"tuning": cm.solver_tuning(), "compiled": cm._conformod.__file__, "results": []}
+for V, F, corners in [(g.V, g.F, g.corners), (c.V, c.F, None)]:
+    r = cm.module(V, F, corners=corners)
+    out["results"].append([r.module.hex(), r.bounds.lo.hex(), r.bounds.hi.hex(), r.solver["inlined_openmp_regions"]])
+json.dump(out, sys.stdout)
+"""
+
+
+def run_cases(tuning):
+    """CASES in a fresh interpreter whose environment has CONFORMOD_SOLVER_TUNING=tuning (None: unset)."""
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    env.pop("CONFORMOD_SOLVER_TUNING", None)
+    if tuning is not None:
+        env["CONFORMOD_SOLVER_TUNING"] = tuning
+    out = subprocess.run([sys.executable, "-c", CASES], env=env, capture_output=True, text=True, timeout=120)
+    if out.returncode != 0:
+        raise AssertionError(out.stderr)
+    return json.loads(out.stdout)
+
+
+class ModuleBuildChosenAtImport(unittest.TestCase):
+    def test_tuning_at_import_loads_the_inlining_build_with_bit_identical_results(self):
+        expect_inline = os.environ.get("CONFORMOD_EXPECT_INLINE_OPENMP") == "1"
+        default, stock, tuned = run_cases(None), run_cases("0"), run_cases("1")
+        self.assertEqual(default["tuning"], {"enabled": False, "inline_openmp": expect_inline})
+        self.assertEqual(stock["tuning"], {"enabled": False, "inline_openmp": expect_inline})
+        self.assertEqual(tuned["tuning"], {"enabled": True, "inline_openmp": True})
+        self.assertIn("_conformod_inline_openmp", os.path.basename(tuned["compiled"]))
+        self.assertNotIn("_conformod_inline_openmp", os.path.basename(stock["compiled"]))
+        for off, on in zip(stock["results"], tuned["results"]):
+            self.assertEqual(off[:3], on[:3])  # module and bracket, bit for bit
+            self.assertEqual(off[3], 0)
+            self.assertGreater(on[3], 0)  # CHOLMOD's OpenMP regions ran inline
 
 
 if __name__ == "__main__":
