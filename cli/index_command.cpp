@@ -2,10 +2,12 @@
 // export / matrix). All storage and search is in the library (shape_index.h); this file parses, prints and
 // turns Ctrl-C into a clean stop (files in flight are committed, the rest are left for the next run).
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -123,6 +125,18 @@ struct AddArgs {
   execDistributedAdd(a);
 }
 
+/// glibc's malloc hands freed memory back to the kernel: above the mmap threshold at once, and the worker threads'
+/// arenas trim their heaps, so with --jobs N every file faulted its solver's matrices in again (page faults are the
+/// dearest first touch on small VMs, README Performance). `index add` computes one file after another, so it keeps
+/// freed memory for the next file: measured on 20K-vertex files (bench/dask_throughput.py, one run), --jobs 2 cost
+/// 0.49 CPU s per file with glibc's defaults and 0.36 with these thresholds, which are the Dask workers' too
+/// (python/conformod/dask.py, _tune_worker_malloc). A user's MALLOC_TRIM_THRESHOLD_ / MALLOC_MMAP_THRESHOLD_ wins.
+void keepFreedMemoryForTheNextFile() {
+  if (std::getenv("MALLOC_TRIM_THRESHOLD_") || std::getenv("MALLOC_MMAP_THRESHOLD_")) return;
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest dynamic threshold on 64-bit
+}
+
 void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
   args.hasLabel = labelOption->count() > 0;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
@@ -137,6 +151,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
   if (args.inFlight > 0 || args.shipBytes) throw UsageError("--in-flight and --ship-bytes need --scheduler");
   CornersFile corners;
   if (!args.cornersFile.empty()) corners = CornersFile::read(args.cornersFile);
+  keepFreedMemoryForTheNextFile();
   const bool tty = isatty(STDERR_FILENO);
   IndexAddSummary summary;
   {  // the index is closed before a possible exit(130) below
