@@ -1,15 +1,19 @@
 #!/usr/bin/env python3
-"""Throughput and per-task CPU overhead of distributed indexing against local threads, on the same corpus in one run:
-`conformod index add DB FILES --jobs 2`, then `conformod index add DB FILES --scheduler ADDR` on LocalClusters of 2
-single-threaded worker processes, one with Dask's default settings and one with conformod.dask.WORKER_CONFIG.
+"""Throughput and per-file CPU of distributed indexing against local threads, on the same corpus in one run:
+`conformod index add DB FILES --jobs 2`, then
+`conformod index add DB FILES --scheduler ADDR` on a LocalCluster of 2 single-threaded worker processes started
+with conformod.dask.WORKER_CONFIG (or, `--paths default`, with Dask's default settings).
 
 CPU accounting, robust to other load on the machine (wall-clock time is not): every process of a path is measured,
 user + system CPU seconds. Local: the CLI process. Dask: the CLI and the Python client it execs (children of this
 script), the two worker processes (psutil), and the scheduler and nannies (they run in this script's process, which
-otherwise sleeps in waitpid). Per task = (CPU of the run - the fixed CPU of re-running the same command, when every
-file is unchanged and nothing is computed) / files. The Dask daemons also burn CPU per wall-clock second whatever the
-tasks do (event-loop ticks, heartbeats, profiler, monitors): that rate is measured on the idle cluster for 10 s just
-before its run, and reported with its share of the per-task figure (it grows with the wall time, so with the load).
+otherwise sleeps in waitpid). Both paths do the same work per file: the client hashes it and commits its row (one
+SQLite transaction), the computation reads it, hashes it and computes its descriptor (in the CLI's threads, or in a
+worker). Reported per file: all the path's CPU / files, and (run - the fixed CPU of re-running the same command,
+when every file is unchanged and nothing is computed) / files, split for Dask into the tasks' own thread CPU (summed
+inside the workers around compute_entry) and the rest: the client beyond its fixed cost, the workers outside their
+tasks, the scheduler and nannies. The Dask daemons also burn CPU per wall-clock second whatever the tasks do
+(heartbeats, event-loop ticks, monitors): that rate is measured on the idle cluster for 10 s just before its run.
 
     PYTHONPATH=build/python python3 bench/dask_throughput.py build/conformod [--files 200] [--grid 140] [--json OUT]
 """
@@ -108,7 +112,7 @@ class Cluster:
 
 
 def run_cli(cli, db, files, extra, env, cluster=None):
-    """One `index add` run: (wall s, CPU s by process group, summary)."""
+    """One `index add` run: (wall s, CPU s by process group, CPU s inside the tasks, summary)."""
     c0 = children_cpu()
     k0 = cluster.cpu() if cluster else (0.0, 0.0, 0.0)
     t0 = time.monotonic()
@@ -121,31 +125,39 @@ def run_cli(cli, db, files, extra, env, cluster=None):
     return seconds, cpu, k1[2] - k0[2], json.loads(out.stdout)
 
 
+#: --paths key -> (name, Dask config or None for the local CLI)
+PATHS = {
+    "local": ("index add --jobs 2", None),
+    "default": ("Dask, 2 local workers, Dask's default settings", {}),
+    "quiet": ("Dask, 2 local workers, WORKER_CONFIG", cd.WORKER_CONFIG),
+}
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("cli", help="the conformod executable")
     p.add_argument("--files", type=int, default=200)
     p.add_argument("--grid", type=int, default=140, help="grid cells per side ((grid+1)^2 vertices; 140: 19,881)")
     p.add_argument("--json", help="write the results here")
-    p.add_argument("--paths", default="local,default,quiet",
-                   help="which of local (--jobs 2), default (Dask's settings), quiet (WORKER_CONFIG) to run")
+    p.add_argument("--paths", default="local,quiet", help="comma-separated, of: " + ", ".join(PATHS))
     args = p.parse_args()
-    # The workers get the process settings the conformod executable gives itself (WORKER_PROCESS_ENVIRONMENT).
+    # The workers get the process settings the conformod executable gives itself (WORKER_PROCESS_ENVIRONMENT; with
+    # WORKER_CONFIG the nannies set them too, but Dask's default settings do not).
     for key, value in cd.WORKER_PROCESS_ENVIRONMENT.items():
         os.environ.setdefault(key, value)
     env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(cm.__file__)))
-    paths = {"local --jobs 2": None, "dask, default settings": {}, "dask, WORKER_CONFIG": cd.WORKER_CONFIG}
-    chosen = dict(zip(("local", "default", "quiet"), paths))
-    paths = {chosen[k]: paths[chosen[k]] for k in args.paths.split(",")}
-    results = {"files": args.files, "vertices": (args.grid + 1) ** 2, "paths": {}}
+    results = {"files": args.files, "vertices": (args.grid + 1) ** 2, "load_average_start": os.getloadavg(),
+               "paths": {}}
     with tempfile.TemporaryDirectory(prefix="conformod-throughput-") as folder:
         files = make_corpus(folder, args.files, args.grid)
         print(f"{len(files)} meshes of {results['vertices']} vertices", file=sys.stderr)
-        for k, (name, config) in enumerate(paths.items()):
+        for k, key in enumerate(args.paths.split(",")):
+            name, config = PATHS[key]
             cluster = Cluster(config) if config is not None else None
             extra = ["--scheduler", cluster.address] if cluster else ["--jobs", "2"]
             idle = cluster.idle_rate() if cluster else 0.0
             db = os.path.join(folder, f"bench{k}.db")
+            load = os.getloadavg()[0]
             seconds, cpu, in_tasks, s = run_cli(args.cli, db, files, extra, env, cluster)
             assert s["added"] == len(files), s
             # The same command again: every file is unchanged, nothing is computed: the path's fixed cost
@@ -154,36 +166,40 @@ def main():
             assert again["unchanged"] == len(files), again
             if cluster:
                 cluster.close()
+            n = len(files)
             total, fixed_total = sum(cpu.values()), sum(fixed.values())
-            per_task = (total - fixed_total) / len(files)
-            results["paths"][name] = {"seconds": seconds, "files_per_s": len(files) / seconds, "cpu_s": cpu,
-                                      "fixed_cpu_s": fixed_total, "cpu_s_per_task": per_task,
-                                      "idle_cpu_s_per_wall_s": idle,
-                                      "load_average": os.getloadavg()[0]}
+            r = {"seconds": seconds, "files_per_s": n / seconds, "cpu_s": cpu, "fixed_cpu_s": fixed,
+                 "cpu_s_per_file": total / n, "cpu_s_per_file_beyond_fixed": (total - fixed_total) / n,
+                 "idle_cpu_s_per_wall_s": idle, "load_average": [load, os.getloadavg()[0]]}
             if cluster:
-                # Robust to load: what Dask adds, against the tasks' own CPU, both measured in this run.
-                r = results["paths"][name]
-                r["task_cpu_s_per_task"] = in_tasks / len(files)
-                r["dask_cpu_s_per_task"] = per_task - in_tasks / len(files)
-                r["overhead_vs_task_cpu"] = r["dask_cpu_s_per_task"] / r["task_cpu_s_per_task"]
-            print(f"  {name}: {seconds:.1f} s ({len(files) / seconds:.2f} files/s), CPU {cpu}, fixed {fixed_total:.2f}, "
-                  f"idle {idle:.3f} CPU s/s, load {os.getloadavg()[0]:.1f}", file=sys.stderr)
-    base = results["paths"].get("local --jobs 2", {}).get("cpu_s_per_task")
-    print(f"| path ({args.files} meshes x {results['vertices']} vertices) | wall s | files/s | CPU s: client / workers "
-          "/ scheduler+nannies | fixed CPU s | CPU s per task | in the task itself | Dask's, per task | "
-          "overhead vs the task | vs the local path's CPU per file |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+                r["task_cpu_s_per_file"] = in_tasks / n
+                r["dask_cpu_s_per_file"] = {
+                    "client beyond its fixed cost": (cpu["client"] - fixed["client"]) / n,
+                    "workers outside the tasks": (cpu["workers"] - fixed["workers"] - in_tasks) / n,
+                    "scheduler and nannies": (cpu["scheduler"] - fixed["scheduler"]) / n}
+            results["paths"][name] = r
+            print(f"  {name}: {seconds:.1f} s ({n / seconds:.2f} files/s), CPU {cpu}, fixed {fixed_total:.2f}, "
+                  f"idle {idle:.3f} CPU s/s, load {load:.1f} -> {os.getloadavg()[0]:.1f}", file=sys.stderr)
+    results["load_average_end"] = os.getloadavg()
+    local = [(name, r) for name, r in results["paths"].items() if name.startswith("index add")]
+    print(f"{args.files} meshes x {results['vertices']} vertices, one run; load average "
+          f"{results['load_average_start'][0]:.1f} at the start, {results['load_average_end'][0]:.1f} at the end\n")
+    print("| path | load | wall s | files/s | CPU s: client / workers / scheduler+nannies | fixed CPU s | CPU s per file "
+          "| beyond fixed | " + " | ".join(f"vs {name}" for name, _ in local) + " |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|" + "---:|" * len(local))
     for name, r in results["paths"].items():
         c = r["cpu_s"]
-        vs_local = f"{100 * (r['cpu_s_per_task'] / base - 1):+.1f} %" if base else "—"
-        task = (f"{r['task_cpu_s_per_task']:.4f} | {r['dask_cpu_s_per_task']:.4f} | "
-                f"{100 * r['overhead_vs_task_cpu']:+.1f} %") if "task_cpu_s_per_task" in r else "— | — | —"
-        print(f"| {name} | {r['seconds']:.1f} | {r['files_per_s']:.2f} | {c['client']:.1f} / {c['workers']:.1f} / "
-              f"{c['scheduler']:.1f} | {r['fixed_cpu_s']:.2f} | {r['cpu_s_per_task']:.4f} | {task} | {vs_local} |")
+        vs = " | ".join(f"{100 * (r['cpu_s_per_file_beyond_fixed'] / b['cpu_s_per_file_beyond_fixed'] - 1):+.1f} % "
+                        f"({100 * (r['cpu_s_per_file'] / b['cpu_s_per_file'] - 1):+.1f} %)" for _, b in local)
+        print(f"| {name} | {r['load_average'][0]:.1f} | {r['seconds']:.1f} | {r['files_per_s']:.2f} | "
+              f"{c['client']:.1f} / {c['workers']:.1f} / {c['scheduler']:.1f} | {sum(r['fixed_cpu_s'].values()):.2f} | "
+              f"{r['cpu_s_per_file']:.4f} | {r['cpu_s_per_file_beyond_fixed']:.4f} | {vs} |")
+    print("\n(vs: CPU per file beyond the fixed cost against that path's, and in brackets the whole runs')\n")
     for name, r in results["paths"].items():
-        if "idle_cpu_s_per_wall_s" in r and r["idle_cpu_s_per_wall_s"]:
-            print(f"{name}: idle cluster {r['idle_cpu_s_per_wall_s']:.3f} CPU s per wall second")
-    print(f"\nload average at the end {os.getloadavg()[0]:.1f}")
+        if "task_cpu_s_per_file" in r:
+            parts = ", ".join(f"{part} {1000 * v:.1f}" for part, v in r["dask_cpu_s_per_file"].items())
+            print(f"{name}: in the tasks {r['task_cpu_s_per_file']:.4f} CPU s per file; the rest, ms per file: {parts}; "
+                  f"idle cluster {r['idle_cpu_s_per_wall_s']:.3f} CPU s per wall second")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)
