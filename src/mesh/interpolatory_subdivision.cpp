@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <initializer_list>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -45,50 +46,82 @@ Point boundaryEdgePoint(const Point& aPrev, const Point& a, const Point& b, cons
   return (9 * (a + b) - aPrev - bNext) / 16;
 }
 
-/// New vertex of an interior edge a–b: over the edge's tangent plane (origin at the midpoint, z along the edge
-/// normal), the patch is fitted by the sphere-or-plane z = c0 + c1 x + c2 y + (k/2)(x² + y² + z²), then the residual
-/// of that fit by a quadric height field q(x, y); the new vertex is the point z = c0 + q(0, 0) + (k/2) z² over the
-/// midpoint. Exact on spheres and planes (so a mesh on a sphere, such as an inversion or stereographic lift of a
-/// planar mesh, stays on it), O(h³) from any smooth surface; the midpoint where a fit is rank deficient.
-Point interiorEdgePoint(const Eigen::MatrixX3d& V, int a, int b, const Point& normal, const std::vector<int>& patch) {
-  const Point pa = V.row(a).transpose(), pb = V.row(b).transpose(), m = 0.5 * (pa + pb);
-  const double length = (pb - pa).norm();
-  const Point n = normal.normalized();
-  if (!n.allFinite() || !(length > 0)) return m;
-  const Point t1 = ((pb - pa) - (pb - pa).dot(n) * n).normalized(), t2 = n.cross(t1);
-  // Normal equations of both least-squares fits (fixed size: this runs once per edge), in coordinates scaled by the
-  // edge length, where a patch of a few rings is well conditioned.
-  using Vector6d = Eigen::Matrix<double, 6, 1>;
-  Eigen::Matrix4d sphereNormal = Eigen::Matrix4d::Zero();
-  Eigen::Matrix<double, 6, 6> quadricNormal = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 4> cross = Eigen::Matrix<double, 6, 4>::Zero();  // quadric rows · sphere rows
-  Eigen::Vector4d sphereRhs = Eigen::Vector4d::Zero();
-  Vector6d quadricRhs = Vector6d::Zero();
-  for (int v : patch) {
-    const Point d = (V.row(v).transpose() - m) / length;
-    const double x = d.dot(t1), y = d.dot(t2), z = d.dot(n);
-    const Eigen::Vector4d sphereRow(1, x, y, 0.5 * d.squaredNorm());
-    const Vector6d quadricRow = (Vector6d() << 1, x, y, x * x, x * y, y * y).finished();
-    sphereNormal += sphereRow * sphereRow.transpose();
-    quadricNormal += quadricRow * quadricRow.transpose();
-    cross += quadricRow * sphereRow.transpose();
-    sphereRhs += z * sphereRow;
-    quadricRhs += z * quadricRow;
+/// The surface near an edge a–b: over the tangent plane at the edge midpoint m (z along `normal`), the patch is fitted
+/// by the sphere-or-plane z = c0 + c1 x + c2 y + (k/2)(x² + y² + z²), then the residual of that fit by a quadric
+/// height field q(x, y); the surface is z = c0 + c1 x + c2 y + (k/2)(x² + y² + z²) + q(x, y). Exact on spheres and
+/// planes (so a mesh on a sphere, such as an inversion or stereographic lift of a planar mesh, stays on it), O(h³)
+/// from any smooth surface. Coordinates are scaled by the edge length, where a patch of a few rings is well
+/// conditioned.
+class EdgeSurfaceFit {
+ public:
+  /// Nothing if the frame or a fit is rank deficient.
+  static std::optional<EdgeSurfaceFit> fit(const Eigen::MatrixX3d& V, int a, int b, const Point& normal,
+                                           const std::vector<int>& patch) {
+    EdgeSurfaceFit s;
+    const Point pa = V.row(a).transpose(), pb = V.row(b).transpose();
+    s.m_ = 0.5 * (pa + pb);
+    s.length_ = (pb - pa).norm();
+    s.n_ = normal.normalized();
+    if (!s.n_.allFinite() || !(s.length_ > 0)) return std::nullopt;
+    s.t1_ = ((pb - pa) - (pb - pa).dot(s.n_) * s.n_).normalized();
+    s.t2_ = s.n_.cross(s.t1_);
+    // Normal equations of both least-squares fits (fixed size: this runs once per edge).
+    Eigen::Matrix4d sphereNormal = Eigen::Matrix4d::Zero();
+    Eigen::Matrix<double, 6, 6> quadricNormal = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 4> cross = Eigen::Matrix<double, 6, 4>::Zero();  // quadric rows · sphere rows
+    Eigen::Vector4d sphereRhs = Eigen::Vector4d::Zero();
+    Vector6d quadricRhs = Vector6d::Zero();
+    for (int v : patch) {
+      const Point d = (V.row(v).transpose() - s.m_) / s.length_;
+      const double x = d.dot(s.t1_), y = d.dot(s.t2_), z = d.dot(s.n_);
+      const Eigen::Vector4d sphereRow(1, x, y, 0.5 * d.squaredNorm());
+      const Vector6d quadricRow = quadricTerms(x, y);
+      sphereNormal += sphereRow * sphereRow.transpose();
+      quadricNormal += quadricRow * quadricRow.transpose();
+      cross += quadricRow * sphereRow.transpose();
+      sphereRhs += z * sphereRow;
+      quadricRhs += z * quadricRow;
+    }
+    const Eigen::LDLT<Eigen::Matrix4d> sphereFit(sphereNormal);
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> quadricFit(quadricNormal);
+    auto fullRank = [](const auto& ldlt) {
+      const auto D = ldlt.vectorD();
+      return ldlt.info() == Eigen::Success && D.minCoeff() > 1e-12 * D.maxCoeff();
+    };
+    if (!fullRank(sphereFit) || !fullRank(quadricFit)) return std::nullopt;
+    s.sphere_ = sphereFit.solve(sphereRhs);
+    if (!(std::fabs(s.sphere_[3]) < 1)) s.sphere_.setZero();  // radius below the edge length: noise, quadric alone
+    s.quadric_ = quadricFit.solve(quadricRhs - cross * s.sphere_);  // the quadric fit of the residual
+    return s;
   }
-  const Eigen::LDLT<Eigen::Matrix4d> sphereFit(sphereNormal);
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> quadricFit(quadricNormal);
-  auto fullRank = [](const auto& ldlt) {
-    const auto D = ldlt.vectorD();
-    return ldlt.info() == Eigen::Success && D.minCoeff() > 1e-12 * D.maxCoeff();
-  };
-  if (!fullRank(sphereFit) || !fullRank(quadricFit)) return m;
-  Eigen::Vector4d c = sphereFit.solve(sphereRhs);
-  if (!(std::fabs(c[3]) < 1)) c.setZero();  // radius below the edge length: noise, fit the quadric alone
-  const double offset = c[0] + quadricFit.solve(quadricRhs - cross * c)[0];  // the quadric fit of the residual
-  // z = offset + (k/2) z², the root near 0, in a form without cancellation
-  const double disc = 1 - 2 * c[3] * offset;
-  const double height = (disc > 0 ? 2 * offset / (1 + std::sqrt(disc)) : offset) * length;
-  return std::isfinite(height) ? Point(m + height * n) : m;
+
+  /// The point of the fitted surface over the tangent-plane position of p (its projection along the normal).
+  Point pointOver(const Point& p) const {
+    const double x = (p - m_).dot(t1_) / length_, y = (p - m_).dot(t2_) / length_;
+    // z = A + (k/2) z², A = c0 + c1 x + c2 y + (k/2)(x² + y²) + q(x, y): the root near 0, without cancellation
+    const double k = sphere_[3];
+    const double A = sphere_[0] + sphere_[1] * x + sphere_[2] * y + 0.5 * k * (x * x + y * y) + quadricTerms(x, y).dot(quadric_);
+    const double disc = 1 - 2 * k * A;
+    const double z = disc > 0 ? 2 * A / (1 + std::sqrt(disc)) : A;
+    const Point q = m_ + length_ * (x * t1_ + y * t2_ + z * n_);
+    return q.allFinite() ? q : p;
+  }
+
+ private:
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  static Vector6d quadricTerms(double x, double y) { return (Vector6d() << 1, x, y, x * x, x * y, y * y).finished(); }
+  Point m_, t1_, t2_, n_;
+  double length_ = 0;
+  Eigen::Vector4d sphere_;
+  Vector6d quadric_;
+};
+
+/// The patch of edge a–b: the vertices of the faces around a, b and the opposite vertices c (and d, if interior).
+void edgePatch(const std::vector<std::vector<int>>& ring, std::initializer_list<int> vertices, std::vector<int>& patch) {
+  patch.clear();
+  for (int v : vertices) patch.insert(patch.end(), ring[v].begin(), ring[v].end());
+  std::sort(patch.begin(), patch.end());
+  patch.erase(std::unique(patch.begin(), patch.end()), patch.end());
 }
 
 }  // namespace
@@ -122,21 +155,26 @@ void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
   std::vector<int> patch;
   for (int e = 0; e < conn.nEdges(); ++e) {
     const int h = conn.edgeHalfedge(e), a = conn.tailVertex(h), b = conn.tipVertex(h);
+    const int c = conn.tipVertex(conn.next(h));
+    const Point m = 0.5 * (point(a) + point(b));
     if (conn.isBoundaryEdge(e)) {
-      // h runs along its loop (the loops follow the interior halfedges).
+      // h runs along its loop (the loops follow the interior halfedges). The curve scheme places the point along
+      // the loop; its height over the surface comes from the fit of the one-sided patch, so that the new point is
+      // on the surface too (a loop on a curved surface: the circles through three loop points cut inside it).
       const auto& loop = conn.boundaryLoops()[conn.boundaryLoopOf(a)];
       const int size = static_cast<int>(loop.size());
       const int aPrev = loop[(loopPosition[a] + size - 1) % size], bNext = loop[(loopPosition[b] + 1) % size];
-      V.row(newVertex(h)) = boundaryEdgePoint(point(aPrev), point(a), point(b), point(bNext)).transpose();
+      const Point onCurve = boundaryEdgePoint(point(aPrev), point(a), point(b), point(bNext));
+      edgePatch(ring, {a, b, c}, patch);
+      const auto surface = EdgeSurfaceFit::fit(coarse, a, b, faceNormal(conn.face(h)), patch);
+      V.row(newVertex(h)) = (surface ? surface->pointOver(onCurve) : onCurve).transpose();
       continue;
     }
-    const int c = conn.tipVertex(conn.next(h)), d = conn.tipVertex(conn.next(conn.twin(h)));
-    patch.clear();
-    for (int v : {a, b, c, d}) patch.insert(patch.end(), ring[v].begin(), ring[v].end());
-    std::sort(patch.begin(), patch.end());
-    patch.erase(std::unique(patch.begin(), patch.end()), patch.end());
+    const int d = conn.tipVertex(conn.next(conn.twin(h)));
+    edgePatch(ring, {a, b, c, d}, patch);
     const Point normal = faceNormal(conn.face(h)) + faceNormal(conn.face(conn.twin(h)));
-    V.row(newVertex(h)) = interiorEdgePoint(coarse, a, b, normal, patch).transpose();
+    const auto surface = EdgeSurfaceFit::fit(coarse, a, b, normal, patch);
+    V.row(newVertex(h)) = (surface ? surface->pointOver(m) : m).transpose();
   }
 }
 
