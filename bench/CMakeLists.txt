@@ -12,3 +12,5 @@ foreach(src ${CONFORMOD_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE
     CONFORMOD_MESH_DIR="${CONFORMOD_MESH_DIR}" CONFORMOD_CLI_PATH="$<TARGET_FILE:conformod_cli>")
 endforeach()
+# The exact circle domains of the estimate's test (tests/support/exact_circle_domains.h, header-only).
+target_include_directories(bench_circle_domain_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests)

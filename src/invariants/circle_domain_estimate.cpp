@@ -21,6 +21,10 @@ int matchingCircle(const CircleDomainResult& other, const CircleDomainCircle& ci
 
 }  // namespace
 
+double circleDomainUncertainty(double coarse, double fine) {
+  return richardson(coarse, fine, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
+}
+
 TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
   TriangleMesh fine;
   fine.V = mesh.V;
@@ -99,9 +103,7 @@ void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& m
   fineOptions.initialU = prolongToSubdivision(result.u, mesh, fineMesh.mesh);
   const CircleDomainResult fine = computeCircleDomain(fineMesh.mesh, fineMesh.conn, fineOptions);
 
-  auto error = [](double coarse, double fineValue) {
-    return richardson(coarse, fineValue, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
-  };
+  const auto error = circleDomainUncertainty;
   const std::vector<double> fineInvariants = invariantsInOrderOf(fine, result);
   result.uncertainty.resize(result.invariants.size());
   for (std::size_t i = 0; i < result.invariants.size(); ++i)

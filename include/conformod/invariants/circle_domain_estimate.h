@@ -25,8 +25,17 @@ namespace conformod {
 /// Convergence order of the invariants' error (against the smooth domain) under interpolatory subdivision (measured
 /// median 2.04, see the test).
 inline constexpr double kCircleDomainErrorOrder = 2;
-/// Factor on the Richardson estimate (see the README for the measurement that fixes it).
-inline constexpr double kCircleDomainErrorSafety = 1.5;
+/// Factor on the Richardson estimate, from the measured spread of the error's decay. With ρ = e_{h/2} / e_h the ratio
+/// of the true errors on a mesh and on its subdivision, the estimate is safety · (4/3) · |1 − ρ| times the true error
+/// (ρ = 1/4 for an exact order 2). It covers the error where |1 − ρ| >= 3 / (4 · safety) and overstates it more than
+/// 10× where |1 − ρ| > 7.5 / safety. Measured on the test's domains (202 pairs (h, h/2) and (h/2, h/4),
+/// bench/bench_circle_domain_coverage --set test --third): |1 − ρ| has 5 % quantile 0.337, median 0.79, 99 % quantile
+/// 3.3; 0.75 / 0.337 = 2.23 covers down to the 5 % quantile and overstates only above the 99 % one (7.5 / 2.25 = 3.3).
+inline constexpr double kCircleDomainErrorSafety = 2.25;
+
+/// The estimated error of a circle-domain quantity computed as `coarse` on the mesh and `fine` on its interpolatory
+/// subdivision (the formula, its order and safety factor: README "Error estimate of circle domains").
+double circleDomainUncertainty(double coarse, double fine);
 
 /// Interpolatory subdivision of `mesh` (mesh/interpolatory_subdivision.h; subdivideMidpoint's connectivity):
 /// internal vertices 0..#V−1 keep their ids, positions and input ids; the new vertices get input ids above every input id, so every boundary loop keeps its

@@ -1,0 +1,204 @@
+#pragma once
+// Exact circle domains for the circle-domain error estimate: a planar circle domain meshed with its vertices on the
+// circles, conformal images of it (univalent maps of the plane, stereographic lifts, isometric rolls onto cylinders and
+// cones, inversions in spheres), and the exact invariants of the smooth domain in the loop order a run chose. Shared by
+// tests/test_circle_domain_estimate.cpp and bench/bench_circle_domain_coverage.cpp (the held-out coverage table).
+
+#include <Eigen/Core>
+#include <cmath>
+#include <complex>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "conformod/invariants/circle_domain.h"
+#include "conformod/invariants/mobius.h"
+#include "support/surfaces.h"
+
+namespace conformod::test {
+
+/// The unit disk minus round holes (centre, radius), disjoint and inside it.
+struct CircleDomainSpec {
+  std::vector<Eigen::Vector2d> centers;
+  std::vector<double> radii;
+};
+
+/// Target edge length for about nVertices vertices on a unit disk with holes of ~40 % of its area.
+inline double circleDomainEdgeFor(int nVertices) { return std::sqrt(M_PI / (0.6 * nVertices)); }
+
+inline GeneratedSurface inscribedCircleDomainMesh(const CircleDomainSpec& d, int nVertices) {
+  return circleDomainMeshOnCircles(d.centers, d.radii, circleDomainEdgeFor(nVertices));
+}
+
+using PlaneMap = std::function<Complex(Complex)>;
+
+/// Vertices mapped by f in the plane z = 0.
+inline Eigen::MatrixX3d planarImage(const Eigen::MatrixX3d& V, const PlaneMap& f) {
+  Eigen::MatrixX3d W = V;
+  for (int i = 0; i < V.rows(); ++i) {
+    const Complex w = f(Complex(V(i, 0), V(i, 1)));
+    W.row(i) << w.real(), w.imag(), 0;
+  }
+  return W;
+}
+/// Inverse stereographic projection of `scale` · z onto the unit sphere (conformal).
+inline Eigen::MatrixX3d liftToSphere(const Eigen::MatrixX3d& V, double scale) {
+  Eigen::MatrixX3d S(V.rows(), 3);
+  for (int i = 0; i < V.rows(); ++i) {
+    const double x = scale * V(i, 0), y = scale * V(i, 1), q = x * x + y * y;
+    S.row(i) << 2 * x / (1 + q), 2 * y / (1 + q), (q - 1) / (1 + q);
+  }
+  return S;
+}
+/// Inversion in the sphere of centre c and radius R (conformal; the sphere must miss the surface).
+inline Eigen::MatrixX3d invert(const Eigen::MatrixX3d& V, const Eigen::RowVector3d& c, double R) {
+  Eigen::MatrixX3d W = V;
+  for (int i = 0; i < V.rows(); ++i) {
+    const Eigen::RowVector3d d = V.row(i) - c;
+    W.row(i) = c + R * R * d / d.squaredNorm();
+  }
+  return W;
+}
+/// The plane z = 0 wrapped around a cylinder of the given radius (x along the circumference): an isometry.
+inline Eigen::MatrixX3d rollOntoCylinder(const Eigen::MatrixX3d& V, double radius) {
+  Eigen::MatrixX3d W = V;
+  for (int i = 0; i < V.rows(); ++i)
+    W.row(i) << radius * std::sin(V(i, 0) / radius), V(i, 1), radius * std::cos(V(i, 0) / radius);
+  return W;
+}
+/// The plane z = 0 rolled onto a cone with apex over the planar point `apex` and sin(half-angle) = s: polar
+/// coordinates (ρ, φ) about the apex go to slant distance ρ and angle φ / s around the axis (an isometry; the
+/// domain must subtend less than 2π s from the apex).
+inline Eigen::MatrixX3d rollOntoCone(const Eigen::MatrixX3d& V, const Eigen::Vector2d& apex, double s) {
+  Eigen::MatrixX3d W = V;
+  const double c = std::sqrt(1 - s * s);
+  for (int i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector2d d = V.row(i).head<2>().transpose() - apex;
+    const double rho = d.norm(), theta = std::atan2(d.x(), -d.y()) / s;
+    W.row(i) << rho * s * std::sin(theta), rho * s * std::cos(theta), -rho * c;
+  }
+  return W;
+}
+
+/// The exact invariants of the smooth domain for the loop roles of `r` (computed on a conformal image of the circle
+/// domain `d` meshed as `s`): each loop is named by the circle its generated vertices lie on, and the exact circles
+/// are normalized in the same order (mobius.h), with a hole made the outer circle where r's outer loop is one.
+inline std::vector<double> exactCircleDomainInvariants(const CircleDomainResult& r, const TriangleMesh& mesh,
+                                                       const SurfaceMesh& conn, const GeneratedSurface& s,
+                                                       const CircleDomainSpec& d) {
+  auto originalCircle = [&](const CircleDomainCircle& c) {  // -1: the unit circle, k: hole k
+    const Eigen::Vector2d z = s.V.row(mesh.inputVertex[conn.boundaryLoops()[c.loop].front()]).head<2>().transpose();
+    for (std::size_t k = 0; k < d.centers.size(); ++k)
+      if (std::fabs((z - d.centers[k]).norm() - d.radii[k]) < 1e-9) return static_cast<int>(k);
+    return -1;
+  };
+  std::vector<Circle> inner;
+  for (std::size_t k = 0; k < d.centers.size(); ++k) inner.push_back({Complex(d.centers[k].x(), d.centers[k].y()), d.radii[k]});
+  const int outer = originalCircle(r.circles[0]);
+  if (outer >= 0) inner = withInnerCircleAsOuter(inner, outer);  // entry `outer` is now the old unit circle
+  std::vector<int> order;
+  for (std::size_t k = 1; k < r.circles.size(); ++k) {
+    const int c = originalCircle(r.circles[k]);
+    order.push_back(c < 0 ? outer : c);
+  }
+  return normalizeCircleDomainInOrder(inner, order).invariants;
+}
+
+/// A conformal image of a meshed circle domain: new positions for the vertices of the mesh of `d`.
+using ExactDomainMaker = std::function<Eigen::MatrixX3d(const Eigen::MatrixX3d&, const CircleDomainSpec&)>;
+struct ExactDomainKind {
+  std::string family;  ///< the planar map
+  std::string surface; ///< what is done to its image in space
+  ExactDomainMaker make;
+};
+
+inline Complex holePoint(const CircleDomainSpec& d, std::size_t k) {  // a point inside hole k
+  return Complex(d.centers[k].x(), d.centers[k].y()) + 0.3 * d.radii[k];
+}
+
+inline std::vector<CircleDomainSpec> exactTestDomains() {
+  return {{{{0.3, 0.1}, {-0.4, 0.2}}, {0.2, 0.15}}, {{{0.3, 0.1}, {-0.4, 0.2}, {0.0, -0.5}}, {0.2, 0.15, 0.25}}};
+}
+/// The domains and kinds tests/test_circle_domain_estimate.cpp designed the estimate on (sizes 150, 300, 600): the Möbius
+/// class (identity, disk automorphism, 1/(z − p) with p in hole 1, an inverted stereographic lift), solved exactly by
+/// the discrete flow, and the univalent image z + 0.35 z² with what is made of it (lifted, rolled, inverted).
+inline std::vector<ExactDomainKind> exactTestKinds() {
+  const PlaneMap u = [](Complex z) { return z + 0.35 * z * z; };
+  auto img = [u](const Eigen::MatrixX3d& V) { return planarImage(V, u); };
+  return {
+      {"identity", "planar", [](const auto& V, const auto&) { return V; }},
+      {"disk automorphism", "planar",
+       [](const auto& V, const auto&) {
+         return planarImage(V, [](Complex z) {
+           const Complex a(0.25, -0.3);
+           return (z - a) / (1.0 - std::conj(a) * z);
+         });
+       }},
+      {"1/(z - p), p in hole 1", "planar",
+       [](const auto& V, const auto& d) {
+         const Complex p = holePoint(d, 0);
+         return planarImage(V, [p](Complex z) { return 1.0 / (z - p); });
+       }},
+      {"identity", "lift 0.9, inverted at (0.3,0.2,1.6) R 1.3",
+       [](const auto& V, const auto&) { return invert(liftToSphere(V, 0.9), {0.3, 0.2, 1.6}, 1.3); }},
+      {"z + 0.35z^2", "planar", [img](const auto& V, const auto&) { return img(V); }},
+      {"z + 0.35z^2", "lift 0.8", [img](const auto& V, const auto&) { return liftToSphere(img(V), 0.8); }},
+      {"z + 0.35z^2", "cylinder 0.9", [img](const auto& V, const auto&) { return rollOntoCylinder(img(V), 0.9); }},
+      {"z + 0.35z^2", "cylinder 0.9, inverted at (0.4,2.2,0.1) R 1.5",
+       [img](const auto& V, const auto&) { return invert(rollOntoCylinder(img(V), 0.9), {0.4, 2.2, 0.1}, 1.5); }},
+  };
+}
+
+/// Domains and kinds the estimate was not designed on (bench/RESULTS.md, sizes 200, 400, 800).
+inline std::vector<CircleDomainSpec> heldOutExactDomains() {
+  return {
+      {{{0.35, -0.2}, {-0.45, 0.35}}, {0.3, 0.1}},                                       // 3 loops, large + small
+      {{{0.4, 0.35}, {-0.35, 0.4}, {-0.15, -0.5}}, {0.22, 0.18, 0.12}},                  // 4 loops
+      {{{0.5, 0.05}, {-0.05, 0.55}, {-0.5, -0.15}, {0.15, -0.5}}, {0.2, 0.15, 0.28, 0.06}},  // 5 loops, one tiny
+  };
+}
+inline std::vector<ExactDomainKind> heldOutExactKinds() {
+  // Univalent on the closed unit disk: z + c z³ for |c| <= 1/3 (|f′| = 0.1 at ±i for c = 0.3); the others have
+  // Re f′ > 0 there (Noshiro–Warschawski): 1 + 0.4z + 0.45z² (>= 0.15), e^{0.8z} (|Im 0.8z| < π/2),
+  // 1 + 0.5z − 0.3z² (>= 0.2); z/(1 − az)² is the Koebe function k(az)/a, univalent for |az| < 1.
+  const PlaneMap cubic = [](Complex z) { return z + 0.3 * z * z * z; };
+  const PlaneMap poly = [](Complex z) { return z + 0.2 * z * z + 0.15 * z * z * z; };
+  const PlaneMap expMap = [](Complex z) { return (std::exp(0.8 * z) - 1.0) / 0.8; };
+  const PlaneMap koebe = [](Complex z) {
+    const Complex a = 0.5 * std::polar(1.0, 0.7);
+    return z / ((1.0 - a * z) * (1.0 - a * z));
+  };
+  const PlaneMap mobiusComposed = [](Complex z) {
+    const Complex a(-0.2, 0.25);
+    const Complex h = (z - a) / (1.0 - std::conj(a) * z);  // disk automorphism
+    const Complex f = h + 0.25 * h * h - 0.1 * h * h * h;  // univalent (Re f′ >= 0.2), |f| <= 1.35
+    return (f + Complex(0, 0.2)) / (1.0 - 0.35 * f);        // Möbius, pole at 2.86 outside f's image
+  };
+  auto on = [](PlaneMap f) { return [f](const Eigen::MatrixX3d& V, const CircleDomainSpec&) { return planarImage(V, f); }; };
+  return {
+      {"z + 0.3z^3", "planar", on(cubic)},
+      {"z + 0.2z^2 + 0.15z^3", "planar", on(poly)},
+      {"(e^{0.8z} - 1)/0.8", "planar", on(expMap)},
+      {"Koebe z/(1 - 0.5e^{0.7i}z)^2", "planar", on(koebe)},
+      {"Mobius o (z + 0.25z^2 - 0.1z^3) o disk automorphism", "planar", on(mobiusComposed)},
+      {"1/(f(z) - f(p)), f the exp map, p in hole 1", "planar",
+       [expMap](const auto& V, const auto& d) {
+         const Complex fp = expMap(holePoint(d, 0));
+         return planarImage(V, [expMap, fp](Complex z) { return 1.0 / (expMap(z) - fp); });
+       }},
+      {"(e^{0.8z} - 1)/0.8", "lift 0.5", [expMap](const auto& V, const auto&) { return liftToSphere(planarImage(V, expMap), 0.5); }},
+      {"z + 0.2z^2 + 0.15z^3", "lift 1.6", [poly](const auto& V, const auto&) { return liftToSphere(planarImage(V, poly), 1.6); }},
+      {"z + 0.3z^3", "cylinder 0.6", [cubic](const auto& V, const auto&) { return rollOntoCylinder(planarImage(V, cubic), 0.6); }},
+      {"(e^{0.8z} - 1)/0.8", "cylinder 0.9", [expMap](const auto& V, const auto&) { return rollOntoCylinder(planarImage(V, expMap), 0.9); }},
+      {"z + 0.2z^2 + 0.15z^3", "cone apex (0,2.2) sin 0.45",
+       [poly](const auto& V, const auto&) { return rollOntoCone(planarImage(V, poly), {0, 2.2}, 0.45); }},
+      {"Mobius o (z + 0.25z^2 - 0.1z^3) o disk automorphism", "inverted at (0.2,-0.1,0.3) R 0.5",
+       [mobiusComposed](const auto& V, const auto&) { return invert(planarImage(V, mobiusComposed), {0.2, -0.1, 0.3}, 0.5); }},
+      {"(e^{0.8z} - 1)/0.8", "cylinder 0.8, inverted at (0,0,4) R 3",
+       [expMap](const auto& V, const auto&) { return invert(rollOntoCylinder(planarImage(V, expMap), 0.8), {0, 0, 4}, 3); }},
+      {"Koebe z/(1 - 0.5e^{0.7i}z)^2", "lift 0.7, inverted at (0.1,0.2,1.15) R 0.6",
+       [koebe](const auto& V, const auto&) { return invert(liftToSphere(planarImage(V, koebe), 0.7), {0.1, 0.2, 1.15}, 0.6); }},
+  };
+}
+
+}  // namespace conformod::test
