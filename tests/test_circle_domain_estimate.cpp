@@ -138,7 +138,7 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
   // estimate of circle domains"):
   //   Möbius class (identity, disk automorphism, 1/(z − p), inverted lift): 27/27 each, all below the floor
   //   z + 0.35 z² planar, lifted, on a cylinder, that inverted: 27/27 each, ratio median 2.32–2.40, max 2.9–9.9
-  //   all: 216/216 covered, none overstated (max 9.9); the median order under subdivision 2.04 (quartiles 1.71/2.33).
+  //   all: 216/216 covered, none overstated (max 9.9); the median order under subdivision 2.04 (quartiles 1.68/2.27).
   std::vector<ExactDomainKind> kinds = test::exactTestKinds();
   if (sanitized())  // ASan: the univalent image and two of its variants only
     kinds = {kinds[4], kinds[5], kinds[6]};
@@ -146,7 +146,7 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
                                           {"z + 0.35z^2 | planar", "z + 0.35z^2 | cylinder 0.9"});
   RecordProperty("coverage", std::to_string(run.all.covered) + "/" + std::to_string(run.all.total));
   expectTheClaim(run.all);
-  // The order p = 2 the estimate assumes (kCircleDomainErrorOrder). Measured: median 2.04, quartiles 1.71 and 2.33
+  // The order p = 2 the estimate assumes (kCircleDomainErrorOrder). Measured: median 2.04, quartiles 1.68 and 2.27
   // over 36 invariants, so the median is known to about ±0.1 (1.25 σ/√n with σ ≈ IQR/1.35): window 2 ± 0.3.
   const double p = median(run.orders);
   std::printf("  order under subdivision: q25 %.2f, median %.2f, q75 %.2f over %zu\n", quantile(run.orders, 0.25), p,
