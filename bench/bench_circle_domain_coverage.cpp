@@ -12,6 +12,7 @@
 // Usage: bench_circle_domain_coverage [--set test|heldout|all] [--sizes 200,400,800] [--third] [--out FILE.json]
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +23,8 @@
 #include <string>
 
 #include "conformod/invariants/circle_domain.h"
+#include "conformod/geometry/hyperbolic_flow.h"
+#include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "support/exact_circle_domains.h"
 
@@ -40,7 +43,36 @@ CircleDomainResult solveWithRolesOf(const CircleDomainResult& r, const TriangleM
   return computeCircleDomain(fine.mesh, fine.conn, o);
 }
 
-nlohmann::json runCase(const std::string& set, const ExactDomainKind& kind, const CircleDomainSpec& d, int n, bool third) {
+/// Reference hyperbolic boundary lengths of the smooth domain d (conformal invariants: one set for every image of d),
+/// per circle (index k + 1 for hole k, 0 for the unit circle): the planar domain at 1200 vertices and its two nested
+/// interpolatory subdivisions (4 800, 19 200), Richardson with the order observed over the three. Returns
+/// {value, |value − finest|} per circle.
+std::vector<std::pair<double, double>> referenceHyperbolicLengths(const CircleDomainSpec& d) {
+  const GeneratedSurface s = inscribedCircleDomainMesh(d, 1200);
+  TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
+  std::vector<std::vector<double>> levels;  // per level, per circle
+  const SurfaceMesh conn0(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+  for (int level = 0; level < 3; ++level) {
+    const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+    const HyperbolicMetricResult h = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
+    std::vector<double> L(d.radii.size() + 1);
+    for (const auto& loop : conn0.boundaryLoops())  // old vertices keep their ids
+      L[originalCircleOfLoop(loop, mesh, s, d) + 1] = h.loopLengths[conn.boundaryLoopOf(loop.front())];
+    levels.push_back(L);
+    if (level < 2) mesh = subdivideTriangleMesh(mesh);
+  }
+  std::vector<std::pair<double, double>> out;
+  for (std::size_t c = 0; c < levels[0].size(); ++c) {
+    const double d01 = levels[1][c] - levels[0][c], d12 = levels[2][c] - levels[1][c];
+    const double ratio = std::clamp(d01 / d12, 2.0, 16.0);  // 2^p, p in [1, 4]
+    const double extrapolated = levels[2][c] + d12 / (ratio - 1);
+    out.push_back({extrapolated, std::fabs(extrapolated - levels[2][c])});
+  }
+  return out;
+}
+
+nlohmann::json runCase(const std::string& set, const ExactDomainKind& kind, const CircleDomainSpec& d, int n, bool third,
+                       const std::vector<std::pair<double, double>>& referenceLengths) {
   const GeneratedSurface s = inscribedCircleDomainMesh(d, n);
   const TriangleMesh mesh = triangleMeshFromArrays(kind.make(s.V, d), s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
@@ -55,14 +87,24 @@ nlohmann::json runCase(const std::string& set, const ExactDomainKind& kind, cons
   std::vector<double> x2;  // on the subdivision of the fine mesh
   if (third) x2 = invariantsInOrderOf(solveWithRolesOf(rf, fine.mesh, fine.conn, estimateFineMesh(fine.mesh)), r);
   const std::vector<double> exact = exactCircleDomainInvariants(r, mesh, conn, s, d);
+  // The library's own estimate (the user's path: hyperbolic lengths' and invariants' uncertainties).
+  const CircleDomainResult withEstimate = computeCircleDomain(mesh, conn);
   nlohmann::json c = {{"set", set}, {"family", kind.family}, {"surface", kind.surface},
                       {"loops", d.radii.size() + 1}, {"n", n}, {"vertices", mesh.V.rows()},
                       {"fine_vertices", fine.mesh.V.rows()}, {"cpu_s", seconds}, {"invariants", nlohmann::json::array()}};
   for (std::size_t i = 0; i < r.invariants.size(); ++i) {
     nlohmann::json v = {{"index", i}, {"coarse", r.invariants[i]}, {"fine", x1[i]}, {"exact", exact[i]},
-                        {"uncertainty", circleDomainUncertainty(r.invariants[i], x1[i])}};
+                        {"uncertainty", withEstimate.uncertainty[i]}};
     if (third) v["finer"] = x2[i];
     c["invariants"].push_back(v);
+  }
+  c["hyperbolic_lengths"] = nlohmann::json::array();
+  for (const CircleDomainCircle& circle : withEstimate.circles) {
+    const auto& [exactLength, referenceError] =
+        referenceLengths[originalCircleOfLoop(conn.boundaryLoops()[circle.loop], mesh, s, d) + 1];
+    c["hyperbolic_lengths"].push_back({{"value", circle.hyperbolicLength},
+                                       {"uncertainty", circle.hyperbolicLengthUncertainty},
+                                       {"exact", exactLength}, {"exact_uncertainty", referenceError}});
   }
   return c;
 }
@@ -89,11 +131,12 @@ int main(int argc, char** argv) {
   nlohmann::json doc = {{"cases", nlohmann::json::array()}};
   auto runSet = [&](const std::string& name, const std::vector<CircleDomainSpec>& domains, const std::vector<ExactDomainKind>& kinds,
                     std::vector<int> defaultSizes) {
-    for (const CircleDomainSpec& d : domains)
+    for (const CircleDomainSpec& d : domains) {
+      const auto referenceLengths = referenceHyperbolicLengths(d);
       for (int n : sizes.empty() ? defaultSizes : sizes)
         for (const ExactDomainKind& k : kinds) {
           try {
-            doc["cases"].push_back(runCase(name, k, d, n, third));
+            doc["cases"].push_back(runCase(name, k, d, n, third, referenceLengths));
           } catch (const std::exception& e) {
             std::cerr << name << " / " << k.family << " / " << k.surface << " / " << d.radii.size() + 1
                       << " loops / n = " << n << ": " << e.what() << "\n";
@@ -101,6 +144,7 @@ int main(int argc, char** argv) {
                                     {"loops", d.radii.size() + 1}, {"n", n}, {"error", e.what()}});
           }
         }
+    }
   };
   if (set == "test" || set == "all") runSet("test", exactTestDomains(), exactTestKinds(), {150, 300, 600});
   if (set == "heldout" || set == "all") runSet("heldout", heldOutExactDomains(), heldOutExactKinds(), {200, 400, 800});

@@ -106,6 +106,22 @@ def main():
         for l, t in sorted(loops.items()):
             print("| all, %d loops | | %s |" % (l, " | ".join(t.cells())))
         print("| **all** | | %s |" % " | ".join("**%s**" % x for x in allT.cells()))
+        hk, hall, refs = OrderedDict(), Tally(), []
+        for c in sc:
+            for h in c.get("hyperbolic_lengths", []):
+                t = abs(h["value"] - h["exact"])
+                refs.append(h["exact_uncertainty"])
+                for tally in (hk.setdefault((c["family"], c["surface"]), Tally()), hall):
+                    tally.add(t, h["uncertainty"])
+        if hall.total:
+            print("\nHyperbolic boundary lengths (`hyperbolic_length_uncertainty`, the same criterion) against the "
+                  "smooth domain's, extrapolated from 1 200 / 4 800 / 19 200 vertices (reference error <= %.1g):\n"
+                  % max(refs))
+            print("| planar map | surface | " + " | ".join(head) + " |")
+            print("|---|---|" + "---:|" * len(head))
+            for (fam, surf), t in hk.items():
+                print("| %s | %s | %s |" % (fam, surf, " | ".join(t.cells())))
+            print("| **all** | | %s |" % " | ".join("**%s**" % x for x in hall.cells()))
         if rho:
             g = sorted(abs(1 - r) for r in rho)
             print("\nDecay of the true error over %d pairs (h, h/2)%s above the floor: |1 − ρ| quantiles 5 %% %.3f, "

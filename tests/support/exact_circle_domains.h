@@ -80,17 +80,24 @@ inline Eigen::MatrixX3d rollOntoCone(const Eigen::MatrixX3d& V, const Eigen::Vec
   return W;
 }
 
+/// The circle of `d` a loop of a mesh of it (generated as `s`, vertices in `mesh` order) lies on: −1 the unit circle, k
+/// hole k (its first vertex decides).
+inline int originalCircleOfLoop(const std::vector<int>& loop, const TriangleMesh& mesh, const GeneratedSurface& s,
+                                const CircleDomainSpec& d) {
+  const Eigen::Vector2d z = s.V.row(mesh.inputVertex[loop.front()]).head<2>().transpose();
+  for (std::size_t k = 0; k < d.centers.size(); ++k)
+    if (std::fabs((z - d.centers[k]).norm() - d.radii[k]) < 1e-9) return static_cast<int>(k);
+  return -1;
+}
+
 /// The exact invariants of the smooth domain for the loop roles of `r` (computed on a conformal image of the circle
 /// domain `d` meshed as `s`): each loop is named by the circle its generated vertices lie on, and the exact circles
 /// are normalized in the same order (mobius.h), with a hole made the outer circle where r's outer loop is one.
 inline std::vector<double> exactCircleDomainInvariants(const CircleDomainResult& r, const TriangleMesh& mesh,
                                                        const SurfaceMesh& conn, const GeneratedSurface& s,
                                                        const CircleDomainSpec& d) {
-  auto originalCircle = [&](const CircleDomainCircle& c) {  // -1: the unit circle, k: hole k
-    const Eigen::Vector2d z = s.V.row(mesh.inputVertex[conn.boundaryLoops()[c.loop].front()]).head<2>().transpose();
-    for (std::size_t k = 0; k < d.centers.size(); ++k)
-      if (std::fabs((z - d.centers[k]).norm() - d.radii[k]) < 1e-9) return static_cast<int>(k);
-    return -1;
+  auto originalCircle = [&](const CircleDomainCircle& c) {
+    return originalCircleOfLoop(conn.boundaryLoops()[c.loop], mesh, s, d);
   };
   std::vector<Circle> inner;
   for (std::size_t k = 0; k < d.centers.size(); ++k) inner.push_back({Complex(d.centers[k].x(), d.centers[k].y()), d.radii[k]});
