@@ -140,8 +140,10 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
   //   z + 0.35 z² planar, lifted, on a cylinder, that inverted: 27/27 each, ratio median 2.32–2.40, max 2.9–9.9
   //   all: 216/216 covered, none overstated (max 9.9); the median order under subdivision 2.04 (quartiles 1.68/2.27).
   std::vector<ExactDomainKind> kinds = test::exactTestKinds();
-  if (sanitized())  // ASan: the univalent image and two of its variants only
-    kinds = {kinds[4], kinds[5], kinds[6]};
+  if (sanitized())  // ASan: the univalent image, lifted and on a cylinder only
+    std::erase_if(kinds, [](const ExactDomainKind& k) {
+      return k.family != "z + 0.35z^2" || k.surface.find("inverted") != std::string::npos;
+    });
   const CoverageRun run = measureCoverage(test::exactTestDomains(), kinds, {150, 300, 600},
                                           {"z + 0.35z^2 | planar", "z + 0.35z^2 | cylinder 0.9"});
   RecordProperty("coverage", std::to_string(run.all.covered) + "/" + std::to_string(run.all.total));

@@ -6,7 +6,9 @@
 /// - a boundary edge (a, b) with loop neighbours a⁻, b⁺ gets the mean of the arc midpoints of the circles through
 ///   a⁻, a, b and a, b, b⁺ (a circle-preserving variant of the 4-point scheme, after Sabin and Dodgson 2005): exactly on the circle when
 ///   the four points are on one, O(h⁴) from a smooth curve on uniform spacing; the linear 4-point scheme
-///   (−1, 9, 9, −1)/16 where the loop is jagged;
+///   (−1, 9, 9, −1)/16 where the loop is jagged; then moved along the surface normal onto the surface fitted to
+///   the edge's one-sided patch (below), since the circles through three points of a loop on a curved surface cut
+///   inside it (no move where the patch is on a sphere or plane through the loop's circle);
 /// - an interior edge gets the midpoint moved along the edge normal onto a sphere-or-plane fitted to the vertices of
 ///   the faces around a, b and the two opposite vertices, corrected by a quadric height field fitted to the
 ///   residual: exactly on the sphere or plane when the patch is on one, O(h³) from any smooth surface, on any mesh
