@@ -14,9 +14,19 @@ target_compile_definitions(conformod_test_support PUBLIC
   CONFORMOD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 # Each test links core, the generators and the layers whose headers it includes; and the solver-tuning interposer,
 # with the tuning on (CONFORMOD_SOLVER_TUNING=1) as in the CLI: the suite's time is the tuned solver's.
+# The tests' own code (meshes of a few thousand vertices, the checks) is compiled with less optimization than the
+# library it checks: -O1 instead of -O3 in Release (about a third less compile time, no measurable test time), -O0
+# under the sanitizers (half the compile time of -O1, and nothing of the tests' code optimized away from the checks).
+# The library, the CLI and the support code keep the build type's flags.
+if(CONFORMOD_SANITIZE)
+  set(CONFORMOD_TEST_OPTIMIZATION -O0)
+elseif(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(CONFORMOD_TEST_OPTIMIZATION -O1)
+endif()
 foreach(src ${CONFORMOD_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${CONFORMOD_TEST_OPTIMIZATION})
   target_link_libraries(${name} PRIVATE conformod_test_support conformod::solver_tuning GTest::gtest_main)
   conformod_link_included_layers(${name} ${src})
   add_dependencies(${name} conformod_cli)
