@@ -33,6 +33,15 @@ foreach(src ${CONFORMOD_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT CONFORMOD_SOLVER_TUNING=1)
 endforeach()
 
+# ctest -j starts the tests with the largest recorded cost first. A fresh build folder has no record, so the tests
+# would start in file order, and the longest ones (test_real_scans, test_yamabe_flow) last, leaving one core idle for
+# a minute at the end under ASan. ctest_costs.txt seeds the record (ctest's format: name, runs, seconds under ASan; the Release-only
+# tests at 3x their Release seconds, so one order suits both builds); ctest rewrites it with the measured times.
+if(NOT EXISTS ${CMAKE_BINARY_DIR}/Testing/Temporary/CTestCostData.txt)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/ctest_costs.txt ${CMAKE_BINARY_DIR}/Testing/Temporary/CTestCostData.txt
+                 COPYONLY)
+endif()
+
 # `cmake --install` + find_package(conformod) from a separate project (Release build only: the sanitizer
 # build's flags would have to be repeated in the consumer).
 if(NOT CONFORMOD_SANITIZE)
