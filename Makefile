@@ -22,9 +22,11 @@ $(BUILD)/CMakeCache.txt:
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
+# Only what the sanitized suite runs: no benchmarks, no viewer (Viewer.browser is Release-only: it tests the page in
+# the browser, not the CLI), no Python module (CMakeLists.txt leaves it out of sanitizer builds).
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCONFORMOD_SANITIZE=ON \
-	  -DCONFORMOD_BUILD_BENCH=OFF -DCONFORMOD_MESH_DIR=$(MESH_DIR) $(CMAKE_ARGS)
+	  -DCONFORMOD_BUILD_BENCH=OFF -DCONFORMOD_VIEWER=OFF -DCONFORMOD_MESH_DIR=$(MESH_DIR) $(CMAKE_ARGS)
 
 build-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
