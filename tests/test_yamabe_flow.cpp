@@ -11,6 +11,7 @@
 #include "conformod/geometry/intrinsic_triangulation.h"
 #include "conformod/geometry/yamabe_flow.h"
 #include "conformod/invariants/circle_domain.h"
+#include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/topology.h"
 
@@ -236,7 +237,9 @@ TEST(YamabeFlow, IntrinsicDelaunayRescuesASliverTriangulation) {
   ASSERT_EQ(good.invariants.size(), exact.size());
   for (std::size_t k = 0; k < exact.size(); ++k) EXPECT_NEAR(good.invariants[k], exact[k], 5e-3) << k;
 
-  CircleDomainOptions plain = oneSolve;
+  // Plain vertex scaling with the loop roles of the run above (no second hyperbolic labelling: the roles are known,
+  // and only the Euclidean flow is on trial here).
+  CircleDomainOptions plain = optionsWithRolesOf(good, conn, oneSolve);
   plain.keepDelaunay = false;
   bool failed = false;
   try {
