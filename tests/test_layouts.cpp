@@ -168,9 +168,11 @@ TEST(ErrorsNameTheFile, ForEveryExitCode) {
 }
 
 TEST(ErrorsNameTheFile, NumericalFailure) {
-  // A tolerance below what double precision can reach: the flow stops with exit 5.
+  // A tolerance below what double precision can reach: the flow stops with exit 5 (on any mesh; 1.3K vertices here,
+  // not the default 8.6K: the same failure in 1/7 of the time).
   const std::string dir = scratchDir("err");
-  ASSERT_EQ(runCli({"generate", "circle-domain", dir + "/cd.obj", "--holes", "0.4,0,0.15,-0.4,0,0.15"}).exitCode, 0);
+  ASSERT_EQ(runCli({"generate", "circle-domain", dir + "/cd.obj", "--holes", "0.4,0,0.15,-0.4,0,0.15", "--max-edge",
+                    "0.08"}).exitCode, 0);
   expectError({"module", dir + "/cd.obj", "--curvature-tolerance", "1e-300"}, 5, {dir + "/cd.obj: "});
 }
 
