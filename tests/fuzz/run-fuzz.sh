@@ -3,6 +3,7 @@
 # cleaning's sources) in BUILD_DIR and runs each for SECONDS. Exits non-zero on the first crash, leak, timeout
 # or sanitizer report; the input that caused it is in BUILD_DIR/artifacts/. The growing corpus is kept in
 # BUILD_DIR/corpus/<target> (seeded from tests/fuzz/corpus and the bad-input corpus).
+# Compiles and fuzzes FUZZ_JOBS (default: the number of cores) at a time: each fuzzer is one process on one core.
 #   usage: tests/fuzz/run-fuzz.sh BUILD_DIR SECONDS [obj off ply stl clean]
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -45,7 +46,8 @@ build() {  # build TARGET
 }
 
 seed() {  # seed TARGET: the committed seeds plus the bad-input corpus of that format
-  local t=$1 dir="$out/corpus/$t"
+  local t=$1
+  local dir="$out/corpus/$t"
   mkdir -p "$dir"
   if [ "$t" = clean ]; then  # first byte: format (0 obj, 1 off, 2 ply, 3 stl) and bit 4 = --weld exact
     local i=0
@@ -64,18 +66,36 @@ seed() {  # seed TARGET: the committed seeds plus the bad-input corpus of that f
   fi
 }
 
-status=0
-for t in "${targets[@]}"; do
-  build "$t"
-  seed "$t"
+fuzz() {  # fuzz TARGET: runs it for SECONDS; prints its stats, or its report and fails
+  local t=$1
   echo "== fuzz_$t: $seconds s" >&2
   if ! nice -n "${FUZZ_NICE:-0}" "$out/fuzz_$t" -max_total_time="$seconds" -dict="$here/mesh.dict" -max_len=16384 \
        -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$out/artifacts/$t-" \
        "$out/corpus/$t" 2> "$out/fuzz_$t.log"; then
     tail -n 40 "$out/fuzz_$t.log" >&2
-    status=1
-    break
+    return 1
   fi
   grep -E "^stat::number_of_executed_units|^#[0-9]+.*DONE|cov:" "$out/fuzz_$t.log" | tail -n 2 >&2
-done
-exit $status
+}
+
+parallel=${FUZZ_JOBS:-$(nproc)}
+each() {  # each FUNCTION ARG...: FUNCTION ARG for every ARG, FUZZ_JOBS at a time; fails if one failed (then starts no more)
+  local f=$1 a
+  shift
+  rm -f "$out/.failed"
+  for a in "$@"; do
+    while [ "$(jobs -rp | wc -l)" -ge "$parallel" ]; do wait -n || true; done
+    [ -e "$out/.failed" ] && break
+    { set +e; (set -e; "$f" "$a"); [ $? -eq 0 ] || touch "$out/.failed"; } &
+  done
+  wait
+  [ ! -e "$out/.failed" ]
+}
+compile() { object "$1" > /dev/null; }
+prepare() { build "$1"; seed "$1"; }
+# The objects the harnesses share first (build() then finds them up to date), then each harness, then the runs.
+sources=("${readers[@]}")
+printf '%s\n' "${targets[@]}" | grep -qx clean && sources+=("${cleaning[@]}" tests/fuzz/fuzz_clean.cpp)
+each compile "${sources[@]}"
+each prepare "${targets[@]}"
+each fuzz "${targets[@]}"
