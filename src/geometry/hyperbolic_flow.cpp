@@ -13,6 +13,7 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/solve/sparse_cholesky.h"
 #include "../elapsed.h"
+#include "format_number.h"
 
 namespace conformod {
 namespace {
@@ -47,11 +48,7 @@ const std::array<double, kClausenTerms>& clausenCoefficients() {
 
 using detail::secondsSince;
 
-std::string fmt(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
+using detail::fmt;
 
 /// Boundary flags of the vertices of a triangulation (an endpoint of a halfedge without twin).
 std::vector<char> boundaryVertices(const IntrinsicTriangulation& tri) {

@@ -17,6 +17,7 @@
 #include "conformod/solve/sparse_cholesky.h"
 #include "conformod/solve/symmetric_indefinite.h"
 #include "../elapsed.h"
+#include "format_number.h"
 
 namespace conformod {
 namespace {
@@ -28,11 +29,7 @@ constexpr double kEnergyRoundingUlps = 1e4;
 
 using detail::secondsSince;
 
-std::string fmt(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
+using detail::fmt;
 
 /// One boundary loop: vertices in order (surface on the left) and edge e_k from v_k to v_{k+1}.
 struct LoopData {
