@@ -51,8 +51,8 @@ fuzz: deps
 test-fuzz: deps
 	tests/fuzz/run-fuzz.sh $(FUZZ_BUILD) 10
 
-# Release suite, then the same suite under ASan + UBSan (a fresh clone: about 12 minutes in all on 2 cores),
-# then 10 s of fuzzing per reader.
+# Release suite, then the same suite under ASan + UBSan, then 10 s of fuzzing per reader (README "Time of make test":
+# under ~15 minutes on 2 cores is the rule).
 test: test-release test-asan test-fuzz
 
 test-all: test
