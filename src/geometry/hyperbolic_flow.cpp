@@ -70,8 +70,12 @@ Eigen::VectorXd hyperbolicLengths(const IntrinsicTriangulation& tri, const Eigen
 
 double clausen2(double theta) {
   if (!std::isfinite(theta)) return std::numeric_limits<double>::quiet_NaN();
-  // Reduce to (−π, π]: Cl₂ is 2π-periodic and odd.
-  double t = std::remainder(theta, 2 * kPi);
+  // Reduce to [−π, π]: Cl₂ is 2π-periodic and odd. The flows' arguments lie in [−3π, 3π], where one subtraction of
+  // 2π is exact (Sterbenz) and equals IEEE remainder's result; std::remainder (slow) only beyond.
+  double t = theta;
+  if (std::abs(t) >= 3 * kPi) t = std::remainder(theta, 2 * kPi);
+  else if (t > kPi) t -= 2 * kPi;
+  else if (t < -kPi) t += 2 * kPi;
   if (t == 0) return 0;
   const double x = std::abs(t);
   const double x2 = x * x;
@@ -117,11 +121,25 @@ struct FaceTerms {
   int degenerateTriangles = 0;
 };
 
-FaceTerms faceTerms(const IntrinsicTriangulation& tri, const std::vector<char>& isBoundary, const Eigen::VectorXd& u,
-                    bool withEnergy) {
+/// What faceTerms needs of the triangulation beyond u, computed once per solve: the boundary flags and 2 log ℓ⁰ of
+/// every edge (the energy's λ⁰).
+struct FlowMesh {
+  const IntrinsicTriangulation& tri;
+  std::vector<char> isBoundary;
+  Eigen::VectorXd lambda0;  ///< #E: 2 log ℓ⁰
+};
+
+FlowMesh flowMesh(const IntrinsicTriangulation& tri) {
+  return {tri, boundaryVertices(tri), (2 * tri.referenceLengths().array().log()).matrix()};
+}
+
+FaceTerms faceTerms(const FlowMesh& m, const Eigen::VectorXd& u, bool withEnergy) {
+  const IntrinsicTriangulation& tri = m.tri;
+  const std::vector<char>& isBoundary = m.isBoundary;
   const int nV = tri.nVertices(), nE = tri.nEdges();
   FaceTerms out;
   out.ell = tri.lengths(u);
+  const Eigen::VectorXd lt = (2 * out.ell.array().asinh()).matrix();  // l̃ per edge (each is shared by two faces)
   out.gradient.resize(nV);
   out.weight = Eigen::VectorXd::Zero(nE);
   double energy = 0;
@@ -136,7 +154,7 @@ FaceTerms faceTerms(const IntrinsicTriangulation& tri, const std::vector<char>& 
     double l[3];
     for (int k = 0; k < 3; ++k) {
       opp[k] = tri.edge(3 * f + (k + 1) % 3);
-      l[k] = 2 * std::asinh(out.ell[opp[k]]);
+      l[k] = lt[opp[k]];
     }
     bool degenerate = false;
     const Eigen::Vector3d alpha = hyperbolicTriangleAngles(l[0], l[1], l[2], &degenerate);
@@ -149,8 +167,7 @@ FaceTerms faceTerms(const IntrinsicTriangulation& tri, const std::vector<char>& 
       out.gradient[v] -= alpha[k];
       // f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (MATH.md).
       if (withEnergy)
-        energy += -alpha[k] * u[v] + beta * 2 * std::log(tri.referenceLength(opp[k])) + lobachevsky(alpha[k]) +
-                  lobachevsky(beta);
+        energy += -alpha[k] * u[v] + beta * m.lambda0[opp[k]] + lobachevsky(alpha[k]) + lobachevsky(beta);
       if (!degenerate) out.weight[opp[k]] += 0.5 / std::tan(beta);
     }
     if (withEnergy) energy += lobachevsky(0.5 * (kPi - sum));
@@ -209,7 +226,7 @@ class HessianAssembler {
 }  // namespace
 
 HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen::VectorXd& u) {
-  FaceTerms terms = faceTerms(tri, boundaryVertices(tri), u, true);
+  FaceTerms terms = faceTerms(flowMesh(tri), u, true);
   HyperbolicEnergy out;
   out.energy = terms.energy;
   out.hessian = HessianAssembler(tri)(terms);
@@ -245,11 +262,12 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
       mesh.nVertices(), 0.5 * std::log(2 * kPi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
   if (options.initialU.size() == mesh.nVertices() && options.initialU.allFinite()) u = options.initialU;
 
-  const std::vector<char> isBoundary = boundaryVertices(tri);
+  const FlowMesh flow = flowMesh(tri);
+  const std::vector<char>& isBoundary = flow.isBoundary;
   // The energy is evaluated only where the line search needs it (energyAt), the Hessian only at accepted points.
-  auto evaluate = [&](const Eigen::VectorXd& x) { return faceTerms(tri, isBoundary, x, false); };
+  auto evaluate = [&](const Eigen::VectorXd& x) { return faceTerms(flow, x, false); };
   auto energyAt = [&](FaceTerms& terms, const Eigen::VectorXd& x) {
-    if (std::isnan(terms.energy)) terms.energy = faceTerms(tri, isBoundary, x, true).energy;
+    if (std::isnan(terms.energy)) terms.energy = faceTerms(flow, x, true).energy;
     return terms.energy;
   };
   auto maxError = [](const FaceTerms& ev, const Eigen::VectorXd& x) {

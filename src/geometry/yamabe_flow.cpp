@@ -297,6 +297,10 @@ class FlowEvaluator {
 
 /// The Newton system ∇²Φ d = −∇Φ on the free vertices: the sparse part (cotan Laplacian + loop terms B) is factored
 /// by solve/ (Cholesky in stage A, the checked L D Lᵀ in stage B), the loops' rank-one terms by Woodbury.
+///
+/// The sparsity pattern depends only on the intrinsic connectivity and on the stage's pinned vertices (one in every
+/// stage-A round, three in stage B), so pattern, value slots and symbolic analyses are kept per (connectivity, stage
+/// kind) and each Newton step only rewrites the values, adding the same terms in the same order as a fresh assembly.
 class NewtonSystem {
  public:
   NewtonSystem(const IntrinsicTriangulation& tri, const std::vector<LoopData>& loops, int outerLoop,
@@ -304,27 +308,21 @@ class NewtonSystem {
       : tri_(tri), loops_(loops), outerLoop_(outerLoop), indefiniteOptions_{options.backwardErrorTolerance},
         indefinite_(indefiniteOptions_) {}
 
-  /// A new stage: new unknowns, hence new patterns.
-  void resetPattern() {
-    analyzedVersion_ = -1;
-    indefiniteVersion_ = -2;
-    cholesky_ = SparseCholesky();
-  }
-
   Eigen::VectorXd direction(const Evaluation& ev, const Stage& stage) {
     const int nL = static_cast<int>(loops_.size());
-    Eigen::MatrixXd U;
-    Eigen::VectorXd capacitanceDiag;  // D^{-1}
-    const Eigen::SparseMatrix<double> S = sparsePart(ev, stage, U, capacitanceDiag);
-    if (analyzedVersion_ != tri_.connectivityVersion()) {
-      analyzedVersion_ = tri_.connectivityVersion();
+    const PatternKey key{tri_.connectivityVersion(), stage.convex};
+    if (!(key == pattern_.key)) {
+      buildPattern(stage, key);
       ++analyses_;
     }
+    Eigen::MatrixXd U;
+    Eigen::VectorXd capacitanceDiag;  // D^{-1}
+    assembleValues(ev, stage, U, capacitanceDiag);
     Eigen::MatrixXd rhs(stage.nFree, nL + 1);
     for (int v = 0; v < tri_.nVertices(); ++v)
       if (stage.freeIndex[v] >= 0) rhs(stage.freeIndex[v], 0) = ev.residual[v];
     rhs.rightCols(nL) = U;
-    const Eigen::MatrixXd Y = solveSparse(S, rhs, stage.convex);
+    const Eigen::MatrixXd Y = solveSparse(pattern_.S, rhs, stage.convex, key);
 
     Eigen::MatrixXd C = U.transpose() * Y.rightCols(nL);
     C.diagonal() += capacitanceDiag;
@@ -337,86 +335,130 @@ class NewtonSystem {
     return d;
   }
 
+  /// Distinct sparsity patterns met (each analysed once per solver that needs it).
   int symbolicAnalyses() const { return analyses_; }
   int pivotingFallbacks() const { return indefinite_.pivotingFallbacks(); }
 
  private:
-  /// Sparse part on the free vertices; U (#free by #loops) and capacitanceDiag (#loops) carry the rank-one terms.
-  Eigen::SparseMatrix<double> sparsePart(const Evaluation& ev, const Stage& stage, Eigen::MatrixXd& U,
-                                         Eigen::VectorXd& capacitanceDiag) const {
-    const int nL = static_cast<int>(loops_.size());
+  struct PatternKey {
+    long long version = -1;
+    bool convex = false;
+    bool operator==(const PatternKey& o) const { return version == o.version && convex == o.convex; }
+  };
+
+  /// Calls add(i, j, value) for every term of the sparse part on the free vertices, in a fixed order (the order of
+  /// the sums in every entry): the diagonal, the cotan Laplacian by edge, the loop terms B by loop edge; and
+  /// loopColumn(loop, D⁻¹) for every loop's rank-one term. Without `ev` the values are 0 (the pattern only).
+  template <class Add, class LoopColumn>
+  void forEachTerm(const Evaluation* ev, const Stage& stage, Add add, LoopColumn loopColumn) const {
     const std::vector<int>& freeIndex = stage.freeIndex;
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + stage.nFree);
-    for (int i = 0; i < stage.nFree; ++i) t.emplace_back(i, i, 0.0);
+    for (int i = 0; i < stage.nFree; ++i) add(i, i, 0.0);
     for (int e = 0; e < tri_.nEdges(); ++e) {
       // Laplacian entries of w (u_i − u_j)²/2: +w on diagonals, −w off-diagonal.
       const int h = tri_.edgeHalfedge(e);
       const int i = freeIndex[tri_.tailVertex(h)], j = freeIndex[tri_.tipVertex(h)];
-      const double w = ev.weights[e];
-      if (i >= 0) t.emplace_back(i, i, w);
-      if (j >= 0) t.emplace_back(j, j, w);
+      const double w = ev ? ev->weights[e] : 0.0;
+      if (i >= 0) add(i, i, w);
+      if (j >= 0) add(j, j, w);
       if (i >= 0 && j >= 0) {
-        t.emplace_back(i, j, -w);
-        t.emplace_back(j, i, -w);
+        add(i, j, -w);
+        add(j, i, -w);
       }
     }
-    U = Eigen::MatrixXd::Zero(stage.nFree, nL);
-    capacitanceDiag.resize(nL);
-    for (int li = 0; li < nL; ++li) {
+    for (int li = 0; li < static_cast<int>(loops_.size()); ++li) {
       const LoopData& lp = loops_[li];
-      const LoopState& st = ev.loops[li];
       const int m = static_cast<int>(lp.edges.size());
       if (stage.convex && li == outerLoop_) {
-        capacitanceDiag[li] = 1;  // fixed targets: no curvature term, U column stays zero
+        loopColumn(li, 1.0);  // fixed targets: no curvature term, U column stays zero
         continue;
       }
       double c = 0;
       for (int k = 0; k < m; ++k) {
-        const double q = 0.25 * st.phi2[k] * (-lp.sign);  // −s·B: B has +φ''/4 in all four entries
+        const double phi2 = ev ? ev->loops[li].phi2[k] : 0.0;
+        const double q = 0.25 * phi2 * (-lp.sign);  // −s·B: B has +φ''/4 in all four entries
         const int i = freeIndex[lp.vertices[k]], j = freeIndex[lp.vertices[(k + 1) % m]];
-        if (i >= 0) t.emplace_back(i, i, q);
-        if (j >= 0) t.emplace_back(j, j, q);
+        if (i >= 0) add(i, i, q);
+        if (j >= 0) add(j, j, q);
         if (i >= 0 && j >= 0) {
-          t.emplace_back(i, j, q);
-          t.emplace_back(j, i, q);
+          add(i, j, q);
+          add(j, i, q);
         }
-        if (i >= 0) U(i, li) += -0.5 * st.phi2[k];
-        if (j >= 0) U(j, li) += -0.5 * st.phi2[k];
-        c += st.phi2[k];
+        c += phi2;
       }
       // Hessian term + s · b bᵀ / c  ⇒  D_ℓ = s / c, D^{-1} = s · c.
-      capacitanceDiag[li] = lp.sign * c;
+      loopColumn(li, lp.sign * c);
     }
-    Eigen::SparseMatrix<double> S(stage.nFree, stage.nFree);
-    S.setFromTriplets(t.begin(), t.end());
-    return S;
+  }
+
+  /// The pattern of the sparse part for this connectivity and stage kind, and the value slot of every term.
+  void buildPattern(const Stage& stage, const PatternKey& key) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + stage.nFree);
+    forEachTerm(nullptr, stage, [&](int i, int j, double) { t.emplace_back(i, j, 0.0); }, [](int, double) {});
+    pattern_.S = Eigen::SparseMatrix<double>(stage.nFree, stage.nFree);
+    pattern_.S.setFromTriplets(t.begin(), t.end());
+    pattern_.slots.clear();
+    pattern_.slots.reserve(t.size());
+    const double* base = pattern_.S.valuePtr();
+    for (const auto& tr : t) pattern_.slots.push_back(static_cast<int>(&pattern_.S.coeffRef(tr.row(), tr.col()) - base));
+    pattern_.key = key;
+  }
+
+  /// Values of the sparse part on the current pattern; U (#free by #loops) and capacitanceDiag (#loops) carry the
+  /// rank-one terms.
+  void assembleValues(const Evaluation& ev, const Stage& stage, Eigen::MatrixXd& U, Eigen::VectorXd& capacitanceDiag) {
+    const int nL = static_cast<int>(loops_.size());
+    double* value = pattern_.S.valuePtr();
+    std::fill(value, value + pattern_.S.nonZeros(), 0.0);
+    capacitanceDiag.resize(nL);
+    std::size_t next = 0;
+    forEachTerm(&ev, stage, [&](int, int, double x) { value[pattern_.slots[next++]] += x; },
+                [&](int li, double d) { capacitanceDiag[li] = d; });
+    U = Eigen::MatrixXd::Zero(stage.nFree, nL);
+    for (int li = 0; li < nL; ++li) {
+      if (stage.convex && li == outerLoop_) continue;
+      const LoopData& lp = loops_[li];
+      const int m = static_cast<int>(lp.edges.size());
+      for (int k = 0; k < m; ++k) {
+        const double phi2 = ev.loops[li].phi2[k];
+        const int i = stage.freeIndex[lp.vertices[k]], j = stage.freeIndex[lp.vertices[(k + 1) % m]];
+        if (i >= 0) U(i, li) += -0.5 * phi2;
+        if (j >= 0) U(j, li) += -0.5 * phi2;
+      }
+    }
   }
 
   /// Stage A: L + Σ_inner B_ℓ with one pinned vertex is positive definite: supernodal Cholesky (if rounding makes it
   /// indefinite, the checked L D Lᵀ). Stage B: the sparse part is symmetric but indefinite (the concave outer-loop
-  /// term acts on the near-constant mode that the pinned gauge leaves soft). Both reuse the symbolic analysis while
-  /// the intrinsic connectivity (and the stage) does not change.
-  Eigen::MatrixXd solveSparse(const Eigen::SparseMatrix<double>& S, const Eigen::MatrixXd& rhs, bool convex) {
+  /// term acts on the near-constant mode that the pinned gauge leaves soft). Each reuses its symbolic analysis while
+  /// the pattern (connectivity and stage kind) does not change.
+  Eigen::MatrixXd solveSparse(const Eigen::SparseMatrix<double>& S, const Eigen::MatrixXd& rhs, bool convex,
+                              const PatternKey& key) {
     if (convex) {
       try {
-        if (analyzedVersion_ != choleskyVersion_ || !cholesky_.analyzed()) {
+        if (!(choleskyKey_ == key) || !cholesky_.analyzed()) {
           cholesky_.analyzePattern(S);
-          choleskyVersion_ = analyzedVersion_;
+          choleskyKey_ = key;
         }
         cholesky_.factorize(S);
         return cholesky_.solve(rhs);
       } catch (const NumericalError&) {
-        indefiniteVersion_ = -1;  // rounding made it indefinite: L D Lᵀ below
+        // rounding made it indefinite: L D Lᵀ below
       }
     }
-    if (indefiniteVersion_ != analyzedVersion_) {
+    if (!(indefiniteKey_ == key) || !indefinite_.analyzed()) {
       indefinite_.analyzePattern(S);
-      indefiniteVersion_ = analyzedVersion_;
+      indefiniteKey_ = key;
     }
     indefinite_.factorize(S);
     return indefinite_.solve(rhs);
   }
+
+  struct Pattern {
+    PatternKey key;
+    Eigen::SparseMatrix<double> S;  ///< the sparse part (values of the last assembly)
+    std::vector<int> slots;         ///< value position of each term of forEachTerm, in its order
+  };
 
   const IntrinsicTriangulation& tri_;
   const std::vector<LoopData>& loops_;
@@ -424,9 +466,8 @@ class NewtonSystem {
   IndefiniteSolverOptions indefiniteOptions_;
   SparseCholesky cholesky_;
   SymmetricIndefiniteSolver indefinite_;
-  long long analyzedVersion_ = -1;    ///< connectivity of the current pattern
-  long long choleskyVersion_ = -3;    ///< pattern the Cholesky factor was analysed for
-  long long indefiniteVersion_ = -2;  ///< pattern the L D Lᵀ factor was analysed for
+  Pattern pattern_;
+  PatternKey choleskyKey_, indefiniteKey_;  ///< patterns the two factorizations were analysed for
   int analyses_ = 0;
 };
 
@@ -550,7 +591,6 @@ class CircleFlowSolver {
   /// Switches between stage A and stage B (see Stage), with the fixed outer targets of stage A taken from `ev`.
   void setStage(bool convex, const Evaluation& ev) {
     stage_ = makeStage(convex, ev);
-    system_.resetPattern();
   }
 
   Stage makeStage(bool convex, const Evaluation& ev) const {
