@@ -236,6 +236,24 @@ HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen
   return out;
 }
 
+std::vector<double> hyperbolicLoopLengths(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
+                                          const Eigen::VectorXd& u) {
+  // The boundary edges of the flow's triangulation are the mesh's (they never flip); the same operations as
+  // IntrinsicTriangulation::lengths and hyperbolicLengths, so the values equal HyperbolicMetricResult::lengths.
+  const Eigen::VectorXd scale = (0.5 * u.array()).exp();
+  const int nB = mesh.nHalfedges() - mesh.nInteriorHalfedges();
+  Eigen::VectorXd ell(nB);
+  for (int k = 0; k < nB; ++k) {
+    const int ih = mesh.twin(mesh.nInteriorHalfedges() + k);
+    ell[k] = scale[mesh.tailVertex(ih)] * scale[mesh.tipVertex(ih)] * lengths[mesh.edge(ih)];
+  }
+  const Eigen::VectorXd lt = (2 * ell.array().asinh()).matrix();
+  std::vector<double> loopLengths(mesh.boundaryLoops().size(), 0.0);
+  for (int k = 0; k < nB; ++k)
+    loopLengths[mesh.boundaryLoopOf(mesh.tailVertex(mesh.twin(mesh.nInteriorHalfedges() + k)))] += lt[k];
+  return loopLengths;
+}
+
 HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
                                         const HyperbolicFlowOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -347,15 +365,14 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     if (options.log)
       options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(error) +
                   ", step " + fmt(alpha));
+    if (options.acceptEarly && error > options.angleTolerance && options.acceptEarly(u, error)) {
+      stats.stoppedEarly = true;
+      break;
+    }
   }
 
-  HyperbolicMetricResult result{u, tri, hyperbolicLengths(tri, u), {}, ev.area, 0, stats};
-  result.loopLengths.assign(nLoops, 0.0);
-  // Boundary edges never flip, so the mesh's boundary edge ids still name them.
-  for (int bh = mesh.nInteriorHalfedges(); bh < mesh.nHalfedges(); ++bh) {
-    const int ih = mesh.twin(bh);
-    result.loopLengths[mesh.boundaryLoopOf(mesh.tailVertex(ih))] += result.lengths[mesh.edge(ih)];
-  }
+  HyperbolicMetricResult result{u, tri, hyperbolicLengths(tri, u), hyperbolicLoopLengths(mesh, lengths, u), ev.area, 0,
+                                stats};
   for (int v = 0; v < tri.nVertices(); ++v)
     if (isBoundary[v]) result.maxGeodesicCurvature = std::max(result.maxGeodesicCurvature, std::abs(ev.gradient[v]));
   result.stats.degenerateTriangles = ev.degenerateTriangles;

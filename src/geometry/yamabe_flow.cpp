@@ -512,10 +512,10 @@ class CircleFlowSolver {
       // Stage B: exact Newton on ∇Φ = 0 (three pinned outer vertices remove scale and disk automorphisms).
       setStage(false, ev);
       ev = evaluate(u);
-      if (newton(u, ev, options_.curvatureTolerance)) break;
+      if (acceptEarly(ev) || newton(u, ev, options_.curvatureTolerance)) break;
       if (rounds >= options_.maxFixedPointRounds || stats_.newtonSteps >= options_.maxNewtonSteps) break;
     }
-    if (ev.exactError > options_.curvatureTolerance) {
+    if (ev.exactError > options_.curvatureTolerance && !stats_.stoppedEarly) {
       if (stats_.newtonSteps >= options_.maxNewtonSteps)
         throw NumericalError("circle-domain flow did not converge in " + std::to_string(options_.maxNewtonSteps) +
                              " Newton steps (curvature error " + fmt(ev.exactError) + ")");
@@ -531,6 +531,13 @@ class CircleFlowSolver {
 
  private:
   Evaluation evaluate(const Eigen::VectorXd& u) { return evaluator_.evaluate(u, stage_, stats_.flips); }
+
+  /// FlowOptions::acceptEarly at a stage-B state (records the stop).
+  bool acceptEarly(const Evaluation& ev) {
+    if (!options_.acceptEarly || !ev.feasible || ev.exactError <= options_.curvatureTolerance) return false;
+    stats_.stoppedEarly = options_.acceptEarly(tri_, ev.lengths, ev.exactError);
+    return stats_.stoppedEarly;
+  }
 
   /// Newton iterations on the current stage until ev.maxError <= tol. Returns false if the line search fails, the
   /// step budget runs out or stage B crawls (ev, u keep the last accepted state).
@@ -550,6 +557,7 @@ class CircleFlowSolver {
         options_.log(std::string(stage_.convex ? "  convex" : "  exact") + " newton step " +
                      std::to_string(stats_.newtonSteps) + ": error " + fmt(ev.maxError) + " (exact " +
                      fmt(ev.exactError) + "), step " + fmt(alpha) + ", flips " + std::to_string(stats_.flips));
+      if (!stage_.convex && acceptEarly(ev)) return true;
       // Exact Newton crawling: the start is outside its basin; let the caller return to stage A.
       crawlSteps = !stage_.convex && alpha < options_.crawlStep ? crawlSteps + 1 : 0;
       if (crawlSteps >= options_.maxCrawlSteps) return ev.maxError <= tol;

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/error_estimate.h"
+#include "conformod/invariants/estimate_stop_rule.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
 
@@ -89,7 +91,21 @@ LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const Surf
   out.value = out.coarse.loopLengths;
   out.uncertainty.assign(out.value.size(), std::numeric_limits<double>::quiet_NaN());
   if (fine) {
-    const HyperbolicMetricResult r = hyperbolicMetric(fine->conn, edgeLengths(fine->conn, fine->mesh.V), ho);
+    // Fine loop li of each coarse loop (old vertices keep their ids); the fine solve stops once its lengths are
+    // converged far below their difference to the coarse ones (estimate_stop_rule.h).
+    std::vector<int> fineLoop(out.value.size());
+    for (std::size_t li = 0; li < out.value.size(); ++li) fineLoop[li] = fine->conn.boundaryLoopOf(conn.boundaryLoops()[li].front());
+    const Eigen::VectorXd fineLengths = edgeLengths(fine->conn, fine->mesh.V);
+    auto rule = std::make_shared<EstimateStopRule>(out.value);
+    HyperbolicFlowOptions fo = ho;
+    fo.acceptEarly = [rule, &fine, &fineLengths, &fineLoop](const Eigen::VectorXd& u, double error) {
+      if (!rule->worthChecking(error)) return false;
+      const std::vector<double> all = hyperbolicLoopLengths(fine->conn, fineLengths, u);
+      std::vector<double> x;
+      for (int fl : fineLoop) x.push_back(all[fl]);
+      return rule->converged(x, error);
+    };
+    const HyperbolicMetricResult r = hyperbolicMetric(fine->conn, fineLengths, fo);
     out.fineStats = r.stats;
     for (std::size_t li = 0; li < out.value.size(); ++li) {
       const double f = r.loopLengths[fine->conn.boundaryLoopOf(conn.boundaryLoops()[li].front())];
@@ -129,6 +145,85 @@ double roundness(const std::vector<Complex>& z, const Circle& c) {
   double dev = 0;
   for (const Complex& p : z) dev = std::max(dev, std::abs(std::abs(p - c.center) - c.radius));
   return dev;
+}
+
+std::vector<Complex> loopPoints(const std::vector<int>& loop, const Eigen::MatrixX2d& Q) {
+  std::vector<Complex> z;
+  for (int v : loop) z.emplace_back(Q(v, 0), Q(v, 1));
+  return z;
+}
+
+/// The flat metric (flow triangulation and lengths) laid out with loop `outer` fitted onto the unit circle at 0.
+Eigen::MatrixX2d unitDiskLayout(const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths,
+                                const std::vector<std::vector<int>>& loops, int outer) {
+  const Eigen::MatrixX2d P = layoutFlatMetric(tri, lengths);
+  const Circle outerFit = fitCircle(loopPoints(loops[outer], P));
+  Eigen::MatrixX2d Z(P.rows(), 2);
+  for (int v = 0; v < P.rows(); ++v) {
+    const Complex z = (Complex(P(v, 0), P(v, 1)) - outerFit.center) / outerFit.radius;
+    Z(v, 0) = z.real();
+    Z(v, 1) = z.imag();
+  }
+  return Z;
+}
+
+/// Fitted circle of every loop but `outer` (circleOf[outer] unset).
+/// \throw NumericalError if one is not inside the unit circle.
+std::vector<Circle> innerCircleFits(const Eigen::MatrixX2d& Z, const std::vector<std::vector<int>>& loops, int outer) {
+  const int nLoops = static_cast<int>(loops.size());
+  std::vector<Circle> circleOf(nLoops);
+  for (int li = 0; li < nLoops; ++li)
+    if (li != outer) circleOf[li] = fitCircle(loopPoints(loops[li], Z));
+  for (int li = 0; li < nLoops; ++li)
+    if (li != outer && !(std::abs(circleOf[li].center) + circleOf[li].radius < 1))
+      throw NumericalError("circle domain: an inner circle of the layout is not inside the outer circle");
+  return circleOf;
+}
+
+/// The Möbius normalisation of the inner circles (n >= 3: in the order of `labelling`; n = 2: by the roles).
+struct NormalizedInner {
+  std::vector<int> innerLoops;  ///< SurfaceMesh loop of each entry of the normalisation's input
+  CircleDomainNormalization norm;
+};
+NormalizedInner normalizeInner(const std::vector<Circle>& circleOf, int outerLoop, const Labelling& labelling,
+                               int concentricLoop, int axisLoop, const std::vector<int>& loopMinVertex) {
+  const int nLoops = static_cast<int>(circleOf.size());
+  NormalizedInner out;
+  std::vector<Circle> innerCircles;
+  std::vector<int> tieBreak;
+  int concentricIndex = -1, axisIndex = -1;
+  for (int li = 0; li < nLoops; ++li) {
+    if (li == outerLoop) continue;
+    if (li == concentricLoop) concentricIndex = static_cast<int>(out.innerLoops.size());
+    if (li == axisLoop) axisIndex = static_cast<int>(out.innerLoops.size());
+    out.innerLoops.push_back(li);
+    innerCircles.push_back(circleOf[li]);
+    tieBreak.push_back(loopMinVertex[li]);
+  }
+  if (nLoops >= 3) {
+    std::vector<int> order;
+    for (std::size_t p = 1; p < labelling.size(); ++p)
+      order.push_back(static_cast<int>(std::find(out.innerLoops.begin(), out.innerLoops.end(), labelling[p]) -
+                                       out.innerLoops.begin()));
+    out.norm = normalizeCircleDomainInOrder(innerCircles, order);
+  } else {
+    out.norm = normalizeCircleDomain(innerCircles, concentricIndex, axisIndex, tieBreak);
+  }
+  return out;
+}
+
+/// Centre x, y and radius of every circle of `reference` (matched by min vertex) in a normalisation: the quantities
+/// whose differences the error estimate reports.
+std::vector<double> circleParameters(const NormalizedInner& n, const std::vector<CircleDomainCircle>& reference,
+                                     const std::vector<int>& loopMinVertex) {
+  std::vector<double> x;
+  for (const CircleDomainCircle& ref : reference) {
+    Circle c{0, 1};  // the outer circle, or a loop this run does not have (never: same loops)
+    for (std::size_t k = 0; k < n.norm.order.size(); ++k)
+      if (loopMinVertex[n.innerLoops[n.norm.order[k]]] == ref.minVertex) c = n.norm.circles[k];
+    x.insert(x.end(), {c.center.real(), c.center.imag(), c.radius});
+  }
+  return x;
 }
 
 }  // namespace
@@ -236,34 +331,28 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   flowOptions.keepDelaunay = options.keepDelaunay;
   flowOptions.log = options.log;
   flowOptions.initialU = options.initialU;
+  const auto& loops = conn.boundaryLoops();
+  if (!options.earlyStopReference.empty() && tieGroups.empty()) {
+    // The estimate's second run: stop once the circles are converged far below their difference to the first run's
+    // (EstimateStopRule); the labelling is known (no ties), so every flow state normalises like the result below.
+    std::vector<double> reference;
+    for (const CircleDomainCircle& c : options.earlyStopReference)
+      reference.insert(reference.end(), {c.center.x(), c.center.y(), c.radius});
+    auto rule = std::make_shared<EstimateStopRule>(std::move(reference));
+    flowOptions.acceptEarly = [rule, &loops, outerLoop, &base, concentricLoop, axisLoop, &loopMinVertex,
+                               &options](const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths, double error) {
+      if (!rule->worthChecking(error)) return false;
+      const Eigen::MatrixX2d Z = unitDiskLayout(tri, lengths, loops, outerLoop);
+      const NormalizedInner n =
+          normalizeInner(innerCircleFits(Z, loops, outerLoop), outerLoop, base, concentricLoop, axisLoop, loopMinVertex);
+      return rule->converged(circleParameters(n, options.earlyStopReference, loopMinVertex), error);
+    };
+  }
   const CircleFlowResult flow = circleDomainFlow(conn, edgeLengths(conn, mesh.V), outerLoop, flowOptions);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Eigen::MatrixX2d P = layoutFlatMetric(flow.triangulation, flow.lengths);
-  const auto& loops = conn.boundaryLoops();
-  auto loopPoints = [&](int li, const Eigen::MatrixX2d& Q) {
-    std::vector<Complex> z;
-    for (int v : loops[li]) z.emplace_back(Q(v, 0), Q(v, 1));
-    return z;
-  };
-  // Outer loop onto the unit circle at the origin.
-  const Circle outerFit = fitCircle(loopPoints(outerLoop, P));
-  Eigen::MatrixX2d Z(P.rows(), 2);
-  for (int v = 0; v < P.rows(); ++v) {
-    const Complex z = (Complex(P(v, 0), P(v, 1)) - outerFit.center) / outerFit.radius;
-    Z(v, 0) = z.real();
-    Z(v, 1) = z.imag();
-  }
-  auto fitInner = [&](int outer) {
-    std::vector<Circle> circleOf(nLoops);
-    for (int li = 0; li < nLoops; ++li)
-      if (li != outer) circleOf[li] = fitCircle(loopPoints(li, Z));
-    for (int li = 0; li < nLoops; ++li)
-      if (li != outer && !(std::abs(circleOf[li].center) + circleOf[li].radius < 1))
-        throw NumericalError("circle domain: an inner circle of the layout is not inside the outer circle");
-    return circleOf;
-  };
-  std::vector<Circle> circleOf = fitInner(outerLoop);
+  Eigen::MatrixX2d Z = unitDiskLayout(flow.triangulation, flow.lengths, loops, outerLoop);
+  std::vector<Circle> circleOf = innerCircleFits(Z, loops, outerLoop);
 
   Labelling labelling = base;
   if (!tieGroups.empty()) {
@@ -331,31 +420,14 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
         Z(v, 1) = w.imag();
       }
       outerLoop = labelling[0];
-      circleOf = fitInner(outerLoop);
+      circleOf = innerCircleFits(Z, loops, outerLoop);
     }
   }
 
-  std::vector<int> innerLoops;
-  std::vector<Circle> innerCircles;
-  std::vector<int> tieBreak;
-  int concentricIndex = -1, axisIndex = -1;
-  for (int li = 0; li < nLoops; ++li) {
-    if (li == outerLoop) continue;
-    if (li == concentricLoop) concentricIndex = static_cast<int>(innerLoops.size());
-    if (li == axisLoop) axisIndex = static_cast<int>(innerLoops.size());
-    innerLoops.push_back(li);
-    innerCircles.push_back(circleOf[li]);
-    tieBreak.push_back(loopMinVertex[li]);
-  }
-  CircleDomainNormalization norm;
-  if (nLoops >= 3) {
-    std::vector<int> order;
-    for (std::size_t p = 1; p < labelling.size(); ++p)
-      order.push_back(static_cast<int>(std::find(innerLoops.begin(), innerLoops.end(), labelling[p]) - innerLoops.begin()));
-    norm = normalizeCircleDomainInOrder(innerCircles, order);
-  } else {
-    norm = normalizeCircleDomain(innerCircles, concentricIndex, axisIndex, tieBreak);
-  }
+  const NormalizedInner normalized =
+      normalizeInner(circleOf, outerLoop, labelling, concentricLoop, axisLoop, loopMinVertex);
+  const std::vector<int>& innerLoops = normalized.innerLoops;
+  const CircleDomainNormalization& norm = normalized.norm;
 
   result.flow = flow.stats;
   result.u = flow.u;
@@ -376,7 +448,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     out.role = role;
     out.center = Eigen::Vector2d(c.center.real(), c.center.imag());
     out.radius = c.radius;
-    out.roundness = roundness(loopPoints(li, result.map.uv), c);
+    out.roundness = roundness(loopPoints(loops[li], result.map.uv), c);
     out.concentricRadius = cr;
     if (hyperbolic) {
       out.hyperbolicLength = hyperbolic->value[li];

@@ -97,6 +97,7 @@ void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& m
   const auto t0 = std::chrono::steady_clock::now();
   CircleDomainOptions fineOptions = optionsWithRolesOf(result, conn, options);
   fineOptions.initialU = prolongToSubdivision(result.u, mesh, fineMesh.mesh);
+  fineOptions.earlyStopReference = result.circles;  // converged to 1e-3 of the differences it measures
   const CircleDomainResult fine = computeCircleDomain(fineMesh.mesh, fineMesh.conn, fineOptions);
 
   auto error = [](double coarse, double fineValue) {

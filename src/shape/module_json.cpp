@@ -101,6 +101,10 @@ struct ClassFields {
                                                      {"safety", c.estimate.safety},
                                                      {"fine_vertices", c.estimate.fineVertices},
                                                      {"fine_newton_steps", c.estimate.fineFlow.newtonSteps},
+                                                     {"fine_final_curvature_error", c.estimate.fineFlow.finalCurvatureError},
+                                                     {"fine_stopped_early", c.estimate.fineFlow.stoppedEarly},
+                                                     {"fine_hyperbolic_newton_steps", c.fineHyperbolicFlow.newtonSteps},
+                                                     {"fine_hyperbolic_stopped_early", c.fineHyperbolicFlow.stoppedEarly},
                                                      {"seconds", c.estimate.seconds}}
                                               : json();
     j["map_faces"] = "intrinsic_delaunay";

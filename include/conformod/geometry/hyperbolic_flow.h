@@ -59,6 +59,10 @@ struct HyperbolicFlowOptions {
   /// Gauss–Bonnet start. The energy is strictly convex, so the start changes the cost, not the solution.
   Eigen::VectorXd initialU;
   std::function<void(const std::string&)> log;  ///< optional, one line per Newton step; library code never prints
+  /// Optional early stop for solves that only need to be far more accurate than a known error (the error estimate's
+  /// fine solve): called after every accepted Newton step with u and the angle error; returning true ends the solve
+  /// there as converged (HyperbolicFlowStats::stoppedEarly; finalAngleError is then above angleTolerance).
+  std::function<bool(const Eigen::VectorXd& u, double angleError)> acceptEarly;
 };
 
 struct HyperbolicFlowStats {
@@ -68,6 +72,7 @@ struct HyperbolicFlowStats {
   int degenerateTriangles = 0;     ///< triangles in the convex extension at the solution
   double finalAngleError = 0;      ///< max_i |Θ_i − angle sum_i| at the solution
   double seconds = 0;
+  bool stoppedEarly = false;       ///< HyperbolicFlowOptions::acceptEarly ended the solve before angleTolerance
 };
 
 /// Energy, gradient and Hessian of the flow at u on a fixed triangulation (exposed for tests).
@@ -100,6 +105,11 @@ struct HyperbolicMetricResult {
 ///        NumericalError if Newton does not converge within maxNewtonSteps (message carries the reached error).
 HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
                                         const HyperbolicFlowOptions& options = {});
+
+/// Σ of l̃ = 2 asinh(ℓ_ij e^{(u_i+u_j)/2}) over each boundary loop (per mesh.boundaryLoops()) for the Euclidean edge
+/// lengths `lengths` (#E) and log scale factors u (#V): HyperbolicMetricResult::loopLengths at u.
+std::vector<double> hyperbolicLoopLengths(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
+                                          const Eigen::VectorXd& u);
 
 /// Length of the closed geodesic of the annulus {r < |z| < 1} in its complete hyperbolic metric:
 /// L = 2π² / ln(1/r) (MATH.md), increasing in r. \pre 0 < r < 1.

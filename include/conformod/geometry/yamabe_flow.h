@@ -91,6 +91,12 @@ struct FlowOptions {
   double backwardErrorTolerance = 1e-10;
   /// Optional start (#V log scale factors, e.g. a coarser solution interpolated); empty: u = 0.
   Eigen::VectorXd initialU;
+  /// Optional early stop for solves whose result only needs to be far more accurate than a known error (the error
+  /// estimate's fine solve, circle_domain_estimate.h): called at the hand-over to stage B and after every accepted
+  /// stage-B step with the current triangulation, its edge lengths and the exact curvature error; returning true
+  /// ends the flow there as converged (FlowStats::stoppedEarly; finalCurvatureError is then above the tolerance).
+  std::function<bool(const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths, double curvatureError)>
+      acceptEarly;
   /// Optional progress log (one line per Newton step); library code never prints.
   std::function<void(const std::string&)> log;
 };
@@ -111,6 +117,7 @@ struct FlowStats {
   /// Steps accepted by the Armijo test on the stage-A energy (the others, below its rounding error or in stage B,
   /// by the decrease of |∇Φ|²).
   int energyArmijoSteps = 0;
+  bool stoppedEarly = false;           ///< FlowOptions::acceptEarly ended the flow before curvatureTolerance
 };
 
 /// Result: u and the final intrinsic triangulation (same vertex set as the input mesh).

@@ -38,26 +38,6 @@
 
 namespace conformod {
 
-struct CircleDomainOptions {
-  double curvatureTolerance = 1e-10;  ///< Newton stops when max |K − K*| over all vertices is below this
-  int maxNewtonSteps = 200;
-  bool keepDelaunay = true;           ///< intrinsic Delaunay (Ptolemy flips) during the flow
-  int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: the rule (see above)
-  int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
-  int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
-  /// Estimate the discretisation error of every invariant, the hyperbolic lengths included, by second solves on a
-  /// subdivision (interpolatory for the invariants, circle_domain_estimate.h; midpoint for the hyperbolic lengths,
-  /// the same piecewise-linear surface); false: one solve, uncertainties
-  /// unknown (NaN), ties of hyperbolic lengths decided with kUnestimatedTieTolerance.
-  bool errorEstimate = true;
-  /// n >= 3: solve the hyperbolic metric and order the loops without a role override by their hyperbolic lengths
-  /// (the rule above). false: no hyperbolic solve, those loops follow in SurfaceMesh loop order, no ties; for runs
-  /// whose roles are already known (the estimate's second run, optionsWithRolesOf in circle_domain_estimate.h).
-  bool hyperbolicLabelling = true;
-  Eigen::VectorXd initialU;           ///< optional start of the flow (FlowOptions::initialU); empty: u = 0
-  std::function<void(const std::string&)> log;  ///< optional progress lines
-};
-
 struct CircleDomainCircle {
   int loop = -1;             ///< index into SurfaceMesh::boundaryLoops()
   int minVertex = -1;        ///< smallest input vertex id on the loop (its stable name)
@@ -77,6 +57,30 @@ struct CircleDomainCircle {
   /// estimate. 0 where the normalisation fixes the value exactly (outer circle; concentric centre; axis centre x).
   Eigen::Vector2d centerUncertainty{NAN, NAN};
   double radiusUncertainty = NAN;
+};
+
+struct CircleDomainOptions {
+  double curvatureTolerance = 1e-10;  ///< Newton stops when max |K − K*| over all vertices is below this
+  int maxNewtonSteps = 200;
+  bool keepDelaunay = true;           ///< intrinsic Delaunay (Ptolemy flips) during the flow
+  int outerVertex = -1;               ///< internal id of a vertex on the outer loop; -1: the rule (see above)
+  int concentricVertex = -1;          ///< internal id on the loop to make concentric; -1: rule
+  int axisVertex = -1;                ///< internal id on the loop whose centre goes on the +imaginary axis; -1: rule
+  /// Estimate the discretisation error of every invariant, the hyperbolic lengths included, by second solves on a
+  /// subdivision (interpolatory for the invariants, circle_domain_estimate.h; midpoint for the hyperbolic lengths,
+  /// the same piecewise-linear surface); false: one solve, uncertainties
+  /// unknown (NaN), ties of hyperbolic lengths decided with kUnestimatedTieTolerance.
+  bool errorEstimate = true;
+  /// n >= 3: solve the hyperbolic metric and order the loops without a role override by their hyperbolic lengths
+  /// (the rule above). false: no hyperbolic solve, those loops follow in SurfaceMesh loop order, no ties; for runs
+  /// whose roles are already known (the estimate's second run, optionsWithRolesOf in circle_domain_estimate.h).
+  bool hyperbolicLabelling = true;
+  Eigen::VectorXd initialU;           ///< optional start of the flow (FlowOptions::initialU); empty: u = 0
+  /// The estimate's second run (circle_domain_estimate.h): the circles of the run being estimated. When set (and
+  /// the labelling has no ties), the flow stops as soon as every circle's centre and radius is converged to
+  /// kEstimateStopFraction of its difference to these (estimate_stop_rule.h) instead of at curvatureTolerance.
+  std::vector<CircleDomainCircle> earlyStopReference;
+  std::function<void(const std::string&)> log;  ///< optional progress lines
 };
 
 /// Diagnostics of the error estimate (circle_domain_estimate.h).
