@@ -111,12 +111,14 @@ double annulusCoreGeodesicLength(double r) {
 
 namespace {
 
-/// One pass over the faces at u: gradient, area, the Hessian's edge weights and, if asked, the energy (the seven
-/// Lobachevsky terms per face are the costly part; Newton needs E only when the gradient test of its line search
-/// fails). The sparse Hessian is assembled separately (HessianAssembler), once per Newton step.
+/// One pass over the faces at u: angles, gradient and area. The Hessian's edge weights (weights(), at accepted
+/// points only) and the energy (energyAt(), the seven Lobachevsky terms per face: the costly part, needed only when
+/// the gradient test of the line search fails) come from the stored angles, so neither recomputes them.
 struct FaceTerms {
   double energy = std::numeric_limits<double>::quiet_NaN();
-  Eigen::VectorXd gradient, weight, ell;  ///< #V; #E: w_e = ½ Σ cot β; #E: sinh(l̃/2)
+  Eigen::VectorXd gradient, ell;   ///< #V: Θ_i − angle sum_i; #E: sinh(l̃/2)
+  Eigen::Matrix4Xd angles;         ///< per face: α of corners 0, 1, 2 (corner k at tail(3f+k)) and their sum
+  std::vector<char> degenerate;    ///< per face: in the convex extension
   double area = 0;
   int degenerateTriangles = 0;
 };
@@ -133,47 +135,59 @@ FlowMesh flowMesh(const IntrinsicTriangulation& tri) {
   return {tri, boundaryVertices(tri), (2 * tri.referenceLengths().array().log()).matrix()};
 }
 
-FaceTerms faceTerms(const FlowMesh& m, const Eigen::VectorXd& u, bool withEnergy) {
+/// Edge of the side opposite corner k of face f.
+int oppositeEdge(const IntrinsicTriangulation& tri, int f, int k) { return tri.edge(3 * f + (k + 1) % 3); }
+
+FaceTerms faceTerms(const FlowMesh& m, const Eigen::VectorXd& u) {
   const IntrinsicTriangulation& tri = m.tri;
-  const std::vector<char>& isBoundary = m.isBoundary;
-  const int nV = tri.nVertices(), nE = tri.nEdges();
+  const int nV = tri.nVertices(), nF = tri.nFaces();
   FaceTerms out;
   out.ell = tri.lengths(u);
   const Eigen::VectorXd lt = (2 * out.ell.array().asinh()).matrix();  // l̃ per edge (each is shared by two faces)
   out.gradient.resize(nV);
-  out.weight = Eigen::VectorXd::Zero(nE);
-  double energy = 0;
-  for (int v = 0; v < nV; ++v) {
-    const double theta = isBoundary[v] ? kPi : 2 * kPi;
-    out.gradient[v] = theta;
-    energy += theta * u[v];
-  }
-  for (int f = 0; f < tri.nFaces(); ++f) {
-    // Corner k sits at tail(3f+k) and faces the edge of halfedge 3f+(k+1)%3.
-    int opp[3];
-    double l[3];
-    for (int k = 0; k < 3; ++k) {
-      opp[k] = tri.edge(3 * f + (k + 1) % 3);
-      l[k] = lt[opp[k]];
-    }
+  out.angles.resize(4, nF);
+  out.degenerate.assign(nF, 0);
+  for (int v = 0; v < nV; ++v) out.gradient[v] = m.isBoundary[v] ? kPi : 2 * kPi;
+  for (int f = 0; f < nF; ++f) {
     bool degenerate = false;
-    const Eigen::Vector3d alpha = hyperbolicTriangleAngles(l[0], l[1], l[2], &degenerate);
+    const Eigen::Vector3d alpha = hyperbolicTriangleAngles(lt[oppositeEdge(tri, f, 0)], lt[oppositeEdge(tri, f, 1)],
+                                                           lt[oppositeEdge(tri, f, 2)], &degenerate);
     const double sum = alpha.sum();
+    out.angles.col(f) << alpha, sum;
     out.area += kPi - sum;
+    out.degenerate[f] = degenerate;
     if (degenerate) ++out.degenerateTriangles;
-    for (int k = 0; k < 3; ++k) {
-      const int v = tri.tailVertex(3 * f + k);
-      const double beta = 0.5 * (kPi + 2 * alpha[k] - sum);
-      out.gradient[v] -= alpha[k];
-      // f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (MATH.md).
-      if (withEnergy)
-        energy += -alpha[k] * u[v] + beta * m.lambda0[opp[k]] + lobachevsky(alpha[k]) + lobachevsky(beta);
-      if (!degenerate) out.weight[opp[k]] += 0.5 / std::tan(beta);
-    }
-    if (withEnergy) energy += lobachevsky(0.5 * (kPi - sum));
+    for (int k = 0; k < 3; ++k) out.gradient[tri.tailVertex(3 * f + k)] -= alpha[k];
   }
-  if (withEnergy) out.energy = energy;
   return out;
+}
+
+/// #E: w_e = ½ Σ cot β over the edge's non-degenerate faces, β_k = (π + α_k − α_i − α_j)/2 opposite the edge.
+Eigen::VectorXd weights(const FlowMesh& m, const FaceTerms& terms) {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(m.tri.nEdges());
+  for (int f = 0; f < m.tri.nFaces(); ++f) {
+    if (terms.degenerate[f]) continue;
+    for (int k = 0; k < 3; ++k)
+      w[oppositeEdge(m.tri, f, k)] += 0.5 / std::tan(0.5 * (kPi + 2 * terms.angles(k, f) - terms.angles(3, f)));
+  }
+  return w;
+}
+
+/// E(u) = Σ_i Θ_i u_i + Σ_T f_T, f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (MATH.md).
+double energyAt(const FlowMesh& m, const FaceTerms& terms, const Eigen::VectorXd& u) {
+  const IntrinsicTriangulation& tri = m.tri;
+  double energy = 0;
+  for (int v = 0; v < tri.nVertices(); ++v) energy += (m.isBoundary[v] ? kPi : 2 * kPi) * u[v];
+  for (int f = 0; f < tri.nFaces(); ++f) {
+    const double sum = terms.angles(3, f);
+    for (int k = 0; k < 3; ++k) {
+      const double alpha = terms.angles(k, f), beta = 0.5 * (kPi + 2 * alpha - sum);
+      energy += -alpha * u[tri.tailVertex(3 * f + k)] + beta * m.lambda0[oppositeEdge(tri, f, k)] + lobachevsky(alpha) +
+                lobachevsky(beta);
+    }
+    energy += lobachevsky(0.5 * (kPi - sum));
+  }
+  return energy;
 }
 
 /// duᵀ H du = Σ_e w_e [(du_i − du_j)² + tanh²(l̃_e/2)(du_i + du_j)²]. The triangulation is fixed, so the sparsity
@@ -204,11 +218,11 @@ class HessianAssembler {
       slot_[4 * e + 3] = static_cast<int>(&H_.coeffRef(j, i) - base);
     }
   }
-  const Eigen::SparseMatrix<double>& operator()(const FaceTerms& terms) {
+  const Eigen::SparseMatrix<double>& operator()(const FaceTerms& terms, const Eigen::VectorXd& weight) {
     double* value = H_.valuePtr();
     std::fill(value, value + H_.nonZeros(), 0.0);
     for (int e = 0; e < tri_.nEdges(); ++e) {
-      const double s = terms.ell[e], tanh2 = s * s / (1 + s * s), w = terms.weight[e];
+      const double s = terms.ell[e], tanh2 = s * s / (1 + s * s), w = weight[e];
       value[slot_[4 * e]] += w * (1 + tanh2);
       value[slot_[4 * e + 1]] += w * (1 + tanh2);
       value[slot_[4 * e + 2]] += w * (tanh2 - 1);
@@ -226,10 +240,11 @@ class HessianAssembler {
 }  // namespace
 
 HyperbolicEnergy hyperbolicEnergy(const IntrinsicTriangulation& tri, const Eigen::VectorXd& u) {
-  FaceTerms terms = faceTerms(flowMesh(tri), u, true);
+  const FlowMesh m = flowMesh(tri);
+  FaceTerms terms = faceTerms(m, u);
   HyperbolicEnergy out;
-  out.energy = terms.energy;
-  out.hessian = HessianAssembler(tri)(terms);
+  out.energy = energyAt(m, terms, u);
+  out.hessian = HessianAssembler(tri)(terms, weights(m, terms));
   out.gradient = std::move(terms.gradient);
   out.area = terms.area;
   out.degenerateTriangles = terms.degenerateTriangles;
@@ -283,9 +298,9 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   const FlowMesh flow = flowMesh(tri);
   const std::vector<char>& isBoundary = flow.isBoundary;
   // The energy is evaluated only where the line search needs it (energyAt), the Hessian only at accepted points.
-  auto evaluate = [&](const Eigen::VectorXd& x) { return faceTerms(flow, x, false); };
-  auto energyAt = [&](FaceTerms& terms, const Eigen::VectorXd& x) {
-    if (std::isnan(terms.energy)) terms.energy = faceTerms(flow, x, true).energy;
+  auto evaluate = [&](const Eigen::VectorXd& x) { return faceTerms(flow, x); };
+  auto energyOf = [&](FaceTerms& terms, const Eigen::VectorXd& x) {
+    if (std::isnan(terms.energy)) terms.energy = energyAt(flow, terms, x);
     return terms.energy;
   };
   auto maxError = [](const FaceTerms& ev, const Eigen::VectorXd& x) {
@@ -302,7 +317,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     if (stats.newtonSteps >= options.maxNewtonSteps)
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
                            " Newton steps (angle error " + fmt(error) + ")");
-    const Eigen::SparseMatrix<double>& hessian = assembleHessian(ev);
+    const Eigen::SparseMatrix<double>& hessian = assembleHessian(ev, weights(flow, ev));
     if (!cholesky.analyzed()) cholesky.analyzePattern(hessian);  // fixed triangulation: one pattern
     // The Hessian of the convex energy is positive definite, but near-degenerate triangles (cot β → ±∞ in
     // cancelling pairs) can make the rounded matrix indefinite: then a growing diagonal shift (Levenberg) is added,
@@ -340,7 +355,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
       const bool gradientDecrease =
           finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * ev.gradient.squaredNorm();
       const bool armijo =
-          finite && !gradientDecrease && energyAt(evTrial, trial) <= energyAt(ev, u) + 1e-4 * alpha * slope;
+          finite && !gradientDecrease && energyOf(evTrial, trial) <= energyOf(ev, u) + 1e-4 * alpha * slope;
       if (armijo || gradientDecrease) {
         u = trial;
         ev = std::move(evTrial);
