@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain_estimate.h"
@@ -58,26 +61,22 @@ Circle fitCircle(const std::vector<Complex>& z) {
 /// Order of the hyperbolic lengths' discretisation error under midpoint subdivision. Measured successive-difference
 /// ratios on planar 4-loop domains are 3.0–3.7 (order 1.6–1.9); 1.5 keeps the Richardson estimate on the safe side.
 constexpr double kHyperbolicLengthOrder = 1.5;
+/// Whether the fine hyperbolic solve runs on its own thread beside the Euclidean flow (more than one core).
+const bool kParallel = std::thread::hardware_concurrency() > 1;
 /// Largest number of tied labellings compared (7! : seven mutually tied loops).
 constexpr long long kMaxTieCandidates = 5040;
 
 struct LoopHyperbolicLengths {
-  std::vector<double> value, uncertainty;  ///< per SurfaceMesh loop
+  std::vector<double> value;   ///< per SurfaceMesh loop
   HyperbolicMetricResult coarse;
-  HyperbolicFlowStats fineStats;           ///< the solve on the estimate's fine mesh (if any)
   double seconds = 0;
   bool delaunayStart = false;  ///< the input triangulation stalled: solved on its intrinsic Delaunay triangulation
 };
 
-/// Hyperbolic boundary lengths of the mesh and, given the estimate's fine mesh, their Richardson error from a second
-/// solve on it (old vertices keep their ids, so each loop is found by its first vertex). That solve starts cold: the
-/// coarse solution prolonged (prolongToSubdivision) saved no Newton step on the alex face and cost 3 more on the bunny,
-/// whose degenerate triangles then need more line-search halvings (bench/RESULTS.md).
+/// Hyperbolic boundary lengths of the mesh.
 LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const SurfaceMesh& conn,
-                                            const CircleDomainOptions& options, const EstimateMesh* fine) {
+                                            HyperbolicFlowOptions& ho) {
   const auto t0 = std::chrono::steady_clock::now();
-  HyperbolicFlowOptions ho;
-  ho.log = options.log;
   std::optional<HyperbolicMetricResult> coarse;
   try {
     coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
@@ -86,32 +85,42 @@ LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const Surf
     ho.intrinsicDelaunayStart = true;
     coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
   }
-  LoopHyperbolicLengths out{{}, {}, std::move(*coarse), {}, 0};
-  out.delaunayStart = ho.intrinsicDelaunayStart;
+  LoopHyperbolicLengths out{{}, std::move(*coarse), 0, ho.intrinsicDelaunayStart};
   out.value = out.coarse.loopLengths;
-  out.uncertainty.assign(out.value.size(), std::numeric_limits<double>::quiet_NaN());
-  if (fine) {
-    // Fine loop li of each coarse loop (old vertices keep their ids); the fine solve stops once its lengths are
-    // converged far below their difference to the coarse ones (estimate_stop_rule.h).
-    std::vector<int> fineLoop(out.value.size());
-    for (std::size_t li = 0; li < out.value.size(); ++li) fineLoop[li] = fine->conn.boundaryLoopOf(conn.boundaryLoops()[li].front());
-    const Eigen::VectorXd fineLengths = edgeLengths(fine->conn, fine->mesh.V);
-    auto rule = std::make_shared<EstimateStopRule>(out.value);
-    HyperbolicFlowOptions fo = ho;
-    fo.acceptEarly = [rule, &fine, &fineLengths, &fineLoop](const Eigen::VectorXd& u, double error) {
-      if (!rule->worthChecking(error)) return false;
-      const std::vector<double> all = hyperbolicLoopLengths(fine->conn, fineLengths, u);
-      std::vector<double> x;
-      for (int fl : fineLoop) x.push_back(all[fl]);
-      return rule->converged(x, error);
-    };
-    const HyperbolicMetricResult r = hyperbolicMetric(fine->conn, fineLengths, fo);
-    out.fineStats = r.stats;
-    for (std::size_t li = 0; li < out.value.size(); ++li) {
-      const double f = r.loopLengths[fine->conn.boundaryLoopOf(conn.boundaryLoops()[li].front())];
-      out.uncertainty[li] = richardson(out.value[li], f, kHyperbolicLengthOrder).coarseError;
-    }
-  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+struct FineHyperbolicLengths {
+  std::vector<double> uncertainty;  ///< per SurfaceMesh loop of the coarse mesh
+  HyperbolicFlowStats stats;
+  double seconds = 0;
+};
+
+/// The Richardson error of the coarse lengths `value` from a second solve on the estimate's fine mesh (old vertices
+/// keep their ids, so each loop is found by its first vertex), stopped once its lengths are converged far below
+/// their difference to the coarse ones (estimate_stop_rule.h). That solve starts cold: the coarse solution
+/// prolonged (prolongToSubdivision) saved no Newton step on the alex face and cost 3 more on the bunny, whose
+/// degenerate triangles then need more line-search halvings (bench/RESULTS.md).
+FineHyperbolicLengths fineHyperbolicLengths(const SurfaceMesh& conn, const std::vector<double>& value,
+                                            HyperbolicFlowOptions ho, const EstimateMesh& fine) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> fineLoop(value.size());
+  for (std::size_t li = 0; li < value.size(); ++li) fineLoop[li] = fine.conn.boundaryLoopOf(conn.boundaryLoops()[li].front());
+  const Eigen::VectorXd fineLengths = edgeLengths(fine.conn, fine.mesh.V);
+  auto rule = std::make_shared<EstimateStopRule>(value);
+  ho.acceptEarly = [rule, &fine, &fineLengths, &fineLoop](const Eigen::VectorXd& u, double error) {
+    if (!rule->worthChecking(error)) return false;
+    const std::vector<double> all = hyperbolicLoopLengths(fine.conn, fineLengths, u);
+    std::vector<double> x;
+    for (int fl : fineLoop) x.push_back(all[fl]);
+    return rule->converged(x, error);
+  };
+  const HyperbolicMetricResult r = hyperbolicMetric(fine.conn, fineLengths, ho);
+  FineHyperbolicLengths out;
+  out.stats = r.stats;
+  for (std::size_t li = 0; li < value.size(); ++li)
+    out.uncertainty.push_back(richardson(value[li], r.loopLengths[fineLoop[li]], kHyperbolicLengthOrder).coarseError);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -288,30 +297,34 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
   std::optional<EstimateMesh> fine;
   if (options.errorEstimate) fine = estimateFineMesh(mesh);
+  std::future<FineHyperbolicLengths> fineLengths;  // the lengths' uncertainty (after `fine`: destroyed first)
+  // Progress lines may come from the fine hyperbolic solve's thread too.
+  auto logMutex = std::make_shared<std::mutex>();
+  std::function<void(const std::string&)> log;
+  if (options.log)
+    log = [logMutex, &options](const std::string& line) {
+      std::lock_guard<std::mutex> lock(*logMutex);
+      options.log(line);
+    };
+  std::vector<int> free;  // n >= 3: loops without an override, by decreasing hyperbolic length (or in loop order)
   if (nLoops >= 3) {
-    std::vector<int> free;  // loops without an override, by decreasing hyperbolic length (or in loop order)
     for (int li = 0; li < nLoops; ++li)
       if (li != outerLoop && li != concentricLoop && li != axisLoop) free.push_back(li);
     if (options.hyperbolicLabelling) {
-      hyperbolic = hyperbolicLoopLengths(mesh, conn, options, fine ? &*fine : nullptr);
+      HyperbolicFlowOptions ho;
+      ho.log = log;
+      hyperbolic = hyperbolicLoopLengths(mesh, conn, ho);
       if (hyperbolic->delaunayStart)
         result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
                                   "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
                                   "surface), so they are Möbius-invariant only up to their discretisation error");
+      // The fine solve of the lengths' uncertainty is independent of the Euclidean flow (which needs only the
+      // order of the lengths): on a second core it runs beside the flow, its result is needed for the ties only.
+      if (fine)
+        fineLengths = std::async(kParallel ? std::launch::async : std::launch::deferred, fineHyperbolicLengths,
+                                 std::cref(conn), hyperbolic->value, ho, std::cref(*fine));
       const auto& L = hyperbolic->value;
-      const auto& U = hyperbolic->uncertainty;
-      if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
-      auto tied = [&](int a, int b) {
-        const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
-        return std::abs(L[a] - L[b]) <= tol;
-      };
       std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
-      for (std::size_t k = 0; k < free.size(); ++k) {
-        if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
-        else tieGroups.push_back({free[k]});
-      }
-      std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
-      for (auto& g : tieGroups) std::sort(g.begin(), g.end());
     }
     base.assign(nLoops, -1);
     if (outerLoop >= 0) base[0] = outerLoop;
@@ -329,10 +342,10 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   flowOptions.curvatureTolerance = options.curvatureTolerance;
   flowOptions.maxNewtonSteps = options.maxNewtonSteps;
   flowOptions.keepDelaunay = options.keepDelaunay;
-  flowOptions.log = options.log;
+  flowOptions.log = log;
   flowOptions.initialU = options.initialU;
   const auto& loops = conn.boundaryLoops();
-  if (!options.earlyStopReference.empty() && tieGroups.empty()) {
+  if (!options.earlyStopReference.empty() && !hyperbolic) {
     // The estimate's second run: stop once the circles are converged far below their difference to the first run's
     // (EstimateStopRule); the labelling is known (no ties), so every flow state normalises like the result below.
     std::vector<double> reference;
@@ -349,6 +362,31 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     };
   }
   const CircleFlowResult flow = circleDomainFlow(conn, edgeLengths(conn, mesh.V), outerLoop, flowOptions);
+
+  std::vector<double> hyperbolicUncertainty;  // per loop, NaN without the estimate
+  if (hyperbolic) {
+    // Ties of the hyperbolic lengths: loops the rule cannot order.
+    const auto& L = hyperbolic->value;
+    std::vector<double>& U = hyperbolicUncertainty;
+    U.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
+    if (fineLengths.valid()) {
+      FineHyperbolicLengths f = fineLengths.get();
+      U = f.uncertainty;
+      result.fineHyperbolicFlow = f.stats;
+      hyperbolic->seconds += f.seconds;
+    }
+    if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
+    auto tied = [&](int a, int b) {
+      const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
+      return std::abs(L[a] - L[b]) <= tol;
+    };
+    for (std::size_t k = 0; k < free.size(); ++k) {
+      if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
+      else tieGroups.push_back({free[k]});
+    }
+    std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
+    for (auto& g : tieGroups) std::sort(g.begin(), g.end());
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   Eigen::MatrixX2d Z = unitDiskLayout(flow.triangulation, flow.lengths, loops, outerLoop);
@@ -395,7 +433,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
       double delta = kUnestimatedTieTolerance;
       if (options.errorEstimate)
         for (const auto& g : tieGroups)
-          for (int li : g) delta = std::max(delta, hyperbolic->uncertainty[li] / hyperbolic->value[li]);
+          for (int li : g) delta = std::max(delta, hyperbolicUncertainty[li] / hyperbolic->value[li]);
       const auto& best = candidates.front().first;
       bool unbreakable = false;
       for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
@@ -452,7 +490,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     out.concentricRadius = cr;
     if (hyperbolic) {
       out.hyperbolicLength = hyperbolic->value[li];
-      out.hyperbolicLengthUncertainty = hyperbolic->uncertainty[li];
+      out.hyperbolicLengthUncertainty = hyperbolicUncertainty[li];
     }
     return out;
   };
@@ -469,7 +507,6 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     result.hyperbolicFlow = hyperbolic->coarse.stats;
     result.hyperbolicArea = hyperbolic->coarse.area;
     result.hyperbolicSeconds = hyperbolic->seconds;
-    result.fineHyperbolicFlow = hyperbolic->fineStats;
   }
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.uncertainty.assign(result.invariants.size(), NAN);
