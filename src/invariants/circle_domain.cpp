@@ -58,9 +58,6 @@ Circle fitCircle(const std::vector<Complex>& z) {
   return {c + mean, r};
 }
 
-/// Order of the hyperbolic lengths' discretisation error under midpoint subdivision. Measured successive-difference
-/// ratios on planar 4-loop domains are 3.0–3.7 (order 1.6–1.9); 1.5 keeps the Richardson estimate on the safe side.
-constexpr double kHyperbolicLengthOrder = 1.5;
 /// Whether the fine hyperbolic solve runs on its own thread beside the Euclidean flow (more than one core).
 const bool kParallel = std::thread::hardware_concurrency() > 1;
 /// Largest number of tied labellings compared (7! : seven mutually tied loops).
@@ -120,7 +117,7 @@ FineHyperbolicLengths fineHyperbolicLengths(const SurfaceMesh& conn, const std::
   FineHyperbolicLengths out;
   out.stats = r.stats;
   for (std::size_t li = 0; li < value.size(); ++li)
-    out.uncertainty.push_back(richardson(value[li], r.loopLengths[fineLoop[li]], kHyperbolicLengthOrder).coarseError);
+    out.uncertainty.push_back(richardson(value[li], r.loopLengths[fineLoop[li]], kHyperbolicLengthErrorOrder).coarseError);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

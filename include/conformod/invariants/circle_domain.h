@@ -93,6 +93,11 @@ struct CircleDomainEstimate {
   double seconds = 0;        ///< subdivision + second solve
 };
 
+/// Order of the hyperbolic lengths' discretisation error under subdivision (their Richardson uncertainty). Measured
+/// successive-difference ratios on planar 4-loop domains are 3.0–3.7 (order 1.6–1.9); 1.5 keeps the estimate on the
+/// safe side.
+inline constexpr double kHyperbolicLengthErrorOrder = 1.5;
+
 /// Relative tolerance under which two hyperbolic lengths count as tied when no error estimate was computed
 /// (CircleDomainOptions::errorEstimate = false): a few hundred times the flow's own precision.
 inline constexpr double kUnestimatedTieTolerance = 1e-8;
