@@ -8,7 +8,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <thread>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain_estimate.h"
@@ -58,8 +57,11 @@ Circle fitCircle(const std::vector<Complex>& z) {
   return {c + mean, r};
 }
 
-/// Whether the fine hyperbolic solve runs on its own thread beside the Euclidean flow (more than one core).
-const bool kParallel = std::thread::hardware_concurrency() > 1;
+/// Whether the fine hyperbolic solve runs on its own thread beside the Euclidean flow (std::launch::async) or after it
+/// on the calling thread (deferred; the same operations). Off: on the shared 2-core VM the thread cost the alex face
+/// +0.4 CPU s (2.1–2.2 → 2.5–2.9 s, fresh memory of a second malloc arena, cache contention) and +35 MB peak memory,
+/// more than the ≤ 0.35 s of wall time the overlap with the coarse flow can save (bench/RESULTS.md).
+constexpr bool kParallel = false;
 /// Largest number of tied labellings compared (7! : seven mutually tied loops).
 constexpr long long kMaxTieCandidates = 5040;
 
@@ -316,7 +318,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
                                   "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
                                   "surface), so they are Möbius-invariant only up to their discretisation error");
       // The fine solve of the lengths' uncertainty is independent of the Euclidean flow (which needs only the
-      // order of the lengths): on a second core it runs beside the flow, its result is needed for the ties only.
+      // order of the lengths): its result is needed for the ties only, after the flow (kParallel).
       if (fine)
         fineLengths = std::async(kParallel ? std::launch::async : std::launch::deferred, fineHyperbolicLengths,
                                  std::cref(conn), hyperbolic->value, ho, std::cref(*fine));
