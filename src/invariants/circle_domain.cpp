@@ -4,12 +4,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
+#include <memory>
+#include <mutex>
 #include <optional>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/error_estimate.h"
+#include "conformod/invariants/estimate_stop_rule.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
 
@@ -53,29 +57,25 @@ Circle fitCircle(const std::vector<Complex>& z) {
   return {c + mean, r};
 }
 
-/// Order of the hyperbolic lengths' discretisation error under midpoint subdivision. Measured successive-difference
-/// ratios on planar 4-loop domains are 3.0–3.7 (order 1.6–1.9); 1.5 keeps the Richardson estimate on the safe side.
-constexpr double kHyperbolicLengthOrder = 1.5;
+/// Whether the fine hyperbolic solve runs on its own thread beside the Euclidean flow (std::launch::async) or after it
+/// on the calling thread (deferred; the same operations). Off: on the shared 2-core VM the thread cost the alex face
+/// +0.4 CPU s (2.1–2.2 → 2.5–2.9 s, fresh memory of a second malloc arena, cache contention) and +35 MB peak memory,
+/// more than the ≤ 0.35 s of wall time the overlap with the coarse flow can save (bench/RESULTS.md).
+constexpr bool kParallel = false;
 /// Largest number of tied labellings compared (7! : seven mutually tied loops).
 constexpr long long kMaxTieCandidates = 5040;
 
 struct LoopHyperbolicLengths {
-  std::vector<double> value, uncertainty;  ///< per SurfaceMesh loop
+  std::vector<double> value;   ///< per SurfaceMesh loop
   HyperbolicMetricResult coarse;
-  HyperbolicFlowStats fineStats;           ///< the solve on the estimate's fine mesh (if any)
   double seconds = 0;
   bool delaunayStart = false;  ///< the input triangulation stalled: solved on its intrinsic Delaunay triangulation
 };
 
-/// Hyperbolic boundary lengths of the mesh and, given the estimate's fine mesh, their Richardson error from a second
-/// solve on it (old vertices keep their ids, so each loop is found by its first vertex). That solve starts cold: the
-/// coarse solution prolonged (prolongToSubdivision) saved no Newton step on the alex face and cost 3 more on the bunny,
-/// whose degenerate triangles then need more line-search halvings (bench/RESULTS.md).
+/// Hyperbolic boundary lengths of the mesh.
 LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const SurfaceMesh& conn,
-                                            const CircleDomainOptions& options, const EstimateMesh* fine) {
+                                            HyperbolicFlowOptions& ho) {
   const auto t0 = std::chrono::steady_clock::now();
-  HyperbolicFlowOptions ho;
-  ho.log = options.log;
   std::optional<HyperbolicMetricResult> coarse;
   try {
     coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
@@ -84,18 +84,42 @@ LoopHyperbolicLengths hyperbolicLoopLengths(const TriangleMesh& mesh, const Surf
     ho.intrinsicDelaunayStart = true;
     coarse = hyperbolicMetric(conn, edgeLengths(conn, mesh.V), ho);
   }
-  LoopHyperbolicLengths out{{}, {}, std::move(*coarse), {}, 0};
-  out.delaunayStart = ho.intrinsicDelaunayStart;
+  LoopHyperbolicLengths out{{}, std::move(*coarse), 0, ho.intrinsicDelaunayStart};
   out.value = out.coarse.loopLengths;
-  out.uncertainty.assign(out.value.size(), std::numeric_limits<double>::quiet_NaN());
-  if (fine) {
-    const HyperbolicMetricResult r = hyperbolicMetric(fine->conn, edgeLengths(fine->conn, fine->mesh.V), ho);
-    out.fineStats = r.stats;
-    for (std::size_t li = 0; li < out.value.size(); ++li) {
-      const double f = r.loopLengths[fine->conn.boundaryLoopOf(conn.boundaryLoops()[li].front())];
-      out.uncertainty[li] = richardson(out.value[li], f, kHyperbolicLengthOrder).coarseError;
-    }
-  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+struct FineHyperbolicLengths {
+  std::vector<double> uncertainty;  ///< per SurfaceMesh loop of the coarse mesh
+  HyperbolicFlowStats stats;
+  double seconds = 0;
+};
+
+/// The Richardson error of the coarse lengths `value` from a second solve on the estimate's fine mesh (old vertices
+/// keep their ids, so each loop is found by its first vertex), stopped once its lengths are converged far below
+/// their difference to the coarse ones (estimate_stop_rule.h). That solve starts cold: the coarse solution
+/// prolonged (prolongToSubdivision) saved no Newton step on the alex face and cost 3 more on the bunny, whose
+/// degenerate triangles then need more line-search halvings (bench/RESULTS.md).
+FineHyperbolicLengths fineHyperbolicLengths(const SurfaceMesh& conn, const std::vector<double>& value,
+                                            HyperbolicFlowOptions ho, const EstimateMesh& fine) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> fineLoop(value.size());
+  for (std::size_t li = 0; li < value.size(); ++li) fineLoop[li] = fine.conn.boundaryLoopOf(conn.boundaryLoops()[li].front());
+  const Eigen::VectorXd fineLengths = edgeLengths(fine.conn, fine.mesh.V);
+  auto rule = std::make_shared<EstimateStopRule>(value);
+  ho.acceptEarly = [rule, &fine, &fineLengths, &fineLoop](const Eigen::VectorXd& u, double error) {
+    if (!rule->worthChecking(error)) return false;
+    const std::vector<double> all = hyperbolicLoopLengths(fine.conn, fineLengths, u);
+    std::vector<double> x;
+    for (int fl : fineLoop) x.push_back(all[fl]);
+    return rule->converged(x, error);
+  };
+  const HyperbolicMetricResult r = hyperbolicMetric(fine.conn, fineLengths, ho);
+  FineHyperbolicLengths out;
+  out.stats = r.stats;
+  for (std::size_t li = 0; li < value.size(); ++li)
+    out.uncertainty.push_back(richardson(value[li], r.loopLengths[fineLoop[li]], kHyperbolicLengthErrorOrder).coarseError);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -129,6 +153,85 @@ double roundness(const std::vector<Complex>& z, const Circle& c) {
   double dev = 0;
   for (const Complex& p : z) dev = std::max(dev, std::abs(std::abs(p - c.center) - c.radius));
   return dev;
+}
+
+std::vector<Complex> loopPoints(const std::vector<int>& loop, const Eigen::MatrixX2d& Q) {
+  std::vector<Complex> z;
+  for (int v : loop) z.emplace_back(Q(v, 0), Q(v, 1));
+  return z;
+}
+
+/// The flat metric (flow triangulation and lengths) laid out with loop `outer` fitted onto the unit circle at 0.
+Eigen::MatrixX2d unitDiskLayout(const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths,
+                                const std::vector<std::vector<int>>& loops, int outer) {
+  const Eigen::MatrixX2d P = layoutFlatMetric(tri, lengths);
+  const Circle outerFit = fitCircle(loopPoints(loops[outer], P));
+  Eigen::MatrixX2d Z(P.rows(), 2);
+  for (int v = 0; v < P.rows(); ++v) {
+    const Complex z = (Complex(P(v, 0), P(v, 1)) - outerFit.center) / outerFit.radius;
+    Z(v, 0) = z.real();
+    Z(v, 1) = z.imag();
+  }
+  return Z;
+}
+
+/// Fitted circle of every loop but `outer` (circleOf[outer] unset).
+/// \throw NumericalError if one is not inside the unit circle.
+std::vector<Circle> innerCircleFits(const Eigen::MatrixX2d& Z, const std::vector<std::vector<int>>& loops, int outer) {
+  const int nLoops = static_cast<int>(loops.size());
+  std::vector<Circle> circleOf(nLoops);
+  for (int li = 0; li < nLoops; ++li)
+    if (li != outer) circleOf[li] = fitCircle(loopPoints(loops[li], Z));
+  for (int li = 0; li < nLoops; ++li)
+    if (li != outer && !(std::abs(circleOf[li].center) + circleOf[li].radius < 1))
+      throw NumericalError("circle domain: an inner circle of the layout is not inside the outer circle");
+  return circleOf;
+}
+
+/// The Möbius normalisation of the inner circles (n >= 3: in the order of `labelling`; n = 2: by the roles).
+struct NormalizedInner {
+  std::vector<int> innerLoops;  ///< SurfaceMesh loop of each entry of the normalisation's input
+  CircleDomainNormalization norm;
+};
+NormalizedInner normalizeInner(const std::vector<Circle>& circleOf, int outerLoop, const Labelling& labelling,
+                               int concentricLoop, int axisLoop, const std::vector<int>& loopMinVertex) {
+  const int nLoops = static_cast<int>(circleOf.size());
+  NormalizedInner out;
+  std::vector<Circle> innerCircles;
+  std::vector<int> tieBreak;
+  int concentricIndex = -1, axisIndex = -1;
+  for (int li = 0; li < nLoops; ++li) {
+    if (li == outerLoop) continue;
+    if (li == concentricLoop) concentricIndex = static_cast<int>(out.innerLoops.size());
+    if (li == axisLoop) axisIndex = static_cast<int>(out.innerLoops.size());
+    out.innerLoops.push_back(li);
+    innerCircles.push_back(circleOf[li]);
+    tieBreak.push_back(loopMinVertex[li]);
+  }
+  if (nLoops >= 3) {
+    std::vector<int> order;
+    for (std::size_t p = 1; p < labelling.size(); ++p)
+      order.push_back(static_cast<int>(std::find(out.innerLoops.begin(), out.innerLoops.end(), labelling[p]) -
+                                       out.innerLoops.begin()));
+    out.norm = normalizeCircleDomainInOrder(innerCircles, order);
+  } else {
+    out.norm = normalizeCircleDomain(innerCircles, concentricIndex, axisIndex, tieBreak);
+  }
+  return out;
+}
+
+/// Centre x, y and radius of every circle of `reference` (matched by min vertex) in a normalisation: the quantities
+/// whose differences the error estimate reports.
+std::vector<double> circleParameters(const NormalizedInner& n, const std::vector<CircleDomainCircle>& reference,
+                                     const std::vector<int>& loopMinVertex) {
+  std::vector<double> x;
+  for (const CircleDomainCircle& ref : reference) {
+    Circle c{0, 1};  // the outer circle, or a loop this run does not have (never: same loops)
+    for (std::size_t k = 0; k < n.norm.order.size(); ++k)
+      if (loopMinVertex[n.innerLoops[n.norm.order[k]]] == ref.minVertex) c = n.norm.circles[k];
+    x.insert(x.end(), {c.center.real(), c.center.imag(), c.radius});
+  }
+  return x;
 }
 
 }  // namespace
@@ -193,30 +296,34 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
   std::optional<EstimateMesh> fine;
   if (options.errorEstimate) fine = estimateFineMesh(mesh);
+  std::future<FineHyperbolicLengths> fineLengths;  // the lengths' uncertainty (after `fine`: destroyed first)
+  // Progress lines may come from the fine hyperbolic solve's thread too.
+  auto logMutex = std::make_shared<std::mutex>();
+  std::function<void(const std::string&)> log;
+  if (options.log)
+    log = [logMutex, &options](const std::string& line) {
+      std::lock_guard<std::mutex> lock(*logMutex);
+      options.log(line);
+    };
+  std::vector<int> free;  // n >= 3: loops without an override, by decreasing hyperbolic length (or in loop order)
   if (nLoops >= 3) {
-    std::vector<int> free;  // loops without an override, by decreasing hyperbolic length (or in loop order)
     for (int li = 0; li < nLoops; ++li)
       if (li != outerLoop && li != concentricLoop && li != axisLoop) free.push_back(li);
     if (options.hyperbolicLabelling) {
-      hyperbolic = hyperbolicLoopLengths(mesh, conn, options, fine ? &*fine : nullptr);
+      HyperbolicFlowOptions ho;
+      ho.log = log;
+      hyperbolic = hyperbolicLoopLengths(mesh, conn, ho);
       if (hyperbolic->delaunayStart)
         result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
                                   "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
                                   "surface), so they are Möbius-invariant only up to their discretisation error");
+      // The fine solve of the lengths' uncertainty is independent of the Euclidean flow (which needs only the
+      // order of the lengths): its result is needed for the ties only, after the flow (kParallel).
+      if (fine)
+        fineLengths = std::async(kParallel ? std::launch::async : std::launch::deferred, fineHyperbolicLengths,
+                                 std::cref(conn), hyperbolic->value, ho, std::cref(*fine));
       const auto& L = hyperbolic->value;
-      const auto& U = hyperbolic->uncertainty;
-      if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
-      auto tied = [&](int a, int b) {
-        const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
-        return std::abs(L[a] - L[b]) <= tol;
-      };
       std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
-      for (std::size_t k = 0; k < free.size(); ++k) {
-        if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
-        else tieGroups.push_back({free[k]});
-      }
-      std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
-      for (auto& g : tieGroups) std::sort(g.begin(), g.end());
     }
     base.assign(nLoops, -1);
     if (outerLoop >= 0) base[0] = outerLoop;
@@ -234,36 +341,55 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   flowOptions.curvatureTolerance = options.curvatureTolerance;
   flowOptions.maxNewtonSteps = options.maxNewtonSteps;
   flowOptions.keepDelaunay = options.keepDelaunay;
-  flowOptions.log = options.log;
+  flowOptions.log = log;
   flowOptions.initialU = options.initialU;
+  const auto& loops = conn.boundaryLoops();
+  if (!options.earlyStopReference.empty() && !hyperbolic) {
+    // The estimate's second run: stop once the circles are converged far below their difference to the first run's
+    // (EstimateStopRule); the labelling is known (no ties), so every flow state normalises like the result below.
+    std::vector<double> reference;
+    for (const CircleDomainCircle& c : options.earlyStopReference)
+      reference.insert(reference.end(), {c.center.x(), c.center.y(), c.radius});
+    auto rule = std::make_shared<EstimateStopRule>(std::move(reference));
+    flowOptions.acceptEarly = [rule, &loops, outerLoop, &base, concentricLoop, axisLoop, &loopMinVertex,
+                               &options](const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths, double error) {
+      if (!rule->worthChecking(error)) return false;
+      const Eigen::MatrixX2d Z = unitDiskLayout(tri, lengths, loops, outerLoop);
+      const NormalizedInner n =
+          normalizeInner(innerCircleFits(Z, loops, outerLoop), outerLoop, base, concentricLoop, axisLoop, loopMinVertex);
+      return rule->converged(circleParameters(n, options.earlyStopReference, loopMinVertex), error);
+    };
+  }
   const CircleFlowResult flow = circleDomainFlow(conn, edgeLengths(conn, mesh.V), outerLoop, flowOptions);
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const Eigen::MatrixX2d P = layoutFlatMetric(flow.triangulation, flow.lengths);
-  const auto& loops = conn.boundaryLoops();
-  auto loopPoints = [&](int li, const Eigen::MatrixX2d& Q) {
-    std::vector<Complex> z;
-    for (int v : loops[li]) z.emplace_back(Q(v, 0), Q(v, 1));
-    return z;
-  };
-  // Outer loop onto the unit circle at the origin.
-  const Circle outerFit = fitCircle(loopPoints(outerLoop, P));
-  Eigen::MatrixX2d Z(P.rows(), 2);
-  for (int v = 0; v < P.rows(); ++v) {
-    const Complex z = (Complex(P(v, 0), P(v, 1)) - outerFit.center) / outerFit.radius;
-    Z(v, 0) = z.real();
-    Z(v, 1) = z.imag();
+  std::vector<double> hyperbolicUncertainty;  // per loop, NaN without the estimate
+  if (hyperbolic) {
+    // Ties of the hyperbolic lengths: loops the rule cannot order.
+    const auto& L = hyperbolic->value;
+    std::vector<double>& U = hyperbolicUncertainty;
+    U.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
+    if (fineLengths.valid()) {
+      FineHyperbolicLengths f = fineLengths.get();
+      U = f.uncertainty;
+      result.fineHyperbolicFlow = f.stats;
+      hyperbolic->seconds += f.seconds;
+    }
+    if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
+    auto tied = [&](int a, int b) {
+      const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
+      return std::abs(L[a] - L[b]) <= tol;
+    };
+    for (std::size_t k = 0; k < free.size(); ++k) {
+      if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
+      else tieGroups.push_back({free[k]});
+    }
+    std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
+    for (auto& g : tieGroups) std::sort(g.begin(), g.end());
   }
-  auto fitInner = [&](int outer) {
-    std::vector<Circle> circleOf(nLoops);
-    for (int li = 0; li < nLoops; ++li)
-      if (li != outer) circleOf[li] = fitCircle(loopPoints(li, Z));
-    for (int li = 0; li < nLoops; ++li)
-      if (li != outer && !(std::abs(circleOf[li].center) + circleOf[li].radius < 1))
-        throw NumericalError("circle domain: an inner circle of the layout is not inside the outer circle");
-    return circleOf;
-  };
-  std::vector<Circle> circleOf = fitInner(outerLoop);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Eigen::MatrixX2d Z = unitDiskLayout(flow.triangulation, flow.lengths, loops, outerLoop);
+  std::vector<Circle> circleOf = innerCircleFits(Z, loops, outerLoop);
 
   Labelling labelling = base;
   if (!tieGroups.empty()) {
@@ -306,7 +432,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
       double delta = kUnestimatedTieTolerance;
       if (options.errorEstimate)
         for (const auto& g : tieGroups)
-          for (int li : g) delta = std::max(delta, hyperbolic->uncertainty[li] / hyperbolic->value[li]);
+          for (int li : g) delta = std::max(delta, hyperbolicUncertainty[li] / hyperbolic->value[li]);
       const auto& best = candidates.front().first;
       bool unbreakable = false;
       for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
@@ -331,31 +457,14 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
         Z(v, 1) = w.imag();
       }
       outerLoop = labelling[0];
-      circleOf = fitInner(outerLoop);
+      circleOf = innerCircleFits(Z, loops, outerLoop);
     }
   }
 
-  std::vector<int> innerLoops;
-  std::vector<Circle> innerCircles;
-  std::vector<int> tieBreak;
-  int concentricIndex = -1, axisIndex = -1;
-  for (int li = 0; li < nLoops; ++li) {
-    if (li == outerLoop) continue;
-    if (li == concentricLoop) concentricIndex = static_cast<int>(innerLoops.size());
-    if (li == axisLoop) axisIndex = static_cast<int>(innerLoops.size());
-    innerLoops.push_back(li);
-    innerCircles.push_back(circleOf[li]);
-    tieBreak.push_back(loopMinVertex[li]);
-  }
-  CircleDomainNormalization norm;
-  if (nLoops >= 3) {
-    std::vector<int> order;
-    for (std::size_t p = 1; p < labelling.size(); ++p)
-      order.push_back(static_cast<int>(std::find(innerLoops.begin(), innerLoops.end(), labelling[p]) - innerLoops.begin()));
-    norm = normalizeCircleDomainInOrder(innerCircles, order);
-  } else {
-    norm = normalizeCircleDomain(innerCircles, concentricIndex, axisIndex, tieBreak);
-  }
+  const NormalizedInner normalized =
+      normalizeInner(circleOf, outerLoop, labelling, concentricLoop, axisLoop, loopMinVertex);
+  const std::vector<int>& innerLoops = normalized.innerLoops;
+  const CircleDomainNormalization& norm = normalized.norm;
 
   result.flow = flow.stats;
   result.u = flow.u;
@@ -376,11 +485,11 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     out.role = role;
     out.center = Eigen::Vector2d(c.center.real(), c.center.imag());
     out.radius = c.radius;
-    out.roundness = roundness(loopPoints(li, result.map.uv), c);
+    out.roundness = roundness(loopPoints(loops[li], result.map.uv), c);
     out.concentricRadius = cr;
     if (hyperbolic) {
       out.hyperbolicLength = hyperbolic->value[li];
-      out.hyperbolicLengthUncertainty = hyperbolic->uncertainty[li];
+      out.hyperbolicLengthUncertainty = hyperbolicUncertainty[li];
     }
     return out;
   };
@@ -397,7 +506,6 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     result.hyperbolicFlow = hyperbolic->coarse.stats;
     result.hyperbolicArea = hyperbolic->coarse.area;
     result.hyperbolicSeconds = hyperbolic->seconds;
-    result.fineHyperbolicFlow = hyperbolic->fineStats;
   }
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.uncertainty.assign(result.invariants.size(), NAN);
