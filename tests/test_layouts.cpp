@@ -153,6 +153,20 @@ TEST(Layouts, TriangleStripsKeepOneOrientationAndSkipTurns) {
   EXPECT_TRUE(m.repairs.empty());  // already consistently oriented: nothing flipped
 }
 
+TEST(Layouts, NOffDimensionOnTheKeywordLineOrItsOwn) {
+  // Geomview's OFF spec puts nOFF's dimension on a line of its own; writers also put it after the keyword.
+  const std::string body = "0 0 0\n2 0 0\n2 1 0\n0 1 0\n4 0 1 2 3\n";
+  for (const std::string& header : {"nOFF 3 4 1 0\n", "nOFF\n3\n4 1 0\n", "nOFF\n3 4 1 0\n", "nOFF 3\n4 1 0\n"}) {
+    SCOPED_TRACE(header);
+    const PolygonSoup soup = readPolygonSoupFromBytes(header + body, ".off", "square.off");
+    ASSERT_EQ(soup.points.rows(), 4);
+    EXPECT_EQ(soup.points(2, 0), 2);
+    ASSERT_EQ(soup.nPolygons(), 1u);
+    EXPECT_EQ(soup.polygon(0).size(), 4u);
+  }
+  EXPECT_THROW(readPolygonSoupFromBytes("nOFF\n4\n4 1 0\n" + body, ".off", "square.off"), InvalidInputError);
+}
+
 // ---- every error line names the file, for every exit code --------------------------------------------------
 
 TEST(ErrorsNameTheFile, ForEveryExitCode) {

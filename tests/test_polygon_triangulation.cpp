@@ -7,8 +7,11 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
+#include <numeric>
 #include <random>
 
 #include "conformod/errors.h"
@@ -146,4 +149,53 @@ TEST(PolygonTriangulation, AllCollinearIsRefusedWithABoundedMessage) {
     EXPECT_NE(what.find("face 0"), std::string::npos) << what;
     EXPECT_LT(what.size(), 300u) << what;
   }
+}
+
+TEST(PolygonTriangulation, ClipsTheShortestDiagonalFirstLikeAQuadraticReference) {
+  // The ear queue (an 8-ary heap, a vertex whose diagonal grew re-queued only when its old entry comes up) must
+  // clip in exactly the greedy order: always the valid ear with the shortest new diagonal. The reference
+  // rescans every vertex at every step (O(n^3)) on a random star-shaped polygon, whose ears are often blocked.
+  const int n = 300;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> radius(0.3, 1.0);
+  std::vector<Eigen::Vector2d> p(n);
+  for (int k = 0; k < n; ++k) p[k] = radius(rng) * Eigen::Vector2d(std::cos(2 * kPi * k / n), std::sin(2 * kPi * k / n));
+  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+  };
+  std::vector<int> alive(n);
+  std::iota(alive.begin(), alive.end(), 0);
+  std::vector<std::array<int, 3>> expected;
+  while (alive.size() > 3) {
+    const int m = static_cast<int>(alive.size());
+    int best = -1;
+    double bestLength = INFINITY;
+    for (int j = 0; j < m; ++j) {
+      const int a = alive[(j + m - 1) % m], b = alive[j], c = alive[(j + 1) % m];
+      if (cross(p[a], p[b], p[c]) <= 0) continue;
+      bool blocked = false;
+      for (int r : alive)
+        if (r != a && r != b && r != c && cross(p[a], p[b], p[r]) >= 0 && cross(p[b], p[c], p[r]) >= 0 &&
+            cross(p[c], p[a], p[r]) >= 0)
+          blocked = true;
+      const double length = (p[a] - p[c]).squaredNorm();
+      if (!blocked && length < bestLength) best = j, bestLength = length;
+    }
+    ASSERT_GE(best, 0);
+    expected.push_back({alive[(best + m - 1) % m], alive[best], alive[(best + 1) % m]});
+    alive.erase(alive.begin() + best);
+  }
+  expected.push_back({alive[0], alive[1], alive[2]});
+
+  const PolygonSoup soup = polygonSoup([&](int k, int) { return p[k]; }, n);
+  const TriangleMesh mesh = cleanPolygonSoup(soup);
+  ASSERT_EQ(mesh.F.rows(), n - 2);
+  int differing = 0;
+  for (int t = 0; t < n - 2; ++t) {
+    std::array<int, 3> got{mesh.F(t, 0), mesh.F(t, 1), mesh.F(t, 2)}, want = expected[t];
+    std::rotate(got.begin(), std::min_element(got.begin(), got.end()), got.end());  // the last one starts anywhere
+    std::rotate(want.begin(), std::min_element(want.begin(), want.end()), want.end());
+    differing += got != want;
+  }
+  EXPECT_EQ(differing, 0);
 }

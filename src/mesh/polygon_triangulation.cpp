@@ -5,7 +5,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <queue>
 #include <span>
 #include <string>
 
@@ -18,15 +17,63 @@ namespace {
 
 enum class ClipFailure { None, Flat, NoEar, TooIntricate };
 
+/// A min-heap of 64-bit keys with 8 children per node: a pop reads one or two cache lines per level, and a
+/// million keys are 7 levels deep instead of 20 (std::priority_queue spent most of a million-gon's clipping in
+/// its sift-down cache misses).
+class OctaryMinHeap {
+ public:
+  OctaryMinHeap() = default;
+  explicit OctaryMinHeap(std::vector<std::uint64_t> keys) : a_(std::move(keys)) {  // O(n)
+    for (std::size_t i = a_.size() / 8 + 1; i-- > 0;)
+      if (i < a_.size()) siftDown(i);
+  }
+  bool empty() const { return a_.empty(); }
+  std::uint64_t top() const { return a_.front(); }
+  void pop() {
+    a_.front() = a_.back();
+    a_.pop_back();
+    if (!a_.empty()) siftDown(0);
+  }
+  void push(std::uint64_t key) {
+    std::size_t i = a_.size();
+    a_.push_back(key);
+    while (i > 0 && a_[(i - 1) / 8] > key) {
+      a_[i] = a_[(i - 1) / 8];
+      i = (i - 1) / 8;
+    }
+    a_[i] = key;
+  }
+
+ private:
+  void siftDown(std::size_t i) {
+    const std::uint64_t key = a_[i];
+    const std::size_t n = a_.size();
+    for (std::size_t first = 8 * i + 1; first < n; first = 8 * i + 1) {
+      std::size_t least = first;
+      std::uint64_t smallest = a_[first];
+      for (std::size_t j = first + 1; j < std::min(first + 8, n); ++j) {  // branch-free: the minimum is random
+        const bool less = a_[j] < smallest;
+        smallest = less ? a_[j] : smallest;
+        least = less ? j : least;
+      }
+      if (smallest >= key) break;
+      a_[i] = smallest;
+      i = least;
+    }
+    a_[i] = key;
+  }
+  std::vector<std::uint64_t> a_;
+};
+
 /// Ear clipping of one polygon (see the header). Appends the triangles and the diagonals it adds to `edges`.
 /// Candidate ears wait in a heap keyed by (squared diagonal length as float bits, vertex): 8-byte entries, built
-/// in O(n), stale entries recognised by their key. The reflex vertices that may block an ear sit in a kd-tree over
+/// in O(n), one entry per vertex (a vertex whose key grew is re-queued when its old entry comes up). The reflex vertices that may block an ear sit in a kd-tree over
 /// the polygon's plane whose nodes count their vertices still reflex, so an ear test visits only the live nodes
 /// that meet the ear.
 class EarClipper {
  public:
   /// `shared[v]`: point v is used by more than one polygon of the file.
-  EarClipper(std::span<const int> poly, const Eigen::MatrixX3d& P, EdgeSet& edges, const std::vector<char>& shared)
+  EarClipper(std::span<const int> poly, const NormalisedPoints& P, EdgeSet& edges, const std::vector<char>& shared)
       : poly_(poly), P_(P), edges_(edges), shared_(shared), n_(static_cast<int>(poly.size())),
         work_(kWorkPerVertex * static_cast<long long>(poly.size()) + kWorkBase) {}
 
@@ -41,25 +88,32 @@ class EarClipper {
     leaf_.assign(n_, -1);
     for (int i = 0; i < n_; ++i) reflex_[i] = !convex(i);
     buildTree();
+    queued_.assign(n_, kNotQueued);
     std::vector<std::uint64_t> keys;
     keys.reserve(n_);
     for (int i = 0; i < n_; ++i)
-      if (!reflex_[i]) keys.push_back(key(i));
-    heap_ = Heap(std::greater<>(), std::move(keys));
+      if (!reflex_[i]) keys.push_back(queued_[i] = key(i));
+    heap_ = OctaryMinHeap(std::move(keys));
     int left = n_;
     while (left > 3) {
       if (heap_.empty()) {  // ears blocked earlier may have been freed by far-away clips: look again, once
         if (rescanned_) return ClipFailure::NoEar;
         if ((work_ -= n_) < 0) return ClipFailure::TooIntricate;
         for (int i = 0; i < n_; ++i)
-          if (!removed_[i] && !reflex_[i]) heap_.push(key(i));
+          if (!removed_[i] && !reflex_[i]) enqueue(i);
         if (heap_.empty()) return ClipFailure::NoEar;
         rescanned_ = true;
       }
       const std::uint64_t k = heap_.top();
       heap_.pop();
       const int i = static_cast<int>(k & 0xFFFFFFFFu);
-      if (removed_[i] || reflex_[i] || key(i) != k) continue;  // clipped, no longer convex, or a stale key
+      if (queued_[i] != k) continue;  // superseded by a smaller key of the same vertex
+      queued_[i] = kNotQueued;
+      if (removed_[i] || reflex_[i]) continue;  // clipped or no longer convex
+      if (key(i) != k) {  // its diagonal grew meanwhile: queued now, at the key it has, no clip was out of order
+        enqueue(i);
+        continue;
+      }
       const bool ear = isEar(i);
       if (work_ < 0) return ClipFailure::TooIntricate;
       if (!ear) continue;
@@ -73,7 +127,7 @@ class EarClipper {
       rescanned_ = false;  // a clip may free other ears
       for (int v : {p, q}) {
         classify(v);
-        if (!reflex_[v]) heap_.push(key(v));
+        if (!reflex_[v] && (queued_[v] == kNotQueued || key(v) < queued_[v])) enqueue(v);
       }
     }
     int i = 0;
@@ -89,7 +143,11 @@ class EarClipper {
   static constexpr long long kWorkPerVertex = 64, kWorkBase = 1 << 22;
   static constexpr int kLeafSize = 8;
 
-  Eigen::Vector3d point(int i) const { return P_.row(poly_[i]); }
+  Eigen::Vector3d point(int i) const { return P_(poly_[i]); }
+
+  /// Queues vertex i at its current key. A vertex whose key grew is not queued again until its old entry comes
+  /// up (then at the key it has), so that each clip costs about one pop instead of three.
+  void enqueue(int i) { heap_.push(queued_[i] = key(i)); }
 
   /// Whether the segment (i, j) can be an edge of another face or another polygon's diagonal: only if both
   /// points belong to other faces too (one ear clipping never adds the same diagonal twice).
@@ -98,7 +156,7 @@ class EarClipper {
   /// Coordinates in the best-fit plane (Newell normal); false if the polygon has no area.
   bool project() {
     Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d c = P_.row(poly_[0]);
+    const Eigen::Vector3d c = P_(poly_[0]);
     for (int i = 0; i < n_; ++i) normal += (point(i) - c).cross(point((i + 1) % n_) - c);
     if (!(normal.norm() > 0) || !normal.allFinite()) return false;
     normal.normalize();
@@ -247,7 +305,7 @@ class EarClipper {
   }
 
   std::span<const int> poly_;
-  const Eigen::MatrixX3d& P_;
+  const NormalisedPoints& P_;
   EdgeSet& edges_;
   const std::vector<char>& shared_;
   int n_;
@@ -259,13 +317,14 @@ class EarClipper {
   std::vector<char> removed_, reflex_, late_;  ///< late: in lateList_ (turned reflex after the start)
   std::vector<Node> nodes_;
   std::vector<int> items_, leaf_, lateList_, stack_;  ///< tree vertices by node; each tree vertex's leaf (-1: none)
-  using Heap = std::priority_queue<std::uint64_t, std::vector<std::uint64_t>, std::greater<>>;
-  Heap heap_;
+  static constexpr std::uint64_t kNotQueued = ~std::uint64_t{0};
+  std::vector<std::uint64_t> queued_;  ///< the smallest key of each vertex in the heap, or kNotQueued
+  OctaryMinHeap heap_;
 };
 
 }  // namespace
 
-SoupTriangles triangulatePolygons(const PolygonSoup& soup, const Eigen::MatrixX3d& P) {
+SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoints& P) {
   SoupTriangles out;
   out.triangles.reserve(soup.indices.size() - 2 * soup.nPolygons());
   out.face.reserve(out.triangles.capacity());
@@ -281,7 +340,7 @@ SoupTriangles triangulatePolygons(const PolygonSoup& soup, const Eigen::MatrixX3
   }
   // Points used by several faces, and the edges between them (the file's and the diagonals to come): the only
   // segments a new diagonal could duplicate.
-  std::vector<char> uses(static_cast<std::size_t>(P.rows()), 0);
+  std::vector<char> uses(static_cast<std::size_t>(soup.points.rows()), 0);
   for (int v : soup.indices) uses[v] = static_cast<char>(std::min(uses[v] + 1, 2));
   std::vector<char> shared(uses.size());
   for (std::size_t v = 0; v < uses.size(); ++v) shared[v] = uses[v] > 1;

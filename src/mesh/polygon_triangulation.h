@@ -9,6 +9,15 @@
 
 namespace conformod::detail {
 
+/// The file's points centred and divided by their bounding-box diagonal, computed where they are used (so no
+/// copy of a large file's coordinates is made): nothing depends on the file's units.
+struct NormalisedPoints {
+  const Eigen::MatrixX3d& points;
+  Eigen::RowVector3d centre;
+  double size;
+  Eigen::Vector3d operator()(int v) const { return ((points.row(v) - centre) / size).transpose(); }
+};
+
 struct SoupTriangles {
   std::vector<std::array<int, 3>> triangles;  ///< file vertex ids
   std::vector<int> face;                      ///< the file polygon of each triangle
@@ -22,9 +31,9 @@ struct SoupTriangles {
 /// present in the file or added before: so no edge becomes shared by more than two faces and no triangle
 /// is created twice (two quads sharing two edges get the diagonals that keep them apart). O(n log n) per
 /// polygon: candidate ears in a heap, reflex vertices in a kd-tree with live counts, diagonals looked up only
-/// between points that other faces share. `P` are the (normalised) positions of the file's points.
+/// between points that other faces share. `P` are the normalised positions of the file's points.
 /// Each polygon has a linear work bound (kd-tree nodes and containment tests); beyond it the polygon is refused.
 /// \throw InvalidInputError naming the polygon if no such triangulation is found, or none within the work bound.
-SoupTriangles triangulatePolygons(const PolygonSoup& soup, const Eigen::MatrixX3d& P);
+SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoints& P);
 
 }  // namespace conformod::detail

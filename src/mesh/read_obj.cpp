@@ -19,14 +19,27 @@ bool isIgnoredObjStatement(std::string_view s) {
   return std::find(std::begin(kIgnored), std::end(kIgnored), s) != std::end(kIgnored);
 }
 
+/// The number of "v" statements, so that the points are parsed into place (a copy of a million-vertex
+/// scan's coordinates costs as much as parsing them).
+Eigen::Index countVertexStatements(std::string_view text) {
+  Eigen::Index n = 0;
+  for (std::size_t pos = 0; pos < text.size();) {
+    while (pos < text.size() && isBlank(text[pos])) ++pos;
+    if (pos + 1 < text.size() && text[pos] == 'v' && isBlank(text[pos + 1])) ++n;
+    pos = text.find('\n', pos);
+    if (pos != std::string_view::npos) ++pos;
+  }
+  return n;
+}
+
 }  // namespace
 
 PolygonSoup readObj(const Failer& fail, std::string_view text) {
-  std::vector<double> coords;
   PolygonSoup soup;
-  // A typical scan line is ~30 bytes and there are about two faces per vertex.
-  coords.reserve(text.size() / 30);
-  soup.indices.reserve(text.size() / 15);
+  soup.points.resize(countVertexStatements(text), 3);
+  long long nV = 0;
+  // There are about two faces per vertex, and a face line has at least 8 bytes.
+  soup.indices.reserve(std::min<std::size_t>(text.size() / 3, 6 * static_cast<std::size_t>(soup.points.rows())));
   soup.offsets.reserve(text.size() / 45);
   long long maxIndex = -1, maxIndexLine = 0, maxIndexWritten = 0;
   Lines lines{text};
@@ -35,16 +48,18 @@ PolygonSoup readObj(const Failer& fail, std::string_view text) {
     Tokens t{line};
     if (!t.next(token) || token[0] == '#') continue;
     if (token == "v") {
+      if (nV >= kMaxCount) fail("too many vertices");
+      if (nV == soup.points.rows()) soup.points.conservativeResize(2 * nV + 1, 3);  // only if the count missed one
       for (int c = 0; c < 3; ++c) {
         double x = 0;
         if (!t.next(token)) fail.at(lines.number, "vertex has fewer than 3 coordinates");
         if (!parseDouble(token, x)) fail.at(lines.number, "vertex coordinate " + quoted(token) + " is not a number");
-        coords.push_back(x);
+        soup.points(nV, c) = x;
       }
-      if (static_cast<long long>(coords.size() / 3) > kMaxCount) fail("too many vertices");
+      ++nV;
     } else if (token == "f") {
       const std::size_t nCorners = soup.indices.size();
-      const long long nSoFar = static_cast<long long>(coords.size() / 3);
+      const long long nSoFar = nV;
       while (t.next(token)) {
         long long i = 0;
         if (!parseInteger(token.substr(0, token.find('/')), i))
@@ -70,12 +85,12 @@ PolygonSoup readObj(const Failer& fail, std::string_view text) {
       fail.at(lines.number, "unrecognized OBJ statement " + quoted(token) + " (not an OBJ file?)");
     }
   }
-  const long long nV = static_cast<long long>(coords.size() / 3);
   if (maxIndex >= nV)
     fail.at(maxIndexLine, "face index " + str(maxIndexWritten) + " is out of range: the file has " + str(nV) +
                               " vertices");
-  requireNonEmpty(fail, coords.size(), soup.nPolygons());
-  return withPoints(std::move(soup), coords);
+  requireNonEmpty(fail, static_cast<std::size_t>(nV), soup.nPolygons());
+  if (nV != soup.points.rows()) soup.points.conservativeResize(nV, 3);
+  return soup;
 }
 
 }  // namespace conformod::detail

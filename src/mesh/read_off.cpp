@@ -82,10 +82,16 @@ PolygonSoup readOff(const Failer& fail, std::string_view text) {
     if (!prefix.empty() && prefix[0] == 'C') colors = true, prefix.remove_prefix(1);
     if (!prefix.empty() && prefix[0] == 'N') normals = true, prefix.remove_prefix(1);
     if (!prefix.empty() && prefix[0] == '4') homogeneous = true, prefix.remove_prefix(1);
+    bool keywordAlone = false;  // nOFF's dimension on a line of its own, as Geomview's OFF spec lays it out
     if (prefix == "n") {
       long long dim = 0;
-      if (!header.next(token) || !parseInteger(token, dim) || dim != 3)
-        fail("only 3-dimensional OFF files are supported");
+      if (!header.next(token)) {
+        if (!nextContent(line)) fail("file ends after the OFF keyword (truncated?)");
+        header = Tokens{line};
+        header.next(token);
+        keywordAlone = true;
+      }
+      if (!parseInteger(token, dim) || dim != 3) fail("only 3-dimensional OFF files are supported");
     } else if (!prefix.empty()) {
       fail("unrecognized OFF header " + quoted(line) + " (not an OFF file?)");
     }
@@ -96,7 +102,7 @@ PolygonSoup readOff(const Failer& fail, std::string_view text) {
         return readBinaryOff(fail, text.substr(lines.pos <= text.size() ? lines.pos : text.size()));
       }
       header = Tokens{line};
-      header.next(token);  // counts on the header line
+      if (!keywordAlone) header.next(token);  // counts on the header line
       if (prefix == "n") header.next(token);  // ... after the dimension
     }
   } else {

@@ -10,6 +10,10 @@
 
 namespace conformod {
 SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames)
+    : SurfaceMesh(F, nVertices, vertexNames, {}) {}
+
+SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames,
+                         std::vector<int> halfedgeOrder)
     : nVertices_(nVertices), faces_(F) {
   auto name = [vertexNames](int v) { return std::to_string(vertexNames ? (*vertexNames)[v] : v); };
   const int nF = static_cast<int>(F.rows());
@@ -21,8 +25,9 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
       if (a == b) throw InvalidInputError("face " + std::to_string(f) + " repeats vertex " + name(a));
     }
 
-  // Halfedges sorted by undirected edge, so twins are neighbours in the list.
-  const std::vector<int> byEdge = detail::halfedgesByEdge(F, nVertices);
+  // Halfedges sorted by undirected edge, so twins are neighbours in the list (sorted here unless given).
+  if (halfedgeOrder.empty()) halfedgeOrder = detail::halfedgesByEdge(F, nVertices);
+  const std::vector<int>& byEdge = halfedgeOrder;
   auto sameEdge = [&](int x, int y) {
     const int a = F(x / 3, x % 3), b = F(x / 3, (x % 3 + 1) % 3);
     const int c = F(y / 3, y % 3), d = F(y / 3, (y % 3 + 1) % 3);

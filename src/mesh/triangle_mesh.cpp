@@ -28,11 +28,13 @@ std::string count(long long n, const char* one, const char* many) {
 /// Flips faces so that each component is consistently oriented (majority orientation kept).
 /// Returns the number of faces flipped. Throws on non-manifold edges and non-orientable components.
 /// `names` gives the input id of each vertex and `faceNames` the input face of each triangle (for messages).
+/// `order` receives the halfedges of the oriented F sorted by undirected edge (detail::halfedgesByEdge), which
+/// SurfaceMesh then need not sort again.
 int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int>& names,
-                       const std::vector<int>& faceNames) {
+                       const std::vector<int>& faceNames, std::vector<int>& order) {
   const int nF = static_cast<int>(F.rows());
   // Halfedges sorted by undirected edge: the faces sharing an edge become neighbours in this list.
-  const std::vector<int> order = detail::halfedgesByEdge(F, nVertices);
+  order = detail::halfedgesByEdge(F, nVertices);
   auto edgeKey = [&](int h) {
     const long long a = F(h / 3, h % 3), b = F(h / 3, (h % 3 + 1) % 3);
     return std::min(a, b) * nVertices + std::max(a, b);
@@ -100,11 +102,19 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
     long long nFlip = 0;
     for (int f : component) nFlip += flip[f];
     const bool invert = 2 * nFlip > static_cast<long long>(component.size());
-    for (int f : component)
-      if ((flip[f] != 0) != invert) {
+    for (int f : component) {
+      flip[f] = (flip[f] != 0) != invert;
+      if (flip[f]) {
         std::swap(F(f, 1), F(f, 2));
         ++flipped;
       }
+    }
+  }
+  if (flipped > 0) {  // flipping face f turns its halfedge 3f+k into 3f+2-k; an edge's two stay in id order
+    for (int& h : order)
+      if (flip[h / 3]) h += 2 - 2 * (h % 3);
+    for (std::size_t i = 0; i + 1 < order.size(); ++i)
+      if (edgeKey(order[i]) == edgeKey(order[i + 1]) && order[i] > order[i + 1]) std::swap(order[i], order[i + 1]);
   }
   return flipped;
 }
@@ -220,31 +230,37 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
   double size = 0;
   boundingBox(soup.points, used, centre, size);
   if (!(size > 0)) throw InvalidInputError("all vertices are at one point (zero area)");
-  const Eigen::MatrixX3d P = ((soup.points.rowwise() - centre) / size).eval();
+  const detail::NormalisedPoints P{soup.points, centre, size};
 
   const detail::SoupTriangles tri = detail::triangulatePolygons(soup, P);
   const std::vector<int> position = weldRepresentatives(soup.points);
 
   // Base vertices: the file's points, or for STL (welded by the reader) each triangle corner, re-glued here
-  // with the manifold guard.
+  // with the manifold guard. Without welding a base vertex is its own class and the file's point of the same id,
+  // so the arrays mapping them (name, classOf) are only made when needed: a large file is not copied again.
   const bool corners = soup.weldedByCoordinates;
+  const bool welding = corners || options.weld == WeldMode::Exact;
   const int nT = static_cast<int>(tri.triangles.size());
-  std::vector<std::array<int, 3>> baseTriangles = tri.triangles;
-  std::vector<int> name(corners ? 3 * static_cast<std::size_t>(nT) : nIn), basePosition(name.size());
+  std::vector<std::array<int, 3>> cornerTriangles;
+  std::vector<int> name, classOf;
   if (corners) {
+    cornerTriangles.resize(nT);
+    name.resize(3 * static_cast<std::size_t>(nT));
     for (int t = 0; t < nT; ++t)
       for (int k = 0; k < 3; ++k) {
-        name[3 * t + k] = basePosition[3 * t + k] = tri.triangles[t][k];
-        baseTriangles[t][k] = 3 * t + k;
+        name[3 * t + k] = tri.triangles[t][k];
+        cornerTriangles[t][k] = 3 * t + k;
       }
-  } else {
+  } else if (welding) {
+    name.resize(nIn);
     std::iota(name.begin(), name.end(), 0);
-    basePosition = position;
   }
-  std::vector<int> classOf(name.size());
-  std::iota(classOf.begin(), classOf.end(), 0);
+  const std::vector<std::array<int, 3>>& baseTriangles = corners ? cornerTriangles : tri.triangles;
+  const std::size_t nBase = corners ? name.size() : static_cast<std::size_t>(nIn);
+  auto nameOf = [&](int b) { return corners ? name[b] : b; };
+  auto classOfBase = [&](int b) { return welding ? classOf[b] : b; };
   long long nMerged = 0;
-  if (corners || options.weld == WeldMode::Exact) {
+  if (welding) {
     std::vector<int> component;
     if (!corners) {  // the file's own pieces, which welding must not join
       detail::UnionFind uf(nIn);
@@ -252,6 +268,8 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
       component.resize(nIn);
       for (int v = 0; v < nIn; ++v) component[v] = uf.find(v);
     }
+    std::vector<int> basePosition(nBase);
+    for (std::size_t b = 0; b < nBase; ++b) basePosition[b] = position[nameOf(static_cast<int>(b))];
     detail::WeldResult weld =
         detail::weldAlongEdges(baseTriangles, basePosition, corners ? nullptr : &component, name);
     classOf = std::move(weld.classOf);
@@ -269,29 +287,38 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
                               "(--weld exact merges them where the surface stays a manifold)");
   }
 
-  // Compact: one internal vertex per class in use, named by the smallest input id in it.
-  const std::size_t nBase = name.size();
+  // Compact: one internal vertex per class in use, named by the smallest input id in it, internal ids in
+  // increasing input id (so that results do not depend on face order).
   std::vector<int> compact(nBase, -1);
   int nV = 0;
-  for (const auto& t : baseTriangles)
-    for (int b : t) {
-      const int c = classOf[b];
-      if (compact[c] < 0) {
-        compact[c] = nV++;
-        mesh.inputVertex.push_back(name[c]);
-      }
-    }
   mesh.internalVertex.assign(nIn, -1);
-  for (std::size_t b = 0; b < nBase; ++b) {
-    const int v = compact[classOf[b]];
-    if (v < 0) continue;
-    mesh.inputVertex[v] = std::min(mesh.inputVertex[v], name[b]);
-    if (mesh.internalVertex[name[b]] < 0) mesh.internalVertex[name[b]] = v;
-  }
-  int nDropped = 0;
-  for (int v = 0; v < nIn; ++v) nDropped += mesh.internalVertex[v] < 0;
-  // Internal ids in increasing input id, as before, so that results do not depend on face order.
-  {
+  if (!corners) {
+    // Base vertices are input ids here: numbering each class at its smallest member in use orders them.
+    for (int v = 0; v < nIn; ++v) {
+      if (!used[v]) continue;
+      int& c = compact[classOfBase(v)];
+      if (c < 0) {
+        c = nV++;
+        mesh.inputVertex.push_back(v);
+      }
+      mesh.internalVertex[v] = c;
+    }
+  } else {
+    // STL corners: a point split by the manifold guard names two classes; ties keep the order of first use.
+    for (const auto& t : baseTriangles)
+      for (int b : t) {
+        const int c = classOf[b];
+        if (compact[c] < 0) {
+          compact[c] = nV++;
+          mesh.inputVertex.push_back(name[c]);
+        }
+      }
+    for (std::size_t b = 0; b < nBase; ++b) {
+      const int v = compact[classOf[b]];
+      if (v < 0) continue;
+      mesh.inputVertex[v] = std::min(mesh.inputVertex[v], name[b]);
+      if (mesh.internalVertex[name[b]] < 0) mesh.internalVertex[name[b]] = v;
+    }
     std::vector<int> order(nV);
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
@@ -306,14 +333,16 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
     for (auto& c : compact)
       if (c >= 0) c = rank[c];
   }
+  int nDropped = 0;
+  for (int v = 0; v < nIn; ++v) nDropped += mesh.internalVertex[v] < 0;
   mesh.V.resize(nV, 3);
   for (std::size_t b = 0; b < nBase; ++b) {
-    const int v = compact[classOf[b]];
-    if (v >= 0) mesh.V.row(v) = soup.points.row(name[b]);
+    const int v = compact[classOfBase(static_cast<int>(b))];
+    if (v >= 0) mesh.V.row(v) = soup.points.row(nameOf(static_cast<int>(b)));
   }
   mesh.F.resize(nT, 3);
   for (int t = 0; t < nT; ++t)
-    for (int k = 0; k < 3; ++k) mesh.F(t, k) = compact[classOf[baseTriangles[t][k]]];
+    for (int k = 0; k < 3; ++k) mesh.F(t, k) = compact[classOfBase(baseTriangles[t][k])];
 
   // Degenerate (zero-area) triangles make cotan weights undefined: refuse them.
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
@@ -322,8 +351,8 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
     if (mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) || mesh.F(f, 0) == mesh.F(f, 2))
       throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
                               ") would repeat a vertex after welding");
-    const Eigen::Vector3d a = P.row(name[classOf[baseTriangles[f][0]]]), b = P.row(name[classOf[baseTriangles[f][1]]]),
-                          c = P.row(name[classOf[baseTriangles[f][2]]]);  // normalised: no underflow
+    auto corner = [&](int k) { return P(nameOf(classOfBase(baseTriangles[f][k]))); };  // normalised: no underflow
+    const Eigen::Vector3d a = corner(0), b = corner(1), c = corner(2);
     const double twiceArea = (b - a).cross(c - a).norm();
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     if (!(twiceArea > 1e-14 * longest2)) {
@@ -341,8 +370,9 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
 
   int nFlipped = 0;
   try {
-    nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, tri.face);
-    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex);  // also checks vertex-manifoldness
+    std::vector<int> halfedgeOrder;
+    nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, tri.face, halfedgeOrder);
+    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex, std::move(halfedgeOrder));  // also checks vertex-manifoldness
     if (connectivity) connectivity->emplace(std::move(conn));
   } catch (const InvalidInputError& e) {
     if (mesh.warnings.empty() || corners || options.weld == WeldMode::Exact) throw;

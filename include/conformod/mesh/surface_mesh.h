@@ -18,6 +18,10 @@ class SurfaceMesh {
   /// \param vertexNames optional #V ids used for vertices in error messages (e.g. input file ids).
   /// \throw InvalidInputError on non-manifold edges/vertices, inconsistent orientation or degenerate index triples.
   SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames = nullptr);
+  /// The same, given `halfedgeOrder`: the halfedges 3f+k of F sorted by (smaller endpoint, larger endpoint,
+  /// halfedge id), for a caller that has sorted them already (loading a file does, to orient the faces).
+  SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames,
+              std::vector<int> halfedgeOrder);
 
   int nVertices() const { return nVertices_; }
   int nFaces() const { return static_cast<int>(faces_.rows()); }
