@@ -220,6 +220,15 @@ TEST(Utf8, NonUtf8FileNameIsWrittenWithReplacement) {
   EXPECT_NE(info["input"]["path"].get<std::string>().find("rect\xEF\xBF\xBD.obj"), std::string::npos);
   const json module = run({"module", path, "--corners", "0,4,14,10", "--json"});
   EXPECT_NEAR(module["module"].get<double>(), 0.5, 1e-9);
+  // The index too: its JSON (add, list) replaces the bytes, and the stored path stays the file's own.
+  const std::string db = (fs::path(path).parent_path() / "names.db").string();
+  fs::remove(db);
+  const json added = run({"index", "add", db, path, "--json"});
+  EXPECT_EQ(added["added"], 1);
+  EXPECT_NE(added["files"][0]["path"].get<std::string>().find("rect\xEF\xBF\xBD.obj"), std::string::npos);
+  const json listed = run({"index", "list", db, "--json"});
+  ASSERT_EQ(listed["entries"].size(), 1u);
+  EXPECT_EQ(listed["entries"][0]["status"], "ok");
   EXPECT_EQ(validUtf8("a\xff\xc3\xa9\xe2\x82"), "a\xEF\xBF\xBD\xc3\xa9\xEF\xBF\xBD\xEF\xBF\xBD");
 }
 

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <variant>
 
+#include "json_text.h"
+
 namespace conformod {
 namespace {
 
@@ -148,9 +150,6 @@ struct ClassFields {
   }
 };
 
-/// Text from files and file names need not be UTF-8: invalid bytes are written as U+FFFD.
-std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
-
 }  // namespace
 
 std::vector<std::string> moduleWarnings(const TriangleMesh& mesh, const ModuleReport& report,
@@ -181,10 +180,10 @@ std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& m
   j["warnings"] = context.warnings;
   j["timings_s"] = {{"read", context.readSeconds}, {"clean", context.cleanSeconds}, {"solve", report.solveSeconds},
                     {"write", context.writeSeconds}, {"total", context.totalSeconds}};
-  return dump(j);
+  return detail::jsonText(j);
 }
 
-std::string boundaryLoopToJson(const BoundaryLoop& loop) { return dump(loopObject(loop)); }
-std::string topologyToJson(const TopologyInfo& info) { return dump(topologyObject(info)); }
+std::string boundaryLoopToJson(const BoundaryLoop& loop) { return detail::jsonText(loopObject(loop)); }
+std::string topologyToJson(const TopologyInfo& info) { return detail::jsonText(topologyObject(info)); }
 
 }  // namespace conformod

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "conformod/errors.h"
+#include "json_text.h"
 
 namespace conformod {
 namespace {
@@ -77,13 +78,13 @@ auto parsed(const std::string& text, const char* what, F&& f) {
 
 }  // namespace
 
-std::string descriptorToJson(const ShapeDescriptor& d) { return descriptorObject(d).dump(); }
+std::string descriptorToJson(const ShapeDescriptor& d) { return detail::jsonText(descriptorObject(d)); }
 
 ShapeDescriptor descriptorFromJson(const std::string& text) {
   return parsed(text, "shape descriptor", [](const json& j) { return descriptorFrom(j); });
 }
 
-std::string comparisonToJson(const ShapeComparison& c) { return comparisonObject(c).dump(); }
+std::string comparisonToJson(const ShapeComparison& c) { return detail::jsonText(comparisonObject(c)); }
 
 std::string entryToJson(const IndexEntry& e) {
   json j = {{"id", e.id},
@@ -100,7 +101,7 @@ std::string entryToJson(const IndexEntry& e) {
             {"added_at", e.addedAt}};
   if (e.ok) j["descriptor"] = descriptorObject(e.descriptor);
   else j["error"] = {{"kind", e.errorKind}, {"message", e.errorMessage}};
-  return j.dump();
+  return detail::jsonText(j);
 }
 
 IndexEntry entryFromJson(const std::string& text) {
@@ -140,16 +141,16 @@ std::string neighbourToJson(const Neighbour& n, int rank) {
   j["invariants"] = n.entry.descriptor.invariants;
   const auto& b = n.entry.descriptor.bounds;
   j["bounds"] = b ? json{b->lo, b->hi} : json();
-  return j.dump();
+  return detail::jsonText(j);
 }
 
 std::string statsToJson(const IndexStats& s) {
-  return json{{"entries", s.entries},         {"ok", s.ok},
+  return detail::jsonText(json{{"entries", s.entries},         {"ok", s.ok},
               {"errors", s.errors},           {"labelled", s.labelled},
               {"by_class", s.byClass},        {"by_label", s.byLabel},
               {"by_error_kind", s.byErrorKind}, {"by_version", s.byVersion},
               {"compute_s", s.computeSeconds}}
-      .dump();
+      );
 }
 
 std::string addSummaryToJson(const IndexAddSummary& s) {
@@ -157,10 +158,10 @@ std::string addSummaryToJson(const IndexAddSummary& s) {
   for (const auto& o : s.outcomes)
     files.push_back({{"path", o.path}, {"status", toString(o.status)}, {"id", o.id}, {"message", o.message},
                      {"seconds", o.seconds}});
-  return json{{"files", files},           {"added", s.added},   {"updated", s.updated},
+  return detail::jsonText(json{{"files", files},           {"added", s.added},   {"updated", s.updated},
               {"unchanged", s.unchanged}, {"relabelled", s.relabelled}, {"failed", s.failed},
               {"cancelled", s.cancelled}, {"seconds", s.seconds}}
-      .dump();
+      );
 }
 
 }  // namespace conformod
