@@ -33,6 +33,7 @@ struct ModuleArgs {
   ModuleRequest request;
   bool noErrorEstimate = false;
   std::string weld = "none";
+  std::string solver = "auto";  // --solver, parsed by makeRequest
   CLI::Option* maxVerticesOption = nullptr;         // set by addRequestOptions: a flag must never do nothing
   CLI::Option* curvatureToleranceOption = nullptr;
 };
@@ -60,6 +61,7 @@ ModuleRequest makeRequest(const ModuleArgs& args) {
       args.refineToOption && args.refineToOption->count() > 0 ? refineTolerance(args.refineTo) : 0.0;
   request.errorEstimate = !args.noErrorEstimate;
   try {
+    request.solver = parseLinearSolver(args.solver);
     validateRequest(request);
   } catch (const InvalidRequestError& e) {
     throw UsageError(e.what());
@@ -98,6 +100,10 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
   // flag's own rule stays here: --order 0 (the library's "default") is not a value a user may type.
   cmd.add_option("--order", args.request.order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)")
       ->check(CLI::IsMember({1, 2}));
+  cmd.add_option("--solver", args.solver,
+                 "quadrilaterals and annuli: linear solver auto (default: Cholesky up to 400K unknowns, then conjugate "
+                 "gradient with multigrid, for memory), direct or iterative")
+      ->check(CLI::IsMember({"auto", "direct", "iterative"}));
   args.maxVerticesOption = cmd.add_option("--max-vertices", args.request.maxVertices, "vertex limit for --refine-to");
   cmd.add_option("--cut-vertex", args.request.cutStartVertex, "annulus: outer-loop vertex id where the cut path starts");
   cmd.add_option("--outer-vertex", args.request.outerVertex,

@@ -12,7 +12,7 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
 #include "conformod/mesh/topology.h"
-#include "conformod/solve/harmonic.h"
+#include "conformod/solve/iterative_harmonic.h"
 #include "conformod/solve/lagrange_elements.h"
 #include "conformod/solve/outward_rounding.h"
 #include "conformod/mesh/refinement.h"
@@ -83,11 +83,11 @@ struct AnnulusSolve {
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
 AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& l, int outerLoop,
-                          int cutStart, int order, const ExactSurface& exact) {
+                          int cutStart, int order, LinearSolver choice, const ExactSurface& exact) {
   AnnulusSolve a;
   a.outer = outerLoop;
   a.inner = 1 - outerLoop;
-  HarmonicSolver solver(lagrangeStiffness(conn, l, order));
+  LagrangeHarmonicSolver solver(conn, l, order, choice);
   const int nV = conn.nVertices();
   {
     std::vector<char> fixed(nV, 0);
@@ -104,7 +104,12 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
   const int n = lagrangeDofCount(conn, order);
   std::vector<char> pin(n, 0);
   pin[conn.boundaryLoops()[a.outer][0]] = 1;  // g is defined up to a constant
-  a.g = solver.solve(pin, Eigen::VectorXd::Zero(n), cutShiftLoad(conn, l, order, a.shifts));
+  // The iterative solver stops relative to the energy, which includes the shifts' own σᵀKσ.
+  const double shiftEnergy =
+      solver.iterative()
+          ? midpoint(dirichletEnergyEnclosure(conn, V, order, Eigen::VectorXd::Zero(n), &a.shifts, &exact))
+          : 0.0;
+  a.g = solver.solve(pin, Eigen::VectorXd::Zero(n), cutShiftLoad(conn, l, order, a.shifts), shiftEnergy);
   a.eg = dirichletEnergyEnclosure(conn, V, order, a.g, &a.shifts, &exact);
   if (!(a.ef.lo > 0 && a.eg.lo > 0) || !std::isfinite(a.ef.hi) || !std::isfinite(a.eg.hi))
     throw NumericalError("annulus: harmonic energies are not positive and finite");
@@ -138,7 +143,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
     const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
     // Loop ids follow boundary order, which refinement preserves; find the outer loop by an old vertex.
     s = solveAnnulus(refined.conn(), refined.V(), lengths, refined.conn().boundaryLoopOf(info.loops[0].vertices[0]),
-                     options.cutStartVertex, options.order, exact);
+                     options.cutStartVertex, options.order, options.solver, exact);
     r.solver += s.stats;
     const double relativeWidth = s.bounds.width() / s.module;
     // The defect of h·f + i·g per face (h = −log r / 2π): where the bracket's gap lives.

@@ -94,6 +94,11 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
   if (topo.topologyClass == TopologyClass::MultiplyConnected && request.order != 0)
     throw InvalidRequestError("--order applies to quadrilaterals and annuli; this mesh has " +
                               std::to_string(topo.loops.size()) + " boundary loops (a circle domain)");
+  if ((topo.topologyClass == TopologyClass::MultiplyConnected || topo.topologyClass == TopologyClass::Closed) &&
+      request.solver != LinearSolver::Auto)
+    throw InvalidRequestError(std::string("--solver ") + toString(request.solver) +
+                              " applies to quadrilaterals and annuli; this mesh is a " +
+                              (topo.topologyClass == TopologyClass::Closed ? "torus" : "circle domain"));
   if (topo.topologyClass != TopologyClass::MultiplyConnected &&
       (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
     throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to surfaces with 3 or more "
@@ -122,6 +127,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       opt.order = order;
+      opt.solver = request.solver;
       QuadrilateralModule q{computeQuadrilateralModule(mesh, conn, topo, corners, opt)};
       for (int k = 0; k < 4; ++k) q.inputCorners[k] = mesh.inputVertex[corners[k]];
       setBracketedResult(report, q.module, q.bounds, q.refinementLimited, static_cast<int>(q.map.V.rows()));
@@ -134,6 +140,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       opt.order = order;
+      opt.solver = request.solver;
       if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
       auto a = computeAnnulusModule(mesh, conn, topo, opt);
       setBracketedResult(report, a.module, a.bounds, a.refinementLimited, static_cast<int>(a.map.V.rows()));

@@ -9,7 +9,7 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
-#include "conformod/solve/harmonic.h"
+#include "conformod/solve/iterative_harmonic.h"
 #include "conformod/solve/lagrange_elements.h"
 #include "conformod/solve/outward_rounding.h"
 
@@ -65,9 +65,10 @@ struct QuadSolve {
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
 QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
-                             const std::array<int, 4>& corners, int order, const ExactSurface& exact) {
+                             const std::array<int, 4>& corners, int order, LinearSolver choice,
+                             const ExactSurface& exact) {
   const CornerWalk walk = cornerWalk(conn, corners);
-  HarmonicSolver solver(lagrangeStiffness(conn, lengths, order));
+  LagrangeHarmonicSolver solver(conn, lengths, order, choice);
   const int nV = conn.nVertices();
   auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo) {
     std::vector<char> fixed(nV, 0);
@@ -226,7 +227,7 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   QuadSolve last;
   for (;;) {
     const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
-    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, exact);
+    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, options.solver, exact);
     r.solver += q.stats;
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const double lambda = std::sqrt(midpoint(q.e2) / midpoint(q.e1));

@@ -116,12 +116,12 @@ void subdivideMidpoint(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
 }
 
 AdaptiveMesh::AdaptiveMesh(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const SurfaceMesh& input)
-    : V_(V), F_(F), origin_(FaceOrigin::identity(static_cast<int>(F.rows()))), input_(&input) {}
+    : inputV_(&V), inputF_(&F), input_(&input) {}
 
 bool AdaptiveMesh::refine(const std::vector<char>& marked, const std::vector<GradedVertex>& graded, int maxVertices) {
-  Eigen::MatrixX3d V = V_;
-  Eigen::MatrixX3i F = F_;
-  FaceOrigin origin = origin_;
+  Eigen::MatrixX3d V = this->V();
+  Eigen::MatrixX3i F = this->F();
+  FaceOrigin origin = refined_ ? origin_ : FaceOrigin::identity(static_cast<int>(F.rows()));
   if (std::find(marked.begin(), marked.end(), 1) != marked.end()) refineRedGreen(V, F, marked, &origin);
   int maxLevels = 0;
   for (const GradedVertex& g : graded) maxLevels = std::max(maxLevels, g.levels);

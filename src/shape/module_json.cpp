@@ -26,8 +26,16 @@ json topologyObject(const TopologyInfo& info) {
 }
 
 json factorizationObject(const FactorizationStats& s) {
-  return {{"analyze_s", s.analyzeSeconds}, {"factor_s", s.factorSeconds}, {"solve_s", s.solveSeconds},
-          {"factorizations", s.factorCount}, {"inlined_openmp_regions", s.inlinedOpenMPRegions}};
+  json j = {{"analyze_s", s.analyzeSeconds}, {"factor_s", s.factorSeconds}, {"solve_s", s.solveSeconds},
+            {"factorizations", s.factorCount}, {"inlined_openmp_regions", s.inlinedOpenMPRegions}};
+  // Quadrilaterals and annuli (iterative_harmonic.h): which solver ran; the iterative one's work and accuracy.
+  j["method"] = s.cgSolves > 0 ? "conjugate_gradient_multigrid" : "cholesky";
+  if (s.cgSolves > 0) {
+    j["cg_iterations"] = s.cgIterations;
+    j["cg_relative_energy_excess"] = s.cgRelativeEnergyExcess;
+    j["multigrid_levels"] = s.multigridLevels;
+  }
+  return j;
 }
 
 /// The `refinement` object of the bracketed finite-element classes: final mesh, element order, one entry per solve.

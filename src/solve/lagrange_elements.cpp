@@ -111,6 +111,39 @@ Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eig
   return K;
 }
 
+void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order, const Eigen::VectorXd& x,
+                            Eigen::VectorXd& y) {
+  const LocalForm& form = localForm(order);
+  static const auto M1 = localMatrices(localForm(1)), M2 = localMatrices(localForm(2));
+  const auto& M = order == 1 ? M1 : M2;
+  y.setZero(lagrangeDofCount(mesh, order));
+  int dofs[6];
+  double xl[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < form.nodes; ++p) xl[p] = x[dofs[p]];
+    const double c0 = cot[3 * f], c1 = cot[3 * f + 1], c2 = cot[3 * f + 2];
+    for (int p = 0; p < form.nodes; ++p) {
+      double sum = 0;
+      for (int q = 0; q < form.nodes; ++q) sum += (c0 * M[0][p][q] + c1 * M[1][p][q] + c2 * M[2][p][q]) * xl[q];
+      y[dofs[p]] += sum;
+    }
+  }
+}
+
+Eigen::VectorXd lagrangeStiffnessDiagonal(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order) {
+  const LocalForm& form = localForm(order);
+  const auto M = localMatrices(form);
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(lagrangeDofCount(mesh, order));
+  int dofs[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < form.nodes; ++p)
+      d[dofs[p]] += cot[3 * f] * M[0][p][p] + cot[3 * f + 1] * M[1][p][p] + cot[3 * f + 2] * M[2][p][p];
+  }
+  return d;
+}
+
 Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const CutShifts& shifts) {
   const LocalForm& form = localForm(order);
   const auto M = localMatrices(form);
@@ -141,6 +174,7 @@ Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3
   constexpr int kBlock = 1024;
   Iv total{0, 0}, block{0, 0};
   double values[6];
+  if (exact && exact->origin->face.empty()) exact = nullptr;  // the identity: the mesh is the exact surface
   for (int f = 0; f < mesh.nFaces(); ++f) {
     std::array<std::array<Iv, 3>, 3> x;
     if (exact) {

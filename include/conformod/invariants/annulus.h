@@ -11,6 +11,7 @@
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/solve/iterative_harmonic.h"
 
 namespace conformod {
 
@@ -23,6 +24,8 @@ struct AnnulusOptions {
   double refineTolerance = 0;
   int maxVertices = 3'000'000;
   int order = 2;              ///< Lagrange elements: 1 (P1) or 2 (P2)
+  /// Cholesky or conjugate gradient with multigrid (iterative_harmonic.h); Auto: by the dof count (memory).
+  LinearSolver solver = LinearSolver::Auto;
   double dorflerTheta = 0.8;  ///< each round refines the faces carrying this fraction of the defect
 };
 

@@ -27,6 +27,9 @@ struct ModuleRequest {
   int maxVertices = 3'000'000;
   /// Quadrilateral / annulus: Lagrange element order, 1 or 2; 0 = the default (2). Circle domains refuse 1 and 2.
   int order = 0;
+  /// Quadrilateral / annulus: Cholesky or conjugate gradient (iterative_harmonic.h); Auto by the problem size.
+  /// Circle domains and tori refuse anything but Auto.
+  LinearSolver solver = LinearSolver::Auto;
   long long cutStartVertex = -1;  ///< annulus: input id on the outer loop where the cut starts (-1: shortest cut)
   /// Circle domains (>= 3 loops), input ids, -1 for the default rule (circle_domain.h): a vertex on the loop
   /// to map to the unit circle, on the loop to make concentric, on the loop whose centre goes on +i·R.

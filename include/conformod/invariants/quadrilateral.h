@@ -11,6 +11,7 @@
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/solve/iterative_harmonic.h"
 
 namespace conformod {
 
@@ -21,6 +22,8 @@ struct QuadrilateralOptions {
   double refineTolerance = 0;
   int maxVertices = 3'000'000;  ///< refinement stops (refinementLimited) before exceeding this
   int order = 2;                ///< Lagrange elements: 1 (P1, cotan Laplacian) or 2 (P2, edge-midpoint nodes)
+  /// Cholesky or conjugate gradient with multigrid (iterative_harmonic.h); Auto: by the dof count (memory).
+  LinearSolver solver = LinearSolver::Auto;
   double dorflerTheta = 0.8;    ///< each round refines the faces carrying this fraction of the defect (fewer, larger rounds: 0.8 was fastest on the face scan)
 };
 

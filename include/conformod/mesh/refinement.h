@@ -48,6 +48,8 @@ struct GradedVertex {
 /// The input's vertices keep their ids, so vertex ids of the input (corners, loops) stay valid.
 class AdaptiveMesh {
  public:
+  /// V, F and input must outlive the AdaptiveMesh: until the first refinement it refers to them (no copy: at a
+  /// million vertices the copies and an identity FaceOrigin were ~0.2 GB).
   AdaptiveMesh(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const SurfaceMesh& input);
 
   /// One round: red–green refinement of the marked faces (#F flags, may be empty), then `levels` halvings around each
@@ -58,14 +60,17 @@ class AdaptiveMesh {
   static constexpr double kGradingRadius = 2.0;
 
   const SurfaceMesh& conn() const { return refined_ ? *refined_ : *input_; }
-  const Eigen::MatrixX3d& V() const { return V_; }
-  const Eigen::MatrixX3i& F() const { return F_; }
-  /// Where each current face lies on the input mesh (stable address: refinement updates it in place).
+  const Eigen::MatrixX3d& V() const { return refined_ ? V_ : *inputV_; }
+  const Eigen::MatrixX3i& F() const { return refined_ ? F_ : *inputF_; }
+  /// Where each current face lies on the input mesh (stable address: refinement updates it in place); empty before
+  /// the first refinement, meaning the identity (each face is itself).
   const FaceOrigin& origin() const { return origin_; }
   int rounds() const { return rounds_; }
 
  private:
-  Eigen::MatrixX3d V_;
+  const Eigen::MatrixX3d* inputV_;
+  const Eigen::MatrixX3i* inputF_;
+  Eigen::MatrixX3d V_;  // after the first refinement
   Eigen::MatrixX3i F_;
   FaceOrigin origin_;
   const SurfaceMesh* input_;

@@ -41,6 +41,13 @@ struct CutShifts {
   std::vector<char> corner;
 };
 
+/// y = K x (#dofs each) without assembling K, face by face from the halfedge cotangents `cot` =
+/// cotanOpposite(mesh, lengths) (3·#F): the same matrix as lagrangeStiffness, in O(#dofs) memory.
+void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order, const Eigen::VectorXd& x,
+                            Eigen::VectorXd& y);
+/// The diagonal of K (#dofs), from the same cotangents.
+Eigen::VectorXd lagrangeStiffnessDiagonal(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order);
+
 /// Load vector c = Σ_T K_T σ_T of the shifts σ, so that minimising (u+σ)ᵀK(u+σ) is uᵀKu + 2uᵀc + const.
 Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const CutShifts& shifts);
 
@@ -50,7 +57,7 @@ Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& len
 struct ExactSurface {
   const Eigen::MatrixX3d* V = nullptr;
   const Eigen::MatrixX3i* F = nullptr;
-  const FaceOrigin* origin = nullptr;
+  const FaceOrigin* origin = nullptr;  ///< empty: the identity (the evaluated mesh is the input mesh)
 };
 
 /// Rigorous enclosure of the exact Dirichlet energy ∫|∇u|² of the finite-element function u (#dofs; plus the

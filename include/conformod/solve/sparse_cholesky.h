@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <memory>
 
 namespace conformod {
@@ -20,6 +21,12 @@ struct FactorizationStats {
   /// CHOLMOD OpenMP regions run on the calling thread (CholeskyOptions::inlineOpenMP). 0 after a supernodal
   /// factorization means the fast path is not active: tuning off, or the interposer not linked (solver_tuning.h).
   long long inlinedOpenMPRegions = 0;
+  /// Iterative solves (iterative_harmonic.h): count, conjugate-gradient iterations in all, the largest estimated
+  /// relative energy excess of a returned function over its discrete minimum, and the deepest multigrid hierarchy.
+  int cgSolves = 0;
+  int cgIterations = 0;
+  double cgRelativeEnergyExcess = 0;
+  int multigridLevels = 0;
 
   FactorizationStats& operator+=(const FactorizationStats& o) {
     analyzeSeconds += o.analyzeSeconds;
@@ -29,6 +36,10 @@ struct FactorizationStats {
     factorCount += o.factorCount;
     solveCount += o.solveCount;
     inlinedOpenMPRegions += o.inlinedOpenMPRegions;
+    cgSolves += o.cgSolves;
+    cgIterations += o.cgIterations;
+    cgRelativeEnergyExcess = std::max(cgRelativeEnergyExcess, o.cgRelativeEnergyExcess);
+    multigridLevels = std::max(multigridLevels, o.multigridLevels);
     return *this;
   }
 };

@@ -1,0 +1,83 @@
+#pragma once
+/// \file iterative_harmonic.h
+/// The harmonic problems of lagrange_elements.h solved by a preconditioned conjugate gradient, for meshes whose
+/// Cholesky factor would not fit in memory (a P2 factor needs ~1 KB per vertex at 200K vertices, growing like
+/// n log n; a million-vertex P1 factor ~0.7 GB). Memory is O(#dofs) with a small constant: P2 is applied face by face
+/// without assembling its matrix, and the preconditioner is smoothed-aggregation multigrid on the P1 (cotan)
+/// Laplacian: for P1 directly, for P2 as the coarse space of a two-level method (P1 ⊂ P2: vertex values, edge
+/// nodes at the mean of their endpoints) plus Jacobi on all P2 dofs (the P2 space splits stably into P1 and the
+/// edge bubbles, so the iteration count does not grow with the mesh).
+///
+/// Exactness: the boundary values are set exactly and the iteration only changes the free dofs, so every iterate
+/// is a conforming function with the problem's boundary conditions. The brackets use the energies of the
+/// computed functions (dirichletEnergyEnclosure), so an inexact solve can only widen them, never invalidate them.
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "conformod/mesh/surface_mesh.h"
+#include "conformod/solve/conjugate_gradient.h"
+#include "conformod/solve/sparse_cholesky.h"
+
+namespace conformod {
+
+/// Which linear solver the finite-element harmonic problems use.
+enum class LinearSolver {
+  Auto,       ///< Cholesky up to kDirectDofLimit unknowns, the iterative solver above (memory)
+  Direct,     ///< CHOLMOD's supernodal Cholesky (HarmonicSolver)
+  Iterative,  ///< conjugate gradient with multigrid (IterativeHarmonicSolver)
+};
+
+/// Auto's switch: above this many dofs the Cholesky factor alone passes ~0.5 GB (P1 or P2; measured in
+/// bench/RESULTS.md, "Memory"), so the iterative solver is used.
+constexpr int kDirectDofLimit = 400'000;
+
+/// "auto", "direct", "iterative"; parseLinearSolver throws InvalidRequestError on anything else.
+const char* toString(LinearSolver solver);
+LinearSolver parseLinearSolver(const std::string& name);
+
+class IterativeHarmonicSolver {
+ public:
+  /// \param lengths #E intrinsic edge lengths (kept by reference: must outlive the solver). \param order 1 or 2
+  /// (lagrange_elements.h).
+  IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
+                          const ConjugateGradientOptions& options = {});
+  ~IterativeHarmonicSolver();
+
+  /// HarmonicSolver::solve's problem on the #dofs of lagrangeDofCount: minimises uᵀKu + 2uᵀc + constantEnergy
+  /// with u fixed where isFixed. `constantEnergy` (σᵀKσ of the annulus' cut shifts; 0 otherwise) only makes the
+  /// stopping rule relative to the true energy. \throw NumericalError if a preconditioner level is not positive
+  /// definite.
+  Eigen::VectorXd solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+                        const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
+
+  /// cgSolves / cgIterations / cgRelativeEnergyExcess / multigridLevels, and setup + iteration times as
+  /// analyzeSeconds (multigrid set-up) and solveSeconds.
+  const FactorizationStats& stats() const { return stats_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  FactorizationStats stats_;
+};
+
+/// One entry point for the four harmonic problems of quadrilaterals and annuli: HarmonicSolver on the assembled
+/// stiffness matrix or IterativeHarmonicSolver, as `choice` says (Auto: by the dof count).
+class LagrangeHarmonicSolver {
+ public:
+  LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice);
+  ~LagrangeHarmonicSolver();
+  Eigen::VectorXd solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+                        const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
+  bool iterative() const;
+  const FactorizationStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace conformod

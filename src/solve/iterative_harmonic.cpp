@@ -1,0 +1,165 @@
+#include "conformod/solve/iterative_harmonic.h"
+
+#include <chrono>
+#include <string>
+
+#include "../elapsed.h"
+#include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/solve/algebraic_multigrid.h"
+#include "conformod/solve/harmonic.h"
+#include "conformod/solve/lagrange_elements.h"
+
+namespace conformod {
+
+const char* toString(LinearSolver solver) {
+  switch (solver) {
+    case LinearSolver::Auto: return "auto";
+    case LinearSolver::Direct: return "direct";
+    case LinearSolver::Iterative: return "iterative";
+  }
+  return "auto";
+}
+
+LinearSolver parseLinearSolver(const std::string& name) {
+  for (LinearSolver s : {LinearSolver::Auto, LinearSolver::Direct, LinearSolver::Iterative})
+    if (name == toString(s)) return s;
+  throw InvalidRequestError("linear solver '" + name + "' is not one of auto, direct, iterative");
+}
+
+namespace {
+
+/// The P1 matrix with the rows and columns of fixed vertices replaced by the identity (explicit zeros dropped):
+/// the operator of the free vertices, as multigrid needs it.
+Eigen::SparseMatrix<double> reducedP1(Eigen::SparseMatrix<double> K1, const std::vector<char>& isFixed) {
+  for (Eigen::Index j = 0; j < K1.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(K1, j); it; ++it)
+      if (isFixed[it.row()] || isFixed[j]) it.valueRef() = it.row() == j ? 1.0 : 0.0;
+  K1.prune(0.0);
+  return K1;
+}
+
+/// Jacobi weight of the P2 two-level preconditioner's fine part (additive with the P1 coarse correction).
+constexpr double kJacobiWeight = 1.0;
+
+}  // namespace
+
+struct IterativeHarmonicSolver::Impl {
+  const SurfaceMesh& mesh;
+  const Eigen::VectorXd& lengths;
+  int order;
+  ConjugateGradientOptions options;
+  Eigen::VectorXd cot;              // 3·#F halfedge cotangents
+  Eigen::VectorXd inverseDiagonal;  // P2: 1 / diag(K)
+};
+
+IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
+                                                 const ConjugateGradientOptions& options)
+    : impl_(new Impl{mesh, lengths, order, options, cotanOpposite(mesh, lengths), {}}) {
+  (void)lagrangeDofCount(mesh, order);  // validates the order
+  if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, impl_->cot, order).cwiseInverse();
+}
+
+IterativeHarmonicSolver::~IterativeHarmonicSolver() = default;
+
+Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+                                               const Eigen::VectorXd& c, double constantEnergy) {
+  const Impl& m = *impl_;
+  const int n = lagrangeDofCount(m.mesh, m.order), nV = m.mesh.nVertices();
+  if (static_cast<int>(isFixed.size()) != n || values.size() != n || (c.size() != 0 && c.size() != n))
+    throw InvalidRequestError("iterative harmonic solve: argument sizes do not match the operator");
+  auto t0 = std::chrono::steady_clock::now();
+  auto mask = [&](Eigen::VectorXd& y) {
+    for (int i = 0; i < n; ++i)
+      if (isFixed[i]) y[i] = 0;
+  };
+  const std::vector<char> vertexFixed(isFixed.begin(), isFixed.begin() + nV);
+  const SmoothedAggregationMultigrid multigrid(reducedP1(cotanLaplacian(m.mesh, m.lengths), vertexFixed));
+  stats_.analyzeSeconds += detail::secondsSince(t0);
+  ++stats_.analyzeCount;
+  stats_.multigridLevels = std::max(stats_.multigridLevels, multigrid.levels());
+
+  t0 = std::chrono::steady_clock::now();
+  // u holds the boundary values exactly; the iteration moves only its free dofs (every direction is masked).
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i)
+    if (isFixed[i]) u[i] = values[i];
+  double energyAtStart = constantEnergy;
+  {
+    Eigen::VectorXd Ku;
+    applyLagrangeStiffness(m.mesh, m.cot, m.order, u, Ku);
+    energyAtStart += u.dot(Ku) + (c.size() ? 2 * u.dot(c) : 0.0);
+  }
+  const LinearOperator A = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+    // Face by face for both orders: the first call's x carries the boundary values, whose couplings the reduced
+    // matrix of multigrid has dropped.
+    applyLagrangeStiffness(m.mesh, m.cot, m.order, x, y);
+    mask(y);
+  };
+  Eigen::VectorXd coarseR(nV), coarseZ;
+  const LinearOperator M = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    if (m.order == 1) {
+      multigrid.apply(r, z);
+      mask(z);
+      return;
+    }
+    // Two-level: z = ω D⁻¹ r + I·MG(Iᵀ r), I the P1 → P2 interpolation (edge node = mean of its endpoints).
+    coarseR = r.head(nV);
+    for (int e = 0; e < m.mesh.nEdges(); ++e) {
+      const int h = m.mesh.edgeHalfedge(e);
+      coarseR[m.mesh.tailVertex(h)] += 0.5 * r[nV + e];
+      coarseR[m.mesh.tipVertex(h)] += 0.5 * r[nV + e];
+    }
+    for (int v = 0; v < nV; ++v)
+      if (vertexFixed[v]) coarseR[v] = 0;
+    multigrid.apply(coarseR, coarseZ);
+    z = kJacobiWeight * m.inverseDiagonal.cwiseProduct(r);
+    z.head(nV) += coarseZ;
+    for (int e = 0; e < m.mesh.nEdges(); ++e) {
+      const int h = m.mesh.edgeHalfedge(e);
+      z[nV + e] += 0.5 * (coarseZ[m.mesh.tailVertex(h)] + coarseZ[m.mesh.tipVertex(h)]);
+    }
+    mask(z);
+  };
+  // Minimising uᵀKu + 2uᵀc over the free dofs: the residual is −c − Ku there, i.e. b = −c (masked) less A(u).
+  Eigen::VectorXd b = c.size() ? Eigen::VectorXd(-c) : Eigen::VectorXd::Zero(n);
+  mask(b);
+  const ConjugateGradientReport report = conjugateGradient(A, M, std::move(b), u, energyAtStart, m.options);
+  if (!u.allFinite()) throw NumericalError("iterative harmonic solve produced non-finite values");
+  stats_.solveSeconds += detail::secondsSince(t0);
+  ++stats_.solveCount;
+  ++stats_.cgSolves;
+  stats_.cgIterations += report.iterations;
+  stats_.cgRelativeEnergyExcess = std::max(stats_.cgRelativeEnergyExcess, report.relativeEnergyExcess);
+  return u;
+}
+
+struct LagrangeHarmonicSolver::Impl {
+  std::unique_ptr<HarmonicSolver> direct;
+  std::unique_ptr<IterativeHarmonicSolver> iterative;
+};
+
+LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
+                                               LinearSolver choice)
+    : impl_(std::make_unique<Impl>()) {
+  const bool iterative = choice == LinearSolver::Iterative ||
+                         (choice == LinearSolver::Auto && lagrangeDofCount(mesh, order) > kDirectDofLimit);
+  if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order);
+  else impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+}
+
+LagrangeHarmonicSolver::~LagrangeHarmonicSolver() = default;
+
+Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+                                              const Eigen::VectorXd& c, double constantEnergy) {
+  if (impl_->iterative) return impl_->iterative->solve(isFixed, values, c, constantEnergy);
+  return impl_->direct->solve(isFixed, values, c);
+}
+
+bool LagrangeHarmonicSolver::iterative() const { return impl_->iterative != nullptr; }
+
+const FactorizationStats& LagrangeHarmonicSolver::stats() const {
+  return impl_->iterative ? impl_->iterative->stats() : impl_->direct->stats();
+}
+
+}  // namespace conformod

@@ -1,0 +1,98 @@
+// The iterative solver of the finite-element harmonic problems (conjugate gradient + smoothed-aggregation multigrid,
+// two-level for P2): its functions against the Cholesky solution, brackets against exact moduli, and the iteration
+// count staying flat under refinement (what a working preconditioner does and a broken one does not).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "conformod/invariants/annulus.h"
+#include "conformod/invariants/quadrilateral.h"
+#include "conformod/mesh/refinement.h"
+#include "support/surfaces.h"
+
+using namespace conformod;
+using conformod::test::makeSurface;
+
+namespace {
+
+QuadrilateralResult quadrilateral(const test::Surface& s, const std::vector<int>& marked, int order, LinearSolver solver) {
+  QuadrilateralOptions o;
+  o.order = order;
+  o.solver = solver;
+  return computeQuadrilateralModule(s.mesh, *s.conn, {marked[0], marked[1], marked[2], marked[3]}, o);
+}
+
+// Schwarz–Christoffel polygon A = 7+5i, B = −1+2i (MATH.md): h = 1.17336589158553.
+TEST(IterativeHarmonic, QuadrilateralMatchesCholeskyAndBracketsThePublishedModule) {
+  const GeneratedSurface g = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.25);
+  const auto s = makeSurface(g);
+  for (int order : {1, 2}) {
+    const QuadrilateralResult direct = quadrilateral(s, g.marked, order, LinearSolver::Direct);
+    const QuadrilateralResult cg = quadrilateral(s, g.marked, order, LinearSolver::Iterative);
+    EXPECT_EQ(direct.solver.cgSolves, 0);
+    EXPECT_EQ(cg.solver.cgSolves, 2);
+    EXPECT_EQ(cg.solver.factorCount, 0);
+    // The Cholesky functions are the discrete minimisers (to rounding): the iterates' energies are not below them,
+    // and exceed them by about the stopping tolerance (1e-10 relative; measured ≤ 3e-11).
+    for (auto [e, ref] : {std::pair{cg.energyF1Bounds, direct.energyF1Bounds}, {cg.energyF2Bounds, direct.energyF2Bounds}}) {
+      EXPECT_GE(e.hi, ref.lo) << "order " << order;
+      EXPECT_LE(e.lo, ref.hi * (1 + 1e-9)) << "order " << order;
+    }
+    EXPECT_LE(cg.solver.cgRelativeEnergyExcess, 1e-10);
+    EXPECT_LE(cg.bounds.lo, 1.17336589158553) << "order " << order;
+    EXPECT_GE(cg.bounds.hi, 1.17336589158553) << "order " << order;
+    EXPECT_NEAR(cg.module, direct.module, 1e-9 * direct.module);
+    // The boundary data hold exactly: f1 = 0 at p1, p2 and 1 at p3, p4.
+    EXPECT_EQ(cg.f1[g.marked[0]], 0.0);
+    EXPECT_EQ(cg.f1[g.marked[2]], 1.0);
+  }
+}
+
+// The preconditioner's point: iterations barely grow with the mesh (P1 multigrid; P2 two-level over P1). Measured
+// per 4x vertices: P1 25 -> 28, P2 50 -> 62; an unpreconditioned or Jacobi-preconditioned CG doubles (~1/h).
+TEST(IterativeHarmonic, IterationsStayFlatUnderRefinement) {
+  const GeneratedSurface g = polygonQuadrilateralMesh({8, 3}, {-1, 1}, 0.24);
+  for (int order : {1, 2}) {
+    std::vector<int> iterations;
+    Eigen::MatrixX3d V = g.V;
+    Eigen::MatrixX3i F = g.F;
+    subdivideMidpoint(V, F);  // from ~5K vertices, where multigrid has levels below the finest
+    subdivideMidpoint(V, F);
+    for (int level = 0; level < 2; ++level) {
+      const auto s = makeSurface(V, F);
+      const QuadrilateralResult cg = quadrilateral(s, g.marked, order, LinearSolver::Iterative);
+      iterations.push_back(cg.solver.cgIterations);
+      EXPECT_GE(cg.solver.multigridLevels, 2);
+      EXPECT_LE(cg.bounds.lo, 0.71853428024898);
+      EXPECT_GE(cg.bounds.hi, 0.71853428024898);
+      if (level == 0) subdivideMidpoint(V, F);
+    }
+    EXPECT_LE(iterations[1], 1.4 * iterations[0]) << "order " << order << ": " << iterations[0] << ", " << iterations[1];
+  }
+}
+
+// Annulus: f (Dirichlet on both loops) and the cut problem g (shifts, one pinned dof, the shifts' own energy in
+// the stopping rule) against Cholesky on a cone frustum.
+TEST(IterativeHarmonic, AnnulusMatchesCholeskyOnAFrustum) {
+  const GeneratedSurface g = coneFrustumMesh(1.0, 2.0, 1.5, 48);
+  const auto s = makeSurface(g);
+  for (int order : {1, 2}) {
+    AnnulusOptions o;
+    o.order = order;
+    o.solver = LinearSolver::Direct;
+    const AnnulusResult direct = computeAnnulusModule(s.mesh, *s.conn, o);
+    o.solver = LinearSolver::Iterative;
+    const AnnulusResult cg = computeAnnulusModule(s.mesh, *s.conn, o);
+    EXPECT_EQ(cg.solver.cgSolves, 2);
+    for (auto [e, ref] : {std::pair{cg.energyFBounds, direct.energyFBounds}, {cg.energyGBounds, direct.energyGBounds}}) {
+      EXPECT_GE(e.hi, ref.lo) << "order " << order;
+      EXPECT_LE(e.lo, ref.hi * (1 + 1e-9)) << "order " << order;
+    }
+    EXPECT_NEAR(cg.module, direct.module, 1e-9);
+    EXPECT_LE(cg.bounds.lo, direct.bounds.hi);
+    EXPECT_GE(cg.bounds.hi, direct.bounds.lo);
+  }
+}
+
+}  // namespace
