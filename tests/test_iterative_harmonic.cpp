@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/quadrilateral.h"
 #include "conformod/mesh/refinement.h"
 #include "support/surfaces.h"
+#include "support/test_support.h"
 
 using namespace conformod;
 using conformod::test::makeSurface;
@@ -93,6 +95,35 @@ TEST(IterativeHarmonic, AnnulusMatchesCholeskyOnAFrustum) {
     EXPECT_LE(cg.bounds.lo, direct.bounds.hi);
     EXPECT_GE(cg.bounds.hi, direct.bounds.lo);
   }
+}
+
+}  // namespace
+
+namespace {
+
+using conformod::test::runCli;
+
+// --solver through the CLI: the JSON says which solver ran; bad values and inapplicable surfaces are refused.
+TEST(IterativeHarmonicCli, SolverFlag) {
+  const std::string dir = conformod::test::scratchDir("iterative_harmonic_cli");
+  ASSERT_EQ(runCli({"generate", "disk", dir + "/disk.obj", "--angles", "0,1,2.5,4", "--max-edge", "0.1"}).exitCode, 0);
+  const auto iterative = runCli({"module", dir + "/disk.obj", "--corners", "auto", "--solver", "iterative", "--json"});
+  ASSERT_EQ(iterative.exitCode, 0) << iterative.err;
+  const auto j = nlohmann::json::parse(iterative.out);
+  EXPECT_EQ(j["solver"]["method"], "conjugate_gradient_multigrid");
+  EXPECT_GT(j["solver"]["cg_iterations"].get<int>(), 0);
+  EXPECT_EQ(j["solver"]["factorizations"], 0);
+  const auto automatic = runCli({"module", dir + "/disk.obj", "--corners", "auto", "--json"});
+  ASSERT_EQ(automatic.exitCode, 0) << automatic.err;
+  EXPECT_EQ(nlohmann::json::parse(automatic.out)["solver"]["method"], "cholesky");  // small mesh: Cholesky
+  // Same problem, both solvers: the brackets agree to the stopping tolerance.
+  EXPECT_NEAR(j["module"].get<double>(), nlohmann::json::parse(automatic.out)["module"].get<double>(), 1e-9);
+  EXPECT_EQ(runCli({"module", dir + "/disk.obj", "--solver", "cg"}).exitCode, 2);
+  ASSERT_EQ(runCli({"generate", "circle-domain", dir + "/cd.obj", "--holes", "0.4,0,0.2,-0.4,0,0.2", "--max-edge",
+                    "0.1"}).exitCode, 0);
+  const auto circle = runCli({"module", dir + "/cd.obj", "--solver", "direct"});
+  EXPECT_EQ(circle.exitCode, 4);
+  EXPECT_NE(circle.err.find("--solver direct applies to quadrilaterals and annuli"), std::string::npos) << circle.err;
 }
 
 }  // namespace

@@ -95,7 +95,7 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
     for (int v : conn.boundaryLoops()[a.outer]) fixed[v] = 1;
     for (int v : conn.boundaryLoops()[a.inner]) fixed[v] = 1, values[v] = 1;
     extendDirichletData(conn, order, fixed, values);
-    a.f = solver.solve(fixed, values);
+    a.f = solver.solve(fixed, std::move(values));
     a.ef = dirichletEnergyEnclosure(conn, V, order, a.f, nullptr, &exact);
   }
   a.cut = shortestCut(conn, l, a.outer, a.inner, cutStart);

@@ -76,7 +76,7 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
     markArc(walk, zeroFrom, zeroTo, 0.0, fixed, values);
     markArc(walk, oneFrom, oneTo, 1.0, fixed, values);
     extendDirichletData(conn, order, fixed, values);
-    return solver.solve(fixed, values);
+    return solver.solve(fixed, std::move(values));
   };
   QuadSolve q;
   q.f1 = solveWith(0, 1, 2, 3);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4

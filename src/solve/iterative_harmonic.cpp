@@ -50,19 +50,19 @@ struct IterativeHarmonicSolver::Impl {
   int order;
   ConjugateGradientOptions options;
   Eigen::VectorXd cot;              // 3·#F halfedge cotangents
-  Eigen::VectorXd inverseDiagonal;  // P2: 1 / diag(K)
+  Eigen::VectorXf inverseDiagonal;  // P2: 1 / diag(K) (single precision: a preconditioner needs no more)
 };
 
 IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                  const ConjugateGradientOptions& options)
     : impl_(new Impl{mesh, lengths, order, options, cotanOpposite(mesh, lengths), {}}) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
-  if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, impl_->cot, order).cwiseInverse();
+  if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, impl_->cot, order).cwiseInverse().cast<float>();
 }
 
 IterativeHarmonicSolver::~IterativeHarmonicSolver() = default;
 
-Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                                                const Eigen::VectorXd& c, double constantEnergy) {
   const Impl& m = *impl_;
   const int n = lagrangeDofCount(m.mesh, m.order), nV = m.mesh.nVertices();
@@ -81,9 +81,9 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
 
   t0 = std::chrono::steady_clock::now();
   // u holds the boundary values exactly; the iteration moves only its free dofs (every direction is masked).
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd u = std::move(values);  // its storage becomes the solution's (one dof vector less at the peak)
   for (int i = 0; i < n; ++i)
-    if (isFixed[i]) u[i] = values[i];
+    if (!isFixed[i]) u[i] = 0;
   double energyAtStart = constantEnergy;
   {
     Eigen::VectorXd Ku;
@@ -113,7 +113,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
     for (int v = 0; v < nV; ++v)
       if (vertexFixed[v]) coarseR[v] = 0;
     multigrid.apply(coarseR, coarseZ);
-    z = kJacobiWeight * m.inverseDiagonal.cwiseProduct(r);
+    z = kJacobiWeight * m.inverseDiagonal.cast<double>().cwiseProduct(r);
     z.head(nV) += coarseZ;
     for (int e = 0; e < m.mesh.nEdges(); ++e) {
       const int h = m.mesh.edgeHalfedge(e);
@@ -150,9 +150,9 @@ LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Ei
 
 LagrangeHarmonicSolver::~LagrangeHarmonicSolver() = default;
 
-Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                                               const Eigen::VectorXd& c, double constantEnergy) {
-  if (impl_->iterative) return impl_->iterative->solve(isFixed, values, c, constantEnergy);
+  if (impl_->iterative) return impl_->iterative->solve(isFixed, std::move(values), c, constantEnergy);
   return impl_->direct->solve(isFixed, values, c);
 }
 

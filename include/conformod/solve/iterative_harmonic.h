@@ -47,11 +47,11 @@ class IterativeHarmonicSolver {
                           const ConjugateGradientOptions& options = {});
   ~IterativeHarmonicSolver();
 
-  /// HarmonicSolver::solve's problem on the #dofs of lagrangeDofCount: minimises uᵀKu + 2uᵀc + constantEnergy
+  /// HarmonicSolver::solve's problem on the #dofs of lagrangeDofCount (values taken over as the result's storage): minimises uᵀKu + 2uᵀc + constantEnergy
   /// with u fixed where isFixed. `constantEnergy` (σᵀKσ of the annulus' cut shifts; 0 otherwise) only makes the
   /// stopping rule relative to the true energy. \throw NumericalError if a preconditioner level is not positive
   /// definite.
-  Eigen::VectorXd solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+  Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                         const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
 
   /// cgSolves / cgIterations / cgRelativeEnergyExcess / multigridLevels, and setup + iteration times as
@@ -70,7 +70,7 @@ class LagrangeHarmonicSolver {
  public:
   LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice);
   ~LagrangeHarmonicSolver();
-  Eigen::VectorXd solve(const std::vector<char>& isFixed, const Eigen::VectorXd& values,
+  Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                         const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
   bool iterative() const;
   const FactorizationStats& stats() const;
