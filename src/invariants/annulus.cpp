@@ -130,9 +130,6 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
 AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
                                    const AnnulusOptions& options) {
   requireGenusZeroWithLoops(info, 2, "the annulus module");
-  // Outer = longer loop in 3D (info.loops is sorted by length).
-  const int outer = conn.boundaryLoopOf(info.loops[0].vertices[0]);
-
   AnnulusResult r;
   r.order = options.order;
   AdaptiveMesh refined(mesh.V, mesh.F, conn);
@@ -141,7 +138,8 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   AnnulusSolve s;
   for (;;) {
     const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
-    // Loop ids follow boundary order, which refinement preserves; find the outer loop by an old vertex.
+    // Loop ids follow boundary order, which refinement preserves; find the outer loop (the longer in 3D: info.loops
+    // is sorted by length) by an old vertex.
     s = solveAnnulus(refined.conn(), refined.V(), lengths, refined.conn().boundaryLoopOf(info.loops[0].vertices[0]),
                      options.cutStartVertex, options.order, options.solver, exact);
     r.solver += s.stats;
