@@ -122,16 +122,16 @@ class PlyBody {
     if (remaining() < n) fail_("file ends inside " + where.str() + " (truncated?)");
     const char* p = data_.data() + pos_;
     pos_ += n;
-    const bool big = format_ == PlyFormat::BinaryBig;
+    const std::endian order = format_ == PlyFormat::BinaryBig ? std::endian::big : std::endian::little;
     switch (t) {
       case PlyType::Int8: return static_cast<std::int8_t>(*p);
       case PlyType::UInt8: return static_cast<std::uint8_t>(*p);
-      case PlyType::Int16: return big ? fromBigEndian<std::int16_t>(p) : fromLittleEndian<std::int16_t>(p);
-      case PlyType::UInt16: return big ? fromBigEndian<std::uint16_t>(p) : fromLittleEndian<std::uint16_t>(p);
-      case PlyType::Int32: return big ? fromBigEndian<std::int32_t>(p) : fromLittleEndian<std::int32_t>(p);
-      case PlyType::UInt32: return big ? fromBigEndian<std::uint32_t>(p) : fromLittleEndian<std::uint32_t>(p);
-      case PlyType::Float32: return big ? fromBigEndian<float>(p) : fromLittleEndian<float>(p);
-      case PlyType::Float64: return big ? fromBigEndian<double>(p) : fromLittleEndian<double>(p);
+      case PlyType::Int16: return fromEndian<std::int16_t>(p, order);
+      case PlyType::UInt16: return fromEndian<std::uint16_t>(p, order);
+      case PlyType::Int32: return fromEndian<std::int32_t>(p, order);
+      case PlyType::UInt32: return fromEndian<std::uint32_t>(p, order);
+      case PlyType::Float32: return fromEndian<float>(p, order);
+      case PlyType::Float64: return fromEndian<double>(p, order);
     }
     return 0;
   }

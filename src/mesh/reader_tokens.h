@@ -58,30 +58,25 @@ bool parseDouble(std::string_view token, double& x);
 /// Parses a whole token as an integer (an optional '+', no blanks, no trailing characters).
 bool parseInteger(std::string_view token, long long& n);
 
+/// A binary value stored in the given byte order.
 template <typename T>
-T fromBigEndian(const char* p) {
+T fromEndian(const char* p, std::endian order) {
+  char b[sizeof(T)];
+  std::memcpy(b, p, sizeof(T));
+  if (order != std::endian::native) std::reverse(b, b + sizeof(T));
   T v;
-  std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::little) {
-    char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    std::reverse(b, b + sizeof(T));
-    std::memcpy(&v, b, sizeof(T));
-  }
+  std::memcpy(&v, b, sizeof(T));
   return v;
 }
 
 template <typename T>
+T fromBigEndian(const char* p) {
+  return fromEndian<T>(p, std::endian::big);
+}
+
+template <typename T>
 T fromLittleEndian(const char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) {
-    char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    std::reverse(b, b + sizeof(T));
-    std::memcpy(&v, b, sizeof(T));
-  }
-  return v;
+  return fromEndian<T>(p, std::endian::little);
 }
 
 }  // namespace conformod::detail
