@@ -4,9 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <future>
 #include <memory>
-#include <mutex>
 #include <optional>
 
 #include "conformod/errors.h"
@@ -57,11 +55,6 @@ Circle fitCircle(const std::vector<Complex>& z) {
   return {c + mean, r};
 }
 
-/// Whether the fine hyperbolic solve runs on its own thread beside the Euclidean flow (std::launch::async) or after it
-/// on the calling thread (deferred; the same operations). Off: on the shared 2-core VM the thread cost the alex face
-/// +0.4 CPU s (2.1–2.2 → 2.5–2.9 s, fresh memory of a second malloc arena, cache contention) and +35 MB peak memory,
-/// more than the ≤ 0.35 s of wall time the overlap with the coarse flow can save (bench/RESULTS.md).
-constexpr bool kParallel = false;
 /// Largest number of tied labellings compared (7! : seven mutually tied loops).
 constexpr long long kMaxTieCandidates = 5040;
 
@@ -296,15 +289,12 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
   std::optional<EstimateMesh> fine;
   if (options.errorEstimate) fine = estimateFineMesh(mesh);
-  std::future<FineHyperbolicLengths> fineLengths;  // the lengths' uncertainty (after `fine`: destroyed first)
-  // Progress lines may come from the fine hyperbolic solve's thread too.
-  auto logMutex = std::make_shared<std::mutex>();
-  std::function<void(const std::string&)> log;
-  if (options.log)
-    log = [logMutex, &options](const std::string& line) {
-      std::lock_guard<std::mutex> lock(*logMutex);
-      options.log(line);
-    };
+  // The options of the fine solve of the lengths' uncertainty, set with the coarse solve's outcome: that solve
+  // is independent of the Euclidean flow (which needs only the order of the lengths) and runs after it, where the
+  // ties need it. (A thread beside the flow was measured: more CPU and memory than the wall time it saves,
+  // bench/RESULTS.md.)
+  std::optional<HyperbolicFlowOptions> fineLengthsOptions;
+  const std::function<void(const std::string&)>& log = options.log;
   std::vector<int> free;  // n >= 3: loops without an override, by decreasing hyperbolic length (or in loop order)
   if (nLoops >= 3) {
     for (int li = 0; li < nLoops; ++li)
@@ -317,11 +307,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
         result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
                                   "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
                                   "surface), so they are Möbius-invariant only up to their discretisation error");
-      // The fine solve of the lengths' uncertainty is independent of the Euclidean flow (which needs only the
-      // order of the lengths): its result is needed for the ties only, after the flow (kParallel).
-      if (fine)
-        fineLengths = std::async(kParallel ? std::launch::async : std::launch::deferred, fineHyperbolicLengths,
-                                 std::cref(conn), hyperbolic->value, ho, std::cref(*fine));
+      if (fine) fineLengthsOptions = ho;
       const auto& L = hyperbolic->value;
       std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
     }
@@ -368,8 +354,8 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     const auto& L = hyperbolic->value;
     std::vector<double>& U = hyperbolicUncertainty;
     U.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
-    if (fineLengths.valid()) {
-      FineHyperbolicLengths f = fineLengths.get();
+    if (fineLengthsOptions) {
+      FineHyperbolicLengths f = fineHyperbolicLengths(conn, L, *fineLengthsOptions, *fine);
       U = f.uncertainty;
       result.fineHyperbolicFlow = f.stats;
       hyperbolic->seconds += f.seconds;
