@@ -7,9 +7,10 @@
 // Sets: "test" = the domains, maps and sizes of tests/test_circle_domain_estimate.cpp; "heldout" = domains (3, 4, 5
 // loops, small and large holes), maps (other univalent polynomials, the exp map, a Koebe-type rational map, Möbius
 // compositions, 1/(f − f(p))), lifts to spheres of other scales, cylinders and cones of other radii, inversions with
-// centres near and far) and sizes (200, 400, 800) the estimator was not designed on.
+// centres near and far) and sizes (200, 400, 800) the estimator was not designed on; "fresh" = session 6's family
+// (tests/support/exact_circle_domains.h freshExactKinds, sizes 250, 500, 1000), made after the estimator was fixed.
 //
-// Usage: bench_circle_domain_coverage [--set test|heldout|all] [--sizes 200,400,800] [--third] [--out FILE.json]
+// Usage: bench_circle_domain_coverage [--set test|heldout|fresh|all] [--sizes 200,400,800] [--third] [--out FILE.json]
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
       std::stringstream ss(argv[++i]);
       for (std::string t; std::getline(ss, t, ',');) sizes.push_back(std::stoi(t));
     } else {
-      std::cerr << "usage: bench_circle_domain_coverage [--set test|heldout|all] [--sizes a,b,c] [--third] [--out F]\n";
+      std::cerr << "usage: bench_circle_domain_coverage [--set test|heldout|fresh|all] [--sizes a,b,c] [--third] [--out F]\n";
       return 2;
     }
   }
@@ -148,6 +149,7 @@ int main(int argc, char** argv) {
   };
   if (set == "test" || set == "all") runSet("test", exactTestDomains(), exactTestKinds(), {150, 300, 600});
   if (set == "heldout" || set == "all") runSet("heldout", heldOutExactDomains(), heldOutExactKinds(), {200, 400, 800});
+  if (set == "fresh" || set == "all") runSet("fresh", freshExactDomains(), freshExactKinds(), {250, 500, 1000});
   if (out.empty()) std::cout << doc.dump(1) << "\n";
   else std::ofstream(out) << doc.dump(1) << "\n";
   return 0;

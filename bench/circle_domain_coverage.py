@@ -8,7 +8,7 @@ estimate > 10 * max(true error, floor). "max over" = the largest estimate / max(
 estimate / true error over the invariants whose true error is above the floor. With --third, the observed order
 log2(e_h / e_{h/2}) and the decay ratio rho = e_{h/2} / e_h (both levels pairs) are summarised too.
 
-Usage: bench/circle_domain_coverage.py BUILD [--set test|heldout|all] [--third] [--json OUT.json] [--from IN.json]
+Usage: bench/circle_domain_coverage.py BUILD [--set test|heldout|fresh|all] [--third] [--json OUT.json] [--from IN.json]
 """
 import argparse
 import json

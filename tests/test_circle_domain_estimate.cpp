@@ -120,12 +120,13 @@ CoverageRun measureCoverage(const std::vector<CircleDomainSpec>& domains, const 
 
 /// The claim of issue #9: true error <= estimate for >= 95 % of the invariants, and estimate <= 10 × true error.
 /// Where the error changes sign between the mesh and its subdivision by more than the estimate's design allows
-/// (|1 − ρ| > 7.5 / safety = 3.3, ρ = e_{h/2} / e_h: the 1 % tail of the measured spread, circle_domain_estimate.h),
-/// the estimate overstates: measured 0/216 on the designed-on set and 6/756 (0.8 %) on the held-out set
-/// (bench/RESULTS.md), so more than 2 % overstated fails.
-void expectTheClaim(const Tally& all) {
+/// (|1 − ρ| > 7.5 / safety = 4.4, ρ = e_{h/2} / e_h: beyond the 99 % quantile of the measured spread,
+/// circle_domain_estimate.h), the estimate overstates: measured 0 on the designed-on set and on this test's sample of
+/// the held-out set at every size (bench/RESULTS.md: 3 of the full held-out set's 756 at 200 and 400 vertices), so
+/// `maxOverstated` is 0 here.
+void expectTheClaim(const Tally& all, int maxOverstated) {
   EXPECT_GE(all.covered, 0.95 * all.total);
-  EXPECT_LE(all.overstated, 0.02 * all.total);
+  EXPECT_LE(all.overstated, maxOverstated);
 }
 
 }  // namespace
@@ -137,8 +138,8 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
   // kinds × 3 sizes 150/300/600 vertices, 216 invariants); measured (this test prints the table; README "Error
   // estimate of circle domains"):
   //   Möbius class (identity, disk automorphism, 1/(z − p), inverted lift): 27/27 each, all below the floor
-  //   z + 0.35 z² planar, lifted, on a cylinder, that inverted: 27/27 each, ratio median 2.32–2.40, max 2.9–9.9
-  //   all: 216/216 covered, none overstated (max 9.9); the median order under subdivision 2.04 (quartiles 1.68/2.27).
+  //   z + 0.35 z² planar, lifted, on a cylinder, that inverted: 27/27 each, ratio median 1.7–1.8, max 2.1–5.6
+  //   all: 216/216 covered, none overstated (max 5.6); the median order under subdivision 2.06 (quartiles 1.76/2.24).
   std::vector<ExactDomainKind> kinds = test::exactTestKinds();
   if (sanitized())  // ASan: the univalent image, lifted and on a cylinder only
     std::erase_if(kinds, [](const ExactDomainKind& k) {
@@ -147,8 +148,8 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
   const CoverageRun run = measureCoverage(test::exactTestDomains(), kinds, {150, 300, 600},
                                           {"z + 0.35z^2 | planar", "z + 0.35z^2 | cylinder 0.9"});
   RecordProperty("coverage", std::to_string(run.all.covered) + "/" + std::to_string(run.all.total));
-  expectTheClaim(run.all);
-  // The order p = 2 the estimate assumes (kCircleDomainErrorOrder). Measured: median 2.04, quartiles 1.68 and 2.27
+  expectTheClaim(run.all, 0);
+  // The order p = 2 the estimate assumes (kCircleDomainErrorOrder). Measured: median 2.06, quartiles 1.76 and 2.24
   // over 36 invariants, so the median is known to about ±0.1 (1.25 σ/√n with σ ≈ IQR/1.35): window 2 ± 0.3.
   const double p = median(run.orders);
   std::printf("  order under subdivision: q25 %.2f, median %.2f, q75 %.2f over %zu\n", quantile(run.orders, 0.25), p,
@@ -159,17 +160,17 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
 }
 
 TEST(CircleDomainEstimate, CoversTheErrorOnHeldOutDomains) {
-  // A sample of the held-out set (bench/RESULTS.md: 3 domains × 14 kinds × 3 sizes, 745/756 covered): its 5-loop
+  // A sample of the held-out set (bench/RESULTS.md: 3 domains × 14 kinds × 3 sizes, 737/756 covered): its 5-loop
   // domain with a tiny hole (radius 0.06: 8 vertices at every size) under all 14 held-out kinds (other univalent
   // polynomials, the exp map, a Koebe-type map, Möbius compositions, 1/(f − f(p)), lifts of other scales, cylinders
-  // and a cone, inversions with near and far centres), 200/400/800 vertices: measured 374/378 covered, 1 overstated
-  // (z + 0.3z³ on a cylinder of radius 0.6, n = 200: the fine error has the opposite sign and 2.6× the size).
+  // and a cone, inversions with near and far centres), 200/400/800 vertices: measured 370/378 covered, none
+  // overstated (max 6.0; session 5's O(h⁴) boundary scheme: 1 overstated, z + 0.3z³ on a cylinder of radius 0.6).
   std::vector<ExactDomainKind> kinds = test::heldOutExactKinds();
   std::vector<int> sizes = {200, 400, 800};
   if (sanitized()) sizes = {200, 400};
   const CoverageRun run = measureCoverage({test::heldOutExactDomains()[2]}, kinds, sizes);
   RecordProperty("coverage", std::to_string(run.all.covered) + "/" + std::to_string(run.all.total));
-  expectTheClaim(run.all);
+  expectTheClaim(run.all, 0);
 }
 
 TEST(CircleDomainEstimate, SkippedOnRequest) {

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <complex>
+#include <cstdio>
 #include <cmath>
 
 #include "conformod/mesh/generators.h"
@@ -153,4 +155,63 @@ TEST(InterpolatorySubdivision, NewVerticesConvergeToAGraphAtOrderThree) {
   EXPECT_GT(boundaryOrder, 2.2);  // measured 2.48 (the mesher's boundary spacing is not uniform)
   EXPECT_LT(int1.boundary, 0.2 * mid1.boundary);  // measured 0.11
   EXPECT_LT(int1.interior, 0.3 * mid1.interior);  // measured 0.15
+}
+
+namespace {
+
+/// Mean distance of the subdivision's new boundary vertices from the exact boundary curves of the planar image of a
+/// circle domain (meshed with its vertices on the circles) under f(z) = z + 0.35z²: the closest point of f(circle)
+/// by a ternary search in the circle's angle between the edge's end points.
+double planarCurveDeviation(double maxEdge) {
+  auto f = [](std::complex<double> z) { return z + 0.35 * z * z; };
+  const GeneratedSurface s = domain(maxEdge);
+  Eigen::MatrixX3d V = s.V;
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    const std::complex<double> w = f({s.V(v, 0), s.V(v, 1)});
+    V.row(v) << w.real(), w.imag(), 0;
+  }
+  Eigen::MatrixX3i F = s.F;
+  subdivideInterpolatory(V, F);
+  const SurfaceMesh fine(F, static_cast<int>(V.rows()));
+  double sum = 0;
+  int count = 0;
+  for (const auto& loop : fine.boundaryLoops())
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+      if (loop[i] < s.V.rows()) continue;
+      const int a = loop[(i + loop.size() - 1) % loop.size()], b = loop[(i + 1) % loop.size()];
+      const Eigen::Vector2d za = s.V.row(a).head<2>().transpose(), zb = s.V.row(b).head<2>().transpose();
+      Eigen::Vector2d c = Eigen::Vector2d::Zero();
+      double r = 1;
+      for (std::size_t k = 0; k < kCenters.size(); ++k)
+        if (std::fabs((za - kCenters[k]).norm() - kRadii[k]) < 1e-9) c = kCenters[k], r = kRadii[k];
+      const double ta = std::atan2(za.y() - c.y(), za.x() - c.x());
+      double tb = std::atan2(zb.y() - c.y(), zb.x() - c.x());
+      if (tb - ta > M_PI) tb -= 2 * M_PI;
+      if (ta - tb > M_PI) tb += 2 * M_PI;
+      const std::complex<double> q(V(loop[i], 0), V(loop[i], 1));
+      auto distance = [&](double t) { return std::abs(f({c.x() + r * std::cos(t), c.y() + r * std::sin(t)}) - q); };
+      double lo = std::min(ta, tb), hi = std::max(ta, tb);
+      for (int it = 0; it < 80; ++it) {
+        const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+        (distance(m1) < distance(m2) ? hi : lo) = distance(m1) < distance(m2) ? m2 : m1;
+      }
+      sum += distance(0.5 * (lo + hi));
+      ++count;
+    }
+  return sum / count;
+}
+
+}  // namespace
+
+TEST(InterpolatorySubdivision, NewBoundaryVerticesConvergeToAPlanarCurveAtOrderSix) {
+  // The boundary scheme (circle-preserving 4-point point, corrected by the 6-point interpolant of the loop's offsets
+  // from a circle) is O(h⁶) from a smooth curve. Measured mean distances at edge lengths 0.2 / 0.1 / 0.05 / 0.025:
+  // 1.8e-5, 7.5e-7, 1.25e-8, 9.9e-11 (orders 4.6, 5.9, 7.0: asymptotic from 0.1 on, where the holes have 10+
+  // vertices); the 4-point point alone: 3.9e-5, 3.2e-6, 2.6e-7, 2.4e-8 (orders 3.6, 3.6, 3.4).
+  const double coarse = planarCurveDeviation(0.1), fine = planarCurveDeviation(0.05);
+  const double order = std::log2(coarse / fine);
+  std::printf("  planar image z + 0.35z^2: new boundary vertices' mean distance %.3g -> %.3g (order %.2f)\n", coarse,
+              fine, order);
+  EXPECT_GT(order, 5.2);
+  EXPECT_LT(fine, 4e-8);  // the 4-point point alone: 2.6e-7
 }

@@ -118,6 +118,7 @@ void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& m
   result.estimate.order = kCircleDomainErrorOrder;
   result.estimate.safety = kCircleDomainErrorSafety;
   result.estimate.fineVertices = static_cast<int>(fineMesh.mesh.V.rows());
+  result.estimate.belowValidatedSize = mesh.V.rows() < kCircleDomainEstimateValidatedVertices;
   result.estimate.fineFlow = fine.flow;
   result.estimate.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -34,16 +34,105 @@ std::optional<Point> arcMidpoint(const Point& p, const Point& a, const Point& b)
   return Point(m - sagitta * across.normalized());
 }
 
-/// New vertex of a boundary edge a→b with loop neighbours a⁻ (before a) and b⁺ (after b): the mean of the arc
-/// midpoints of the circles through a⁻, a, b and through a, b, b⁺ (a circle-preserving variant of the 4-point scheme,
-/// after Sabin and Dodgson 2005: exactly on the circle when the four points are on one; like the 4-point scheme, the
-/// mean of two one-sided interpolants whose leading errors cancel on uniform spacing); one of them, or the linear 4-point scheme (−1, 9, 9, −1)/16, where the loop is jagged.
-Point boundaryEdgePoint(const Point& aPrev, const Point& a, const Point& b, const Point& bNext) {
+/// The circle-preserving 4-point scheme on a boundary edge a→b with loop neighbours a⁻ (before a) and b⁺ (after b):
+/// the mean of the arc midpoints of the circles through a⁻, a, b and through a, b, b⁺ (after Sabin and Dodgson 2005:
+/// exactly on the circle when the four points are on one; like the 4-point scheme, the mean of two one-sided
+/// interpolants whose leading errors cancel on uniform spacing); nothing where the loop is jagged.
+std::optional<Point> circleFourPoint(const Point& aPrev, const Point& a, const Point& b, const Point& bNext) {
   const std::optional<Point> before = arcMidpoint(aPrev, a, b), after = arcMidpoint(bNext, b, a);
-  if (before && after) return 0.5 * (*before + *after);
-  if (before) return *before;
-  if (after) return *after;
-  return (9 * (a + b) - aPrev - bNext) / 16;
+  if (before && after) return Point(0.5 * (*before + *after));
+  return std::nullopt;
+}
+
+/// A circle through a and b (or the line through them, where the circle's radius is above 1e4 |ab|) and the
+/// coordinates of points near it: the angle from a towards b (on the line: the position along it), the offset from
+/// the circle in its plane (radial) and across it. A smooth curve through a and b near the circle is a
+/// smooth function offset(angle).
+class ReferenceCircle {
+ public:
+  /// The circle through a, m, b, m on the short arc between a and b; nothing if the points are not in that order.
+  static std::optional<ReferenceCircle> through(const Point& a, const Point& m, const Point& b) {
+    ReferenceCircle c;
+    const Point u = m - a, v = b - a, w = u.cross(v);
+    const double chord = v.norm();
+    if (!(chord > 0) || !((m - a).dot(v) > 0) || !((b - m).dot(v) > 0)) return std::nullopt;
+    if (!(2e4 * w.norm() > u.norm() * (b - m).norm())) {  // radius = |u| |v| |b − m| / (2|w|) above 1e4 |v|
+      c.line_ = true;
+      c.center_ = a;
+      c.e1_ = v / chord;
+      c.e2_ = (std::fabs(c.e1_.x()) < 0.9 ? Point::UnitX() : Point::UnitY()).cross(c.e1_).normalized();
+      c.n_ = c.e1_.cross(c.e2_);
+      c.radius_ = 0;
+      return c;
+    }
+    c.center_ = a + (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (2 * w.squaredNorm());
+    c.radius_ = (a - c.center_).norm();
+    c.e1_ = (a - c.center_) / c.radius_;
+    const Point toM = m - c.center_;
+    c.e2_ = (toM - toM.dot(c.e1_) * c.e1_).normalized();
+    c.n_ = c.e1_.cross(c.e2_);
+    if (!c.center_.allFinite() || !c.e2_.allFinite()) return std::nullopt;
+    return c;
+  }
+
+  /// (angle, radial offset, offset across the plane) of p; on the line (position along it, two offsets).
+  Point coordinates(const Point& p) const {
+    const Point q = p - center_;
+    const double x = q.dot(e1_), y = q.dot(e2_), z = q.dot(n_);
+    if (line_) return {x, y, z};
+    return {std::atan2(y, x), std::hypot(x, y) - radius_, z};
+  }
+  /// The point with those coordinates.
+  Point point(const Point& c) const {
+    if (line_) return center_ + c[0] * e1_ + c[1] * e2_ + c[2] * n_;
+    return center_ + (radius_ + c[1]) * (std::cos(c[0]) * e1_ + std::sin(c[0]) * e2_) + c[2] * n_;
+  }
+
+ private:
+  bool line_ = false;
+  Point center_, e1_, e2_, n_;
+  double radius_ = 0;
+};
+
+/// New vertex of the boundary edge p[k−1] → p[k] (k = p.size() / 2) from the loop points p around it (4 or 6: a⁻, a,
+/// b, b⁺ or a⁻², a⁻, a, b, b⁺, b⁺²). The circle-preserving 4-point scheme's point m is O(h⁴) from a smooth curve;
+/// the curve's offsets from the circle through a, m, b, as functions of its angle, are smooth and vanish on a
+/// circle: their Lagrange interpolant through the p at the angle halfway between a and b, added to that circle,
+/// is exact on circles (all offsets 0: the arc midpoint) and O(hᵖ) from a smooth curve, p = #points. Where the
+/// points are not in angular order around that circle, the interpolation weights are large or the correction exceeds
+/// a fifth of m's sagitta (a jagged loop, or one the stencil does not resolve), m;
+/// where even that does not exist, one of its arc midpoints or the linear 4-point scheme (−1, 9, 9, −1)/16.
+Point boundaryEdgePoint(const std::vector<Point>& p) {
+  const std::size_t k = p.size() / 2;
+  const Point &aPrev = p[k - 2], &a = p[k - 1], &b = p[k], &bNext = p[k + 1];
+  const std::optional<Point> m = circleFourPoint(aPrev, a, b, bNext);
+  if (!m) {
+    if (const auto before = arcMidpoint(aPrev, a, b)) return *before;
+    if (const auto after = arcMidpoint(bNext, b, a)) return *after;
+    return (9 * (a + b) - aPrev - bNext) / 16;
+  }
+  const std::optional<ReferenceCircle> circle = ReferenceCircle::through(a, *m, b);
+  if (!circle) return *m;
+  std::array<Point, 6> c;
+  for (std::size_t i = 0; i < p.size(); ++i) c[i] = circle->coordinates(p[i]);
+  for (std::size_t i = 1; i < p.size(); ++i)
+    if (!(c[i][0] > c[i - 1][0])) return *m;
+  const double t = 0.5 * (c[k - 1][0] + c[k][0]);
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  double weights = 0;  // Σ |Lagrange weight|: 1.22 on uniform spacing (6 points)
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double w = 1;
+    for (std::size_t j = 0; j < p.size(); ++j)
+      if (j != i) w *= (t - c[j][0]) / (c[i][0] - c[j][0]);
+    offset += w * Eigen::Vector2d(c[i][1], c[i][2]);
+    weights += std::fabs(w);
+  }
+  if (!(weights < 3)) return *m;
+  const Point q = circle->point({t, offset.x(), offset.y()});
+  // A correction above a fifth of m's sagitta: the loop is not resolved by the stencil (hκ of order 1, curvature
+  // changing within it), where a wide interpolant errs more than m does.
+  if (!q.allFinite() || (q - *m).norm() > 0.2 * (*m - 0.5 * (a + b)).norm()) return *m;
+  return q;
 }
 
 /// The surface near an edge a–b: over the tangent plane at the edge midpoint m (z along `normal`), the patch is fitted
@@ -153,6 +242,7 @@ void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
     for (std::size_t i = 0; i < loop.size(); ++i) loopPosition[loop[i]] = static_cast<int>(i);
 
   std::vector<int> patch;
+  std::vector<Point> curve;
   for (int e = 0; e < conn.nEdges(); ++e) {
     const int h = conn.edgeHalfedge(e), a = conn.tailVertex(h), b = conn.tipVertex(h);
     const int c = conn.tipVertex(conn.next(h));
@@ -163,8 +253,10 @@ void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
       // on the surface too (a loop on a curved surface: the circles through three loop points cut inside it).
       const auto& loop = conn.boundaryLoops()[conn.boundaryLoopOf(a)];
       const int size = static_cast<int>(loop.size());
-      const int aPrev = loop[(loopPosition[a] + size - 1) % size], bNext = loop[(loopPosition[b] + 1) % size];
-      const Point onCurve = boundaryEdgePoint(point(aPrev), point(a), point(b), point(bNext));
+      const int reach = size >= 7 ? 3 : 2;  // 6 loop points around the edge, 4 on short loops
+      curve.clear();
+      for (int i = 1 - reach; i <= reach; ++i) curve.push_back(point(loop[(loopPosition[a] + i + size) % size]));
+      const Point onCurve = boundaryEdgePoint(curve);
       edgePatch(ring, {a, b, c}, patch);
       const auto surface = EdgeSurfaceFit::fit(coarse, a, b, faceNormal(conn.face(h)), patch);
       V.row(newVertex(h)) = (surface ? surface->pointOver(onCurve) : onCurve).transpose();

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <variant>
 
+#include "conformod/invariants/circle_domain_estimate.h"
 #include "json_text.h"
 
 namespace conformod {
@@ -115,7 +116,9 @@ struct ClassFields {
                                                      {"fine_stopped_early", c.estimate.fineFlow.stoppedEarly},
                                                      {"fine_hyperbolic_newton_steps", c.fineHyperbolicFlow.newtonSteps},
                                                      {"fine_hyperbolic_stopped_early", c.fineHyperbolicFlow.stoppedEarly},
-                                                     {"seconds", c.estimate.seconds}}
+                                                     {"seconds", c.estimate.seconds},
+                                                     {"validated_from_vertices", kCircleDomainEstimateValidatedVertices},
+                                                     {"below_validated_size", c.estimate.belowValidatedSize}}
                                               : json();
     j["map_faces"] = "intrinsic_delaunay";
     j["flipped_triangles"] = c.flippedInputTriangles;

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <complex>
+#include <algorithm>
 #include <functional>
 #include <string>
 #include <vector>
@@ -76,6 +77,39 @@ inline Eigen::MatrixX3d rollOntoCone(const Eigen::MatrixX3d& V, const Eigen::Vec
     const Eigen::Vector2d d = V.row(i).head<2>().transpose() - apex;
     const double rho = d.norm(), theta = std::atan2(d.x(), -d.y()) / s;
     W.row(i) << rho * s * std::sin(theta), rho * s * std::cos(theta), -rho * c;
+  }
+  return W;
+}
+
+/// The plane z = 0 wrapped around an elliptic cylinder with semi-axes (a, b) (x along the ellipse's arc length from
+/// its vertex (0, b), y along the axis): an isometry, through a table of the arc length (Simpson on 200 000 steps of
+/// the angle, then Newton; arc-length error ~1e-12, far below the errors measured).
+inline Eigen::MatrixX3d rollOntoEllipticCylinder(const Eigen::MatrixX3d& V, double a, double b) {
+  constexpr int kSamples = 200000;
+  std::vector<double> arc(kSamples + 1, 0.0);  // arc length from angle −π to −π + 2π i / kSamples
+  auto at = [&](double t) { return Eigen::Vector2d(a * std::sin(t), b * std::cos(t)); };
+  const double dt = 2 * M_PI / kSamples;
+  for (int i = 1; i <= kSamples; ++i) {  // Simpson on each step
+    auto speed = [&](double t) { return std::hypot(a * std::cos(t), b * std::sin(t)); };
+    const double t0 = -M_PI + (i - 1) * dt;
+    arc[i] = arc[i - 1] + dt / 6 * (speed(t0) + 4 * speed(t0 + dt / 2) + speed(t0 + dt));
+  }
+  const double half = arc[kSamples / 2];  // arc length at angle 0
+  Eigen::MatrixX3d W = V;
+  for (int i = 0; i < V.rows(); ++i) {
+    const double s = V(i, 0) + half;
+    const int j = std::clamp(static_cast<int>(std::upper_bound(arc.begin(), arc.end(), s) - arc.begin()) - 1, 0, kSamples - 1);
+    // Newton on the angle from the table's bracket (arc' = speed)
+    double t = -M_PI + (j + (s - arc[j]) / (arc[j + 1] - arc[j])) * dt;
+    for (int it = 0; it < 3; ++it) {
+      const double t0 = -M_PI + j * dt, mid = 0.5 * (t0 + t);
+      const double speedMid = std::hypot(a * std::cos(mid), b * std::sin(mid));
+      const double speedT = std::hypot(a * std::cos(t), b * std::sin(t));
+      const double sT = arc[j] + (t - t0) / 6 * (std::hypot(a * std::cos(t0), b * std::sin(t0)) + 4 * speedMid + speedT);
+      t -= (sT - s) / speedT;
+    }
+    const Eigen::Vector2d p = at(t);
+    W.row(i) << p.x(), V(i, 1), p.y();
   }
   return W;
 }
@@ -205,6 +239,41 @@ inline std::vector<ExactDomainKind> heldOutExactKinds() {
        [expMap](const auto& V, const auto&) { return invert(rollOntoCylinder(planarImage(V, expMap), 0.8), {0, 0, 4}, 3); }},
       {"Koebe z/(1 - 0.5e^{0.7i}z)^2", "lift 0.7, inverted at (0.1,0.2,1.15) R 0.6",
        [koebe](const auto& V, const auto&) { return invert(liftToSphere(planarImage(V, koebe), 0.7), {0.1, 0.2, 1.15}, 0.6); }},
+  };
+}
+
+/// A fresh held-out family (session 6), used for nothing before its table was made (bench/RESULTS.md): other domains
+/// (a 4-loop and a 3-loop one), other sizes (250, 500, 1000), other maps and surfaces (an elliptic cylinder, a
+/// wider cone, a sphere at another scale inverted far away). Univalent on the closed unit disk: z + 0.2z⁴ (Re f′ >=
+/// 0.2) and sin(0.9z)/0.9 (Re f′ = cos(0.9x) cosh(0.9y) >= cos 0.9 = 0.62), then w/(1 + 0.3w) is Möbius.
+inline std::vector<CircleDomainSpec> freshExactDomains() {
+  return {
+      {{{0.45, 0.3}, {-0.3, -0.45}, {-0.45, 0.35}}, {0.16, 0.22, 0.1}},  // 4 loops
+      {{{0.05, 0.45}, {0.15, -0.4}}, {0.25, 0.18}},                      // 3 loops, large holes
+  };
+}
+inline std::vector<ExactDomainKind> freshExactKinds() {
+  const PlaneMap quartic = [](Complex z) { return z + 0.2 * z * z * z * z; };
+  const PlaneMap sine = [](Complex z) { return std::sin(0.9 * z) / 0.9; };
+  const PlaneMap quarticMobius = [quartic](Complex z) {
+    const Complex w = quartic(z);
+    return w / (1.0 + 0.3 * w);  // pole at −3.33, outside the image (|w| <= 1.2)
+  };
+  auto on = [](PlaneMap f) { return [f](const Eigen::MatrixX3d& V, const CircleDomainSpec&) { return planarImage(V, f); }; };
+  return {
+      {"z + 0.2z^4", "planar", on(quartic)},
+      {"sin(0.9z)/0.9", "planar", on(sine)},
+      {"Mobius o (z + 0.2z^4)", "planar", on(quarticMobius)},
+      {"z + 0.2z^4", "elliptic cylinder 0.7 x 1.1",
+       [quartic](const auto& V, const auto&) { return rollOntoEllipticCylinder(planarImage(V, quartic), 0.7, 1.1); }},
+      {"sin(0.9z)/0.9", "cone apex (1.8,-1.2) sin 0.7",
+       [sine](const auto& V, const auto&) { return rollOntoCone(planarImage(V, sine), {1.8, -1.2}, 0.7); }},
+      {"sin(0.9z)/0.9", "lift 1.2, inverted at (2,1,0.5) R 1.8",
+       [sine](const auto& V, const auto&) { return invert(liftToSphere(planarImage(V, sine), 1.2), {2, 1, 0.5}, 1.8); }},
+      {"Mobius o (z + 0.2z^4)", "elliptic cylinder 1.0 x 0.6, inverted at (0.3,-2,0.4) R 1.7",
+       [quarticMobius](const auto& V, const auto&) {
+         return invert(rollOntoEllipticCylinder(planarImage(V, quarticMobius), 1.0, 0.6), {0.3, -2, 0.4}, 1.7);
+       }},
   };
 }
 

@@ -91,6 +91,9 @@ struct CircleDomainEstimate {
   int fineVertices = 0;      ///< vertices of the interpolatory subdivision
   FlowStats fineFlow;        ///< the second flow
   double seconds = 0;        ///< subdivision + second solve
+  /// The mesh has fewer than kCircleDomainEstimateValidatedVertices vertices (circle_domain_estimate.h), below
+  /// which the estimate overstated 0.5 % of the exact domains' errors more than 10×.
+  bool belowValidatedSize = false;
 };
 
 /// Order of the hyperbolic lengths' discretisation error under subdivision (their Richardson uncertainty). Measured

@@ -28,10 +28,19 @@ inline constexpr double kCircleDomainErrorOrder = 2;
 /// Factor on the Richardson estimate, from the measured spread of the error's decay. With ρ = e_{h/2} / e_h the ratio
 /// of the true errors on a mesh and on its subdivision, the estimate is safety · (4/3) · |1 − ρ| times the true error
 /// (ρ = 1/4 for an exact order 2). It covers the error where |1 − ρ| >= 3 / (4 · safety) and overstates it more than
-/// 10× where |1 − ρ| > 7.5 / safety. Measured on the test's domains (202 pairs (h, h/2) and (h/2, h/4),
-/// bench/bench_circle_domain_coverage --set test --third): |1 − ρ| has 5 % quantile 0.337, median 0.79, 99 % quantile
-/// 3.3; 0.75 / 0.337 = 2.23 covers down to the 5 % quantile and overstates only above the 99 % one (7.5 / 2.25 = 3.3).
-inline constexpr double kCircleDomainErrorSafety = 2.25;
+/// 10× where |1 − ρ| > 7.5 / safety. Measured on the test's domains (201 pairs (h, h/2) and (h/2, h/4),
+/// bench/bench_circle_domain_coverage --set test --third, with the O(h⁶) boundary scheme of the subdivision):
+/// |1 − ρ| has 5 % quantile 0.443, median 0.76, 99 % quantile 1.88; 0.75 / 0.443 = 1.69 → 1.7 covers down to the
+/// 5 % quantile and overstates only above the 99 % one (7.5 / 1.7 = 4.4). (Session 5's 2.25 came from the wider
+/// spread of the O(h⁴) boundary scheme: 5 % quantile 0.337, 99 % 3.3.)
+inline constexpr double kCircleDomainErrorSafety = 1.7;
+
+/// The mesh size from which the estimate was validated not to overstate the error more than 10×: on the three sets
+/// of exact domains (unit-disk circle domains with holes of ~40 % of the area, their conformal images), none of the
+/// invariants of meshes with at least this many vertices is overstated more than 10×; below it 4 of 846 are (0.5 %,
+/// up to 300×: the subdivision's reconstruction of a curved surface or of a strongly distorted loop is then as far
+/// from the smooth one as the discretisation error). README "Error estimate of circle domains".
+inline constexpr int kCircleDomainEstimateValidatedVertices = 800;
 
 /// The estimated error of a circle-domain quantity computed as `coarse` on the mesh and `fine` on its interpolatory
 /// subdivision (the formula, its order and safety factor: README "Error estimate of circle domains").

@@ -3,12 +3,16 @@
 /// 1-to-4 subdivision that keeps the connectivity of midpoint subdivision (mesh/generators.h subdivideMidpoint: old
 /// vertices keep their ids, one new vertex per edge appended, face f becomes faces 4f..4f+3) but places the new
 /// vertices on the smooth surface the mesh samples instead of on the chords:
-/// - a boundary edge (a, b) with loop neighbours a⁻, b⁺ gets the mean of the arc midpoints of the circles through
-///   a⁻, a, b and a, b, b⁺ (a circle-preserving variant of the 4-point scheme, after Sabin and Dodgson 2005): exactly on the circle when
-///   the four points are on one, O(h⁴) from a smooth curve on uniform spacing; the linear 4-point scheme
-///   (−1, 9, 9, −1)/16 where the loop is jagged; then moved along the surface normal onto the surface fitted to
-///   the edge's one-sided patch (below), since the circles through three points of a loop on a curved surface cut
-///   inside it (no move where the patch is on a sphere or plane through the loop's circle);
+/// - a boundary edge (a, b) with loop neighbours a⁻², a⁻, b⁺, b⁺² gets a point exact on circles and O(h⁶) from a
+///   smooth curve: the circle-preserving 4-point scheme's point m (the mean of the arc midpoints of the circles
+///   through a⁻, a, b and a, b, b⁺, after Sabin and Dodgson 2005; O(h⁴)), corrected by the 6-point Lagrange
+///   interpolant of the loop's offsets from the circle through a, m, b (radial and across its plane, as functions of
+///   its angle: zero on a circle) at the angle halfway between a and b (4 points on loops of 5 or 6 vertices). The
+///   correction is kept where it is under a fifth of m's sagitta: where it is larger the stencil does not resolve
+///   the loop and m errs less. m alone where the points are not in angular order or the weights are large, and the
+///   linear 4-point scheme (−1, 9, 9, −1)/16 where the loop is jagged; then moved along the surface normal onto the
+///   surface fitted to the edge's one-sided patch (below), since the circles through three points of a loop on a
+///   curved surface cut inside it (no move where the patch is on a sphere or plane through the loop's circle);
 /// - an interior edge gets the midpoint moved along the edge normal onto a sphere-or-plane fitted to the vertices of
 ///   the faces around a, b and the two opposite vertices, corrected by a quadric height field fitted to the
 ///   residual: exactly on the sphere or plane when the patch is on one, O(h³) from any smooth surface, on any mesh
