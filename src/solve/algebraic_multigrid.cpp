@@ -1,6 +1,7 @@
 #include "conformod/solve/algebraic_multigrid.h"
 
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "conformod/errors.h"
@@ -97,6 +98,111 @@ void gaussSeidel(const SpMat& A, const Eigen::VectorXd& invDiag, const Eigen::Ve
   }
 }
 
+/// The smoothed prolongator P = (I − ω D⁻¹A) P0, P0 the constants per aggregate, written straight into its
+/// compressed columns in two passes over A (pattern, then values): row i of A·P0 sums A's row i (its column, A
+/// symmetric) per aggregate. No sparse-matrix products, so P is the only storage (Eigen's products held several
+/// matrix-sized temporaries at once: the peak of the whole solve at a million vertices).
+SpMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const std::vector<int>& agg, int count,
+                          double omega) {
+  const int n = static_cast<int>(A.rows());
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* value = A.valuePtr();
+  std::vector<int> stamp(count, -1);  // stamp[a] == i: aggregate a already met in row i
+  SpMat P(n, count);
+  int* pOuter = P.outerIndexPtr();
+  std::fill(pOuter, pOuter + count + 1, 0);
+  auto meet = [&](int i, int a, auto&& first) {
+    if (a >= 0 && stamp[a] != i) stamp[a] = i, first(a);
+  };
+  for (int i = 0; i < n; ++i) {
+    meet(i, agg[i], [&](int a) { ++pOuter[a + 1]; });
+    for (int k = outer[i]; k < outer[i + 1]; ++k) meet(i, agg[inner[k]], [&](int a) { ++pOuter[a + 1]; });
+  }
+  for (int a = 0; a < count; ++a) pOuter[a + 1] += pOuter[a];
+  P.resizeNonZeros(pOuter[count]);
+  std::fill(stamp.begin(), stamp.end(), -1);
+  std::vector<int> fill(pOuter, pOuter + count), touched;
+  std::vector<double> sum(count, 0.0);
+  for (int i = 0; i < n; ++i) {  // rows ascending: each column's rows come out sorted
+    touched.clear();
+    meet(i, agg[i], [&](int a) { touched.push_back(a); });
+    for (int k = outer[i]; k < outer[i + 1]; ++k) {
+      meet(i, agg[inner[k]], [&](int a) { touched.push_back(a); });
+      if (agg[inner[k]] >= 0) sum[agg[inner[k]]] += value[k];
+    }
+    for (int a : touched) {
+      P.innerIndexPtr()[fill[a]] = i;
+      P.valuePtr()[fill[a]++] = (a == agg[i] ? 1.0 : 0.0) - omega * (invDiag[i] * sum[a]);
+      sum[a] = 0;
+    }
+  }
+  return P;
+}
+
+/// Pᵀ A P (A symmetric, P by columns), exactly symmetric: each entry (I, J), I ≤ J, is summed once and mirrored.
+/// Column I: the fine rows i of P's column I, their neighbours j in A, and the coarse columns of P's row j (P's
+/// rows, transposed once; freed on return).
+SpMat galerkinProduct(const SpMat& A, const SpMat& P) {
+  const int count = static_cast<int>(P.cols());
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> Prows = P;  // row j of P: its coarse columns
+  const int *aOuter = A.outerIndexPtr(), *aInner = A.innerIndexPtr();
+  const double* aValue = A.valuePtr();
+  const int *pOuter = P.outerIndexPtr(), *pInner = P.innerIndexPtr();
+  const double* pValue = P.valuePtr();
+  const int *rOuter = Prows.outerIndexPtr(), *rInner = Prows.innerIndexPtr();
+  const double* rValue = Prows.valuePtr();
+  std::vector<double> acc(count, 0.0);
+  std::vector<char> seen(count, 0);
+  std::vector<int> touched, upperBegin(count + 1, 0), upperRow;  // upper triangle by columns: J ≥ I
+  std::vector<double> upperValue;
+  for (int I = 0; I < count; ++I) {
+    touched.clear();
+    for (int k = pOuter[I]; k < pOuter[I + 1]; ++k) {
+      const int i = pInner[k];
+      for (int m = aOuter[i]; m < aOuter[i + 1]; ++m) {
+        const int j = aInner[m];
+        const double v = pValue[k] * aValue[m];
+        for (int r = rOuter[j]; r < rOuter[j + 1]; ++r) {
+          const int J = rInner[r];
+          if (J < I) continue;
+          if (!seen[J]) seen[J] = 1, touched.push_back(J);
+          acc[J] += v * rValue[r];
+        }
+      }
+    }
+    std::sort(touched.begin(), touched.end());
+    for (int J : touched) {
+      if (acc[J] != 0) upperRow.push_back(J), upperValue.push_back(acc[J]);
+      acc[J] = 0, seen[J] = 0;
+    }
+    upperBegin[I + 1] = static_cast<int>(upperRow.size());
+  }
+  // Mirror: column J holds (I, J) for I < J from the upper part, then its own entries (J' ≥ J) in order.
+  SpMat C(count, count);
+  int* outer = C.outerIndexPtr();
+  std::fill(outer, outer + count + 1, 0);
+  for (int I = 0; I < count; ++I)
+    for (int k = upperBegin[I]; k < upperBegin[I + 1]; ++k) {
+      ++outer[I + 1];
+      if (upperRow[k] != I) ++outer[upperRow[k] + 1];
+    }
+  for (int c = 0; c < count; ++c) outer[c + 1] += outer[c];
+  C.resizeNonZeros(outer[count]);
+  std::vector<int> fill(outer, outer + count);
+  for (int I = 0; I < count; ++I)  // I ascending: the mirrored rows I < J arrive in order before J's own
+    for (int k = upperBegin[I]; k < upperBegin[I + 1]; ++k) {
+      const int J = upperRow[k];
+      if (J != I) {
+        C.innerIndexPtr()[fill[J]] = I;
+        C.valuePtr()[fill[J]++] = upperValue[k];
+      }
+      C.innerIndexPtr()[fill[I]] = J;
+      C.valuePtr()[fill[I]++] = upperValue[k];
+    }
+  return C;
+}
+
 }  // namespace
 
 struct SmoothedAggregationMultigrid::Impl {
@@ -138,32 +244,9 @@ SmoothedAggregationMultigrid::SmoothedAggregationMultigrid(SpMat A, const Multig
     int count = 0;
     const std::vector<int> agg = aggregate(L.A, options.strengthThreshold, count);
     if (count == 0 || count > n * 0.8) break;  // no real coarsening: solve directly here
-    // Tentative prolongator (constants per aggregate), smoothed by one damped Jacobi step: P = (I − ω D⁻¹A) P0.
-    SpMat P0(n, count);  // compressed columns written directly (inserting would move the storage per overflow)
-    {
-      std::vector<int> size(count, 0);
-      for (int a : agg)
-        if (a >= 0) ++size[a];
-      int* outer = P0.outerIndexPtr();
-      outer[0] = 0;
-      for (int a = 0; a < count; ++a) outer[a + 1] = outer[a] + size[a];
-      P0.resizeNonZeros(outer[count]);
-      std::vector<int> fill(outer, outer + count);
-      for (int i = 0; i < n; ++i)
-        if (agg[i] >= 0) {
-          P0.innerIndexPtr()[fill[agg[i]]] = i;
-          P0.valuePtr()[fill[agg[i]]++] = 1.0;
-        }
-    }
     const double omega = 4.0 / (3.0 * spectralRadiusOfJacobi(L.A, L.invDiag));
-    SpMat P = L.A * P0;
-    P = L.invDiag.asDiagonal() * P;
-    P = P0 - omega * P;
-    P0.resize(0, 0);
-    P.prune(0.0);
-    P.makeCompressed();
-    SpMat coarseA = SpMat(P.transpose()) * SpMat(L.A * P);
-    coarseA.makeCompressed();
+    SpMat P = smoothedProlongator(L.A, L.invDiag, agg, count, omega);
+    SpMat coarseA = galerkinProduct(L.A, P);
     L.P = std::move(P);
     impl_->levels.push_back({std::move(coarseA), {}, {}});
   }
