@@ -148,6 +148,8 @@ concentric / centred on the +imaginary axis. curvature_tolerance: circle domains
 error_estimate: circle domains, estimate each invariant's error by a second solve on the interpolatory subdivision
 (False: faster, uncertainty None).
 order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2); 0 (default): P2.
+solver: quadrilaterals and annuli, the linear solver: 'auto' (default: Cholesky up to 400K unknowns, then the
+conjugate gradient with multigrid, for memory), 'direct' or 'iterative' (the CLI's --solver).
 
 Returns a conformod.ModuleResult (conformod/results.py: typed, to_dict() is the CLI's JSON). Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
 InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";
@@ -174,17 +176,17 @@ PYBIND11_MODULE(_conformod, m) {
   m.def(
       "module",
       [](const PointsArray& V, const FacesArray& F, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex, long long outerVertex, long long concentricVertex,
-         long long axisVertex, double curvatureTolerance, bool errorEstimate, int order) {
+         long long axisVertex, double curvatureTolerance, bool errorEstimate, int order, const std::string& solver) {
         const auto t0 = Clock::now();
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
                                                          concentricVertex, axisVertex, curvatureTolerance,
-                                                         errorEstimate, order});
+                                                         errorEstimate, order, solver});
         const CleanedMesh m = cleanArrays(V, F);
         ModuleJsonContext context;
         context.cleanSeconds = m.seconds;
         return moduleOf(m.mesh, *m.conn, request, context, t0);
       },
-      py::arg("V"), py::arg("F"), CONFORMOD_REQUEST_ARGS,
+      py::arg("V"), py::arg("F"), CONFORMOD_REQUEST_ARGS, py::arg("solver") = "auto",
       (std::string("Conformal module of the triangle mesh (V: (n, 3) positions, F: (m, 3) vertex ids). Vertex ids "
                    "are rows of V.\n") + kRequestDoc).c_str());
 
@@ -192,11 +194,11 @@ PYBIND11_MODULE(_conformod, m) {
       "module_file",
       [](const std::string& path, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex,
          long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
-         bool errorEstimate, int order, const std::string& weld) {
+         bool errorEstimate, int order, const std::string& weld, const std::string& solver) {
         const auto t0 = Clock::now();
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
                                                          concentricVertex, axisVertex, curvatureTolerance,
-                                                         errorEstimate, order});
+                                                         errorEstimate, order, solver});
         const CleanOptions options{weldModeFromString(weld)};
         std::optional<SurfaceMesh> conn;
         TriangleMesh mesh;
@@ -220,7 +222,7 @@ PYBIND11_MODULE(_conformod, m) {
           rethrowWithContext(e, path);
         }
       },
-      py::arg("path"), CONFORMOD_REQUEST_ARGS, py::arg("weld") = "none",
+      py::arg("path"), CONFORMOD_REQUEST_ARGS, py::arg("weld") = "none", py::arg("solver") = "auto",
       (std::string("Conformal module of a mesh file (OBJ, OFF, PLY, STL). Vertex ids are positions in the file.\n") +
        kRequestDoc).c_str());
 

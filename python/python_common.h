@@ -44,6 +44,7 @@ struct RequestArgs {
   double curvatureTolerance = 1e-10;
   bool errorEstimate = true;
   int order = 0;
+  std::string solver = "auto";
 };
 
 /// The ModuleRequest, validated (validateRequest) before any file is read.
@@ -59,6 +60,7 @@ inline ModuleRequest requestOf(const RequestArgs& a) {
   r.curvatureTolerance = a.curvatureTolerance;
   r.errorEstimate = a.errorEstimate;
   r.order = a.order;
+  r.solver = parseLinearSolver(a.solver);  // InvalidRequestError naming the choices, as the CLI's --solver
   validateRequest(r);
   return r;
 }

@@ -79,6 +79,29 @@ class Invariances(unittest.TestCase):
         np.testing.assert_allclose(r.uv, self.r.uv[perm], atol=1e-9)
 
 
+class LinearSolvers(unittest.TestCase):
+    def test_iterative_and_direct_solves_bracket_each_other(self):
+        # Two independent solvers of the same discrete problems (CHOLMOD; conjugate gradient with multigrid, stopped
+        # at a relative energy excess of 1e-10; on the disk (5K vertices) with a two-level hierarchy): each rigorous
+        # bracket holds the other's module, and the modules agree far inside the brackets (7e-6 to 2e-2 wide):
+        # measured 6.4e-15 relative at most.
+        disk = cm.disk([0.0, 1.0, 2.5, 4.0], 0.04)
+        frustum = cm.cone_frustum(1.0, 2.0, 1.5, 96)
+        for name, g, corners in (("disk", disk, disk.corners), ("frustum", frustum, None)):
+            for order in (1, 2):
+                with self.subTest(name=name, order=order):
+                    direct = cm.module(g.V, g.F, corners=corners, order=order, solver="direct")
+                    iterative = cm.module(g.V, g.F, corners=corners, order=order, solver="iterative")
+                    self.assertEqual(direct.to_dict()["solver"]["method"], "cholesky")
+                    self.assertEqual(iterative.to_dict()["solver"]["method"], "conjugate_gradient_multigrid")
+                    for a, b in ((direct, iterative), (iterative, direct)):
+                        lo, hi = a.bounds
+                        self.assertTrue(lo <= b.module <= hi, (name, order, lo, b.module, hi))
+                    self.assertLess(abs(iterative.module / direct.module - 1), 1e-13)
+        with self.assertRaisesRegex(cm.InvalidRequestError, "not one of auto, direct, iterative"):
+            cm.module(disk.V, disk.F, corners=disk.corners, solver="cholesky")
+
+
 class Threads(unittest.TestCase):
     def test_concurrent_solves_match_serial_ones(self):
         # The GIL is released during solves: threads run them at once, with the same results as one at a time.
