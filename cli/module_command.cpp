@@ -243,7 +243,12 @@ void run(const ModuleArgs& args) {
   const ModuleRequest request = makeRequest(args);
   OutputFiles files;
   stageOutputs(args, files);
-  const LoadedMesh m = loadMesh(args.path, CleanOptions{weldModeFromString(args.weld)});
+  LoadedMesh m = loadMesh(args.path, CleanOptions{weldModeFromString(args.weld)});
+  // The solve needs only the cleaned mesh: the file's polygons go before it (and its points unless --uv writes
+  // them), ~65 MB at a million vertices.
+  m.soup.indices = {};
+  m.soup.offsets = {};
+  if (args.uvPath.empty()) m.soup.points = {};
   const ModuleReport report = aboutFile(args.path, [&] {
     refuseFlagsThatDoNotApply(args, request, m.topology);
     return computeModule(m.mesh, *m.conn, m.topology, request);

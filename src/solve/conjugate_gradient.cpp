@@ -9,12 +9,14 @@ ConjugateGradientReport conjugateGradient(const LinearOperator& A, const LinearO
                                           Eigen::VectorXd& x, double energyAtStart,
                                           const ConjugateGradientOptions& options) {
   ConjugateGradientReport report;
-  Eigen::VectorXd r = std::move(b), z, p, q;  // five vectors in all, with x
-  A(x, q);
-  r -= q;
-  M(r, z);
-  p = z;
-  double rz = r.dot(z);
+  // Four vectors in all, with x: A p and M⁻¹ r are never needed at once (A p is used up in the updates before
+  // M⁻¹ r is formed), so they share the buffer w.
+  Eigen::VectorXd r = std::move(b), w, p;
+  A(x, w);
+  r -= w;
+  M(r, w);
+  p = w;
+  double rz = r.dot(w);
   double energy = energyAtStart;
   std::deque<double> window;  // α_j (r_j, z_j) of the last `delay` steps: the energy each step removed
   double windowSum = 0;
@@ -24,12 +26,12 @@ ConjugateGradientReport conjugateGradient(const LinearOperator& A, const LinearO
       report.relativeEnergyExcess = 0;
       break;
     }
-    A(p, q);
-    const double pq = p.dot(q);
+    A(p, w);
+    const double pq = p.dot(w);
     if (!(pq > 0)) break;
     const double alpha = rz / pq;
     x += alpha * p;
-    r -= alpha * q;
+    r -= alpha * w;
     const double decrease = alpha * rz;
     energy -= decrease;
     window.push_back(decrease);
@@ -45,9 +47,9 @@ ConjugateGradientReport conjugateGradient(const LinearOperator& A, const LinearO
       report.converged = true;
       break;
     }
-    M(r, z);
-    const double rzNext = r.dot(z);
-    p = z + (rzNext / rz) * p;
+    M(r, w);
+    const double rzNext = r.dot(w);
+    p = w + (rzNext / rz) * p;
     rz = rzNext;
   }
   return report;
