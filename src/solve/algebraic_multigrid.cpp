@@ -98,83 +98,102 @@ void gaussSeidel(const SpMat& A, const Eigen::VectorXd& invDiag, const Eigen::Ve
   }
 }
 
+using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
 /// The smoothed prolongator P = (I − ω D⁻¹A) P0, P0 the constants per aggregate, written straight into its
-/// compressed columns in two passes over A (pattern, then values): row i of A·P0 sums A's row i (its column, A
-/// symmetric) per aggregate. No sparse-matrix products, so P is the only storage (Eigen's products held several
-/// matrix-sized temporaries at once: the peak of the whole solve at a million vertices).
-SpMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const std::vector<int>& agg, int count,
-                          double omega) {
+/// compressed rows in two passes over A (pattern, then values): row i of A·P0 sums A's row i (its column, A
+/// symmetric) per aggregate. No sparse-matrix products and no second orientation, so P is the only storage
+/// (Eigen's products held several matrix-sized temporaries at once: the peak of a whole million-vertex run).
+RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const std::vector<int>& agg, int count,
+                           double omega) {
   const int n = static_cast<int>(A.rows());
   const int* outer = A.outerIndexPtr();
   const int* inner = A.innerIndexPtr();
   const double* value = A.valuePtr();
-  std::vector<int> stamp(count, -1);  // stamp[a] == i: aggregate a already met in row i
-  SpMat P(n, count);
-  int* pOuter = P.outerIndexPtr();
-  std::fill(pOuter, pOuter + count + 1, 0);
-  auto meet = [&](int i, int a, auto&& first) {
-    if (a >= 0 && stamp[a] != i) stamp[a] = i, first(a);
-  };
-  for (int i = 0; i < n; ++i) {
-    meet(i, agg[i], [&](int a) { ++pOuter[a + 1]; });
-    for (int k = outer[i]; k < outer[i + 1]; ++k) meet(i, agg[inner[k]], [&](int a) { ++pOuter[a + 1]; });
-  }
-  for (int a = 0; a < count; ++a) pOuter[a + 1] += pOuter[a];
-  P.resizeNonZeros(pOuter[count]);
-  std::fill(stamp.begin(), stamp.end(), -1);
-  std::vector<int> fill(pOuter, pOuter + count), touched;
-  std::vector<double> sum(count, 0.0);
-  for (int i = 0; i < n; ++i) {  // rows ascending: each column's rows come out sorted
+  std::vector<int> stamp(count, -1), touched;  // stamp[a] == i: aggregate a already met in row i
+  auto rowAggregates = [&](int i) {  // the aggregates of i and its neighbours, ascending
     touched.clear();
-    meet(i, agg[i], [&](int a) { touched.push_back(a); });
+    if (agg[i] >= 0) stamp[agg[i]] = i, touched.push_back(agg[i]);
     for (int k = outer[i]; k < outer[i + 1]; ++k) {
-      meet(i, agg[inner[k]], [&](int a) { touched.push_back(a); });
-      if (agg[inner[k]] >= 0) sum[agg[inner[k]]] += value[k];
+      const int a = agg[inner[k]];
+      if (a >= 0 && stamp[a] != i) stamp[a] = i, touched.push_back(a);
     }
+    std::sort(touched.begin(), touched.end());
+  };
+  RowMat P(n, count);
+  int* pOuter = P.outerIndexPtr();
+  pOuter[0] = 0;
+  for (int i = 0; i < n; ++i) {
+    rowAggregates(i);
+    pOuter[i + 1] = pOuter[i] + static_cast<int>(touched.size());
+  }
+  P.resizeNonZeros(pOuter[n]);
+  std::fill(stamp.begin(), stamp.end(), -1);
+  std::vector<double> sum(count, 0.0);
+  for (int i = 0; i < n; ++i) {
+    rowAggregates(i);
+    for (int k = outer[i]; k < outer[i + 1]; ++k)
+      if (agg[inner[k]] >= 0) sum[agg[inner[k]]] += value[k];
+    int slot = pOuter[i];
     for (int a : touched) {
-      P.innerIndexPtr()[fill[a]] = i;
-      P.valuePtr()[fill[a]++] = (a == agg[i] ? 1.0 : 0.0) - omega * (invDiag[i] * sum[a]);
+      P.innerIndexPtr()[slot] = a;
+      P.valuePtr()[slot++] = (a == agg[i] ? 1.0 : 0.0) - omega * (invDiag[i] * sum[a]);
       sum[a] = 0;
     }
   }
   return P;
 }
 
-/// Pᵀ A P (A symmetric, P by columns), exactly symmetric: each entry (I, J), I ≤ J, is summed once and mirrored.
-/// Column I: the fine rows i of P's column I, their neighbours j in A, and the coarse columns of P's row j (P's
-/// rows, transposed once; freed on return).
-SpMat galerkinProduct(const SpMat& A, const SpMat& P) {
-  const int count = static_cast<int>(P.cols());
-  const Eigen::SparseMatrix<double, Eigen::RowMajor> Prows = P;  // row j of P: its coarse columns
+/// Pᵀ A P (A symmetric, P by rows), exactly symmetric: each entry (I, J), I ≤ J, is summed once and mirrored.
+/// Coarse column I: the fine rows i where P has column I (the aggregate's unknowns and their neighbours, by the
+/// stencil of P), their neighbours j in A, and the coarse columns of P's row j.
+SpMat galerkinProduct(const SpMat& A, const RowMat& P, const std::vector<int>& agg) {
+  const int n = static_cast<int>(A.rows()), count = static_cast<int>(P.cols());
   const int *aOuter = A.outerIndexPtr(), *aInner = A.innerIndexPtr();
   const double* aValue = A.valuePtr();
   const int *pOuter = P.outerIndexPtr(), *pInner = P.innerIndexPtr();
   const double* pValue = P.valuePtr();
-  const int *rOuter = Prows.outerIndexPtr(), *rInner = Prows.innerIndexPtr();
-  const double* rValue = Prows.valuePtr();
+  std::vector<int> memberBegin(count + 1, 0), member(n);  // the unknowns of each aggregate
+  for (int a : agg)
+    if (a >= 0) ++memberBegin[a + 1];
+  for (int a = 0; a < count; ++a) memberBegin[a + 1] += memberBegin[a];
+  {
+    std::vector<int> fill(memberBegin.begin(), memberBegin.end() - 1);
+    for (int i = 0; i < n; ++i)
+      if (agg[i] >= 0) member[fill[agg[i]]++] = i;
+  }
   std::vector<double> acc(count, 0.0);
-  std::vector<char> seen(count, 0);
-  std::vector<int> touched, upperBegin(count + 1, 0), upperRow;  // upper triangle by columns: J ≥ I
+  std::vector<int> seen(count, -1), rowSeen(n, -1), touched, upperBegin(count + 1, 0), upperRow;
   std::vector<double> upperValue;
   for (int I = 0; I < count; ++I) {
     touched.clear();
-    for (int k = pOuter[I]; k < pOuter[I + 1]; ++k) {
-      const int i = pInner[k];
+    auto addRow = [&](int i) {  // fine row i, if P has column I there (and it was not visited for I yet)
+      if (rowSeen[i] == I) return;
+      rowSeen[i] = I;
+      double pi = 0;
+      for (int k = pOuter[i]; k < pOuter[i + 1]; ++k)
+        if (pInner[k] == I) pi = pValue[k];
+      if (pi == 0) return;
       for (int m = aOuter[i]; m < aOuter[i + 1]; ++m) {
         const int j = aInner[m];
-        const double v = pValue[k] * aValue[m];
-        for (int r = rOuter[j]; r < rOuter[j + 1]; ++r) {
-          const int J = rInner[r];
+        const double v = pi * aValue[m];
+        for (int r = pOuter[j]; r < pOuter[j + 1]; ++r) {
+          const int J = pInner[r];
           if (J < I) continue;
-          if (!seen[J]) seen[J] = 1, touched.push_back(J);
-          acc[J] += v * rValue[r];
+          if (seen[J] != I) seen[J] = I, touched.push_back(J);
+          acc[J] += v * pValue[r];
         }
       }
+    };
+    for (int k = memberBegin[I]; k < memberBegin[I + 1]; ++k) {
+      const int u = member[k];
+      addRow(u);
+      for (int m = aOuter[u]; m < aOuter[u + 1]; ++m) addRow(aInner[m]);
     }
     std::sort(touched.begin(), touched.end());
     for (int J : touched) {
       if (acc[J] != 0) upperRow.push_back(J), upperValue.push_back(acc[J]);
-      acc[J] = 0, seen[J] = 0;
+      acc[J] = 0;
     }
     upperBegin[I + 1] = static_cast<int>(upperRow.size());
   }
@@ -207,7 +226,8 @@ SpMat galerkinProduct(const SpMat& A, const SpMat& P) {
 
 struct SmoothedAggregationMultigrid::Impl {
   struct Level {
-    SpMat A, P;  // restriction: Pᵀ (not stored)
+    SpMat A;
+    RowMat P;  // by rows; restriction: Pᵀ (not stored)
     Eigen::VectorXd invDiag;
   };
   std::vector<Level> levels;
@@ -245,8 +265,8 @@ SmoothedAggregationMultigrid::SmoothedAggregationMultigrid(SpMat A, const Multig
     const std::vector<int> agg = aggregate(L.A, options.strengthThreshold, count);
     if (count == 0 || count > n * 0.8) break;  // no real coarsening: solve directly here
     const double omega = 4.0 / (3.0 * spectralRadiusOfJacobi(L.A, L.invDiag));
-    SpMat P = smoothedProlongator(L.A, L.invDiag, agg, count, omega);
-    SpMat coarseA = galerkinProduct(L.A, P);
+    RowMat P = smoothedProlongator(L.A, L.invDiag, agg, count, omega);
+    SpMat coarseA = galerkinProduct(L.A, P, agg);
     L.P = std::move(P);
     impl_->levels.push_back({std::move(coarseA), {}, {}});
   }
