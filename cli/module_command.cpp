@@ -246,9 +246,11 @@ void run(const ModuleArgs& args) {
   LoadedMesh m = loadMesh(args.path, CleanOptions{weldModeFromString(args.weld)});
   // The solve needs only the cleaned mesh: the file's polygons go before it (and its points unless --uv writes
   // them), ~65 MB at a million vertices.
-  PolygonSoup kept;
-  if (!args.uvPath.empty()) kept.points = std::move(m.soup.points);
-  m.soup = std::move(kept);
+  {
+    PolygonSoup kept;  // (Eigen's move assignment swaps: the old points leave with `kept` at the brace)
+    if (!args.uvPath.empty()) kept.points = std::move(m.soup.points);
+    std::swap(m.soup, kept);
+  }
   const ModuleReport report = aboutFile(args.path, [&] {
     refuseFlagsThatDoNotApply(args, request, m.topology);
     return computeModule(m.mesh, *m.conn, m.topology, request);

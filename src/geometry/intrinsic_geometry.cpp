@@ -33,14 +33,8 @@ Eigen::VectorXd cornerAnglesOpposite(const SurfaceMesh& mesh, const Eigen::Vecto
 }
 
 Eigen::VectorXd cotanOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
-  Eigen::VectorXd cot = Eigen::VectorXd::Zero(mesh.nInteriorHalfedges());
-  for (int f = 0; f < mesh.nFaces(); ++f) {
-    const double area = triangleArea(l[mesh.edge(3 * f)], l[mesh.edge(3 * f + 1)], l[mesh.edge(3 * f + 2)]);
-    if (area <= 0) continue;
-    for (int h = 3 * f; h < 3 * f + 3; ++h) {
-      cot[h] = cornerCotan(l[mesh.edge(mesh.next(h))], l[mesh.edge(mesh.prev(h))], l[mesh.edge(h)], area);
-    }
-  }
+  Eigen::VectorXd cot(mesh.nInteriorHalfedges());
+  for (int f = 0; f < mesh.nFaces(); ++f) faceCotangents(mesh, l, f, &cot[3 * f]);
   return cot;
 }
 

@@ -49,15 +49,14 @@ struct IterativeHarmonicSolver::Impl {
   const Eigen::VectorXd& lengths;
   int order;
   ConjugateGradientOptions options;
-  Eigen::VectorXd cot;              // 3·#F halfedge cotangents
   Eigen::VectorXf inverseDiagonal;  // P2: 1 / diag(K) (single precision: a preconditioner needs no more)
 };
 
 IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                  const ConjugateGradientOptions& options)
-    : impl_(new Impl{mesh, lengths, order, options, cotanOpposite(mesh, lengths), {}}) {
+    : impl_(new Impl{mesh, lengths, order, options, {}}) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
-  if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, impl_->cot, order).cwiseInverse().cast<float>();
+  if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, lengths, order).cwiseInverse().cast<float>();
 }
 
 IterativeHarmonicSolver::~IterativeHarmonicSolver() = default;
@@ -87,13 +86,13 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
   double energyAtStart = constantEnergy;
   {
     Eigen::VectorXd Ku;
-    applyLagrangeStiffness(m.mesh, m.cot, m.order, u, Ku);
+    applyLagrangeStiffness(m.mesh, m.lengths, m.order, u, Ku);
     energyAtStart += u.dot(Ku) + (c.size() ? 2 * u.dot(c) : 0.0);
   }
   const LinearOperator A = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
     // Face by face for both orders: the first call's x carries the boundary values, whose couplings the reduced
     // matrix of multigrid has dropped.
-    applyLagrangeStiffness(m.mesh, m.cot, m.order, x, y);
+    applyLagrangeStiffness(m.mesh, m.lengths, m.order, x, y);
     mask(y);
   };
   Eigen::VectorXd coarseR(nV), coarseZ;

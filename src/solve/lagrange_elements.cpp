@@ -111,7 +111,7 @@ Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eig
   return K;
 }
 
-void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order, const Eigen::VectorXd& x,
+void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const Eigen::VectorXd& x,
                             Eigen::VectorXd& y) {
   const LocalForm& form = localForm(order);
   static const auto M1 = localMatrices(localForm(1)), M2 = localMatrices(localForm(2));
@@ -122,7 +122,9 @@ void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& cot,
   for (int f = 0; f < mesh.nFaces(); ++f) {
     faceDofs(mesh, order, f, dofs);
     for (int p = 0; p < form.nodes; ++p) xl[p] = x[dofs[p]];
-    const double c0 = cot[3 * f], c1 = cot[3 * f + 1], c2 = cot[3 * f + 2];
+    double cot[3];
+    faceCotangents(mesh, lengths, f, cot);
+    const double c0 = cot[0], c1 = cot[1], c2 = cot[2];
     for (int p = 0; p < form.nodes; ++p) {
       double sum = 0;
       for (int q = 0; q < form.nodes; ++q) sum += (c0 * M[0][p][q] + c1 * M[1][p][q] + c2 * M[2][p][q]) * xl[q];
@@ -131,15 +133,17 @@ void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& cot,
   }
 }
 
-Eigen::VectorXd lagrangeStiffnessDiagonal(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order) {
+Eigen::VectorXd lagrangeStiffnessDiagonal(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order) {
   const LocalForm& form = localForm(order);
   const auto M = localMatrices(form);
   Eigen::VectorXd d = Eigen::VectorXd::Zero(lagrangeDofCount(mesh, order));
   int dofs[6];
+  double cot[3];
   for (int f = 0; f < mesh.nFaces(); ++f) {
     faceDofs(mesh, order, f, dofs);
+    faceCotangents(mesh, lengths, f, cot);
     for (int p = 0; p < form.nodes; ++p)
-      d[dofs[p]] += cot[3 * f] * M[0][p][p] + cot[3 * f + 1] * M[1][p][p] + cot[3 * f + 2] * M[2][p][p];
+      d[dofs[p]] += cot[0] * M[0][p][p] + cot[1] * M[1][p][p] + cot[2] * M[2][p][p];
   }
   return d;
 }

@@ -62,6 +62,15 @@ Eigen::VectorXd faceAreas(const SurfaceMesh& mesh, const Eigen::VectorXd& length
 /// Indexed by interior halfedge: entry h is the angle opposite h in face(h). Size 3·#F.
 Eigen::VectorXd cornerAnglesOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths);
 
+/// The cotangents opposite the halfedges 3f, 3f+1, 3f+2 of face f (as cotanOpposite; zeros if the area is 0).
+/// Inline: the P2 operator of the iterative solver recomputes them at every application instead of storing them.
+inline void faceCotangents(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int f, double cot[3]) {
+  const double side[3] = {lengths[mesh.edge(3 * f)], lengths[mesh.edge(3 * f + 1)], lengths[mesh.edge(3 * f + 2)]};
+  const double area = triangleArea(side[0], side[1], side[2]);
+  for (int k = 0; k < 3; ++k)  // halfedge 3f+k: next 3f+(k+1)%3, prev 3f+(k+2)%3 (SurfaceMesh's face layout)
+    cot[k] = area > 0 ? cornerCotan(side[(k + 1) % 3], side[(k + 2) % 3], side[k], area) : 0.0;
+}
+
 /// Cotangent of the angle opposite each interior halfedge h in face(h): (b² + c² − a²) / (4 A), with a the
 /// length of h. Size 3·#F; 0 on faces of zero area (they carry no energy).
 Eigen::VectorXd cotanOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths);

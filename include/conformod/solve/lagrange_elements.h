@@ -41,12 +41,13 @@ struct CutShifts {
   std::vector<char> corner;
 };
 
-/// y = K x (#dofs each) without assembling K, face by face from the halfedge cotangents `cot` =
-/// cotanOpposite(mesh, lengths) (3·#F): the same matrix as lagrangeStiffness, in O(#dofs) memory.
-void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order, const Eigen::VectorXd& x,
-                            Eigen::VectorXd& y);
-/// The diagonal of K (#dofs), from the same cotangents.
-Eigen::VectorXd lagrangeStiffnessDiagonal(const SurfaceMesh& mesh, const Eigen::VectorXd& cot, int order);
+/// y = K x (#dofs each) without assembling K, face by face, each face's cotangents computed from the #E edge lengths
+/// when it is applied (faceCotangents: the same values as cotanOpposite, so the same matrix as lagrangeStiffness),
+/// in O(#dofs) memory and without the 3·#F cotangents stored (52 MB at a million vertices).
+void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
+                            const Eigen::VectorXd& x, Eigen::VectorXd& y);
+/// The diagonal of K (#dofs), the same way.
+Eigen::VectorXd lagrangeStiffnessDiagonal(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order);
 
 /// Load vector c = Σ_T K_T σ_T of the shifts σ, so that minimising (u+σ)ᵀK(u+σ) is uᵀKu + 2uᵀc + const.
 Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const CutShifts& shifts);
