@@ -1,6 +1,7 @@
 #include "conformod/solve/algebraic_multigrid.h"
 
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "conformod/errors.h"
@@ -97,11 +98,136 @@ void gaussSeidel(const SpMat& A, const Eigen::VectorXd& invDiag, const Eigen::Ve
   }
 }
 
+using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+/// The smoothed prolongator P = (I − ω D⁻¹A) P0, P0 the constants per aggregate, written straight into its
+/// compressed rows in two passes over A (pattern, then values): row i of A·P0 sums A's row i (its column, A
+/// symmetric) per aggregate. No sparse-matrix products and no second orientation, so P is the only storage
+/// (Eigen's products held several matrix-sized temporaries at once: the peak of a whole million-vertex run).
+RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const std::vector<int>& agg, int count,
+                           double omega) {
+  const int n = static_cast<int>(A.rows());
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* value = A.valuePtr();
+  std::vector<int> stamp(count, -1), touched;  // stamp[a] == i: aggregate a already met in row i
+  auto rowAggregates = [&](int i) {  // the aggregates of i and its neighbours, ascending
+    touched.clear();
+    if (agg[i] >= 0) stamp[agg[i]] = i, touched.push_back(agg[i]);
+    for (int k = outer[i]; k < outer[i + 1]; ++k) {
+      const int a = agg[inner[k]];
+      if (a >= 0 && stamp[a] != i) stamp[a] = i, touched.push_back(a);
+    }
+    std::sort(touched.begin(), touched.end());
+  };
+  RowMat P(n, count);
+  int* pOuter = P.outerIndexPtr();
+  pOuter[0] = 0;
+  for (int i = 0; i < n; ++i) {
+    rowAggregates(i);
+    pOuter[i + 1] = pOuter[i] + static_cast<int>(touched.size());
+  }
+  P.resizeNonZeros(pOuter[n]);
+  std::fill(stamp.begin(), stamp.end(), -1);
+  std::vector<double> sum(count, 0.0);
+  for (int i = 0; i < n; ++i) {
+    rowAggregates(i);
+    for (int k = outer[i]; k < outer[i + 1]; ++k)
+      if (agg[inner[k]] >= 0) sum[agg[inner[k]]] += value[k];
+    int slot = pOuter[i];
+    for (int a : touched) {
+      P.innerIndexPtr()[slot] = a;
+      P.valuePtr()[slot++] = (a == agg[i] ? 1.0 : 0.0) - omega * (invDiag[i] * sum[a]);
+      sum[a] = 0;
+    }
+  }
+  return P;
+}
+
+/// Pᵀ A P (A symmetric, P by rows), exactly symmetric: each entry (I, J), I ≤ J, is summed once and mirrored.
+/// Coarse column I: the fine rows i where P has column I (the aggregate's unknowns and their neighbours, by the
+/// stencil of P), their neighbours j in A, and the coarse columns of P's row j.
+SpMat galerkinProduct(const SpMat& A, const RowMat& P, const std::vector<int>& agg) {
+  const int n = static_cast<int>(A.rows()), count = static_cast<int>(P.cols());
+  const int *aOuter = A.outerIndexPtr(), *aInner = A.innerIndexPtr();
+  const double* aValue = A.valuePtr();
+  const int *pOuter = P.outerIndexPtr(), *pInner = P.innerIndexPtr();
+  const double* pValue = P.valuePtr();
+  std::vector<int> memberBegin(count + 1, 0), member(n);  // the unknowns of each aggregate
+  for (int a : agg)
+    if (a >= 0) ++memberBegin[a + 1];
+  for (int a = 0; a < count; ++a) memberBegin[a + 1] += memberBegin[a];
+  {
+    std::vector<int> fill(memberBegin.begin(), memberBegin.end() - 1);
+    for (int i = 0; i < n; ++i)
+      if (agg[i] >= 0) member[fill[agg[i]]++] = i;
+  }
+  std::vector<double> acc(count, 0.0);
+  std::vector<int> seen(count, -1), rowSeen(n, -1), touched, upperBegin(count + 1, 0), upperRow;
+  std::vector<double> upperValue;
+  for (int I = 0; I < count; ++I) {
+    touched.clear();
+    auto addRow = [&](int i) {  // fine row i, if P has column I there (and it was not visited for I yet)
+      if (rowSeen[i] == I) return;
+      rowSeen[i] = I;
+      double pi = 0;
+      for (int k = pOuter[i]; k < pOuter[i + 1]; ++k)
+        if (pInner[k] == I) pi = pValue[k];
+      if (pi == 0) return;
+      for (int m = aOuter[i]; m < aOuter[i + 1]; ++m) {
+        const int j = aInner[m];
+        const double v = pi * aValue[m];
+        for (int r = pOuter[j]; r < pOuter[j + 1]; ++r) {
+          const int J = pInner[r];
+          if (J < I) continue;
+          if (seen[J] != I) seen[J] = I, touched.push_back(J);
+          acc[J] += v * pValue[r];
+        }
+      }
+    };
+    for (int k = memberBegin[I]; k < memberBegin[I + 1]; ++k) {
+      const int u = member[k];
+      addRow(u);
+      for (int m = aOuter[u]; m < aOuter[u + 1]; ++m) addRow(aInner[m]);
+    }
+    std::sort(touched.begin(), touched.end());
+    for (int J : touched) {
+      if (acc[J] != 0) upperRow.push_back(J), upperValue.push_back(acc[J]);
+      acc[J] = 0;
+    }
+    upperBegin[I + 1] = static_cast<int>(upperRow.size());
+  }
+  // Mirror: column J holds (I, J) for I < J from the upper part, then its own entries (J' ≥ J) in order.
+  SpMat C(count, count);
+  int* outer = C.outerIndexPtr();
+  std::fill(outer, outer + count + 1, 0);
+  for (int I = 0; I < count; ++I)
+    for (int k = upperBegin[I]; k < upperBegin[I + 1]; ++k) {
+      ++outer[I + 1];
+      if (upperRow[k] != I) ++outer[upperRow[k] + 1];
+    }
+  for (int c = 0; c < count; ++c) outer[c + 1] += outer[c];
+  C.resizeNonZeros(outer[count]);
+  std::vector<int> fill(outer, outer + count);
+  for (int I = 0; I < count; ++I)  // I ascending: the mirrored rows I < J arrive in order before J's own
+    for (int k = upperBegin[I]; k < upperBegin[I + 1]; ++k) {
+      const int J = upperRow[k];
+      if (J != I) {
+        C.innerIndexPtr()[fill[J]] = I;
+        C.valuePtr()[fill[J]++] = upperValue[k];
+      }
+      C.innerIndexPtr()[fill[I]] = J;
+      C.valuePtr()[fill[I]++] = upperValue[k];
+    }
+  return C;
+}
+
 }  // namespace
 
 struct SmoothedAggregationMultigrid::Impl {
   struct Level {
-    SpMat A, P;  // restriction: Pᵀ (not stored)
+    SpMat A;
+    RowMat P;  // by rows; restriction: Pᵀ (not stored)
     Eigen::VectorXd invDiag;
   };
   std::vector<Level> levels;
@@ -138,32 +264,9 @@ SmoothedAggregationMultigrid::SmoothedAggregationMultigrid(SpMat A, const Multig
     int count = 0;
     const std::vector<int> agg = aggregate(L.A, options.strengthThreshold, count);
     if (count == 0 || count > n * 0.8) break;  // no real coarsening: solve directly here
-    // Tentative prolongator (constants per aggregate), smoothed by one damped Jacobi step: P = (I − ω D⁻¹A) P0.
-    SpMat P0(n, count);  // compressed columns written directly (inserting would move the storage per overflow)
-    {
-      std::vector<int> size(count, 0);
-      for (int a : agg)
-        if (a >= 0) ++size[a];
-      int* outer = P0.outerIndexPtr();
-      outer[0] = 0;
-      for (int a = 0; a < count; ++a) outer[a + 1] = outer[a] + size[a];
-      P0.resizeNonZeros(outer[count]);
-      std::vector<int> fill(outer, outer + count);
-      for (int i = 0; i < n; ++i)
-        if (agg[i] >= 0) {
-          P0.innerIndexPtr()[fill[agg[i]]] = i;
-          P0.valuePtr()[fill[agg[i]]++] = 1.0;
-        }
-    }
     const double omega = 4.0 / (3.0 * spectralRadiusOfJacobi(L.A, L.invDiag));
-    SpMat P = L.A * P0;
-    P = L.invDiag.asDiagonal() * P;
-    P = P0 - omega * P;
-    P0.resize(0, 0);
-    P.prune(0.0);
-    P.makeCompressed();
-    SpMat coarseA = SpMat(P.transpose()) * SpMat(L.A * P);
-    coarseA.makeCompressed();
+    RowMat P = smoothedProlongator(L.A, L.invDiag, agg, count, omega);
+    SpMat coarseA = galerkinProduct(L.A, P, agg);
     L.P = std::move(P);
     impl_->levels.push_back({std::move(coarseA), {}, {}});
   }
