@@ -1,7 +1,7 @@
 // Adversarial inputs found by fuzzing (issue #11): every validation pass must stay linear or n log n whatever
-// the file does. Each case is an OBJ text in memory, read and cleaned (reader + triangulation + welding guard +
-// orientation + connectivity), the error (if any) being the expected answer. Baseline in the same run: a clean
-// grid of about the same size.
+// the file does. Each case is an OBJ text in memory (made before the timed loop), read and cleaned as
+// loadTriangleMesh does (reader + triangulation + welding guard + orientation + connectivity), the error (if any)
+// being the expected answer. Baseline in the same run: a clean grid of about the same size.
 
 #include <benchmark/benchmark.h>
 
@@ -19,8 +19,8 @@ namespace {
 void readAndClean(benchmark::State& state, const std::string& obj, conformod::WeldMode weld) {
   for (auto _ : state) {
     try {
-      const auto soup = conformod::readPolygonSoupFromBytes(obj, ".obj", "bench");
-      benchmark::DoNotOptimize(conformod::cleanPolygonSoup(soup, nullptr, {weld}));
+      auto soup = conformod::readPolygonSoupFromBytes(obj, ".obj", "bench");
+      benchmark::DoNotOptimize(conformod::cleanPolygonSoupReleasing(soup, nullptr, {weld}));  // as loadTriangleMesh
     } catch (const conformod::InvalidInputError& e) {
       benchmark::DoNotOptimize(e.what());
     }

@@ -19,7 +19,7 @@ LoadedMesh loadMesh(const std::string& path, const CleanOptions& options) {
   m.readSeconds = secondsSince(t0);
   t0 = Clock::now();
   aboutFile(path, [&] {
-    m.mesh = cleanPolygonSoup(m.soup, &m.conn, options);
+    m.mesh = cleanPolygonSoupReleasing(m.soup, &m.conn, options);  // keeps soup.points unless they become V
     m.topology = analyzeTopology(m.mesh, *m.conn);
   });
   m.cleanSeconds = secondsSince(t0);

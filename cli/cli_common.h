@@ -27,7 +27,7 @@ inline constexpr const char* kNoErrorEstimateHelp =
 
 struct LoadedMesh {
   std::string path;
-  PolygonSoup soup;
+  PolygonSoup soup;  ///< its points only (empty if they are mesh.V: nothing dropped or merged); polygons released
   TriangleMesh mesh;
   std::optional<SurfaceMesh> conn;
   TopologyInfo topology;

@@ -133,7 +133,7 @@ void writeUvObj(const std::string& path, const LoadedMesh& m, const PlanarMap& m
     for (int k = 0; k < 3; ++k) F(f, k) = m.mesh.inputVertex[m.mesh.F(f, k)];
   // Material + checkerboard texture first, so the OBJ never names files that do not exist.
   const UvTextureFiles texture = writeUvTexture(path);
-  writeObj(path, m.soup.points, F, &uv, texture.mtlLib, texture.material);
+  writeObj(path, m.soup.points.rows() > 0 ? m.soup.points : m.mesh.V, F, &uv, texture.mtlLib, texture.material);
 }
 
 /// Torus: the surface cut open along its homology basis (seam vertices duplicated, so vertex ids are those of

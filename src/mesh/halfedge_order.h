@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "huge_pages.h"
+
 namespace conformod::detail {
 
 /// Halfedges 3f+k (from F(f,k) to F(f,(k+1)%3)) sorted by (smaller endpoint, larger endpoint, halfedge id),
@@ -17,7 +19,8 @@ inline std::vector<int> halfedgesByEdge(const Eigen::MatrixX3i& F, int nVertices
   std::vector<int> start(static_cast<std::size_t>(nVertices) + 1, 0);
   for (int h = 0; h < 3 * nF; ++h) ++start[lo(h) + 1];
   for (int v = 0; v < nVertices; ++v) start[v + 1] += start[v];
-  std::vector<int> order(3 * static_cast<std::size_t>(nF));
+  std::vector<int> order;
+  resizeWithHugePages(order, 3 * static_cast<std::size_t>(nF));
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (int h = 0; h < 3 * nF; ++h) order[fill[lo(h)]++] = h;  // ascending h within each bucket
   for (int v = 0; v < nVertices; ++v)

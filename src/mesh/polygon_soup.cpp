@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "conformod/errors.h"
+#include "huge_pages.h"
 #include "mesh_readers.h"
 #include "reader_tokens.h"
 
@@ -24,6 +25,8 @@ namespace detail {
 
 PolygonSoup withPoints(PolygonSoup&& soup, const std::vector<double>& coords) {
   const Eigen::Index n = static_cast<Eigen::Index>(coords.size() / 3);
+  soup.points.resize(n, 3);
+  adviseHugePages(soup.points.data(), sizeof(double) * soup.points.size());
   soup.points = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coords.data(), n, 3);
   return std::move(soup);
 }

@@ -10,6 +10,7 @@
 
 #include "conformod/errors.h"
 #include "edge_set.h"
+#include "huge_pages.h"
 #include "id_list.h"
 
 namespace conformod::detail {
@@ -65,6 +66,46 @@ class OctaryMinHeap {
   std::vector<std::uint64_t> a_;
 };
 
+/// The ears' priority queue: the heap plus a sorted run. A key at or above the run's last one is appended to the run
+/// (O(1), sequential), any other goes to the heap; the smallest key is the smaller of the run's front and the heap's
+/// top, so the order is exactly a heap's. Clipping a large polygon re-queues its vertices at growing keys in
+/// increasing vertex order, so on a (near) regular polygon almost every key takes the run instead of a heap sift.
+class EarQueue {
+ public:
+  EarQueue() = default;
+  explicit EarQueue(std::vector<std::uint64_t> keys) {  // O(n): the run if already sorted, else the heap
+    if (std::is_sorted(keys.begin(), keys.end())) run_ = std::move(keys);
+    else heap_ = OctaryMinHeap(std::move(keys));
+  }
+  bool empty() const { return head_ == run_.size() && heap_.empty(); }
+  void push(std::uint64_t key) {
+    if (head_ == run_.size() || key >= run_.back()) {
+      if (head_ == run_.size()) run_.clear(), head_ = 0;
+      run_.push_back(key);
+    } else {
+      heap_.push(key);
+    }
+  }
+  std::uint64_t pop() {
+    if (heap_.empty() || (head_ < run_.size() && run_[head_] < heap_.top())) {
+      const std::uint64_t key = run_[head_++];
+      if (head_ > 4096 && 2 * head_ > run_.size()) {  // drop the popped front: amortised O(1), bounded memory
+        run_.erase(run_.begin(), run_.begin() + static_cast<std::ptrdiff_t>(head_));
+        head_ = 0;
+      }
+      return key;
+    }
+    const std::uint64_t key = heap_.top();
+    heap_.pop();
+    return key;
+  }
+
+ private:
+  std::vector<std::uint64_t> run_;  ///< sorted; run_[head_..] still queued
+  std::size_t head_ = 0;
+  OctaryMinHeap heap_;
+};
+
 /// Ear clipping of one polygon (see the header). Appends the triangles and the diagonals it adds to `edges`.
 /// Candidate ears wait in a heap keyed by (squared diagonal length as float bits, vertex): 8-byte entries, built
 /// in O(n), one entry per vertex (a vertex whose key grew is re-queued when its old entry comes up). The reflex vertices that may block an ear sit in a kd-tree over
@@ -79,33 +120,31 @@ class EarClipper {
 
   ClipFailure run(std::vector<std::array<int, 3>>& out) {
     if (!project()) return ClipFailure::Flat;
-    prev_.resize(n_);
-    next_.resize(n_);
+    resizeWithHugePages(prev_, n_);
+    resizeWithHugePages(next_, n_);
     for (int i = 0; i < n_; ++i) prev_[i] = (i + n_ - 1) % n_, next_[i] = (i + 1) % n_;
     removed_.assign(n_, 0);
     reflex_.assign(n_, 0);
     late_.assign(n_, 0);
-    leaf_.assign(n_, -1);
     for (int i = 0; i < n_; ++i) reflex_[i] = !convex(i);
     buildTree();
-    queued_.assign(n_, kNotQueued);
+    assignWithHugePages(queued_, n_, kNotQueued);
     std::vector<std::uint64_t> keys;
-    keys.reserve(n_);
+    reserveWithHugePages(keys, n_);
     for (int i = 0; i < n_; ++i)
       if (!reflex_[i]) keys.push_back(queued_[i] = key(i));
-    heap_ = OctaryMinHeap(std::move(keys));
+    queue_ = EarQueue(std::move(keys));
     int left = n_;
     while (left > 3) {
-      if (heap_.empty()) {  // ears blocked earlier may have been freed by far-away clips: look again, once
+      if (queue_.empty()) {  // ears blocked earlier may have been freed by far-away clips: look again, once
         if (rescanned_) return ClipFailure::NoEar;
         if ((work_ -= n_) < 0) return ClipFailure::TooIntricate;
         for (int i = 0; i < n_; ++i)
           if (!removed_[i] && !reflex_[i]) enqueue(i);
-        if (heap_.empty()) return ClipFailure::NoEar;
+        if (queue_.empty()) return ClipFailure::NoEar;
         rescanned_ = true;
       }
-      const std::uint64_t k = heap_.top();
-      heap_.pop();
+      const std::uint64_t k = queue_.pop();
       const int i = static_cast<int>(k & 0xFFFFFFFFu);
       if (queued_[i] != k) continue;  // superseded by a smaller key of the same vertex
       queued_[i] = kNotQueued;
@@ -147,7 +186,7 @@ class EarClipper {
 
   /// Queues vertex i at its current key. A vertex whose key grew is not queued again until its old entry comes
   /// up (then at the key it has), so that each clip costs about one pop instead of three.
-  void enqueue(int i) { heap_.push(queued_[i] = key(i)); }
+  void enqueue(int i) { queue_.push(queued_[i] = key(i)); }
 
   /// Whether the segment (i, j) can be an edge of another face or another polygon's diagonal: only if both
   /// points belong to other faces too (one ear clipping never adds the same diagonal twice).
@@ -161,7 +200,7 @@ class EarClipper {
     if (!(normal.norm() > 0) || !normal.allFinite()) return false;
     normal.normalize();
     const Eigen::Vector3d u = normal.unitOrthogonal(), w = normal.cross(u);
-    uv_.resize(n_);
+    resizeWithHugePages(uv_, n_);
     for (int i = 0; i < n_; ++i) uv_[i] = {point(i).dot(u), point(i).dot(w)};
     return true;
   }
@@ -192,7 +231,7 @@ class EarClipper {
     const bool was = reflex_[i];
     reflex_[i] = !convex(i);
     if (was == reflex_[i]) return;
-    if (leaf_[i] >= 0) {
+    if (!leaf_.empty() && leaf_[i] >= 0) {
       for (int k = leaf_[i]; k >= 0; k = nodes_[k].parent) nodes_[k].live += reflex_[i] ? 1 : -1;
     } else if (reflex_[i] && !late_[i]) {
       lateList_.push_back(i);
@@ -209,7 +248,9 @@ class EarClipper {
     for (int i = 0; i < n_; ++i)
       if (reflex_[i]) items_.push_back(i);
     nReflex_ = static_cast<int>(items_.size());
-    if (!items_.empty()) build(0, static_cast<int>(items_.size()), -1);
+    if (items_.empty()) return;  // leaf_ stays empty: no vertex is in the tree
+    leaf_.assign(n_, -1);
+    build(0, static_cast<int>(items_.size()), -1);
   }
   int build(int begin, int end, int parent) {
     const int k = static_cast<int>(nodes_.size());
@@ -319,15 +360,15 @@ class EarClipper {
   std::vector<int> items_, leaf_, lateList_, stack_;  ///< tree vertices by node; each tree vertex's leaf (-1: none)
   static constexpr std::uint64_t kNotQueued = ~std::uint64_t{0};
   std::vector<std::uint64_t> queued_;  ///< the smallest key of each vertex in the heap, or kNotQueued
-  OctaryMinHeap heap_;
+  EarQueue queue_;
 };
 
 }  // namespace
 
 SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoints& P) {
   SoupTriangles out;
-  out.triangles.reserve(soup.indices.size() - 2 * soup.nPolygons());
-  out.face.reserve(out.triangles.capacity());
+  reserveWithHugePages(out.triangles, soup.indices.size() - 2 * soup.nPolygons());
+  reserveWithHugePages(out.face, out.triangles.capacity());
   bool anyPolygon = false;
   for (std::size_t f = 0; f < soup.nPolygons() && !anyPolygon; ++f) anyPolygon = soup.polygon(f).size() > 3;
   if (!anyPolygon) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <iterator>
 
+#include "huge_pages.h"
 #include "mesh_readers.h"
 #include "reader_tokens.h"
 
@@ -37,10 +38,12 @@ Eigen::Index countVertexStatements(std::string_view text) {
 PolygonSoup readObj(const Failer& fail, std::string_view text) {
   PolygonSoup soup;
   soup.points.resize(countVertexStatements(text), 3);
+  adviseHugePages(soup.points.data(), sizeof(double) * soup.points.size());
   long long nV = 0;
   // There are about two faces per vertex, and a face line has at least 8 bytes.
-  soup.indices.reserve(std::min<std::size_t>(text.size() / 3, 6 * static_cast<std::size_t>(soup.points.rows())));
-  soup.offsets.reserve(text.size() / 45);
+  reserveWithHugePages(soup.indices,
+                       std::min<std::size_t>(text.size() / 3, 6 * static_cast<std::size_t>(soup.points.rows())));
+  reserveWithHugePages(soup.offsets, text.size() / 45);
   long long maxIndex = -1, maxIndexLine = 0, maxIndexWritten = 0;
   Lines lines{text};
   std::string_view line, token;

@@ -6,6 +6,7 @@
 
 #include "conformod/errors.h"
 #include "halfedge_order.h"
+#include "huge_pages.h"
 #include "union_find.h"
 
 namespace conformod {
@@ -13,11 +14,11 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     : SurfaceMesh(F, nVertices, vertexNames, {}) {}
 
 SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames,
-                         std::vector<int> halfedgeOrder)
-    : nVertices_(nVertices), faces_(F) {
+                         std::vector<int> halfedgeOrder, std::vector<int> twins)
+    : nVertices_(nVertices), nInterior_(3 * static_cast<int>(F.rows())) {
   auto name = [vertexNames](int v) { return std::to_string(vertexNames ? (*vertexNames)[v] : v); };
   const int nF = static_cast<int>(F.rows());
-  const int nInterior = 3 * nF;
+  const int nInterior = nInterior_;
   for (int f = 0; f < nF; ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3);
@@ -28,40 +29,45 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
   // Halfedges sorted by undirected edge, so twins are neighbours in the list (sorted here unless given).
   if (halfedgeOrder.empty()) halfedgeOrder = detail::halfedgesByEdge(F, nVertices);
   const std::vector<int>& byEdge = halfedgeOrder;
+  auto tail = [&](int h) { return F(h / 3, h % 3); };
+  auto tip = [&](int h) { return F(h / 3, h % 3 == 2 ? 0 : h % 3 + 1); };
+  const bool paired = !twins.empty();  // twins given: an edge is a halfedge and, if not -1, its twin (next in byEdge)
+  if (paired) twin_ = std::move(twins);
   auto sameEdge = [&](int x, int y) {
-    const int a = F(x / 3, x % 3), b = F(x / 3, (x % 3 + 1) % 3);
-    const int c = F(y / 3, y % 3), d = F(y / 3, (y % 3 + 1) % 3);
+    const int a = tail(x), b = tip(x), c = tail(y), d = tip(y);
     return (a == c && b == d) || (a == d && b == c);
+  };
+  auto edgeEnd = [&](std::size_t i) {  // one past the halfedges of byEdge[i]'s edge
+    if (paired) return i + (twin_[byEdge[i]] >= 0 ? 2 : 1);  // byEdge[i] not reached yet: its twin as given
+    std::size_t j = i + 1;
+    while (j < byEdge.size() && sameEdge(byEdge[j], byEdge[i])) ++j;
+    return j;
   };
   // Boundary halfedges are appended after the interior ones: count them to size every array once.
   std::size_t nBoundary = 0, nEdges = 0;
   for (std::size_t i = 0; i < byEdge.size(); ++nEdges) {
-    const std::size_t first = i++;
-    if (i < byEdge.size() && sameEdge(byEdge[i], byEdge[first])) ++i;
-    else ++nBoundary;
-    while (i < byEdge.size() && sameEdge(byEdge[i], byEdge[first])) ++i;  // non-manifold: reported below
+    const std::size_t j = edgeEnd(i);
+    nBoundary += j - i == 1;
+    i = j;
   }
-  for (auto* array : {&twin_, &tip_, &next_, &edge_}) array->reserve(nInterior + nBoundary);
-  edgeHalfedge_.reserve(nEdges);
-  next_.resize(nInterior);
-  tip_.resize(nInterior);
-  twin_.assign(nInterior, -1);
-  edge_.assign(nInterior, -1);
-  std::vector<int> faceCount(nVertices, 0);
-  for (int f = 0; f < nF; ++f)
-    for (int k = 0; k < 3; ++k) {
-      tip_[3 * f + k] = F(f, (k + 1) % 3);
-      next_[3 * f + k] = 3 * f + (k + 1) % 3;
-      ++faceCount[F(f, k)];
-    }
-
-  // Twins and edges.
+  const std::size_t nAll = nInterior + nBoundary;
+  if (paired) {
+    twin_.reserve(nAll);
+  } else {
+    detail::reserveWithHugePages(twin_, nAll);
+    twin_.assign(nInterior, -1);
+  }
+  detail::reserveWithHugePages(edge_, nAll);
+  edge_.resize(nInterior);
+  detail::reserveWithHugePages(edgeHalfedge_, nEdges);
+  boundaryTip_.reserve(nBoundary);
   std::vector<int> boundaryFrom(nVertices, -1);  // boundary halfedge leaving each vertex
+
+  // Twins and edges, numbered in the order of byEdge.
   for (std::size_t i = 0; i < byEdge.size();) {
-    std::size_t j = i;
-    while (j < byEdge.size() && sameEdge(byEdge[j], byEdge[i])) ++j;
+    const std::size_t j = edgeEnd(i);
     const int h = byEdge[i];
-    const int a = tip_[next_[next_[h]]], b = tip_[h];
+    const int a = tail(h), b = tip(h);
     if (j - i > 2)
       throw InvalidInputError("non-manifold edge (" + name(a) + ", " + name(b) + ") is shared by " +
                               std::to_string(j - i) + " faces");
@@ -70,7 +76,7 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     edge_[h] = e;
     if (j - i == 2) {
       const int t = byEdge[i + 1];
-      if (tip_[t] == b)
+      if (tip(t) == b)
         throw InvalidInputError("edge (" + name(a) + ", " + name(b) +
                                 ") is used twice in the same direction: inconsistent orientation");
       twin_[h] = t;
@@ -79,8 +85,7 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     } else {
       const int bh = static_cast<int>(twin_.size());
       twin_.push_back(h);
-      tip_.push_back(a);
-      next_.push_back(-1);
+      boundaryTip_.push_back(a);
       edge_.push_back(e);
       twin_[h] = bh;
       if (boundaryFrom[b] >= 0)
@@ -89,12 +94,18 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     }
     i = j;
   }
-  for (int bh = nInterior; bh < nHalfedges(); ++bh) next_[bh] = boundaryFrom[tip_[bh]];
+  detail::freeStorage(halfedgeOrder);  // freed before the arrays below are made
+  boundaryNext_.resize(nBoundary);
+  for (std::size_t b = 0; b < nBoundary; ++b) boundaryNext_[b] = boundaryFrom[boundaryTip_[b]];
+  detail::freeStorage(boundaryFrom);
+  faces_ = F;
 
   // Vertex halfedges: for boundary vertices, the interior halfedge leaving v along the boundary.
+  std::vector<int> faceCount(nVertices, 0);
   vertexHalfedge_.assign(nVertices, -1);
   for (int h = 0; h < nInterior; ++h) {
-    const int v = tip_[next_[next_[h]]];
+    const int v = tail(h);
+    ++faceCount[v];
     if (vertexHalfedge_[v] < 0 || isBoundaryHalfedge(twin_[h])) vertexHalfedge_[v] = h;
   }
   for (int v = 0; v < nVertices; ++v) {
@@ -110,10 +121,11 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     if (seen != faceCount[v])
       throw InvalidInputError("vertex " + name(v) + " is non-manifold (its faces do not form one fan)");
   }
+  detail::freeStorage(faceCount);
 
   // Boundary loops, listed in the direction of the interior halfedges.
   boundaryLoopOf_.assign(nVertices, -1);
-  std::vector<char> visited(nHalfedges() - nInterior, 0);
+  std::vector<char> visited(nBoundary, 0);
   for (int bh = nInterior; bh < nHalfedges(); ++bh) {
     if (visited[bh - nInterior]) continue;
     std::vector<int> loop;
@@ -121,25 +133,24 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     int h = bh;
     do {
       visited[h - nInterior] = 1;
-      loop.push_back(tip_[h]);
-      boundaryLoopOf_[tip_[h]] = loopId;
-      h = next_[h];
+      loop.push_back(tipVertex(h));
+      boundaryLoopOf_[tipVertex(h)] = loopId;
+      h = next(h);
     } while (h != bh);
     std::reverse(loop.begin(), loop.end());
     boundaryLoops_.push_back(std::move(loop));
   }
 
+  // Components: union-find, then each root numbered in increasing vertex order (the parent array is reused).
   detail::UnionFind uf(nVertices);
   for (int f = 0; f < nF; ++f) {
     uf.unite(F(f, 0), F(f, 1));
     uf.unite(F(f, 1), F(f, 2));
   }
-  component_.assign(nVertices, -1);
-  std::vector<int> rootId(nVertices, -1);
+  component_.resize(nVertices);
   for (int v = 0; v < nVertices; ++v) {
-    const int r = uf.find(v);
-    if (rootId[r] < 0) rootId[r] = nComponents_++;
-    component_[v] = rootId[r];
+    const int r = uf.find(v);  // r <= v: the smallest id is the root, so r's number is known already
+    component_[v] = r == v ? nComponents_++ : component_[r];
   }
 }
 

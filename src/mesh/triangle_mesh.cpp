@@ -14,6 +14,7 @@
 #include "conformod/mesh/surface_mesh.h"
 #include "exact_weld.h"
 #include "halfedge_order.h"
+#include "huge_pages.h"
 #include "id_list.h"
 #include "polygon_triangulation.h"
 #include "union_find.h"
@@ -28,10 +29,10 @@ std::string count(long long n, const char* one, const char* many) {
 /// Flips faces so that each component is consistently oriented (majority orientation kept).
 /// Returns the number of faces flipped. Throws on non-manifold edges and non-orientable components.
 /// `names` gives the input id of each vertex and `faceNames` the input face of each triangle (for messages).
-/// `order` receives the halfedges of the oriented F sorted by undirected edge (detail::halfedgesByEdge), which
-/// SurfaceMesh then need not sort again.
+/// `order` receives the halfedges of the oriented F sorted by undirected edge (detail::halfedgesByEdge) and `across`
+/// each halfedge's twin (-1 on the boundary), which SurfaceMesh then need not find again.
 int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int>& names,
-                       const std::vector<int>& faceNames, std::vector<int>& order) {
+                       const std::vector<int>& faceNames, std::vector<int>& order, std::vector<int>& across) {
   const int nF = static_cast<int>(F.rows());
   // Halfedges sorted by undirected edge: the faces sharing an edge become neighbours in this list.
   order = detail::halfedgesByEdge(F, nVertices);
@@ -39,7 +40,7 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
     const long long a = F(h / 3, h % 3), b = F(h / 3, (h % 3 + 1) % 3);
     return std::min(a, b) * nVertices + std::max(a, b);
   };
-  std::vector<int> across(3 * static_cast<std::size_t>(nF), -1);  // halfedge -> halfedge of the other face
+  detail::assignWithHugePages(across, 3 * static_cast<std::size_t>(nF), -1);  // halfedge -> the other face's
   for (std::size_t i = 0; i < order.size();) {
     const long long edge = edgeKey(order[i]);
     std::size_t j = i;
@@ -111,10 +112,13 @@ int orientConsistently(Eigen::MatrixX3i& F, int nVertices, const std::vector<int
     }
   }
   if (flipped > 0) {  // flipping face f turns its halfedge 3f+k into 3f+2-k; an edge's two stay in id order
-    for (int& h : order)
-      if (flip[h / 3]) h += 2 - 2 * (h % 3);
+    auto renamed = [&](int h) { return h >= 0 && flip[h / 3] ? h + 2 - 2 * (h % 3) : h; };
+    for (int& h : order) h = renamed(h);
+    for (int& h : across) h = renamed(h);
+    for (int f = 0; f < nF; ++f)
+      if (flip[f]) std::swap(across[3 * f], across[3 * f + 2]);
     for (std::size_t i = 0; i + 1 < order.size(); ++i)
-      if (edgeKey(order[i]) == edgeKey(order[i + 1]) && order[i] > order[i + 1]) std::swap(order[i], order[i + 1]);
+      if (across[order[i]] == order[i + 1] && order[i] > order[i + 1]) std::swap(order[i], order[i + 1]);
   }
   return flipped;
 }
@@ -196,8 +200,12 @@ TriangleMesh normalizedMesh(const TriangleMesh& mesh) {
   return out;
 }
 
-TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity,
-                              const CleanOptions& options) {
+namespace {
+
+/// cleanPolygonSoup; with `release` (the same soup), its polygon lists are freed once the triangles are checked and
+/// its points are moved into the mesh if every point becomes the mesh vertex of the same id.
+TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<SurfaceMesh>* connectivity,
+                   const CleanOptions& options) {
   const int nIn = static_cast<int>(soup.points.rows());
   if (nIn == 0 || soup.nPolygons() == 0) throw InvalidInputError("mesh has no vertices or no faces");
   for (int i = 0; i < nIn; ++i)
@@ -232,8 +240,8 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
   if (!(size > 0)) throw InvalidInputError("all vertices are at one point (zero area)");
   const detail::NormalisedPoints P{soup.points, centre, size};
 
-  const detail::SoupTriangles tri = detail::triangulatePolygons(soup, P);
-  const std::vector<int> position = weldRepresentatives(soup.points);
+  detail::SoupTriangles tri = detail::triangulatePolygons(soup, P);
+  std::vector<int> position = weldRepresentatives(soup.points);
 
   // Base vertices: the file's points, or for STL (welded by the reader) each triangle corner, re-glued here
   // with the manifold guard. Without welding a base vertex is its own class and the file's point of the same id,
@@ -293,6 +301,7 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
   int nV = 0;
   mesh.internalVertex.assign(nIn, -1);
   if (!corners) {
+    mesh.inputVertex.reserve(nIn);
     // Base vertices are input ids here: numbering each class at its smallest member in use orders them.
     for (int v = 0; v < nIn; ++v) {
       if (!used[v]) continue;
@@ -335,14 +344,22 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
   }
   int nDropped = 0;
   for (int v = 0; v < nIn; ++v) nDropped += mesh.internalVertex[v] < 0;
-  mesh.V.resize(nV, 3);
-  for (std::size_t b = 0; b < nBase; ++b) {
-    const int v = compact[classOfBase(static_cast<int>(b))];
-    if (v >= 0) mesh.V.row(v) = soup.points.row(nameOf(static_cast<int>(b)));
+  // Every point a vertex of the same id: the mesh's positions are the soup's (moved below if it may be released).
+  const bool samePoints = !corners && nV == nIn;
+  if (!(samePoints && release)) {
+    mesh.V.resize(nV, 3);
+    detail::adviseHugePages(mesh.V.data(), sizeof(double) * mesh.V.size());
+    for (std::size_t b = 0; b < nBase; ++b) {
+      const int v = compact[classOfBase(static_cast<int>(b))];
+      if (v >= 0) mesh.V.row(v) = soup.points.row(nameOf(static_cast<int>(b)));
+    }
   }
   mesh.F.resize(nT, 3);
+  detail::adviseHugePages(mesh.F.data(), sizeof(int) * mesh.F.size());
   for (int t = 0; t < nT; ++t)
     for (int k = 0; k < 3; ++k) mesh.F(t, k) = compact[classOfBase(baseTriangles[t][k])];
+  detail::freeStorage(compact);
+  detail::freeStorage(used);
 
   // Degenerate (zero-area) triangles make cotan weights undefined: refuse them.
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
@@ -368,11 +385,26 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
     }
   }
 
+  // What only the checks above needed goes before the connectivity is built (the peak of memory).
+  const int nTriangulated = tri.nTriangulated;
+  detail::freeStorage(tri.triangles);
+  detail::freeStorage(cornerTriangles);
+  detail::freeStorage(position);
+  detail::freeStorage(name);
+  detail::freeStorage(classOf);
+  if (release) {
+    detail::freeStorage(release->indices);
+    release->offsets = std::vector<std::size_t>{0};  // a new vector: assigning a list would keep the capacity
+    if (samePoints) mesh.V = std::move(release->points);
+  }
+
   int nFlipped = 0;
   try {
-    std::vector<int> halfedgeOrder;
-    nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, tri.face, halfedgeOrder);
-    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex, std::move(halfedgeOrder));  // also checks vertex-manifoldness
+    std::vector<int> halfedgeOrder, twins;
+    nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, tri.face, halfedgeOrder, twins);
+    detail::freeStorage(tri.face);
+    // Also checks vertex-manifoldness.
+    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex, std::move(halfedgeOrder), std::move(twins));
     if (connectivity) connectivity->emplace(std::move(conn));
   } catch (const InvalidInputError& e) {
     if (mesh.warnings.empty() || corners || options.weld == WeldMode::Exact) throw;
@@ -381,8 +413,8 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
                             "connect: --weld exact merges them where that keeps a manifold");
   }
 
-  if (tri.nTriangulated > 0)
-    mesh.repairs.push_back("triangulated " + count(tri.nTriangulated, "polygon", "polygons") + " with more than 3 sides");
+  if (nTriangulated > 0)
+    mesh.repairs.push_back("triangulated " + count(nTriangulated, "polygon", "polygons") + " with more than 3 sides");
   if (nDropped > 0) mesh.repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
   if (nMerged > 0 && !corners)
     mesh.repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
@@ -390,11 +422,23 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
   return mesh;
 }
 
+}  // namespace
+
+TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity,
+                              const CleanOptions& options) {
+  return clean(soup, nullptr, connectivity, options);
+}
+
+TriangleMesh cleanPolygonSoupReleasing(PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity,
+                                       const CleanOptions& options) {
+  return clean(soup, &soup, connectivity, options);
+}
+
 TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity,
                               const CleanOptions& options) {
-  const PolygonSoup soup = readPolygonSoup(path);  // its errors name the file already
+  PolygonSoup soup = readPolygonSoup(path);  // its errors name the file already
   try {
-    return cleanPolygonSoup(soup, connectivity, options);
+    return cleanPolygonSoupReleasing(soup, connectivity, options);
   } catch (const Error& e) {
     rethrowWithContext(e, path);
   }

@@ -19,9 +19,12 @@ class SurfaceMesh {
   /// \throw InvalidInputError on non-manifold edges/vertices, inconsistent orientation or degenerate index triples.
   SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames = nullptr);
   /// The same, given `halfedgeOrder`: the halfedges 3f+k of F sorted by (smaller endpoint, larger endpoint,
-  /// halfedge id), for a caller that has sorted them already (loading a file does, to orient the faces).
+  /// halfedge id), for a caller that has sorted them already (loading a file does, to orient the faces), and
+  /// optionally `twins`: each halfedge's twin (-1 on the boundary), for F that the caller has checked to be
+  /// consistently oriented with no edge in more than two faces (then no edge is compared again, and the vector
+  /// becomes the twin array: room reserved for the boundary halfedges saves a copy).
   SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::vector<int>* vertexNames,
-              std::vector<int> halfedgeOrder);
+              std::vector<int> halfedgeOrder, std::vector<int> twins = {});
 
   int nVertices() const { return nVertices_; }
   int nFaces() const { return static_cast<int>(faces_.rows()); }
@@ -30,10 +33,12 @@ class SurfaceMesh {
   int nHalfedges() const { return static_cast<int>(twin_.size()); }
   const Eigen::MatrixX3i& faces() const { return faces_; }
 
-  int next(int h) const { return next_[h]; }
+  int next(int h) const { return h < nInterior_ ? (h % 3 == 2 ? h - 2 : h + 1) : boundaryNext_[h - nInterior_]; }
   int twin(int h) const { return twin_[h]; }
-  int tipVertex(int h) const { return tip_[h]; }
-  int tailVertex(int h) const { return tip_[twin_[h]]; }
+  int tipVertex(int h) const {
+    return h < nInterior_ ? faces_(h / 3, h % 3 == 2 ? 0 : h % 3 + 1) : boundaryTip_[h - nInterior_];
+  }
+  int tailVertex(int h) const { return tipVertex(twin_[h]); }
   int face(int h) const { return h < 3 * nFaces() ? h / 3 : -1; }
   int edge(int h) const { return edge_[h]; }
   bool isBoundaryHalfedge(int h) const { return h >= 3 * nFaces(); }
@@ -58,7 +63,7 @@ class SurfaceMesh {
   int eulerCharacteristic() const;
 
   /// Previous halfedge within a face (interior halfedges only).
-  int prev(int h) const { return next_[next_[h]]; }
+  int prev(int h) const { return h % 3 == 0 ? h + 2 : h - 1; }
   /// Outgoing halfedges of v in counter-clockwise order, starting from vertexHalfedge(v).
   std::vector<int> outgoingHalfedges(int v) const;
 
@@ -66,8 +71,10 @@ class SurfaceMesh {
   int nVertices_;
   int nEdges_ = 0;
   int nComponents_ = 0;
+  int nInterior_ = 0;  ///< 3 #F: an interior halfedge's tip and next follow from faces_, only the boundary's are stored
   Eigen::MatrixX3i faces_;
-  std::vector<int> next_, twin_, tip_, edge_, edgeHalfedge_, vertexHalfedge_, boundaryLoopOf_, component_;
+  std::vector<int> twin_, edge_, boundaryTip_, boundaryNext_, edgeHalfedge_, vertexHalfedge_, boundaryLoopOf_,
+      component_;
   std::vector<std::vector<int>> boundaryLoops_;
 };
 

@@ -57,7 +57,14 @@ struct TriangleMesh {
 TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity = nullptr,
                               const CleanOptions& options = {});
 
-/// readPolygonSoup + cleanPolygonSoup.
+/// cleanPolygonSoup for a caller that no longer needs the soup's polygons: its polygon lists (indices, offsets) are
+/// freed as soon as the triangles are checked, and when every point becomes the mesh vertex of the same id (nothing
+/// dropped or merged) its points are moved into `V` (`soup.points` is then empty; otherwise it is left as it was),
+/// so a million-vertex file's data are not held twice while the connectivity is built.
+TriangleMesh cleanPolygonSoupReleasing(PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity = nullptr,
+                                       const CleanOptions& options = {});
+
+/// readPolygonSoup + cleanPolygonSoupReleasing.
 /// Errors name the file ("<path>: <what>").
 TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity = nullptr,
                               const CleanOptions& options = {});
