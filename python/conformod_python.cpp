@@ -159,19 +159,68 @@ InvalidRequestError (bad corners or options) or NumericalError, all subclasses o
 void registerShapeBindings(py::module_ m);  // shape_bindings.cpp
 void registerSolverBindings(py::module_ m);  // solver_bindings.cpp
 
+namespace {
+
+// The Python types of the library's exceptions (created once per interpreter, never freed, as pybind11's own).
+struct ErrorTypes {
+  PyObject* error;
+  PyObject* invalidInput;
+  PyObject* topology;
+  PyObject* invalidRequest;
+  PyObject* numerical;
+  PyObject* usage;
+};
+ErrorTypes errorTypes{};
+
+PyObject* errorType(const Error& e) {
+  if (dynamic_cast<const InvalidRequestError*>(&e)) return errorTypes.invalidRequest;  // before its kind
+  if (dynamic_cast<const InvalidInputError*>(&e)) return errorTypes.invalidInput;
+  if (dynamic_cast<const TopologyError*>(&e)) return errorTypes.topology;
+  if (dynamic_cast<const NumericalError*>(&e)) return errorTypes.numerical;
+  if (dynamic_cast<const UsageError*>(&e)) return errorTypes.usage;
+  return errorTypes.error;
+}
+
+// Messages start with the file's path, which need not be UTF-8: decoded as os.fsdecode does (surrogate escapes),
+// so the message holds the same str the caller's path was, instead of failing to become a Python str.
+void registerErrors(py::module_& m) {
+  const auto type = [&](const char* name, PyObject* base) {
+    const py::object t = py::reinterpret_steal<py::object>(
+        PyErr_NewException((m.attr("__name__").cast<std::string>() + "." + name).c_str(), base, nullptr));
+    if (!t) throw py::error_already_set();
+    m.attr(name) = t;
+    return t.inc_ref().ptr();
+  };
+  errorTypes.error = type("Error", PyExc_RuntimeError);
+  errorTypes.invalidInput = type("InvalidInputError", errorTypes.error);
+  errorTypes.topology = type("TopologyError", errorTypes.error);
+  errorTypes.invalidRequest = type("InvalidRequestError", errorTypes.error);
+  errorTypes.numerical = type("NumericalError", errorTypes.error);
+  errorTypes.usage = type("UsageError", errorTypes.error);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Error& e) {
+      PyObject* message = PyUnicode_DecodeFSDefault(e.what());
+      if (!message) {
+        PyErr_Clear();
+        message = PyUnicode_FromString(validUtf8(e.what()).c_str());
+      }
+      PyErr_SetObject(errorType(e), message);
+      Py_XDECREF(message);
+    }
+  });
+}
+
+}  // namespace
+
 // The compiled part of the package `conformod` (python/conformod/__init__.py re-exports it).
 PYBIND11_MODULE(_conformod, m) {
   m.doc() = "Conformal modules (complete conformal invariants) of genus-0 triangle meshes with boundary: "
             "quadrilateral h, annulus r, circle-domain centres and radii, with rigorous brackets.";
   m.attr("__version__") = CONFORMOD_VERSION;
 
-  // Base first: pybind11 tries the most recently registered translator first, so subclasses win.
-  const auto& error = py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
-  py::register_exception<InvalidInputError>(m, "InvalidInputError", error.ptr());
-  py::register_exception<TopologyError>(m, "TopologyError", error.ptr());
-  py::register_exception<InvalidRequestError>(m, "InvalidRequestError", error.ptr());
-  py::register_exception<NumericalError>(m, "NumericalError", error.ptr());
-  py::register_exception<UsageError>(m, "UsageError", error.ptr());
+  registerErrors(m);
 
   m.def(
       "module",
@@ -192,10 +241,11 @@ PYBIND11_MODULE(_conformod, m) {
 
   m.def(
       "module_file",
-      [](const std::string& path, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex,
+      [](const py::object& pathArg, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex,
          long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
          bool errorEstimate, int order, const std::string& weld, const std::string& solver) {
         const auto t0 = Clock::now();
+        const std::string path = python::fileSystemPath(pathArg);
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
                                                          concentricVertex, axisVertex, curvatureTolerance,
                                                          errorEstimate, order, solver});
@@ -228,7 +278,8 @@ PYBIND11_MODULE(_conformod, m) {
 
   m.def(
       "read_mesh",
-      [](const std::string& path, const std::string& weld) {
+      [](const py::object& pathArg, const std::string& weld) {
+        const std::string path = python::fileSystemPath(pathArg);
         const CleanOptions options{weldModeFromString(weld)};
         PolygonSoup soup;
         TriangleMesh mesh;

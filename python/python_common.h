@@ -1,6 +1,6 @@
 #pragma once
-// What both binding files (conformod_python.cpp, shape_bindings.cpp) take from Python the same way: the corners
-// argument and the module request (checked by the library's validateRequest, the CLI's check too).
+// What both binding files (conformod_python.cpp, shape_bindings.cpp) take from Python the same way: file paths,
+// the corners argument and the module request (checked by the library's validateRequest, the CLI's check too).
 
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -15,6 +15,16 @@
 #include "conformod/shape/corners_file.h"
 
 namespace conformod::python {
+
+/// A file path as Python passes it (str, bytes or os.PathLike) to the bytes the OS uses: os.fsencode, so a
+/// name that is not valid UTF-8 (a str holding surrogate escapes, as os.listdir returns it) is not refused.
+inline bool isFileSystemPath(const pybind11::handle& x) {
+  return pybind11::isinstance<pybind11::str>(x) || pybind11::isinstance<pybind11::bytes>(x) ||
+         pybind11::isinstance(x, pybind11::module_::import("os").attr("PathLike"));
+}
+inline std::string fileSystemPath(const pybind11::handle& x) {
+  return pybind11::module_::import("os").attr("fsencode")(x).cast<std::string>();
+}
 
 /// The `corners` argument: None or "auto" (automatic corners), "p1,p2,p3,p4", or a sequence of four ids.
 /// Typed so that the signature says so (Optional[Union[str, List[int]]]).

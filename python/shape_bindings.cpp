@@ -35,10 +35,8 @@ std::string toJson(const py::handle& obj) {
   return py::module_::import("json").attr("dumps")(obj, py::arg("allow_nan") = false).cast<std::string>();
 }
 
-bool isPath(const py::handle& x) {
-  return py::isinstance<py::str>(x) || py::isinstance(x, py::module_::import("os").attr("PathLike"));
-}
-std::string pathOf(const py::handle& x) { return py::module_::import("os").attr("fspath")(x).cast<std::string>(); }
+using python::fileSystemPath;
+using python::isFileSystemPath;
 
 using python::CornersArg;
 using python::cornersOf;  // None / 'auto' / "p1,p2,p3,p4" / four ids, shared with module()
@@ -56,7 +54,7 @@ IndexEntry describePath(const std::string& path, const CornersArg& corners, doub
 ShapeDescriptor asDescriptor(const py::handle& x) {
   if (py::isinstance<ShapeDescriptor>(x)) return x.cast<ShapeDescriptor>();
   if (py::isinstance<py::dict>(x)) return descriptorFromDict(x);
-  if (isPath(x)) return describePath(pathOf(x), std::nullopt, 0, 3'000'000).descriptor;
+  if (isFileSystemPath(x)) return describePath(fileSystemPath(x), std::nullopt, 0, 3'000'000).descriptor;
   if (py::hasattr(x, "descriptor")) {
     py::object d = x.attr("descriptor");
     if (d.is_none()) throw InvalidRequestError("this module result has no descriptor (non-finite invariants)");
@@ -76,16 +74,16 @@ ComparisonOptions comparisonOptions(const std::string& metric, double tolerance,
 
 std::vector<std::string> pathList(const py::object& paths) {
   std::vector<std::string> out;
-  if (isPath(paths)) out.push_back(pathOf(paths));
+  if (isFileSystemPath(paths)) out.push_back(fileSystemPath(paths));
   else
-    for (const py::handle& p : paths) out.push_back(pathOf(p));
+    for (const py::handle& p : paths) out.push_back(fileSystemPath(p));
   return out;
 }
 
 std::shared_ptr<const CornersFile> cornersFileOf(const py::object& x) {
   if (x.is_none()) return nullptr;
   if (py::isinstance<CornersFile>(x)) return std::make_shared<CornersFile>(x.cast<CornersFile>());
-  return std::make_shared<CornersFile>(CornersFile::read(pathOf(x)));
+  return std::make_shared<CornersFile>(CornersFile::read(fileSystemPath(x)));
 }
 
 /// What Index.prepare() returns and Index.commit() takes: the task and the batch options it was prepared with.
@@ -133,8 +131,8 @@ EntryFilter filterOf(const py::object& kind, const py::object& loops, const py::
 /// The query of Index.query / classify: (descriptor, content hash or "").
 std::pair<ShapeDescriptor, std::string> queryOf(const PyIndex& self, const py::object& x, const CornersArg& corners,
                                                 double refineTo) {
-  if (!isPath(x)) return {asDescriptor(x), ""};
-  const std::string path = pathOf(x);
+  if (!isFileSystemPath(x)) return {asDescriptor(x), ""};
+  const std::string path = fileSystemPath(x);
   const auto c = cornersOf(corners);
   py::gil_scoped_release release;
   IndexEntry e = self.get().describeQuery(path, c, refineTo);
@@ -215,7 +213,7 @@ void registerShapeBindings(py::module_ m) {
                                   py::arg("max_vertices") = maxVertices)
               .attr("descriptor")
               .cast<ShapeDescriptor>();
-        if (isPath(x)) return describePath(pathOf(x), corners, refineTo, maxVertices).descriptor;
+        if (isFileSystemPath(x)) return describePath(fileSystemPath(x), corners, refineTo, maxVertices).descriptor;
         return asDescriptor(x);
       },
       py::arg("x"), py::arg("F") = py::none(), py::kw_only(), py::arg("corners") = py::none(),
@@ -246,13 +244,13 @@ void registerShapeBindings(py::module_ m) {
       "quadrilaterals/annuli), True when they overlap within `tolerance`, None (undecided) otherwise.");
 
   m.def(
-      "content_hash", [](const py::object& path) { return hashFile(pathOf(path)).hex(); }, py::arg("path"),
+      "content_hash", [](const py::object& path) { return hashFile(fileSystemPath(path)).hex(); }, py::arg("path"),
       "The index's key of a file: FNV-1a 64 of its bytes, 16 hex digits.");
 
   m.def(
       "index_entry",
       [](const py::object& path, const CornersArg& corners, double refineTo, int maxVertices, bool errorEstimate) {
-        const std::string p = pathOf(path);
+        const std::string p = fileSystemPath(path);
         const auto c = cornersOf(corners);
         std::string json;
         {
@@ -267,11 +265,11 @@ void registerShapeBindings(py::module_ m) {
       "file: it comes back with status 'error'. Index.commit() stores it.");
 
   py::class_<CornersFile>(m, "CornersFile", "Per-file quadrilateral corners for Index.add (corners_file.h).")
-      .def_static("read", &CornersFile::read, py::arg("path"))
+      .def_static("read", [](const py::object& path) { return CornersFile::read(fileSystemPath(path)); }, py::arg("path"))
       .def_static("parse", &CornersFile::parse, py::arg("text"), py::arg("source_name") = "<string>")
       .def("find",
            [](const CornersFile& f, const py::object& path) -> py::object {
-             const auto* c = f.find(pathOf(path));
+             const auto* c = f.find(fileSystemPath(path));
              if (!c) return py::none();
              return py::str(cornerListToString(*c));
            }, py::arg("path"), "'auto', 'p1,p2,p3,p4', or None when no line matches")
@@ -301,7 +299,7 @@ void registerShapeBindings(py::module_ m) {
                       "stats, iteration over entry dicts. Use as a context manager or call close().")
       .def(py::init([](const py::object& path, bool readonly) {
              PyIndex i;
-             i.path = pathOf(path);
+             i.path = fileSystemPath(path);
              i.index = std::make_unique<ShapeIndex>(i.path, readonly ? ShapeIndex::Mode::ReadOnly
                                                                      : ShapeIndex::Mode::CreateOrOpen);
              return i;
@@ -365,7 +363,7 @@ void registerShapeBindings(py::module_ m) {
             t.refineTo = refineTo;
             t.maxVertices = maxVertices;
             t.errorEstimate = errorEstimate;
-            const std::string p = pathOf(path);
+            const std::string p = fileSystemPath(path);
             py::gil_scoped_release release;
             t.task = self.get().prepare(p, o);
             return t;
@@ -481,7 +479,10 @@ void registerShapeBindings(py::module_ m) {
       .def("__repr__", [](const PyIndex& self) { return "<conformod.Index " + self.path + (self.index ? ">" : " (closed)>"); });
 
   m.def(
-      "write_obj", [](const std::string& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) { writeObj(path, V, F); },
+      "write_obj",
+      [](const py::object& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+        writeObj(fileSystemPath(path), V, F);
+      },
       py::arg("path"), py::arg("V"), py::arg("F"), "Writes (V, F) as an OBJ file (atomically: temp file + rename).");
   m.def("circle_domain_mesh", &circleDomainMesh, py::arg("centers"), py::arg("radii"), py::arg("max_edge"),
         "Unit disk minus round holes (centres (x, y), radii), boundary polygons with edges of about max_edge.");

@@ -144,6 +144,37 @@ class Errors(unittest.TestCase):
                 self.assertIn(words, str(caught.exception))
 
 
+class FilePaths(unittest.TestCase):
+    """A path is what the OS calls the file: str, bytes or os.PathLike, its name not necessarily UTF-8."""
+
+    def test_every_spelling_of_a_non_utf8_name_reads_the_same_file(self):
+        import pathlib
+        import shutil
+        import tempfile
+
+        g = cm.cone_frustum(1.0, 2.0, 1.5, 24)
+        with tempfile.TemporaryDirectory() as folder:
+            plain = os.path.join(folder, "frustum.obj")
+            cm.write_obj(plain, g.V, g.F)
+            raw = os.path.join(os.fsencode(folder), b"frustum_\xff.obj")  # not valid UTF-8
+            shutil.copyfile(plain, raw)
+            expected = cm.module_file(plain)
+            for spelling in (raw, os.fsdecode(raw), pathlib.Path(os.fsdecode(raw))):
+                with self.subTest(spelling=repr(spelling)):
+                    r = cm.module_file(spelling)
+                    self.assertEqual(r.module, expected.module)
+                    self.assertEqual(tuple(r.bounds), tuple(expected.bounds))
+                    V, F, _ = cm.read_mesh(spelling)
+                    np.testing.assert_array_equal(V, g.V)
+            missing = os.path.join(os.fsencode(folder), b"missing_\xfe.obj")
+            with self.assertRaises(cm.InvalidInputError) as caught:
+                cm.module_file(missing)
+            # The message names the file as os.fsdecode spells it (losslessly), not a replacement.
+            self.assertTrue(str(caught.exception).startswith(os.fsdecode(missing) + ": "), str(caught.exception))
+            with self.assertRaises(TypeError):
+                cm.module_file(42)
+
+
 class RealScans(unittest.TestCase):
     def test_file_and_arrays_agree_and_p2_narrows_the_bracket(self):
         path = require_mesh("disk_face_bff.obj")
