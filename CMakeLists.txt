@@ -15,6 +15,11 @@ option(CONFORMOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(CONFORMOD_BUILD_PYTHON "Build the Python module (pybind11 + NumPy)" ON)
 # `conformod view` / `serve`: the HTML viewer (viewer/), bundled with node + npm at build time, and cpp-httplib.
 option(CONFORMOD_VIEWER "Build the interactive HTML viewer into the CLI (needs node, npm, cpp-httplib)" ON)
+# Unity batches of the library's sources (and the Python bindings'): each source re-parses Eigen (~2.5 CPU s) and
+# re-instantiates and optimizes the same Eigen/std templates; a batch does that once (README "Time of make test").
+# A name clash between two sources' anonymous namespaces is a compile error: rename one, or turn this off to find it.
+option(CONFORMOD_UNITY_BUILD "Compile the library's sources in unity batches" ON)
+set(CONFORMOD_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch of a library")
 set(CONFORMOD_MESH_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes"
     CACHE PATH "Folder of real test meshes (MANIFEST.tsv)")
 
@@ -45,12 +50,18 @@ find_package(Threads REQUIRED)
 # conformod::solver_tuning  the GOMP_parallel interposer (an object file; README "Solver tuning")
 # conformod::conformod   all four libraries, for existing users
 # Folders are globbed, so new files land in their layer's library.
+function(conformod_unity target)
+  if(CONFORMOD_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${CONFORMOD_UNITY_BATCH_SIZE})
+  endif()
+endfunction()
 function(conformod_library name)
   add_library(conformod_${name} STATIC ${ARGN})
   add_library(conformod::${name} ALIAS conformod_${name})
   set_target_properties(conformod_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
   target_compile_options(conformod_${name} PRIVATE -Wall -Wextra -Wswitch)
   target_compile_definitions(conformod_${name} PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
+  conformod_unity(conformod_${name})
 endfunction()
 
 file(GLOB CONFORMOD_GENERATOR_SOURCES CONFIGURE_DEPENDS src/mesh/*generators.cpp)
@@ -62,8 +73,9 @@ file(GLOB CONFORMOD_RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 
 conformod_library(core ${CONFORMOD_CORE_SOURCES})
 # The rigorous energy enclosures analyse every rounding; no fused multiply-adds there (outward_interval.h).
+# (Compiled on their own, outside the unity batches, so the flag stays theirs.)
 set_source_files_properties(src/solve/lagrange_elements.cpp src/solve/outward_rounding.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(conformod_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -10,6 +10,7 @@
 #   tuning explicitly (README "Solver tuning"). Its interposer sees only the libraries loaded with the module
 #   (Python loads extensions RTLD_LOCAL): CHOLMOD and its BLAS, not NumPy or other extensions.
 add_library(conformod_python_bindings OBJECT conformod_python.cpp shape_bindings.cpp solver_bindings.cpp)
+conformod_unity(conformod_python_bindings)
 set_target_properties(conformod_python_bindings PROPERTIES POSITION_INDEPENDENT_CODE ON
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(conformod_python_bindings PRIVATE pybind11::module conformod::core conformod::generators

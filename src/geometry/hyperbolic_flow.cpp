@@ -18,7 +18,6 @@
 namespace conformod {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 /// Newton steps are scaled so that no u_i moves by more than this (hyperbolic lengths change by a bounded factor).
 constexpr double kMaxStep = 2.0;
 
@@ -28,7 +27,7 @@ constexpr int kClausenTerms = 30;
 const std::array<double, kClausenTerms>& clausenCoefficients() {
   static const std::array<double, kClausenTerms> c = [] {
     std::array<double, kClausenTerms> out{};
-    const double pi2 = kPi * kPi;
+    const double pi2 = std::numbers::pi * std::numbers::pi;
     // ζ(2k) exactly for k <= 5, then the direct sum (its tail beyond n = 200 is < 200^{-11}).
     const double exact[5] = {pi2 / 6, pi2 * pi2 / 90, pi2 * pi2 * pi2 / 945, pi2 * pi2 * pi2 * pi2 / 9450,
                              pi2 * pi2 * pi2 * pi2 * pi2 / 93555};
@@ -39,7 +38,7 @@ const std::array<double, kClausenTerms>& clausenCoefficients() {
       } else {
         for (int n = 200; n >= 1; --n) zeta += std::pow(static_cast<double>(n), -2.0 * k);
       }
-      out[k - 1] = 2 * zeta / (std::pow(2 * kPi, 2.0 * k) * (2.0 * k) * (2.0 * k + 1));
+      out[k - 1] = 2 * zeta / (std::pow(2 * std::numbers::pi, 2.0 * k) * (2.0 * k) * (2.0 * k + 1));
     }
     return out;
   }();
@@ -70,9 +69,9 @@ double clausen2(double theta) {
   // Reduce to [−π, π]: Cl₂ is 2π-periodic and odd. The flows' arguments lie in [−3π, 3π], where one subtraction of
   // 2π is exact (Sterbenz) and equals IEEE remainder's result; std::remainder (slow) only beyond.
   double t = theta;
-  if (std::abs(t) >= 3 * kPi) t = std::remainder(theta, 2 * kPi);
-  else if (t > kPi) t -= 2 * kPi;
-  else if (t < -kPi) t += 2 * kPi;
+  if (std::abs(t) >= 3 * std::numbers::pi) t = std::remainder(theta, 2 * std::numbers::pi);
+  else if (t > std::numbers::pi) t -= 2 * std::numbers::pi;
+  else if (t < -std::numbers::pi) t += 2 * std::numbers::pi;
   if (t == 0) return 0;
   const double x = std::abs(t);
   const double x2 = x * x;
@@ -91,9 +90,9 @@ Eigen::Vector3d hyperbolicTriangleAngles(double a, double b, double c, bool* deg
   if (!(xa > 0 && xb > 0 && xc > 0)) {
     // Convex extension (BPS 2015): π opposite the longest side, 0 elsewhere.
     if (degenerate) *degenerate = true;
-    if (a >= b && a >= c) return {kPi, 0, 0};
-    if (b >= c) return {0, kPi, 0};
-    return {0, 0, kPi};
+    if (a >= b && a >= c) return {std::numbers::pi, 0, 0};
+    if (b >= c) return {0, std::numbers::pi, 0};
+    return {0, 0, std::numbers::pi};
   }
   if (degenerate) *degenerate = false;
   const double sp = std::sinh(p), sa = std::sinh(xa), sb = std::sinh(xb), sc = std::sinh(xc);
@@ -103,7 +102,7 @@ Eigen::Vector3d hyperbolicTriangleAngles(double a, double b, double c, bool* deg
 
 double annulusCoreGeodesicLength(double r) {
   if (!(r > 0 && r < 1)) throw InvalidRequestError("annulus core geodesic: the module r must lie in (0, 1)");
-  return 2 * kPi * kPi / -std::log(r);
+  return 2 * std::numbers::pi * std::numbers::pi / -std::log(r);
 }
 
 namespace {
@@ -144,14 +143,14 @@ FaceTerms faceTerms(const FlowMesh& m, const Eigen::VectorXd& u) {
   out.gradient.resize(nV);
   out.angles.resize(4, nF);
   out.degenerate.assign(nF, 0);
-  for (int v = 0; v < nV; ++v) out.gradient[v] = m.isBoundary[v] ? kPi : 2 * kPi;
+  for (int v = 0; v < nV; ++v) out.gradient[v] = m.isBoundary[v] ? std::numbers::pi : 2 * std::numbers::pi;
   for (int f = 0; f < nF; ++f) {
     bool degenerate = false;
     const Eigen::Vector3d alpha = hyperbolicTriangleAngles(lt[oppositeEdge(tri, f, 0)], lt[oppositeEdge(tri, f, 1)],
                                                            lt[oppositeEdge(tri, f, 2)], &degenerate);
     const double sum = alpha.sum();
     out.angles.col(f) << alpha, sum;
-    out.area += kPi - sum;
+    out.area += std::numbers::pi - sum;
     out.degenerate[f] = degenerate;
     if (degenerate) ++out.degenerateTriangles;
     for (int k = 0; k < 3; ++k) out.gradient[tri.tailVertex(3 * f + k)] -= alpha[k];
@@ -165,7 +164,7 @@ Eigen::VectorXd weights(const FlowMesh& m, const FaceTerms& terms) {
   for (int f = 0; f < m.tri.nFaces(); ++f) {
     if (terms.degenerate[f]) continue;
     for (int k = 0; k < 3; ++k)
-      w[oppositeEdge(m.tri, f, k)] += 0.5 / std::tan(0.5 * (kPi + 2 * terms.angles(k, f) - terms.angles(3, f)));
+      w[oppositeEdge(m.tri, f, k)] += 0.5 / std::tan(0.5 * (std::numbers::pi + 2 * terms.angles(k, f) - terms.angles(3, f)));
   }
   return w;
 }
@@ -174,15 +173,15 @@ Eigen::VectorXd weights(const FlowMesh& m, const FaceTerms& terms) {
 double energyAt(const FlowMesh& m, const FaceTerms& terms, const Eigen::VectorXd& u) {
   const IntrinsicTriangulation& tri = m.tri;
   double energy = 0;
-  for (int v = 0; v < tri.nVertices(); ++v) energy += (m.isBoundary[v] ? kPi : 2 * kPi) * u[v];
+  for (int v = 0; v < tri.nVertices(); ++v) energy += (m.isBoundary[v] ? std::numbers::pi : 2 * std::numbers::pi) * u[v];
   for (int f = 0; f < tri.nFaces(); ++f) {
     const double sum = terms.angles(3, f);
     for (int k = 0; k < 3; ++k) {
-      const double alpha = terms.angles(k, f), beta = 0.5 * (kPi + 2 * alpha - sum);
+      const double alpha = terms.angles(k, f), beta = 0.5 * (std::numbers::pi + 2 * alpha - sum);
       energy += -alpha * u[tri.tailVertex(3 * f + k)] + beta * m.lambda0[oppositeEdge(tri, f, k)] + lobachevsky(alpha) +
                 lobachevsky(beta);
     }
-    energy += lobachevsky(0.5 * (kPi - sum));
+    energy += lobachevsky(0.5 * (std::numbers::pi - sum));
   }
   return energy;
 }
@@ -289,7 +288,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   for (int f = 0; f < mesh.nFaces(); ++f)
     euclideanArea += triangleArea(lengths[mesh.edge(3 * f)], lengths[mesh.edge(3 * f + 1)], lengths[mesh.edge(3 * f + 2)]);
   Eigen::VectorXd u = Eigen::VectorXd::Constant(
-      mesh.nVertices(), 0.5 * std::log(2 * kPi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
+      mesh.nVertices(), 0.5 * std::log(2 * std::numbers::pi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
   if (options.initialU.size() == mesh.nVertices() && options.initialU.allFinite()) u = options.initialU;
 
   const FlowMesh flow = flowMesh(tri);

@@ -22,7 +22,6 @@
 namespace conformod {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 /// The Armijo test on Φ_A is meaningful only while the predicted decrease exceeds the rounding error of the energy
 /// sum, taken as this many units of roundoff of Σ |terms| (a sum of ~10⁵ terms loses up to ~√10⁵ ulps).
 constexpr double kEnergyRoundingUlps = 1e4;
@@ -89,10 +88,10 @@ bool inscribedRadius(const std::vector<double>& l, double& R) {
   auto g = [&](double r) {
     double s = 0;
     for (double x : l) s += 2 * std::asin(std::min(1.0, x / (2 * r)));
-    return s - 2 * kPi;
+    return s - 2 * std::numbers::pi;
   };
   // g decreases in R; 2x <= 2 asin x <= πx gives g(sum/2π) >= 0 >= g(sum/4).
-  double lo = std::max(0.5 * lmax, sum / (2 * kPi)), hi = std::max(lo, sum / 4);
+  double lo = std::max(0.5 * lmax, sum / (2 * std::numbers::pi)), hi = std::max(lo, sum / 4);
   if (g(lo) < 0) return false;
   double r = 0.5 * (lo + hi);
   for (int it = 0; it < 200; ++it) {  // safeguarded Newton: converges in a few steps, the bound is never reached
@@ -210,7 +209,7 @@ class FlowEvaluator {
         if (area > 0) ev.weights[tri_.edge(3 * f + (k + 1) % 3)] += 0.5 * cornerCotan(a, b, o, area);
         if (energy) {
           // (2α − π) log l_opposite + 2 Л(α): with λ = 2 log l this is SSP 2008's 2 f_T − (π/2) Σ λ.
-          energy->add((2 * alpha - kPi) * logLength[tri_.edge(3 * f + (k + 1) % 3)]);
+          energy->add((2 * alpha - std::numbers::pi) * logLength[tri_.edge(3 * f + (k + 1) % 3)]);
           energy->add(2 * lobachevsky(alpha));
         }
       }
@@ -225,12 +224,12 @@ class FlowEvaluator {
     ev.residual.resize(nV);
     double sumK = 0;
     for (int v = 0; v < nV; ++v) {
-      const double targetAngle = isBoundary_[v] ? kPi : 2 * kPi;
+      const double targetAngle = isBoundary_[v] ? std::numbers::pi : 2 * std::numbers::pi;
       ev.residual[v] = targetAngle - theta[v];
       sumK += ev.residual[v];
       if (stage.convex) energy.add((targetAngle - stage.outerTarget[v]) * u[v]);
     }
-    ev.gaussBonnetError = std::abs(sumK - 2 * kPi * chi_);
+    ev.gaussBonnetError = std::abs(sumK - 2 * std::numbers::pi * chi_);
   }
 
   /// Loop circle terms: inner loops (and the outer loop in stage B) subtract the inscribed-polygon turning
@@ -279,7 +278,7 @@ class FlowEvaluator {
         // F_ℓ = Σ_e 2 Ai(x_e) + 2π log R, Ai(x) = θ log(2x) + Л(θ) (stage A has inner loops only here).
         if (stage.convex) energy.add(2 * (halfTheta * std::log(2 * x) + lobachevsky(halfTheta)));
       }
-      if (stage.convex) energy.add(2 * kPi * std::log(st.R));
+      if (stage.convex) energy.add(2 * std::numbers::pi * std::log(st.R));
     }
     return true;
   }
@@ -611,7 +610,7 @@ class CircleFlowSolver {
       for (int k = 0; k < m; ++k) {
         // Half central angle of edge k (or, if the outer polygon cannot be inscribed, its share of 2π).
         const double half = st.R > 0 ? std::asin(std::min(1.0, ev.lengths[lp.edges[k]] / (2 * st.R)))
-                                     : kPi * ev.lengths[lp.edges[k]] / total;
+                                     : std::numbers::pi * ev.lengths[lp.edges[k]] / total;
         s.outerTarget[lp.vertices[k]] += half;
         s.outerTarget[lp.vertices[(k + 1) % m]] += half;
       }

@@ -158,14 +158,10 @@ void drawCaption(cairo_t* cr, const std::string& caption, const std::vector<Lege
 
 }  // namespace render_detail
 
-namespace {
-
-cairo_status_t appendToString(void* closure, const unsigned char* data, unsigned int length) {
+cairo_status_t render_detail::appendToString(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
 }
-
-}  // namespace
 
 RgbaImage readPng(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InvalidInputError(path + ": no such file");
@@ -186,7 +182,7 @@ void writePng(const RgbaImage& image, const std::string& path) {
     throw InvalidInputError(path + ": cannot write an empty or inconsistent image");
   cairo_surface_t* surface = render_detail::surfaceFromImage(image);
   std::string bytes;
-  const cairo_status_t status = cairo_surface_write_to_png_stream(surface, appendToString, &bytes);
+  const cairo_status_t status = cairo_surface_write_to_png_stream(surface, render_detail::appendToString, &bytes);
   cairo_surface_destroy(surface);
   if (status != CAIRO_STATUS_SUCCESS)
     throw InvalidInputError(path + ": PNG encoding failed (" + cairo_status_to_string(status) + ")");

@@ -29,6 +29,7 @@ Rgb roleColor(const std::string& role) {
 
 namespace {
 
+using render_detail::appendToString;
 using render_detail::LegendEntry;
 
 void validate(const PlanarScene& scene) {
@@ -248,11 +249,6 @@ FullView fullView(const PlanarScene& scene, const RenderOptions& options) {
   view.drawMeshEdges = options.drawMeshEdges;
   view.drawCaption = options.drawCaption;
   return view;
-}
-
-cairo_status_t appendToString(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
 }
 
 // Cairo names SVG groups "surface<N>" with a process-wide counter; renumber them in order of appearance so

@@ -34,6 +34,9 @@ void selectCaptionFont(cairo_t* cr, bool bold);
 /// Draws the caption lines (and the legend) in the band starting at y = top.
 void drawCaption(cairo_t* cr, const std::string& caption, const std::vector<LegendEntry>& legend, double top, int width);
 
+/// Cairo write callback (PNG and SVG streams): appends the bytes to the std::string* closure.
+cairo_status_t appendToString(void* closure, const unsigned char* data, unsigned int length);
+
 /// Splits text at '\n'.
 std::vector<std::string> splitLines(const std::string& text);
 

@@ -14,7 +14,6 @@
 namespace conformod {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::vector<LoopLabel> topologyLoops(const TopologyInfo& topo, const char* firstRole, const char* otherRole) {
   std::vector<LoopLabel> loops;
@@ -36,7 +35,7 @@ void describeCircleDomainInto(ShapeDescriptor& d, const CircleDomainResult& resu
   }
   d.quality = roundness;
   d.uncertaintySource = result.estimate.computed ? "richardson" : "none";
-  d.uncertainty.assign(d.invariants.size(), kInf);
+  d.uncertainty.assign(d.invariants.size(), std::numeric_limits<double>::infinity());
   if (result.estimate.computed)
     for (std::size_t i = 0; i < d.invariants.size() && i < result.uncertainty.size(); ++i)
       if (std::isfinite(result.uncertainty[i])) d.uncertainty[i] = result.uncertainty[i];
@@ -78,7 +77,7 @@ ShapeDescriptor describe(const ModuleReport& report) {
       const Interval& b = *report.bounds;
       d.bounds = b;
       d.uncertainty = {std::max(b.hi - m, m - b.lo)};
-      d.quality = m > 0 ? b.width() / m : kInf;
+      d.quality = m > 0 ? b.width() / m : std::numeric_limits<double>::infinity();
       if (const QuadrilateralModule* q = report.quadrilateral()) {
         d.loops = topologyLoops(report.topology, "boundary", "boundary");
         d.corners = q->inputCorners;
@@ -94,8 +93,8 @@ ShapeDescriptor describe(const ModuleReport& report) {
         // No per-circle data: keep the vector, say honestly that its precision is unknown.
         d.loops = topologyLoops(report.topology, "outer", "unlabelled");
         d.uncertaintySource = "none";
-        d.uncertainty.assign(d.invariants.size(), kInf);
-        d.quality = kInf;
+        d.uncertainty.assign(d.invariants.size(), std::numeric_limits<double>::infinity());
+        d.quality = std::numeric_limits<double>::infinity();
       }
       break;
     case ModuleKind::Torus:
@@ -107,8 +106,8 @@ ShapeDescriptor describe(const ModuleReport& report) {
                          std::max(t.im.hi - t.tau.imag(), t.tau.imag() - t.im.lo)};
         d.quality = std::max(t.re.width(), t.im.width()) / t.tau.imag();
       } else {
-        d.uncertainty.assign(d.invariants.size(), kInf);
-        d.quality = kInf;
+        d.uncertainty.assign(d.invariants.size(), std::numeric_limits<double>::infinity());
+        d.quality = std::numeric_limits<double>::infinity();
       }
       break;
   }

@@ -11,7 +11,6 @@
 namespace conformod {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string describeClass(const ShapeDescriptor& d) {
   const std::string loops = std::to_string(d.loopCount) + (d.loopCount == 1 ? " loop" : " loops");
@@ -27,7 +26,7 @@ std::string describeClass(const ShapeDescriptor& d) {
 /// Coordinate in which entry i is compared: log for radii/modules under the Log metric (and for verdicts).
 double coordinate(const ShapeDescriptor& d, std::size_t i, double x, bool logScale) {
   if (!logScale || !d.isRadiusEntry(i)) return x;
-  return x > 0 ? std::log(x) : -kInf;
+  return x > 0 ? std::log(x) : -std::numeric_limits<double>::infinity();
 }
 
 /// Entry i as an interval in the comparison coordinate: the rigorous bracket, or x ± u (u the error estimate)
@@ -55,7 +54,7 @@ std::complex<double> tauOf(const ShapeDescriptor& d) { return {d.invariants[0], 
 /// quasi-convex, so its maximum over a rectangle is at a corner). Infinite if the box leaves the half plane.
 double torusBoxRadius(const ShapeDescriptor& d) {
   const double x = d.invariants[0], y = d.invariants[1], ux = d.uncertainty[0], uy = d.uncertainty[1];
-  if (!(y - uy > 0) || !std::isfinite(ux) || !std::isfinite(uy)) return kInf;
+  if (!(y - uy > 0) || !std::isfinite(ux) || !std::isfinite(uy)) return std::numeric_limits<double>::infinity();
   (void)x;
   double rho = 0;
   for (double cy : {y - uy, y + uy})  // corners (x ± ux, cy): the same distance for both signs

@@ -11,10 +11,9 @@ namespace conformod {
 namespace {
 
 using nlohmann::json;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(); }
-double numberOrInf(const json& j) { return j.is_null() ? kInf : j.get<double>(); }
+double numberOrInf(const json& j) { return j.is_null() ? std::numeric_limits<double>::infinity() : j.get<double>(); }
 
 json descriptorObject(const ShapeDescriptor& d) {
   json unc = json::array();
