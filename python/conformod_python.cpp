@@ -256,11 +256,11 @@ PYBIND11_MODULE(_conformod, m) {
         context.path = path;
         {
           py::gil_scoped_release release;
-          const PolygonSoup soup = readPolygonSoup(path);
+          PolygonSoup soup = readPolygonSoup(path);
           context.readSeconds = secondsSince(t0);
           const auto tClean = Clock::now();
-          try {
-            mesh = cleanPolygonSoup(soup, &conn, options);
+          try {  // as the CLI: the file's polygons are freed once checked, its points moved into the mesh
+            mesh = cleanPolygonSoupReleasing(soup, &conn, options);
           } catch (const Error& e) {
             rethrowWithContext(e, path);
           }
