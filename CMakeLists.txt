@@ -45,10 +45,12 @@ find_package(Threads REQUIRED)
 # ---- libraries, one per layer -----------------------------------------------
 # conformod::core        mesh, geometry, solve, invariants, errors (Eigen + CHOLMOD)
 # conformod::generators  the test surfaces with known answers, src/mesh/*generators.cpp (CGAL's 2D mesher)
-# conformod::shape       descriptors, distances, the SQLite index, JSON (nlohmann-json + SQLite)
+# conformod::shape       descriptors, distances, the SQLite index (SQLite)
+# conformod::io          between the libraries and the front ends: the mesh loader and one JSON codec per type
+#                        (ModuleReport, ShapeDescriptor, IndexEntry, ShapeComparison; nlohmann-json)
 # conformod::render      pictures and textures (Cairo)
 # conformod::solver_tuning  the GOMP_parallel interposer (an object file; README "Solver tuning")
-# conformod::conformod   all four libraries, for existing users
+# conformod::conformod   all five libraries, for existing users
 # Folders are globbed, so new files land in their layer's library.
 function(conformod_unity target)
   if(CONFORMOD_UNITY_BUILD)
@@ -69,6 +71,7 @@ file(GLOB CONFORMOD_CORE_SOURCES CONFIGURE_DEPENDS
   src/*.cpp src/mesh/*.cpp src/geometry/*.cpp src/solve/*.cpp src/invariants/*.cpp)
 list(REMOVE_ITEM CONFORMOD_CORE_SOURCES ${CONFORMOD_GENERATOR_SOURCES})
 file(GLOB CONFORMOD_SHAPE_SOURCES CONFIGURE_DEPENDS src/shape/*.cpp)
+file(GLOB CONFORMOD_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 file(GLOB CONFORMOD_RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 
 conformod_library(core ${CONFORMOD_CORE_SOURCES})
@@ -88,6 +91,9 @@ conformod_library(shape ${CONFORMOD_SHAPE_SOURCES})
 target_link_libraries(conformod_shape PUBLIC conformod_core
   PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads)
 
+conformod_library(io ${CONFORMOD_IO_SOURCES})
+target_link_libraries(conformod_io PUBLIC conformod_shape conformod_core nlohmann_json::nlohmann_json)
+
 conformod_library(render ${CONFORMOD_RENDER_SOURCES})
 target_link_libraries(conformod_render PUBLIC conformod_core PRIVATE PkgConfig::CAIRO)
 
@@ -101,7 +107,7 @@ target_link_libraries(conformod_solver_tuning PUBLIC conformod_core ${CMAKE_DL_L
 
 add_library(conformod INTERFACE)
 add_library(conformod::conformod ALIAS conformod)
-target_link_libraries(conformod INTERFACE conformod_core conformod_generators conformod_shape conformod_render)
+target_link_libraries(conformod INTERFACE conformod_core conformod_generators conformod_shape conformod_io conformod_render)
 
 # ---- command-line tool -----------------------------------------------------
 file(GLOB CONFORMOD_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
@@ -109,7 +115,7 @@ add_executable(conformod_cli ${CONFORMOD_CLI_SOURCES})
 # One unity batch per ~5 CLI sources: every CLI source includes CLI11 and nlohmann-json (header-only), whose parse and
 # instantiation are most of each one's compile time (14 sources: 260 -> ~90 CPU s in Release, 2.7x that under ASan).
 set_target_properties(conformod_cli PROPERTIES OUTPUT_NAME conformod UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
-target_link_libraries(conformod_cli PRIVATE conformod_core conformod_generators conformod_shape conformod_render
+target_link_libraries(conformod_cli PRIVATE conformod_core conformod_generators conformod_shape conformod_io conformod_render
   conformod_solver_tuning nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_options(conformod_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(conformod_cli PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
@@ -127,7 +133,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(CONFORMOD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/conformod)
 # One export set per component, so find_package(conformod COMPONENTS core) needs only core's dependencies.
-foreach(component core generators shape render)
+foreach(component core generators shape io render)
   set(targets conformod_${component})
   if(component STREQUAL "core")
     list(APPEND targets conformod_solver_tuning)
@@ -169,7 +175,7 @@ endif()
 # Tests and benchmarks link core (and the generators) and, on top, the layers whose headers their source includes.
 function(conformod_link_included_layers target source)
   file(READ ${source} code)
-  foreach(layer shape render)
+  foreach(layer shape io render)
     if(code MATCHES "conformod/${layer}/")
       target_link_libraries(${target} PRIVATE conformod::${layer})
     endif()

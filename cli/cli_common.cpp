@@ -5,7 +5,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/shape/corners_file.h"
-#include "conformod/shape/module_json.h"
+#include "conformod/io/module_json.h"
 
 namespace conformod::cli {
 

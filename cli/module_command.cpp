@@ -12,7 +12,7 @@
 #include "conformod/render/planar_render.h"
 #include "conformod/render/scene_builders.h"
 #include "conformod/render/texture_export.h"
-#include "conformod/shape/module_json.h"
+#include "conformod/io/module_json.h"
 
 namespace conformod::cli {
 namespace {

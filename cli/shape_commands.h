@@ -9,7 +9,7 @@
 
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
-#include "conformod/shape/shape_json.h"
+#include "conformod/io/shape_json.h"
 
 namespace conformod::cli {
 

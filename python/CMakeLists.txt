@@ -14,7 +14,7 @@ conformod_unity(conformod_python_bindings)
 set_target_properties(conformod_python_bindings PROPERTIES POSITION_INDEPENDENT_CODE ON
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(conformod_python_bindings PRIVATE pybind11::module conformod::core conformod::generators
-                      conformod::shape)
+                      conformod::shape conformod::io)
 target_compile_options(conformod_python_bindings PRIVATE -Wall -Wextra)
 target_compile_definitions(conformod_python_bindings PRIVATE CONFORMOD_VERSION="${PROJECT_VERSION}")
 # The default flavour gets the interposer too only on request (the behaviour before the second flavour existed).
@@ -22,7 +22,7 @@ option(CONFORMOD_PYTHON_SOLVER_TUNING "Link the solver-tuning OpenMP interposer 
 foreach(flavour conformod_python conformod_python_inline_openmp)
   pybind11_add_module(${flavour} NO_EXTRAS $<TARGET_OBJECTS:conformod_python_bindings>)
   set_target_properties(${flavour} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/conformod)
-  target_link_libraries(${flavour} PRIVATE conformod::core conformod::generators conformod::shape)
+  target_link_libraries(${flavour} PRIVATE conformod::core conformod::generators conformod::shape conformod::io)
 endforeach()
 set_target_properties(conformod_python PROPERTIES OUTPUT_NAME _conformod)
 set_target_properties(conformod_python_inline_openmp PROPERTIES OUTPUT_NAME _conformod_inline_openmp)

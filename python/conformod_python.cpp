@@ -21,7 +21,7 @@
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
-#include "conformod/shape/module_json.h"
+#include "conformod/io/module_json.h"
 #include "conformod/shape/shape_descriptor.h"
 #include "python_common.h"
 

@@ -22,7 +22,7 @@
 #include "conformod/shape/shape_descriptor.h"
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
-#include "conformod/shape/shape_json.h"
+#include "conformod/io/shape_json.h"
 #include "python_common.h"
 
 namespace py = pybind11;

@@ -15,7 +15,7 @@
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/shape/shape_index.h"
-#include "conformod/shape/shape_json.h"
+#include "conformod/io/shape_json.h"
 #include "support/test_support.h"
 
 namespace conformod {

@@ -1,5 +1,5 @@
 """Typed results of ``conformod.module`` / ``module_file``, built from the one JSON serializer of the library
-(include/conformod/shape/module_json.h), so ``ModuleResult.to_dict()`` is exactly what ``conformod module --json``
+(include/conformod/io/module_json.h), so ``ModuleResult.to_dict()`` is exactly what ``conformod module --json``
 prints for the same mesh and request (only ``input.path`` is None for arrays and the timings differ).
 
 Every nested object is a frozen dataclass (``Interval`` and the pairs are NamedTuples, so ``lo, hi = r.bounds``

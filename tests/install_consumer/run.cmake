@@ -41,8 +41,8 @@ endforeach()
 step(${WORK_DIR}/core/consumer)
 message(STATUS "conformod::core consumer printed: ${out}")
 
-# The hiding is real: the same configure asking for shape or render must fail.
-foreach(component shape render generators)
+# The hiding is real: the same configure asking for shape, io or render must fail.
+foreach(component shape io render generators)
   execute_process(COMMAND ${CMAKE_COMMAND} ${hidden} -S ${SOURCE_DIR} -B ${WORK_DIR}/${component}
                   -DCOMPONENTS=${component} -DCMAKE_PREFIX_PATH=${prefix}
                   RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)

@@ -53,7 +53,7 @@ struct QuadrilateralModule : QuadrilateralResult {
 /// The typed result of the method that ran: exactly one per topology class, in ModuleKind order.
 using ModuleResult = std::variant<QuadrilateralModule, AnnulusResult, CircleDomainResult, TorusResult>;
 
-/// What computeModule reports. Serialised by conformod/shape/module_json.h (the CLI's and Python's JSON):
+/// What computeModule reports. Serialised by conformod/io/module_json.h (the CLI's and Python's JSON):
 /// a new field goes into the typed result (or here) and into that one serializer.
 struct ModuleReport {
   ModuleRequest request;  ///< what was asked (the JSON reports the refinement tolerance and error-estimate switch)

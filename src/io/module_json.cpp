@@ -1,4 +1,4 @@
-#include "conformod/shape/module_json.h"
+#include "conformod/io/module_json.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-#include "conformod/shape/shape_json.h"
+#include "conformod/io/shape_json.h"
 
 #include <cmath>
 #include <limits>

@@ -1,0 +1,44 @@
+#pragma once
+/// \file shape_json.h
+/// The one JSON form of the shape layer's types, shared by the CLI (`compare --json`, `index ... --json`), the
+/// Python module (`Descriptor.to_dict()`, `Index.list()`, ...) and the distributed indexer (entries computed on
+/// a Dask worker travel to the client as this JSON). Every function returns / takes one compact JSON text.
+/// Doubles are written with 17 significant digits, so descriptor -> JSON -> descriptor is exact; non-finite
+/// numbers (an unknown uncertainty) are written as null and read back as +inf.
+///
+/// Descriptor: {"class", "loops", "invariants", "uncertainty", "quality", "labelling": [{min_vertex, vertices,
+/// length, role[, roundness]}], "bounds": [lo, hi] | null, "corners": [p1..p4] | null}.
+/// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "reason"}.
+
+#include <string>
+
+#include "conformod/shape/shape_distance.h"
+#include "conformod/shape/shape_index.h"
+
+namespace conformod {
+
+std::string descriptorToJson(const ShapeDescriptor& d);
+/// \throw InvalidInputError on malformed JSON or missing fields; InvalidRequestError if it is inconsistent
+/// (validateDescriptor).
+ShapeDescriptor descriptorFromJson(const std::string& json);
+
+/// true (Yes) / false (No) / null (Undecided) inside the comparison JSON.
+std::string comparisonToJson(const ShapeComparison& c);
+
+/// One index row: {"id", "path", "content_hash", "bytes", "request", "label", "status", "vertices", "faces",
+/// "timings_s": {read, solve, total}, "version", "added_at"} plus "descriptor" (ok) or "error": {kind, message}.
+std::string entryToJson(const IndexEntry& e);
+/// \throw InvalidInputError on malformed JSON.
+IndexEntry entryFromJson(const std::string& json);
+
+/// A neighbour of a query: the comparison fields plus "rank", "id", "label", "path", "invariants", "bounds".
+std::string neighbourToJson(const Neighbour& n, int rank);
+
+/// {"entries", "ok", "errors", "labelled", "by_class", "by_label", "by_error_kind", "by_version", "compute_s"}.
+std::string statsToJson(const IndexStats& s);
+
+/// {"files": [{path, status, id, message, seconds}], "added", "updated", "unchanged", "relabelled", "failed",
+/// "cancelled", "seconds"}.
+std::string addSummaryToJson(const IndexAddSummary& s);
+
+}  // namespace conformod
