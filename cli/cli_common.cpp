@@ -35,9 +35,9 @@ CLI::Option* addWeldOption(CLI::App& cmd, std::string& weld) {
 }
 
 // The module JSON's own fragments (shape/module_json.h), so `info` and `module` agree field for field.
-nlohmann::json loopJson(const BoundaryLoop& loop) { return nlohmann::json::parse(boundaryLoopToJson(loop)); }
+nlohmann::json loopJson(const BoundaryLoop& loop) { return io::toJson(loop); }
 
-nlohmann::json topologyJson(const TopologyInfo& info) { return nlohmann::json::parse(topologyToJson(info)); }
+nlohmann::json topologyJson(const TopologyInfo& info) { return io::toJson(info); }
 
 nlohmann::json inputJson(const LoadedMesh& m) {
   return {{"path", m.path},

@@ -183,7 +183,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
   if (tty) std::cerr << "\r\033[K" << std::flush;
 
   if (args.json) {
-    nlohmann::json j = nlohmann::json::parse(addSummaryToJson(summary));
+    nlohmann::json j = io::toJson(summary);
     j["jobs"] = args.jobs;
     printJson(j);
   } else {
@@ -329,7 +329,7 @@ void runStats(const ListArgs& args) {
   ShapeIndex index(args.db, ShapeIndex::Mode::ReadOnly);
   const IndexStats s = index.stats();
   if (args.json) {
-    printJson(nlohmann::json::parse(statsToJson(s)));
+    printJson(io::toJson(s));
     return;
   }
   std::cout << std::setprecision(4) << args.db << ": " << s.entries << " entries (" << s.ok << " ok, " << s.errors

@@ -259,7 +259,7 @@ void run(const ModuleArgs& args) {
   const double writeSeconds = writeOutputs(args, m, report, files);
   if (!args.json) return printText(m, report, warnings, secondsSince(t0));
   const ModuleJsonContext context{m.path, warnings, m.readSeconds, m.cleanSeconds, writeSeconds, secondsSince(t0)};
-  printJson(nlohmann::json::parse(moduleReportToJson(report, m.mesh, context)));
+  printJson(io::toJson(report, m.mesh, context));
 }
 
 }  // namespace

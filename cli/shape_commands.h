@@ -1,6 +1,6 @@
 #pragma once
 // The shape-analysis subcommands (compare, index ...) and the JSON forms of their library types
-// (shape_json.h is the one serializer; these wrap its text as nlohmann::json values for printing).
+// (conformod/io/shape_json.h is the one codec; these are its value forms, for printing).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -21,11 +21,9 @@ constexpr int kExitCluster = 6;
 /// Replaces the process with `python3 -m conformod.dask ARGS...` (distributed_add.cpp); exits 6 if it cannot.
 [[noreturn]] void execDistributedAdd(const std::vector<std::string>& args);
 
-inline nlohmann::json descriptorJson(const ShapeDescriptor& d) { return nlohmann::json::parse(descriptorToJson(d)); }
-inline nlohmann::json comparisonJson(const ShapeComparison& c) { return nlohmann::json::parse(comparisonToJson(c)); }
-inline nlohmann::json entryJson(const IndexEntry& e) { return nlohmann::json::parse(entryToJson(e)); }
-inline nlohmann::json neighbourJson(const Neighbour& n, int rank) {
-  return nlohmann::json::parse(neighbourToJson(n, rank));
-}
+inline nlohmann::json descriptorJson(const ShapeDescriptor& d) { return io::toJson(d); }
+inline nlohmann::json comparisonJson(const ShapeComparison& c) { return io::toJson(c); }
+inline nlohmann::json entryJson(const IndexEntry& e) { return io::toJson(e); }
+inline nlohmann::json neighbourJson(const Neighbour& n, int rank) { return io::toJson(n, rank); }
 
 }  // namespace conformod::cli

@@ -1,18 +1,21 @@
-// The one JSON form of the shape layer (shape_json.h) and the two halves of ShapeIndex::add (prepare /
+// The one JSON codec of the shape layer (conformod/io/shape_json.h) and the two halves of ShapeIndex::add (prepare /
 // computeIndexEntry / commit) that let an entry computed elsewhere (a Dask worker) be stored. Checked: exact
 // round trips (17 digits; unknown uncertainties as null -> +inf), rejection of inconsistent descriptors, and that
-// prepare + commit of entries computed out of the index gives exactly the rows add() writes.
+// prepare + commit of entries computed out of the index gives exactly the rows add() writes; every kind's computed
+// descriptor survives the JSON and the index row field by field (hyperbolic lengths and their uncertainties too).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/shape/shape_index.h"
 #include "conformod/io/shape_json.h"
@@ -52,6 +55,79 @@ TEST(ShapeJson, DescriptorsRoundTripExactlyWithUnknownUncertaintyAsNull) {
   EXPECT_EQ(q2.bounds->lo, q.bounds->lo);
   EXPECT_EQ(q2.bounds->hi, q.bounds->hi);
   EXPECT_EQ(q2.corners, q.corners);
+}
+
+/// Equal as doubles, NaN (unknown) equal to NaN.
+bool sameNumber(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+void expectSameDescriptor(const ShapeDescriptor& a, const ShapeDescriptor& b, const std::string& what) {
+  EXPECT_EQ(a.kind, b.kind) << what;
+  EXPECT_EQ(a.loopCount, b.loopCount) << what;
+  EXPECT_EQ(a.invariants, b.invariants) << what;
+  EXPECT_EQ(a.uncertainty, b.uncertainty) << what;
+  EXPECT_EQ(a.uncertaintySource, b.uncertaintySource) << what;
+  EXPECT_TRUE(sameNumber(a.quality, b.quality)) << what;
+  EXPECT_EQ(a.bounds.has_value(), b.bounds.has_value()) << what;
+  if (a.bounds && b.bounds) EXPECT_TRUE(a.bounds->lo == b.bounds->lo && a.bounds->hi == b.bounds->hi) << what;
+  EXPECT_EQ(a.corners, b.corners) << what;
+  ASSERT_EQ(a.loops.size(), b.loops.size()) << what;
+  for (std::size_t i = 0; i < a.loops.size(); ++i) {
+    const LoopLabel &x = a.loops[i], &y = b.loops[i];
+    EXPECT_TRUE(x.minVertex == y.minVertex && x.vertices == y.vertices && x.length == y.length && x.role == y.role &&
+                x.roundness == y.roundness)
+        << what << " loop " << i;
+    EXPECT_TRUE(sameNumber(x.hyperbolicLength, y.hyperbolicLength)) << what << " loop " << i;
+    EXPECT_TRUE(sameNumber(x.hyperbolicLengthUncertainty, y.hyperbolicLengthUncertainty)) << what << " loop " << i;
+  }
+}
+
+TEST(ShapeJson, EveryKindRoundTripsThroughTheCodecAndTheIndexFieldByField) {
+  const std::string dir = test::scratchDir("shape_json_kinds");
+  const auto rect = rectangleMesh(1.0, 0.6, 8, 5);
+  writeObj(dir + "/quadrilateral.obj", rect.V, rect.F);
+  const auto frustum = coneFrustumMesh(1.0, 2.0, 1.5, 16);
+  writeObj(dir + "/annulus.obj", frustum.V, frustum.F);
+  const auto holes = circleDomainMesh({{0.35, 0.1}, {-0.3, -0.2}}, {0.2, 0.12}, 0.12);
+  writeObj(dir + "/circle_domain.obj", holes.V, holes.F);
+  const auto torus = torusOfRevolutionMesh(2.0, 0.8, 18, 9);
+  writeObj(dir + "/torus.obj", torus.V, torus.F);
+  std::vector<IndexEntry> computed = {
+      computeIndexEntry(dir + "/quadrilateral.obj",
+                        CornerIds{rect.marked[0], rect.marked[1], rect.marked[2], rect.marked[3]}),
+      computeIndexEntry(dir + "/annulus.obj"), computeIndexEntry(dir + "/circle_domain.obj"),
+      computeIndexEntry(dir + "/torus.obj")};
+  const ModuleKind kinds[] = {ModuleKind::Quadrilateral, ModuleKind::Annulus, ModuleKind::CircleDomain,
+                              ModuleKind::Torus};
+  ShapeIndex index(dir + "/kinds.db");
+  for (std::size_t k = 0; k < computed.size(); ++k) {
+    const IndexEntry& e = computed[k];
+    ASSERT_TRUE(e.ok) << e.path << ": " << e.errorMessage;
+    ASSERT_EQ(e.descriptor.kind, kinds[k]) << e.path;
+    expectSameDescriptor(descriptorFromJson(descriptorToJson(e.descriptor)), e.descriptor, e.path + " (descriptor)");
+    expectSameDescriptor(entryFromJson(entryToJson(e)).descriptor, e.descriptor, e.path + " (entry)");
+    const long long id = index.put({e}).at(0);
+    expectSameDescriptor(index.entry(id)->descriptor, e.descriptor, e.path + " (index row)");
+  }
+  // The circle domain carries what the Dask path used to lose: every loop's hyperbolic length and uncertainty.
+  const ShapeDescriptor& c = computed[2].descriptor;
+  EXPECT_EQ(c.uncertaintySource, "richardson");
+  ASSERT_EQ(c.loops.size(), 3u);
+  for (const LoopLabel& l : c.loops) {
+    EXPECT_GT(l.hyperbolicLength, 0);
+    EXPECT_GT(l.hyperbolicLengthUncertainty, 0);
+    EXPECT_TRUE(std::isfinite(l.hyperbolicLengthUncertainty));
+  }
+  const nlohmann::json loop = nlohmann::json::parse(descriptorToJson(c))["labelling"][0];
+  EXPECT_EQ(loop["hyperbolic_length"].get<double>(), c.loops[0].hyperbolicLength);
+  EXPECT_EQ(loop["hyperbolic_length_uncertainty"].get<double>(), c.loops[0].hyperbolicLengthUncertainty);
+}
+
+TEST(ShapeJson, DescriptorsWithoutAnUncertaintySourceReadTheOneTheirUncertaintiesImply) {
+  nlohmann::json j = nlohmann::json::parse(descriptorToJson(circleDomainDescriptor()));
+  j.erase("uncertainty_source");  // written before the field existed
+  EXPECT_EQ(descriptorFromJson(j.dump()).uncertaintySource, "richardson");
+  j["uncertainty"] = {nullptr, nullptr, nullptr};
+  EXPECT_EQ(descriptorFromJson(j.dump()).uncertaintySource, "none");
 }
 
 TEST(ShapeJson, InconsistentOrMalformedDescriptorsAreRefused) {

@@ -16,17 +16,11 @@ using nlohmann::json;
 json numberOrNull(double x) { return std::isfinite(x) ? json(x) : json(); }
 json interval(const Interval& i) { return {i.lo, i.hi}; }
 
-json loopObject(const BoundaryLoop& loop) {
-  return {{"min_vertex", loop.minVertex}, {"vertices", loop.vertices.size()}, {"length", loop.length}};
+/// A boundary loop's name and size: {"min_vertex", "vertices", "length"}.
+json loopObject(int minVertex, std::size_t vertices, double length) {
+  return {{"min_vertex", minVertex}, {"vertices", vertices}, {"length", length}};
 }
-
-json topologyObject(const TopologyInfo& info) {
-  return {{"genus", info.genus},
-          {"boundary_loops", info.loops.size()},
-          {"components", info.components},
-          {"euler_characteristic", info.eulerCharacteristic},
-          {"class", toString(info.topologyClass)}};
-}
+json loopObject(const BoundaryLoop& loop) { return loopObject(loop.minVertex, loop.vertices.size(), loop.length); }
 
 json factorizationObject(const FactorizationStats& s) {
   json j = {{"analyze_s", s.analyzeSeconds}, {"factor_s", s.factorSeconds}, {"solve_s", s.solveSeconds},
@@ -92,7 +86,7 @@ struct ClassFields {
     json circles = json::array();
     for (const auto& circle : c.circles)
       circles.push_back(
-          {{"loop", {{"min_vertex", circle.minVertex}, {"vertices", circle.nVertices}, {"length", circle.length}}},
+          {{"loop", loopObject(circle.minVertex, static_cast<std::size_t>(circle.nVertices), circle.length)},
            {"role", circle.role},
            {"center", {circle.center.x(), circle.center.y()}},
            {"radius", circle.radius},
@@ -177,7 +171,19 @@ std::vector<std::string> moduleWarnings(const TriangleMesh& mesh, const ModuleRe
   return warnings;
 }
 
-std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJsonContext& context) {
+namespace io {
+
+json toJson(const BoundaryLoop& loop) { return loopObject(loop); }
+
+json toJson(const TopologyInfo& info) {
+  return {{"genus", info.genus},
+          {"boundary_loops", info.loops.size()},
+          {"components", info.components},
+          {"euler_characteristic", info.eulerCharacteristic},
+          {"class", toString(info.topologyClass)}};
+}
+
+json toJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJsonContext& context) {
   json loops = json::array();
   for (const auto& l : report.topology.loops) loops.push_back(loopObject(l));
   json j = {{"input", {{"path", context.path ? json(*context.path) : json()},
@@ -185,7 +191,7 @@ std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& m
                        {"faces", mesh.nInputFaces},
                        {"mesh_vertices", mesh.V.rows()},
                        {"mesh_triangles", mesh.F.rows()}}},
-            {"topology", topologyObject(report.topology)},
+            {"topology", toJson(report.topology)},
             {"method", toString(report.kind())},
             {"module", report.module},
             {"bounds", report.bounds ? interval(*report.bounds) : json()},
@@ -195,10 +201,15 @@ std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& m
   j["warnings"] = context.warnings;
   j["timings_s"] = {{"read", context.readSeconds}, {"clean", context.cleanSeconds}, {"solve", report.solveSeconds},
                     {"write", context.writeSeconds}, {"total", context.totalSeconds}};
-  return detail::jsonText(j);
+  return j;
 }
 
-std::string boundaryLoopToJson(const BoundaryLoop& loop) { return detail::jsonText(loopObject(loop)); }
-std::string topologyToJson(const TopologyInfo& info) { return detail::jsonText(topologyObject(info)); }
+}  // namespace io
+
+std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJsonContext& context) {
+  return detail::jsonText(io::toJson(report, mesh, context));
+}
+std::string boundaryLoopToJson(const BoundaryLoop& loop) { return detail::jsonText(io::toJson(loop)); }
+std::string topologyToJson(const TopologyInfo& info) { return detail::jsonText(io::toJson(info)); }
 
 }  // namespace conformod

@@ -1,15 +1,14 @@
 #include "conformod/shape/shape_descriptor.h"
 
-#include <functional>
-
 #include <algorithm>
-
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain.h"
+#include "labelling_json.h"
 
 namespace conformod {
 namespace {
@@ -167,7 +166,9 @@ std::vector<std::pair<double, double>> ShapeDescriptor::sortedHyperbolicLengths(
   return out;
 }
 
-std::string labellingToJson(const ShapeDescriptor& d) {
+namespace detail {
+
+nlohmann::json loopLabelsToJson(const ShapeDescriptor& d) {
   nlohmann::json loops = nlohmann::json::array();
   for (const LoopLabel& l : d.loops) {
     nlohmann::json j = {{"min_vertex", l.minVertex}, {"vertices", l.vertices}, {"length", l.length}, {"role", l.role}};
@@ -176,7 +177,29 @@ std::string labellingToJson(const ShapeDescriptor& d) {
     if (std::isfinite(l.hyperbolicLengthUncertainty)) j["hyperbolic_length_uncertainty"] = l.hyperbolicLengthUncertainty;
     loops.push_back(std::move(j));
   }
-  nlohmann::json j = {{"loops", loops}, {"uncertainty_source", d.uncertaintySource}};
+  return loops;
+}
+
+void loopLabelsFromJson(const nlohmann::json& loops, ShapeDescriptor& d) {
+  constexpr double unknown = std::numeric_limits<double>::quiet_NaN();
+  d.loops.clear();
+  for (const auto& l : loops) {
+    LoopLabel label;
+    label.minVertex = l.at("min_vertex").get<int>();
+    label.vertices = l.at("vertices").get<int>();
+    label.length = l.at("length").get<double>();
+    label.role = l.at("role").get<std::string>();
+    label.roundness = l.value("roundness", 0.0);
+    label.hyperbolicLength = l.value("hyperbolic_length", unknown);
+    label.hyperbolicLengthUncertainty = l.value("hyperbolic_length_uncertainty", unknown);
+    d.loops.push_back(std::move(label));
+  }
+}
+
+}  // namespace detail
+
+std::string labellingToJson(const ShapeDescriptor& d) {
+  nlohmann::json j = {{"loops", detail::loopLabelsToJson(d)}, {"uncertainty_source", d.uncertaintySource}};
   if (d.corners) j["corners"] = *d.corners;
   return j.dump();
 }
@@ -184,19 +207,7 @@ std::string labellingToJson(const ShapeDescriptor& d) {
 void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
-    d.loops.clear();
-    for (const auto& l : j.at("loops")) {
-      LoopLabel label;
-      label.minVertex = l.at("min_vertex").get<int>();
-      label.vertices = l.at("vertices").get<int>();
-      label.length = l.at("length").get<double>();
-      label.role = l.at("role").get<std::string>();
-      label.roundness = l.value("roundness", 0.0);
-      // Absent in index files written before the hyperbolic lengths: NaN (unknown).
-      label.hyperbolicLength = l.value("hyperbolic_length", std::numeric_limits<double>::quiet_NaN());
-      label.hyperbolicLengthUncertainty = l.value("hyperbolic_length_uncertainty", std::numeric_limits<double>::quiet_NaN());
-      d.loops.push_back(std::move(label));
-    }
+    detail::loopLabelsFromJson(j.at("loops"), d);
     if (j.contains("corners")) d.corners = j.at("corners").get<std::array<long long, 4>>();
     else d.corners.reset();
     // Rows written before the circle-domain error estimate carry no source: their circle-domain uncertainty was

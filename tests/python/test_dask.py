@@ -126,6 +126,34 @@ class LocalClusterIndexing(unittest.TestCase):
             self.assertIn("bad.obj", by_path[self.db("bad.obj")]["message"])
             self.assertIn("missing.obj", by_path[self.db("missing.obj")]["message"])
 
+    def test_a_circle_domain_corpus_indexed_on_workers_equals_the_local_one_field_by_field(self):
+        folder = os.path.join(self.tmp.name, "circle_domains")
+        os.makedirs(folder)
+        files = []
+        for k, (centers, radii) in enumerate((([(0.35, 0.1), (-0.3, -0.2)], [0.2, 0.12]),
+                                              ([(0.4, 0.0), (-0.35, 0.1)], [0.15, 0.2]),
+                                              ([(0.0, 0.45), (-0.4, -0.2), (0.4, -0.2)], [0.15, 0.12, 0.14]))):
+            g = cm.circle_domain_mesh(centers, radii, 0.12)
+            files.append(os.path.join(folder, f"domain{k}.obj"))
+            cm.write_obj(files[-1], g.V, g.F)
+        local = os.path.join(folder, "local.db")
+        with cm.Index(local) as index:
+            index.add(files, jobs=1)
+        distributed_db = os.path.join(folder, "dask.db")
+        s = cd.index_add(distributed_db, files, client=self.client, in_flight=2, progress=False)
+        self.assertEqual((s["added"], s["failed"]), (3, 0), s)
+        expected, got = rows(local), rows(distributed_db)
+        self.assertEqual(sorted(got), sorted(expected))
+        for path, row in expected.items():
+            d = row["descriptor"]
+            self.assertEqual(d["class"], "circle_domain")
+            self.assertEqual(d["uncertainty_source"], "richardson")
+            for loop in d["labelling"]:  # what the workers' rows used to lack
+                self.assertGreater(loop["hyperbolic_length"], 0)
+                self.assertGreater(loop["hyperbolic_length_uncertainty"], 0)
+            for key in sorted(set(row) | set(got[path])):
+                self.assertEqual(got[path].get(key), row.get(key), f"{path}: {key}")
+
     def test_a_rerun_resumes_by_content_hash(self):
         db = self.db("resume.db")
         first = cd.index_add(db, self.files[:5], client=self.client, label="corpus", corners_file=self.corners,

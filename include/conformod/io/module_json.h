@@ -5,8 +5,9 @@
 /// ("JSON output"); the fields are a contract (add freely, never rename or remove).
 ///
 /// Adding a field: set it in the typed result (invariants/*.h) and write it in that class's function in
-/// module_json.cpp; the CLI and Python (to_dict(), and attribute access on the typed Python results) follow.
+/// src/io/module_json.cpp; the CLI and Python (to_dict(), and attribute access on the typed Python results) follow.
 
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,13 @@ struct ModuleJsonContext {
 /// end's notes on the request (e.g. automatic corners used), then the report's own.
 std::vector<std::string> moduleWarnings(const TriangleMesh& mesh, const ModuleReport& report,
                                         const std::vector<std::string>& requestNotes = {});
+
+namespace io {
+/// The value forms of the three documents below (for front ends that add keys before printing).
+nlohmann::json toJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJsonContext& context);
+nlohmann::json toJson(const BoundaryLoop& loop);
+nlohmann::json toJson(const TopologyInfo& info);
+}  // namespace io
 
 /// The whole document (compact JSON; doubles round-trip exactly, non-finite numbers are null). `mesh` is the
 /// cleaned mesh the report was computed on (its input-id maps name the vertices).

@@ -1,21 +1,43 @@
 #pragma once
 /// \file shape_json.h
-/// The one JSON form of the shape layer's types, shared by the CLI (`compare --json`, `index ... --json`), the
-/// Python module (`Descriptor.to_dict()`, `Index.list()`, ...) and the distributed indexer (entries computed on
-/// a Dask worker travel to the client as this JSON). Every function returns / takes one compact JSON text.
+/// The one JSON codec of the shape layer's types, used by every writer and reader: the CLI (`compare --json`,
+/// `index ... --json`), the Python module (`Descriptor.to_dict()`, `Index.list()`, pickling, ...) and the
+/// distributed indexer (entries computed on a Dask worker travel to the client as this JSON). The index's stored
+/// labelling column is the same loop codec (labellingToJson, shape_descriptor.h).
 /// Doubles are written with 17 significant digits, so descriptor -> JSON -> descriptor is exact; non-finite
 /// numbers (an unknown uncertainty) are written as null and read back as +inf.
 ///
-/// Descriptor: {"class", "loops", "invariants", "uncertainty", "quality", "labelling": [{min_vertex, vertices,
-/// length, role[, roundness]}], "bounds": [lo, hi] | null, "corners": [p1..p4] | null}.
+/// Descriptor: {"class", "loops", "invariants", "uncertainty", "uncertainty_source", "quality", "labelling":
+/// [{min_vertex, vertices, length, role[, roundness][, hyperbolic_length, hyperbolic_length_uncertainty]}],
+/// "bounds": [lo, hi] | null, "corners": [p1..p4] | null}.
 /// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "reason"}.
+///
+/// Each type has a value form (conformod::io, nlohmann::json: for front ends that add their own keys) and a text
+/// form (compact JSON).
 
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
 
 namespace conformod {
+
+namespace io {
+
+nlohmann::json toJson(const ShapeDescriptor& d);
+/// \throw InvalidInputError on missing or mistyped fields; InvalidRequestError if it is inconsistent
+/// (validateDescriptor).
+ShapeDescriptor descriptorFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const ShapeComparison& c);
+nlohmann::json toJson(const IndexEntry& e);
+/// \throw InvalidInputError on missing or mistyped fields.
+IndexEntry entryFromJson(const nlohmann::json& j);
+nlohmann::json toJson(const Neighbour& n, int rank);
+nlohmann::json toJson(const IndexStats& s);
+nlohmann::json toJson(const IndexAddSummary& s);
+
+}  // namespace io
 
 std::string descriptorToJson(const ShapeDescriptor& d);
 /// \throw InvalidInputError on malformed JSON or missing fields; InvalidRequestError if it is inconsistent
