@@ -9,23 +9,6 @@
 
 namespace conformod::cli {
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-LoadedMesh loadMesh(const std::string& path, const CleanOptions& options) {
-  LoadedMesh m;
-  m.path = path;
-  auto t0 = Clock::now();
-  m.soup = readPolygonSoup(path);
-  m.readSeconds = secondsSince(t0);
-  t0 = Clock::now();
-  aboutFile(path, [&] {
-    m.mesh = cleanPolygonSoupReleasing(m.soup, &m.conn, options);  // keeps soup.points unless they become V
-    m.topology = analyzeTopology(m.mesh, *m.conn);
-  });
-  m.cleanSeconds = secondsSince(t0);
-  return m;
-}
-
 CLI::Option* addWeldOption(CLI::App& cmd, std::string& weld) {
   return cmd.add_option("--weld", weld,
                         "'none' (default): OBJ/OFF/PLY vertices are one only if the faces say so; 'exact': also merge "

@@ -1,5 +1,5 @@
 #pragma once
-// Shared pieces of the conformod subcommands: loading with timings, JSON fragments, output helpers.
+// Shared pieces of the conformod subcommands: JSON fragments, options, output helpers (loading: mesh/load_mesh.h).
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -9,7 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "exit_codes.h"
+#include "conformod/elapsed.h"
 #include "conformod/errors.h"
+#include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
@@ -18,25 +21,11 @@
 namespace conformod::cli {
 
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0);
 
 /// Help of the --no-error-estimate flag (module, compare, index add/query/classify).
 inline constexpr const char* kNoErrorEstimateHelp =
     "circle domains: skip the second solve on the subdivided mesh that estimates each invariant's error "
     "(faster; uncertainties are then unknown and equivalence verdicts undecided)";
-
-struct LoadedMesh {
-  std::string path;
-  PolygonSoup soup;  ///< its points only (empty if they are mesh.V: nothing dropped or merged); polygons released
-  TriangleMesh mesh;
-  std::optional<SurfaceMesh> conn;
-  TopologyInfo topology;
-  double readSeconds = 0;
-  double cleanSeconds = 0;
-};
-
-/// Reads, cleans and analyses a mesh file. Throws conformod errors whose messages start with the path.
-LoadedMesh loadMesh(const std::string& path, const CleanOptions& options = {});
 
 /// Runs f(); a conformod error it throws is rethrown with "<path>: " in front (if not already there), so
 /// that every error line names the file it is about.

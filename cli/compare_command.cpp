@@ -69,15 +69,7 @@ void run(const CompareArgs& args) {
     try {
       return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld);
     } catch (const Error& e) {
-      const std::string what = e.what();
-      const std::string msg = what.rfind(path, 0) == 0 ? what : path + ": " + what;
-      switch (e.kind()) {
-        case ErrorKind::Usage: throw UsageError(msg);
-        case ErrorKind::InvalidInput: throw InvalidInputError(msg);
-        case ErrorKind::Topology: throw TopologyError(msg);
-        case ErrorKind::Numerical: throw NumericalError(msg);
-      }
-      throw;
+      rethrowWithContext(e, path);
     }
   };
   const IndexEntry ea = describeOne(args.a, cornersA);

@@ -1,6 +1,7 @@
 #include <iostream>
 
 #include "cli_common.h"
+#include "conformod/io/module_json.h"
 
 namespace conformod::cli {
 
@@ -14,6 +15,7 @@ void registerInfoCommand(CLI::App& app) {
   addWeldOption(*cmd, *weld);
   cmd->callback([path, json, weld] {
     const LoadedMesh m = loadMesh(*path, CleanOptions{weldModeFromString(*weld)});
+    const ModuleJsonContext times = moduleJsonContext(m);
     nlohmann::json loops = nlohmann::json::array();
     for (const auto& l : m.topology.loops) loops.push_back(loopJson(l));
     if (*json) {
@@ -22,7 +24,7 @@ void registerInfoCommand(CLI::App& app) {
                  {"loops", loops},
                  {"repairs", m.mesh.repairs},
                  {"warnings", m.mesh.warnings},
-                 {"timings_s", {{"read", m.readSeconds}, {"clean", m.cleanSeconds}}}});
+                 {"timings_s", {{"read", times.readSeconds}, {"clean", times.cleanSeconds}}}});
       return;
     }
     std::cout << m.path << ": " << m.mesh.nInputVertices << " vertices, " << m.mesh.nInputFaces << " faces\n"

@@ -87,13 +87,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "conformod: usage error: " << e.what() << " (see --help)" << std::endl;
-    return conformod::exitCode(conformod::ErrorKind::Usage);
+    return conformod::cli::exitCode(conformod::ErrorKind::Usage);
   } catch (const conformod::Error& e) {
-    std::cerr << "conformod: error: " << e.what() << std::endl;
-    return conformod::exitCode(e.kind());
+    std::cerr << "conformod: error: " << conformod::cli::cliMessage(e) << std::endl;
+    return conformod::cli::exitCode(e.kind());
   } catch (const std::bad_alloc&) {
     std::cerr << "conformod: error: out of memory" << std::endl;
-    return conformod::exitCode(conformod::ErrorKind::Numerical);
+    return conformod::cli::exitCode(conformod::ErrorKind::Numerical);
   } catch (const std::exception& e) {
     std::cerr << "conformod: internal error: " << e.what() << std::endl;
     return 1;

@@ -12,6 +12,7 @@
 #include "conformod/render/planar_render.h"
 #include "conformod/render/scene_builders.h"
 #include "conformod/render/texture_export.h"
+#include "conformod/io/input_ids.h"
 #include "conformod/io/module_json.h"
 
 namespace conformod::cli {
@@ -63,8 +64,8 @@ ModuleRequest makeRequest(const ModuleArgs& args) {
   try {
     request.solver = parseLinearSolver(args.solver);
     validateRequest(request);
-  } catch (const InvalidRequestError& e) {
-    throw UsageError(e.what());
+  } catch (const InvalidRequestError& e) {  // a flag's value out of range: a usage error (exit 2)
+    throw e.field() ? UsageError(*e.field(), e.reason()) : UsageError(e.what());
   }
   return request;
 }
@@ -119,21 +120,17 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
 
 /// The input surface (file vertex order) with the map as texture coordinates, normalised to [0,1]²
 /// without changing the aspect ratio (a conformal checkerboard stays square).
-void writeUvObj(const std::string& path, const LoadedMesh& m, const PlanarMap& map) {
-  const int nIn = m.mesh.nInputVertices;
-  Eigen::MatrixX2d uv = Eigen::MatrixX2d::Zero(nIn, 2);
+/// Vertices the cleaning dropped get uv (0, 0).
+void writeUvObj(const std::string& path, const LoadedMesh& m, const ModuleReport& report) {
+  const PlanarMap& map = report.map();
   const Eigen::Vector2d lo = map.uv.colwise().minCoeff(), hi = map.uv.colwise().maxCoeff();
   const double scale = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-  for (int i = 0; i < nIn; ++i) {
-    const int v = m.mesh.internalVertex[i];
-    if (v >= 0) uv.row(i) = (map.uv.row(v) - lo.transpose()) / scale;
-  }
-  Eigen::MatrixX3i F(m.mesh.F.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) F(f, k) = m.mesh.inputVertex[m.mesh.F(f, k)];
+  Eigen::MatrixX2d uv = inputUv(m.mesh, report);
+  for (Eigen::Index i = 0; i < uv.rows(); ++i)
+    uv.row(i) = std::isnan(uv(i, 0)) ? Eigen::RowVector2d::Zero() : Eigen::RowVector2d((uv.row(i) - lo.transpose()) / scale);
   // Material + checkerboard texture first, so the OBJ never names files that do not exist.
   const UvTextureFiles texture = writeUvTexture(path);
-  writeObj(path, m.soup.points.rows() > 0 ? m.soup.points : m.mesh.V, F, &uv, texture.mtlLib, texture.material);
+  writeObj(path, m.inputPoints(), inputFaces(m.mesh), &uv, texture.mtlLib, texture.material);
 }
 
 /// Torus: the surface cut open along its homology basis (seam vertices duplicated, so vertex ids are those of
@@ -181,7 +178,7 @@ double writeOutputs(const ModuleArgs& args, const LoadedMesh& m, const ModuleRep
   if (!files.map.empty()) writeMapObj(files.map, map);
   if (!files.uv.empty()) {
     if (report.torus()) writeCutUvObj(files.uv, map);
-    else writeUvObj(files.uv, m, map);
+    else writeUvObj(files.uv, m, report);
   }
   if (!files.png.empty() || !files.svg.empty()) {
     const PlanarScene scene = planarScene(report, std::filesystem::path(args.path).filename().string());
@@ -258,7 +255,10 @@ void run(const ModuleArgs& args) {
   const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
   const double writeSeconds = writeOutputs(args, m, report, files);
   if (!args.json) return printText(m, report, warnings, secondsSince(t0));
-  const ModuleJsonContext context{m.path, warnings, m.readSeconds, m.cleanSeconds, writeSeconds, secondsSince(t0)};
+  ModuleJsonContext context = moduleJsonContext(m);
+  context.warnings = warnings;
+  context.writeSeconds = writeSeconds;
+  context.totalSeconds = secondsSince(t0);
   printJson(io::toJson(report, m.mesh, context));
 }
 

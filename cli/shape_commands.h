@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_codes.h"
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
 #include "conformod/io/shape_json.h"
@@ -16,8 +17,6 @@ namespace conformod::cli {
 void registerCompareCommand(CLI::App& app);
 void registerIndexCommand(CLI::App& app);
 
-/// Exit code when the Dask scheduler cannot be reached (or Dask is not installed): `index add --scheduler`.
-constexpr int kExitCluster = 6;
 /// Replaces the process with `python3 -m conformod.dask ARGS...` (distributed_add.cpp); exits 6 if it cannot.
 [[noreturn]] void execDistributedAdd(const std::vector<std::string>& args);
 

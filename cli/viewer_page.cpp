@@ -124,7 +124,9 @@ nlohmann::json viewerMeshJson(const LoadedMesh& m, int maxDisplayTriangles) {
 
 nlohmann::json viewerResultJson(const LoadedMesh& m, const ModuleReport& report, const std::vector<std::string>& warnings) {
   // The page's result is `module --json`'s document (the one serializer) plus what only the page draws.
-  const ModuleJsonContext context{m.path, warnings, m.readSeconds, m.cleanSeconds, 0, report.solveSeconds};
+  ModuleJsonContext context = moduleJsonContext(m);
+  context.warnings = warnings;
+  context.totalSeconds = report.solveSeconds;
   nlohmann::json j = io::toJson(report, m.mesh, context);
   const int nV = static_cast<int>(m.mesh.V.rows());
   const PlanarMap& map = report.map();  // internal vertices come first (rows 0..nV-1)

@@ -16,11 +16,14 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
+#include "conformod/elapsed.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/io/input_ids.h"
 #include "conformod/io/module_json.h"
 #include "conformod/shape/shape_descriptor.h"
 #include "python_common.h"
@@ -33,7 +36,6 @@ namespace {
 using python::CornersArg;
 using python::RequestArgs;
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 using PointsArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using FacesArray = py::array_t<long long, py::array::c_style | py::array::forcecast>;
@@ -82,33 +84,15 @@ CleanedMesh cleanArrays(const PointsArray& V, const FacesArray& F) {
   return m;
 }
 
-/// Per input vertex, its image (NaN rows for vertices the cleaning dropped). The map's first rows are the cleaned
-/// mesh's vertices (refinement only appends); a torus map is cut open, and each input vertex gets the first of its
-/// copies.
-Eigen::MatrixX2d inputUv(const TriangleMesh& mesh, const ModuleReport& r) {
-  const PlanarMap& map = r.map();
-  Eigen::MatrixX2d uv = Eigen::MatrixX2d::Constant(mesh.nInputVertices, 2, std::numeric_limits<double>::quiet_NaN());
-  std::vector<int> row(map.uv.rows());
-  for (Eigen::Index i = 0; i < map.uv.rows(); ++i) row[i] = static_cast<int>(i);
-  if (const TorusResult* t = r.torus()) {
-    row.assign(mesh.V.rows(), -1);
-    for (std::size_t i = t->cutVertex.size(); i-- > 0;)
-      if (t->cutVertex[i] < mesh.V.rows()) row[t->cutVertex[i]] = static_cast<int>(i);
-  }
-  for (int i = 0; i < mesh.nInputVertices; ++i)
-    if (const int v = mesh.internalVertex[i]; v >= 0 && row[v] >= 0) uv.row(i) = map.uv.row(row[v]);
-  return uv;
-}
-
 /// The solve (without the GIL), then the typed Python result (conformod.results.ModuleResult) built from the
 /// module JSON (module_json.h) plus the arrays and the descriptor.
-py::object moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request,
-                    ModuleJsonContext context, Clock::time_point t0) {
+py::object moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& topology,
+                    const ModuleRequest& request, ModuleJsonContext context, Clock::time_point t0) {
   std::optional<ModuleReport> report;
   std::string text;
   {
     py::gil_scoped_release release;  // the solve touches no Python object
-    report.emplace(computeModule(mesh, conn, request));
+    report.emplace(computeModule(mesh, conn, topology, request));
     context.warnings = moduleWarnings(mesh, *report);
     context.totalSeconds = secondsSince(t0);
     text = moduleReportToJson(*report, mesh, context);
@@ -173,12 +157,19 @@ struct ErrorTypes {
 ErrorTypes errorTypes{};
 
 PyObject* errorType(const Error& e) {
-  if (dynamic_cast<const InvalidRequestError*>(&e)) return errorTypes.invalidRequest;  // before its kind
-  if (dynamic_cast<const InvalidInputError*>(&e)) return errorTypes.invalidInput;
-  if (dynamic_cast<const TopologyError*>(&e)) return errorTypes.topology;
-  if (dynamic_cast<const NumericalError*>(&e)) return errorTypes.numerical;
-  if (dynamic_cast<const UsageError*>(&e)) return errorTypes.usage;
+  switch (e.kind()) {
+    case ErrorKind::InvalidRequest: return errorTypes.invalidRequest;
+    case ErrorKind::InvalidInput: return errorTypes.invalidInput;
+    case ErrorKind::Topology: return errorTypes.topology;
+    case ErrorKind::Numerical: return errorTypes.numerical;
+    case ErrorKind::Usage: return errorTypes.usage;
+  }
   return errorTypes.error;
+}
+
+/// A library field as the keyword argument a Python caller passed: "outer_vertex=7".
+std::string keywordName(const RequestField& field) {
+  return field.value.empty() ? field.name : field.name + "=" + field.value;
 }
 
 // Messages start with the file's path, which need not be UTF-8: decoded as os.fsdecode does (surrogate escapes),
@@ -201,10 +192,11 @@ void registerErrors(py::module_& m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const Error& e) {
-      PyObject* message = PyUnicode_DecodeFSDefault(e.what());
+      const std::string text = e.message(&keywordName);
+      PyObject* message = PyUnicode_DecodeFSDefault(text.c_str());
       if (!message) {
         PyErr_Clear();
-        message = PyUnicode_FromString(validUtf8(e.what()).c_str());
+        message = PyUnicode_FromString(validUtf8(text).c_str());
       }
       PyErr_SetObject(errorType(e), message);
       Py_XDECREF(message);
@@ -233,7 +225,7 @@ PYBIND11_MODULE(_conformod, m) {
         const CleanedMesh m = cleanArrays(V, F);
         ModuleJsonContext context;
         context.cleanSeconds = m.seconds;
-        return moduleOf(m.mesh, *m.conn, request, context, t0);
+        return moduleOf(m.mesh, *m.conn, analyzeTopology(m.mesh, *m.conn), request, context, t0);
       },
       py::arg("V"), py::arg("F"), CONFORMOD_REQUEST_ARGS, py::arg("solver") = "auto",
       (std::string("Conformal module of the triangle mesh (V: (n, 3) positions, F: (m, 3) vertex ids). Vertex ids "
@@ -250,24 +242,14 @@ PYBIND11_MODULE(_conformod, m) {
                                                          concentricVertex, axisVertex, curvatureTolerance,
                                                          errorEstimate, order, solver});
         const CleanOptions options{weldModeFromString(weld)};
-        std::optional<SurfaceMesh> conn;
-        TriangleMesh mesh;
-        ModuleJsonContext context;
-        context.path = path;
+        std::optional<LoadedMesh> m;
         {
           py::gil_scoped_release release;
-          PolygonSoup soup = readPolygonSoup(path);
-          context.readSeconds = secondsSince(t0);
-          const auto tClean = Clock::now();
-          try {  // as the CLI: the file's polygons are freed once checked, its points moved into the mesh
-            mesh = cleanPolygonSoupReleasing(soup, &conn, options);
-          } catch (const Error& e) {
-            rethrowWithContext(e, path);
-          }
-          context.cleanSeconds = secondsSince(tClean);
+          m.emplace(loadMesh(path, options));
+          m->soup = PolygonSoup();  // the solve needs only the cleaned mesh
         }
         try {  // every message names the file
-          return moduleOf(mesh, *conn, request, context, t0);
+          return moduleOf(m->mesh, *m->conn, m->topology, request, moduleJsonContext(*m), t0);
         } catch (const Error& e) {
           rethrowWithContext(e, path);
         }
@@ -281,22 +263,14 @@ PYBIND11_MODULE(_conformod, m) {
       [](const py::object& pathArg, const std::string& weld) {
         const std::string path = python::fileSystemPath(pathArg);
         const CleanOptions options{weldModeFromString(weld)};
-        PolygonSoup soup;
-        TriangleMesh mesh;
+        std::optional<LoadedMesh> m;
         Eigen::MatrixX3i F;
         {
           py::gil_scoped_release release;  // reading and cleaning touch no Python object
-          soup = readPolygonSoup(path);
-          try {
-            mesh = cleanPolygonSoup(soup, nullptr, options);
-          } catch (const Error& e) {
-            rethrowWithContext(e, path);
-          }
-          F.resize(mesh.F.rows(), 3);
-          for (Eigen::Index f = 0; f < F.rows(); ++f)
-            for (int k = 0; k < 3; ++k) F(f, k) = mesh.inputVertex[mesh.F(f, k)];
+          m.emplace(loadMesh(path, options));
+          F = inputFaces(m->mesh);
         }
-        return py::make_tuple(soup.points, F, mesh.repairs);
+        return py::make_tuple(m->inputPoints(), F, m->mesh.repairs);
       },
       py::arg("path"), py::arg("weld") = "none",
       "(V, F, repairs): the file's vertices in file order, its triangles (polygons triangulated without creating "

@@ -1,12 +1,4 @@
-// Library-internal: wall-clock seconds since a steady_clock time point (the timings the results report).
+// Library-internal: the one secondsSince (conformod/elapsed.h), as detail::secondsSince.
 #pragma once
 
-#include <chrono>
-
-namespace conformod::detail {
-
-inline double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace conformod::detail
+#include "conformod/elapsed.h"

@@ -2,17 +2,42 @@
 
 namespace conformod {
 
-void rethrowWithContext(const Error& e, const std::string& context) {
-  const std::string what = e.what();
-  const std::string msg = what.rfind(context + ":", 0) == 0 ? what : context + ": " + what;
-  if (dynamic_cast<const InvalidRequestError*>(&e)) throw InvalidRequestError(msg);
+namespace {
+
+std::string libraryName(const RequestField& field) {
+  return field.value.empty() ? field.name : field.name + " " + field.value;
+}
+
+}  // namespace
+
+Error::Error(ErrorKind kind, RequestField field, const std::string& reason)
+    : std::runtime_error(libraryName(field) + ": " + reason), kind_(kind), field_(std::move(field)), reason_(reason) {}
+
+std::string Error::message(FieldNamer name) const {
+  if (!field_) return what();
+  return (context_.empty() ? "" : context_ + ": ") + name(*field_) + ": " + reason_;
+}
+
+Error Error::withContext(const std::string& context) const {
+  const std::string what = this->what();
+  if (what.rfind(context + ":", 0) == 0) return *this;
+  Error e(kind_, context + ": " + what);
+  e.field_ = field_;
+  e.reason_ = reason_;
+  e.context_ = context_.empty() ? context : context + ": " + context_;
+  return e;
+}
+
+void rethrowWithContext(const Error& error, const std::string& context) {
+  const Error e = error.withContext(context);
   switch (e.kind()) {
-    case ErrorKind::Usage: throw UsageError(msg);
-    case ErrorKind::InvalidInput: throw InvalidInputError(msg);
-    case ErrorKind::Topology: throw TopologyError(msg);
-    case ErrorKind::Numerical: throw NumericalError(msg);
+    case ErrorKind::Usage: throw UsageError(e);
+    case ErrorKind::InvalidInput: throw InvalidInputError(e);
+    case ErrorKind::Topology: throw TopologyError(e);
+    case ErrorKind::InvalidRequest: throw InvalidRequestError(e);
+    case ErrorKind::Numerical: throw NumericalError(e);
   }
-  throw Error(e.kind(), msg);
+  throw e;
 }
 
 std::string validUtf8(const std::string& text) {

@@ -29,7 +29,7 @@ TEST(CircleDomainCli, HyperbolicMetricOnAnnuliIsAnInvalidRequest) {
   // Two annuli: same class, but the labelling-free descriptor exists only for n >= 3 loops.
   const auto r = runCli({"compare", dir + "/cyl.obj", dir + "/cyl.obj", "--metric", "hyperbolic"});
   EXPECT_EQ(r.exitCode, 4);
-  expectOneLineError(r, "--metric hyperbolic needs hyperbolic boundary lengths");
+  expectOneLineError(r, "--metric hyperbolic: needs hyperbolic boundary lengths");
   const auto bad = runCli({"compare", dir + "/cyl.obj", dir + "/cyl.obj", "--metric", "hyperbolical"});
   EXPECT_EQ(bad.exitCode, 2);  // an unknown metric is a usage error
 }

@@ -123,7 +123,7 @@ TEST(IterativeHarmonicCli, SolverFlag) {
                     "0.1"}).exitCode, 0);
   const auto circle = runCli({"module", dir + "/cd.obj", "--solver", "direct"});
   EXPECT_EQ(circle.exitCode, 4);
-  EXPECT_NE(circle.err.find("--solver direct applies to quadrilaterals and annuli"), std::string::npos) << circle.err;
+  EXPECT_NE(circle.err.find("--solver direct: applies to quadrilaterals and annuli"), std::string::npos) << circle.err;
 }
 
 }  // namespace

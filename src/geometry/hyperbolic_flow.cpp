@@ -272,7 +272,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   if (nLoops < 3)
     throw TopologyError("hyperbolic boundary lengths need a genus-0 surface with >= 3 boundary loops; this one has " +
                         std::to_string(nLoops) + (nLoops == 2 ? " (an annulus: use its module r, L = 2π²/ln(1/r))" : ""));
-  if (mesh.nVertices() - mesh.nEdges() + mesh.nFaces() != 2 - nLoops)
+  if (mesh.eulerCharacteristic() != 2 - nLoops)
     throw TopologyError("hyperbolic boundary lengths need one connected genus-0 surface (Euler characteristic " +
                         std::to_string(2 - nLoops) + " for " + std::to_string(nLoops) + " loops)");
   if (lengths.size() != mesh.nEdges() || !lengths.allFinite() || lengths.minCoeff() <= 0)

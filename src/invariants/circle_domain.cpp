@@ -241,19 +241,21 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     throw TopologyError("circle domain needs one connected surface; this mesh has " +
                         std::to_string(info.components) + " components");
   if (info.genus != 0)
-    throw TopologyError("circle domain needs a genus-0 surface with >= 3 boundary loops; this mesh has genus " +
+    throw TopologyError("circle domain needs a genus-0 surface with >= 2 boundary loops; this mesh has genus " +
                         std::to_string(info.genus) + " and " + std::to_string(nLoops) + " boundary loops");
   if (nLoops < 2)
     throw TopologyError("circle domain needs a genus-0 surface with >= 2 boundary loops; this mesh has " +
                         std::to_string(nLoops) + (nLoops == 1 ? " (a disk: use the quadrilateral module)" : ""));
 
-  auto loopOfVertex = [&](int v, const char* what) {
-    if (v < 0 || v >= conn.nVertices())
-      throw InvalidRequestError(std::string(what) + ": vertex does not exist");
+  // Options name internal vertices; messages name the input id a user gave.
+  auto field = [&](const char* name, int v) {
+    const bool valid = v >= 0 && v < conn.nVertices();
+    return RequestField{name, std::to_string(valid ? mesh.inputVertex[v] : v)};
+  };
+  auto loopOfVertex = [&](int v, const char* name) {
+    if (v < 0 || v >= conn.nVertices()) throw InvalidRequestError(field(name, v), "vertex does not exist");
     const int loop = conn.boundaryLoopOf(v);
-    if (loop < 0)
-      throw InvalidRequestError(std::string(what) + ": vertex " + std::to_string(mesh.inputVertex[v]) +
-                                " is not on a boundary loop");
+    if (loop < 0) throw InvalidRequestError(field(name, v), "the vertex is not on a boundary loop");
     return loop;
   };
   // Per SurfaceMesh loop: its 3D length and smallest input id (from the topology summary).
@@ -265,20 +267,21 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     loopMinVertex[li] = bl.minVertex;
     loopSize[li] = static_cast<int>(bl.vertices.size());
   }
-  int outerLoop = options.outerVertex >= 0 ? loopOfVertex(options.outerVertex, "--outer-vertex") : -1;
+  int outerLoop = options.outerVertex >= 0 ? loopOfVertex(options.outerVertex, "outer_vertex") : -1;
   int concentricLoop = -1, axisLoop = -1;
   if (options.concentricVertex >= 0) {
-    concentricLoop = loopOfVertex(options.concentricVertex, "--concentric-vertex");
+    concentricLoop = loopOfVertex(options.concentricVertex, "concentric_vertex");
     if (concentricLoop == outerLoop)
-      throw InvalidRequestError("--concentric-vertex: the vertex is on the outer loop; pick an inner loop");
+      throw InvalidRequestError(field("concentric_vertex", options.concentricVertex),
+                                "the vertex is on the outer loop; pick an inner loop");
   }
   if (options.axisVertex >= 0) {
-    axisLoop = loopOfVertex(options.axisVertex, "--axis-vertex");
-    if (axisLoop == outerLoop)
-      throw InvalidRequestError("--axis-vertex: the vertex is on the outer loop; pick an inner loop");
+    const RequestField axis = field("axis_vertex", options.axisVertex);
+    axisLoop = loopOfVertex(options.axisVertex, "axis_vertex");
+    if (axisLoop == outerLoop) throw InvalidRequestError(axis, "the vertex is on the outer loop; pick an inner loop");
     if (axisLoop == concentricLoop)
-      throw InvalidRequestError("--axis-vertex: the vertex is on the concentric loop; pick another inner loop");
-    if (nLoops < 3) throw InvalidRequestError("--axis-vertex needs at least 3 boundary loops");
+      throw InvalidRequestError(axis, "the vertex is on the concentric loop; pick another inner loop");
+    if (nLoops < 3) throw InvalidRequestError(axis, "needs at least 3 boundary loops");
   }
 
   // Labelling (circle_domain.h): n >= 3 by decreasing hyperbolic length, overrides in their positions.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <utility>
 
 #include "conformod/errors.h"
 
@@ -44,18 +45,97 @@ const PlanarMap& ModuleReport::map() const {
   return std::visit([](const auto& r) -> const PlanarMap& { return r.map; }, result);
 }
 
+namespace {
+
+std::string number(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+std::string cornersText(const std::array<long long, 4>& c) {
+  return std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]) + "," + std::to_string(c[3]);
+}
+
+std::string loopsText(std::size_t n) { return std::to_string(n) + " boundary loop" + (n == 1 ? "" : "s"); }
+
+/// The one refusal of each topology computeModule does not handle.
+void refuseUnsupportedTopology(const TopologyInfo& topo) {
+  constexpr const char* supported = "conformod supports genus-0 surfaces with boundary and closed genus-1 surfaces (torus)";
+  if (topo.components != 1)
+    throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
+  if (topo.topologyClass == TopologyClass::Closed) {
+    if (topo.genus == 0)
+      throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
+    if (topo.genus >= 2)
+      throw TopologyError("mesh is a closed surface of genus " + std::to_string(topo.genus) + "; " + supported);
+  } else if (topo.genus != 0) {
+    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + " and " + loopsText(topo.loops.size()) +
+                        (topo.genus == 1 ? "; a genus-1 surface must be closed (torus)" : "") + "; " + supported);
+  }
+}
+
+/// A request field that would do nothing for this class is refused instead.
+void refuseOptionsThatDoNotApply(const ModuleRequest& request, const TopologyInfo& topo) {
+  const TopologyClass kind = topo.topologyClass;
+  const std::string loops = loopsText(topo.loops.size());
+  const char* className = kind == TopologyClass::Disk      ? "a disk"
+                          : kind == TopologyClass::Annulus ? "an annulus"
+                          : kind == TopologyClass::Closed  ? "a closed torus"
+                                                           : "a circle domain";
+  if (kind == TopologyClass::MultiplyConnected && request.order != 0)
+    throw InvalidRequestError({"order", std::to_string(request.order)},
+                              "applies to quadrilaterals and annuli; this mesh has " + loops + " (a circle domain)");
+  if ((kind == TopologyClass::MultiplyConnected || kind == TopologyClass::Closed) &&
+      request.solver != LinearSolver::Auto)
+    throw InvalidRequestError({"solver", toString(request.solver)},
+                              std::string("applies to quadrilaterals and annuli; this mesh is ") + className);
+  if (kind != TopologyClass::MultiplyConnected) {
+    for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
+                                   std::pair{"concentric_vertex", request.concentricVertex},
+                                   std::pair{"axis_vertex", request.axisVertex}})
+      if (id >= 0)
+        throw InvalidRequestError({name, std::to_string(id)},
+                                  "applies to surfaces with 3 or more boundary loops; this mesh has " + loops);
+  }
+  if (kind != TopologyClass::Annulus && request.cutStartVertex >= 0)
+    throw InvalidRequestError({"cut_vertex", std::to_string(request.cutStartVertex)},
+                              std::string("applies to annuli (2 boundary loops) only; this mesh is ") + className +
+                                  " with " + loops);
+  if (kind == TopologyClass::MultiplyConnected && request.refineTolerance > 0)
+    throw InvalidRequestError({"refine_to", number(request.refineTolerance)},
+                              "applies to quadrilaterals and annuli (rigorous brackets); a circle domain has none");
+  if (kind != TopologyClass::Disk && request.corners)
+    throw InvalidRequestError({"corners", cornersText(*request.corners)},
+                              std::string("applies to disks only; this mesh is ") + className + " with " + loops);
+  if (kind == TopologyClass::Closed && request.order == 2)
+    throw InvalidRequestError({"order", "2"}, "is not implemented for tori (they use P1 elements); omit it");
+}
+
+/// f(), with a request error that names no field attributed to `field` (a vertex id that does not exist, ...).
+template <class F>
+auto aboutField(const RequestField& field, F&& f) {
+  try {
+    return f();
+  } catch (const InvalidRequestError& e) {
+    if (e.field()) throw;
+    throw InvalidRequestError(field, e.reason());
+  }
+}
+
+}  // namespace
+
 void validateRequest(const ModuleRequest& request) {
   if (!(request.refineTolerance >= 0) || std::isinf(request.refineTolerance))
-    throw InvalidRequestError("--refine-to (refine_to) must be a positive finite relative width, or 0 for no "
-                              "refinement");
+    throw InvalidRequestError({"refine_to", number(request.refineTolerance)},
+                              "must be a positive finite relative width, or 0 for no refinement");
   if (request.maxVertices <= 0)
-    throw InvalidRequestError("--max-vertices (max_vertices) must be positive (got " +
-                              std::to_string(request.maxVertices) + ")");
+    throw InvalidRequestError({"max_vertices", std::to_string(request.maxVertices)}, "must be positive");
   if (request.order < 0 || request.order > 2)
-    throw InvalidRequestError("--order (order): element order " + std::to_string(request.order) +
-                              " is not supported (1 or 2)");
+    throw InvalidRequestError({"order", std::to_string(request.order)}, "element order must be 1 or 2");
   if (!(request.curvatureTolerance > 0) || std::isinf(request.curvatureTolerance))
-    throw InvalidRequestError("--curvature-tolerance (curvature_tolerance) must be a positive finite number");
+    throw InvalidRequestError({"curvature_tolerance", number(request.curvatureTolerance)},
+                              "must be a positive finite number");
 }
 
 ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, const ModuleRequest& request) {
@@ -72,54 +152,15 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
   report.request = request;
   report.topology = topology;  // of the input; normalizing changes only the rounding of the loop lengths
   const TopologyInfo& topo = report.topology;
-  if (topo.components != 1)
-    throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
-  const std::string supported =
-      "conformod computes the modulus of genus-0 surfaces with boundary (quadrilateral, annulus, circle domain) and "
-      "of closed genus-1 surfaces (torus)";
-  if (topo.topologyClass == TopologyClass::Closed) {
-    if (topo.genus == 0)
-      throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
-    if (topo.genus >= 2)
-      throw TopologyError("mesh is a closed surface of genus " + std::to_string(topo.genus) +
-                          ", which is not supported; " + supported);
-  } else if (topo.genus != 0) {
-    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + " and " + std::to_string(topo.loops.size()) +
-                        " boundary loop" + (topo.loops.size() == 1 ? "" : "s") +
-                        ", which is not supported" +
-                        (topo.genus == 1 ? " (a genus-1 surface must be closed for its torus modulus)" : "") + "; " +
-                        supported);
-  }
-
-  if (topo.topologyClass == TopologyClass::MultiplyConnected && request.order != 0)
-    throw InvalidRequestError("--order applies to quadrilaterals and annuli; this mesh has " +
-                              std::to_string(topo.loops.size()) + " boundary loops (a circle domain)");
-  if ((topo.topologyClass == TopologyClass::MultiplyConnected || topo.topologyClass == TopologyClass::Closed) &&
-      request.solver != LinearSolver::Auto)
-    throw InvalidRequestError(std::string("--solver ") + toString(request.solver) +
-                              " applies to quadrilaterals and annuli; this mesh is a " +
-                              (topo.topologyClass == TopologyClass::Closed ? "torus" : "circle domain"));
-  if (topo.topologyClass != TopologyClass::MultiplyConnected &&
-      (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0))
-    throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to surfaces with 3 or more "
-                              "boundary loops; this mesh has " + std::to_string(topo.loops.size()));
-
-  // A flag that does not apply to this class would do nothing: refuse it instead.
-  if (topo.topologyClass != TopologyClass::Annulus && request.cutStartVertex >= 0)
-    throw InvalidRequestError("--cut-vertex applies to annuli (2 boundary loops) only; this mesh is " +
-                              std::string(topo.topologyClass == TopologyClass::Disk ? "a disk" : "a circle domain") +
-                              " with " + std::to_string(topo.loops.size()) + " boundary loop" +
-                              (topo.loops.size() == 1 ? "" : "s"));
-  if (topo.topologyClass == TopologyClass::MultiplyConnected && request.refineTolerance > 0)
-    throw InvalidRequestError("--refine-to applies to quadrilaterals and annuli (rigorous brackets); a circle domain "
-                              "has no bracket to refine (this mesh has " + std::to_string(topo.loops.size()) +
-                              " boundary loops)");
+  refuseUnsupportedTopology(topo);
+  refuseOptionsThatDoNotApply(request, topo);
 
   switch (topo.topologyClass) {
     case TopologyClass::Disk: {
       std::array<int, 4> corners{};
       if (request.corners) {
-        corners = resolveCorners(mesh, conn, *request.corners);
+        corners = aboutField({"corners", cornersText(*request.corners)},
+                             [&] { return resolveCorners(mesh, conn, *request.corners); });
       } else {
         corners = autoCorners(mesh, conn);
       }
@@ -135,29 +176,29 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       break;
     }
     case TopologyClass::Annulus: {
-      if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh is an annulus");
       AnnulusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
       opt.order = order;
       opt.solver = request.solver;
-      if (request.cutStartVertex >= 0) opt.cutStartVertex = mesh.internalFromInput(request.cutStartVertex);
+      if (request.cutStartVertex >= 0)
+        opt.cutStartVertex = aboutField({"cut_vertex", std::to_string(request.cutStartVertex)},
+                                        [&] { return mesh.internalFromInput(request.cutStartVertex); });
       auto a = computeAnnulusModule(mesh, conn, topo, opt);
       setBracketedResult(report, a.module, a.bounds, a.refinementLimited, static_cast<int>(a.map.V.rows()));
       report.result = std::move(a);
       break;
     }
     case TopologyClass::MultiplyConnected: {
-      if (request.corners)
-        throw InvalidRequestError("--corners applies to disks only; this mesh has " +
-                                  std::to_string(topo.loops.size()) + " boundary loops");
       CircleDomainOptions opt;
       opt.curvatureTolerance = request.curvatureTolerance;
       opt.errorEstimate = request.errorEstimate;
-      auto internal = [&mesh](long long id) { return id >= 0 ? mesh.internalFromInput(id) : -1; };
-      opt.outerVertex = internal(request.outerVertex);
-      opt.concentricVertex = internal(request.concentricVertex);
-      opt.axisVertex = internal(request.axisVertex);
+      auto internal = [&mesh](const char* name, long long id) {
+        return id < 0 ? -1 : aboutField({name, std::to_string(id)}, [&] { return mesh.internalFromInput(id); });
+      };
+      opt.outerVertex = internal("outer_vertex", request.outerVertex);
+      opt.concentricVertex = internal("concentric_vertex", request.concentricVertex);
+      opt.axisVertex = internal("axis_vertex", request.axisVertex);
       auto c = computeCircleDomain(mesh, conn, topo, opt);
       report.warnings.insert(report.warnings.end(), c.warnings.begin(), c.warnings.end());
       report.module = c.module;
@@ -166,11 +207,6 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       break;
     }
     case TopologyClass::Closed: {
-      if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh is a closed torus");
-      if (request.cutStartVertex >= 0)
-        throw InvalidRequestError("--cut-vertex applies to annuli only; this mesh is a closed torus");
-      if (request.order == 2)
-        throw InvalidRequestError("--order 2 is not implemented for tori (they use P1 elements); omit --order");
       TorusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;

@@ -171,7 +171,7 @@ std::array<int, 4> resolveCorners(const TriangleMesh& mesh, const SurfaceMesh& c
 
 std::array<int, 4> autoCorners(const TriangleMesh& mesh, const SurfaceMesh& conn) {
   if (conn.boundaryLoops().size() != 1)
-    throw TopologyError("--corners auto needs exactly one boundary loop; this mesh has " +
+    throw TopologyError("automatic corners need exactly one boundary loop; this mesh has " +
                         std::to_string(conn.boundaryLoops().size()));
   const auto& loop = conn.boundaryLoops()[0];
   const int n = static_cast<int>(loop.size());

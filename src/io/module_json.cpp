@@ -161,11 +161,17 @@ struct ClassFields {
 
 }  // namespace
 
+ModuleJsonContext moduleJsonContext(const LoadedMesh& m) {
+  ModuleJsonContext context;
+  context.path = m.path;
+  context.readSeconds = m.readSeconds;
+  context.cleanSeconds = m.cleanSeconds + m.topologySeconds;
+  return context;
+}
+
 std::vector<std::string> moduleWarnings(const TriangleMesh& mesh, const ModuleReport& report,
                                         const std::vector<std::string>& requestNotes) {
-  std::vector<std::string> warnings;
-  for (const auto& w : mesh.repairs) warnings.push_back("repaired: " + w);
-  warnings.insert(warnings.end(), mesh.warnings.begin(), mesh.warnings.end());
+  std::vector<std::string> warnings = meshWarnings(mesh);
   warnings.insert(warnings.end(), requestNotes.begin(), requestNotes.end());
   warnings.insert(warnings.end(), report.warnings.begin(), report.warnings.end());
   return warnings;

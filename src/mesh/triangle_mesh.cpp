@@ -1,4 +1,5 @@
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/mesh/load_mesh.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -186,7 +187,7 @@ std::string coincide(int a, int b) {
 WeldMode weldModeFromString(const std::string& text) {
   if (text == "none") return WeldMode::None;
   if (text == "exact") return WeldMode::Exact;
-  throw UsageError("--weld takes 'none' or 'exact', not '" + text + "'");
+  throw UsageError({"weld", text}, "takes 'none' or 'exact'");
 }
 
 TriangleMesh normalizedMesh(const TriangleMesh& mesh) {
@@ -436,12 +437,9 @@ TriangleMesh cleanPolygonSoupReleasing(PolygonSoup& soup, std::optional<SurfaceM
 
 TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity,
                               const CleanOptions& options) {
-  PolygonSoup soup = readPolygonSoup(path);  // its errors name the file already
-  try {
-    return cleanPolygonSoupReleasing(soup, connectivity, options);
-  } catch (const Error& e) {
-    rethrowWithContext(e, path);
-  }
+  LoadedMesh m = loadMesh(path, options);
+  if (connectivity) *connectivity = std::move(m.conn);
+  return std::move(m.mesh);
 }
 
 TriangleMesh triangleMeshFromArrays(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {

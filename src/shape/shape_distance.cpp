@@ -66,8 +66,9 @@ double torusBoxRadius(const ShapeDescriptor& d) {
 std::vector<std::pair<double, double>> hyperbolicLengthsOf(const ShapeDescriptor& d) {
   auto l = d.sortedHyperbolicLengths();
   if (l.empty())
-    throw InvalidRequestError("--metric hyperbolic needs hyperbolic boundary lengths: circle domains with >= 3 loops "
-                              "(index entries written before they existed have none; re-add them)");
+    throw InvalidRequestError({"metric", "hyperbolic"},
+                              "needs hyperbolic boundary lengths: circle domains with >= 3 loops (index entries "
+                              "written before they existed have none; re-add them)");
   return l;
 }
 

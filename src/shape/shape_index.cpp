@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "conformod/errors.h"
+#include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/triangle_mesh.h"
 #include "conformod/shape/content_hash.h"
@@ -58,7 +59,8 @@ std::string errorKindName(ErrorKind kind) {
   switch (kind) {
     case ErrorKind::Usage: return "usage";
     case ErrorKind::InvalidInput: return "invalid_input";
-    case ErrorKind::Topology: return "topology";
+    case ErrorKind::Topology:
+    case ErrorKind::InvalidRequest: return "topology";  // one kind in rows: the CLI's exit code 4
     case ErrorKind::Numerical: return "numerical";
   }
   return "internal";
@@ -209,11 +211,9 @@ bool isCurrent(const IndexEntry& e) {
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
                   double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
   const auto t0 = Clock::now();
-  std::optional<SurfaceMesh> connectivity;
-  const TriangleMesh mesh = loadTriangleMesh(path, &connectivity, CleanOptions{weld});
-  const SurfaceMesh& conn = *connectivity;
-  e.vertices = mesh.nInputVertices;
-  e.faces = mesh.nInputFaces;
+  const LoadedMesh loaded = loadMesh(path, CleanOptions{weld});
+  e.vertices = loaded.mesh.nInputVertices;
+  e.faces = loaded.mesh.nInputFaces;
   e.readSeconds = secondsSince(t0);
   ModuleRequest request;
   request.corners = corners;
@@ -221,7 +221,7 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
   request.maxVertices = maxVertices;
   request.errorEstimate = errorEstimate;
   const auto t1 = Clock::now();
-  const ModuleReport report = computeModule(mesh, conn, request);
+  const ModuleReport report = computeModule(loaded.mesh, *loaded.conn, loaded.topology, request);
   e.descriptor = describe(report);
   e.solveSeconds = secondsSince(t1);
   e.ok = true;
@@ -615,7 +615,7 @@ IndexAddSummary summarize(std::vector<std::optional<IndexAddOutcome>>& outcomes)
 }  // namespace
 
 IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
-  if (options.jobs < 1) throw UsageError("--jobs must be at least 1");
+  if (options.jobs < 1) throw UsageError({"jobs", std::to_string(options.jobs)}, "must be at least 1");
   const auto t0 = Clock::now();
   const int jobs = static_cast<int>(std::min<std::size_t>(options.jobs, std::max<std::size_t>(paths.size(), 1)));
   const std::vector<std::size_t> order = processingOrder(paths, jobs);
@@ -766,7 +766,7 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
 
 std::vector<Neighbour> ShapeIndex::nearest(const ShapeDescriptor& query, int k, const ComparisonOptions& options,
                                            const std::string& excludeHash, const EntryFilter& filter) const {
-  if (k < 1) throw UsageError("-k must be at least 1");
+  if (k < 1) throw UsageError({"k", std::to_string(k)}, "must be at least 1");
   validateDescriptor(query);
   std::vector<Candidate> found;
   {
@@ -787,7 +787,7 @@ std::vector<Neighbour> ShapeIndex::nearest(const ShapeDescriptor& query, int k, 
 
 Classification ShapeIndex::classify(const ShapeDescriptor& query, int k, const ComparisonOptions& options,
                                     const std::string& excludeHash) const {
-  if (k < 1) throw UsageError("-k must be at least 1");
+  if (k < 1) throw UsageError({"k", std::to_string(k)}, "must be at least 1");
   validateDescriptor(query);
   std::vector<Candidate> found;
   {
@@ -796,7 +796,7 @@ Classification ShapeIndex::classify(const ShapeDescriptor& query, int k, const C
   }
   if (found.empty())
     throw InvalidRequestError("the index has no labelled " + query.classKey() +
-                              " entries to classify against (add some with 'conformod index add --label L')");
+                              " entries to classify against (add entries with a label first)");
   Classification out;
   std::map<std::string, double> distanceSum;
   for (const Candidate& c : found) {

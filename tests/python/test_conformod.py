@@ -144,6 +144,21 @@ class Errors(unittest.TestCase):
                 self.assertIn(words, str(caught.exception))
 
 
+    def test_a_refused_parameter_is_named_as_the_keyword_passed(self):
+        d = cm.circle_domain_mesh([(0.4, 0.0), (-0.4, 0.1)], [0.2, 0.15], 0.2)
+        r = cm.rectangle(1.0, 1.0, 4, 4)
+        for call, keyword in ((lambda: cm.module(d.V, d.F, outer_vertex=10**8), "outer_vertex=100000000: vertex"),
+                              (lambda: cm.module(r.V, r.F, cut_vertex=0), "cut_vertex=0: applies to annuli"),
+                              (lambda: cm.module(r.V, r.F, max_vertices=0), "max_vertices=0: must be positive")):
+            with self.subTest(keyword=keyword):
+                with self.assertRaises(cm.InvalidRequestError) as caught:
+                    call()
+                message = str(caught.exception)
+                self.assertTrue(message.startswith(keyword), message)
+                self.assertNotIn("--", message)  # no CLI flag a Python caller never typed
+                self.assertLessEqual(len(message), 200)
+
+
 class FilePaths(unittest.TestCase):
     """A path is what the OS calls the file: str, bytes or os.PathLike, its name not necessarily UTF-8."""
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "conformod/invariants/module.h"
+#include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
 
@@ -24,6 +25,10 @@ struct ModuleJsonContext {
   std::vector<std::string> warnings;  ///< as reported to the user (moduleWarnings() plus the front end's own)
   double readSeconds = 0, cleanSeconds = 0, writeSeconds = 0, totalSeconds = 0;
 };
+
+/// The context of a loaded file: its path, and its read and clean times ("clean": everything between the read and
+/// the solve, the topology included).
+ModuleJsonContext moduleJsonContext(const LoadedMesh& m);
 
 /// The warnings of a module computation: the cleaning's repairs ("repaired: ..."), the mesh's warnings, the front
 /// end's notes on the request (e.g. automatic corners used), then the report's own.

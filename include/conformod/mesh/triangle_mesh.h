@@ -64,8 +64,7 @@ TriangleMesh cleanPolygonSoup(const PolygonSoup& soup, std::optional<SurfaceMesh
 TriangleMesh cleanPolygonSoupReleasing(PolygonSoup& soup, std::optional<SurfaceMesh>* connectivity = nullptr,
                                        const CleanOptions& options = {});
 
-/// readPolygonSoup + cleanPolygonSoupReleasing.
-/// Errors name the file ("<path>: <what>").
+/// The mesh and connectivity of loadMesh (load_mesh.h). Errors name the file ("<path>: <what>").
 TriangleMesh loadTriangleMesh(const std::string& path, std::optional<SurfaceMesh>* connectivity = nullptr,
                               const CleanOptions& options = {});
 
