@@ -20,8 +20,8 @@ option(CONFORMOD_VIEWER "Build the interactive HTML viewer into the CLI (needs n
 # A name clash between two sources' anonymous namespaces is a compile error: rename one, or turn this off to find it.
 option(CONFORMOD_UNITY_BUILD "Compile the library's sources in unity batches" ON)
 set(CONFORMOD_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch of a library")
-set(CONFORMOD_MESH_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes"
-    CACHE PATH "Folder of real test meshes (MANIFEST.tsv)")
+set(CONFORMOD_MESH_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/meshes"
+    CACHE PATH "Folder of real test meshes (MANIFEST.tsv; the repository's data/meshes by default)")
 
 if(CONFORMOD_SANITIZE)
   # -O1 -g1 (line tables only) after the build type's flags: half the compile time of -O2 -g for the

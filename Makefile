@@ -2,7 +2,7 @@
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc)
-MESH_DIR   ?= $(abspath ../shared/data/meshes)
+MESH_DIR   ?= $(abspath data/meshes)
 CMAKE_ARGS ?=
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
@@ -31,7 +31,7 @@ $(ASAN_BUILD)/CMakeCache.txt:
 build-asan: deps $(ASAN_BUILD)/CMakeCache.txt
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 
-# Main job: generated surfaces with known answers, then the real scans beside the checkout.
+# Main job: generated surfaces with known answers, then the real scans of data/meshes.
 run: build
 	@scripts/run-samples.sh $(CLI) $(SAMPLES) $(MESH_DIR)
 

@@ -18,7 +18,7 @@ BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
 OUT = sys.argv[2] if len(sys.argv) > 2 else os.path.join(BUILD, "bench", "bracket_targets.json")
 CLI = os.path.join(BUILD, "conformod")
 MESHES = os.environ.get("CONFORMOD_MESH_DIR",
-                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "meshes"))
+                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes"))
 FACE = os.path.join(MESHES, "disk_face_bff.obj")
 FACE_CORNERS = "610,106,2303,14923"
 SC = [((7, 5), (-1, 2), 1.17336589158553), ((8, 3), (-1, 1), 0.71853428024898)]  # MATH.md

@@ -42,7 +42,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("build")
     ap.add_argument("--baseline", default="/work/main/build/conformod")
-    ap.add_argument("--mesh-dir", default=os.environ.get("CONFORMOD_MESH_DIR", "/work/shared/data/meshes"))
+    ap.add_argument("--mesh-dir", default=os.environ.get("CONFORMOD_MESH_DIR", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes")))
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json")
     ap.add_argument("--no-solves", action="store_true", help="skip bench_circle_domain")

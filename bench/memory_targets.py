@@ -15,7 +15,7 @@ import subprocess
 import tempfile
 
 MESHES = os.environ.get("CONFORMOD_MESH_DIR",
-                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "meshes"))
+                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes"))
 CASES = [  # (name, source scan, subdivisions, needs corners)
     ("disk_face_bff, subdivided twice", "disk_face_bff.obj", 2, True),
     ("annulus_amoeba_planar, subdivided three times", "annulus_amoeba_planar_choi.obj", 3, False),

@@ -5,7 +5,7 @@
 #
 #   CLI       the conformod executable, e.g. build/conformod
 #   OUT       output folder, e.g. build/gallery (created; existing pictures are overwritten)
-#   MESH_DIR  folder of the real meshes (MANIFEST.tsv), e.g. ../shared/data/meshes
+#   MESH_DIR  folder of the real meshes (MANIFEST.tsv), e.g. data/meshes
 #
 # For each scan it writes <name>_surface.png (`conformod render`: the surface with the checkerboard of the map
 # and iso-lines) and, when `conformod module` has --png/--svg, <name>_map.png and <name>_map.svg (the planar

@@ -70,7 +70,8 @@ r = cm.module_file(sys.argv[1], corners=[610, 106, 2303, 14923])
 print("python: conformod.module_file(face_bff) ->", r)' "$meshes/disk_face_bff.obj"
   fi
 else
-  echo "(real scans not found at $meshes; skipped)"
+  echo "run-samples: no real scans at $meshes (the repository's data/meshes; MESH_DIR=... to use another folder)" >&2
+  exit 1
 fi
 echo
 echo "maps, textured surfaces and circle-domain pictures written to $out"

@@ -8,7 +8,7 @@
 # Usage: scripts/shape-demo.sh BUILD_DIR [MESH_DIR]   (BUILD_DIR holds the conformod executable)
 set -euo pipefail
 build=${1:?usage: scripts/shape-demo.sh BUILD_DIR [MESH_DIR]}
-meshes=${2:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/../shared/data/meshes}
+meshes=${2:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/data/meshes}
 cli="$build/conformod"
 [ -x "$cli" ] || { echo "shape-demo: $cli not built" >&2; exit 1; }
 work=$(mktemp -d)

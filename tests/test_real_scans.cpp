@@ -1,4 +1,4 @@
-// End-to-end runs of the CLI on the real scans of ../shared/data/meshes (disks and annuli).
+// End-to-end runs of the CLI on the real scans of CONFORMOD_MESH_DIR (data/meshes: disks and annuli).
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -7,15 +7,15 @@ import numpy as np
 
 import conformod as cm
 
-MESH_DIR = os.environ.get("CONFORMOD_MESH_DIR", "")
+MESH_DIR = os.environ.get("CONFORMOD_MESH_DIR",
+                          os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "meshes"))
 
 
 def require_mesh(name):
+    """The repository ships its sample meshes (data/meshes), so a missing one is a failure, not a skip."""
     path = os.path.join(MESH_DIR, name)
     if not os.path.isfile(path):
-        if os.environ.get("CI") == "true":
-            raise AssertionError(f"CI=true but the test mesh {path} is missing")
-        raise unittest.SkipTest(f"{path} not found (configure with -DCONFORMOD_MESH_DIR=...)")
+        raise AssertionError(f"test mesh {path} is missing (data/meshes, or -DCONFORMOD_MESH_DIR=...)")
     return path
 
 

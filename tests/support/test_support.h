@@ -6,8 +6,8 @@
 
 namespace conformod::test {
 
-/// Folder of the real meshes (configure-time CONFORMOD_MESH_DIR). Under CI=true a missing folder is a
-/// test failure, elsewhere the calling test is skipped (use the REQUIRE_MESH_DIR macro).
+/// Folder of the real meshes (configure-time CONFORMOD_MESH_DIR, the repository's data/meshes by default).
+/// The meshes ship with the repository, so a missing folder fails the calling test (REQUIRE_MESH_DIR).
 std::string meshDir();
 bool meshDirAvailable();
 std::string meshPath(const std::string& file);
@@ -32,9 +32,6 @@ CliResult runCliWithoutPermissionOverride(const std::vector<std::string>& args);
 
 #define REQUIRE_MESH_DIR()                                                                    \
   do {                                                                                        \
-    if (!::conformod::test::meshDirAvailable()) {                                             \
-      const char* ci = std::getenv("CI");                                                     \
-      if (ci && std::string(ci) == "true") FAIL() << "mesh folder missing: " << ::conformod::test::meshDir(); \
-      GTEST_SKIP() << "mesh folder missing: " << ::conformod::test::meshDir();                \
-    }                                                                                         \
+    if (!::conformod::test::meshDirAvailable())                                               \
+      FAIL() << "mesh folder missing: " << ::conformod::test::meshDir();                      \
   } while (0)
