@@ -199,3 +199,134 @@ TEST(PolygonTriangulation, ClipsTheShortestDiagonalFirstLikeAQuadraticReference)
   }
   EXPECT_EQ(differing, 0);
 }
+
+namespace {
+
+/// Unit Newell normal of the polygon 0..n-1 of `x`, computed here independently of the library.
+Eigen::Vector3d newellNormalOf(const std::vector<Eigen::Vector3d>& x) {
+  Eigen::Vector3d N = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Eigen::Vector3d& p = x[i];
+    const Eigen::Vector3d& q = x[(i + 1) % x.size()];
+    N += Eigen::Vector3d((p.y() - q.y()) * (p.z() + q.z()), (p.z() - q.z()) * (p.x() + q.x()),
+                         (p.x() - q.x()) * (p.y() + q.y()));  // Newell's formula
+  }
+  return N.normalized();
+}
+
+double agreement(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& N, int a, int b, int c) {
+  return (x[b] - x[a]).cross(x[c] - x[a]).normalized().dot(N);
+}
+
+/// The largest smallest agreement over every triangulation of the polygon i..j closed by the chord (i, j),
+/// by enumerating them all (Catalan many): the reference for the library's dynamic programming.
+double bestByEnumeration(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& N, int i, int j) {
+  if (j - i < 2) return INFINITY;
+  double best = -INFINITY;
+  for (int k = i + 1; k < j; ++k)
+    best = std::max(best, std::min({agreement(x, N, i, k, j), bestByEnumeration(x, N, i, k), bestByEnumeration(x, N, k, j)}));
+  return best;
+}
+
+TriangleMesh cleanOnePolygon(const std::vector<Eigen::Vector3d>& x) {
+  PolygonSoup soup;
+  soup.points.resize(static_cast<Eigen::Index>(x.size()), 3);
+  std::vector<int> face(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) soup.points.row(static_cast<Eigen::Index>(i)) = x[i].transpose(), face[i] = static_cast<int>(i);
+  soup.addPolygon(face);
+  return cleanPolygonSoup(soup);
+}
+
+double smallestAgreement(const TriangleMesh& m, const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& N) {
+  double smallest = INFINITY;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) smallest = std::min(smallest, agreement(x, N, m.F(f, 0), m.F(f, 1), m.F(f, 2)));
+  return smallest;
+}
+
+bool warnsOfFold(const TriangleMesh& m) {
+  return std::any_of(m.warnings.begin(), m.warnings.end(),
+                     [](const std::string& w) { return w.find("least fold") != std::string::npos; });
+}
+
+}  // namespace
+
+TEST(PolygonTriangulation, SharplyBentQuadGetsTheDiagonalWithTheLeastFold) {
+  // A quad bent over itself: on its best-fit plane (z) it projects to a bow tie, so both diagonals leave one
+  // triangle facing against the plane (agreements -0.707 with diagonal 0-2, -0.667 with 1-3), while every
+  // triangle has area and the file is a valid surface.
+  const std::vector<Eigen::Vector3d> x = {{0, 0, 0}, {2, 1, 1}, {2, 0, 0}, {0, 2, 1}};
+  const Eigen::Vector3d N = newellNormalOf(x);
+  const double viaDiagonal02 = std::min(agreement(x, N, 0, 1, 2), agreement(x, N, 0, 2, 3));
+  const double viaDiagonal13 = std::min(agreement(x, N, 0, 1, 3), agreement(x, N, 1, 2, 3));
+  ASSERT_LT(viaDiagonal02, 0);
+  ASSERT_LT(viaDiagonal13, 0);
+  const TriangleMesh m = cleanOnePolygon(x);
+  ASSERT_EQ(m.F.rows(), 2);
+  EXPECT_NEAR(smallestAgreement(m, x, N), std::max(viaDiagonal02, viaDiagonal13), 1e-15);
+  bool uses13 = false;
+  for (Eigen::Index f = 0; f < 2; ++f)
+    uses13 = uses13 || ((m.F.row(f).array() == 1).any() && (m.F.row(f).array() == 3).any() && !(m.F.row(f).array() == 0).all());
+  EXPECT_TRUE(uses13);
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_NE(m.warnings[0].find("1 polygon folds"), std::string::npos) << m.warnings[0];
+  EXPECT_NE(m.warnings[0].find("face 0"), std::string::npos) << m.warnings[0];
+  EXPECT_LE(m.warnings[0].size(), 200u);
+  const TriangleMesh again = cleanOnePolygon(x);
+  EXPECT_EQ(again.F, m.F);  // deterministic
+}
+
+TEST(PolygonTriangulation, TwistedHexagonsGetTheBestTriangulationOfAll) {
+  // Random hexagons with large out-of-plane twists: where the library reports a fold, its triangulation must have
+  // the largest smallest agreement of all 14 triangulations (enumerated here); where it does not, some
+  // triangulation agrees everywhere with the plane. Both cases occur.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-1, 1);
+  int folded = 0, plain = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<Eigen::Vector3d> x(6);
+    for (int k = 0; k < 6; ++k)
+      x[k] = Eigen::Vector3d(std::cos(2 * kPi * k / 6) + 0.9 * jitter(rng), std::sin(2 * kPi * k / 6) + 0.9 * jitter(rng),
+                             1.5 * jitter(rng));
+    const Eigen::Vector3d N = newellNormalOf(x);
+    const double best = bestByEnumeration(x, N, 0, 5);
+    TriangleMesh m;
+    try {
+      m = cleanOnePolygon(x);
+    } catch (const InvalidInputError& e) {
+      ADD_FAILURE() << "trial " << trial << ": " << e.what();  // every triangle of a random hexagon has area
+      continue;
+    }
+    ASSERT_EQ(m.F.rows(), 4);
+    if (warnsOfFold(m)) {
+      ++folded;
+      EXPECT_NEAR(smallestAgreement(m, x, N), best, 1e-12) << "trial " << trial;
+    } else {
+      ++plain;
+      EXPECT_GT(smallestAgreement(m, x, N), 0) << "trial " << trial;
+      EXPECT_GT(best, 0) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(folded, 20);
+  EXPECT_GT(plain, 20);
+}
+
+TEST(PolygonTriangulation, TwistedQuadInsideAGridKeepsTheSurfaceManifold) {
+  // A 3 x 3 grid of quads whose middle quad is bent over itself like the quad above: its vertices are shared with
+  // the neighbours, so the diagonals ear clipping tried before giving up must be taken back and the chosen one
+  // must be new. The result is the grid's disk: 18 triangles, every interior edge in exactly two of them.
+  PolygonSoup soup;
+  soup.points.resize(16, 3);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) soup.points.row(4 * r + c) << 2.0 * c, 2.0 * r, 0.0;
+  soup.points.row(6) << 6.0, 3.0, 1.0;   // middle quad 5, 6, 10, 9 = (2,2) (6,3) (4,2)... crossed as in the bent quad
+  soup.points.row(10) << 6.0, 2.0, 0.0;
+  soup.points.row(9) << 2.0, 6.0, 1.0;
+  soup.points.row(5) << 2.0, 2.0, 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) soup.addPolygon(std::vector<int>{4 * r + c, 4 * r + c + 1, 4 * r + c + 5, 4 * r + c + 4});
+  std::optional<SurfaceMesh> conn;
+  const TriangleMesh m = cleanPolygonSoup(soup, &conn);
+  EXPECT_EQ(m.F.rows(), 18);
+  EXPECT_EQ(analyzeTopology(m, *conn).topologyClass, TopologyClass::Disk);
+  EXPECT_TRUE(warnsOfFold(m));
+}

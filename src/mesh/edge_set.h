@@ -20,6 +20,22 @@ class EdgeSet {
     if (2 * (size_ + 1) > slots_.size()) grow();
     return insertKey(key(a, b));
   }
+  /// Removes {a, b} if present (backward-shift deletion: the probe sequences of the other keys stay unbroken).
+  void erase(int a, int b) {
+    const std::size_t mask = slots_.size() - 1;
+    std::size_t s = hash(key(a, b)) & mask;
+    while (slots_[s] != key(a, b)) {
+      if (slots_[s] == kEmpty) return;
+      s = (s + 1) & mask;
+    }
+    for (std::size_t next = (s + 1) & mask; slots_[next] != kEmpty; next = (next + 1) & mask) {
+      const std::size_t home = hash(slots_[next]) & mask;
+      // The key at `next` may move into the hole at s unless its home lies cyclically in (s, next].
+      if (((next - home) & mask) >= ((next - s) & mask)) slots_[s] = slots_[next], s = next;
+    }
+    slots_[s] = kEmpty;
+    --size_;
+  }
   bool contains(int a, int b) const {
     const std::uint64_t k = key(a, b);
     for (std::size_t s = hash(k) & (slots_.size() - 1);; s = (s + 1) & (slots_.size() - 1)) {

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 
@@ -158,7 +159,7 @@ class EarClipper {
       if (!ear) continue;
       const int p = prev_[i], q = next_[i];
       out.push_back({poly_[p], poly_[i], poly_[q]});
-      if (mayBeShared(p, q)) edges_.insert(poly_[p], poly_[q]);
+      if (mayBeShared(p, q)) edges_.insert(poly_[p], poly_[q]), inserted_.push_back({poly_[p], poly_[q]});
       removed_[i] = 1;
       next_[p] = q;
       prev_[q] = p;
@@ -177,6 +178,12 @@ class EarClipper {
   }
 
   int reflexCount() const { return nReflex_; }
+
+  /// Takes back the diagonals a failed run added to the edge set.
+  void forgetDiagonals() {
+    for (const auto& [a, b] : inserted_) edges_.erase(a, b);
+    inserted_.clear();
+  }
 
  private:
   static constexpr long long kWorkPerVertex = 64, kWorkBase = 1 << 22;
@@ -357,11 +364,84 @@ class EarClipper {
   std::vector<int> prev_, next_;
   std::vector<char> removed_, reflex_, late_;  ///< late: in lateList_ (turned reflex after the start)
   std::vector<Node> nodes_;
+  std::vector<std::pair<int, int>> inserted_;  ///< diagonals this run added to edges_
   std::vector<int> items_, leaf_, lateList_, stack_;  ///< tree vertices by node; each tree vertex's leaf (-1: none)
   static constexpr std::uint64_t kNotQueued = ~std::uint64_t{0};
   std::vector<std::uint64_t> queued_;  ///< the smallest key of each vertex in the heap, or kNotQueued
   EarQueue queue_;
 };
+
+/// The unit Newell normal of a polygon (zero if its vector area vanishes).
+Eigen::Vector3d newellNormal(std::span<const int> poly, const NormalisedPoints& P) {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d c = P(poly[0]);
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i) normal += (P(poly[i]) - c).cross(P(poly[(i + 1) % n]) - c);
+  return normal.norm() > 0 && normal.allFinite() ? Eigen::Vector3d(normal.normalized()) : Eigen::Vector3d::Zero();
+}
+
+/// The triangulation with the least fold of a polygon that ear clipping on its best-fit plane could not cut
+/// (every triangulation folds against that plane, or the polygon has no vector area). Among all triangulations
+/// of the polygon as a disk whose triangles are non-degenerate in 3D and whose diagonals no other face has, it
+/// maximises the smallest agreement n_T · N of a triangle's unit normal with the unit Newell normal N (1: in the
+/// plane and facing its way, negative: folded over; 0 for every triangle when N = 0). Bottleneck dynamic
+/// programming over the polygon's vertex intervals: O(n³) time, O(n²) memory; ties go to the smallest apex.
+/// `work` is decremented by the triangles evaluated. Returns false (and appends nothing) if no triangulation
+/// exists, i.e. the polygon cannot be a piece of a surface.
+bool triangulateWithLeastFold(std::span<const int> poly, const NormalisedPoints& P, EdgeSet& edges,
+                              const std::vector<char>& shared, std::vector<std::array<int, 3>>& out,
+                              long long& work) {
+  const int n = static_cast<int>(poly.size());
+  const Eigen::Vector3d N = newellNormal(poly, P);
+  std::vector<Eigen::Vector3d> x(n);
+  for (int i = 0; i < n; ++i) x[i] = P(poly[i]);
+  auto at = [n](int i, int j) { return static_cast<std::size_t>(i) * n + j; };
+  std::vector<char> chordFree(static_cast<std::size_t>(n) * n, 1);  // (i, j) may become a diagonal
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 2; j < n; ++j)
+      chordFree[at(i, j)] = !(shared[poly[i]] && shared[poly[j]] && edges.contains(poly[i], poly[j]));
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  // best[i, j]: the largest smallest agreement of a triangulation of vertices i..j closed by the chord (i, j).
+  std::vector<double> best(static_cast<std::size_t>(n) * n, kNone);
+  std::vector<int> apex(static_cast<std::size_t>(n) * n, -1);
+  for (int i = 0; i + 1 < n; ++i) best[at(i, i + 1)] = std::numeric_limits<double>::infinity();
+  for (int span = 2; span < n; ++span) {
+    work -= static_cast<long long>(n - span) * (span - 1);
+    for (int i = 0; i + span < n; ++i) {
+      const int j = i + span;
+      if (span < n - 1 && !chordFree[at(i, j)]) continue;
+      for (int k = i + 1; k < j; ++k) {
+        const double inner = std::min(best[at(i, k)], best[at(k, j)]);
+        if (!(inner > best[at(i, j)])) continue;
+        const Eigen::Vector3d area = (x[k] - x[i]).cross(x[j] - x[i]);
+        const double longest2 = std::max({(x[k] - x[i]).squaredNorm(), (x[j] - x[k]).squaredNorm(),
+                                          (x[i] - x[j]).squaredNorm()});
+        if (!(area.norm() > 1e-14 * longest2 + 4e-15 * std::sqrt(longest2))) continue;  // as EarClipper::flatArea2
+        const double value = std::min(inner, area.normalized().dot(N));
+        if (value > best[at(i, j)]) best[at(i, j)] = value, apex[at(i, j)] = k;
+      }
+    }
+  }
+  if (apex[at(0, n - 1)] < 0) return false;
+  std::vector<std::pair<int, int>> stack = {{0, n - 1}};
+  while (!stack.empty()) {
+    const auto [i, j] = stack.back();
+    stack.pop_back();
+    const int k = apex[at(i, j)];
+    out.push_back({poly[i], poly[k], poly[j]});
+    for (const auto& [a, b] : {std::pair{i, k}, std::pair{k, j}})
+      if (b - a >= 2) {
+        if (shared[poly[a]] && shared[poly[b]]) edges.insert(poly[a], poly[b]);
+        stack.push_back({a, b});
+      }
+  }
+  return true;
+}
+
+/// Polygons up to this size that ear clipping cannot cut get the least-fold triangulation, within a file-wide
+/// budget of triangle evaluations (a file of many large twisted polygons is refused rather than a cubic wait).
+constexpr int kLeastFoldMaxVertices = 256;
+constexpr long long kLeastFoldWork = 1LL << 27;
 
 }  // namespace
 
@@ -396,6 +476,7 @@ SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoint
   forEachSharedEdge([&](int, int) { ++nShared; });
   EdgeSet edges(2 * nShared);  // room for as many diagonals
   forEachSharedEdge([&](int a, int b) { edges.insert(a, b); });
+  long long leastFoldWork = kLeastFoldWork;
   for (std::size_t f = 0; f < soup.nPolygons(); ++f) {
     const auto poly = soup.polygon(f);
     if (poly.size() == 3) {
@@ -403,7 +484,17 @@ SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoint
     } else {
       ++out.nTriangulated;
       EarClipper clipper(poly, P, edges, shared);
-      const ClipFailure failure = clipper.run(out.triangles);
+      const std::size_t before = out.triangles.size();
+      ClipFailure failure = clipper.run(out.triangles);
+      if (failure == ClipFailure::Flat || failure == ClipFailure::NoEar) {
+        out.triangles.resize(before);  // the partial triangulation's ears and diagonals are taken back
+        clipper.forgetDiagonals();
+        if (static_cast<int>(poly.size()) <= kLeastFoldMaxVertices && leastFoldWork > 0 &&
+            triangulateWithLeastFold(poly, P, edges, shared, out.triangles, leastFoldWork)) {
+          failure = ClipFailure::None;
+          if (out.nFolded++ == 0) out.firstFolded = static_cast<int>(f);
+        }
+      }
       if (failure != ClipFailure::None) {
         const std::string what = "face " + std::to_string(f) + " (" + std::to_string(poly.size()) + " vertices: " +
                                  idList(poly) + ")";

@@ -386,7 +386,7 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
   }
 
   // What only the checks above needed goes before the connectivity is built (the peak of memory).
-  const int nTriangulated = tri.nTriangulated;
+  const int nTriangulated = tri.nTriangulated, nFolded = tri.nFolded, firstFolded = tri.firstFolded;
   detail::freeStorage(tri.triangles);
   detail::freeStorage(cornerTriangles);
   detail::freeStorage(position);
@@ -415,6 +415,10 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
 
   if (nTriangulated > 0)
     mesh.repairs.push_back("triangulated " + count(nTriangulated, "polygon", "polygons") + " with more than 3 sides");
+  if (nFolded > 0)
+    mesh.warnings.push_back(count(nFolded, "polygon folds against its", "polygons fold against their") + " best-fit plane in every "
+                            "triangulation (first: face " + std::to_string(firstFolded) + "); triangulated with the "
+                            "least fold");
   if (nDropped > 0) mesh.repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
   if (nMerged > 0 && !corners)
     mesh.repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
