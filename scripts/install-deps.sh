@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
   libcairo2-dev libsqlite3-dev pybind11-dev python3-dev python3-numpy
+  python3-pip python3-setuptools python3-wheel python3-venv
   python3-dask
   python3-distributed
   libcpp-httplib-dev

@@ -84,6 +84,11 @@ if(TARGET conformod_python)
     -DMODULE=$<TARGET_FILE:conformod_python> -DINLINE_MODULE=$<TARGET_FILE:conformod_python_inline_openmp>
     -DCLI=$<TARGET_FILE:conformod_cli>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gomp_export.cmake)
+  # pip install / pip wheel through setup.py's CMake build_ext, reusing this build folder's module (a few seconds;
+  # a fresh build without CONFORMOD_CMAKE_BUILD_DIR compiles the library again, see docs/python.md).
+  add_test(NAME Python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh ${Python3_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 300)
   foreach(suite shape dask results)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
