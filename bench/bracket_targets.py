@@ -21,7 +21,7 @@ MESHES = os.environ.get("CONFORMOD_MESH_DIR",
                         os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes"))
 FACE = os.path.join(MESHES, "disk_face_bff.obj")
 FACE_CORNERS = "610,106,2303,14923"
-SC = [((7, 5), (-1, 2), 1.17336589158553), ((8, 3), (-1, 1), 0.71853428024898)]  # MATH.md
+SC = [((7, 5), (-1, 2), 1.17336589158553), ((8, 3), (-1, 1), 0.71853428024898)]  # docs/math.md "Quadrilateral"
 
 
 def run_measured(args):

@@ -312,7 +312,7 @@ PYBIND11_MODULE(_conformod, m) {
       },
       py::arg("V"), py::arg("F"), "genus, components, Euler characteristic, class and boundary loops of (V, F).");
 
-  py::class_<GeneratedSurface>(m, "GeneratedSurface", "A surface with a known module (MATH.md).")
+  py::class_<GeneratedSurface>(m, "GeneratedSurface", "A surface with a known module (docs/math.md, the Exact answers of each section).")
       .def_readonly("V", &GeneratedSurface::V)
       .def_readonly("F", &GeneratedSurface::F)
       .def_readonly("corners", &GeneratedSurface::marked, "quadrilateral corners p1..p4, empty for annuli")

@@ -34,7 +34,7 @@ gen rectangle-2x1 rectangle --width 2 --height 1 -n 64
 gen bent-rectangle bent-rectangle --width 3 --height 1 --radius 1 -n 96
 gen disk-0-1-2.5-4 disk --angles 0,1,2.5,4 --max-edge 0.02
 gen hemisphere cap --angles 0,1,2.5,4 --z-cut 0 --max-edge 0.02
-# Schwarz–Christoffel values from MATH.md (the generator cannot know them)
+# Schwarz–Christoffel values from docs/math.md "Quadrilateral" (the generator cannot know them)
 EXACT=1.17336589158553 gen polygon-7+5i_-1+2i polygon --A 7,5 --B -1,2 --max-edge 0.06
 EXACT=0.71853428024898 gen polygon-8+3i_-1+i polygon --A 8,3 --B -1,1 --max-edge 0.06
 gen cylinder cylinder --radius 1 -H 1.5 -n 256

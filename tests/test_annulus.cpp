@@ -1,4 +1,4 @@
-// Annulus module: surfaces of revolution (MATH.md), the eccentric planar annulus, rigorous brackets,
+// Annulus module: surfaces of revolution (docs/math.md "Annulus"), the eccentric planar annulus, rigorous brackets,
 // independence of the cut, invariance, and the map onto {r < |z| < 1}.
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Circle-domain invariants of multiply connected surfaces (MATH.md "Multiply connected annulus"): exact
+// Circle-domain invariants of multiply connected surfaces (docs/math.md "Circle domains"): exact
 // circle domains reproduced, invariance under conformal maps / lifts / rigid motion / scaling / re-indexing,
 // agreement with the linear annulus method for n = 2, real scans, and refusal of unsupported topology.
 #include <gtest/gtest.h>
@@ -149,7 +149,7 @@ Eigen::MatrixX3d liftToSphere(const Eigen::MatrixX3d& V, double scale) {
 }  // namespace
 
 TEST(CircleDomain, PlanarCircleDomainsAreReproduced) {
-  // Generated unit disks minus 1..5 disks: after normalization the output is the input (MATH.md), to the
+  // Generated unit disks minus 1..5 disks: after normalization the output is the input (docs/math.md "Circle domains"), to the
   // discretization error of the inscribed polygons, O(h²).
   const int n = sanitized() ? 3000 : 20000;
   for (const Domain& d : kDomains) {

@@ -1,5 +1,5 @@
 // The circle-domain error estimate (circle_domain_estimate.h) against the error it claims to estimate, the error
-// relative to the smooth domain, on exact domains (MATH.md "Circle domains": input circle domains, Möbius images,
+// relative to the smooth domain, on exact domains (docs/math.md "Circle domains": input circle domains, Möbius images,
 // univalent images, spherical lifts, isometric rolls onto a cylinder, inversions) over three mesh sizes, with the
 // observed convergence order; and the map written on the intrinsic faces (no inverted triangle).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Hyperbolic metric with geodesic boundary (MATH.md "Hyperbolic boundary lengths"): the Clausen function
+// Hyperbolic metric with geodesic boundary (docs/math.md "Hyperbolic lengths"): the Clausen function
 // against known constants and its duplication formula, the flow's gradient and Hessian against finite
 // differences, the exact pillowcase pair of pants (boundary lengths (2a, 2b, 2c) at every mesh size),
 // Gauss–Bonnet and geodesic boundary at the solution, and refusal of fewer than three loops.
@@ -119,7 +119,7 @@ TEST(HyperbolicFlow, PillowcaseBoundaryLengthsAreExactAtEveryMeshSize) {
 
 TEST(HyperbolicFlow, PillowcaseSymmetricSeams) {
   const PillowcasePants p = pillowcasePants(1.0, 1.0, 1.0, 6);
-  EXPECT_NEAR(p.seamLength, 1.704912832, 1e-9);  // the construction itself (MATH.md)
+  EXPECT_NEAR(p.seamLength, 1.704912832, 1e-9);  // the construction itself (docs/math.md "Hyperbolic lengths")
   const HyperbolicMetricResult r = hyperbolicMetric(p.conn, p.lengths);
   for (double L : r.loopLengths) EXPECT_NEAR(L, 2.0, 1e-9);
 }

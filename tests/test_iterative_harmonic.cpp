@@ -25,7 +25,7 @@ QuadrilateralResult quadrilateral(const test::Surface& s, const std::vector<int>
   return computeQuadrilateralModule(s.mesh, *s.conn, {marked[0], marked[1], marked[2], marked[3]}, o);
 }
 
-// Schwarz–Christoffel polygon A = 7+5i, B = −1+2i (MATH.md): h = 1.17336589158553.
+// Schwarz–Christoffel polygon A = 7+5i, B = −1+2i (docs/math.md "Quadrilateral"): h = 1.17336589158553.
 TEST(IterativeHarmonic, QuadrilateralMatchesCholeskyAndBracketsThePublishedModule) {
   const GeneratedSurface g = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.25);
   const auto s = makeSurface(g);

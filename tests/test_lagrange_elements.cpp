@@ -100,7 +100,7 @@ QuadrilateralResult quadModule(const GeneratedSurface& g, int order, double refi
   return computeQuadrilateralModule(s.mesh, *s.conn, internalCorners(s, g.marked), opt);
 }
 
-constexpr double kSC1 = 1.17336589158553;  // A = 7+5i, B = −1+2i (MATH.md)
+constexpr double kSC1 = 1.17336589158553;  // A = 7+5i, B = −1+2i (docs/math.md "Quadrilateral")
 constexpr double kSC2 = 0.71853428024898;  // A = 8+3i, B = −1+i
 
 bool sanitized() { return std::getenv("CONFORMOD_SANITIZED") != nullptr; }

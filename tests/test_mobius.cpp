@@ -1,4 +1,4 @@
-// Möbius automorphisms of the disk and the canonical normalization of circle domains (MATH.md).
+// Möbius automorphisms of the disk and the canonical normalization of circle domains (docs/math.md "Circle domains").
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,7 +48,7 @@ TEST(Mobius, ConcentricAutomorphismAndRadiusFormula) {
     const Circle img = imageOfCircle(phi, c);
     EXPECT_LT(std::abs(img.center), 1e-13);
     EXPECT_NEAR(img.radius, concentricRadius(c), 1e-13);
-    // The closed form of MATH.md, b = 1 − c² + ρ², r = [b − √(b² − 4ρ²)]/(2ρ).
+    // The closed form of docs/math.md "Annulus", b = 1 − c² + ρ², r = [b − √(b² − 4ρ²)]/(2ρ).
     EXPECT_NEAR(concentricRadius(c), eccentricAnnulusModule(std::abs(c.center), c.radius), 1e-13);
   }
   EXPECT_DOUBLE_EQ(concentricRadius({{0, 0}, 0.37}), 0.37);

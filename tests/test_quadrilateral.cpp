@@ -1,4 +1,4 @@
-// Quadrilateral module: exact answers of MATH.md, rigorous brackets, convergence, invariance, reciprocity.
+// Quadrilateral module: exact answers of docs/math.md "Quadrilateral", rigorous brackets, convergence, invariance, reciprocity.
 
 #include <gtest/gtest.h>
 

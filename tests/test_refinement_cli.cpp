@@ -51,7 +51,7 @@ TEST(RefinementCli, UnsupportedOrderIsAUsageError) {
 
 TEST(RefinementCli, BothOrdersBracketTheEllipticValueAndP2IsNarrower) {
   const Disk d = generatedDisk("orders", "0.08");
-  constexpr double exact = 1.156355937353167;  // K'(r)/K(r) for the angles (0, 1, 2.5, 4) (MATH.md)
+  constexpr double exact = 1.156355937353167;  // K'(r)/K(r) for the angles (0, 1, 2.5, 4) (docs/math.md "Quadrilateral")
   double width[3] = {0, 0, 0};
   for (int order : {1, 2}) {
     const auto r = runCli({"module", d.path, "--corners", d.corners, "--order", std::to_string(order), "--json"});

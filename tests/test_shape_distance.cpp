@@ -200,7 +200,7 @@ TEST(ShapeComparison, RigidMotionScalingAndSubdivisionAreEquivalent) {
   EXPECT_LT(shapeDistance(base, fine), base.quality);
   // Subdivision tightens the bracket around the same value.
   EXPECT_LT(fine.bounds->width(), base.bounds->width());
-  // The exact module (Schwarz–Christoffel, MATH.md) lies in both brackets.
+  // The exact module (Schwarz–Christoffel, docs/math.md "Quadrilateral") lies in both brackets.
   EXPECT_TRUE(base.bounds->contains(1.17336589158553));
   EXPECT_TRUE(fine.bounds->contains(1.17336589158553));
   // A different quadrilateral is told apart.

@@ -114,7 +114,7 @@ TEST(SolverTuning, FactorizationIsBitIdenticalAndInlinedOnlyWhenOn) {
 }
 
 TEST(SolverTuning, QuadrilateralModuleAndBracketAreBitIdentical) {
-  // Schwarz–Christoffel quadrilateral (MATH.md), P2 with its rigorous bracket.
+  // Schwarz–Christoffel quadrilateral (docs/math.md "Quadrilateral"), P2 with its rigorous bracket.
   const GeneratedSurface g = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.12);
   ModuleRequest request;
   request.corners = std::array<long long, 4>{g.marked[0], g.marked[1], g.marked[2], g.marked[3]};

@@ -169,7 +169,7 @@ Eigen::VectorXd weights(const FlowMesh& m, const FaceTerms& terms) {
   return w;
 }
 
-/// E(u) = Σ_i Θ_i u_i + Σ_T f_T, f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (MATH.md).
+/// E(u) = Σ_i Θ_i u_i + Σ_T f_T, f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (docs/math.md "Hyperbolic lengths").
 double energyAt(const FlowMesh& m, const FaceTerms& terms, const Eigen::VectorXd& u) {
   const IntrinsicTriangulation& tri = m.tri;
   double energy = 0;

@@ -76,7 +76,7 @@ struct ClassFields {
   void operator()(const AnnulusResult& a) const {
     j["energies"] = {{"f", a.energyF}, {"g", a.energyG}};
     j["outer_loop"] = loopObject(report.topology.loops[0]);
-    // Core geodesic of the annulus (MATH.md), increasing in r: the bracket of r gives its bracket.
+    // Core geodesic of the annulus (docs/math.md "Hyperbolic lengths"), increasing in r: the bracket of r gives its bracket.
     j["hyperbolic_length"] = annulusCoreGeodesicLength(report.module);
     j["hyperbolic_length_bounds"] = {annulusCoreGeodesicLength(report.bounds->lo),
                                      annulusCoreGeodesicLength(report.bounds->hi)};

@@ -1,4 +1,4 @@
-"""The Python module against exact answers, invariances and the C++ library's own conventions (MATH.md)."""
+"""The Python module against exact answers, invariances and the C++ library's own conventions (docs/math.md)."""
 import math
 import os
 import unittest

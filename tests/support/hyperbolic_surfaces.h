@@ -1,5 +1,5 @@
 #pragma once
-// Test surfaces with exactly known hyperbolic boundary lengths (MATH.md "Exact test: the pillowcase pair of pants").
+// Test surfaces with exactly known hyperbolic boundary lengths (docs/math.md "Hyperbolic lengths": the pillowcase pair of pants).
 #include <Eigen/Core>
 #include <array>
 

@@ -3,7 +3,7 @@
 /// The hyperbolic metric with geodesic boundary of a genus-0 surface with n >= 3 boundary loops, by discrete
 /// conformal vertex scaling in hyperbolic background geometry (Bobenko, Pinkall, Springborn 2015, *Discrete
 /// conformal maps and ideal hyperbolic polyhedra*, §6), and the lengths of its boundary geodesics: conformal
-/// invariants that order the loops (MATH.md "Hyperbolic boundary lengths").
+/// invariants that order the loops (docs/math.md "Hyperbolic lengths").
 ///
 /// Metric: with ℓ_ij the Euclidean reference lengths and u (#V) the unknowns, the hyperbolic edge lengths are
 ///   sinh(l̃_ij / 2) = ℓ_ij · e^{(u_i + u_j)/2}.
@@ -112,7 +112,7 @@ std::vector<double> hyperbolicLoopLengths(const SurfaceMesh& mesh, const Eigen::
                                           const Eigen::VectorXd& u);
 
 /// Length of the closed geodesic of the annulus {r < |z| < 1} in its complete hyperbolic metric:
-/// L = 2π² / ln(1/r) (MATH.md), increasing in r. \pre 0 < r < 1.
+/// L = 2π² / ln(1/r) (docs/math.md "Hyperbolic lengths"), increasing in r. \pre 0 < r < 1.
 double annulusCoreGeodesicLength(double r);
 
 }  // namespace conformod

@@ -1,6 +1,6 @@
 #pragma once
 /// \file annulus.h
-/// Conformal module of a topological annulus: the map onto {r < |z| < 1}, module = r (MATH.md).
+/// Conformal module of a topological annulus: the map onto {r < |z| < 1}, module = r (docs/math.md "Annulus").
 /// f is harmonic with f = 0 on the outer loop (the longer loop in 3D) and f = 1 on the inner loop;
 /// g is its conjugate on the surface cut along a shortest edge path between the loops (jump 1 across the
 /// cut); the map is z = exp(-2π h f + 2π i g) with h = sqrt(E(g)/E(f)) = -log(r)/(2π).

@@ -1,7 +1,7 @@
 #pragma once
 /// \file circle_domain.h
 /// Conformal invariants of a genus-0 surface with n >= 2 boundary loops: the canonical circle domain
-/// (unit disk minus n−1 disks, MATH.md "Multiply connected annulus"), computed by the discrete Yamabe flow
+/// (unit disk minus n−1 disks, docs/math.md "Circle domains"), computed by the discrete Yamabe flow
 /// of yamabe_flow.h (direct route: one flow to a flat metric whose loops are all circles; see that header).
 ///
 /// Pipeline: flow (Newton, intrinsic Delaunay by Ptolemy flips) → layout of the flat intrinsic triangulation

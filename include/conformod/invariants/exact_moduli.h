@@ -1,6 +1,6 @@
 #pragma once
 /// \file exact_moduli.h
-/// Closed-form conformal moduli of model surfaces (MATH.md "Exact answers for tests"): the values tests, benchmarks
+/// Closed-form conformal moduli of model surfaces (docs/math.md: the "Exact answers" of each section): the values tests, benchmarks
 /// and `conformod generate` compare computed moduli against. Pure formulas, no meshes.
 
 #include <complex>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file mobius.h
-/// Möbius automorphisms of the unit disk and the canonical normalization of a circle domain (MATH.md,
-/// "Multiply connected annulus"): the outer circle is the unit circle; inner circle 1 is made concentric,
+/// Möbius automorphisms of the unit disk and the canonical normalization of a circle domain
+/// (docs/math.md "Circle domains"): the outer circle is the unit circle; inner circle 1 is made concentric,
 /// the centre of inner circle 2 is rotated onto the positive imaginary axis.
 ///
 /// Labelling rule (conformally invariant): every inner circle C has a *concentric radius* r(C), the radius

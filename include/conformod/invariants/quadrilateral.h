@@ -2,7 +2,7 @@
 /// \file quadrilateral.h
 /// Conformal module of a topological quadrilateral (disk with four marked boundary vertices), after
 /// Zeng, Lui, Gu, Yau, "Shape analysis by conformal modules" (harmonic functions + holomorphic 1-form).
-/// Convention (MATH.md): the conformal map onto a rectangle sends p1→0, p2→1, p3→1+ih, p4→ih; module = h.
+/// Convention (docs/math.md "Quadrilateral"): the conformal map onto a rectangle sends p1→0, p2→1, p3→1+ih, p4→ih; module = h.
 
 #include <array>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file torus.h
 /// Conformal modulus τ of a closed genus-1 surface: the surface is conformally the flat torus C / (Z + τZ)
-/// (Gu and Yau, *Global conformal surface parameterization*, 2003; README "Tori").
+/// (Gu and Yau, *Global conformal surface parameterization*, 2003; docs/math.md "Tori").
 ///
 /// Method: a homology basis (a, b) by tree–cotree; closed 1-forms with prescribed periods as P1 functions on
 /// the surface cut along a and b with constant jumps (cut_forms.h); their harmonic representatives (one
@@ -11,7 +11,7 @@
 /// plane whose form is proportional to M_h, τ = (−M12 + i√det M_h) / M22, i.e. the period ratio ∫_b φ / ∫_a φ of
 /// the discrete holomorphic form φ = ω + i*ω.
 ///
-/// Enclosure (rigorous for the piecewise-linear surface, MATH.md "Rigorous bounds"): every discrete energy is
+/// Enclosure (rigorous for the piecewise-linear surface, docs/math.md "Rigorous bounds"): every discrete energy is
 /// an upper bound of the smooth minimum, so |pτ − q|² ≤ E_h(p, q) Im τ for each (p, q): a half plane
 /// (p = 0) or a disk tangent to the real axis at q/p. With (p, q) = (0, 1), (1, 0), (1, 1), (1, −1) in the
 /// reduced basis, the box around the intersection of these regions contains τ.

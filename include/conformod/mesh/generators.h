@@ -1,6 +1,6 @@
 #pragma once
 /// \file generators.h
-/// Surfaces with known conformal invariants (MATH.md "Exact answers"), for tests, demos and users
+/// Surfaces with known conformal invariants (docs/math.md: the "Exact answers" of each section), for tests, demos and users
 /// (`conformod generate`). Each returns positions, faces and marked boundary vertices; the exact values
 /// themselves are formulas in invariants/exact_moduli.h.
 
@@ -40,7 +40,7 @@ GeneratedSurface rectangleMesh(double a, double b, int nx, int ny);
 GeneratedSurface bentRectangleMesh(double a, double b, double radius, int nx, int ny);
 
 /// Planar quadrilateral with corners 0, 1, A, B (counter-clockwise). exactModule must be supplied by the
-/// caller (Schwarz–Christoffel values in MATH.md); left 0.
+/// caller (Schwarz–Christoffel values in docs/math.md "Quadrilateral"); left 0.
 GeneratedSurface polygonQuadrilateralMesh(const Eigen::Vector2d& A, const Eigen::Vector2d& B, double maxEdge);
 
 /// Unit disk (as an inscribed polygon with boundary edges of about maxEdge) whose boundary contains vertices at

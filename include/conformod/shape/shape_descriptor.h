@@ -5,7 +5,7 @@
 /// outer / concentric / axis). It is built from any ModuleReport (quadrilateral, annulus or circle domain), so
 /// distances, the shape index and classification never look at a mesh again.
 ///
-/// Invariant vector (MATH.md):
+/// Invariant vector (docs/math.md "Conventions" and the section of each class):
 ///  - quadrilateral: [h], h the rectangle height for width 1 (corners p1..p4 as input ids);
 ///  - annulus: [r], the round-annulus inner radius (outer loop = longer loop in 3D);
 ///  - circle domain (n >= 3 loops): [r1, c2, r2, c3x, c3y, r3, ...] in the canonical normalization (mobius.h);
@@ -13,7 +13,7 @@
 ///
 /// Precision:
 ///  - quadrilateral / annulus: `bounds` is the rigorous bracket of the module for the piecewise-linear surface
-///    (MATH.md "Rigorous bounds"); uncertainty[0] = max(hi − m, m − lo).
+///    (docs/math.md "Rigorous bounds"); uncertainty[0] = max(hi − m, m − lo).
 ///  - circle domain: no rigorous bracket. uncertainty[i] is the Richardson error estimate of invariant i
 ///    (circle_domain_estimate.h: mesh vs its interpolatory subdivision, relative to the smooth surface sampled);
 ///    +inf when the estimate was skipped (--no-error-estimate) or the descriptor predates it (see
