@@ -16,7 +16,7 @@ option(CONFORMOD_BUILD_PYTHON "Build the Python module (pybind11 + NumPy)" ON)
 # `conformod view` / `serve`: the HTML viewer (viewer/), bundled with node + npm at build time, and cpp-httplib.
 option(CONFORMOD_VIEWER "Build the interactive HTML viewer into the CLI (needs node, npm, cpp-httplib)" ON)
 # Unity batches of the library's sources (and the Python bindings'): each source re-parses Eigen (~2.5 CPU s) and
-# re-instantiates and optimizes the same Eigen/std templates; a batch does that once (README "Time of make test").
+# re-instantiates and optimizes the same Eigen/std templates; a batch does that once (docs/tests.md "Time of make test").
 # A name clash between two sources' anonymous namespaces is a compile error: rename one, or turn this off to find it.
 option(CONFORMOD_UNITY_BUILD "Compile the library's sources in unity batches" ON)
 set(CONFORMOD_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch of a library")
@@ -47,7 +47,7 @@ find_package(Threads REQUIRED)
 # conformod::generators  the test surfaces with known answers, src/mesh/*generators.cpp (CGAL's 2D mesher)
 # conformod::shape       descriptors, distances, the SQLite index, JSON (nlohmann-json + SQLite)
 # conformod::render      pictures and textures (Cairo)
-# conformod::solver_tuning  the GOMP_parallel interposer (an object file; README "Solver tuning")
+# conformod::solver_tuning  the GOMP_parallel interposer (an object file; docs/performance.md "Solver tuning")
 # conformod::conformod   all four libraries, for existing users
 # Folders are globbed, so new files land in their layer's library.
 function(conformod_unity target)

@@ -51,7 +51,7 @@ fuzz: deps
 test-fuzz: deps
 	tests/fuzz/run-fuzz.sh $(FUZZ_BUILD) 10
 
-# Release suite, then the same suite under ASan + UBSan, then 10 s of fuzzing per reader (README "Time of make test":
+# Release suite, then the same suite under ASan + UBSan, then 10 s of fuzzing per reader (docs/tests.md "Time of make test":
 # under ~15 minutes on 2 cores is the rule).
 test: test-release test-asan test-fuzz
 

@@ -2,7 +2,7 @@
 """Coverage of the circle-domain error estimate on exact domains (issue #9 item 4): runs
 bench_circle_domain_coverage (or reads its JSON) and prints the markdown tables of bench/RESULTS.md.
 
-Criterion (tests/test_circle_domain_estimate.cpp, README "Error estimate of circle domains"): errors below the floor
+Criterion (tests/test_circle_domain_estimate.cpp, docs/estimate-validation.md): errors below the floor
 1e-6 are not told apart; an invariant is covered if true error <= max(estimate, floor) and overstated if
 estimate > 10 * max(true error, floor). "max over" = the largest estimate / max(true error, floor); "ratio" =
 estimate / true error over the invariants whose true error is above the floor. With --third, the observed order

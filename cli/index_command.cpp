@@ -127,7 +127,7 @@ struct AddArgs {
 
 /// glibc's malloc hands freed memory back to the kernel: above the mmap threshold at once, and the worker threads'
 /// arenas trim their heaps, so with --jobs N every file faulted its solver's matrices in again (page faults are the
-/// dearest first touch on small VMs, README Performance). `index add` computes one file after another, so it keeps
+/// dearest first touch on small VMs, docs/performance.md). `index add` computes one file after another, so it keeps
 /// freed memory for the next file: measured on 20K-vertex files (bench/dask_throughput.py, one run), --jobs 2 cost
 /// 0.49 CPU s per file with glibc's defaults and 0.36 with these thresholds, which are the Dask workers' too
 /// (python/conformod/dask.py, _tune_worker_malloc). A user's MALLOC_TRIM_THRESHOLD_ / MALLOC_MMAP_THRESHOLD_ wins.

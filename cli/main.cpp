@@ -28,7 +28,7 @@ namespace {
 ///   glibc's malloc backs its heap with transparent huge pages only with this tunable. Added when the kernel's
 ///   THP mode is "madvise" (Debian's default; "always" needs nothing, "never" would gain nothing), unless
 ///   CONFORMOD_HUGE_PAGES=0 or the user set the tunable.
-/// - OPENBLAS_NUM_THREADS=1 unless set, while the solver tuning is on (README "Solver tuning"; off with
+/// - OPENBLAS_NUM_THREADS=1 unless set, while the solver tuning is on (docs/performance.md "Solver tuning"; off with
 ///   CONFORMOD_SOLVER_TUNING=0): BLAS runs only inside CHOLMOD, on the calling thread by design
 ///   (solve/solver_tuning.cpp), and an OpenBLAS worker started at load time spins for ~0.1 s of CPU.
 /// If the exec fails the run continues with the settings it has.

@@ -7,7 +7,7 @@
 # - _conformod_inline_openmp*.so, the same module with the GOMP_parallel interposer (conformod::solver_tuning), i.e.
 #   the CLI's solver. conformod/__init__.py loads it instead of the default only when CONFORMOD_SOLVER_TUNING is set
 #   (and not 0) at import: the Dask workers (conformod.dask.WORKER_PROCESS_ENVIRONMENT) and whoever asks for the
-#   tuning explicitly (README "Solver tuning"). Its interposer sees only the libraries loaded with the module
+#   tuning explicitly (docs/performance.md "Solver tuning"). Its interposer sees only the libraries loaded with the module
 #   (Python loads extensions RTLD_LOCAL): CHOLMOD and its BLAS, not NumPy or other extensions.
 add_library(conformod_python_bindings OBJECT conformod_python.cpp shape_bindings.cpp solver_bindings.cpp)
 conformod_unity(conformod_python_bindings)

@@ -1,5 +1,5 @@
 // conformod.set_solver_tuning / conformod.solver_tuning: the process-wide solver-tuning switch
-// (include/conformod/solve/solver_tuning.h, README "Solver tuning").
+// (include/conformod/solve/solver_tuning.h, docs/performance.md "Solver tuning").
 
 #include <pybind11/pybind11.h>
 

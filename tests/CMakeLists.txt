@@ -68,7 +68,7 @@ if(TARGET conformod_python)
     ENVIRONMENT "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
   # The shape layer and the Dask indexer (LocalCluster, and a real scheduler + two workers, one SIGKILLed):
   # CI=true turns a missing python3-distributed into a failure instead of a skip. The workers get the CLI's solver
-  # settings (tuning on, OpenBLAS on one thread), so their rows equal the CLI's bit for bit (README "Solver tuning").
+  # settings (tuning on, OpenBLAS on one thread), so their rows equal the CLI's bit for bit (docs/performance.md "Solver tuning").
   # The solver-tuning switch, and whether the extension defines GOMP_parallel: its default build only with the CMake
   # option, its inlining build (loaded when CONFORMOD_SOLVER_TUNING=1 at import, as for the Dask workers) always.
   if(CONFORMOD_PYTHON_SOLVER_TUNING)

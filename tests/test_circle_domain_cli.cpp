@@ -1,5 +1,5 @@
 // The CLI's exit paths of issue #9 (circle domains, hyperbolic lengths): every refusal is one line naming the problem
-// with the README's exit code, and an unbreakable tie is a warning, never a silent choice.
+// with the documented exit code (docs/cli.md), and an unbreakable tie is a warning, never a silent choice.
 
 #include <gtest/gtest.h>
 

@@ -135,8 +135,8 @@ TEST(CircleDomainEstimate, CoversTheErrorAgainstTheSmoothDomainWithoutOverstatin
   // The estimate (Richardson between the mesh and its interpolatory subdivision) claims the error of each invariant
   // relative to the smooth surface the mesh samples: here the exact invariants of the circle domain the surfaces
   // are conformal to. The set the estimate was designed on (test::exactTestKinds: 2 domains with 3 and 4 loops × 8
-  // kinds × 3 sizes 150/300/600 vertices, 216 invariants); measured (this test prints the table; README "Error
-  // estimate of circle domains"):
+  // kinds × 3 sizes 150/300/600 vertices, 216 invariants); measured (this test prints the table;
+  // docs/estimate-validation.md):
   //   Möbius class (identity, disk automorphism, 1/(z − p), inverted lift): 27/27 each, all below the floor
   //   z + 0.35 z² planar, lifted, on a cylinder, that inverted: 27/27 each, ratio median 1.7–1.8, max 2.1–5.6
   //   all: 216/216 covered, none overstated (max 5.6); the median order under subdivision 2.06 (quartiles 1.76/2.24).

@@ -13,7 +13,7 @@ def _load_compiled_module():
     carries the solver tuning's OpenMP interposer (_conformod_inline_openmp*.so: the CLI's solver, CHOLMOD's OpenMP
     regions inline) is loaded under the name conformod._conformod; otherwise the default build, which defines no
     OpenMP symbol. Same module, same API; conformod.solver_tuning()["inline_openmp"] says which one is loaded. The
-    choice is made once per process (README "Solver tuning"); set_solver_tuning switches the tuning itself."""
+    choice is made once per process (docs/performance.md "Solver tuning"); set_solver_tuning switches the tuning itself."""
     import importlib.machinery
     import importlib.util
     import os

@@ -29,8 +29,8 @@ EXIT_CLUSTER = 6  #: the scheduler cannot be reached, or Dask's distributed pack
 #: Process settings of a worker, i.e. what the ``conformod`` executable runs with: the solver tuning on
 #: (CONFORMOD_SOLVER_TUNING=1, which also makes ``import conformod`` load the module's build with the OpenMP
 #: interposer, so CHOLMOD's OpenMP regions run inline as in the CLI: without it a 20K-vertex file cost a worker
-#: 2.3x the CPU, its thread plus libgomp's team of 4 spinning on 2 cores; README "Solver tuning"), serial OpenBLAS
-#: and glibc's huge-page malloc (cli/main.cpp; 1.2-1.7x without, README Performance), and one OpenMP thread: a
+#: 2.3x the CPU, its thread plus libgomp's team of 4 spinning on 2 cores; docs/performance.md "Solver tuning"), serial OpenBLAS
+#: and glibc's huge-page malloc (cli/main.cpp; 1.2-1.7x without, docs/performance.md), and one OpenMP thread: a
 #: single-threaded worker process is meant to use one core.
 WORKER_PROCESS_ENVIRONMENT = {
     "CONFORMOD_SOLVER_TUNING": "1",
@@ -270,7 +270,7 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
 
 
 def _exit_code(error):
-    """The CLI's exit codes (README): 2 usage, 3 bad file, 4 topology/request, 5 numerical, 6 cluster."""
+    """The CLI's exit codes (docs/cli.md): 2 usage, 3 bad file, 4 topology/request, 5 numerical, 6 cluster."""
     if isinstance(error, ClusterUnavailable):
         return EXIT_CLUSTER
     return {conformod.UsageError: 2, conformod.InvalidInputError: 3, conformod.TopologyError: 4,

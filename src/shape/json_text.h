@@ -1,6 +1,6 @@
 #pragma once
 // Internal: JSON text of the shape layer's objects. Text from files and file names need not be UTF-8: invalid
-// bytes are written as U+FFFD (README, exit codes), so a file name never makes a JSON writer throw.
+// bytes are written as U+FFFD (docs/cli.md "Exit codes"), so a file name never makes a JSON writer throw.
 
 #include <nlohmann/json.hpp>
 #include <string>

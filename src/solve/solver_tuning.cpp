@@ -1,4 +1,4 @@
-// The process-level tuning of the sparse solver behind one switch (solver_tuning.h, README "Solver tuning").
+// The process-level tuning of the sparse solver behind one switch (solver_tuning.h, docs/performance.md "Solver tuning").
 // The OpenMP part is the interposer in interposer/gomp_parallel.cpp (its why is there); the other two:
 //
 // Why BLAS runs on the calling thread during factorize/solve.

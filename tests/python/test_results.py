@@ -27,7 +27,7 @@ def cli(*args):
 def without_timings(x, key=""):
     """The JSON with every timing (keys ending in _s or seconds) removed: the only values that differ per run; and
     without solver.inlined_openmp_regions, a property of the process (the CLI inlines, this module does not unless
-    built with -DCONFORMOD_PYTHON_SOLVER_TUNING=ON; README "Solver tuning"), not of the result."""
+    built with -DCONFORMOD_PYTHON_SOLVER_TUNING=ON; docs/performance.md "Solver tuning"), not of the result."""
     if isinstance(x, dict):
         return {k: without_timings(v, k) for k, v in x.items()
                 if not (k.endswith("_s") or k.endswith("seconds") or k == "inlined_openmp_regions")}

@@ -2,7 +2,7 @@
 the module unless it was built with -DCONFORMOD_PYTHON_SOLVER_TUNING=ON (CONFORMOD_EXPECT_INLINE_OPENMP says which),
 present in the build `import conformod` loads when CONFORMOD_SOLVER_TUNING=1 is set at import (the Dask workers'),
 and the same numbers, bit for bit, with the switch on and off and in both builds when OpenBLAS runs on one thread (its
-multi-threaded kernels round differently, README "Solver tuning"), set here before conformod loads OpenBLAS."""
+multi-threaded kernels round differently, docs/performance.md "Solver tuning"), set here before conformod loads OpenBLAS."""
 import json
 import os
 import subprocess

@@ -15,7 +15,7 @@
 /// estimate of its own error, kCircleDomainErrorSafety · |x_h − x_{h/2}| · 2^p / (2^p − 1). Validated in
 /// tests/test_circle_domain_estimate.cpp against the smooth exact values of exact circle domains (planar, Möbius
 /// images, univalent images, spherical lifts, rolls onto a cylinder, inversions) over three mesh sizes; the measured
-/// coverage, order and the choice of the safety factor are in the README ("Error estimate of circle domains").
+/// coverage, order and the choice of the safety factor are in docs/estimate-validation.md.
 
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/mesh/triangle_mesh.h"
@@ -39,11 +39,11 @@ inline constexpr double kCircleDomainErrorSafety = 1.7;
 /// of exact domains (unit-disk circle domains with holes of ~40 % of the area, their conformal images), none of the
 /// invariants of meshes with at least this many vertices is overstated more than 10×; below it 4 of 846 are (0.5 %,
 /// up to 300×: the subdivision's reconstruction of a curved surface or of a strongly distorted loop is then as far
-/// from the smooth one as the discretisation error). README "Error estimate of circle domains".
+/// from the smooth one as the discretisation error). docs/math.md "Error estimate".
 inline constexpr int kCircleDomainEstimateValidatedVertices = 800;
 
 /// The estimated error of a circle-domain quantity computed as `coarse` on the mesh and `fine` on its interpolatory
-/// subdivision (the formula, its order and safety factor: README "Error estimate of circle domains").
+/// subdivision (the formula, its order and safety factor: docs/math.md "Error estimate").
 double circleDomainUncertainty(double coarse, double fine);
 
 /// Interpolatory subdivision of `mesh` (mesh/interpolatory_subdivision.h; subdivideMidpoint's connectivity):

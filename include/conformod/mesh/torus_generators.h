@@ -1,6 +1,6 @@
 #pragma once
 /// \file torus_generators.h
-/// Closed genus-1 surfaces with a known modulus τ (README "Tori"), for tests, demos and `conformod generate torus`.
+/// Closed genus-1 surfaces with a known modulus τ (docs/math.md "Tori"), for tests, demos and `conformod generate torus`.
 
 #include <Eigen/Core>
 #include <complex>

@@ -1,8 +1,8 @@
 #pragma once
 /// \file module_json.h
 /// The one JSON form of a ModuleReport: `conformod module --json` prints it, the Python module's results are
-/// built from it (ModuleResult.to_dict() / to_json() return it). Documented field by field in README.md
-/// ("JSON output"); the fields are a contract (add freely, never rename or remove).
+/// built from it (ModuleResult.to_dict() / to_json() return it). Documented field by field in docs/json.md;
+/// the fields are a contract (add freely, never rename or remove).
 ///
 /// Adding a field: set it in the typed result (invariants/*.h) and write it in that class's function in
 /// module_json.cpp; the CLI and Python (to_dict(), and attribute access on the typed Python results) follow.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file solver_tuning.h
-/// One process-wide switch for the sparse solver's process-level tuning (README "Solver tuning"). While it is on,
+/// One process-wide switch for the sparse solver's process-level tuning (docs/performance.md "Solver tuning"). While it is on,
 /// a SparseCholesky inside CHOLMOD
 /// - runs CHOLMOD's OpenMP regions inline on the calling thread, when the GOMP_parallel interposer
 ///   (target conformod::solver_tuning) is linked into the program: libgomp's entry point is then this library's;
