@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <fstream>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -19,6 +20,7 @@
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "support/test_support.h"
 
 using namespace conformod;
 
@@ -318,10 +320,10 @@ TEST(PolygonTriangulation, TwistedQuadInsideAGridKeepsTheSurfaceManifold) {
   soup.points.resize(16, 3);
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) soup.points.row(4 * r + c) << 2.0 * c, 2.0 * r, 0.0;
-  soup.points.row(6) << 6.0, 3.0, 1.0;   // middle quad 5, 6, 10, 9 = (2,2) (6,3) (4,2)... crossed as in the bent quad
-  soup.points.row(10) << 6.0, 2.0, 0.0;
-  soup.points.row(9) << 2.0, 6.0, 1.0;
-  soup.points.row(5) << 2.0, 2.0, 0.0;
+  // The middle quad 5, 6, 10, 9 becomes the bent quad above moved by (2, 2): (2,2,0) (4,3,1) (4,2,0) (2,4,1).
+  soup.points.row(6) << 4.0, 3.0, 1.0;
+  soup.points.row(10) << 4.0, 2.0, 0.0;
+  soup.points.row(9) << 2.0, 4.0, 1.0;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) soup.addPolygon(std::vector<int>{4 * r + c, 4 * r + c + 1, 4 * r + c + 5, 4 * r + c + 4});
   std::optional<SurfaceMesh> conn;
@@ -329,4 +331,16 @@ TEST(PolygonTriangulation, TwistedQuadInsideAGridKeepsTheSurfaceManifold) {
   EXPECT_EQ(m.F.rows(), 18);
   EXPECT_EQ(analyzeTopology(m, *conn).topologyClass, TopologyClass::Disk);
   EXPECT_TRUE(warnsOfFold(m));
+}
+
+TEST(PolygonTriangulation, FileWithATwistedQuadIsComputedWithAWarning) {
+  // The bent quad above (face 0) with a flat quad beside it (face 1) sharing its edge 0-3: a file every mesh tool
+  // accepts. `module` must compute it (exit 0, a disk) and name the folding polygon in its warnings.
+  const std::string path = conformod::test::scratchDir("twisted") + "/bent.obj";
+  std::ofstream(path) << "v 0 0 0\nv 2 1 1\nv 2 0 0\nv 0 2 1\nv -2 2 1\nv -2 0 0\nf 1 2 3 4\nf 1 4 5 6\n";
+  const auto r = conformod::test::runCli({"module", path, "--corners", "auto", "--order", "1", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("\"class\": \"disk\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 polygon folds against its best-fit plane in every triangulation (first: face 0)"),
+            std::string::npos) << r.out;
 }
