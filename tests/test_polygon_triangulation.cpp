@@ -344,3 +344,35 @@ TEST(PolygonTriangulation, FileWithATwistedQuadIsComputedWithAWarning) {
   EXPECT_NE(r.out.find("1 polygon folds against its best-fit plane in every triangulation (first: face 0)"),
             std::string::npos) << r.out;
 }
+
+TEST(PolygonTriangulation, QuadWhoseBothDiagonalsAreTakenIsRefused) {
+  // A square whose two diagonals are edges of other faces (triangles 0-2-4 and 1-3-5 standing out of its plane):
+  // either triangulation would give an edge a third face, so no triangulation of it is part of a surface.
+  PolygonSoup soup;
+  soup.points.resize(6, 3);
+  soup.points << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0.5, 0.5, 1, 0.5, 0.5, -1;
+  soup.addPolygon(std::vector<int>{0, 1, 2, 3});
+  soup.addPolygon(std::vector<int>{0, 2, 4});
+  soup.addPolygon(std::vector<int>{1, 3, 5});
+  try {
+    cleanPolygonSoup(soup);
+    FAIL() << "a quad whose diagonals are both taken was accepted";
+  } catch (const InvalidInputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("face 0 (4 vertices"), std::string::npos) << what;
+    EXPECT_NE(what.find("cannot be part of a surface"), std::string::npos) << what;
+    EXPECT_LE(what.size(), 200u) << what;
+  }
+}
+
+TEST(PolygonTriangulation, CollinearQuadIsRefusedAsDegenerate) {
+  // Zero vector area, and every triangle of every triangulation has zero area: not a surface.
+  const std::vector<Eigen::Vector3d> x = {{0, 0, 0}, {1, 1, 1}, {3, 3, 3}, {2, 2, 2}};
+  try {
+    cleanOnePolygon(x);
+    FAIL() << "a collinear quad was accepted";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("face 0 (4 vertices: 0, 1, 2, 3) is degenerate (zero area)"), std::string::npos)
+        << e.what();
+  }
+}

@@ -17,7 +17,9 @@
 namespace conformod::detail {
 namespace {
 
-enum class ClipFailure { None, Flat, NoEar, TooIntricate };
+/// Why a polygon was not triangulated. Flat and NoEar are ear clipping's; after the least-fold search they mean that
+/// no triangulation can be part of a surface; TwistedTooLarge that the polygon was beyond that search's bounds.
+enum class ClipFailure { None, Flat, NoEar, TooIntricate, TwistedTooLarge };
 
 /// A min-heap of 64-bit keys with 8 children per node: a pop reads one or two cache lines per level, and a
 /// million keys are 7 levels deep instead of 20 (std::priority_queue spent most of a million-gon's clipping in
@@ -443,6 +445,44 @@ bool triangulateWithLeastFold(std::span<const int> poly, const NormalisedPoints&
 constexpr int kLeastFoldMaxVertices = 256;
 constexpr long long kLeastFoldWork = 1LL << 27;
 
+/// Triangulates polygon `f` (more than 3 sides) into `out`: by ear clipping, and where that cannot cut it, by the
+/// least-fold triangulation (counted in out.nFolded). `reflexCount` is set for the refusal message.
+ClipFailure triangulatePolygon(std::span<const int> poly, int f, const NormalisedPoints& P, EdgeSet& edges,
+                               const std::vector<char>& shared, SoupTriangles& out, long long& leastFoldWork,
+                               int& reflexCount) {
+  EarClipper clipper(poly, P, edges, shared);
+  const std::size_t before = out.triangles.size();
+  const ClipFailure failure = clipper.run(out.triangles);
+  reflexCount = clipper.reflexCount();
+  if (failure != ClipFailure::Flat && failure != ClipFailure::NoEar) return failure;
+  out.triangles.resize(before);  // the partial triangulation's ears and diagonals are taken back
+  clipper.forgetDiagonals();
+  if (static_cast<int>(poly.size()) > kLeastFoldMaxVertices || leastFoldWork <= 0)
+    return failure == ClipFailure::Flat ? failure : ClipFailure::TwistedTooLarge;
+  if (!triangulateWithLeastFold(poly, P, edges, shared, out.triangles, leastFoldWork)) return failure;
+  if (out.nFolded++ == 0) out.firstFolded = f;
+  return ClipFailure::None;
+}
+
+/// The one-line refusal of polygon `f`.
+[[noreturn]] void refusePolygon(std::size_t f, std::span<const int> poly, ClipFailure failure, int reflexCount) {
+  const std::string what = "face " + std::to_string(f) + " (" + std::to_string(poly.size()) + " vertices: " +
+                           idList(poly) + ")";
+  switch (failure) {
+    case ClipFailure::Flat: throw InvalidInputError(what + " is degenerate (zero area)");
+    case ClipFailure::TooIntricate:
+      throw InvalidInputError(what + " is too intricate to triangulate in bounded time (" + std::to_string(reflexCount) +
+                              " reflex vertices crowding its ears): split it into smaller polygons");
+    case ClipFailure::TwistedTooLarge:
+      throw InvalidInputError(what + " folds against its best-fit plane and is too large to search for the least "
+                                     "fold: split it into smaller polygons");
+    case ClipFailure::NoEar:
+    case ClipFailure::None: break;
+  }
+  throw InvalidInputError(what + " cannot be part of a surface: each triangulation has a zero-area triangle or an "
+                                 "edge another face already has");
+}
+
 }  // namespace
 
 SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoints& P) {
@@ -483,33 +523,10 @@ SoupTriangles triangulatePolygons(const PolygonSoup& soup, const NormalisedPoint
       out.triangles.push_back({poly[0], poly[1], poly[2]});
     } else {
       ++out.nTriangulated;
-      EarClipper clipper(poly, P, edges, shared);
-      const std::size_t before = out.triangles.size();
-      ClipFailure failure = clipper.run(out.triangles);
-      if (failure == ClipFailure::Flat || failure == ClipFailure::NoEar) {
-        out.triangles.resize(before);  // the partial triangulation's ears and diagonals are taken back
-        clipper.forgetDiagonals();
-        if (static_cast<int>(poly.size()) <= kLeastFoldMaxVertices && leastFoldWork > 0 &&
-            triangulateWithLeastFold(poly, P, edges, shared, out.triangles, leastFoldWork)) {
-          failure = ClipFailure::None;
-          if (out.nFolded++ == 0) out.firstFolded = static_cast<int>(f);
-        }
-      }
-      if (failure != ClipFailure::None) {
-        const std::string what = "face " + std::to_string(f) + " (" + std::to_string(poly.size()) + " vertices: " +
-                                 idList(poly) + ")";
-        switch (failure) {
-          case ClipFailure::Flat: throw InvalidInputError(what + " is degenerate (zero area)");
-          case ClipFailure::TooIntricate:
-            throw InvalidInputError(what + " is too intricate to triangulate in bounded time (" +
-                                    std::to_string(clipper.reflexCount()) +
-                                    " reflex vertices crowding its ears): split it into smaller polygons");
-          case ClipFailure::NoEar:
-          case ClipFailure::None: break;
-        }
-        throw InvalidInputError(what + " cannot be triangulated without a fold, a zero-area triangle or an edge "
-                                       "that another face already has");
-      }
+      int reflexCount = 0;
+      const ClipFailure failure =
+          triangulatePolygon(poly, static_cast<int>(f), P, edges, shared, out, leastFoldWork, reflexCount);
+      if (failure != ClipFailure::None) refusePolygon(f, poly, failure, reflexCount);
     }
     out.face.resize(out.triangles.size(), static_cast<int>(f));
   }
