@@ -48,9 +48,10 @@ struct TriangleMesh {
 /// (detail/polygon_triangulation), unreferenced vertices dropped, orientation made consistent, and with
 /// WeldMode::Exact (always for STL) exactly coincident points merged where the result stays a manifold with the
 /// same number of components (what is left apart is reported in `warnings`). Without welding, exact duplicate
-/// points are counted in `warnings`.
+/// points are counted in `warnings`, and so are twisted polygons (every triangulation folds against their best-fit
+/// plane), which get the triangulation with the least fold.
 /// \throw InvalidInputError for empty input, non-finite coordinates, indices out of range, polygons with
-/// repeated vertices, polygons that cannot be triangulated safely, degenerate (zero-area) triangles,
+/// repeated vertices, polygons no triangulation of which can be part of a surface, degenerate (zero-area) triangles,
 /// non-manifold edges or vertices, non-orientable surfaces. Messages name at most a few ids.
 /// \param connectivity if given, receives the halfedge connectivity built to validate the mesh, so that
 /// callers need not build it a second time.
