@@ -68,7 +68,7 @@ if(TARGET conformod_python)
     ENVIRONMENT "PYTHONPATH=${CONFORMOD_PYTHON_PACKAGE_DIR};CONFORMOD_MESH_DIR=${CONFORMOD_MESH_DIR};PYTHONDONTWRITEBYTECODE=1")
   # The shape layer and the Dask indexer (LocalCluster, and a real scheduler + two workers, one SIGKILLed):
   # CI=true turns a missing python3-distributed into a failure instead of a skip. The workers get the CLI's solver
-  # settings (tuning on, OpenBLAS on one thread), so their rows equal the CLI's bit for bit (README "Solver tuning").
+  # settings (tuning on, OpenBLAS on one thread), so their rows equal the CLI's bit for bit (docs/performance.md "Solver tuning").
   # The solver-tuning switch, and whether the extension defines GOMP_parallel: its default build only with the CMake
   # option, its inlining build (loaded when CONFORMOD_SOLVER_TUNING=1 at import, as for the Dask workers) always.
   if(CONFORMOD_PYTHON_SOLVER_TUNING)
@@ -84,6 +84,11 @@ if(TARGET conformod_python)
     -DMODULE=$<TARGET_FILE:conformod_python> -DINLINE_MODULE=$<TARGET_FILE:conformod_python_inline_openmp>
     -DCLI=$<TARGET_FILE:conformod_cli>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gomp_export.cmake)
+  # pip install / pip wheel through setup.py's CMake build_ext, reusing this build folder's module (a few seconds;
+  # a fresh build without CONFORMOD_CMAKE_BUILD_DIR compiles the library again, see docs/python.md).
+  add_test(NAME Python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh ${Python3_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 300)
   foreach(suite shape dask results)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
