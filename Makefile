@@ -6,10 +6,11 @@ MESH_DIR   ?= $(abspath ../shared/data/meshes)
 CMAKE_ARGS ?=
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
+MUTANTS_BUILD ?= build-mutants
 CLI        := $(BUILD)/conformod
 SAMPLES    := $(BUILD)/samples
 
-.PHONY: all deps build build-asan run test test-all test-release test-asan test-fuzz fuzz bench bench-brackets gallery install clean
+.PHONY: all deps build build-asan run test test-all test-release test-asan test-fuzz fuzz bench bench-brackets gallery install clean mutants
 
 all: build
 
@@ -57,6 +58,13 @@ test: test-release test-asan test-fuzz
 
 test-all: test
 
+# The tests' mutation check (docs/mutants.md; not part of `make test`): every `// mutant` marker in src/, include/
+# and cli/ is applied alone, rebuilt incrementally in $(MUTANTS_BUILD) and must be killed by a test other than the
+# JSON snapshot; the table of killers goes to $(MUTANTS_BUILD)/mutants.md.
+mutants: deps
+	CONFORMOD_MESH_DIR=$(MESH_DIR) python3 scripts/mutants.py --build $(MUTANTS_BUILD) --jobs $(JOBS) \
+	  --report $(MUTANTS_BUILD)/mutants.md
+
 bench: build
 	@scripts/run-bench.sh $(BUILD)
 
@@ -77,4 +85,4 @@ install: build
 	cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) $(MUTANTS_BUILD)

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <vector>
@@ -17,6 +19,8 @@
 #include "conformod/invariants/estimate_stop_rule.h"
 #include "conformod/mesh/triangle_mesh.h"
 #include "conformod/solve/solver_tuning.h"
+#include "conformod/mesh/generators.h"
+#include "support/surfaces.h"
 #include "support/test_support.h"
 
 namespace conformod {
@@ -66,10 +70,48 @@ TEST(EstimateStopRule, NeedsContractionAndADifference) {
   EXPECT_FALSE(exact.converged({1.0}, 1e-9));  // tiny change, but |x − reference| = 0
 }
 
-// The alex face (14K vertices, 4 loops): both fine solves stop early, and the uncertainties (every circle's centre
-// and radius, the invariants, the hyperbolic lengths) are those of fully converged fine solves within 2e-3 relative
-// (the rule allows 1e-3 of |x_h − x_{h/2}|, i.e. 1e-3 of the uncertainty; measured 1.6e-4). Sanitized builds use the
-// 5K face mask (3x slower there), whose fine solves need no early stop: then the agreement is exact.
+// What the rule guarantees (estimate_stop_rule.h): each quantity x it watches stops within `fraction` of its
+// difference to the reference, |x_k − x*| <= f·|x_k − x_h|, so an uncertainty proportional to |x_h − x_{h/2}| moves
+// by at most f = kEstimateStopFraction = 1e-3 of itself. The hyperbolic lengths are watched directly: their
+// uncertainties must agree with those of fully converged fine solves within 1e-3 relative (the tolerance is the
+// rule's promise, not derived from the constant, so loosening the rule fails here). The invariants are functions of
+// the watched circles; their differences can cancel where the circles' do not, so the circles' 1e-3 becomes a
+// bound of 1e-3 · (the invariant's condition), measured below 1e-3 on these domains too (values in the tests).
+void expectUncertaintiesOfFullyConvergedFineSolves(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                                   const CircleDomainResult& r, double invariantTolerance,
+                                                   double lengthTolerance) {
+  ASSERT_TRUE(r.estimate.computed);
+  // Fully converged fine solves, with the roles and the warm start of the estimate.
+  const EstimateMesh fine = estimateFineMesh(mesh);
+  CircleDomainOptions o = optionsWithRolesOf(r, conn, CircleDomainOptions{});
+  o.initialU = prolongToSubdivision(r.u, mesh, fine.mesh);
+  const CircleDomainResult f = computeCircleDomain(fine.mesh, fine.conn, o);
+  const std::vector<double> fineInvariants = invariantsInOrderOf(f, r);
+  double worstInvariant = 0, worstLength = 0;
+  for (std::size_t k = 0; k < r.invariants.size(); ++k) {
+    const double full =
+        richardson(r.invariants[k], fineInvariants[k], kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
+    worstInvariant = std::max(worstInvariant, std::abs(r.uncertainty[k] - full) / full);
+    EXPECT_LE(std::abs(r.uncertainty[k] - full), invariantTolerance * full)
+        << "invariant " << k << ": " << r.uncertainty[k] << " vs " << full;
+  }
+  // Hyperbolic lengths: the same solve as the estimate's (cold start) without the stop.
+  const HyperbolicMetricResult h = hyperbolicMetric(fine.conn, edgeLengths(fine.conn, fine.mesh.V));
+  for (std::size_t k = 0; k < r.circles.size(); ++k) {
+    const CircleDomainCircle& c = r.circles[k];
+    const double length = h.loopLengths[fine.conn.boundaryLoopOf(conn.boundaryLoops()[c.loop].front())];
+    const double full = richardson(c.hyperbolicLength, length, kHyperbolicLengthErrorOrder).coarseError;
+    worstLength = std::max(worstLength, std::abs(c.hyperbolicLengthUncertainty - full) / full);
+    EXPECT_LE(std::abs(c.hyperbolicLengthUncertainty - full), lengthTolerance * full)
+        << "length " << k << ": " << c.hyperbolicLengthUncertainty << " vs " << full;
+  }
+  std::printf("%d vertices: stopped early %d/%d, worst relative change of an uncertainty: invariant %.2e, length %.2e\n",
+              static_cast<int>(mesh.V.rows()), r.estimate.fineFlow.stoppedEarly, r.fineHyperbolicFlow.stoppedEarly,
+              worstInvariant, worstLength);
+}
+
+// The alex face (14K vertices, 4 loops): both fine solves stop early. Sanitized builds use the 5K face mask (3x
+// slower there), whose fine solves need no early stop: then the agreement is exact.
 TEST(EstimateStopRule, RealScanUncertaintiesMatchFullyConvergedFineSolves) {
   REQUIRE_MESH_DIR();
   setSolverTuning(true);  // as the CLI: a third of the CPU time of the stock solver (results identical)
@@ -78,31 +120,21 @@ TEST(EstimateStopRule, RealScanUncertaintiesMatchFullyConvergedFineSolves) {
   std::optional<SurfaceMesh> conn;
   const TriangleMesh mesh = normalizedMesh(loadTriangleMesh(test::meshPath(file), &conn));
   const CircleDomainResult r = computeCircleDomain(mesh, *conn);
-  ASSERT_TRUE(r.estimate.computed);
   if (!small) {
     EXPECT_TRUE(r.estimate.fineFlow.stoppedEarly);
     EXPECT_TRUE(r.fineHyperbolicFlow.stoppedEarly);
   }
-  // Fully converged fine solves, with the roles and the warm start of the estimate.
-  const EstimateMesh fine = estimateFineMesh(mesh);
-  CircleDomainOptions o = optionsWithRolesOf(r, *conn, CircleDomainOptions{});
-  o.initialU = prolongToSubdivision(r.u, mesh, fine.mesh);
-  const CircleDomainResult f = computeCircleDomain(fine.mesh, fine.conn, o);
-  const std::vector<double> fineInvariants = invariantsInOrderOf(f, r);
-  auto expectClose = [](double early, double full, const char* what, std::size_t k) {
-    EXPECT_LE(std::abs(early - full), 2e-3 * full) << what << " " << k << ": " << early << " vs " << full;
-  };
-  for (std::size_t k = 0; k < r.invariants.size(); ++k)
-    expectClose(r.uncertainty[k],
-                richardson(r.invariants[k], fineInvariants[k], kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError,
-                "invariant", k);
-  // Hyperbolic lengths: the same solve as the estimate's (cold start) without the stop.
-  const HyperbolicMetricResult h = hyperbolicMetric(fine.conn, edgeLengths(fine.conn, fine.mesh.V));
-  for (std::size_t k = 0; k < r.circles.size(); ++k) {
-    const CircleDomainCircle& c = r.circles[k];
-    const double full = h.loopLengths[fine.conn.boundaryLoopOf(conn->boundaryLoops()[c.loop].front())];
-    expectClose(c.hyperbolicLengthUncertainty, richardson(c.hyperbolicLength, full, kHyperbolicLengthErrorOrder).coarseError, "length", k);
-  }
+  expectUncertaintiesOfFullyConvergedFineSolves(mesh, *conn, r, 1e-3, 1e-3);
+}
+
+// A generated three-circle domain (the JSON snapshot's), whose fine solves also stop early.
+TEST(EstimateStopRule, CircleDomainUncertaintiesMatchFullyConvergedFineSolves) {
+  setSolverTuning(true);
+  const auto s = test::makeSurface(circleDomainMesh({{0.3, 0.2}, {-0.4, -0.1}}, {0.2, 0.25}, 0.25));
+  const CircleDomainResult r = computeCircleDomain(s.mesh, *s.conn);
+  EXPECT_TRUE(r.estimate.fineFlow.stoppedEarly);
+  EXPECT_TRUE(r.fineHyperbolicFlow.stoppedEarly);
+  expectUncertaintiesOfFullyConvergedFineSolves(s.mesh, *s.conn, r, 1e-3, 1e-3);
 }
 
 }  // namespace

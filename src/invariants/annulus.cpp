@@ -113,15 +113,28 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
   a.eg = dirichletEnergyEnclosure(conn, V, order, a.g, &a.shifts, &exact);
   if (!(a.ef.lo > 0 && a.eg.lo > 0) || !std::isfinite(a.ef.hi) || !std::isfinite(a.eg.hi))
     throw NumericalError("annulus: harmonic energies are not positive and finite");
-  // r >= exp(−2π E(g)) and r <= exp(−2π / E(f)) for any upper bounds of the discrete energies.
-  const Interval twoPi = twoPiEnclosure();
-  a.bounds = {expDown(-roundedUp(twoPi.hi * a.eg.hi)), expUp(-roundedDown(twoPi.lo / a.ef.hi))};
-  a.module = std::exp(-kTwoPi * std::sqrt(midpoint(a.eg) / midpoint(a.ef)));
+  a.bounds = annulusModuleBounds(a.ef, a.eg);
+  a.module = std::exp(-kTwoPi * annulusConjugateScale(a.ef, a.eg));
   a.stats = solver.stats();
   return a;
 }
 
 }  // namespace
+
+Interval annulusModuleBounds(const Interval& ef, const Interval& eg) {
+  // r >= exp(−2π E(g)) and r <= exp(−2π / E(f)) for any upper bounds of the discrete energies.
+  const Interval twoPi = twoPiEnclosure();
+  // mutant annulus-lower-argument-rounding (BracketRounding|Annulus): "expDown(-roundedUp(" -> "expDown(-("
+  // mutant annulus-upper-argument-rounding (BracketRounding|Annulus): "expUp(-roundedDown(" -> "expUp(-("
+  // mutant annulus-lower-exp-rounding (BracketRounding|Annulus): "expDown(-roundedUp" -> "std::exp(-roundedUp"
+  // mutant annulus-upper-exp-rounding (BracketRounding|Annulus): "expUp(-roundedDown" -> "std::exp(-roundedDown"
+  return {expDown(-roundedUp(twoPi.hi * eg.hi)), expUp(-roundedDown(twoPi.lo / ef.hi))};
+}
+
+double annulusConjugateScale(const Interval& ef, const Interval& eg) {
+  // mutant annulus-one-sided-value (BracketValue|Annulus): "std::sqrt(midpoint(eg) / midpoint(ef))" -> "midpoint(eg)"
+  return std::sqrt(midpoint(eg) / midpoint(ef));
+}
 
 AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const AnnulusOptions& options) {
   return computeAnnulusModule(mesh, conn, analyzeTopology(mesh, conn), options);
@@ -145,7 +158,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
     r.solver += s.stats;
     const double relativeWidth = s.bounds.width() / s.module;
     // The defect of h·f + i·g per face (h = −log r / 2π): where the bracket's gap lives.
-    const double h = std::sqrt(midpoint(s.eg) / midpoint(s.ef));
+    const double h = annulusConjugateScale(s.ef, s.eg);
     const Eigen::VectorXd defect =
         facePairIntegrals(refined.conn(), lengths, options.order, s.g, s.f, &s.shifts).defect(h);
     r.refinementHistory.push_back({static_cast<int>(refined.V().rows()), static_cast<int>(s.f.size()), relativeWidth,
@@ -165,7 +178,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
   r.energyG = midpoint(s.eg);
   r.bounds = s.bounds;
   r.module = s.module;
-  const double logModulus = kTwoPi * std::sqrt(r.energyG / r.energyF);  // −log r
+  const double logModulus = kTwoPi * annulusConjugateScale(s.ef, s.eg);  // −log r
   r.dofs = static_cast<int>(s.f.size());
   r.outerLoop = s.outer;
   r.innerLoop = s.inner;

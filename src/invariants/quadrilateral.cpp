@@ -85,7 +85,7 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
   q.e2 = dirichletEnergyEnclosure(conn, V, order, q.f2, nullptr, &exact);
   if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
     throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
-  q.relativeWidth = (q.e2.hi - 1 / q.e1.hi) / std::sqrt(midpoint(q.e2) / midpoint(q.e1));
+  q.relativeWidth = quadrilateralModuleBounds(q.e1, q.e2).width() / quadrilateralModuleValue(q.e1, q.e2);
   q.stats = solver.stats();
   return q;
 }
@@ -147,6 +147,17 @@ std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Ei
 }
 
 }  // namespace
+
+Interval quadrilateralModuleBounds(const Interval& e1, const Interval& e2) {
+  // mutant quad-lower-rounding (BracketRounding|Quadrilateral): "roundedDown(1 / e1.hi)" -> "1 / e1.hi"
+  // mutant quad-upper-1e-4-too-narrow (BracketRounding|Quadrilateral): "e2.hi}" -> "e2.hi * (1 - 1e-4)}"
+  return {roundedDown(1 / e1.hi), e2.hi};
+}
+
+double quadrilateralModuleValue(const Interval& e1, const Interval& e2) {
+  // mutant quad-one-sided-value (BracketValue|Quadrilateral): "std::sqrt(midpoint(e2) / midpoint(e1))" -> "midpoint(e2)"
+  return std::sqrt(midpoint(e2) / midpoint(e1));
+}
 
 std::array<int, 4> resolveCorners(const TriangleMesh& mesh, const SurfaceMesh& conn,
                                   const std::array<long long, 4>& inputIds) {
@@ -230,7 +241,7 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, options.solver, exact);
     r.solver += q.stats;
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
-    const double lambda = std::sqrt(midpoint(q.e2) / midpoint(q.e1));
+    const double lambda = quadrilateralModuleValue(q.e1, q.e2);
     const Eigen::VectorXd defect = facePairIntegrals(refined.conn(), lengths, options.order, q.f2, q.f1).defect(lambda);
     r.refinementHistory.push_back({static_cast<int>(refined.V().rows()), static_cast<int>(q.f1.size()),
                                    q.relativeWidth, defect.sum()});
@@ -255,8 +266,8 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   r.energyF2Bounds = q.e2;
   r.energyF1 = midpoint(q.e1);
   r.energyF2 = midpoint(q.e2);
-  r.bounds = {roundedDown(1 / q.e1.hi), q.e2.hi};
-  r.module = std::sqrt(r.energyF2 / r.energyF1);
+  r.bounds = quadrilateralModuleBounds(q.e1, q.e2);
+  r.module = quadrilateralModuleValue(q.e1, q.e2);
   r.dofs = static_cast<int>(q.f1.size());
   const Eigen::Index nV = refined.V().rows();
   r.f1 = q.f1.head(nV);

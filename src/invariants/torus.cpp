@@ -124,6 +124,7 @@ std::vector<int> subdivideLoop(const SurfaceMesh& fine, int nCoarse, const std::
 }
 
 Complex tauFromForm(double m11, double m12, double m22) {
+  // mutant torus-re-tau-sign (FlatTorus|TorusOfRevolution): "Complex(-m12," -> "Complex(m12,"
   return Complex(-m12, std::sqrt(std::max(0.0, m11 * m22 - m12 * m12))) / m22;
 }
 
@@ -208,9 +209,7 @@ Complex cornerPotential(const TorusSolve& s, const SurfaceMesh& conn, int h, con
   return c[0] * (s.g(v, 0) + s.shift[0][h]) + c[1] * (s.g(v, 1) + s.shift[1][h]);
 }
 
-struct Box {
-  Interval re, im;
-};
+using Box = TauBox;
 
 /// Bounding box of {τ : |pτ − q|² ≤ E Im τ for every constraint}: extremes of each boundary circle and the
 /// pairwise intersections of the boundaries, kept when feasible (convexity: the box's sides touch the region
@@ -261,6 +260,7 @@ Box enclosureBox(const std::array<std::array<double, 3>, 4>& constraints, Comple
     b.im = {std::min(b.im.lo, z.imag()), std::max(b.im.hi, z.imag())};
   }
   // Cover the rounding of the candidates themselves.
+  // mutant torus-box-unpadded (BracketRounding): "1e-12 * (1 + std::abs(inside))" -> "0.0"
   const double pad = 1e-12 * (1 + std::abs(inside));
   b.re = {b.re.lo - pad, b.re.hi + pad};
   b.im = {std::max(0.0, b.im.lo - pad), b.im.hi + pad};
@@ -430,6 +430,10 @@ TorusResult computeTorus(const SurfaceMesh& conn0, const Eigen::VectorXd& l0, Ei
 }
 
 }  // namespace
+
+TauBox torusEnclosureBox(const std::array<std::array<double, 3>, 4>& constraints, std::complex<double> inside) {
+  return enclosureBox(constraints, inside);
+}
 
 std::complex<double> reduceModulus(std::complex<double> tau, bool mirror, std::array<int, 4>* matrix) {
   if (!(tau.imag() > 0) || !std::isfinite(tau.real()) || !std::isfinite(tau.imag()))

@@ -52,6 +52,13 @@ struct AnnulusResult {
   FactorizationStats solver;
 };
 
+/// The module's bracket [exp(−2π E(g)), exp(−2π / E(f))] from enclosures of the two energies, rounded outward:
+/// rigorous whenever ef.hi and eg.hi bound the energies from above (docs/math.md, Rigorous bounds).
+Interval annulusModuleBounds(const Interval& ef, const Interval& eg);
+/// h = √(E(g)/E(f)) from the energies' midpoints; the reported module is exp(−2π h), the geometric mean of the
+/// bounds' logarithms (docs/math.md, Annulus).
+double annulusConjugateScale(const Interval& ef, const Interval& eg);
+
 /// \pre mesh is a genus-0 annulus. \throw TopologyError otherwise; NumericalError if a solve fails.
 AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const AnnulusOptions& options = {});
 /// The same with the caller's topology (\pre topology == analyzeTopology(mesh, conn), up to the unit of the loop

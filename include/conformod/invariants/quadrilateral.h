@@ -51,6 +51,13 @@ struct QuadrilateralResult {
   FactorizationStats solver;
 };
 
+/// The module's bracket [1/E(f1), E(f2)] from enclosures of the two energies: the lower end rounded down, so it
+/// is rigorous whenever e1.hi and e2.hi bound the energies from above (docs/math.md, Rigorous bounds).
+Interval quadrilateralModuleBounds(const Interval& e1, const Interval& e2);
+/// The reported module √(E(f2)/E(f1)) from the energies' midpoints: the geometric mean of the bounds, whose
+/// first-order errors cancel (docs/math.md, Quadrilateral).
+double quadrilateralModuleValue(const Interval& e1, const Interval& e2);
+
 /// Validates user corners (input ids) and returns internal ids p1..p4.
 /// \throw InvalidRequestError if a corner does not exist, is not a boundary vertex, corners repeat,
 /// or they are not in cyclic order along the loop (either direction).

@@ -64,6 +64,16 @@ struct TorusResult {
   FactorizationStats solver;
 };
 
+/// A box [re] × [im] of the upper half plane.
+struct TauBox {
+  Interval re, im;
+};
+
+/// The box around {τ : |pτ − q|² <= E·Im τ for each constraint (p, q, E)} (the enclosure above; p = 0 gives a half
+/// plane, p != 0 a disk tangent to the real axis at q/p), padded to cover the rounding of its corners. `inside` is
+/// a point of the region.
+TauBox torusEnclosureBox(const std::array<std::array<double, 3>, 4>& constraints, std::complex<double> inside);
+
 /// τ of the embedded closed genus-1 mesh. \throw TopologyError unless the mesh is one closed surface of genus 1;
 /// NumericalError if a solve fails.
 TorusResult computeTorusModule(const TriangleMesh& mesh, const SurfaceMesh& conn, const TorusOptions& options = {});
