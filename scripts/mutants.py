@@ -3,7 +3,7 @@
 
 A mutant is a marker comment in the source, on the line(s) just above the line it mutates:
 
-    // mutant <name> (<ctest regex>): "<exact original text>" -> "<replacement>"
+    // mutant <name> [<ctest regex>]: "<exact original text>" -> "<replacement>"
 
 The original text must occur exactly once on the next line that is not itself a marker, so a mutant whose code
 moved or changed fails the run instead of silently mutating nothing. For each mutant the script writes the
@@ -17,13 +17,14 @@ import argparse
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
-MARKER = re.compile(r'^\s*//\s*mutant\s+(?P<name>[\w.-]+)\s+\((?P<tests>[^)]*)\):\s*"(?P<orig>.*)"\s*->\s*"(?P<repl>.*)"\s*$')
+MARKER = re.compile(r'^\s*//\s*mutant\s+(?P<name>[\w.-]+)\s+\[(?P<tests>[^\]]*)\]:\s*"(?P<orig>.*)"\s*->\s*"(?P<repl>.*)"\s*$')
 SOURCE_DIRS = ("src", "include", "cli")
 SOURCE_SUFFIXES = (".cpp", ".h", ".hpp")
 # The JSON contract snapshot: it notices every change, so it proves nothing about the mathematics.
@@ -159,6 +160,12 @@ def report_line(m):
 
 
 def main():
+    # A stopped run must still restore the mutated file (the `finally` below): SIGTERM and SIGINT (ignored in
+    # background jobs by default) become exceptions.
+    def stop(signum, frame):
+        raise SystemExit("mutants: stopped by signal %d" % signum)
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--build", default=os.path.join(root, "build-mutants"))

@@ -102,7 +102,7 @@ Eigen::Vector3d hyperbolicTriangleAngles(double a, double b, double c, bool* deg
 
 double annulusCoreGeodesicLength(double r) {
   if (!(r > 0 && r < 1)) throw InvalidRequestError("annulus core geodesic: the module r must lie in (0, 1)");
-  // mutant annulus-geodesic-length-halved (HyperbolicFlow): "2 * std::numbers::pi * std::numbers::pi" -> "std::numbers::pi * std::numbers::pi"
+  // mutant annulus-geodesic-length-halved [^HyperbolicFlow\.]: "2 * std::numbers::pi * std::numbers::pi" -> "std::numbers::pi * std::numbers::pi"
   return 2 * std::numbers::pi * std::numbers::pi / -std::log(r);
 }
 

@@ -41,7 +41,7 @@ Eigen::VectorXd cotanOpposite(const SurfaceMesh& mesh, const Eigen::VectorXd& l)
 Eigen::VectorXd cotanWeights(const SurfaceMesh& mesh, const Eigen::VectorXd& l) {
   const Eigen::VectorXd cot = cotanOpposite(mesh, l);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(mesh.nEdges());
-  // mutant cotangent-of-the-wrong-angle (FlatTorus|TorusOfRevolution): "0.5 * cot[h]" -> "0.5 * cot[mesh.next(h)]"
+  // mutant cotangent-of-the-wrong-angle [^(FlatTorus|TorusOfRevolution)\.]: "0.5 * cot[h]" -> "0.5 * cot[mesh.next(h)]"
   for (int h = 0; h < mesh.nInteriorHalfedges(); ++h) w[mesh.edge(h)] += 0.5 * cot[h];
   return w;
 }

@@ -22,7 +22,7 @@ int matchingCircle(const CircleDomainResult& other, const CircleDomainCircle& ci
 }  // namespace
 
 double circleDomainUncertainty(double coarse, double fine) {
-  // mutant estimate-under-covering (CircleDomainEstimate): ".coarseError;" -> ".coarseError / 1.5;"
+  // mutant estimate-under-covering [^CircleDomainEstimate\.]: ".coarseError;" -> ".coarseError / 1.5;"
   return richardson(coarse, fine, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
 }
 

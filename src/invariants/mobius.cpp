@@ -12,7 +12,7 @@ Circle imageOfCircle(const DiskAutomorphism& phi, const Circle& c) {
   if (std::abs(phi.a) < 1e-300) return {phi.rotation * c.center, c.radius};
   // The image centre is the image of the reflection, in the circle, of the point mapped to ∞ (the pole):
   // Möbius maps preserve symmetry with respect to circles.
-  // mutant mobius-pole-unconjugated (Mobius): "1.0 / std::conj(phi.a)" -> "1.0 / phi.a"
+  // mutant mobius-pole-unconjugated [^Mobius\.]: "1.0 / std::conj(phi.a)" -> "1.0 / phi.a"
   const Complex pole = 1.0 / std::conj(phi.a);
   const Complex reflected = c.center + c.radius * c.radius / std::conj(pole - c.center);
   const Complex center = phi(reflected);

@@ -149,13 +149,13 @@ std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Ei
 }  // namespace
 
 Interval quadrilateralModuleBounds(const Interval& e1, const Interval& e2) {
-  // mutant quad-lower-rounding (BracketRounding|Quadrilateral): "roundedDown(1 / e1.hi)" -> "1 / e1.hi"
-  // mutant quad-upper-1e-4-too-narrow (BracketRounding|Quadrilateral): "e2.hi}" -> "e2.hi * (1 - 1e-4)}"
+  // mutant quad-lower-rounding [^(BracketRounding|Quadrilateral)\.]: "roundedDown(1 / e1.hi)" -> "1 / e1.hi"
+  // mutant quad-upper-1e-4-too-narrow [^(BracketRounding|Quadrilateral)\.]: "e2.hi}" -> "e2.hi * (1 - 1e-4)}"
   return {roundedDown(1 / e1.hi), e2.hi};
 }
 
 double quadrilateralModuleValue(const Interval& e1, const Interval& e2) {
-  // mutant quad-one-sided-value (BracketValue|Quadrilateral): "std::sqrt(midpoint(e2) / midpoint(e1))" -> "midpoint(e2)"
+  // mutant quad-one-sided-value [^(BracketValue|Quadrilateral)\.]: "std::sqrt(midpoint(e2) / midpoint(e1))" -> "midpoint(e2)"
   return std::sqrt(midpoint(e2) / midpoint(e1));
 }
 

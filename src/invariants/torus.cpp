@@ -124,7 +124,7 @@ std::vector<int> subdivideLoop(const SurfaceMesh& fine, int nCoarse, const std::
 }
 
 Complex tauFromForm(double m11, double m12, double m22) {
-  // mutant torus-re-tau-sign (FlatTorus|TorusOfRevolution): "Complex(-m12," -> "Complex(m12,"
+  // mutant torus-re-tau-sign [^(FlatTorus|TorusOfRevolution)\.]: "Complex(-m12," -> "Complex(m12,"
   return Complex(-m12, std::sqrt(std::max(0.0, m11 * m22 - m12 * m12))) / m22;
 }
 
@@ -260,7 +260,7 @@ Box enclosureBox(const std::array<std::array<double, 3>, 4>& constraints, Comple
     b.im = {std::min(b.im.lo, z.imag()), std::max(b.im.hi, z.imag())};
   }
   // Cover the rounding of the candidates themselves.
-  // mutant torus-box-unpadded (BracketRounding): "1e-12 * (1 + std::abs(inside))" -> "0.0"
+  // mutant torus-box-unpadded [^BracketRounding\.]: "1e-12 * (1 + std::abs(inside))" -> "0.0"
   const double pad = 1e-12 * (1 + std::abs(inside));
   b.re = {b.re.lo - pad, b.re.hi + pad};
   b.im = {std::max(0.0, b.im.lo - pad), b.im.hi + pad};

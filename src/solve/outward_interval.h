@@ -9,7 +9,7 @@
 
 namespace conformod::outward {
 
-// mutant rounding-widening-quarter-ulp (BracketRounding): "std::abs(r) * 0x1p-52" -> "std::abs(r) * 0x1p-54"
+// mutant rounding-widening-quarter-ulp [^BracketRounding\.]: "std::abs(r) * 0x1p-52" -> "std::abs(r) * 0x1p-54"
 inline double down(double r) { return r - (std::abs(r) * 0x1p-52 + 0x1p-1074); }
 inline double up(double r) { return r + (std::abs(r) * 0x1p-52 + 0x1p-1074); }
 

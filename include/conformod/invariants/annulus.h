@@ -55,8 +55,8 @@ struct AnnulusResult {
 /// The module's bracket [exp(−2π E(g)), exp(−2π / E(f))] from enclosures of the two energies, rounded outward:
 /// rigorous whenever ef.hi and eg.hi bound the energies from above (docs/math.md, Rigorous bounds).
 Interval annulusModuleBounds(const Interval& ef, const Interval& eg);
-/// h = √(E(g)/E(f)) from the energies' midpoints; the reported module is exp(−2π h), the geometric mean of the
-/// bounds' logarithms (docs/math.md, Annulus).
+/// h = √(E(g)/E(f)) from the energies' midpoints. The reported module is exp(−2π h): −log r is the geometric
+/// mean of the bounds' −log, in which their first-order errors nearly cancel (docs/math.md, Annulus).
 double annulusConjugateScale(const Interval& ef, const Interval& eg);
 
 /// \pre mesh is a genus-0 annulus. \throw TopologyError otherwise; NumericalError if a solve fails.

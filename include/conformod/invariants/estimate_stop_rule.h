@@ -19,7 +19,7 @@
 namespace conformod {
 
 /// Fraction of the estimated difference the fine solve's remaining iteration error may reach.
-// mutant stop-rule-300x-looser (EstimateStopRule): "kEstimateStopFraction = 1e-3" -> "kEstimateStopFraction = 0.3"
+// mutant stop-rule-300x-looser [^EstimateStopRule\.]: "kEstimateStopFraction = 1e-3" -> "kEstimateStopFraction = 0.3"
 inline constexpr double kEstimateStopFraction = 1e-3;
 
 class EstimateStopRule {

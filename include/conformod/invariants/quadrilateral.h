@@ -54,8 +54,8 @@ struct QuadrilateralResult {
 /// The module's bracket [1/E(f1), E(f2)] from enclosures of the two energies: the lower end rounded down, so it
 /// is rigorous whenever e1.hi and e2.hi bound the energies from above (docs/math.md, Rigorous bounds).
 Interval quadrilateralModuleBounds(const Interval& e1, const Interval& e2);
-/// The reported module √(E(f2)/E(f1)) from the energies' midpoints: the geometric mean of the bounds, whose
-/// first-order errors cancel (docs/math.md, Quadrilateral).
+/// The reported module √(E(f2)/E(f1)) from the energies' midpoints: the geometric mean of the bounds, in which
+/// their first-order errors nearly cancel (docs/math.md, Quadrilateral; tests/test_bracket_value.cpp).
 double quadrilateralModuleValue(const Interval& e1, const Interval& e2);
 
 /// Validates user corners (input ids) and returns internal ids p1..p4.
