@@ -6,8 +6,8 @@
 // about equally often over random inputs, so without its outward step a bound is on the wrong side of the exact
 // value in about half of the samples in which that step's ulp exceeds the other steps' widening. Each test below
 // draws kSamples = 4000 inputs; with a fraction s of sensitive samples a dropped step survives with probability
-// (1 − s/2)^4000: at s = 1 (the single-step functions, the quadrilateral's lower end) that is 2⁻⁴⁰⁰⁰, and even at
-// s = 0.05 (the annulus's exp steps, sensitive only where the argument is small, see there) it is e⁻¹⁰⁰.
+// (1 − s/2)^4000: at s = 1 (the single-step functions, the quadrilateral's lower end) that is 2⁻⁴⁰⁰⁰; the least
+// sensitive step, the annulus's exp, is on the wrong side in 54 of the 4000 samples (see there): e⁻⁵⁴.
 
 #include <gtest/gtest.h>
 
@@ -116,12 +116,13 @@ TEST(BracketRounding, QuadrilateralBracketIsOutwardAtTheUlp) {
   }
 }
 
-// [exp(−2π E(g)), exp(−2π / E(f))]: a product or quotient with 2π, then exp, each rounded outward. The exp step's
-// own widening (2 ulps of the result) hides a dropped argument rounding only where the argument's half ulp is
-// smaller, i.e. for arguments above ~4, and a dropped exp rounding only where the argument's widening (~|x|·2⁻⁵²
-// of the result) is below exp's half ulp, i.e. for |x| below ~1/2: E(g) log-uniform over [1e-2, 1e2] (the lower
-// end stays a normal double) and E(f) over [1e-2, 1e3] put 2π E(g) above 16 in 40 % of the samples, below 1/2 in
-// 23 %, and 2π / E(f) above 16 in 32 %, below 1/2 in 38 %.
+// [exp(−2π E(g)), exp(−2π / E(f))]: a product or quotient with the enclosure of 2π, then exp, each rounded
+// outward. E(g) log-uniform over [1e-2, 1e2] (the lower end stays a normal double), E(f) over [1e-2, 1e3]. A replica
+// of the mutants over these samples puts the bound on the wrong side in 1386 (lower) and 265 (upper) of the 4000
+// with fl(2π) for its enclosure and no argument rounding, and in 54 and 290 with exp unwidened (only small
+// arguments: elsewhere the argument's widening covers exp's half ulp): survival below (1 − 54/4000)^4000 ≈ e⁻⁵⁴.
+// (Dropping only the argument's outward rounding is never caught, nor wrong: the enclosure of 2π is already wider
+// than the half ulp of one product or quotient.)
 TEST(BracketRounding, AnnulusBracketIsOutwardAtTheUlp) {
   std::mt19937_64 rng(31);
   for (int i = 0; i < kSamples; ++i) {

@@ -124,8 +124,8 @@ AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, co
 Interval annulusModuleBounds(const Interval& ef, const Interval& eg) {
   // r >= exp(−2π E(g)) and r <= exp(−2π / E(f)) for any upper bounds of the discrete energies.
   const Interval twoPi = twoPiEnclosure();
-  // mutant annulus-lower-argument-rounding [^(BracketRounding|Annulus)\.]: "expDown(-roundedUp(" -> "expDown(-("
-  // mutant annulus-upper-argument-rounding [^(BracketRounding|Annulus)\.]: "expUp(-roundedDown(" -> "expUp(-("
+  // mutant annulus-lower-argument-unenclosed [^(BracketRounding|Annulus)\.]: "-roundedUp(twoPi.hi * eg.hi)" -> "-(kTwoPi * eg.hi)"
+  // mutant annulus-upper-argument-unenclosed [^(BracketRounding|Annulus)\.]: "-roundedDown(twoPi.lo / ef.hi)" -> "-(kTwoPi / ef.hi)"
   // mutant annulus-lower-exp-rounding [^(BracketRounding|Annulus)\.]: "expDown(-roundedUp" -> "std::exp(-roundedUp"
   // mutant annulus-upper-exp-rounding [^(BracketRounding|Annulus)\.]: "expUp(-roundedDown" -> "std::exp(-roundedDown"
   return {expDown(-roundedUp(twoPi.hi * eg.hi)), expUp(-roundedDown(twoPi.lo / ef.hi))};
