@@ -436,8 +436,9 @@ async function picksChanged() {
   setMessage('computing...', 'busy');
   const sent = picks.slice();
   try {
-    const response = await fetch('api/module', { method: 'POST', headers: { 'Content-Type': 'application/json' },
-                                                 body: JSON.stringify({ corners: ids }) });
+    // data.token: the per-run secret of `conformod serve`, which refuses API requests without it.
+    const response = await fetch('api/module', { method: 'POST', body: JSON.stringify({ corners: ids }),
+                                                 headers: { 'Content-Type': 'application/json', 'X-Conformod-Token': data.token } });
     const body = await response.json();
     if (picks.join() !== sent.join()) return;  // picked again meanwhile
     if (!response.ok) { setMessage(body.error, 'error'); return; }

@@ -224,10 +224,14 @@ test('live mode: the server recomputes the module for clicked corners, validates
     assert.equal(await text(page, '#message'), cliError(conformod('module', quad, '--corners', [live[0], live[2], live[1], live[3]].join(','))));
     assert.deepEqual(errors, []);
     assert.deepEqual([...new Set(requests)], [base, `${base}api/module`]);
+    const token = await page.evaluate(() => JSON.parse(document.getElementById('conformod-data').textContent).token);
     await page.close();
 
-    const post = (body, type = 'application/json') =>
-      fetch(`${base}api/module`, { method: 'POST', headers: { 'Content-Type': type }, body });
+    const post = (body, type = 'application/json', headers = { 'X-Conformod-Token': token }) =>
+      fetch(`${base}api/module`, { method: 'POST', headers: { 'Content-Type': type, ...headers }, body });
+    const anonymous = await post(JSON.stringify({ corners }), 'application/json', {});  // not from the page
+    assert.equal(anonymous.status, 403);
+    assert.match((await anonymous.json()).error, /X-Conformod-Token/);
     const cases = [
       [JSON.stringify({ corners: [0, 1, 2, 100000] }), 'application/json', 400, /out of range/],
       [JSON.stringify({ corners: [-1, 1, 2, 3] }), 'application/json', 400, /out of range/],
@@ -235,6 +239,7 @@ test('live mode: the server recomputes the module for clicked corners, validates
       [JSON.stringify({ corners: [0, 1, 2, 'x'] }), 'application/json', 400, /not an integer/],
       ['corners=1,2,3,4', 'application/json', 400, /not valid JSON/],
       [JSON.stringify({ corners }), 'text/plain', 400, /must be JSON/],
+      [JSON.stringify({ corners }), 'application/jsonfoo', 400, /must be JSON/],
       [JSON.stringify({ corners: [corners[0], corners[2], corners[1], corners[3]] }), 'application/json', 422, /cyclic order/],
     ];
     for (const [body, type, status, message] of cases) {
