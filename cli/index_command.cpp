@@ -6,11 +6,13 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "cli_common.h"
 #include "conformod/errors.h"
@@ -22,11 +24,42 @@ namespace conformod::cli {
 namespace {
 
 std::atomic<bool> gInterrupted{false};
-extern "C" void onInterrupt(int) {
+std::atomic<bool> gTerminated{false};
+extern "C" void onInterrupt(int signal) {
   gInterrupted.store(true);
+  if (signal == SIGTERM) gTerminated.store(true);
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C stops at once (committed rows are safe either way)
   std::signal(SIGTERM, SIG_DFL);
 }
+
+/// SIGTERM asks `index add` to stop now, not after the files in flight (Ctrl-C waits for them): when the
+/// workers have not returned kTerminateGrace after it, this thread ends the process with the count of committed
+/// files. Committed rows are safe: a transaction in flight is rolled back by SQLite when the index is next opened.
+class TerminateWatch {
+ public:
+  static constexpr auto kTerminateGrace = std::chrono::milliseconds(300);
+  TerminateWatch(const std::atomic<std::size_t>& committed, std::size_t total)
+      : thread_([this, &committed, total] {
+          while (!done_.load()) {
+            if (gTerminated.load()) {
+              std::this_thread::sleep_for(kTerminateGrace);
+              if (done_.load()) return;
+              std::cerr << "\nconformod: error: terminated: " << committed.load() << " of " << total
+                        << " files indexed and committed; run the same command again to resume" << std::endl;
+              std::_Exit(130);
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          }
+        }) {}
+  ~TerminateWatch() {
+    done_ = true;
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
@@ -165,7 +198,9 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
     options.errorEstimate = !args.noErrorEstimate;
     options.weld = weld;
     options.cancel = &gInterrupted;
+    std::atomic<std::size_t> committed{0};
     options.progress = [&](const IndexProgress& p) {
+      committed = p.done;
       if (p.last->status == AddStatus::Failed)
         std::cerr << (tty ? "\r\033[K" : "") << "conformod: warning: " << p.last->message
                   << " (recorded as an error row)\n";
@@ -176,7 +211,13 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
     gInterrupted = false;
     std::signal(SIGINT, onInterrupt);
     std::signal(SIGTERM, onInterrupt);
-    summary = index.add(args.meshes, options);
+    try {
+      const TerminateWatch watch(committed, args.meshes.size());
+      summary = index.add(args.meshes, options);
+    } catch (const Error& e) {  // e.g. a full disk: say how far it got
+      throw Error(e.kind(), std::string(e.what()) + " (" + std::to_string(committed.load()) + " of " +
+                                std::to_string(args.meshes.size()) + " files committed before)");
+    }
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
   }

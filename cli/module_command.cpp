@@ -177,20 +177,21 @@ PlanarScene planarScene(const ModuleReport& report, const std::string& title) {
 /// Writes the requested files (--map, --uv, --png, --svg) and commits them; returns the seconds it took.
 double writeOutputs(const ModuleArgs& args, const LoadedMesh& m, const ModuleReport& report, OutputFiles& files) {
   const auto t0 = Clock::now();
-  const PlanarMap& map = report.map();
-  if (!files.map.empty()) writeMapObj(files.map, map);
-  if (!files.uv.empty()) {
-    if (report.torus()) writeCutUvObj(files.uv, map);
-    else writeUvObj(files.uv, m, map);
-  }
-  if (!files.png.empty() || !files.svg.empty()) {
-    const PlanarScene scene = planarScene(report, std::filesystem::path(args.path).filename().string());
-    RenderOptions options;
-    options.width = args.width;
-    if (!files.png.empty()) writePlanarPng(scene, files.png, options);
-    if (!files.svg.empty()) writePlanarSvg(scene, files.svg, options);
-  }
-  files.outputs.commit();
+  files.outputs.writeThenCommit([&] {
+    const PlanarMap& map = report.map();
+    if (!files.map.empty()) writeMapObj(files.map, map);
+    if (!files.uv.empty()) {
+      if (report.torus()) writeCutUvObj(files.uv, map);
+      else writeUvObj(files.uv, m, map);
+    }
+    if (!files.png.empty() || !files.svg.empty()) {
+      const PlanarScene scene = planarScene(report, std::filesystem::path(args.path).filename().string());
+      RenderOptions options;
+      options.width = args.width;
+      if (!files.png.empty()) writePlanarPng(scene, files.png, options);
+      if (!files.svg.empty()) writePlanarSvg(scene, files.svg, options);
+    }
+  });
   return secondsSince(t0);
 }
 

@@ -15,6 +15,7 @@
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/file_checks.h"
 #include "conformod/render/scene_builders.h"
 #include "conformod/render/surface_render.h"
 
@@ -66,6 +67,7 @@ std::string fileName(const std::string& path) {
 
 void run(const RenderArgs& args) {
   if (args.pngPath.empty()) throw UsageError("render needs --png OUT.png");
+  (void)outputDestination(args.pngPath);  // a device or FIFO there is refused before the work
   RenderOptions options;
   options.width = args.width;
   if (!args.up.empty()) options.upDirection = parseUp(args.up);

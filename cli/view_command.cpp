@@ -28,12 +28,11 @@ void run(const ViewArgs& args, const ModuleRequestOptions& options) {
                                {"live", false},
                                {"mesh", viewerMeshJson(m, args.displayTriangles)},
                                {"result", viewerResultJson(m, report, options.warnings(request, m, report))}};
-  {
+  outputs.writeThenCommit([&] {
     std::ofstream out(htmlFile, std::ios::binary);
     out << viewerPage(data);
-    if (!out.flush()) throw InvalidInputError(args.htmlPath + ": cannot write the page");
-  }
-  outputs.commit();
+    if (!out.flush()) throw InvalidInputError(args.htmlPath + ": cannot write the page (disk full?)");
+  });
 }
 
 }  // namespace

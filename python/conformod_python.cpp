@@ -35,11 +35,16 @@ using python::RequestArgs;
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-using PointsArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using FacesArray = py::array_t<long long, py::array::c_style | py::array::forcecast>;
+// Any array: the checks below see its dtype before any conversion (a cast would truncate 1.9 to 1, wrap NaN
+// and 1e20 to INT64_MIN, and drop imaginary parts).
+using PointsArray = py::array;
+using FacesArray = py::array;
 
-Eigen::MatrixX3d pointsFromArray(const PointsArray& V) {
-  if (V.ndim() != 2 || V.shape(1) != 3)
+/// \throw TypeError for complex positions; InvalidInputError for another shape.
+Eigen::MatrixX3d pointsFromArray(const PointsArray& input) {
+  if (input.dtype().kind() == 'c') throw py::type_error("V must be real: complex vertex positions");
+  const auto V = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(input);
+  if (!V || V.ndim() != 2 || V.shape(1) != 3)
     throw InvalidInputError("V must be an (n, 3) array of vertex positions");
   Eigen::MatrixX3d P(V.shape(0), 3);
   auto v = V.unchecked<2>();
@@ -48,16 +53,27 @@ Eigen::MatrixX3d pointsFromArray(const PointsArray& V) {
   return P;
 }
 
-Eigen::MatrixX3i facesFromArray(const FacesArray& F) {
-  if (F.ndim() != 2 || F.shape(1) != 3) throw InvalidInputError("F must be an (m, 3) array of vertex ids (triangles)");
+/// Vertex ids as numbers, whatever the dtype: integral, finite and in int range, or InvalidInputError naming the
+/// first face that is not (as `repr` of the value: 1.9, nan, 1e+20, 18446744073709551615).
+Eigen::MatrixX3i facesFromArray(const FacesArray& input) {
+  const char kind = input.dtype().kind();
+  if (kind != 'i' && kind != 'u' && kind != 'f')
+    throw InvalidInputError("F must be an (m, 3) array of integer vertex ids, not of dtype " + py::str(input.dtype()).cast<std::string>());
+  // Integer dtypes convert exactly up to 2^53 (ids beyond are refused anyway: over the int range).
+  const py::object asFloat = input.attr("astype")("float64", py::arg("copy") = false);
+  const auto F = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(asFloat);
+  if (!F || F.ndim() != 2 || F.shape(1) != 3) throw InvalidInputError("F must be an (m, 3) array of vertex ids (triangles)");
   Eigen::MatrixX3i T(F.shape(0), 3);
   auto f = F.unchecked<2>();
   for (py::ssize_t i = 0; i < F.shape(0); ++i)
     for (int c = 0; c < 3; ++c) {
-      const long long id = f(i, c);
-      if (id < 0 || id > std::numeric_limits<int>::max())
-        throw InvalidInputError("face " + std::to_string(i) + " references vertex " + std::to_string(id) +
-                                ", which is not a row of V");
+      const double id = f(i, c);
+      if (!(id >= 0 && id <= std::numeric_limits<int>::max() && id == std::floor(id))) {
+        const py::object original = input[py::make_tuple(i, c)];
+        throw InvalidInputError("face " + std::to_string(i) + " references vertex " +
+                                py::repr(original.attr("item")()).cast<std::string>() +
+                                (id == std::floor(id) ? ", which is not a row of V" : ", which is not an integer id"));
+      }
       T(i, c) = static_cast<int>(id);
     }
   return T;

@@ -22,8 +22,11 @@ inline bool isFileSystemPath(const pybind11::handle& x) {
   return pybind11::isinstance<pybind11::str>(x) || pybind11::isinstance<pybind11::bytes>(x) ||
          pybind11::isinstance(x, pybind11::module_::import("os").attr("PathLike"));
 }
+/// \throw ValueError for a path with a NUL byte (the OS would read it only up to the NUL: another file).
 inline std::string fileSystemPath(const pybind11::handle& x) {
-  return pybind11::module_::import("os").attr("fsencode")(x).cast<std::string>();
+  std::string path = pybind11::module_::import("os").attr("fsencode")(x).cast<std::string>();
+  if (path.find('\0') != std::string::npos) throw pybind11::value_error("path contains a NUL byte");
+  return path;
 }
 
 /// The `corners` argument: None or "auto" (automatic corners), "p1,p2,p3,p4", or a sequence of four ids.

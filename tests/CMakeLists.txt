@@ -84,7 +84,7 @@ if(TARGET conformod_python)
     -DMODULE=$<TARGET_FILE:conformod_python> -DINLINE_MODULE=$<TARGET_FILE:conformod_python_inline_openmp>
     -DCLI=$<TARGET_FILE:conformod_cli>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gomp_export.cmake)
-  foreach(suite shape dask results)
+  foreach(suite shape dask results hostile_input)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 300 ENVIRONMENT

@@ -4,18 +4,21 @@
 // read_off.cpp, read_ply.cpp and read_stl.cpp (mesh_readers.h says why they are written here).
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string_view>
+#include <thread>
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "conformod/errors.h"
+#include "conformod/file_checks.h"
 #include "huge_pages.h"
 #include "mesh_readers.h"
 #include "reader_tokens.h"
@@ -40,53 +43,63 @@ void requireNonEmpty(const Failer& fail, std::size_t nVertices, std::size_t nPol
 
 namespace {
 
-/// A whole regular file, read-only: mapped (and populated in one call, which on small VMs is far cheaper
-/// than faulting a buffer page by page), or read into memory where mapping is not possible.
+/// A whole regular file, read-only: mapped, or read into memory where mapping is not possible. Its pages are
+/// populated ahead of the reader (on small VMs far cheaper than faulting them one by one): the first
+/// kPopulateChunk at once, the rest by a helper thread chunk by chunk, which stops when the reader is done,
+/// so a file whose first line is already wrong is not read whole.
 class FileBytes {
  public:
+  static constexpr std::size_t kPopulateChunk = std::size_t{32} << 20;
+
   explicit FileBytes(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);  // a FIFO must not block the open
-    if (fd < 0) throw InvalidInputError(path + ": cannot open for reading (" + std::strerror(errno) + ")");
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd);
-      throw InvalidInputError(path + ": not a regular file");
-    }
-    size_ = static_cast<std::size_t>(st.st_size);
-    if (size_ == 0) {
-      ::close(fd);
-      throw InvalidInputError(path + ": file is empty");
-    }
+    const RegularFile file(path);
+    const int fd = file.descriptor();
+    size_ = file.size();
+    if (size_ == 0) throw InvalidInputError(path + ": file is empty");
     const std::size_t size = size_;
-    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | (size <= kPopulateChunk ? MAP_POPULATE : 0), fd, 0);
     if (p != MAP_FAILED) {
       mapped_ = static_cast<const char*>(p);
+      if (size > kPopulateChunk) {
+        populate(0);
+        populator_ = std::thread([this] {
+          for (std::size_t at = kPopulateChunk; at < size_ && !done_.load(std::memory_order_relaxed); at += kPopulateChunk)
+            populate(at);
+        });
+      }
     } else {
       copy_.resize(size);
       std::size_t done = 0;
       while (done < size) {
         const ssize_t n = ::read(fd, copy_.data() + done, size - done);
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-          ::close(fd);
-          throw InvalidInputError(path + ": read error");
-        }
+        if (n <= 0) throw InvalidInputError(path + ": read error");
         done += static_cast<std::size_t>(n);
       }
     }
-    ::close(fd);
   }
   FileBytes(const FileBytes&) = delete;
   FileBytes& operator=(const FileBytes&) = delete;
   ~FileBytes() {
+    done_ = true;
+    if (populator_.joinable()) populator_.join();
     if (mapped_) ::munmap(const_cast<char*>(mapped_), size_);
   }
   std::string_view view() const { return mapped_ ? std::string_view(mapped_, size_) : std::string_view(copy_); }
 
  private:
+  /// Page tables for [at, at + kPopulateChunk): the file's pages read in, as MAP_POPULATE would.
+  void populate(std::size_t at) const {
+    const std::size_t length = std::min(kPopulateChunk, size_ - at);
+    if (::madvise(const_cast<char*>(mapped_) + at, length, MADV_POPULATE_READ) != 0)
+      ::madvise(const_cast<char*>(mapped_) + at, length, MADV_WILLNEED);  // kernels before 5.14: read-ahead only
+  }
+
   std::size_t size_ = 0;
   const char* mapped_ = nullptr;
   std::string copy_;
+  std::atomic<bool> done_{false};
+  std::thread populator_;
 };
 
 std::string lowerExtension(const std::string& path) {
@@ -125,7 +138,7 @@ PolygonSoup readPolygonSoupFromBytes(std::string_view bytes, const std::string& 
 
 void writeFileAtomically(const std::string& path, const std::string& contents) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
+  const fs::path target(outputDestination(path));  // never replaces a device, FIFO or socket
   const fs::path tmp = target.parent_path() / (".~" + target.filename().string() + "." + std::to_string(getpid()));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -139,6 +152,12 @@ void writeFileAtomically(const std::string& path, const std::string& contents) {
     }
   }
   std::error_code ec;
+  try {
+    (void)outputDestination(target.string());  // still a regular file (or nothing) just before the rename
+  } catch (const InvalidInputError&) {
+    fs::remove(tmp, ec);
+    throw;
+  }
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);

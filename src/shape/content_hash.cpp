@@ -1,13 +1,13 @@
 #include "conformod/shape/content_hash.h"
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <memory>
+#include <unistd.h>
 #include <vector>
 
 #include "conformod/errors.h"
+#include "conformod/file_checks.h"
 
 namespace conformod {
 
@@ -38,19 +38,17 @@ std::string hashToHex(std::uint64_t hash) {
 ContentHash hashFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InvalidInputError(path + ": is a directory, not a mesh file");
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) throw InvalidInputError(path + ": cannot open (" + std::strerror(errno) + ")");
+  const RegularFile file(path);  // a FIFO or /dev/zero is refused here, never read
   std::vector<unsigned char> buffer(1 << 20);
   Fnv1a64 h;
   ContentHash out;
   for (;;) {
-    const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), f.get());
-    h.update(buffer.data(), n);
-    out.bytes += n;
-    if (n < buffer.size()) {
-      if (std::ferror(f.get())) throw InvalidInputError(path + ": read error");
-      break;
-    }
+    const ssize_t n = ::read(file.descriptor(), buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InvalidInputError(path + ": read error (" + std::strerror(errno) + ")");
+    if (n == 0) break;
+    h.update(buffer.data(), static_cast<std::size_t>(n));
+    out.bytes += static_cast<std::size_t>(n);
   }
   out.value = h.value();
   return out;

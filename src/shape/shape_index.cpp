@@ -388,15 +388,60 @@ struct ShapeIndex::Impl {
   }
 };
 
+namespace {
+
+/// `path` as an SQLite URI file name (file:...), its reserved characters percent-encoded.
+std::string sqliteUri(const std::string& path, const char* query) {
+  std::string uri = "file:";
+  for (unsigned char c : fs::absolute(path).string()) {
+    if (c == '%' || c == '?' || c == '#' || c < 0x21 || c >= 0x7f) {
+      static const char* digits = "0123456789ABCDEF";
+      uri += {'%', digits[c >> 4], digits[c & 15]};
+    } else {
+      uri += static_cast<char>(c);
+    }
+  }
+  return uri + "?" + query;
+}
+
+/// A read-only connection that never writes, also where nothing can be written: `mode=ro`, and when SQLite cannot
+/// create the WAL index beside the file (a read-only folder or file system) and no write-ahead log is pending,
+/// `immutable=1` (read without locks or a WAL index; the file is not changing, as nothing can write there).
+sqlite3* openReadOnly(const std::string& path) {
+  for (const char* query : {"mode=ro", "mode=ro&immutable=1"}) {
+    sqlite3* db = nullptr;
+    if (sqlite3_open_v2(sqliteUri(path, query).c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX,
+                        nullptr) != SQLITE_OK) {
+      const std::string message = db ? sqlite3_errmsg(db) : "out of memory";
+      sqlite3_close(db);
+      throw InvalidInputError(path + ": shape index: cannot open: " + message);
+    }
+    const int rc = sqlite3_exec(db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+    const int primary = rc & 0xff;
+    std::error_code ec;
+    const bool walPending = fs::file_size(path + "-wal", ec) > 0 && !ec;
+    if (rc == SQLITE_OK || std::string(query) != "mode=ro" || walPending ||
+        (primary != SQLITE_CANTOPEN && primary != SQLITE_READONLY))
+      return db;  // errors other than "cannot make the WAL index" surface at the first query, as before
+    sqlite3_close(db);
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 ShapeIndex::ShapeIndex(const std::string& path, Mode mode) : impl_(std::make_unique<Impl>()), path_(path) {
   impl_->path = path;
   std::error_code ec;
   if (mode == Mode::ReadOnly && !fs::exists(path, ec))
     throw InvalidInputError(path + ": no shape index here (create one with 'conformod index add " + path + " MESH...')");
   if (fs::is_directory(path, ec)) throw InvalidInputError(path + ": is a directory, not a shape index");
-  const int flags = (mode == Mode::ReadOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
-                    SQLITE_OPEN_NOMUTEX;
-  if (sqlite3_open_v2(path.c_str(), &impl_->db, flags, nullptr) != SQLITE_OK) fail(impl_->db, path, "cannot open");
+  if (mode == Mode::ReadOnly) {
+    impl_->db = openReadOnly(path);
+  } else if (sqlite3_open_v2(path.c_str(), &impl_->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+                             nullptr) != SQLITE_OK) {
+    fail(impl_->db, path, "cannot open");
+  }
   sqlite3_busy_timeout(impl_->db, 10000);
   sqlite3_extended_result_codes(impl_->db, 1);
   try {
