@@ -52,10 +52,11 @@ std::string outputDestination(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::path target = fs::absolute(fs::path(path), ec).lexically_normal();
-  if (fs::is_symlink(fs::symlink_status(target, ec))) {
-    const fs::path resolved = fs::weakly_canonical(target, ec);
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {  // also a link to nothing yet
+    if (hops == 40) throw InvalidInputError(path + ": too many levels of symbolic links");
+    const fs::path next = fs::read_symlink(target, ec);
     if (ec) throw InvalidInputError(path + ": cannot resolve the symbolic link (" + ec.message() + ")");
-    target = resolved;
+    target = (next.is_absolute() ? next : target.parent_path() / next).lexically_normal();
   }
   struct stat st {};
   if (::lstat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode))

@@ -162,9 +162,9 @@ TEST_F(HostileFiles, InputsThatAreNotRegularFilesAreRefusedByEveryCommand) {
   }
 }
 
-/// Keeps files under 64 KiB for its lifetime (writes beyond fail with EFBIG, as on a full disk).
+/// Keeps files under `bytes` for its lifetime (writes beyond fail with EFBIG, as on a full disk).
 struct SmallDisk {
-  SmallDisk() : previous(std::signal(SIGXFSZ, SIG_IGN)), limit(RLIMIT_FSIZE, 64 << 10) {}
+  explicit SmallDisk(rlim_t bytes) : previous(std::signal(SIGXFSZ, SIG_IGN)), limit(RLIMIT_FSIZE, bytes) {}
   ~SmallDisk() { std::signal(SIGXFSZ, previous); }
   void (*previous)(int);
   ScopedLimit limit;
@@ -175,7 +175,7 @@ TEST_F(HostileFiles, AFullDiskIsReportedWithTheDestinationsName) {
   ASSERT_EQ(runCli({"generate", "rectangle", big, "--width", "2", "--height", "1", "-n", "40"}).exitCode, 0);
   CliResult r;
   {
-    const SmallDisk disk;
+    const SmallDisk disk(16 << 10);
     r = runBounded({"module", big, "--corners", "auto", "--map", dir_ + "/map.obj"});
   }
   expectOneLineNaming(r, 3, dir_ + "/map.obj", "write failed");
@@ -191,7 +191,7 @@ TEST_F(HostileFiles, IndexAddOnAFullDiskSaysHowManyFilesItCommitted) {
   }
   CliResult r;
   {
-    const SmallDisk disk;
+    const SmallDisk disk(64 << 10);
     r = runBounded(args);
   }
   EXPECT_NE(r.exitCode, 0);
@@ -210,7 +210,7 @@ TEST_F(HostileFiles, SigtermStopsIndexAddAtOnceKeepingCommittedRows) {
   const std::string db = dir_ + "/i.sqlite", slow = dir_ + "/slow.obj";
   ASSERT_EQ(runCli({"index", "add", db, mesh_}).exitCode, 0);
   ASSERT_EQ(runCli({"generate", "circle-domain", slow, "--holes", "0.4,0,0.2,-0.4,0,0.2,0,0.5,0.15", "--max-edge",
-                    "0.004"}).exitCode, 0);
+                    "0.008"}).exitCode, 0);
   const pid_t pid = fork();
   if (pid == 0) {
     const int null = open("/dev/null", O_WRONLY);
@@ -276,7 +276,7 @@ TEST_F(HostileFiles, AReadOnlyIndexIsReadWithoutWriting) {
   for (const std::vector<std::string>& command :
        {std::vector<std::string>{"index", "list", "DB", "--json"}, {"index", "stats", "DB", "--json"},
         {"index", "query", "DB", mesh_, "--json"}, {"index", "classify", "DB", mesh_, "--json"},
-        {"index", "matrix", "DB", "--json"}}) {
+        {"index", "matrix", "DB", "--csv", "-"}}) {
     std::vector<std::string> onCopy = command, onOriginal = command;
     std::replace(onCopy.begin(), onCopy.end(), std::string("DB"), ro + "/i.sqlite");
     std::replace(onOriginal.begin(), onOriginal.end(), std::string("DB"), db);
@@ -285,7 +285,11 @@ TEST_F(HostileFiles, AReadOnlyIndexIsReadWithoutWriting) {
     EXPECT_EQ(copy.exitCode, 0) << command[1] << ": " << copy.err;
     const CliResult original = runCli(onOriginal);
     ASSERT_EQ(original.exitCode, 0) << original.err;
-    // Same answers as on the writable original (paths and timings aside: compare the entries' ids and invariants).
+    if (command[1] == "matrix") {
+      EXPECT_EQ(copy.out, original.out);
+      continue;
+    }
+    // Same answers as on the writable original (timings aside: compare the entries, ids and neighbours).
     const json a = json::parse(copy.out), b = json::parse(original.out);
     if (a.contains("entries")) EXPECT_EQ(a["entries"].size(), b["entries"].size());
     if (a.contains("ids")) EXPECT_EQ(a["ids"], b["ids"]);

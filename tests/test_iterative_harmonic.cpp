@@ -9,7 +9,9 @@
 
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/quadrilateral.h"
+#include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/mesh/refinement.h"
+#include "conformod/solve/algebraic_multigrid.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -95,6 +97,53 @@ TEST(IterativeHarmonic, AnnulusMatchesCholeskyOnAFrustum) {
     EXPECT_LE(cg.bounds.lo, direct.bounds.hi);
     EXPECT_GE(cg.bounds.hi, direct.bounds.lo);
   }
+}
+
+/// A disk made of one fan: centre vertex 0 and d rim vertices 1..d on the unit circle, d triangles (0, k, k + 1).
+test::Surface fanDisk(int d) {
+  Eigen::MatrixX3d V = Eigen::MatrixX3d::Zero(d + 1, 3);
+  Eigen::MatrixX3i F(d, 3);
+  for (int k = 0; k < d; ++k) {
+    const double t = 2 * M_PI * k / d;
+    V.row(k + 1) << std::cos(t), std::sin(t), 0;
+    F.row(k) << 0, k + 1, (k + 1) % d + 1;
+  }
+  return makeSurface(V, F);
+}
+
+// A hub of degree d: the multigrid set-up stores O(d) nonzeros, not the dense (d/3)² block a smoothed prolongator
+// row of d/3 aggregates gives the Galerkin product (quadratic in d before). Dirichlet on a quarter of the rim.
+TEST(IterativeHarmonic, MultigridSetUpIsLinearAroundAHubVertex) {
+  std::vector<double> perNonZero;
+  for (int d : {2000, 8000, 32000}) {
+    const auto s = fanDisk(d);
+    Eigen::SparseMatrix<double> L = cotanLaplacian(*s.conn, edgeLengths(*s.conn, s.mesh.V));
+    auto fixed = [d](Eigen::Index v) { return v >= 1 && v <= d / 4; };
+    for (Eigen::Index j = 0; j < L.outerSize(); ++j)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it)
+        if (fixed(it.row()) || fixed(j)) it.valueRef() = it.row() == j ? 1.0 : 0.0;
+    L.prune(0.0);
+    const SmoothedAggregationMultigrid multigrid(L);
+    perNonZero.push_back(static_cast<double>(multigrid.storedNonZeros()) / static_cast<double>(L.nonZeros()));
+    EXPECT_GE(multigrid.levels(), 2) << d;
+  }
+  // Measured 1.57, 1.66, 1.72 (one more level per ×4 in d, each ~3x smaller); a quadratic set-up gives ×4 per ×4.
+  for (double r : perNonZero) EXPECT_LT(r, 2.0);
+  EXPECT_LT(perNonZero[2], 1.2 * perNonZero[0]) << perNonZero[0] << " " << perNonZero[1] << " " << perNonZero[2];
+}
+
+// The fan with corners at the rim's quarter points: the rotation by 90° maps the polygon onto itself and swaps
+// the pairs of opposite sides, so its module is 1/h = h: exactly 1. Both solvers bracket it and agree.
+TEST(IterativeHarmonic, FanAroundAHubVertexBracketsTheExactModule) {
+  const int d = 20000;
+  const auto s = fanDisk(d);
+  const std::vector<int> marked = {1, 1 + d / 4, 1 + d / 2, 1 + 3 * d / 4};
+  const QuadrilateralResult cg = quadrilateral(s, marked, 1, LinearSolver::Iterative);
+  const QuadrilateralResult direct = quadrilateral(s, marked, 1, LinearSolver::Direct);
+  EXPECT_EQ(cg.solver.cgSolves, 2);
+  EXPECT_LE(cg.bounds.lo, 1.0);
+  EXPECT_GE(cg.bounds.hi, 1.0);
+  EXPECT_NEAR(cg.module, direct.module, 1e-9 * direct.module);
 }
 
 }  // namespace

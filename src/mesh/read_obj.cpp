@@ -37,17 +37,22 @@ Eigen::Index countVertexStatements(std::string_view text) {
 
 PolygonSoup readObj(const Failer& fail, std::string_view text) {
   PolygonSoup soup;
-  soup.points.resize(countVertexStatements(text), 3);
-  adviseHugePages(soup.points.data(), sizeof(double) * soup.points.size());
+  soup.points.resize(0, 3);
   long long nV = 0;
-  // There are about two faces per vertex, and a face line has at least 8 bytes.
-  reserveWithHugePages(soup.indices,
-                       std::min<std::size_t>(text.size() / 3, 6 * static_cast<std::size_t>(soup.points.rows())));
-  reserveWithHugePages(soup.offsets, text.size() / 45);
   long long maxIndex = -1, maxIndexLine = 0, maxIndexWritten = 0;
   Lines lines{text};
   std::string_view line, token;
-  while (lines.next(line)) {
+  // The buffers are sized after the first line has parsed (so a file wrong from its first line is refused before
+  // the rest of it is read): the points exactly, the faces at about two per vertex (a face line has >= 8 bytes).
+  auto sizeBuffers = [&](std::size_t rest) {
+    soup.points.conservativeResize(nV + countVertexStatements(text.substr(rest)), 3);
+    adviseHugePages(soup.points.data(), sizeof(double) * soup.points.size());
+    reserveWithHugePages(soup.indices,
+                         std::min<std::size_t>(text.size() / 3, 6 * static_cast<std::size_t>(soup.points.rows())));
+    reserveWithHugePages(soup.offsets, text.size() / 45);
+  };
+  for (std::size_t lineStart = 0; lines.next(line); lineStart = lines.pos) {
+    if (lines.number == 2) sizeBuffers(lineStart);
     Tokens t{line};
     if (!t.next(token) || token[0] == '#') continue;
     if (token == "v") {

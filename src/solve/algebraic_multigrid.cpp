@@ -100,10 +100,18 @@ void gaussSeidel(const SpMat& A, const Eigen::VectorXd& invDiag, const Eigen::Ve
 
 using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
+/// Rows of P meeting more aggregates than this keep P0's row (not smoothed). A hub vertex of degree d would
+/// otherwise give P a row of ~d/3 entries and the Galerkin product a dense d/3 × d/3 block (quadratic set-up time
+/// and memory: a fan of 20,001 triangles around one vertex took minutes, one of 1M triangles 23 GB). With every row
+/// of P bounded, PᵀAP costs at most kMaxSmoothedRow² operations per nonzero of A, whatever the degrees. Vertices of
+/// ordinary meshes (degree ≤ 20 or so) stay below it, so their prolongators are unchanged.
+constexpr std::size_t kMaxSmoothedRow = 32;
+
 /// The smoothed prolongator P = (I − ω D⁻¹A) P0, P0 the constants per aggregate, written straight into its
 /// compressed rows in two passes over A (pattern, then values): row i of A·P0 sums A's row i (its column, A
 /// symmetric) per aggregate. No sparse-matrix products and no second orientation, so P is the only storage
 /// (Eigen's products held several matrix-sized temporaries at once: the peak of a whole million-vertex run).
+/// Rows meeting more than kMaxSmoothedRow aggregates are P0's (1 at the unknown's aggregate, if any).
 RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const std::vector<int>& agg, int count,
                            double omega) {
   const int n = static_cast<int>(A.rows());
@@ -111,14 +119,19 @@ RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const
   const int* inner = A.innerIndexPtr();
   const double* value = A.valuePtr();
   std::vector<int> stamp(count, -1), touched;  // stamp[a] == i: aggregate a already met in row i
-  auto rowAggregates = [&](int i) {  // the aggregates of i and its neighbours, ascending
+  auto rowAggregates = [&](int i) {  // the aggregates of i and its neighbours, ascending; false: P0's row instead
     touched.clear();
     if (agg[i] >= 0) stamp[agg[i]] = i, touched.push_back(agg[i]);
     for (int k = outer[i]; k < outer[i + 1]; ++k) {
       const int a = agg[inner[k]];
       if (a >= 0 && stamp[a] != i) stamp[a] = i, touched.push_back(a);
     }
+    if (touched.size() > kMaxSmoothedRow) {
+      touched.assign(agg[i] >= 0 ? 1 : 0, agg[i]);
+      return false;
+    }
     std::sort(touched.begin(), touched.end());
+    return true;
   };
   RowMat P(n, count);
   int* pOuter = P.outerIndexPtr();
@@ -131,10 +144,14 @@ RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const
   std::fill(stamp.begin(), stamp.end(), -1);
   std::vector<double> sum(count, 0.0);
   for (int i = 0; i < n; ++i) {
-    rowAggregates(i);
+    const bool smoothed = rowAggregates(i);
+    int slot = pOuter[i];
+    if (!smoothed) {
+      for (int a : touched) P.innerIndexPtr()[slot] = a, P.valuePtr()[slot++] = 1.0;
+      continue;
+    }
     for (int k = outer[i]; k < outer[i + 1]; ++k)
       if (agg[inner[k]] >= 0) sum[agg[inner[k]]] += value[k];
-    int slot = pOuter[i];
     for (int a : touched) {
       P.innerIndexPtr()[slot] = a;
       P.valuePtr()[slot++] = (a == agg[i] ? 1.0 : 0.0) - omega * (invDiag[i] * sum[a]);
@@ -282,5 +299,10 @@ SmoothedAggregationMultigrid& SmoothedAggregationMultigrid::operator=(SmoothedAg
 void SmoothedAggregationMultigrid::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const { impl_->cycle(0, r, z); }
 const SpMat& SmoothedAggregationMultigrid::matrix() const { return impl_->levels.front().A; }
 int SmoothedAggregationMultigrid::levels() const { return static_cast<int>(impl_->levels.size()); }
+std::size_t SmoothedAggregationMultigrid::storedNonZeros() const {
+  std::size_t total = 0;
+  for (const Impl::Level& L : impl_->levels) total += static_cast<std::size_t>(L.A.nonZeros() + L.P.nonZeros());
+  return total;
+}
 
 }  // namespace conformod

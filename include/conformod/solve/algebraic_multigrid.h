@@ -33,6 +33,9 @@ class SmoothedAggregationMultigrid {
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
   const Eigen::SparseMatrix<double>& matrix() const;
   int levels() const;
+  /// Nonzeros stored by all levels (their matrices and prolongators): the set-up's size, at most a constant times
+  /// the matrix's nonzeros whatever its degree distribution (rows of P are bounded).
+  std::size_t storedNonZeros() const;
 
  private:
   struct Impl;
