@@ -89,7 +89,7 @@ if(TARGET conformod_python)
   add_test(NAME Python.pip_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/pip_install.sh ${Python3_EXECUTABLE}
            ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(Python.pip_install PROPERTIES TIMEOUT 300)
-  foreach(suite shape dask results)
+  foreach(suite shape dask results hostile_input)
     add_test(NAME Python.${suite} COMMAND ${Python3_EXECUTABLE} -m unittest -v test_${suite}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 300 ENVIRONMENT
