@@ -17,6 +17,7 @@
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/topology.h"
 #include "support/test_support.h"
+#include "../cli/exit_codes.h"
 
 using namespace conformod;
 
@@ -319,7 +320,7 @@ TEST(CircleDomain, NonConvergenceIsANumericalError) {
     solve(liftToSphere(s.V, 1.0), s.F, o);
     FAIL() << "expected NumericalError";
   } catch (const NumericalError& e) {
-    EXPECT_EQ(exitCode(e.kind()), 5);
+    EXPECT_EQ(cli::exitCode(e.kind()), 5);  // the CLI's code for it
     EXPECT_NE(std::string(e.what()).find("curvature error"), std::string::npos) << e.what();
   }
 }
