@@ -71,10 +71,11 @@ void run(const RenderArgs& args) {
   if (!args.up.empty()) options.upDirection = parseUp(args.up);
   const std::optional<std::array<long long, 4>> corners = parseCornersOption(args.corners);
 
-  std::optional<SurfaceMesh> connectivity;
-  const TriangleMesh mesh = loadTriangleMesh(args.path, &connectivity, CleanOptions{weldModeFromString(args.weld)});
-  const SurfaceMesh& conn = *connectivity;
-  const TopologyInfo topology = analyzeTopology(mesh, conn);
+  LoadedMesh loaded = loadMesh(args.path, CleanOptions{weldModeFromString(args.weld)});
+  loaded.soup = PolygonSoup();  // the picture needs the cleaned mesh only
+  const TriangleMesh& mesh = loaded.mesh;
+  const SurfaceMesh& conn = *loaded.conn;
+  const TopologyInfo& topology = loaded.topology;
   const std::string title = fileName(args.path);
 
   SurfaceScene scene;

@@ -203,21 +203,14 @@ TriangleMesh normalizedMesh(const TriangleMesh& mesh) {
 
 namespace {
 
-/// cleanPolygonSoup; with `release` (the same soup), its polygon lists are freed once the triangles are checked and
-/// its points are moved into the mesh if every point becomes the mesh vertex of the same id.
-TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<SurfaceMesh>* connectivity,
-                   const CleanOptions& options) {
+/// Points and polygons as the file has them: finite coordinates, indices in range, no vertex twice in a polygon.
+/// Returns which points the polygons use (1) and which they do not (0).
+std::vector<char> checkedPolygons(const PolygonSoup& soup) {
   const int nIn = static_cast<int>(soup.points.rows());
   if (nIn == 0 || soup.nPolygons() == 0) throw InvalidInputError("mesh has no vertices or no faces");
   for (int i = 0; i < nIn; ++i)
     if (!soup.points.row(i).allFinite())
       throw InvalidInputError("vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or Inf)");
-
-  TriangleMesh mesh;
-  mesh.nInputVertices = nIn;
-  mesh.nInputFaces = static_cast<int>(soup.nPolygons());
-
-  // Polygons as the file has them: indices in range, no vertex twice.
   std::vector<char> used(nIn, 0);
   for (std::size_t f = 0; f < soup.nPolygons(); ++f) {
     const std::span<const int> poly = soup.polygon(f);
@@ -233,6 +226,132 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
     }
     for (int idx : poly) used[idx] = 1;
   }
+  return used;
+}
+
+/// Counts, in a warning, the used points that exactly repeat another one (kept apart: the faces say so).
+void noteExactDuplicates(const std::vector<char>& used, const std::vector<int>& position,
+                         std::vector<std::string>& warnings) {
+  std::vector<int> inUse(used.size(), 0);
+  long long duplicates = 0;
+  for (std::size_t v = 0; v < used.size(); ++v)
+    if (used[v] && inUse[position[v]]++ > 0) ++duplicates;
+  if (duplicates > 0)
+    warnings.push_back(std::to_string(duplicates) + (duplicates == 1 ? " vertex is an exact duplicate" : " vertices are exact duplicates") +
+                       " of another vertex (same coordinates); kept distinct as the faces connect them "
+                       "(--weld exact merges them where the surface stays a manifold)");
+}
+
+/// For each of the file's n points, a representative of its connected piece (by the triangles).
+std::vector<int> componentOfPoint(const std::vector<std::array<int, 3>>& triangles, int n) {
+  detail::UnionFind uf(n);
+  for (const auto& t : triangles) uf.unite(t[0], t[1]), uf.unite(t[1], t[2]);
+  std::vector<int> component(n);
+  for (int v = 0; v < n; ++v) component[v] = uf.find(v);
+  return component;
+}
+
+/// The file's points: one internal vertex per class in use (compact[class]; classOf null: every point its own
+/// class). Base vertices are input ids here: numbering each class at its smallest member in use orders the
+/// internal ids by input id. Returns the number of internal vertices.
+int numberPointClasses(const std::vector<char>& used, const std::vector<int>* classOf, std::vector<int>& compact,
+                       TriangleMesh& mesh) {
+  int nV = 0;
+  const int nIn = static_cast<int>(used.size());
+  mesh.inputVertex.reserve(nIn);
+  for (int v = 0; v < nIn; ++v) {
+    if (!used[v]) continue;
+    int& c = compact[classOf ? (*classOf)[v] : v];
+    if (c < 0) {
+      c = nV++;
+      mesh.inputVertex.push_back(v);
+    }
+    mesh.internalVertex[v] = c;
+  }
+  return nV;
+}
+
+/// STL corners: one internal vertex per weld class in use (compact[class]), named by the smallest input id in it,
+/// internal ids in increasing input id. A point split by the manifold guard names two classes; ties keep the
+/// order of first use. Returns the number of internal vertices.
+int numberCornerClasses(const std::vector<std::array<int, 3>>& cornerTriangles, const std::vector<int>& classOf,
+                        const std::vector<int>& name, std::vector<int>& compact, TriangleMesh& mesh) {
+  int nV = 0;
+  for (const auto& t : cornerTriangles)
+    for (int b : t) {
+      const int c = classOf[b];
+      if (compact[c] < 0) {
+        compact[c] = nV++;
+        mesh.inputVertex.push_back(name[c]);
+      }
+    }
+  for (std::size_t b = 0; b < name.size(); ++b) {
+    const int v = compact[classOf[b]];
+    if (v < 0) continue;
+    mesh.inputVertex[v] = std::min(mesh.inputVertex[v], name[b]);
+    if (mesh.internalVertex[name[b]] < 0) mesh.internalVertex[name[b]] = v;
+  }
+  std::vector<int> order(nV);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return mesh.inputVertex[a] < mesh.inputVertex[b]; });
+  std::vector<int> rank(nV);
+  for (int i = 0; i < nV; ++i) rank[order[i]] = i;
+  std::vector<int> sortedInput(nV);
+  for (int i = 0; i < nV; ++i) sortedInput[i] = mesh.inputVertex[order[i]];
+  mesh.inputVertex = std::move(sortedInput);
+  for (auto& v : mesh.internalVertex)
+    if (v >= 0) v = rank[v];
+  for (auto& c : compact)
+    if (c >= 0) c = rank[c];
+  return nV;
+}
+
+/// Degenerate (zero-area) triangles make cotan weights undefined: refuses them, naming the input face (not the
+/// triangle: polygons were split) and its vertices as the file lists them. corner(f, k): the normalised position
+/// of triangle f's corner k (normalised: no underflow).
+template <class Corner>
+void refuseDegenerateTriangles(const Eigen::MatrixX3i& F, const PolygonSoup& soup, const std::vector<int>& faceOf,
+                               const std::vector<int>& position, Corner&& corner) {
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int face = faceOf[static_cast<std::size_t>(f)];
+    const std::span<const int> poly = soup.polygon(static_cast<std::size_t>(face));
+    if (F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2))
+      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
+                              ") would repeat a vertex after welding");
+    const Eigen::Vector3d a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
+    const double twiceArea = (b - a).cross(c - a).norm();
+    const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    if (twiceArea > 1e-14 * longest2) continue;
+    for (std::size_t x = 0; x < poly.size(); ++x)
+      for (std::size_t y = x + 1; y < poly.size() && poly.size() <= 16; ++y)
+        if (position[poly[x]] == position[poly[y]])
+          throw InvalidInputError("face " + std::to_string(face) + " is degenerate: " +
+                                  coincide(std::min(poly[x], poly[y]), std::max(poly[x], poly[y])));
+    throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
+                            ") is degenerate (zero area)" +
+                            (poly.size() > 3 ? " or splits into a zero-area triangle" : ""));
+  }
+}
+
+/// The repairs the cleaning made, as reported (merges of STL corners are the reader's welding, not a repair).
+void noteRepairs(int nTriangulated, int nDropped, long long nMerged, int nFlipped, std::vector<std::string>& repairs) {
+  if (nTriangulated > 0)
+    repairs.push_back("triangulated " + count(nTriangulated, "polygon", "polygons") + " with more than 3 sides");
+  if (nDropped > 0) repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
+  if (nMerged > 0)
+    repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
+  if (nFlipped > 0) repairs.push_back("flipped " + count(nFlipped, "face", "faces") + " to orient the surface consistently");
+}
+
+/// cleanPolygonSoup; with `release` (the same soup), its polygon lists are freed once the triangles are checked and
+/// its points are moved into the mesh if every point becomes the mesh vertex of the same id.
+TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<SurfaceMesh>* connectivity,
+                   const CleanOptions& options) {
+  const int nIn = static_cast<int>(soup.points.rows());
+  std::vector<char> used = checkedPolygons(soup);
+  TriangleMesh mesh;
+  mesh.nInputVertices = nIn;
+  mesh.nInputFaces = static_cast<int>(soup.nPolygons());
 
   // Normalised positions: nothing below depends on the file's units (1e-150 and 1e150 read like 1).
   Eigen::RowVector3d centre;
@@ -270,13 +389,8 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
   auto classOfBase = [&](int b) { return welding ? classOf[b] : b; };
   long long nMerged = 0;
   if (welding) {
-    std::vector<int> component;
-    if (!corners) {  // the file's own pieces, which welding must not join
-      detail::UnionFind uf(nIn);
-      for (const auto& t : tri.triangles) uf.unite(t[0], t[1]), uf.unite(t[1], t[2]);
-      component.resize(nIn);
-      for (int v = 0; v < nIn; ++v) component[v] = uf.find(v);
-    }
+    // The file's own pieces, which welding must not join.
+    const std::vector<int> component = corners ? std::vector<int>() : componentOfPoint(tri.triangles, nIn);
     std::vector<int> basePosition(nBase);
     for (std::size_t b = 0; b < nBase; ++b) basePosition[b] = position[nameOf(static_cast<int>(b))];
     detail::WeldResult weld =
@@ -285,15 +399,7 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
     nMerged = weld.merged;
     for (auto& note : weld.notMerged) mesh.warnings.push_back(std::move(note));
   } else {
-    // Count the exact duplicates the file keeps apart.
-    std::vector<int> inUse(nIn, 0);
-    long long duplicates = 0;
-    for (int v = 0; v < nIn; ++v)
-      if (used[v] && inUse[position[v]]++ > 0) ++duplicates;
-    if (duplicates > 0)
-      mesh.warnings.push_back(std::to_string(duplicates) + (duplicates == 1 ? " vertex is an exact duplicate" : " vertices are exact duplicates") +
-                              " of another vertex (same coordinates); kept distinct as the faces connect them "
-                              "(--weld exact merges them where the surface stays a manifold)");
+    noteExactDuplicates(used, position, mesh.warnings);
   }
 
   // Compact: one internal vertex per class in use, named by the smallest input id in it, internal ids in
@@ -301,48 +407,8 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
   std::vector<int> compact(nBase, -1);
   int nV = 0;
   mesh.internalVertex.assign(nIn, -1);
-  if (!corners) {
-    mesh.inputVertex.reserve(nIn);
-    // Base vertices are input ids here: numbering each class at its smallest member in use orders them.
-    for (int v = 0; v < nIn; ++v) {
-      if (!used[v]) continue;
-      int& c = compact[classOfBase(v)];
-      if (c < 0) {
-        c = nV++;
-        mesh.inputVertex.push_back(v);
-      }
-      mesh.internalVertex[v] = c;
-    }
-  } else {
-    // STL corners: a point split by the manifold guard names two classes; ties keep the order of first use.
-    for (const auto& t : baseTriangles)
-      for (int b : t) {
-        const int c = classOf[b];
-        if (compact[c] < 0) {
-          compact[c] = nV++;
-          mesh.inputVertex.push_back(name[c]);
-        }
-      }
-    for (std::size_t b = 0; b < nBase; ++b) {
-      const int v = compact[classOf[b]];
-      if (v < 0) continue;
-      mesh.inputVertex[v] = std::min(mesh.inputVertex[v], name[b]);
-      if (mesh.internalVertex[name[b]] < 0) mesh.internalVertex[name[b]] = v;
-    }
-    std::vector<int> order(nV);
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return mesh.inputVertex[a] < mesh.inputVertex[b]; });
-    std::vector<int> rank(nV);
-    for (int i = 0; i < nV; ++i) rank[order[i]] = i;
-    std::vector<int> sortedInput(nV);
-    for (int i = 0; i < nV; ++i) sortedInput[i] = mesh.inputVertex[order[i]];
-    mesh.inputVertex = std::move(sortedInput);
-    for (auto& v : mesh.internalVertex)
-      if (v >= 0) v = rank[v];
-    for (auto& c : compact)
-      if (c >= 0) c = rank[c];
-  }
+  if (!corners) nV = numberPointClasses(used, welding ? &classOf : nullptr, compact, mesh);
+  else nV = numberCornerClasses(baseTriangles, classOf, name, compact, mesh);
   int nDropped = 0;
   for (int v = 0; v < nIn; ++v) nDropped += mesh.internalVertex[v] < 0;
   // Every point a vertex of the same id: the mesh's positions are the soup's (moved below if it may be released).
@@ -362,29 +428,8 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
   detail::freeStorage(compact);
   detail::freeStorage(used);
 
-  // Degenerate (zero-area) triangles make cotan weights undefined: refuse them.
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    const int face = tri.face[static_cast<std::size_t>(f)];
-    const std::span<const int> poly = soup.polygon(static_cast<std::size_t>(face));
-    if (mesh.F(f, 0) == mesh.F(f, 1) || mesh.F(f, 1) == mesh.F(f, 2) || mesh.F(f, 0) == mesh.F(f, 2))
-      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
-                              ") would repeat a vertex after welding");
-    auto corner = [&](int k) { return P(nameOf(classOfBase(baseTriangles[f][k]))); };  // normalised: no underflow
-    const Eigen::Vector3d a = corner(0), b = corner(1), c = corner(2);
-    const double twiceArea = (b - a).cross(c - a).norm();
-    const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    if (!(twiceArea > 1e-14 * longest2)) {
-      // Name the input face (not the triangle: polygons were split) and the vertices as the file lists them.
-      for (std::size_t x = 0; x < poly.size(); ++x)
-        for (std::size_t y = x + 1; y < poly.size() && poly.size() <= 16; ++y)
-          if (position[poly[x]] == position[poly[y]])
-            throw InvalidInputError("face " + std::to_string(face) + " is degenerate: " +
-                                    coincide(std::min(poly[x], poly[y]), std::max(poly[x], poly[y])));
-      throw InvalidInputError("face " + std::to_string(face) + " (vertices " + detail::idList(poly) +
-                              ") is degenerate (zero area)" +
-                              (poly.size() > 3 ? " or splits into a zero-area triangle" : ""));
-    }
-  }
+  refuseDegenerateTriangles(mesh.F, soup, tri.face, position,
+                            [&](Eigen::Index f, int k) { return P(nameOf(classOfBase(baseTriangles[f][k]))); });
 
   // What only the checks above needed goes before the connectivity is built (the peak of memory).
   const int nTriangulated = tri.nTriangulated;
@@ -414,12 +459,7 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
                             "connect: --weld exact merges them where that keeps a manifold");
   }
 
-  if (nTriangulated > 0)
-    mesh.repairs.push_back("triangulated " + count(nTriangulated, "polygon", "polygons") + " with more than 3 sides");
-  if (nDropped > 0) mesh.repairs.push_back("dropped " + count(nDropped, "unreferenced vertex", "unreferenced vertices"));
-  if (nMerged > 0 && !corners)
-    mesh.repairs.push_back("merged " + count(nMerged, "exactly duplicated vertex", "exactly duplicated vertices"));
-  if (nFlipped > 0) mesh.repairs.push_back("flipped " + count(nFlipped, "face", "faces") + " to orient the surface consistently");
+  noteRepairs(nTriangulated, nDropped, corners ? 0 : nMerged, nFlipped, mesh.repairs);
   return mesh;
 }
 
