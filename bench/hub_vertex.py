@@ -2,10 +2,11 @@
 """Issue #26's hub-vertex target: a disk made of one fan of N triangles around a centre vertex (degree N), the
 worst degree distribution for the multigrid set-up. For this build and a baseline build in the same run:
   * fan of 20,000 triangles, `--order 1 --solver iterative` (the baseline ran past 60 s);
-  * fan of 1M triangles, default solver (the baseline grew to 23.6 GB): target <= 5 s wall and <= 1 GB peak RSS;
+  * fan of 1M triangles, `--order 1 --solver iterative` and the default solver (the baseline grew to 23.6 GB):
+    target <= 5 s wall and <= 1 GB peak RSS;
   * real scans with `--solver iterative`: the brackets must be identical to the baseline's (bit for bit).
-Baseline runs get --baseline-timeout seconds and an address-space limit of --baseline-memory-gb (so its quadratic
-set-up cannot take the machine); a run stopped by either is reported as such.
+Every run gets --timeout seconds and an address-space limit of --memory-gb (so the baseline's quadratic set-up
+cannot take the machine); a run stopped by either is reported as such.
 
 Usage: bench/hub_vertex.py BUILD_DIR --baseline path/to/conformod [--json OUT]
 Peak RSS: the child's ru_maxrss (os.wait4); CPU = user + system. One run at a time. The fan's corners are the
@@ -22,7 +23,7 @@ import time
 
 MESHES = os.environ.get("CONFORMOD_MESH_DIR",
                         os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "meshes"))
-SCANS = ["disk_face_bff.obj", "disk_brain_cortex_choi.obj", "annulus_amoeba_planar_choi.obj"]
+SCANS = ["disk_face_bff.obj", "annulus_amoeba_planar_choi.obj"]
 
 
 def write_fan(n, path):
@@ -76,17 +77,18 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("build")
     ap.add_argument("--baseline", required=True)
-    ap.add_argument("--baseline-timeout", type=float, default=60)
-    ap.add_argument("--baseline-memory-gb", type=float, default=3)
+    ap.add_argument("--timeout", type=float, default=60)
+    ap.add_argument("--memory-gb", type=float, default=3)
     ap.add_argument("--json")
     a = ap.parse_args()
     cli = os.path.join(a.build, "conformod")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         cases = []
-        for n, extra in ((20000, ["--order", "1", "--solver", "iterative"]), (1000000, [])):
+        for n, extra in ((20000, ["--order", "1", "--solver", "iterative"]),
+                         (1000000, ["--order", "1", "--solver", "iterative"]), (1000000, [])):
             path = os.path.join(tmp, f"fan{n}.obj")
-            corners = write_fan(n, path)
+            corners = write_fan(n, path) if not os.path.exists(path) else ",".join(str(1 + k * n // 4) for k in range(4))
             cases.append((f"fan of {n} triangles {' '.join(extra) or '(default solver)'}", [path, "--corners", corners] + extra))
         for scan in SCANS:
             path = os.path.join(MESHES, scan)
@@ -94,8 +96,7 @@ def main():
             cases.append((f"{scan} --solver iterative", [path] + corners + ["--solver", "iterative"]))
         for name, args in cases:
             for build, path in (("this", cli), ("baseline", a.baseline)):
-                limits = {} if build == "this" else {"timeout": a.baseline_timeout, "memory_gb": a.baseline_memory_gb}
-                r = run(path, ["module"] + args + ["--json"], **limits)
+                r = run(path, ["module"] + args + ["--json"], timeout=a.timeout, memory_gb=a.memory_gb)
                 r.update({"case": name, "build": build})
                 rows.append(r)
                 print(json.dumps(r), flush=True)

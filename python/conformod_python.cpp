@@ -35,13 +35,20 @@ using python::RequestArgs;
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Any array: the checks below see its dtype before any conversion (a cast would truncate 1.9 to 1, wrap NaN
-// and 1e20 to INT64_MIN, and drop imaginary parts).
-using PointsArray = py::array;
-using FacesArray = py::array;
+// Any array-like (numpy.asarray of it): the checks below see its dtype before any conversion (a cast would
+// truncate 1.9 to 1, wrap NaN and 1e20 to INT64_MIN, and drop imaginary parts).
+using PointsArray = py::object;
+using FacesArray = py::object;
+
+py::array asArray(const py::object& x, const char* what) {
+  py::array a = py::array::ensure(x);
+  if (!a) throw InvalidInputError(std::string(what) + " is not an array");
+  return a;
+}
 
 /// \throw TypeError for complex positions; InvalidInputError for another shape.
-Eigen::MatrixX3d pointsFromArray(const PointsArray& input) {
+Eigen::MatrixX3d pointsFromArray(const PointsArray& object) {
+  const py::array input = asArray(object, "V");
   if (input.dtype().kind() == 'c') throw py::type_error("V must be real: complex vertex positions");
   const auto V = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(input);
   if (!V || V.ndim() != 2 || V.shape(1) != 3)
@@ -55,7 +62,8 @@ Eigen::MatrixX3d pointsFromArray(const PointsArray& input) {
 
 /// Vertex ids as numbers, whatever the dtype: integral, finite and in int range, or InvalidInputError naming the
 /// first face that is not (as `repr` of the value: 1.9, nan, 1e+20, 18446744073709551615).
-Eigen::MatrixX3i facesFromArray(const FacesArray& input) {
+Eigen::MatrixX3i facesFromArray(const FacesArray& object) {
+  const py::array input = asArray(object, "F");
   const char kind = input.dtype().kind();
   if (kind != 'i' && kind != 'u' && kind != 'f')
     throw InvalidInputError("F must be an (m, 3) array of integer vertex ids, not of dtype " + py::str(input.dtype()).cast<std::string>());
