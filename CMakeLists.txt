@@ -180,6 +180,10 @@ function(conformod_link_included_layers target source)
       target_link_libraries(${target} PRIVATE conformod::${layer})
     endif()
   endforeach()
+  # shape/module_json.h and shape/shape_json.h forward to the io layer's codecs.
+  if(code MATCHES "conformod/shape/(module|shape)_json.h")
+    target_link_libraries(${target} PRIVATE conformod::io)
+  endif()
 endfunction()
 
 if(CONFORMOD_BUILD_TESTS)
