@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/quadrilateral.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/mesh/refinement.h"
+#include "conformod/mesh/triangle_mesh.h"
 #include "conformod/solve/algebraic_multigrid.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
@@ -111,19 +113,38 @@ test::Surface fanDisk(int d) {
   return makeSurface(V, F);
 }
 
+/// The P1 matrix of `s` with the rows and columns of `fixed` vertices replaced by the identity (as the solver's).
+Eigen::SparseMatrix<double> dirichletLaplacian(const test::Surface& s, const std::function<bool(Eigen::Index)>& fixed) {
+  Eigen::SparseMatrix<double> L = cotanLaplacian(*s.conn, edgeLengths(*s.conn, s.mesh.V));
+  for (Eigen::Index j = 0; j < L.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it)
+      if (fixed(it.row()) || fixed(j)) it.valueRef() = it.row() == j ? 1.0 : 0.0;
+  L.prune(0.0);
+  return L;
+}
+
+// Ordinary meshes (the real scans, and generated ones) have no prolongator row that meets 32 aggregates: their
+// multigrid is the plain smoothed aggregation, so their iterates and brackets are what they were before the cap.
+TEST(IterativeHarmonic, OrdinaryMeshesKeepEverySmoothedProlongatorRow) {
+  REQUIRE_MESH_DIR();
+  for (const char* file : {"disk_face_bff.obj", "disk_brain_cortex_choi.obj", "annulus_face_sophie_mouth_choi.obj"}) {
+    const TriangleMesh mesh = loadTriangleMesh(test::meshPath(file));
+    const auto s = makeSurface(mesh.V, mesh.F);
+    const SmoothedAggregationMultigrid multigrid(dirichletLaplacian(s, [&](Eigen::Index v) { return v % 97 == 0; }));
+    EXPECT_GE(multigrid.levels(), 2) << file;
+    EXPECT_EQ(multigrid.unsmoothedRows(), 0) << file;
+  }
+}
+
 // A hub of degree d: the multigrid set-up stores O(d) nonzeros, not the dense (d/3)² block a smoothed prolongator
 // row of d/3 aggregates gives the Galerkin product (quadratic in d before). Dirichlet on a quarter of the rim.
 TEST(IterativeHarmonic, MultigridSetUpIsLinearAroundAHubVertex) {
   std::vector<double> perNonZero;
   for (int d : {2000, 8000, 32000}) {
     const auto s = fanDisk(d);
-    Eigen::SparseMatrix<double> L = cotanLaplacian(*s.conn, edgeLengths(*s.conn, s.mesh.V));
-    auto fixed = [d](Eigen::Index v) { return v >= 1 && v <= d / 4; };
-    for (Eigen::Index j = 0; j < L.outerSize(); ++j)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it)
-        if (fixed(it.row()) || fixed(j)) it.valueRef() = it.row() == j ? 1.0 : 0.0;
-    L.prune(0.0);
+    const Eigen::SparseMatrix<double> L = dirichletLaplacian(s, [d](Eigen::Index v) { return v >= 1 && v <= d / 4; });
     const SmoothedAggregationMultigrid multigrid(L);
+    EXPECT_GE(multigrid.unsmoothedRows(), 1) << d;  // the hub's
     perNonZero.push_back(static_cast<double>(multigrid.storedNonZeros()) / static_cast<double>(L.nonZeros()));
     EXPECT_GE(multigrid.levels(), 2) << d;
   }

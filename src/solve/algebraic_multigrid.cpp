@@ -113,7 +113,7 @@ constexpr std::size_t kMaxSmoothedRow = 32;
 /// (Eigen's products held several matrix-sized temporaries at once: the peak of a whole million-vertex run).
 /// Rows meeting more than kMaxSmoothedRow aggregates are P0's (1 at the unknown's aggregate, if any).
 RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const std::vector<int>& agg, int count,
-                           double omega) {
+                           double omega, int& unsmoothedRows) {
   const int n = static_cast<int>(A.rows());
   const int* outer = A.outerIndexPtr();
   const int* inner = A.innerIndexPtr();
@@ -147,6 +147,7 @@ RowMat smoothedProlongator(const SpMat& A, const Eigen::VectorXd& invDiag, const
     const bool smoothed = rowAggregates(i);
     int slot = pOuter[i];
     if (!smoothed) {
+      ++unsmoothedRows;
       for (int a : touched) P.innerIndexPtr()[slot] = a, P.valuePtr()[slot++] = 1.0;
       continue;
     }
@@ -249,6 +250,7 @@ struct SmoothedAggregationMultigrid::Impl {
   };
   std::vector<Level> levels;
   Eigen::SimplicialLLT<SpMat> coarse;
+  int unsmoothedRows = 0;
 
   void cycle(std::size_t l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
     const Level& L = levels[l];
@@ -282,7 +284,7 @@ SmoothedAggregationMultigrid::SmoothedAggregationMultigrid(SpMat A, const Multig
     const std::vector<int> agg = aggregate(L.A, options.strengthThreshold, count);
     if (count == 0 || count > n * 0.8) break;  // no real coarsening: solve directly here
     const double omega = 4.0 / (3.0 * spectralRadiusOfJacobi(L.A, L.invDiag));
-    RowMat P = smoothedProlongator(L.A, L.invDiag, agg, count, omega);
+    RowMat P = smoothedProlongator(L.A, L.invDiag, agg, count, omega, impl_->unsmoothedRows);
     SpMat coarseA = galerkinProduct(L.A, P, agg);
     L.P = std::move(P);
     impl_->levels.push_back({std::move(coarseA), {}, {}});
@@ -299,6 +301,7 @@ SmoothedAggregationMultigrid& SmoothedAggregationMultigrid::operator=(SmoothedAg
 void SmoothedAggregationMultigrid::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const { impl_->cycle(0, r, z); }
 const SpMat& SmoothedAggregationMultigrid::matrix() const { return impl_->levels.front().A; }
 int SmoothedAggregationMultigrid::levels() const { return static_cast<int>(impl_->levels.size()); }
+int SmoothedAggregationMultigrid::unsmoothedRows() const { return impl_->unsmoothedRows; }
 std::size_t SmoothedAggregationMultigrid::storedNonZeros() const {
   std::size_t total = 0;
   for (const Impl::Level& L : impl_->levels) total += static_cast<std::size_t>(L.A.nonZeros() + L.P.nonZeros());

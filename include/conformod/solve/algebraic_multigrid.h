@@ -36,6 +36,9 @@ class SmoothedAggregationMultigrid {
   /// Nonzeros stored by all levels (their matrices and prolongators): the set-up's size, at most a constant times
   /// the matrix's nonzeros whatever its degree distribution (rows of P are bounded).
   std::size_t storedNonZeros() const;
+  /// Prolongator rows (all levels) left unsmoothed because they meet more than 32 aggregates (hub vertices); 0
+  /// on ordinary meshes, whose multigrid is then the plain smoothed aggregation.
+  int unsmoothedRows() const;
 
  private:
   struct Impl;
