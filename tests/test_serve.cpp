@@ -137,7 +137,7 @@ std::string post(const std::string& host, const std::string& token, const std::s
 class Serve : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const std::string dir = scratchDir("serve");
+    const std::string dir = scratchDir("serve." + std::to_string(getpid()));  // ctest -j runs the tests side by side
     mesh_ = dir + "/r.obj";
     ASSERT_EQ(runCli({"generate", "rectangle", mesh_, "--width", "2", "--height", "1", "-n", "8"}).exitCode, 0);
   }
