@@ -25,11 +25,11 @@ double circleDomainUncertainty(double coarse, double fine) {
   return richardson(coarse, fine, kCircleDomainErrorOrder, kCircleDomainErrorSafety).coarseError;
 }
 
-TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh) {
+TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh, const std::vector<int>& corners) {
   TriangleMesh fine;
   fine.V = mesh.V;
   fine.F = mesh.F;
-  subdivideInterpolatory(fine.V, fine.F);  // the smooth surface the mesh samples, at h/2
+  subdivideInterpolatory(fine.V, fine.F, corners);  // the smooth surface the mesh samples, at h/2
   const int nOld = static_cast<int>(mesh.V.rows()), nNew = static_cast<int>(fine.V.rows());
   fine.nInputVertices = mesh.nInputVertices + (nNew - nOld);
   fine.nInputFaces = static_cast<int>(fine.F.rows());

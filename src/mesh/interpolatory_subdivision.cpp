@@ -215,8 +215,13 @@ void edgePatch(const std::vector<std::vector<int>>& ring, std::initializer_list<
 
 }  // namespace
 
-void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
+void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) { subdivideInterpolatory(V, F, {}); }
+
+void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<int>& corners) {
   const SurfaceMesh conn(F, static_cast<int>(V.rows()));
+  std::vector<char> isCorner(static_cast<std::size_t>(V.rows()), 0);
+  for (int v : corners)
+    if (v >= 0 && v < V.rows()) isCorner[v] = 1;
   const Eigen::MatrixX3d coarse = V;
   const Eigen::MatrixX3i coarseF = F;
   subdivideMidpoint(V, F);  // the connectivity, and the midpoints as the starting positions
@@ -253,10 +258,22 @@ void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
       // on the surface too (a loop on a curved surface: the circles through three loop points cut inside it).
       const auto& loop = conn.boundaryLoops()[conn.boundaryLoopOf(a)];
       const int size = static_cast<int>(loop.size());
-      const int reach = size >= 7 ? 3 : 2;  // 6 loop points around the edge, 4 on short loops
-      curve.clear();
-      for (int i = 1 - reach; i <= reach; ++i) curve.push_back(point(loop[(loopPosition[a] + i + size) % size]));
-      const Point onCurve = boundaryEdgePoint(curve);
+      auto loopVertex = [&](int i) { return loop[(loopPosition[a] + i + size) % size]; };
+      // The stencil does not reach past a corner: 6 loop points around the edge, 4 on short loops or next to a
+      // corner, the one-sided arc (a straight side: the midpoint) on an edge that ends at one.
+      int reach = size >= 7 ? 3 : 2;
+      for (int i = 0; i < reach - 1; ++i)
+        if (isCorner[loopVertex(-i)] || isCorner[loopVertex(1 + i)]) reach = std::min(reach, i + 1);
+      Point onCurve = m;
+      if (reach >= 2) {
+        curve.clear();
+        for (int i = 1 - reach; i <= reach; ++i) curve.push_back(point(loopVertex(i)));
+        onCurve = boundaryEdgePoint(curve);
+      } else if (!isCorner[a] && size >= 3) {
+        onCurve = arcMidpoint(point(loopVertex(-1)), point(a), point(b)).value_or(m);
+      } else if (!isCorner[b] && size >= 3) {
+        onCurve = arcMidpoint(point(loopVertex(2)), point(b), point(a)).value_or(m);
+      }
       edgePatch(ring, {a, b, c}, patch);
       const auto surface = EdgeSurfaceFit::fit(coarse, a, b, faceNormal(conn.face(h)), patch);
       V.row(newVertex(h)) = (surface ? surface->pointOver(onCurve) : onCurve).transpose();
@@ -268,6 +285,30 @@ void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F) {
     const auto surface = EdgeSurfaceFit::fit(coarse, a, b, normal, patch);
     V.row(newVertex(h)) = (surface ? surface->pointOver(m) : m).transpose();
   }
+}
+
+}  // namespace conformod
+
+namespace conformod {
+
+std::vector<int> boundaryKinks(const Eigen::MatrixX3d& V, const SurfaceMesh& conn) {
+  std::vector<int> kinks;
+  for (const auto& loop : conn.boundaryLoops()) {
+    const int n = static_cast<int>(loop.size());
+    if (n < 3) continue;
+    std::vector<double> turning(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const Point p = V.row(loop[(i + n - 1) % n]).transpose(), q = V.row(loop[i]).transpose(),
+                  r = V.row(loop[(i + 1) % n]).transpose();
+      const Point u = q - p, w = r - q;
+      turning[i] = std::atan2(u.cross(w).norm(), u.dot(w));
+    }
+    for (int i = 0; i < n; ++i) {
+      const double before = turning[(i + n - 1) % n], after = turning[(i + 1) % n];
+      if (turning[i] > 0.35 && turning[i] > 3 * std::max(before, after)) kinks.push_back(loop[i]);
+    }
+  }
+  return kinks;
 }
 
 }  // namespace conformod

@@ -48,8 +48,9 @@ double circleDomainUncertainty(double coarse, double fine);
 
 /// Interpolatory subdivision of `mesh` (mesh/interpolatory_subdivision.h; subdivideMidpoint's connectivity):
 /// internal vertices 0..#V−1 keep their ids, positions and input ids; the new vertices get input ids above every input id, so every boundary loop keeps its
-/// smallest input id (its name) and every diagnostic naming a vertex still names an input vertex.
-TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh);
+/// smallest input id (its name) and every diagnostic naming a vertex still names an input vertex. `corners`
+/// (internal ids): where the boundary curves may have corners (subdivideInterpolatory).
+TriangleMesh subdivideTriangleMesh(const TriangleMesh& mesh, const std::vector<int>& corners = {});
 
 /// The mesh of the estimate's second solves (the hyperbolic lengths' and the circle domain's), built once per run.
 struct EstimateMesh {

@@ -28,6 +28,9 @@
 /// planar, with interior new vertices at the midpoints.
 
 #include <Eigen/Core>
+#include <vector>
+
+#include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
 
@@ -35,5 +38,14 @@ namespace conformod {
 /// #V + #E vertices and 4·#F faces of the subdivision (layout of subdivideMidpoint).
 /// \throw InvalidInputError if F is not a manifold oriented mesh (SurfaceMesh).
 void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F);
+/// The same where the boundary curves may have corners at the vertices `corners` (ids of V; e.g. a quadrilateral's
+/// p1..p4, or kinks of a polygon): a boundary stencil does not reach past a corner (the 4-point scheme next to one,
+/// the one-sided circle through three points on an edge that ends at one: the midpoint on a straight side), so a
+/// polygon's sides stay straight and its corners sharp. Without corners this is subdivideInterpolatory(V, F).
+void subdivideInterpolatory(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<int>& corners);
+/// Boundary vertices where the loop turns much more sharply than at its neighbours (turning angle above 0.35 rad and
+/// above 3 times both neighbours'): the corners of a polygon, not the vertices of a sampled smooth curve, whose
+/// turning angles vary slowly along the loop.
+std::vector<int> boundaryKinks(const Eigen::MatrixX3d& V, const SurfaceMesh& conn);
 
 }  // namespace conformod

@@ -1,0 +1,168 @@
+// Sampling uncertainty (invariants/sampling_uncertainty.h): coverage of the exact smooth values on held-out sampled
+// surfaces, ~0 on polygons (smooth = PL) with their sides kept straight by the subdivision, the convergence order,
+// invariance under similarity, and the circle-domain convention.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "conformod/invariants/module.h"
+#include "conformod/invariants/sampling_uncertainty.h"
+#include "conformod/mesh/interpolatory_subdivision.h"
+#include "support/sampled_surfaces.h"
+
+namespace conformod {
+namespace {
+
+using test::SampledSurface;
+
+struct SampledRun {
+  ModuleReport report;
+  SamplingUncertainty sampling;
+};
+
+SampledRun run(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& corners) {
+  const TriangleMesh mesh = triangleMeshFromArrays(V, F);
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+  ModuleRequest request;
+  if (corners.size() == 4) request.corners = std::array<long long, 4>{corners[0], corners[1], corners[2], corners[3]};
+  SampledRun r{computeModule(mesh, conn, request), {}};
+  r.sampling = estimateSamplingUncertainty(mesh, conn, r.report);
+  return r;
+}
+
+/// Distance from the exact value to the rigorous bracket (tori: the box side) of invariant i.
+double distanceToBracket(const SampledRun& r, std::size_t i, double exact) {
+  Interval b{r.report.invariants[i], r.report.invariants[i]};
+  if (r.report.bounds && r.report.kind() != ModuleKind::Torus) b = *r.report.bounds;
+  if (const TorusResult* t = r.report.torus()) b = i == 0 ? t->re : t->im;
+  return std::max({0.0, b.lo - exact, exact - b.hi});
+}
+
+// The held-out set but its tori (below) from the validated size on (bench/sampling_uncertainty.py runs all of it):
+// the smooth interval [lo − s, hi + s] contains the exact value for >= 95 % of the invariants, and s never exceeds
+// 10× the largest distance from the bracket to it (measured: all covered from 100 vertices on, 34/36 with the
+// coarsest meshes, none overstated).
+TEST(SamplingUncertainty, CoversTheSmoothValueOnHeldOutSurfaces) {
+  int total = 0, covered = 0;
+  for (const SampledSurface& s : test::sampledSurfaces("heldout")) {
+    if (s.family == "torus" || s.V.rows() < kSamplingValidatedVertices) continue;
+    const SampledRun r = run(s.V, s.F, s.corners);
+    EXPECT_FALSE(r.sampling.belowValidatedSize);
+    ASSERT_TRUE(r.sampling.computed) << s.surface;
+    for (std::size_t i = 0; i < s.exact.size(); ++i) {
+      const double d = distanceToBracket(r, i, s.exact[i]);
+      ++total;
+      covered += d <= r.sampling.uncertainty[i];
+      const Interval b = *r.report.bounds;
+      const double far = std::max(std::fabs(b.lo - s.exact[i]), std::fabs(b.hi - s.exact[i]));
+      EXPECT_LE(r.sampling.uncertainty[i], 10 * std::max(far, 1e-9)) << s.surface << " size " << s.size;
+    }
+  }
+  ASSERT_GE(total, 20);
+  EXPECT_GE(covered, 0.95 * total) << covered << " of " << total;
+}
+
+// A twisted torus of revolution: both Re τ (exactly 0 for the smooth torus, not for the twisted triangulation) and
+// Im τ are covered, and the estimate converges with order ~2 (the error of the mesh's τ is O(h²)).
+TEST(SamplingUncertainty, TorusIsCoveredAndConvergesWithOrderTwo) {
+  std::vector<double> im;
+  for (int nTube : {8, 16}) {
+    const SampledSurface s = test::torusCase("twisted", 1.6, 1, nTube, 2, false);
+    const SampledRun r = run(s.V, s.F, {});
+    for (std::size_t i = 0; i < 2; ++i)
+      EXPECT_LE(distanceToBracket(r, i, s.exact[i]), r.sampling.uncertainty[i]) << "nTube " << nTube << " entry " << i;
+    im.push_back(r.sampling.uncertainty[1]);
+  }
+  const double order = std::log2(im[0] / im[1]);
+  EXPECT_GT(order, 1.5);
+  EXPECT_LT(order, 2.6);
+}
+
+// Cylinder: the uncertainty shrinks with order 2 in the mesh size (measured 2.1) and covers the true error.
+TEST(SamplingUncertainty, CylinderConvergesWithOrderTwo) {
+  std::vector<double> u;
+  for (int n : {16, 32}) {
+    const SampledSurface s = test::revolutionCase("revolution annulus", "cylinder", n, cylinderMesh(1, 1.5, n), false);
+    const SampledRun r = run(s.V, s.F, {});
+    EXPECT_LE(distanceToBracket(r, 0, s.exact[0]), r.sampling.uncertainty[0]) << n;
+    u.push_back(r.sampling.uncertainty[0]);
+  }
+  EXPECT_NEAR(std::log2(u[0] / u[1]), 2.0, 0.4);
+}
+
+// Schwarz–Christoffel quadrilaterals are polygons: the smooth surface is the PL one, the subdivision keeps the
+// sides straight and the corners sharp (every new boundary vertex on the polygon), and the sampling uncertainty is
+// only the elements' error, far inside the rigorous bracket (measured: 0.03 of its half-width).
+TEST(SamplingUncertainty, PolygonsKeepTheirSidesAndHaveNoSamplingError) {
+  for (const SampledSurface& s : test::polygonalQuadrilaterals()) {
+    if (s.size > 2) continue;
+    const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
+    const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+    ModuleRequest request;
+    request.corners = std::array<long long, 4>{s.corners[0], s.corners[1], s.corners[2], s.corners[3]};
+    const ModuleReport report = computeModule(mesh, conn, request);
+    const TriangleMesh fine = smoothRefinement(mesh, conn, report);
+    // The polygon of the normalised mesh: its corners are the normalised positions of the marked vertices.
+    const TriangleMesh normalized = normalizedMesh(mesh);
+    const SurfaceMesh fineConn(fine.F, static_cast<int>(fine.V.rows()));
+    double off = 0;
+    for (int v = static_cast<int>(mesh.V.rows()); v < fine.V.rows(); ++v) {
+      if (!fineConn.isBoundaryVertex(v)) continue;
+      const Eigen::RowVector3d p = fine.V.row(v);
+      double nearest = INFINITY;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::RowVector3d a = normalized.V.row(s.corners[k]), b = normalized.V.row(s.corners[(k + 1) % 4]);
+        const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        nearest = std::min(nearest, (p - (a + t * (b - a))).norm());
+      }
+      off = std::max(off, nearest);
+    }
+    EXPECT_LT(off, 1e-12) << s.surface;
+    const SamplingUncertainty u = estimateSamplingUncertainty(mesh, conn, report);
+    const double halfWidth = 0.5 * report.bounds->width();
+    EXPECT_LT(u.uncertainty[0], 0.2 * halfWidth) << s.surface;
+    EXPECT_LE(std::fabs(report.module - s.exact[0]), halfWidth + u.uncertainty[0]) << s.surface;
+  }
+}
+
+// Without the corners, the boundary scheme rounds a polygon's corners: the kinks are found by boundaryKinks.
+TEST(SamplingUncertainty, BoundaryKinksAreThePolygonsCorners) {
+  const GeneratedSurface g = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.8);
+  const SurfaceMesh conn(g.F, static_cast<int>(g.V.rows()));
+  std::vector<int> kinks = boundaryKinks(g.V, conn), marked = g.marked;
+  std::sort(kinks.begin(), kinks.end());
+  std::sort(marked.begin(), marked.end());
+  EXPECT_EQ(kinks, marked);
+  // A sampled circle has none, even coarse.
+  const SampledSurface disk = test::diskQuadrilateralCase("disk", {0.0, 1.0, 2.5, 4.0}, 6);
+  EXPECT_TRUE(boundaryKinks(disk.V, SurfaceMesh(disk.F, static_cast<int>(disk.V.rows()))).empty());
+}
+
+// Conformal invariants do not see scale and rigid motion; neither does their sampling uncertainty.
+TEST(SamplingUncertainty, InvariantUnderSimilarity) {
+  const SampledSurface s = test::eccentricAnnulusCase("eccentric", 0.3, 0.3, 10);
+  const SampledRun a = run(s.V, s.F, {});
+  const SampledRun b = run(test::rigidMotion(s.V, 1e-3), s.F, {});
+  EXPECT_NEAR(b.sampling.uncertainty[0] / a.sampling.uncertainty[0], 1.0, 1e-6);
+}
+
+// Circle domains: the error estimate is already relative to the smooth surface, so the sampling uncertainty adds
+// nothing (0, source "error_estimate"); without the estimate it is unknown (NaN).
+TEST(SamplingUncertainty, CircleDomainsUseTheirErrorEstimate) {
+  const GeneratedSurface g = test::circleDomainMeshOnCircles({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.15);
+  const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+  ModuleRequest request;
+  const ModuleReport withEstimate = computeModule(mesh, conn, request);
+  const SamplingUncertainty u = estimateSamplingUncertainty(mesh, conn, withEstimate);
+  EXPECT_EQ(u.source, "error_estimate");
+  ASSERT_EQ(u.uncertainty.size(), withEstimate.invariants.size());
+  for (double x : u.uncertainty) EXPECT_EQ(x, 0.0);
+  request.errorEstimate = false;
+  const SamplingUncertainty none = estimateSamplingUncertainty(mesh, conn, computeModule(mesh, conn, request));
+  EXPECT_FALSE(none.computed);
+  for (double x : none.uncertainty) EXPECT_TRUE(std::isnan(x));
+}
+
+}  // namespace
+}  // namespace conformod
