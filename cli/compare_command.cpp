@@ -22,6 +22,7 @@ struct CompareArgs {
   bool noErrorEstimate = false;
   bool json = false;
   std::string weld = "none";
+  std::string of = "smooth";
 };
 
 std::string invariantsText(const ShapeDescriptor& d) {
@@ -46,6 +47,11 @@ std::string invariantsText(const ShapeDescriptor& d) {
     for (std::size_t i = 0; i < d.uncertainty.size(); ++i) s << (i ? ", " : "") << d.uncertainty[i];
     s << "] (" << d.uncertaintySource << ")";
   }
+  if (d.hasSamplingUncertainty() && d.kind != ModuleKind::CircleDomain) {
+    s << std::setprecision(3) << "  sampling uncertainty [";
+    for (std::size_t i = 0; i < d.samplingUncertainty.size(); ++i) s << (i ? ", " : "") << d.samplingUncertainty[i];
+    s << "]";
+  }
   if (d.corners) s << "  corners " << cornerListToString(d.corners);
   return s.str();
 }
@@ -59,6 +65,7 @@ void run(const CompareArgs& args) {
   options.metric = distanceMetricFromString(args.metric);
   options.tolerance = args.tolerance;
   options.discretizationAllowance = args.allowance;
+  options.of = verdictOfFromString(args.of);
   const std::string ca = args.cornersA.empty() ? args.corners : args.cornersA;
   const std::string cb = args.cornersB.empty() ? args.corners : args.cornersB;
   const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "--corners-a");
@@ -67,7 +74,8 @@ void run(const CompareArgs& args) {
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
     try {
-      return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld);
+      return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld,
+                          options.of == VerdictOf::Smooth);
     } catch (const Error& e) {
       const std::string what = e.what();
       const std::string msg = what.rfind(path, 0) == 0 ? what : path + ": " + what;
@@ -111,7 +119,8 @@ void run(const CompareArgs& args) {
     std::cout << std::setprecision(6) << "distance (" << toString(options.metric) << ") = " << c.distance
               << "  range [" << c.distanceBounds.lo << ", " << c.distanceBounds.hi << "]   ("
               << (options.metric == DistanceMetric::Log ? "l2" : "log") << " = " << otherDistance << ")\n";
-    std::cout << "conformally equivalent: " << toString(c.equivalent) << " (" << c.reason << ")\n";
+    std::cout << "conformally equivalent (" << verdictSubject(c.of) << "): " << toString(c.equivalent) << " ("
+              << c.reason << ")\n";
   }
   for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
 }
@@ -140,6 +149,7 @@ void registerCompareCommand(CLI::App& app) {
   cmd->add_option("--refine-to", args->refineTo, "refine both brackets to this relative width first");
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   addWeldOption(*cmd, args->weld);
+  addVerdictOfOption(*cmd, args->of);
   cmd->callback([args] { run(*args); });
 }
 

@@ -210,6 +210,7 @@ struct QueryArgs {
   bool json = false;
   bool includeSelf = false;
   std::string weld = "none";
+  std::string of = "smooth";
 };
 
 /// The query's entry: reused from the index when this content and request are already there.
@@ -238,6 +239,7 @@ ComparisonOptions comparisonOptions(const QueryArgs& args) {
   ComparisonOptions o;
   o.metric = distanceMetricFromString(args.metric);
   o.tolerance = args.tolerance;
+  o.of = verdictOfFromString(args.of);
   return o;
 }
 
@@ -256,13 +258,15 @@ void runQuery(const QueryArgs& args) {
     printJson({{"query", {{"path", args.mesh}, {"content_hash", q.contentHash}, {"in_index", fromIndex},
                           {"descriptor", descriptorJson(q.descriptor)}}},
                {"metric", toString(options.metric)},
+               {"of", toString(options.of)},
                {"k", args.k},
                {"neighbours", list},
                {"search_s", seconds}});
     return;
   }
   std::cout << "query: " << args.mesh << "  " << q.descriptor.classKey() << "  invariants "
-            << shortNumbers(q.descriptor.invariants) << (fromIndex ? "  (descriptor from the index)" : "") << "\n";
+            << shortNumbers(q.descriptor.invariants) << (fromIndex ? "  (descriptor from the index)" : "")
+            << "  verdicts " << verdictSubject(options.of) << "\n";
   if (ns.empty()) std::cout << "no indexed entries of class " << q.descriptor.classKey() << "\n";
   else printNeighbours(ns);
 }
@@ -283,11 +287,12 @@ void runClassify(const QueryArgs& args) {
                {"k", args.k},
                {"tally", c.tally},
                {"metric", toString(options.metric)},
+               {"of", toString(options.of)},
                {"neighbours", list}});
     return;
   }
   std::cout << "label: " << c.label << "  (" << c.votes << " of " << c.neighbours.size()
-            << " nearest labelled neighbours)\n";
+            << " nearest labelled neighbours; verdicts " << verdictSubject(options.of) << ")\n";
   printNeighbours(c.neighbours);
 }
 
@@ -424,6 +429,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("--metric", args->metric, "'log' (default), 'l2' or 'hyperbolic' (circle domains)")
         ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
     cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
+    addVerdictOfOption(*cmd, args->of);
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
     cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print one JSON object on stdout");

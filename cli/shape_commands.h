@@ -21,6 +21,18 @@ constexpr int kExitCluster = 6;
 /// Replaces the process with `python3 -m conformod.dask ARGS...` (distributed_add.cpp); exits 6 if it cannot.
 [[noreturn]] void execDistributedAdd(const std::vector<std::string>& args);
 
+/// `--of smooth|mesh` (default smooth): what the verdicts are about (shape_distance.h VerdictOf).
+inline void addVerdictOfOption(CLI::App& cmd, std::string& of) {
+  cmd.add_option("--of", of,
+                 "verdict about the 'smooth' surfaces the meshes sample (default: brackets widened by the sampling "
+                 "uncertainty) or the 'mesh' itself (rigorous for quadrilaterals, annuli, tori)")
+      ->check(CLI::IsMember({"smooth", "mesh"}));
+}
+/// "of the smooth surfaces" / "of the meshes", for the human-readable verdict.
+inline std::string verdictSubject(VerdictOf of) {
+  return of == VerdictOf::Smooth ? "of the smooth surfaces" : "of the meshes";
+}
+
 inline nlohmann::json descriptorJson(const ShapeDescriptor& d) { return nlohmann::json::parse(descriptorToJson(d)); }
 inline nlohmann::json comparisonJson(const ShapeComparison& c) { return nlohmann::json::parse(comparisonToJson(c)); }
 inline nlohmann::json entryJson(const IndexEntry& e) { return nlohmann::json::parse(entryToJson(e)); }

@@ -10,6 +10,8 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain.h"
+#include "conformod/invariants/sampling_uncertainty.h"
+#include "sampling_uncertainty_json.h"
 
 namespace conformod {
 namespace {
@@ -36,6 +38,8 @@ void describeCircleDomainInto(ShapeDescriptor& d, const CircleDomainResult& resu
   d.quality = roundness;
   d.uncertaintySource = result.estimate.computed ? "richardson" : "none";
   d.uncertainty.assign(d.invariants.size(), std::numeric_limits<double>::infinity());
+  // The error estimate is relative to the smooth surface already (sampling_uncertainty.h): nothing to add.
+  if (result.estimate.computed) d.samplingUncertainty.assign(d.invariants.size(), 0.0);
   if (result.estimate.computed)
     for (std::size_t i = 0; i < d.invariants.size() && i < result.uncertainty.size(); ++i)
       if (std::isfinite(result.uncertainty[i])) d.uncertainty[i] = result.uncertainty[i];
@@ -115,6 +119,14 @@ ShapeDescriptor describe(const ModuleReport& report) {
   return d;
 }
 
+ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn) {
+  ShapeDescriptor d = describe(report);
+  if (report.kind() != ModuleKind::CircleDomain)  // circle domains: set by describe (their estimate includes it)
+    d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
+  validateDescriptor(d);
+  return d;
+}
+
 ShapeDescriptor describe(const CircleDomainResult& result, const TopologyInfo& topology) {
   ShapeDescriptor d;
   d.loopCount = static_cast<int>(topology.loops.size());
@@ -147,6 +159,11 @@ void validateDescriptor(const ShapeDescriptor& d) {
       throw InvalidRequestError(what + "radius/module entry " + std::to_string(i) + " is not positive");
     if (!(d.uncertainty[i] >= 0)) throw InvalidRequestError(what + "negative or NaN uncertainty");
   }
+  if (!d.samplingUncertainty.empty() && d.samplingUncertainty.size() != n)
+    throw InvalidRequestError(what + "expected " + std::to_string(n) + " sampling uncertainties, got " +
+                              std::to_string(d.samplingUncertainty.size()));
+  for (double s : d.samplingUncertainty)
+    if (s < 0 || std::isinf(s)) throw InvalidRequestError(what + "negative or infinite sampling uncertainty");
   if (d.kind == ModuleKind::Torus && !(d.invariants[1] > 0))
     throw InvalidRequestError(what + "Im tau is not positive");
   if (d.bounds) {
@@ -167,6 +184,25 @@ std::vector<std::pair<double, double>> ShapeDescriptor::sortedHyperbolicLengths(
   return out;
 }
 
+bool ShapeDescriptor::hasSamplingUncertainty() const {
+  return samplingUncertainty.size() == invariants.size() &&
+         std::none_of(samplingUncertainty.begin(), samplingUncertainty.end(), [](double s) { return std::isnan(s); });
+}
+
+nlohmann::json samplingUncertaintyJson(const ShapeDescriptor& d) {
+  if (d.samplingUncertainty.empty()) return nullptr;
+  nlohmann::json j = nlohmann::json::array();
+  for (double s : d.samplingUncertainty) j.push_back(std::isfinite(s) ? nlohmann::json(s) : nlohmann::json());
+  return j;
+}
+
+void samplingUncertaintyFromJson(const nlohmann::json& j, ShapeDescriptor& d) {
+  d.samplingUncertainty.clear();
+  if (j.is_null()) return;
+  for (const auto& s : j)
+    d.samplingUncertainty.push_back(s.is_null() ? std::numeric_limits<double>::quiet_NaN() : s.get<double>());
+}
+
 std::string labellingToJson(const ShapeDescriptor& d) {
   nlohmann::json loops = nlohmann::json::array();
   for (const LoopLabel& l : d.loops) {
@@ -178,6 +214,7 @@ std::string labellingToJson(const ShapeDescriptor& d) {
   }
   nlohmann::json j = {{"loops", loops}, {"uncertainty_source", d.uncertaintySource}};
   if (d.corners) j["corners"] = *d.corners;
+  if (!d.samplingUncertainty.empty()) j["sampling_uncertainty"] = samplingUncertaintyJson(d);
   return j.dump();
 }
 
@@ -202,6 +239,8 @@ void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
     // Rows written before the circle-domain error estimate carry no source: their circle-domain uncertainty was
     // the loop roundness, which bounds nothing, so it is unknown (+inf) here.
     d.uncertaintySource = j.value("uncertainty_source", d.kind == ModuleKind::CircleDomain ? "roundness" : "bracket");
+    // Absent in rows written before the sampling uncertainty: unknown.
+    samplingUncertaintyFromJson(j.value("sampling_uncertainty", nlohmann::json()), d);
     if (d.uncertaintySource == "roundness")
       d.uncertainty.assign(d.uncertainty.size(), std::numeric_limits<double>::infinity());
   } catch (const nlohmann::json::exception& e) {

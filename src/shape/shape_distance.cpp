@@ -31,7 +31,8 @@ double coordinate(const ShapeDescriptor& d, std::size_t i, double x, bool logSca
 
 /// Entry i as an interval in the comparison coordinate: the rigorous bracket, or x ± u (u the error estimate)
 /// widened to the optional allowance (relative for radii, absolute for centres) when there is none.
-Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, double allowance) {
+/// With `smooth`, widened by the sampling uncertainty on both sides (\pre d.hasSamplingUncertainty()).
+Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, double allowance, bool smooth) {
   double lo, hi;
   const double x = d.invariants[i];
   if (i == 0 && d.bounds) {
@@ -45,6 +46,10 @@ Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, d
       hi = std::max(hi, d.isRadiusEntry(i) ? x * std::exp(allowance) : x + allowance);
     }
   }
+  if (smooth) {
+    lo -= d.samplingUncertainty[i];
+    hi += d.samplingUncertainty[i];
+  }
   return {coordinate(d, i, lo, logScale), coordinate(d, i, hi, logScale)};
 }
 
@@ -52,8 +57,11 @@ std::complex<double> tauOf(const ShapeDescriptor& d) { return {d.invariants[0], 
 
 /// Hyperbolic radius of a torus descriptor's box about its τ: the farthest corner (the distance from a point is
 /// quasi-convex, so its maximum over a rectangle is at a corner). Infinite if the box leaves the half plane.
-double torusBoxRadius(const ShapeDescriptor& d) {
-  const double x = d.invariants[0], y = d.invariants[1], ux = d.uncertainty[0], uy = d.uncertainty[1];
+/// With `smooth`, the box is widened by the sampling uncertainty.
+double torusBoxRadius(const ShapeDescriptor& d, bool smooth) {
+  const double x = d.invariants[0], y = d.invariants[1];
+  const double ux = d.uncertainty[0] + (smooth ? d.samplingUncertainty[0] : 0);
+  const double uy = d.uncertainty[1] + (smooth ? d.samplingUncertainty[1] : 0);
   if (!(y - uy > 0) || !std::isfinite(ux) || !std::isfinite(uy)) return std::numeric_limits<double>::infinity();
   (void)x;
   double rho = 0;
@@ -107,7 +115,28 @@ ShapeComparison compareHyperbolic(const ShapeDescriptor& a, const ShapeDescripto
   return c;
 }
 
+/// The smooth verdict when a descriptor has no sampling uncertainty: undecided, saying why.
+ShapeComparison unknownSampling(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
+  ShapeComparison c;
+  c.of = VerdictOf::Smooth;
+  c.distance = shapeDistanceUnchecked(a, b, options.metric);
+  c.distanceBounds = {0, std::numeric_limits<double>::infinity()};
+  c.reason = std::string("the sampling uncertainty of ") +
+             (a.hasSamplingUncertainty() ? "B" : b.hasSamplingUncertainty() ? "A" : "A and B") +
+             " is unknown (not computed, or an index entry stored before it: re-add it), so nothing is known about "
+             "the smooth surfaces; --of mesh gives the verdict about the meshes";
+  return c;
+}
+
 }  // namespace
+
+std::string toString(VerdictOf of) { return of == VerdictOf::Smooth ? "smooth" : "mesh"; }
+
+VerdictOf verdictOfFromString(const std::string& name) {
+  if (name == "smooth") return VerdictOf::Smooth;
+  if (name == "mesh") return VerdictOf::Mesh;
+  throw UsageError("unknown verdict subject '" + name + "' (expected 'smooth' or 'mesh')");
+}
 
 std::string toString(DistanceMetric metric) {
   switch (metric) {
@@ -169,26 +198,39 @@ double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, Distanc
 
 ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
   requireComparable(a, b);
-  if (options.metric == DistanceMetric::Hyperbolic) return compareHyperbolic(a, b, options);
+  const bool smooth = options.of == VerdictOf::Smooth;
+  if (smooth && (!a.hasSamplingUncertainty() || !b.hasSamplingUncertainty())) return unknownSampling(a, b, options);
+  if (options.metric == DistanceMetric::Hyperbolic) {
+    ShapeComparison h = compareHyperbolic(a, b, options);  // circle domains: the sampling uncertainty is 0
+    h.of = options.of;
+    return h;
+  }
   ShapeComparison c;
+  c.of = options.of;
   c.distance = shapeDistanceUnchecked(a, b, options.metric);
-  c.rigorous = a.bounds.has_value() && b.bounds.has_value();
+  c.rigorous = a.bounds.has_value() && b.bounds.has_value() && !smooth;
   if (a.kind == ModuleKind::Torus) {
     // Verdict in the hyperbolic metric whatever the reported metric (see the header).
-    const double d = moduliDistance(tauOf(a), tauOf(b)), rho = torusBoxRadius(a) + torusBoxRadius(b);
-    c.rigorous = true;
+    const double d = moduliDistance(tauOf(a), tauOf(b)), rho = torusBoxRadius(a, smooth) + torusBoxRadius(b, smooth);
+    c.rigorous = !smooth;
     if (options.metric == DistanceMetric::Log) {
       c.distanceBounds = {std::max(0.0, d - rho), d + rho};
     } else {  // Euclidean: the boxes' half-diagonals
-      const double r = std::hypot(a.uncertainty[0], a.uncertainty[1]) + std::hypot(b.uncertainty[0], b.uncertainty[1]);
+      auto halfDiagonal = [smooth](const ShapeDescriptor& t) {
+        return std::hypot(t.uncertainty[0] + (smooth ? t.samplingUncertainty[0] : 0),
+                          t.uncertainty[1] + (smooth ? t.samplingUncertainty[1] : 0));
+      };
+      const double r = halfDiagonal(a) + halfDiagonal(b);
       c.distanceBounds = {std::max(0.0, c.distance - r), c.distance + r};
     }
     std::ostringstream why;
     why.precision(4);
     if (d > rho) {
       c.equivalent = Equivalence::No;
-      why << "the enclosures of tau are disjoint in the moduli space (hyperbolic gap " << d - rho
-          << "): the piecewise-linear surfaces are not conformally equivalent";
+      why << "the enclosures of tau" << (smooth ? " widened by the sampling uncertainty" : "")
+          << " are disjoint in the moduli space (hyperbolic gap " << d - rho
+          << (smooth ? "): the sampled smooth tori are not conformally equivalent (estimate, not rigorous)"
+                     : "): the piecewise-linear surfaces are not conformally equivalent");
     } else if (d + rho <= options.tolerance) {
       c.equivalent = Equivalence::Yes;
       why << "the enclosures of tau overlap and lie within hyperbolic distance " << d + rho << " (tolerance "
@@ -206,8 +248,8 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   const bool metricLog = options.metric == DistanceMetric::Log;
   double minSq = 0, maxSq = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = entryInterval(a, i, metricLog, options.discretizationAllowance),
-                   ib = entryInterval(b, i, metricLog, options.discretizationAllowance);
+    const Interval ia = entryInterval(a, i, metricLog, options.discretizationAllowance, smooth),
+                   ib = entryInterval(b, i, metricLog, options.discretizationAllowance, smooth);
     const double gap = std::max({0.0, ia.lo - ib.hi, ib.lo - ia.hi});
     const double spread = std::max(ia.hi - ib.lo, ib.hi - ia.lo);
     minSq += gap * gap;
@@ -221,14 +263,18 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   double widestHull = 0;
   std::size_t widestEntry = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = entryInterval(a, i, true, options.discretizationAllowance),
-                   ib = entryInterval(b, i, true, options.discretizationAllowance);
+    const Interval ia = entryInterval(a, i, true, options.discretizationAllowance, smooth),
+                   ib = entryInterval(b, i, true, options.discretizationAllowance, smooth);
     if (ia.hi < ib.lo || ib.hi < ia.lo) {
       c.equivalent = Equivalence::No;
       const double gap = std::max(ib.lo - ia.hi, ia.lo - ib.hi);
       if (c.rigorous)
         why << "the rigorous brackets are disjoint (log gap " << gap
             << "): the piecewise-linear surfaces are not conformally equivalent with these labellings";
+      else if (smooth && a.bounds && b.bounds)
+        why << "the brackets widened by the sampling uncertainty are disjoint (log gap " << gap
+            << "): the sampled smooth surfaces are not conformally equivalent with these labellings (estimate, not "
+               "rigorous)";
       else
         why << "invariant " << i << " differs by more than both uncertainty intervals (gap " << gap
             << "; error estimates, not rigorous)";
@@ -241,15 +287,19 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
       widestEntry = i;
     }
   }
+  const bool widened = smooth && a.bounds && b.bounds;  // circle domains: their estimates, smooth already
+  const char* intervals =
+      c.rigorous ? "rigorous brackets" : widened ? "brackets widened by the sampling uncertainty" : "uncertainty intervals";
   if (widestHull <= options.tolerance) {
     c.equivalent = Equivalence::Yes;
-    why << "the " << (c.rigorous ? "rigorous brackets" : "uncertainty intervals") << " overlap and their hull is "
-        << widestHull << " wide (tolerance " << options.tolerance << ")";
+    why << "the " << intervals << " overlap and their hull is " << widestHull << " wide (tolerance "
+        << options.tolerance << ")";
   } else {
     c.equivalent = Equivalence::Undecided;
-    why << "the " << (c.rigorous ? "rigorous brackets" : "uncertainty intervals") << " overlap but invariant "
-        << widestEntry << " is only known to a hull of width " << widestHull << " (tolerance " << options.tolerance
-        << "); refine (--refine-to) or raise --tolerance";
+    why << "the " << intervals << " overlap but invariant " << widestEntry << " is only known to a hull of width "
+        << widestHull << " (tolerance " << options.tolerance << "); "
+        << (widened ? "finer meshes of the surfaces shrink the sampling uncertainty, or raise --tolerance"
+                    : "refine (--refine-to) or raise --tolerance");
   }
   c.reason = why.str();
   return c;

@@ -199,15 +199,18 @@ constexpr const char* kInsert =
     "total_s, version, added_at) VALUES(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,"
     "?22,?23)";
 
-/// Whether an existing row can stand for a new computation: same library version, and not a circle-domain row
-/// from before the error estimate (whose uncertainty is unknown, shape_descriptor.h).
+/// Whether an existing row can stand for a new computation: same library version, not a circle-domain row from
+/// before the error estimate (whose uncertainty is unknown, shape_descriptor.h), and not a row from before the
+/// sampling uncertainty (the smooth verdict needs it; rows computed without an error estimate have none to add).
 bool isCurrent(const IndexEntry& e) {
-  return e.version == kVersion && !(e.ok && e.descriptor.uncertaintySource == "roundness");
+  return e.version == kVersion && !(e.ok && e.descriptor.uncertaintySource == "roundness") &&
+         !(e.ok && e.descriptor.samplingUncertainty.empty() && e.descriptor.uncertaintySource != "none");
 }
 
 /// Fills everything describeFile computes after the hash; throws conformod errors.
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
-                  double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
+                  double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld,
+                  bool samplingUncertainty = true) {
   const auto t0 = Clock::now();
   std::optional<SurfaceMesh> connectivity;
   const TriangleMesh mesh = loadTriangleMesh(path, &connectivity, CleanOptions{weld});
@@ -222,7 +225,7 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
   request.errorEstimate = errorEstimate;
   const auto t1 = Clock::now();
   const ModuleReport report = computeModule(mesh, conn, request);
-  e.descriptor = describe(report);
+  e.descriptor = samplingUncertainty ? describeWithSampling(report, mesh, conn) : describe(report);
   e.solveSeconds = secondsSince(t1);
   e.ok = true;
 }
@@ -292,7 +295,7 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 }
 
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                        int maxVertices, bool errorEstimate, WeldMode weld) {
+                        int maxVertices, bool errorEstimate, WeldMode weld, bool samplingUncertainty) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
@@ -300,7 +303,7 @@ IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>&
   const ContentHash h = hashFile(path);
   e.contentHash = h.hex();
   e.fileBytes = static_cast<long long>(h.bytes);
-  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld);
+  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld, samplingUncertainty);
   e.totalSeconds = secondsSince(t0);
   e.version = kVersion;
   e.addedAt = utcNow();

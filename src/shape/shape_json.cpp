@@ -6,6 +6,7 @@
 
 #include "conformod/errors.h"
 #include "json_text.h"
+#include "sampling_uncertainty_json.h"
 
 namespace conformod {
 namespace {
@@ -29,6 +30,7 @@ json descriptorObject(const ShapeDescriptor& d) {
             {"quality", finiteOrNull(d.quality)}, {"labelling", loops}};
   j["bounds"] = d.bounds ? json{d.bounds->lo, d.bounds->hi} : json();
   j["corners"] = d.corners ? json(*d.corners) : json();
+  j["sampling_uncertainty"] = samplingUncertaintyJson(d);
   return j;
 }
 
@@ -44,6 +46,7 @@ ShapeDescriptor descriptorFrom(const json& j) {
                        l.at("role").get<std::string>(), l.value("roundness", 0.0)});
   if (const json& b = j.at("bounds"); !b.is_null()) d.bounds = Interval{b.at(0).get<double>(), b.at(1).get<double>()};
   if (const json& c = j.at("corners"); !c.is_null()) d.corners = c.get<std::array<long long, 4>>();
+  samplingUncertaintyFromJson(j.value("sampling_uncertainty", json()), d);
   validateDescriptor(d);
   return d;
 }
@@ -63,6 +66,7 @@ json comparisonObject(const ShapeComparison& c) {
           {"equivalent", equivalenceValue(c.equivalent)},
           {"verdict", toString(c.equivalent)},
           {"rigorous", c.rigorous},
+          {"of", toString(c.of)},
           {"reason", c.reason}};
 }
 

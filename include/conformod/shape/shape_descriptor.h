@@ -64,6 +64,11 @@ struct ShapeDescriptor {
   /// descriptor stored before the estimate existed; its loop roundness is no error bound, so it is read back
   /// with +inf uncertainty and the shape index recomputes it on the next add).
   std::string uncertaintySource = "bracket";
+  /// Per invariant, the estimated distance from the mesh's value to the value of the smooth surface the mesh samples
+  /// (invariants/sampling_uncertainty.h; 0 for circle domains, whose error estimate includes it). Empty, or NaN
+  /// entries: unknown (not computed, or an index row stored before it), and a verdict about the smooth surface is
+  /// then "undecided".
+  std::vector<double> samplingUncertainty;
 
   /// Invariant vector length implied by kind and loop count: 1 for 1-D kinds, 3n − 6 for n >= 3 loops.
   static std::size_t expectedSize(ModuleKind kind, int loopCount);
@@ -74,6 +79,8 @@ struct ShapeDescriptor {
   /// The labelling-free descriptor: the loops' hyperbolic lengths in decreasing order (with their uncertainties,
   /// 0 where unknown). Empty unless every loop has a hyperbolic length.
   std::vector<std::pair<double, double>> sortedHyperbolicLengths() const;
+  /// Whether every invariant has a known sampling uncertainty.
+  bool hasSamplingUncertainty() const;
 };
 
 /// Descriptor of a computed module. Circle-domain reports are read through report.circleDomain (roles and
@@ -81,6 +88,10 @@ struct ShapeDescriptor {
 /// is then "undecided").
 /// \throw InvalidRequestError if the report has no invariants or a non-finite one.
 ShapeDescriptor describe(const ModuleReport& report);
+/// The same with the sampling uncertainty (invariants/sampling_uncertainty.h: a second solve on the smooth
+/// refinement of `mesh`), what verdicts about the smooth surface need. \pre report = computeModule(mesh, conn, ...).
+/// \throw as describe(report), and NumericalError if the second solve fails.
+ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn);
 
 /// Descriptor of a circle-domain computation (computeCircleDomain) directly; `topology` supplies the loop count.
 /// For two loops it is an annulus descriptor with uncertainty from roundness and no rigorous bracket.

@@ -63,6 +63,19 @@ double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, Distanc
 /// Same as shapeDistance without the comparability check (\pre same class and size); for hot loops.
 double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric);
 
+/// What a verdict is about (docs/sampling-uncertainty.md):
+///  - Smooth: the smooth surfaces the meshes sample. Each entry's interval (bracket, or x ± error estimate) is
+///    widened by the descriptor's sampling uncertainty on both sides; never rigorous. A descriptor without a sampling
+///    uncertainty makes the verdict "undecided". The default of `compare`, `index query/classify` and Python.
+///  - Mesh: the piecewise-linear surfaces themselves (rigorous brackets for quadrilaterals, annuli and tori).
+///    The library's default (ComparisonOptions), for descriptors built without a mesh at hand.
+/// Circle domains: their error estimate is relative to the smooth surface already, so both verdicts agree.
+enum class VerdictOf { Smooth, Mesh };
+/// "smooth" / "mesh".
+std::string toString(VerdictOf of);
+/// \throw UsageError for anything but "smooth" / "mesh".
+VerdictOf verdictOfFromString(const std::string& name);
+
 enum class Equivalence { Yes, No, Undecided };
 /// "yes" / "no" / "undecided".
 std::string toString(Equivalence e);
@@ -76,13 +89,15 @@ struct ComparisonOptions {
   /// Circle domains (no rigorous bracket): least half-width of each invariant's interval (0: the error estimate
   /// alone), see the file comment.
   double discretizationAllowance = 0;
+  VerdictOf of = VerdictOf::Mesh;  ///< front ends default to Smooth
 };
 
 struct ShapeComparison {
   double distance = 0;          ///< in options.metric
   Interval distanceBounds;      ///< range of the distance over all values inside both descriptors' intervals
   Equivalence equivalent = Equivalence::Undecided;
-  bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus)
+  bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus / torus, of the mesh)
+  VerdictOf of = VerdictOf::Mesh;  ///< what the verdict is about
   std::string reason;           ///< one sentence explaining the verdict
 };
 

@@ -65,10 +65,11 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 
 /// Hashes, loads and computes one file. \throw conformod::Error subclasses like computeModule / loadTriangleMesh.
 /// errorEstimate: circle domains, ModuleRequest::errorEstimate (false: +inf uncertainties, faster).
-/// weld: how the file is cleaned (CleanOptions::weld).
+/// weld: how the file is cleaned (CleanOptions::weld). samplingUncertainty: the descriptor's sampling uncertainty
+/// (describeWithSampling; verdicts about the smooth surface need it; false: not computed, faster).
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
                         double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true,
-                        WeldMode weld = WeldMode::None);
+                        WeldMode weld = WeldMode::None, bool samplingUncertainty = true);
 
 /// Computes one file's entry exactly as ShapeIndex::add() does (hash, read, module, descriptor, timings), without
 /// touching any index, and never throws for a bad file: a file that cannot be read or computed comes back as an

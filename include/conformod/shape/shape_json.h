@@ -7,8 +7,10 @@
 /// numbers (an unknown uncertainty) are written as null and read back as +inf.
 ///
 /// Descriptor: {"class", "loops", "invariants", "uncertainty", "quality", "labelling": [{min_vertex, vertices,
-/// length, role[, roundness]}], "bounds": [lo, hi] | null, "corners": [p1..p4] | null}.
-/// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "reason"}.
+/// length, role[, roundness]}], "bounds": [lo, hi] | null, "corners": [p1..p4] | null, "sampling_uncertainty":
+/// [per invariant, null: unknown] | null}.
+/// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "of":
+/// "smooth"|"mesh", "reason"}.
 
 #include <string>
 
