@@ -32,6 +32,7 @@ struct ModuleArgs {
   /// the others (corners, refine-to, no-error-estimate) by makeRequest.
   ModuleRequest request;
   bool noErrorEstimate = false;
+  bool samplingUncertainty = false;
   std::string weld = "none";
   std::string solver = "auto";  // --solver, parsed by makeRequest
   CLI::Option* maxVerticesOption = nullptr;         // set by addRequestOptions: a flag must never do nothing
@@ -257,8 +258,20 @@ void run(const ModuleArgs& args) {
   });
   const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
   const double writeSeconds = writeOutputs(args, m, report, files);
-  if (!args.json) return printText(m, report, warnings, secondsSince(t0));
-  const ModuleJsonContext context{m.path, warnings, m.readSeconds, m.cleanSeconds, writeSeconds, secondsSince(t0)};
+  std::optional<SamplingUncertainty> sampling;
+  if (args.samplingUncertainty)
+    sampling = aboutFile(args.path, [&] { return estimateSamplingUncertainty(m.mesh, *m.conn, report); });
+  if (!args.json) {
+    if (sampling && sampling->computed) {
+      std::cout << std::setprecision(3) << "sampling uncertainty (" << sampling->source << ") [";
+      for (std::size_t i = 0; i < sampling->uncertainty.size(); ++i)
+        std::cout << (i ? ", " : "") << sampling->uncertainty[i];
+      std::cout << "]" << (sampling->belowValidatedSize ? " (below the validated mesh size)" : "") << "\n";
+    }
+    return printText(m, report, warnings, secondsSince(t0));
+  }
+  const ModuleJsonContext context{m.path,         warnings,          m.readSeconds, m.cleanSeconds,
+                                  writeSeconds,   secondsSince(t0),  sampling};
   printJson(nlohmann::json::parse(moduleReportToJson(report, m.mesh, context)));
 }
 
@@ -281,6 +294,9 @@ void registerModuleCommand(CLI::App& app) {
   cmd->add_option("MESH", args->path, "mesh file (.obj, .off, .ply, .stl)")->required();
   addRequestOptions(*cmd, *args);
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
+  cmd->add_flag("--sampling-uncertainty", args->samplingUncertainty,
+                "also estimate each invariant's distance to the smooth surface the mesh samples (a second solve on "
+                "its smooth refinement; docs/sampling-uncertainty.md)");
   cmd->add_option("--map", args->mapPath,
                   "write the planar image (rectangle, annulus, circle domain or torus) as OBJ; circle domains: on "
                   "the flow's intrinsic Delaunay faces, where it is an embedding");

@@ -102,8 +102,9 @@ Eigen::MatrixX2d inputUv(const TriangleMesh& mesh, const ModuleReport& r) {
 
 /// The solve (without the GIL), then the typed Python result (conformod.results.ModuleResult) built from the
 /// module JSON (module_json.h) plus the arrays and the descriptor.
+/// samplingUncertainty: the descriptor's (describeWithSampling), a second solve.
 py::object moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleRequest& request,
-                    ModuleJsonContext context, Clock::time_point t0) {
+                    ModuleJsonContext context, Clock::time_point t0, bool samplingUncertainty) {
   std::optional<ModuleReport> report;
   std::string text;
   {
@@ -115,7 +116,12 @@ py::object moduleOf(const TriangleMesh& mesh, const SurfaceMesh& conn, const Mod
   }
   std::optional<ShapeDescriptor> descriptor;
   try {
-    descriptor = describe(*report);
+    if (samplingUncertainty) {
+      py::gil_scoped_release release;
+      descriptor = describeWithSampling(*report, mesh, conn);
+    } else {
+      descriptor = describe(*report);
+    }
   } catch (const InvalidRequestError&) {
   }
   const PlanarMap& map = report->map();
@@ -150,6 +156,8 @@ error_estimate: circle domains, estimate each invariant's error by a second solv
 order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2); 0 (default): P2.
 solver: quadrilaterals and annuli, the linear solver: 'auto' (default: Cholesky up to 400K unknowns, then the
 conjugate gradient with multigrid, for memory), 'direct' or 'iterative' (the CLI's --solver).
+sampling_uncertainty: also compute the descriptor's sampling uncertainty (a second solve on the smooth refinement of
+the mesh; what verdicts about the smooth surface need, docs/sampling-uncertainty.md). describe() does.
 
 Returns a conformod.ModuleResult (conformod/results.py: typed, to_dict() is the CLI's JSON). Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
 InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";
@@ -225,7 +233,8 @@ PYBIND11_MODULE(_conformod, m) {
   m.def(
       "module",
       [](const PointsArray& V, const FacesArray& F, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex, long long outerVertex, long long concentricVertex,
-         long long axisVertex, double curvatureTolerance, bool errorEstimate, int order, const std::string& solver) {
+         long long axisVertex, double curvatureTolerance, bool errorEstimate, int order, const std::string& solver,
+         bool samplingUncertainty) {
         const auto t0 = Clock::now();
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
                                                          concentricVertex, axisVertex, curvatureTolerance,
@@ -233,9 +242,10 @@ PYBIND11_MODULE(_conformod, m) {
         const CleanedMesh m = cleanArrays(V, F);
         ModuleJsonContext context;
         context.cleanSeconds = m.seconds;
-        return moduleOf(m.mesh, *m.conn, request, context, t0);
+        return moduleOf(m.mesh, *m.conn, request, context, t0, samplingUncertainty);
       },
       py::arg("V"), py::arg("F"), CONFORMOD_REQUEST_ARGS, py::arg("solver") = "auto",
+      py::arg("sampling_uncertainty") = false,
       (std::string("Conformal module of the triangle mesh (V: (n, 3) positions, F: (m, 3) vertex ids). Vertex ids "
                    "are rows of V.\n") + kRequestDoc).c_str());
 
@@ -243,7 +253,7 @@ PYBIND11_MODULE(_conformod, m) {
       "module_file",
       [](const py::object& pathArg, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex,
          long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
-         bool errorEstimate, int order, const std::string& weld, const std::string& solver) {
+         bool errorEstimate, int order, const std::string& weld, const std::string& solver, bool samplingUncertainty) {
         const auto t0 = Clock::now();
         const std::string path = python::fileSystemPath(pathArg);
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
@@ -267,12 +277,13 @@ PYBIND11_MODULE(_conformod, m) {
           context.cleanSeconds = secondsSince(tClean);
         }
         try {  // every message names the file
-          return moduleOf(mesh, *conn, request, context, t0);
+          return moduleOf(mesh, *conn, request, context, t0, samplingUncertainty);
         } catch (const Error& e) {
           rethrowWithContext(e, path);
         }
       },
       py::arg("path"), CONFORMOD_REQUEST_ARGS, py::arg("weld") = "none", py::arg("solver") = "auto",
+      py::arg("sampling_uncertainty") = false,
       (std::string("Conformal module of a mesh file (OBJ, OFF, PLY, STL). Vertex ids are positions in the file.\n") +
        kRequestDoc).c_str());
 

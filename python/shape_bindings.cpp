@@ -63,9 +63,15 @@ ShapeDescriptor asDescriptor(const py::handle& x) {
   throw InvalidRequestError("expected a Descriptor, its dict, a ModuleResult or a mesh path");
 }
 
-ComparisonOptions comparisonOptions(const std::string& metric, double tolerance, double allowance) {
+ComparisonOptions comparisonOptions(const std::string& metric, double tolerance, double allowance,
+                                    const std::string& of) {
   if (!(tolerance >= 0)) throw InvalidRequestError("tolerance must be >= 0");
   ComparisonOptions o;
+  try {
+    o.of = verdictOfFromString(of);
+  } catch (const UsageError& e) {
+    throw InvalidRequestError(std::string("of: ") + e.what());
+  }
   o.metric = distanceMetricFromString(metric);
   o.tolerance = tolerance;
   o.discretizationAllowance = allowance;
@@ -179,6 +185,11 @@ void registerShapeBindings(py::module_ m) {
                                return py::make_tuple(d.bounds->lo, d.bounds->hi);
                              }, "rigorous bracket of invariants[0] (quadrilateral, annulus), else None")
       .def_readonly("quality", &ShapeDescriptor::quality)
+      .def_property_readonly("sampling_uncertainty",
+                             [](const ShapeDescriptor& d) -> py::object {
+                               if (d.samplingUncertainty.empty()) return py::none();
+                               return py::cast(d.samplingUncertainty);
+                             }, "estimated distance of each invariant to the smooth surface's (NaN: unknown), or None")
       .def_readonly("corners", &ShapeDescriptor::corners)
       .def_property_readonly("labelling", [](const ShapeDescriptor& d) { return py::object(fromJson(descriptorToJson(d))["labelling"]); })
       .def("to_dict", [](const ShapeDescriptor& d) { return fromJson(descriptorToJson(d)); })
@@ -201,6 +212,8 @@ void registerShapeBindings(py::module_ m) {
                              "True / False / None (undecided), as the CLI's JSON")
       .def_property_readonly("verdict", [](const ShapeComparison& c) { return toString(c.equivalent); })
       .def_readonly("rigorous", &ShapeComparison::rigorous)
+      .def_property_readonly("of", [](const ShapeComparison& c) { return toString(c.of); },
+                             "'smooth' or 'mesh': what the verdict is about")
       .def_readonly("reason", &ShapeComparison::reason)
       .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c)); })
       .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c) + ">"; });
@@ -210,7 +223,7 @@ void registerShapeBindings(py::module_ m) {
       [m](const py::object& x, const py::object& F, const CornersArg& corners, double refineTo, int maxVertices) {
         if (!F.is_none())
           return m.attr("module")(x, F, py::arg("corners") = py::cast(corners), py::arg("refine_to") = refineTo,
-                                  py::arg("max_vertices") = maxVertices)
+                                  py::arg("max_vertices") = maxVertices, py::arg("sampling_uncertainty") = true)
               .attr("descriptor")
               .cast<ShapeDescriptor>();
         if (isFileSystemPath(x)) return describePath(fileSystemPath(x), corners, refineTo, maxVertices).descriptor;
@@ -233,15 +246,18 @@ void registerShapeBindings(py::module_ m) {
 
   m.def(
       "compare",
-      [](const py::object& a, const py::object& b, double tolerance, const std::string& metric, double allowance) {
-        const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
+      [](const py::object& a, const py::object& b, double tolerance, const std::string& metric, double allowance,
+         const std::string& of) {
+        const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance, of);
         const ShapeDescriptor da = asDescriptor(a), db = asDescriptor(b);
         return compareShapes(da, db, o);
       },
       py::arg("a"), py::arg("b"), py::kw_only(), py::arg("tolerance") = 0.05, py::arg("metric") = "log",
-      py::arg("allowance") = 0.0,
-      "`conformod compare`'s verdict: .equivalent is False when the brackets are disjoint (rigorous for "
-      "quadrilaterals/annuli), True when they overlap within `tolerance`, None (undecided) otherwise.");
+      py::arg("allowance") = 0.0, py::arg("of") = "smooth",
+      "`conformod compare`'s verdict: .equivalent is False when the brackets are disjoint, True when they overlap "
+      "within `tolerance`, None (undecided) otherwise. of='smooth' (default): about the smooth surfaces the meshes "
+      "sample (brackets widened by the descriptors' sampling uncertainty; undecided without it); of='mesh': about "
+      "the meshes (rigorous for quadrilaterals, annuli, tori). .of says which.");
 
   m.def(
       "content_hash", [](const py::object& path) { return hashFile(fileSystemPath(path)).hex(); }, py::arg("path"),
@@ -392,8 +408,8 @@ void registerShapeBindings(py::module_ m) {
       .def(
           "query",
           [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
-             double allowance, const CornersArg& corners, double refineTo) {
-            const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
+             double allowance, const CornersArg& corners, double refineTo, const std::string& of) {
+            const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance, of);
             const auto [q, hash] = queryOf(self, x, corners, refineTo);
             std::vector<Neighbour> ns;
             {
@@ -404,13 +420,14 @@ void registerShapeBindings(py::module_ m) {
           },
           py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
           py::arg("allowance") = 0.0, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
+          py::arg("of") = "smooth",
           "The k nearest entries of the same class (`index query --json`'s neighbours): x a mesh path (its indexed "
           "row is reused) or anything describe() takes.")
       .def(
           "classify",
           [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
-             double allowance, const CornersArg& corners, double refineTo, bool includeSelf) {
-            const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance);
+             double allowance, const CornersArg& corners, double refineTo, bool includeSelf, const std::string& of) {
+            const ComparisonOptions o = comparisonOptions(metric, tolerance, allowance, of);
             const auto [q, hash] = queryOf(self, x, corners, refineTo);
             std::optional<Classification> c;
             {
@@ -426,7 +443,7 @@ void registerShapeBindings(py::module_ m) {
           },
           py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
           py::arg("allowance") = 0.0, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
-          py::arg("include_self") = false,
+          py::arg("include_self") = false, py::arg("of") = "smooth",
           "k-NN label vote among labelled entries of x's class: {label, votes, tally, neighbours}. Entries with "
           "x's own content (x a path) do not vote unless include_self.")
       .def(

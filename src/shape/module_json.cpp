@@ -192,6 +192,14 @@ std::string moduleReportToJson(const ModuleReport& report, const TriangleMesh& m
             {"invariants", report.invariants},
             {"loops", loops}};
   std::visit(ClassFields{report, mesh, j}, report.result);
+  if (const auto& s = context.sampling) {
+    json perInvariant = json::array();
+    for (double u : s->uncertainty) perInvariant.push_back(std::isfinite(u) ? json(u) : json());
+    j["sampling_uncertainty"] = {{"per_invariant", perInvariant}, {"source", s->source},
+                                 {"extrapolated", s->extrapolated}, {"order", s->order},
+                                 {"fine_vertices", s->fineVertices}, {"safety", s->safety},
+                                 {"below_validated_size", s->belowValidatedSize}, {"seconds", s->seconds}};
+  }
   j["warnings"] = context.warnings;
   j["timings_s"] = {{"read", context.readSeconds}, {"clean", context.cleanSeconds}, {"solve", report.solveSeconds},
                     {"write", context.writeSeconds}, {"total", context.totalSeconds}};

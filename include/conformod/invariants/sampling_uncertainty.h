@@ -34,7 +34,7 @@ inline constexpr double kSamplingErrorOrder = 2;
 inline constexpr double kSamplingSafety = 1.9;
 
 /// The mesh size from which the estimate covers: on the designed-on and held-out sets every invariant of a mesh with
-/// at least this many vertices is covered; the 3 misses of 103 are meshes of 36, 70 and 84 vertices (revolution
+/// at least this many vertices is covered; the 3 misses of 93 are meshes of 36, 70 and 84 vertices (revolution
 /// annuli with 12–14 vertices around, where the error decays by only 1.3–1.4 under subdivision instead of 4).
 inline constexpr int kSamplingValidatedVertices = 100;
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "conformod/invariants/module.h"
+#include "conformod/invariants/sampling_uncertainty.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
 
@@ -22,6 +23,9 @@ struct ModuleJsonContext {
   std::optional<std::string> path;    ///< "input.path"; nullopt (JSON null) for a mesh given as arrays
   std::vector<std::string> warnings;  ///< as reported to the user (moduleWarnings() plus the front end's own)
   double readSeconds = 0, cleanSeconds = 0, writeSeconds = 0, totalSeconds = 0;
+  /// "sampling_uncertainty" when computed (`module --sampling-uncertainty`): {per_invariant, source, extrapolated,
+  /// order, fine_vertices, safety, below_validated_size, seconds}; absent otherwise.
+  std::optional<SamplingUncertainty> sampling = std::nullopt;
 };
 
 /// The warnings of a module computation: the cleaning's repairs ("repaired: ..."), the mesh's warnings, the front
