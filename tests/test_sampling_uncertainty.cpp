@@ -8,6 +8,8 @@
 #include "conformod/invariants/module.h"
 #include "conformod/invariants/sampling_uncertainty.h"
 #include "conformod/mesh/interpolatory_subdivision.h"
+#include "conformod/shape/shape_distance.h"
+#include "conformod/shape/shape_json.h"
 #include "support/sampled_surfaces.h"
 
 namespace conformod {
@@ -162,6 +164,60 @@ TEST(SamplingUncertainty, CircleDomainsUseTheirErrorEstimate) {
   const SamplingUncertainty none = estimateSamplingUncertainty(mesh, conn, computeModule(mesh, conn, request));
   EXPECT_FALSE(none.computed);
   for (double x : none.uncertainty) EXPECT_TRUE(std::isnan(x));
+}
+
+ShapeDescriptor smoothDescriptor(const GeneratedSurface& g) {
+  const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+  return describeWithSampling(computeModule(mesh, conn), mesh, conn);
+}
+
+// Two meshings of one cylinder are different PL surfaces (rigorously "no" of the meshes) and one smooth surface
+// ("yes" of the smooth surfaces); a cylinder of another height is "no" either way. Each verdict says which it is.
+TEST(SamplingUncertainty, VerdictsOfTheSmoothSurfacesAndOfTheMeshes) {
+  const ShapeDescriptor a = smoothDescriptor(cylinderMesh(1, 1.5, 20)), b = smoothDescriptor(cylinderMesh(1, 1.5, 31));
+  const ShapeDescriptor other = smoothDescriptor(cylinderMesh(1, 1.2, 31));
+  ComparisonOptions smooth, mesh;
+  smooth.of = VerdictOf::Smooth;
+  mesh.of = VerdictOf::Mesh;
+  const ShapeComparison s = compareShapes(a, b, smooth), m = compareShapes(a, b, mesh);
+  EXPECT_EQ(s.equivalent, Equivalence::Yes) << s.reason;
+  EXPECT_FALSE(s.rigorous);
+  EXPECT_EQ(s.of, VerdictOf::Smooth);
+  EXPECT_EQ(m.equivalent, Equivalence::No) << m.reason;
+  EXPECT_TRUE(m.rigorous);
+  EXPECT_EQ(compareShapes(a, other, smooth).equivalent, Equivalence::No);
+  EXPECT_NE(comparisonToJson(s).find("\"of\":\"smooth\""), std::string::npos);
+}
+
+// Two meshings of one torus of revolution (τ = i√3) are one smooth torus; the torus with τ = i√8 is not.
+TEST(SamplingUncertainty, TorusMeshingsAreTheSameSmoothTorus) {
+  const ShapeDescriptor a = smoothDescriptor(torusOfRevolutionMesh(2, 1, 24, 12)),
+                        b = smoothDescriptor(torusOfRevolutionMesh(2, 1, 36, 18, 1)),
+                        other = smoothDescriptor(torusOfRevolutionMesh(3, 1, 36, 12));
+  ComparisonOptions smooth;
+  smooth.of = VerdictOf::Smooth;
+  smooth.tolerance = 0.5;
+  EXPECT_EQ(compareShapes(a, b, smooth).equivalent, Equivalence::Yes) << compareShapes(a, b, smooth).reason;
+  EXPECT_EQ(compareShapes(a, other, smooth).equivalent, Equivalence::No) << compareShapes(a, other, smooth).reason;
+}
+
+// A descriptor without a sampling uncertainty (an old index row) gives "undecided" about the smooth surface, and the
+// descriptor JSON carries the field (absent: unknown) exactly.
+TEST(SamplingUncertainty, UnknownSamplingIsUndecidedAndTheJsonRoundTrips) {
+  const ShapeDescriptor a = smoothDescriptor(cylinderMesh(1, 1.5, 20));
+  ShapeDescriptor bare = a;
+  bare.samplingUncertainty.clear();
+  ComparisonOptions smooth;
+  smooth.of = VerdictOf::Smooth;
+  const ShapeComparison c = compareShapes(a, bare, smooth);
+  EXPECT_EQ(c.equivalent, Equivalence::Undecided);
+  EXPECT_NE(c.reason.find("sampling uncertainty of B is unknown"), std::string::npos) << c.reason;
+  EXPECT_EQ(descriptorFromJson(descriptorToJson(a)).samplingUncertainty, a.samplingUncertainty);
+  EXPECT_TRUE(descriptorFromJson(descriptorToJson(bare)).samplingUncertainty.empty());
+  ShapeDescriptor fromLabelling = a;
+  labellingFromJson(labellingToJson(a), fromLabelling);
+  EXPECT_EQ(fromLabelling.samplingUncertainty, a.samplingUncertainty);
 }
 
 }  // namespace

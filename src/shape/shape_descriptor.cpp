@@ -121,8 +121,13 @@ ShapeDescriptor describe(const ModuleReport& report) {
 
 ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn) {
   ShapeDescriptor d = describe(report);
-  if (report.kind() != ModuleKind::CircleDomain)  // circle domains: set by describe (their estimate includes it)
-    d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
+  if (report.kind() != ModuleKind::CircleDomain) {  // circle domains: set by describe (their estimate includes it)
+    try {
+      d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
+    } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands
+      d.samplingUncertainty.assign(d.invariants.size(), std::numeric_limits<double>::quiet_NaN());
+    }
+  }
   validateDescriptor(d);
   return d;
 }

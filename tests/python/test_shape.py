@@ -52,7 +52,7 @@ class Descriptors(unittest.TestCase):
         corners = list(g.corners)
         from_arrays = cm.describe(g.V, g.F, corners=corners)
         from_file = cm.describe(path, corners=corners)
-        from_result = cm.describe(cm.module(g.V, g.F, corners=corners))
+        from_result = cm.describe(cm.module(g.V, g.F, corners=corners, sampling_uncertainty=True))
         self.assertEqual(from_arrays.kind, "quadrilateral")
         self.assertEqual(from_arrays.class_key, "quadrilateral/1")
         self.assertAlmostEqual(from_arrays.invariants[0], 0.5, delta=1e-10)
@@ -111,6 +111,26 @@ class Descriptors(unittest.TestCase):
             self.assertIs(j["equivalent"], expected)
             for key in ("distance", "distance_bounds", "equivalent", "verdict", "rigorous", "reason"):
                 self.assertEqual(r.to_dict()[key], j[key], key)
+
+    def test_verdicts_of_the_smooth_surfaces_and_of_the_meshes(self):
+        """Two meshings of one cylinder (r = e^{-1.5}): different PL surfaces (rigorously not equivalent), one smooth
+        surface (equivalent within the sampling uncertainty); another cylinder (r = e^{-1.2}) is refused by both."""
+        a, b, other = (cm.describe(*(lambda g: (g.V, g.F))(cm.cylinder(1.0, h, n)))
+                       for h, n in ((1.5, 20), (1.5, 31), (1.2, 31)))
+        self.assertEqual(len(a.sampling_uncertainty), 1)
+        self.assertGreater(a.sampling_uncertainty[0], abs(a.invariants[0] - math.exp(-1.5)))
+        smooth, mesh = cm.compare(a, b), cm.compare(a, b, of="mesh")
+        self.assertEqual((smooth.of, smooth.equivalent, smooth.rigorous), ("smooth", True, False), smooth.reason)
+        self.assertEqual((mesh.of, mesh.equivalent, mesh.rigorous), ("mesh", False, True), mesh.reason)
+        self.assertIs(cm.compare(a, other).equivalent, False)
+        self.assertEqual(cm.compare(a, b).to_dict()["of"], "smooth")
+        bare = cm.describe(cm.module(*(lambda g: (g.V, g.F))(cm.cylinder(1.0, 1.5, 20))))
+        self.assertIsNone(bare.sampling_uncertainty)
+        unknown = cm.compare(bare, b)
+        self.assertIsNone(unknown.equivalent)
+        self.assertIn("sampling uncertainty", unknown.reason)
+        with self.assertRaises(cm.InvalidRequestError):
+            cm.compare(a, b, of="surface")
 
     def test_threads_describe_concurrently_with_the_serial_results(self):
         g = cm.disk([0.0, 1.0, 2.5, 4.0], 0.05)

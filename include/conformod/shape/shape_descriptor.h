@@ -90,7 +90,7 @@ struct ShapeDescriptor {
 ShapeDescriptor describe(const ModuleReport& report);
 /// The same with the sampling uncertainty (invariants/sampling_uncertainty.h: a second solve on the smooth
 /// refinement of `mesh`), what verdicts about the smooth surface need. \pre report = computeModule(mesh, conn, ...).
-/// \throw as describe(report), and NumericalError if the second solve fails.
+/// \throw as describe(report); if the second solve fails (NumericalError), the sampling uncertainty is NaN (unknown).
 ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn);
 
 /// Descriptor of a circle-domain computation (computeCircleDomain) directly; `topology` supplies the loop count.
