@@ -21,6 +21,9 @@
 ///    width (hi − lo)/m.
 ///  - torus: uncertainty = half-widths of a box about τ containing the rigorous enclosure box (bounds empty);
 ///    quality = max(box widths) / Im τ.
+///  - samplingUncertainty (all kinds, when computed: describeWithSampling): the estimated distance of each invariant
+///    from the smooth surface's (invariants/sampling_uncertainty.h); verdicts `--of smooth` widen the intervals above
+///    by it (shape_distance.h VerdictOf).
 
 #include <array>
 #include <limits>
