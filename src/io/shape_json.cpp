@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../shape/labelling_json.h"
+#include "../shape/sampling_uncertainty_json.h"
 #include "conformod/errors.h"
 #include "json_text.h"
 
@@ -34,6 +35,7 @@ ShapeDescriptor descriptorFrom(const json& j) {
   detail::loopLabelsFromJson(j.at("labelling"), d);
   if (const json& b = j.at("bounds"); !b.is_null()) d.bounds = Interval{b.at(0).get<double>(), b.at(1).get<double>()};
   if (const json& c = j.at("corners"); !c.is_null()) d.corners = c.get<std::array<long long, 4>>();
+  samplingUncertaintyFromJson(j.value("sampling_uncertainty", json()), d);
   d.uncertaintySource = j.contains("uncertainty_source") ? j.at("uncertainty_source").get<std::string>()
                                                          : impliedUncertaintySource(d);
   validateDescriptor(d);
@@ -100,7 +102,8 @@ json toJson(const ShapeDescriptor& d) {
           {"quality", finiteOrNull(d.quality)},
           {"labelling", detail::loopLabelsToJson(d)},
           {"bounds", d.bounds ? json{d.bounds->lo, d.bounds->hi} : json()},
-          {"corners", d.corners ? json(*d.corners) : json()}};
+          {"corners", d.corners ? json(*d.corners) : json()},
+          {"sampling_uncertainty", samplingUncertaintyJson(d)}};
 }
 
 ShapeDescriptor descriptorFromJson(const json& j) {
@@ -113,6 +116,7 @@ json toJson(const ShapeComparison& c) {
           {"equivalent", equivalenceValue(c.equivalent)},
           {"verdict", toString(c.equivalent)},
           {"rigorous", c.rigorous},
+          {"of", toString(c.of)},
           {"reason", c.reason}};
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "conformod/invariants/module.h"
+#include "conformod/invariants/sampling_uncertainty.h"
 #include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/topology.h"
 #include "conformod/mesh/triangle_mesh.h"
@@ -24,6 +25,9 @@ struct ModuleJsonContext {
   std::optional<std::string> path;    ///< "input.path"; nullopt (JSON null) for a mesh given as arrays
   std::vector<std::string> warnings;  ///< as reported to the user (moduleWarnings() plus the front end's own)
   double readSeconds = 0, cleanSeconds = 0, writeSeconds = 0, totalSeconds = 0;
+  /// "sampling_uncertainty" when computed (`module --sampling-uncertainty`): {per_invariant, source, extrapolated,
+  /// order, fine_vertices, safety, below_validated_size, seconds}; absent otherwise.
+  std::optional<SamplingUncertainty> sampling = std::nullopt;
 };
 
 /// The context of a loaded file: its path, and its read and clean times ("clean": everything between the read and

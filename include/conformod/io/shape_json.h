@@ -9,8 +9,10 @@
 ///
 /// Descriptor: {"class", "loops", "invariants", "uncertainty", "uncertainty_source", "quality", "labelling":
 /// [{min_vertex, vertices, length, role[, roundness][, hyperbolic_length, hyperbolic_length_uncertainty]}],
-/// "bounds": [lo, hi] | null, "corners": [p1..p4] | null}.
-/// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "reason"}.
+/// "bounds": [lo, hi] | null, "corners": [p1..p4] | null,
+/// "sampling_uncertainty": [per invariant, null: unknown] | null}.
+/// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "of":
+/// "smooth"|"mesh", "reason"}.
 ///
 /// Each type has a value form (conformod::io, nlohmann::json: for front ends that add their own keys) and a text
 /// form (compact JSON).
