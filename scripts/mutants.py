@@ -186,15 +186,19 @@ def main():
     valid = [m for m in mutants if not m.error]
     # The unmutated build of every executable the mutants need; their tests must pass, or a failure under a
     # mutant would prove nothing.
-    union = "|".join("(%s)" % m.tests for m in valid)
-    needed = test_executables(root, union)
+    # (One ctest run per distinct regex: ctest's regular expressions hold at most ten groups, too few for a union.)
+    regexes = sorted({m.tests for m in valid})
+    needed = sorted({t for r in regexes for t in test_executables(root, r)})
     out = build(a.build, needed, a.jobs)
     if out.returncode:
         sys.exit("mutants: the unmutated build failed:\n" + out.stdout[-3000:])
-    failed, n = run_tests(a.build, union, a.jobs)
-    if failed is None or failed:
-        sys.exit("mutants: unmutated tests fail (%s); fix them first" % ", ".join(failed or ["ctest did not run"]))
-    print("unmutated: %d tests pass (%.0f s)" % (n, time.time() - start), flush=True)
+    n = 0
+    for regex in regexes:
+        failed, ran = run_tests(a.build, regex, a.jobs)
+        if failed is None or failed or ran == 0:
+            sys.exit("mutants: unmutated tests of %s fail or none run (%s); fix them first" % (regex, ", ".join(failed or [])))
+        n += ran
+    print("unmutated: %d test runs pass (%.0f s)" % (n, time.time() - start), flush=True)
     for m in valid:
         t0 = time.time()
         targets = test_executables(root, m.tests)
@@ -209,6 +213,8 @@ def main():
             else:
                 failed, m.ran = run_tests(a.build, m.tests, a.jobs)
                 m.killers = failed or []
+                if m.ran == 0:
+                    m.error = "no test ran"
         finally:
             restore(root, m, text)
         m.seconds = time.time() - t0
