@@ -76,7 +76,9 @@ TEST(EstimateStopRule, NeedsContractionAndADifference) {
 // uncertainties must agree with those of fully converged fine solves within 1e-3 relative (the tolerance is the
 // rule's promise, not derived from the constant, so loosening the rule fails here). The invariants are functions of
 // the watched circles; their differences can cancel where the circles' do not, so the circles' 1e-3 becomes a
-// bound of 1e-3 · (the invariant's condition), measured below 1e-3 on these domains too (values in the tests).
+// bound of 1e-3 · (the invariant's condition), which holds on these domains too. Measured worst relative changes
+// (invariant, length): 1.4e-4, 2.9e-6 on the alex face; 4.6e-4, 1.6e-4 on the generated circle domain. With the
+// rule loosened to 0.3 the circle domain's exceed 1e-3 (docs/mutants.md).
 void expectUncertaintiesOfFullyConvergedFineSolves(const TriangleMesh& mesh, const SurfaceMesh& conn,
                                                    const CircleDomainResult& r, double invariantTolerance,
                                                    double lengthTolerance) {
