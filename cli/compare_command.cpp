@@ -15,7 +15,7 @@ namespace {
 struct CompareArgs {
   std::string a, b;
   std::string corners, cornersA, cornersB;
-  std::string metric = "log";
+  std::string metric = "auto";
   double tolerance = 0.05;
   double allowance = 0;
   double refineTo = 0;
@@ -47,6 +47,13 @@ std::string invariantsText(const ShapeDescriptor& d) {
     s << "] (" << d.uncertaintySource << ")";
   }
   if (d.corners) s << "  corners " << cornerListToString(d.corners);
+  return s.str();
+}
+
+std::string correspondenceText(const ShapeComparison& c) {
+  std::ostringstream s;
+  for (const auto& p : c.correspondence) s << (&p == &c.correspondence.front() ? "" : ", ") << p.a << " -> " << p.b << " (" << p.role << ")";
+  if (c.mirrored) s << "; B mirrored";
   return s.str();
 }
 
@@ -83,8 +90,9 @@ void run(const CompareArgs& args) {
   const IndexEntry ea = describeOne(args.a, cornersA);
   const IndexEntry eb = describeOne(args.b, cornersB);
   const ShapeComparison c = compareShapes(ea.descriptor, eb.descriptor, options);
-  const double otherDistance = shapeDistanceUnchecked(
-      ea.descriptor, eb.descriptor, options.metric == DistanceMetric::Log ? DistanceMetric::L2 : DistanceMetric::Log);
+  // The labelled distance beside the matched one, else the other of log / l2.
+  const DistanceMetric other = c.metric == DistanceMetric::Log ? DistanceMetric::L2 : DistanceMetric::Log;
+  const double otherDistance = shapeDistanceUnchecked(ea.descriptor, eb.descriptor, other);
 
   std::vector<std::string> warnings;
   if (ea.descriptor.kind == ModuleKind::Quadrilateral && ca.empty())
@@ -97,20 +105,20 @@ void run(const CompareArgs& args) {
     j["a"] = {{"path", args.a}, {"content_hash", ea.contentHash}, {"descriptor", descriptorJson(ea.descriptor)}};
     j["b"] = {{"path", args.b}, {"content_hash", eb.contentHash}, {"descriptor", descriptorJson(eb.descriptor)}};
     j["class"] = ea.descriptor.classKey();
-    j["metric"] = toString(options.metric);
+    j["metric"] = toString(c.metric);
     j["tolerance"] = options.tolerance;
     j["weld"] = args.weld;
-    j["distances"] = {{toString(options.metric), c.distance},
-                      {options.metric == DistanceMetric::Log ? "l2" : "log", otherDistance}};
+    j["distances"] = {{toString(c.metric), c.distance}, {toString(other), otherDistance}};
     j["same_content"] = ea.contentHash == eb.contentHash;
     j["warnings"] = warnings;
     printJson(j);
   } else {
     std::cout << "A: " << args.a << "  " << invariantsText(ea.descriptor) << "\n";
     std::cout << "B: " << args.b << "  " << invariantsText(eb.descriptor) << "\n";
-    std::cout << std::setprecision(6) << "distance (" << toString(options.metric) << ") = " << c.distance
-              << "  range [" << c.distanceBounds.lo << ", " << c.distanceBounds.hi << "]   ("
-              << (options.metric == DistanceMetric::Log ? "l2" : "log") << " = " << otherDistance << ")\n";
+    std::cout << std::setprecision(6) << "distance (" << toString(c.metric) << ") = " << c.distance
+              << "  range [" << c.distanceBounds.lo << ", " << c.distanceBounds.hi << "]   (" << toString(other)
+              << " = " << otherDistance << ")\n";
+    if (!c.correspondence.empty()) std::cout << "correspondence (A -> B, min vertex): " << correspondenceText(c) << "\n";
     std::cout << "conformally equivalent: " << toString(c.equivalent) << " (" << c.reason << ")\n";
   }
   for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
@@ -127,10 +135,7 @@ void registerCompareCommand(CLI::App& app) {
   addCornersOption(*cmd, "--corners", args->corners, "quadrilateral corners P1,P2,P3,P4 (or 'auto') for both meshes");
   addCornersOption(*cmd, "--corners-a", args->cornersA, "corners of A (P1,P2,P3,P4 or 'auto')");
   addCornersOption(*cmd, "--corners-b", args->cornersB, "corners of B (P1,P2,P3,P4 or 'auto')");
-  cmd->add_option("--metric", args->metric,
-                  "'log' (default): |log m1 - log m2|, log on every radius; 'l2': the paper's Euclidean distance; "
-                  "'hyperbolic': circle domains, the sorted hyperbolic boundary lengths (labelling-free)")
-      ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
+  cmd->add_option("--metric", args->metric, kMetricHelp)->check(CLI::IsMember(kMetricNames));
   cmd->add_option("--tolerance", args->tolerance,
                   "largest hull of the two brackets (log scale, i.e. relative) still called equivalent (default 0.05)");
   cmd->add_option("--allowance", args->allowance,

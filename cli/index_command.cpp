@@ -202,7 +202,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
 // ---- query / classify ----------------------------------------------------------------------------------------
 
 struct QueryArgs {
-  std::string db, mesh, corners, metric = "log";
+  std::string db, mesh, corners, metric = "auto";
   int k = 5;
   double tolerance = 0.05;
   double refineTo = 0;
@@ -255,7 +255,7 @@ void runQuery(const QueryArgs& args) {
     for (const auto& n : ns) list.push_back(neighbourJson(n, rank++));
     printJson({{"query", {{"path", args.mesh}, {"content_hash", q.contentHash}, {"in_index", fromIndex},
                           {"descriptor", descriptorJson(q.descriptor)}}},
-               {"metric", toString(options.metric)},
+               {"metric", toString(resolvedMetric(options.metric, q.descriptor))},
                {"k", args.k},
                {"neighbours", list},
                {"search_s", seconds}});
@@ -282,7 +282,7 @@ void runClassify(const QueryArgs& args) {
                {"votes", c.votes},
                {"k", args.k},
                {"tally", c.tally},
-               {"metric", toString(options.metric)},
+               {"metric", toString(resolvedMetric(options.metric, q.descriptor))},
                {"neighbours", list}});
     return;
   }
@@ -294,7 +294,7 @@ void runClassify(const QueryArgs& args) {
 // ---- list / stats / export / matrix ----------------------------------------------------------------------------
 
 struct ListArgs {
-  std::string db, label, cls, csv, ids, metric = "log";
+  std::string db, label, cls, csv, ids, metric = "auto";
   bool json = false;
 };
 
@@ -421,8 +421,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_option("MESH", args->mesh, "query mesh file")->required();
     cmd->add_option("-k", args->k, "neighbours (default 5)")->check(CLI::PositiveNumber);
     addCornersOption(*cmd, "--corners", args->corners, "quadrilateral corners of the query (P1,P2,P3,P4 or 'auto')");
-    cmd->add_option("--metric", args->metric, "'log' (default), 'l2' or 'hyperbolic' (circle domains)")
-        ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
+    cmd->add_option("--metric", args->metric, kMetricHelp)->check(CLI::IsMember(kMetricNames));
     cmd->add_option("--tolerance", args->tolerance, "equivalence tolerance (default 0.05)");
     cmd->add_option("--refine-to", args->refineTo, "refine the query's bracket first");
     cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
@@ -475,8 +474,7 @@ void registerIndexCommand(CLI::App& app) {
     auto args = std::make_shared<ListArgs>();
     addFilterOptions(cmd, args);
     cmd->add_option("--csv", args->csv, "output CSV file ('-': stdout)")->required();
-    cmd->add_option("--metric", args->metric, "'log' (default), 'l2' or 'hyperbolic' (circle domains)")
-        ->check(CLI::IsMember({"log", "l2", "hyperbolic"}));
+    cmd->add_option("--metric", args->metric, kMetricHelp)->check(CLI::IsMember(kMetricNames));
     cmd->callback([args] { runMatrix(*args); });
   }
 }

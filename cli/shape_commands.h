@@ -16,6 +16,14 @@ namespace conformod::cli {
 void registerCompareCommand(CLI::App& app);
 void registerIndexCommand(CLI::App& app);
 
+/// The --metric values of compare and index query/classify/matrix, and their help.
+inline const std::vector<std::string> kMetricNames = {"auto", "matched", "log", "l2", "hyperbolic"};
+inline constexpr const char* kMetricHelp =
+    "'auto' (default): 'matched' for circle domains with >= 3 loops, else 'log'; 'matched': the log distance "
+    "minimised over every correspondence of the loops and the mirror image (labelling-free); 'log': |log m1 - log "
+    "m2|, log on every radius, in the stored labelling; 'l2': the paper's Euclidean distance; 'hyperbolic': the "
+    "sorted hyperbolic boundary lengths";
+
 /// Exit code when the Dask scheduler cannot be reached (or Dask is not installed): `index add --scheduler`.
 constexpr int kExitCluster = 6;
 /// Replaces the process with `python3 -m conformod.dask ARGS...` (distributed_add.cpp); exits 6 if it cannot.

@@ -202,6 +202,16 @@ void registerShapeBindings(py::module_ m) {
       .def_property_readonly("verdict", [](const ShapeComparison& c) { return toString(c.equivalent); })
       .def_readonly("rigorous", &ShapeComparison::rigorous)
       .def_readonly("reason", &ShapeComparison::reason)
+      .def_property_readonly("metric", [](const ShapeComparison& c) { return toString(c.metric); })
+      .def_property_readonly(
+          "correspondence",
+          [](const ShapeComparison& c) {
+            py::list out;
+            for (const auto& p : c.correspondence) out.append(py::make_tuple(p.a, p.b, p.role));
+            return out;
+          },
+          "matched metric: [(A's loop min_vertex, B's loop min_vertex, A's role), ...] of the closest correspondence")
+      .def_readonly("mirrored", &ShapeComparison::mirrored, "matched metric: B matches A's mirror image")
       .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c)); })
       .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c) + ">"; });
 
@@ -226,9 +236,10 @@ void registerShapeBindings(py::module_ m) {
       [](const py::object& a, const py::object& b, const std::string& metric) {
         return shapeDistance(asDescriptor(a), asDescriptor(b), distanceMetricFromString(metric));
       },
-      py::arg("a"), py::arg("b"), py::arg("metric") = "log",
-      "Distance of two descriptors (or anything describe() takes) of the same class: metric 'log' (default, "
-      "|log h1 - log h2| for quadrilaterals/annuli) or any other metric name the library knows (e.g. 'l2'). "
+      py::arg("a"), py::arg("b"), py::arg("metric") = "auto",
+      "Distance of two descriptors (or anything describe() takes) of the same class: metric 'auto' (default: "
+      "'matched', labelling-free, for circle domains with >= 3 loops; 'log', |log h1 - log h2|, otherwise) or any "
+      "other metric name the library knows ('matched', 'log', 'l2', 'hyperbolic'). "
       "Raises InvalidRequestError for different classes, UsageError for an unknown metric.");
 
   m.def(
@@ -238,7 +249,7 @@ void registerShapeBindings(py::module_ m) {
         const ShapeDescriptor da = asDescriptor(a), db = asDescriptor(b);
         return compareShapes(da, db, o);
       },
-      py::arg("a"), py::arg("b"), py::kw_only(), py::arg("tolerance") = 0.05, py::arg("metric") = "log",
+      py::arg("a"), py::arg("b"), py::kw_only(), py::arg("tolerance") = 0.05, py::arg("metric") = "auto",
       py::arg("allowance") = 0.0,
       "`conformod compare`'s verdict: .equivalent is False when the brackets are disjoint (rigorous for "
       "quadrilaterals/annuli), True when they overlap within `tolerance`, None (undecided) otherwise.");
@@ -402,7 +413,7 @@ void registerShapeBindings(py::module_ m) {
             }
             return neighbourList(ns);
           },
-          py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
+          py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "auto", py::arg("tolerance") = 0.05,
           py::arg("allowance") = 0.0, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
           "The k nearest entries of the same class (`index query --json`'s neighbours): x a mesh path (its indexed "
           "row is reused) or anything describe() takes.")
@@ -424,7 +435,7 @@ void registerShapeBindings(py::module_ m) {
             out["neighbours"] = neighbourList(c->neighbours);
             return out;
           },
-          py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "log", py::arg("tolerance") = 0.05,
+          py::arg("x"), py::kw_only(), py::arg("k") = 5, py::arg("metric") = "auto", py::arg("tolerance") = 0.05,
           py::arg("allowance") = 0.0, py::arg("corners") = py::none(), py::arg("refine_to") = 0.0,
           py::arg("include_self") = false,
           "k-NN label vote among labelled entries of x's class: {label, votes, tally, neighbours}. Entries with "
@@ -468,7 +479,7 @@ void registerShapeBindings(py::module_ m) {
             for (const auto& e : dm.entries) ids.push_back(e.id);
             return py::make_tuple(ids, D);
           },
-          py::arg("metric") = "log", py::arg("kind") = py::none(), py::arg("loops") = py::none(),
+          py::arg("metric") = "auto", py::arg("kind") = py::none(), py::arg("loops") = py::none(),
           py::arg("label") = py::none(), "(ids, D): pairwise distances of ok entries (NaN between classes).")
       .def("__len__", [](const PyIndex& self) { return self.get().size(); })
       .def("__iter__", [](const PyIndex& self) {

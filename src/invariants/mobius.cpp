@@ -80,8 +80,7 @@ CircleDomainNormalization normalizeCircleDomainInOrder(const std::vector<Circle>
   out.order = order;
   DiskAutomorphism phi = concentricAutomorphism(inner[out.order[0]]);
   if (n >= 2) {
-    const Complex w = imageOfCircle(phi, inner[out.order[1]]).center;
-    if (std::abs(w) > 0) phi.rotation = Complex(0, 1) * std::conj(w) / std::abs(w);
+    phi.rotation = rotationOntoImaginaryAxis(imageOfCircle(phi, inner[out.order[1]]).center);
   }
   out.map = phi;
   for (int i : out.order) {

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 #include "conformod/errors.h"
+#include "conformod/shape/circle_domain_matching.h"
 #include "conformod/invariants/torus.h"
 
 namespace conformod {
@@ -29,23 +31,16 @@ double coordinate(const ShapeDescriptor& d, std::size_t i, double x, bool logSca
   return x > 0 ? std::log(x) : -std::numeric_limits<double>::infinity();
 }
 
-/// Entry i as an interval in the comparison coordinate: the rigorous bracket, or x ± u (u the error estimate)
-/// widened to the optional allowance (relative for radii, absolute for centres) when there is none.
+/// Entry i as an interval in the comparison coordinate (invariantInterval, log scale for radii if `logScale`).
 Interval entryInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, double allowance) {
-  double lo, hi;
-  const double x = d.invariants[i];
-  if (i == 0 && d.bounds) {
-    lo = d.bounds->lo;
-    hi = d.bounds->hi;
-  } else {
-    lo = x - d.uncertainty[i];
-    hi = x + d.uncertainty[i];
-    if (!d.bounds && allowance > 0) {
-      lo = std::min(lo, d.isRadiusEntry(i) ? x * std::exp(-allowance) : x - allowance);
-      hi = std::max(hi, d.isRadiusEntry(i) ? x * std::exp(allowance) : x + allowance);
-    }
-  }
-  return {coordinate(d, i, lo, logScale), coordinate(d, i, hi, logScale)};
+  const Interval v = invariantInterval(d, i, allowance);
+  return {coordinate(d, i, v.lo, logScale), coordinate(d, i, v.hi, logScale)};
+}
+
+/// x ± u with u at least kRoundingFloorUlps ulps of `scale`.
+Interval flooredInterval(double x, double u, double scale) {
+  const double h = std::max(u, kRoundingFloorUlps * std::numeric_limits<double>::epsilon() * scale);
+  return {x - h, x + h};
 }
 
 std::complex<double> tauOf(const ShapeDescriptor& d) { return {d.invariants[0], d.invariants[1]}; }
@@ -78,8 +73,9 @@ ShapeComparison compareHyperbolic(const ShapeDescriptor& a, const ShapeDescripto
   ShapeComparison c;
   c.distance = shapeDistanceUnchecked(a, b, DistanceMetric::Hyperbolic);
   auto interval = [&](const std::pair<double, double>& l) {
-    return Interval{std::min(l.first - l.second, l.first * std::exp(-options.discretizationAllowance)),
-                    std::max(l.first + l.second, l.first * std::exp(options.discretizationAllowance))};
+    const Interval e = flooredInterval(l.first, l.second, l.first);
+    return Interval{std::min(e.lo, l.first * std::exp(-options.discretizationAllowance)),
+                    std::max(e.hi, l.first * std::exp(options.discretizationAllowance))};
   };
   double minSq = 0, maxSq = 0, widestHull = 0;
   std::ostringstream why;
@@ -107,6 +103,151 @@ ShapeComparison compareHyperbolic(const ShapeDescriptor& a, const ShapeDescripto
   return c;
 }
 
+
+/// What a user can do about an undecided verdict of these descriptors: only options the tool accepts for the class.
+std::string undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
+  if (a.kind != ModuleKind::CircleDomain) return "refine (--refine-to) or raise --tolerance";
+  for (const ShapeDescriptor* d : {&a, &b})
+    for (double u : d->uncertainty)
+      if (!std::isfinite(u)) return "compute the error estimate (drop --no-error-estimate) or raise --tolerance";
+  return "mesh the surfaces finer or raise --tolerance";
+}
+
+/// Half-widths of the matched coordinates (circle_domain_matching.h) of every role triple, or of one triple
+/// (`roles` set), propagated from the invariants' intervals: for each invariant j, the larger change of the
+/// coordinates when x_j moves to either end of its interval (a secant, so the curvature over the interval counts),
+/// summed over j (first order: the worst case of independent entries), times kPropagationMargin for the
+/// neglected cross terms, plus a rounding floor of the coordinate itself. +inf where an end is infinite or leaves
+/// the valid domains.
+constexpr double kPropagationMargin = 1.25;
+
+template <class Coordinates>
+std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, double allowance, Coordinates coordinates) {
+  const std::vector<std::vector<double>> base = coordinates(d.invariants);
+  std::vector<std::vector<double>> half(base.size());
+  for (std::size_t t = 0; t < base.size(); ++t) half[t].assign(base[t].size(), 0.0);
+  for (std::size_t j = 0; j < d.invariants.size(); ++j) {
+    const Interval iv = invariantInterval(d, j, allowance);
+    std::vector<std::vector<double>> change(base.size());
+    for (std::size_t t = 0; t < base.size(); ++t) change[t].assign(base[t].size(), 0.0);
+    for (double end : {iv.lo, iv.hi}) {
+      if (end == d.invariants[j]) continue;
+      std::vector<double> x = d.invariants;
+      x[j] = end;
+      std::vector<std::vector<double>> moved;
+      if (std::isfinite(end) && !(d.isRadiusEntry(j) && end <= 0)) {
+        try {
+          moved = coordinates(x);
+        } catch (const InvalidRequestError&) {  // not a circle domain any more
+        }
+      }
+      for (std::size_t t = 0; t < base.size(); ++t)
+        for (std::size_t i = 0; i < base[t].size(); ++i) {
+          const double m = moved.empty() || moved[t].empty() ? NAN : std::abs(moved[t][i] - base[t][i]);
+          change[t][i] = std::isnan(m) ? std::numeric_limits<double>::infinity() : std::max(change[t][i], m);
+        }
+    }
+    for (std::size_t t = 0; t < base.size(); ++t)
+      for (std::size_t i = 0; i < base[t].size(); ++i) half[t][i] += change[t][i];
+  }
+  for (std::size_t t = 0; t < base.size(); ++t)
+    for (std::size_t i = 0; i < base[t].size(); ++i)
+      half[t][i] = kPropagationMargin * half[t][i] +
+                   kRoundingFloorUlps * std::numeric_limits<double>::epsilon() * (1 + std::abs(base[t][i]));
+  return half;
+}
+
+std::vector<double> tripleHalfWidths(const ShapeDescriptor& d, double allowance, const MatchedRoles& roles) {
+  return propagatedHalfWidths(d, allowance, [&](const std::vector<double>& x) {
+    return std::vector<std::vector<double>>{matchedCoordinates(x, roles)};
+  }).front();
+}
+
+std::vector<std::vector<double>> orbitHalfWidths(const ShapeDescriptor& d, double allowance) {
+  return propagatedHalfWidths(d, allowance, [](const std::vector<double>& x) {
+    return orbitCoordinates(CircleDomainOrbit(x));
+  });
+}
+
+std::vector<ShapeComparison::LoopPair> correspondenceOf(const ShapeDescriptor& a, const ShapeDescriptor& b,
+                                                        const CircleDomainMatch& m) {
+  std::vector<ShapeComparison::LoopPair> out;
+  auto name = [](const ShapeDescriptor& d, int position) {
+    return position < static_cast<int>(d.loops.size()) ? d.loops[position].minVertex : -1;
+  };
+  for (std::size_t k = 0; k < m.a.positions.size(); ++k)
+    out.push_back({name(a, m.a.positions[k]), name(b, m.b.positions[k]),
+                   k == 0 ? "outer" : k == 1 ? "concentric" : k == 2 ? "axis" : "free"});
+  return out;
+}
+
+/// Largest Euclidean norm of a triple's half-widths (the farthest any value inside the boxes can be from it).
+double largestNorm(const std::vector<std::vector<double>>& half) {
+  double r = 0;
+  for (const auto& h : half) r = std::max(r, std::sqrt(std::inner_product(h.begin(), h.end(), h.begin(), 0.0)));
+  return r;
+}
+
+/// Verdict and distance range for DistanceMetric::Matched (circle_domain_matching.h, docs/verdicts.md).
+ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
+  const CircleDomainOrbit oa(a.invariants), ob(b.invariants);
+  const CircleDomainMatch best = matchCircleDomains(oa, ob);
+  ShapeComparison c;
+  c.metric = DistanceMetric::Matched;
+  c.distance = best.distance;
+  c.correspondence = correspondenceOf(a, b, best);
+  c.mirrored = best.b.mirrored;
+  const double allowance = options.discretizationAllowance;
+  const std::vector<double> xa = matchedCoordinates(a.invariants, best.a), xb = matchedCoordinates(b.invariants, best.b);
+  const std::vector<double> ua = tripleHalfWidths(a, allowance, best.a), ub = tripleHalfWidths(b, allowance, best.b);
+  double widestHull = 0, normA = 0, normB = 0;
+  std::size_t widest = 0, disjoint = xa.size();
+  double gap = 0;
+  for (std::size_t i = 0; i < xa.size(); ++i) {
+    normA += ua[i] * ua[i];
+    normB += ub[i] * ub[i];
+    const double g = std::abs(xa[i] - xb[i]) - ua[i] - ub[i];
+    if (!(g <= 0) && disjoint == xa.size()) {
+      disjoint = i;
+      gap = g;
+    }
+    const double hull = std::max(xa[i] + ua[i], xb[i] + ub[i]) - std::min(xa[i] - ua[i], xb[i] - ub[i]);
+    if (!(hull <= widestHull)) {
+      widestHull = hull;
+      widest = i;
+    }
+  }
+  c.distanceBounds = {0, c.distance + std::sqrt(normA) + std::sqrt(normB)};
+  std::ostringstream why;
+  why.precision(4);
+  if (disjoint == xa.size()) {
+    c.equivalent = widestHull <= options.tolerance ? Equivalence::Yes : Equivalence::Undecided;
+    why << "with the best loop correspondence the propagated uncertainty intervals overlap";
+    if (c.equivalent == Equivalence::Yes)
+      why << " and their hull is " << widestHull << " wide (tolerance " << options.tolerance << ")";
+    else
+      why << " but coordinate " << widest << " is only known to a hull of width " << widestHull << " (tolerance "
+          << options.tolerance << "); " << undecidedHint(a, b);
+    c.reason = why.str();
+    return c;
+  }
+  // Not equivalent only if no correspondence at all lets the intervals overlap.
+  const auto halfA = orbitHalfWidths(a, allowance), halfB = orbitHalfWidths(b, allowance);
+  CircleDomainMatch overlapping;
+  if (someCorrespondenceOverlaps(oa, ob, halfA, halfB, overlapping)) {
+    c.equivalent = Equivalence::Undecided;
+    why << "the closest loop correspondence's intervals are disjoint but those of another overlap; "
+        << undecidedHint(a, b);
+  } else {
+    c.equivalent = Equivalence::No;
+    c.distanceBounds.lo = std::max(0.0, c.distance - largestNorm(halfA) - largestNorm(halfB));
+    why << "no correspondence of the loops (mirror images included) makes the propagated uncertainty intervals "
+           "overlap; closest: coordinate "
+        << disjoint << " differs by " << gap << " more than both (error estimates, not rigorous)";
+  }
+  c.reason = why.str();
+  return c;
+}
 }  // namespace
 
 std::string toString(DistanceMetric metric) {
@@ -114,6 +255,8 @@ std::string toString(DistanceMetric metric) {
     case DistanceMetric::L2: return "l2";
     case DistanceMetric::Log: return "log";
     case DistanceMetric::Hyperbolic: return "hyperbolic";
+    case DistanceMetric::Matched: return "matched";
+    case DistanceMetric::Auto: return "auto";
   }
   return "unknown";
 }
@@ -122,7 +265,41 @@ DistanceMetric distanceMetricFromString(const std::string& name) {
   if (name == "l2") return DistanceMetric::L2;
   if (name == "log") return DistanceMetric::Log;
   if (name == "hyperbolic") return DistanceMetric::Hyperbolic;
-  throw UsageError("unknown distance metric '" + name + "' (expected 'log', 'l2' or 'hyperbolic')");
+  if (name == "matched") return DistanceMetric::Matched;
+  if (name == "auto") return DistanceMetric::Auto;
+  throw UsageError("unknown distance metric '" + name + "' (expected 'auto', 'matched', 'log', 'l2' or 'hyperbolic')");
+}
+
+DistanceMetric resolvedMetric(DistanceMetric metric, const ShapeDescriptor& d) {
+  const bool matchable = d.kind == ModuleKind::CircleDomain && d.loopCount >= 3;
+  if (metric == DistanceMetric::Auto)
+    return matchable && d.loopCount <= kMaxMatchedLoops ? DistanceMetric::Matched : DistanceMetric::Log;
+  if (metric == DistanceMetric::Matched && !matchable) return DistanceMetric::Log;
+  return metric;
+}
+
+Interval invariantInterval(const ShapeDescriptor& d, std::size_t i, double allowance) {
+  const double x = d.invariants[i];
+  if (i == 0 && d.bounds) return *d.bounds;
+  const double scale = d.isRadiusEntry(i) ? std::abs(x) : std::max(1.0, std::abs(x));
+  Interval v = flooredInterval(x, d.uncertainty[i], scale);
+  if (allowance > 0) {
+    v.lo = std::min(v.lo, d.isRadiusEntry(i) ? x * std::exp(-allowance) : x - allowance);
+    v.hi = std::max(v.hi, d.isRadiusEntry(i) ? x * std::exp(allowance) : x + allowance);
+  }
+  return v;
+}
+
+struct MatchedDistance::Impl {
+  CircleDomainOrbit query;
+};
+
+MatchedDistance::MatchedDistance(const ShapeDescriptor& query)
+    : impl_(std::make_unique<Impl>(Impl{CircleDomainOrbit(query.invariants)})) {}
+MatchedDistance::~MatchedDistance() = default;
+
+double MatchedDistance::operator()(const ShapeDescriptor& other, double cutoff) const {
+  return matchCircleDomains(impl_->query, CircleDomainOrbit(other.invariants), cutoff).distance;
 }
 
 std::string toString(Equivalence e) {
@@ -145,6 +322,8 @@ void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b) {
 }
 
 double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric) {
+  metric = resolvedMetric(metric, a);
+  if (metric == DistanceMetric::Matched) return MatchedDistance(a)(b);
   if (metric == DistanceMetric::Hyperbolic) {
     const auto la = hyperbolicLengthsOf(a), lb = hyperbolicLengthsOf(b);
     double sum = 0;
@@ -167,10 +346,28 @@ double shapeDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, Distanc
   return shapeDistanceUnchecked(a, b, metric);
 }
 
+namespace {
+ShapeComparison compareLabelled(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options);
+}  // namespace
+
 ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
   requireComparable(a, b);
-  if (options.metric == DistanceMetric::Hyperbolic) return compareHyperbolic(a, b, options);
+  ComparisonOptions resolved = options;
+  resolved.metric = resolvedMetric(options.metric, a);
+  if (resolved.metric == DistanceMetric::Matched) return compareMatched(a, b, resolved);
+  if (resolved.metric == DistanceMetric::Hyperbolic) {
+    ShapeComparison c = compareHyperbolic(a, b, resolved);
+    c.metric = DistanceMetric::Hyperbolic;
+    return c;
+  }
+  return compareLabelled(a, b, resolved);
+}
+
+namespace {
+/// Verdict of the labelled metrics (L2, Log; tori in the moduli space): entry by entry in the stored labellings.
+ShapeComparison compareLabelled(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
   ShapeComparison c;
+  c.metric = options.metric;
   c.distance = shapeDistanceUnchecked(a, b, options.metric);
   c.rigorous = a.bounds.has_value() && b.bounds.has_value();
   if (a.kind == ModuleKind::Torus) {
@@ -249,10 +446,12 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
     c.equivalent = Equivalence::Undecided;
     why << "the " << (c.rigorous ? "rigorous brackets" : "uncertainty intervals") << " overlap but invariant "
         << widestEntry << " is only known to a hull of width " << widestHull << " (tolerance " << options.tolerance
-        << "); refine (--refine-to) or raise --tolerance";
+        << "); " << undecidedHint(a, b);
   }
   c.reason = why.str();
   return c;
 }
+
+}  // namespace
 
 }  // namespace conformod

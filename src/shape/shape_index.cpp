@@ -739,6 +739,14 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
   ShapeDescriptor scratch;
   scratch.kind = query.kind;
   scratch.loopCount = query.loopCount;
+  metric = resolvedMetric(metric, query);
+  std::optional<MatchedDistance> matched;  // the query's orbit, built once
+  if (metric == DistanceMetric::Matched) matched.emplace(query);
+  auto distanceTo = [&](const ShapeDescriptor& d) {
+    if (!matched) return shapeDistanceUnchecked(query, d, metric);
+    // Entries no closer than the k-th best so far are pruned (+inf): they cannot enter the heap.
+    return (*matched)(d, best.size() < k ? std::numeric_limits<double>::infinity() : std::nextafter(best.top().distance, INFINITY));
+  };
   while (s.step()) {
     if (!excludeHash.empty() && s.text(1) == excludeHash) continue;
     s.doubles(2, scratch.invariants);
@@ -747,7 +755,7 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
       labellingFromJson(s.text(3), scratch);  // the lengths live in the labelling
       if (scratch.sortedHyperbolicLengths().empty()) continue;  // entries from before the hyperbolic lengths
     }
-    const Candidate c{shapeDistanceUnchecked(query, scratch, metric), s.integer(0)};
+    const Candidate c{distanceTo(scratch), s.integer(0)};
     if (best.size() < k) best.push(c);
     else if (c < best.top()) {
       best.pop();
@@ -858,13 +866,17 @@ DistanceMatrix ShapeIndex::matrix(const EntryFilter& filter, DistanceMetric metr
   m.entries = entries(f);
   const std::size_t n = m.entries.size();
   m.distances.assign(n * n, std::numeric_limits<double>::quiet_NaN());
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n; ++i) {
+    const ShapeDescriptor& a = m.entries[i].descriptor;
+    std::optional<MatchedDistance> matched;  // a's orbit, built once for its row
+    if (resolvedMetric(metric, a) == DistanceMetric::Matched) matched.emplace(a);
     for (std::size_t j = i; j < n; ++j) {
-      const ShapeDescriptor& a = m.entries[i].descriptor;
       const ShapeDescriptor& b = m.entries[j].descriptor;
       if (a.kind != b.kind || a.loopCount != b.loopCount) continue;
-      m.distances[i * n + j] = m.distances[j * n + i] = i == j ? 0.0 : shapeDistanceUnchecked(a, b, metric);
+      m.distances[i * n + j] = m.distances[j * n + i] =
+          i == j ? 0.0 : matched ? (*matched)(b) : shapeDistanceUnchecked(a, b, metric);
     }
+  }
   return m;
 }
 

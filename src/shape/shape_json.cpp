@@ -57,13 +57,23 @@ json equivalenceValue(Equivalence e) {
   return nullptr;
 }
 
+/// The matched metric's loop correspondence, [{"a": min vertex in A, "b": in B, "role": A's role}, ...] (else []).
+json correspondenceArray(const ShapeComparison& c) {
+  json out = json::array();
+  for (const auto& p : c.correspondence) out.push_back({{"a", p.a}, {"b", p.b}, {"role", p.role}});
+  return out;
+}
+
 json comparisonObject(const ShapeComparison& c) {
   return {{"distance", c.distance},
           {"distance_bounds", {finiteOrNull(c.distanceBounds.lo), finiteOrNull(c.distanceBounds.hi)}},
           {"equivalent", equivalenceValue(c.equivalent)},
           {"verdict", toString(c.equivalent)},
           {"rigorous", c.rigorous},
-          {"reason", c.reason}};
+          {"reason", c.reason},
+          {"metric", toString(c.metric)},
+          {"correspondence", correspondenceArray(c)},
+          {"mirrored", c.mirrored}};
 }
 
 template <class F>

@@ -47,6 +47,12 @@ double concentricRadius(const Circle& c);
 /// [0, 1) of |c|t² − (1 + |c|² − ρ²)t + |c| = 0.
 DiskAutomorphism concentricAutomorphism(const Circle& c);
 
+/// The rotation i·conj(w)/|w| that takes w to the positive imaginary axis (1 for w = 0).
+inline Complex rotationOntoImaginaryAxis(Complex w) {
+  const double r = std::abs(w);
+  return r > 0 ? Complex(0, 1) * std::conj(w) / r : Complex(1, 0);
+}
+
 /// The canonical form of a circle domain (unit disk minus `inner` disks).
 struct CircleDomainNormalization {
   DiskAutomorphism map;            ///< applied to the input domain gives the canonical form

@@ -34,8 +34,11 @@
 ///    the moduli-space distance of the true values is within d ± (ρ₁ + ρ₂) by the triangle inequality: "no" when
 ///    d > ρ₁ + ρ₂, "yes" when d + ρ₁ + ρ₂ <= tolerance.
 
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "conformod/invariants/planar_map.h"
 #include "conformod/shape/shape_descriptor.h"
@@ -46,11 +49,18 @@ namespace conformod {
 ///    lengths sorted in decreasing order (circle domains with >= 3 loops; circle_domain.h). It needs no Möbius
 ///    normalization; its verdict uses the length intervals L ± uncertainty (widened to the relative
 ///    discretization allowance) in place of the invariant vector's.
-enum class DistanceMetric { L2, Log, Hyperbolic };
-/// "l2" / "log" / "hyperbolic".
+///  - DistanceMetric::Matched: labelling-free, the Log metric minimised over every correspondence of the loops and
+///    the mirror image (circle_domain_matching.h): invariant under relabelling, Möbius maps and orientation
+///    reversal, continuous across ties. Circle domains with 3..kMaxMatchedLoops loops; other kinds have a single
+///    labelling up to what Log already identifies, so Matched is Log for them.
+///  - DistanceMetric::Auto (the default): Matched for circle domains with 3..kMaxMatchedLoops loops, Log otherwise.
+enum class DistanceMetric { L2, Log, Hyperbolic, Matched, Auto };
+/// "l2" / "log" / "hyperbolic" / "matched" / "auto".
 std::string toString(DistanceMetric metric);
-/// \throw UsageError for anything but "l2" / "log" / "hyperbolic".
+/// \throw UsageError for anything but "l2" / "log" / "hyperbolic" / "matched" / "auto".
 DistanceMetric distanceMetricFromString(const std::string& name);
+/// The metric actually used for descriptors of d's class: Auto resolved, Matched is Log outside circle domains.
+DistanceMetric resolvedMetric(DistanceMetric metric, const ShapeDescriptor& d);
 
 /// \throw InvalidRequestError (CLI exit 4) if the descriptors differ in class or loop count, with a message
 /// saying which (e.g. "cannot compare a quadrilateral (1 loop) with an annulus (2 loops): ...").
@@ -68,7 +78,7 @@ enum class Equivalence { Yes, No, Undecided };
 std::string toString(Equivalence e);
 
 struct ComparisonOptions {
-  DistanceMetric metric = DistanceMetric::Log;
+  DistanceMetric metric = DistanceMetric::Auto;
   /// Largest hull width (log scale for radii/modules, i.e. relative; absolute for centre coordinates) for "yes".
   /// 0.05: unrefined brackets of 10K–50K-vertex scans are 1–4 % wide, so an identical shape is "yes" without
   /// --refine-to; tighten it together with refinement for finer distinctions.
@@ -84,6 +94,38 @@ struct ShapeComparison {
   Equivalence equivalent = Equivalence::Undecided;
   bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus)
   std::string reason;           ///< one sentence explaining the verdict
+  DistanceMetric metric = DistanceMetric::Log;  ///< the metric used (resolvedMetric of the options')
+  /// Matched metric: the minimising correspondence, one pair per loop in A's roles (outer, concentric, axis, then
+  /// free): A's loop → B's loop, each named by its min_vertex.
+  struct LoopPair {
+    int a = -1, b = -1;
+    std::string role;
+  };
+  std::vector<LoopPair> correspondence;
+  bool mirrored = false;        ///< Matched: B matches A's mirror image (faces' orientation reversed)
+};
+
+/// The interval of invariant i of a descriptor (value space), the one place it is built: the rigorous bracket, or
+/// x ± u (u the error estimate) widened to the allowance (relative for radii, absolute for centres), and never
+/// narrower than kRoundingFloorUlps ulps of the value's scale (|x| for radii, max(1, |x|) for centres: the outer
+/// circle is the unit), so rounding cannot decide a verdict.
+Interval invariantInterval(const ShapeDescriptor& d, std::size_t i, double allowance);
+inline constexpr double kRoundingFloorUlps = 16;
+
+/// The matched distance with one side's orbit built once, for scans over many descriptors (not thread-safe).
+class MatchedDistance {
+ public:
+  /// \throw InvalidRequestError unless `query` is a circle domain with 3..kMaxMatchedLoops loops.
+  explicit MatchedDistance(const ShapeDescriptor& query);
+  ~MatchedDistance();
+  MatchedDistance(const MatchedDistance&) = delete;
+  MatchedDistance& operator=(const MatchedDistance&) = delete;
+  /// The distance to `other` (same class), or +inf when it is >= cutoff.
+  double operator()(const ShapeDescriptor& other, double cutoff = std::numeric_limits<double>::infinity()) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// \throw InvalidRequestError as requireComparable.
