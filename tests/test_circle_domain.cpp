@@ -95,9 +95,7 @@ void expectWellFormed(const CircleDomainResult& r, int nLoops, bool ruleLabellin
   // n >= 3: roles by decreasing hyperbolic length, up to ties (lengths within their uncertainties).
   for (int k = 1; ruleLabelling && nLoops >= 3 && k < nLoops; ++k) {
     const auto &a = r.circles[k - 1], &b = r.circles[k];
-    const double tol = std::isnan(a.hyperbolicLengthUncertainty)
-                           ? kUnestimatedTieTolerance * a.hyperbolicLength
-                           : a.hyperbolicLengthUncertainty + b.hyperbolicLengthUncertainty;
+    const double tol = kLabellingTieTolerance * a.hyperbolicLength;
     EXPECT_GE(a.hyperbolicLength + tol, b.hyperbolicLength) << "position " << k;
   }
   EXPECT_EQ(r.map.uv.rows(), r.map.V.rows());

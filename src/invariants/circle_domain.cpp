@@ -227,6 +227,32 @@ std::vector<double> circleParameters(const NormalizedInner& n, const std::vector
   return x;
 }
 
+/// Floors of every uncertainty from the computation itself (docs/verdicts.md, "Floors"): the flow's final residual
+/// times kFlowResidualFloorFactor (absolute, in units of the outer radius) and kUncertaintyFloorUlps ulps of the
+/// value; the hyperbolic lengths likewise from the hyperbolic solve's final angle residual. Loops with fewer than
+/// kHyperbolicLengthValidatedLoopVertices vertices get their length's uncertainty widened and flagged. Entries
+/// without an estimate (NaN) stay unknown.
+void applyUncertaintyFloors(CircleDomainResult& r) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double flowFloor = kFlowResidualFloorFactor * r.flow.finalCurvatureError;
+  auto floored = [&](double u, double x, double residualFloor) {
+    return std::isnan(u) ? u : std::max({u, residualFloor, kUncertaintyFloorUlps * eps * std::abs(x)});
+  };
+  for (std::size_t i = 0; i < r.invariants.size(); ++i)
+    r.uncertainty[i] = floored(r.uncertainty[i], r.invariants[i], flowFloor);
+  const double angleFloor = kFlowResidualFloorFactor * r.hyperbolicFlow.finalAngleError;
+  for (CircleDomainCircle& c : r.circles) {
+    c.centerUncertainty = {floored(c.centerUncertainty.x(), c.center.x(), flowFloor),
+                           floored(c.centerUncertainty.y(), c.center.y(), flowFloor)};
+    c.radiusUncertainty = floored(c.radiusUncertainty, c.radius, flowFloor);
+    if (std::isnan(c.hyperbolicLength)) continue;
+    c.hyperbolicLengthBelowValidatedSize = c.nVertices < kHyperbolicLengthValidatedLoopVertices;
+    double u = c.hyperbolicLengthUncertainty;
+    if (c.hyperbolicLengthBelowValidatedSize) u *= kCoarseLoopWidening;
+    c.hyperbolicLengthUncertainty = floored(u, c.hyperbolicLength, angleFloor * c.hyperbolicLength);
+  }
+}
+
 }  // namespace
 
 CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn,
@@ -360,11 +386,9 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
       result.fineHyperbolicFlow = f.stats;
       hyperbolic->seconds += f.seconds;
     }
-    if (!options.errorEstimate) result.tieTolerance = kUnestimatedTieTolerance;
-    auto tied = [&](int a, int b) {
-      const double tol = options.errorEstimate ? U[a] + U[b] : kUnestimatedTieTolerance * std::max(L[a], L[b]);
-      return std::abs(L[a] - L[b]) <= tol;
-    };
+    // One rule with and without the estimate (its uncertainties may not decide the labelling).
+    result.tieTolerance = kLabellingTieTolerance;
+    auto tied = [&](int a, int b) { return std::abs(L[a] - L[b]) <= kLabellingTieTolerance * std::max(L[a], L[b]); };
     for (std::size_t k = 0; k < free.size(); ++k) {
       if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
       else tieGroups.push_back({free[k]});
@@ -415,10 +439,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
       std::sort(candidates.begin(), candidates.end());
       labelling = candidates.front().second;
       // Unbreakable: another labelling gives the same invariants within the tie tolerance.
-      double delta = kUnestimatedTieTolerance;
-      if (options.errorEstimate)
-        for (const auto& g : tieGroups)
-          for (int li : g) delta = std::max(delta, hyperbolicUncertainty[li] / hyperbolic->value[li]);
+      const double delta = kLabellingTieTolerance;
       const auto& best = candidates.front().first;
       bool unbreakable = false;
       for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
@@ -496,6 +517,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.uncertainty.assign(result.invariants.size(), NAN);
   if (fine) estimateCircleDomainError(result, mesh, conn, options, *fine);
+  applyUncertaintyFloors(result);
   return result;
 }
 

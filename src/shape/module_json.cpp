@@ -101,7 +101,8 @@ struct ClassFields {
                                         numberOrNull(circle.centerUncertainty.y())}},
                             {"radius", numberOrNull(circle.radiusUncertainty)}}},
            {"hyperbolic_length", numberOrNull(circle.hyperbolicLength)},
-           {"hyperbolic_length_uncertainty", numberOrNull(circle.hyperbolicLengthUncertainty)}});
+           {"hyperbolic_length_uncertainty", numberOrNull(circle.hyperbolicLengthUncertainty)},
+           {"hyperbolic_length_below_validated_size", circle.hyperbolicLengthBelowValidatedSize}});
     j["circles"] = circles;
     json uncertainty = json::array();
     for (double u : c.uncertainty) uncertainty.push_back(numberOrNull(u));

@@ -161,7 +161,9 @@ std::vector<std::pair<double, double>> ShapeDescriptor::sortedHyperbolicLengths(
   std::vector<std::pair<double, double>> out;
   for (const LoopLabel& l : loops) {
     if (!std::isfinite(l.hyperbolicLength)) return {};
-    out.emplace_back(l.hyperbolicLength, std::isfinite(l.hyperbolicLengthUncertainty) ? l.hyperbolicLengthUncertainty : 0.0);
+    out.emplace_back(l.hyperbolicLength, std::isnan(l.hyperbolicLengthUncertainty)
+                                             ? std::numeric_limits<double>::infinity()
+                                             : l.hyperbolicLengthUncertainty);
   }
   std::sort(out.begin(), out.end(), std::greater<>());
   return out;

@@ -15,8 +15,8 @@
 /// goes on the +imaginary axis ("axis"), the rest ("free") follow in that order. `outerVertex`,
 /// `concentricVertex`, `axisVertex` override a role; the other loops keep the rule's order.
 ///
-/// Ties: two loops whose lengths agree within their uncertainties (the sum of the two Richardson estimates, or a
-/// relative kUnestimatedTieTolerance without the error estimate) are tied. Every labelling that permutes tied loops
+/// Ties: two loops whose lengths agree within the relative kLabellingTieTolerance are tied (the same rule with and
+/// without the error estimate, so the labelling never depends on it). Every labelling that permutes tied loops
 /// is then a candidate; the one with the lexicographically smallest invariant vector is taken (depends only on
 /// the conformal class). If the smallest and another candidate agree within the tie tolerance in every entry,
 /// the tie cannot be broken by the invariants (e.g. a symmetric surface): the choice is still the smallest
@@ -51,8 +51,10 @@ struct CircleDomainCircle {
   /// n >= 3: length of the loop's boundary geodesic in the hyperbolic metric of the mesh (a conformal invariant of
   /// the piecewise-flat surface, exact under Möbius maps / inversions); NaN for n = 2.
   double hyperbolicLength = std::numeric_limits<double>::quiet_NaN();
-  /// Richardson estimate of |hyperbolicLength − smooth-surface value| (NaN without the error estimate or n = 2).
+  /// Richardson estimate of |hyperbolicLength − smooth-surface value| (NaN without the error estimate or n = 2),
+  /// floored and, for a loop below kHyperbolicLengthValidatedLoopVertices vertices, widened by kCoarseLoopWidening.
   double hyperbolicLengthUncertainty = std::numeric_limits<double>::quiet_NaN();
+  bool hyperbolicLengthBelowValidatedSize = false;  ///< the loop has < kHyperbolicLengthValidatedLoopVertices vertices
   /// Estimated discretisation error of center (x, y) and radius (circle_domain_estimate.h); NaN without an
   /// estimate. 0 where the normalisation fixes the value exactly (outer circle; concentric centre; axis centre x).
   Eigen::Vector2d centerUncertainty{NAN, NAN};
@@ -69,7 +71,7 @@ struct CircleDomainOptions {
   /// Estimate the discretisation error of every invariant, the hyperbolic lengths included, by second solves on a
   /// subdivision (interpolatory for the invariants, circle_domain_estimate.h; midpoint for the hyperbolic lengths,
   /// the same piecewise-linear surface); false: one solve, uncertainties
-  /// unknown (NaN), ties of hyperbolic lengths decided with kUnestimatedTieTolerance.
+  /// unknown (NaN); the labelling is the same either way.
   bool errorEstimate = true;
   /// n >= 3: solve the hyperbolic metric and order the loops without a role override by their hyperbolic lengths
   /// (the rule above). false: no hyperbolic solve, those loops follow in SurfaceMesh loop order, no ties; for runs
@@ -101,9 +103,23 @@ struct CircleDomainEstimate {
 /// safe side.
 inline constexpr double kHyperbolicLengthErrorOrder = 1.5;
 
-/// Relative tolerance under which two hyperbolic lengths count as tied when no error estimate was computed
-/// (CircleDomainOptions::errorEstimate = false): a few hundred times the flow's own precision.
-inline constexpr double kUnestimatedTieTolerance = 1e-8;
+/// Relative difference under which two hyperbolic lengths count as tied (labelling rule above), whatever the
+/// options: 1 %, above the 4e-4 by which the tied loops of real symmetric surfaces were measured to differ. Any value
+/// keeps the rule conformally invariant (the smallest vector among the tied labellings is); a larger one only
+/// compares more candidates. The labelling-free matched distance (circle_domain_matching.h) needs no rule at all.
+inline constexpr double kLabellingTieTolerance = 1e-2;
+
+/// Uncertainty floors (applied to every computed uncertainty, docs/verdicts.md "Floors"): the flow's final
+/// curvature residual (max |K − K*|) times this factor, as an absolute error in units of the outer radius. Measured
+/// |invariant change| / residual between a stopped flow and one converged to 1e-12: 0.04–0.10 (3K–10K vertices,
+/// relative for radii); the factor is 10× the largest.
+inline constexpr double kFlowResidualFloorFactor = 1.0;
+/// ... and never below this many ulps of the value.
+inline constexpr double kUncertaintyFloorUlps = 16;
+/// Loops with fewer vertices have a hyperbolic length whose Richardson uncertainty is not validated (a 13–18-vertex
+/// hole's length was off by 1.5× its uncertainty): flagged per loop and widened by kCoarseLoopWidening.
+inline constexpr int kHyperbolicLengthValidatedLoopVertices = 40;
+inline constexpr double kCoarseLoopWidening = 3;
 
 struct CircleDomainResult {
   /// One per boundary loop: outer first, then concentric, axis, then free circles (decreasing concentric radius).
@@ -128,7 +144,7 @@ struct CircleDomainResult {
   double hyperbolicArea = 0;           ///< n >= 3: Σ of hyperbolic triangle areas (2π(n − 2) by Gauss–Bonnet)
   double hyperbolicSeconds = 0;        ///< n >= 3: hyperbolic solves (mesh, and the estimate's fine mesh)
   HyperbolicFlowStats fineHyperbolicFlow;  ///< n >= 3 with the estimate: the hyperbolic solve on the fine mesh
-  /// Relative tie tolerance used when no estimate was computed (kUnestimatedTieTolerance), else NaN.
+  /// n >= 3: the relative tie tolerance of the labelling rule (kLabellingTieTolerance), else NaN.
   double tieTolerance = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> warnings;   ///< e.g. a tie the invariants cannot break
 };

@@ -72,7 +72,7 @@ struct ShapeDescriptor {
   /// Whether invariant i is a radius/module (positive; compared on a log scale) rather than a centre coordinate.
   bool isRadiusEntry(std::size_t i) const;
   /// The labelling-free descriptor: the loops' hyperbolic lengths in decreasing order (with their uncertainties,
-  /// 0 where unknown). Empty unless every loop has a hyperbolic length.
+  /// +inf where unknown: an unknown uncertainty never decides a verdict). Empty unless every loop has a length.
   std::vector<std::pair<double, double>> sortedHyperbolicLengths() const;
 };
 
