@@ -143,6 +143,10 @@ TEST(ShapeComparison, VerdictFollowsTheBrackets) {
 }
 
 TEST(ShapeComparison, CircleDomainVerdictsUseTheErrorEstimate) {
+  // The labelled verdict, entry by entry (random vectors need not be valid circle domains, which the matched
+  // metric's renormalisations need; test_circle_domain_matching.cpp tests that one).
+  ComparisonOptions labelled;
+  labelled.metric = DistanceMetric::Log;
   std::mt19937 rng(11);
   auto a = randomCircleDomain(rng, 4);
   a.uncertainty.assign(a.uncertainty.size(), 2e-4);  // an error estimate (circle_domain_estimate.h)
@@ -153,21 +157,21 @@ TEST(ShapeComparison, CircleDomainVerdictsUseTheErrorEstimate) {
   }
   for (std::size_t i = 0; i < a.invariants.size(); ++i)
     if (a.isRadiusEntry(i)) a.uncertainty[i] = near.uncertainty[i] = far.uncertainty[i] = 2e-4 * a.invariants[i];
-  auto c = compareShapes(a, near);
+  auto c = compareShapes(a, near, labelled);
   EXPECT_EQ(c.equivalent, Equivalence::Yes) << c.reason;
   EXPECT_FALSE(c.rigorous);
   // No fixed allowance any more: a 0.1 % change that the 1 % allowance used to call "yes" is now "no".
-  c = compareShapes(a, far);
+  c = compareShapes(a, far, labelled);
   EXPECT_EQ(c.equivalent, Equivalence::No) << c.reason;
   EXPECT_NE(c.reason.find("not rigorous"), std::string::npos);
   // The optional allowance still widens the intervals when asked.
-  ComparisonOptions widened;
+  ComparisonOptions widened = labelled;
   widened.discretizationAllowance = 0.01;
   EXPECT_EQ(compareShapes(a, far, widened).equivalent, Equivalence::Yes);
   // Without an estimate (+inf) nothing can be decided.
   auto unknown = far;
   unknown.uncertainty.assign(unknown.uncertainty.size(), std::numeric_limits<double>::infinity());
-  EXPECT_EQ(compareShapes(a, unknown).equivalent, Equivalence::Undecided);
+  EXPECT_EQ(compareShapes(a, unknown, labelled).equivalent, Equivalence::Undecided);
   // Rigorous kinds ignore the allowance.
   const auto q1 = oneD(ModuleKind::Quadrilateral, 1.0, 0.9999, 1.0001), q2 = oneD(ModuleKind::Quadrilateral, 1.001, 1.0009, 1.0011);
   EXPECT_EQ(compareShapes(q1, q2, widened).equivalent, Equivalence::No);
