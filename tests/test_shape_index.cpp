@@ -21,6 +21,7 @@
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/polygon_soup.h"
+#include "conformod/invariants/mobius.h"
 #include "conformod/shape/content_hash.h"
 #include "conformod/shape/shape_index.h"
 #include "support/test_support.h"
@@ -382,6 +383,60 @@ TEST(ShapeIndex, ClassifyVotesAmongLabelledNeighbours) {
   ring.invariants = {0.5};
   ring.uncertainty = {0};
   EXPECT_THROW(index.classify(ring, 3), InvalidRequestError);
+}
+
+/// A valid random circle domain with `holes` disjoint holes, stored in the identity labelling.
+IndexEntry syntheticCircleDomain(std::mt19937& rng, int i, int holes) {
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<Circle> h;
+  while (static_cast<int>(h.size()) < holes) {
+    const Complex z = std::polar(0.8 * std::sqrt(unit(rng)), 2 * M_PI * unit(rng));
+    const double r = 0.03 + 0.1 * unit(rng);
+    bool ok = std::abs(z) + r < 0.97;
+    for (const Circle& c : h) ok = ok && std::abs(z - c.center) > r + c.radius + 0.02;
+    if (ok) h.push_back({z, r});
+  }
+  std::vector<int> order(holes);
+  for (int k = 0; k < holes; ++k) order[k] = k;
+  IndexEntry e;
+  e.contentHash = hashToHex(fnv1a64("circles" + std::to_string(i)));
+  e.path = "/circles/" + std::to_string(i) + ".obj";
+  e.request = "outer=-1";
+  e.ok = true;
+  ShapeDescriptor& d = e.descriptor;
+  d.kind = ModuleKind::CircleDomain;
+  d.loopCount = holes + 1;
+  d.invariants = normalizeCircleDomainInOrder(h, order).invariants;
+  d.uncertainty.assign(d.invariants.size(), 1e-4);
+  d.uncertaintySource = "richardson";
+  for (int k = 0; k <= holes; ++k) d.loops.push_back({k, 10, 1.0, k == 0 ? "outer" : "free", 0});
+  return e;
+}
+
+TEST(ShapeIndex, MatchedNearestWithPruningMatchesBruteForce) {
+  const std::string dir = test::scratchDir("nearest_matched");
+  std::mt19937 rng(5);
+  std::vector<IndexEntry> entries;
+  for (int i = 0; i < 300; ++i) entries.push_back(syntheticCircleDomain(rng, i, 4));
+  ShapeIndex index(dir + "/i.db");
+  index.put(entries);
+  const ShapeDescriptor query = syntheticCircleDomain(rng, 1000, 4).descriptor;
+  std::vector<std::pair<double, std::string>> brute;
+  for (const auto& e : entries) brute.push_back({shapeDistance(query, e.descriptor, DistanceMetric::Matched), e.path});
+  std::sort(brute.begin(), brute.end());
+  const auto ns = index.nearest(query, 9, {});  // the default metric: matched for circle domains
+  ASSERT_EQ(ns.size(), 9u);
+  for (int r = 0; r < 9; ++r) {
+    EXPECT_EQ(ns[r].entry.path, brute[r].second);
+    EXPECT_DOUBLE_EQ(ns[r].distance, brute[r].first);
+    EXPECT_EQ(ns[r].comparison.metric, DistanceMetric::Matched);
+    EXPECT_DOUBLE_EQ(ns[r].comparison.distance, ns[r].distance);
+  }
+  const DistanceMatrix m = index.matrix({});
+  for (std::size_t i = 0; i < 20; ++i)
+    for (std::size_t j = 0; j < 20; ++j)
+      EXPECT_NEAR(m.distances[i * m.entries.size() + j],
+                  shapeDistance(m.entries[i].descriptor, m.entries[j].descriptor, DistanceMetric::Matched), 1e-12);
 }
 
 TEST(ShapeIndex, MatrixIsSymmetricWithZeroDiagonalAndEmptyAcrossClasses) {

@@ -222,7 +222,7 @@ class ShapeIndex {
   IndexStats stats() const;
 
   /// Pairwise distances among the ok entries matching `filter`.
-  DistanceMatrix matrix(const EntryFilter& filter, DistanceMetric metric = DistanceMetric::Log) const;
+  DistanceMatrix matrix(const EntryFilter& filter, DistanceMetric metric = DistanceMetric::Auto) const;
 
   const std::string& path() const { return path_; }
 
