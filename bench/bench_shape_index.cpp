@@ -6,7 +6,9 @@
 //  - query/nearest_k5 — `ShapeIndex::nearest` (k = 5, log metric) on an index of 10,000 synthetic quadrilateral
 //    descriptors, index already open; query/open_and_nearest_k5 also opens the index file each time (what a
 //    `conformod index query` process pays beyond its own descriptor); query/circle_domain4_nearest_k5 on
-//    10,000 synthetic 4-loop circle domains (6 invariants each).
+//    10,000 synthetic 4-loop circle domains (6 invariants each); query/circle_domain6_nearest_k5/matched:0 (log) and
+//    :1 (matched, the default) on 10,000 valid random 6-loop circle domains (synthetic_cd6_10k.db, which
+//    bench/verdict_benchmark.py also queries through the CLI).
 //
 //   bench_shape_index [--work-dir=DIR] [google benchmark flags]
 // DIR (default: bench/shape beside the CLI in the build folder) receives the index files.
@@ -18,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "conformod/invariants/mobius.h"
 #include "conformod/solve/solver_tuning.h"
 #include "conformod/shape/content_hash.h"
 #include "conformod/shape/shape_index.h"
@@ -115,6 +118,59 @@ fs::path syntheticIndex(const std::string& name, bool circleDomains) {
   index.put(entries);
   return db;
 }
+
+/// 10,000 valid random 6-loop circle domains (five disjoint holes in the unit disk), written once, in the identity
+/// labelling; labels class0..class9.
+fs::path syntheticSixLoopIndex() {
+  fs::create_directories(workDir);
+  const fs::path db = workDir / "synthetic_cd6_10k.db";
+  {
+    conformod::ShapeIndex index(db.string());
+    if (index.size() >= 10000) return db;
+  }
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db.string() + ext);
+  conformod::ShapeIndex index(db.string());
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<conformod::IndexEntry> entries;
+  for (int i = 0; i < 10000; ++i) {
+    std::vector<conformod::Circle> holes;
+    while (holes.size() < 5) {
+      const conformod::Complex z = std::polar(0.8 * std::sqrt(unit(rng)), 2 * M_PI * unit(rng));
+      const double r = 0.03 + 0.1 * unit(rng);
+      bool ok = std::abs(z) + r < 0.97;
+      for (const auto& c : holes) ok = ok && std::abs(z - c.center) > r + c.radius + 0.02;
+      if (ok) holes.push_back({z, r});
+    }
+    conformod::IndexEntry e;
+    e.contentHash = conformod::hashToHex(conformod::fnv1a64("cd6-" + std::to_string(i)));
+    e.path = "/synthetic/cd6-" + std::to_string(i) + ".obj";
+    e.request = "outer=-1";
+    e.label = "class" + std::to_string(i % 10);
+    e.ok = true;
+    conformod::ShapeDescriptor& d = e.descriptor;
+    d.kind = conformod::ModuleKind::CircleDomain;
+    d.loopCount = 6;
+    d.invariants = conformod::normalizeCircleDomainInOrder(holes, {0, 1, 2, 3, 4}).invariants;
+    d.uncertainty.assign(d.invariants.size(), 1e-4);
+    d.uncertaintySource = "richardson";
+    for (int l = 0; l < 6; ++l) d.loops.push_back({l, 50, 1.0, l == 0 ? "outer" : "free", 1e-3});
+    entries.push_back(std::move(e));
+  }
+  index.put(entries);
+  return db;
+}
+
+void querySixLoopCircleDomains(benchmark::State& state) {
+  const fs::path db = syntheticSixLoopIndex();
+  conformod::ShapeIndex index(db.string(), conformod::ShapeIndex::Mode::ReadOnly);
+  const conformod::ShapeDescriptor q = index.entry(1)->descriptor;  // an indexed domain: its own class is nearest
+  conformod::ComparisonOptions options;
+  options.metric = state.range(0) ? conformod::DistanceMetric::Matched : conformod::DistanceMetric::Log;
+  for (auto _ : state) benchmark::DoNotOptimize(index.nearest(q, 5, options));
+  state.SetLabel(state.range(0) ? "matched" : "log");
+}
+BENCHMARK(querySixLoopCircleDomains)->Name("query/circle_domain6_nearest_k5/matched")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 conformod::ShapeDescriptor quadQuery() {
   conformod::ShapeDescriptor q;

@@ -4,13 +4,16 @@
 A generated, labelled corpus: a class is one conformal structure, its members are conformally equivalent
 surfaces that look different (rigid motions and scalings, other triangulations of the surface, midpoint
 subdivisions, 3D inversions in spheres that miss the surface; for annuli also other frusta and cylinders with the
-same modulus; quadrilaterals keep the same corners throughout). Reported, as the Princeton Shape Benchmark /
+same modulus; quadrilaterals keep the same corners throughout; face-like 4-loop circle domains with a
+mirror-symmetric pair of eyes, whose members include planar inversions that make an eye the outer loop, a disk
+automorphism, a stereographic lift and the mirror image with reversed faces). Reported, as the Princeton Shape Benchmark /
 SHREC tracks define them (each object queries all others, its own class is relevant):
   NN  fraction of queries whose nearest neighbour is in the query's class,
   FT  first tier: recall in the top |C| - 1,  ST  second tier: recall in the top 2 (|C| - 1),
   mAP mean over queries of the average precision (mean of the precision at each relevant object's rank),
 for the conformal descriptor under each metric (`conformod.distance`; other classes of topology are at infinite
-distance) and for the D2 shape distribution (Osada et al. 2002: histogram of distances between random surface
+distance: 'auto' = the labelling-free matched distance for circle domains, 'log' the labelled vector, 'hyperbolic'
+the sorted hyperbolic lengths) and for the D2 shape distribution (Osada et al. 2002: histogram of distances between random surface
 point pairs, divided by their mean for scale invariance, L1 distance), plus the confusion matrix of
 `conformod.compare`'s verdict (true / false / undecided) against the ground truth for every comparable pair.
 
@@ -107,6 +110,41 @@ def circle_domain_classes():
         yield f"circle domain {centers} {radii}", members(variants, {k: None for k in "ABCD"})
 
 
+def planar(V, f):
+    """Vertices moved by the complex map f in the plane z = 0."""
+    z = f(V[:, 0] + 1j * V[:, 1])
+    return np.column_stack([z.real, z.imag, np.zeros(len(z))])
+
+
+def stereographic(V, scale=0.8):
+    """Inverse stereographic projection of scale * z onto the unit sphere (conformal)."""
+    x, y = scale * V[:, 0], scale * V[:, 1]
+    q = x * x + y * y
+    return np.column_stack([2 * x / (1 + q), 2 * y / (1 + q), (q - 1) / (1 + q)])
+
+
+def face_classes():
+    """Face-like 4-loop domains: a mouth on the imaginary axis and a mirror-symmetric pair of eyes, so the eyes'
+    hyperbolic lengths tie exactly and either may be labelled the axis circle. Members: four triangulations, a
+    disk automorphism, planar inversions that make an eye the outer loop, a stereographic lift, a 3D inversion and
+    the mirror image with its faces reversed."""
+    configs = [((0.35, 0.3, 0.15), (-0.4, 0.2)), ((0.3, 0.35, 0.12), (-0.35, 0.25)), ((0.4, 0.2, 0.1), (-0.45, 0.15)),
+               ((0.25, 0.4, 0.15), (-0.3, 0.18)), ((0.45, 0.1, 0.13), (-0.5, 0.12)), ((0.3, 0.45, 0.1), (-0.2, 0.3))]
+    for (ex, ey, er), (my, mr) in configs:
+        centers, radii = [np.array([-ex, ey]), np.array([ex, ey]), np.array([0.0, my])], [er, er, mr]
+        A, B, C, D = ((g.V, g.F) for g in (cm.circle_domain_mesh(centers, radii, h) for h in (0.08, 0.1, 0.12, 0.07)))
+        a = 0.3 + 0.2j
+        left, right = complex(-ex, ey), complex(ex, ey)
+        out = [(A[0], A[1], "A"), (B[0], B[1], "B"), (C[0], C[1], "C"), (D[0], D[1], "D"),
+               (planar(A[0], lambda z: (z - a) / (1 - np.conj(a) * z)), A[1], "A disk automorphism"),
+               (planar(A[0], lambda z: er / (z - left)), A[1], "A inverted: left eye outer"),
+               (planar(B[0], lambda z: er / (z - right)), B[1], "B inverted: right eye outer"),
+               (stereographic(C[0]), C[1], "C stereographic lift"),
+               (invert(D[0], (0.4, 0.2, 0.6), 1.0), D[1], "D inverted (3D)"),
+               (planar(B[0], np.conj), B[1][:, ::-1].copy(), "B mirrored, faces reversed")]
+        yield f"face eyes (+-{ex}, {ey}) r {er}, mouth (0, {my}) r {mr}", [(V, F, None, n) for V, F, n in out]
+
+
 # ---- descriptors ----------------------------------------------------------------------------------------------
 
 
@@ -151,7 +189,9 @@ def pair_type(a, b):
     mesh, or two different meshes of the smooth surface (another triangulation or, for annuli, another frustum)."""
     if a[0] != b[0]:
         return "different meshes"
-    return "inversion" if "inverted" in a + b else "same PL surface"
+    if "inverted" in a + b or "automorphism" in a + b or "lift" in a + b:
+        return "inversion / Moebius image"
+    return "mirror image" if "mirrored" in a + b else "same PL surface"
 
 
 def verdict_confusion(members, tolerance):
@@ -175,7 +215,9 @@ def verdict_confusion(members, tolerance):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--json", help="write the results here")
-    p.add_argument("--metrics", default="log,l2", help="conformod.distance metrics to report (comma-separated)")
+    p.add_argument("--metrics", default="auto,log,hyperbolic,l2",
+                   help="conformod.distance metrics to report (comma-separated; 'auto' is the labelling-free 'matched' "
+                        "for circle domains, 'log' the labelled vector, 'hyperbolic' the sorted hyperbolic lengths)")
     p.add_argument("--tolerance", type=float, default=0.05, help="compare() tolerance (default 0.05, the CLI's)")
     args = p.parse_args()
 
@@ -184,7 +226,7 @@ def main():
     rng = np.random.default_rng(12)
     classes = []
     for kind, gen in (("quadrilateral", quadrilateral_classes), ("annulus", annulus_classes),
-                      ("circle_domain", circle_domain_classes)):
+                      ("circle_domain", circle_domain_classes), ("face", face_classes)):
         for cname, ms in gen():
             cid = len(classes)
             classes.append({"class": cname, "kind": kind})
@@ -197,7 +239,7 @@ def main():
 
     results = {"classes": classes, "objects": n, "retrieval": {}, "retrieval_by_kind": {}, "confusion": {},
                "confusion_same_class_by_pair": {}}
-    kinds = ("quadrilateral", "annulus", "circle_domain")
+    kinds = ("quadrilateral", "annulus", "circle_domain", "face")
     matrices = {}  # name -> (distance matrix, the kinds it applies to)
     for metric in args.metrics.split(","):
         D = np.full((n, n), np.inf)
@@ -233,13 +275,13 @@ def main():
     spread = {}
     for cid, c in enumerate(classes):
         ds = [o[3] for o in objects if o[0] == cid]
-        spread[c["class"]] = max(cm.distance(a, b) for a in ds for b in ds if a.class_key == b.class_key)
+        spread[c["class"]] = max(cm.distance(a, b, metric="log") for a in ds for b in ds if a.class_key == b.class_key)
     results["class_spread_log"] = spread
     # ... against the closest pair of members of different classes of the same kind.
     Dlog = matrices.get("conformal (log)", (None,))[0]
     if Dlog is not None:
         gap = {}
-        for kind in ("quadrilateral", "annulus", "circle_domain"):
+        for kind in kinds:
             idx = [i for i, o in enumerate(objects) if o[1] == kind]
             gap[kind] = min(Dlog[i, j] for i in idx for j in idx if labels[i] != labels[j])
         results["closest_other_class_log"] = gap
@@ -251,8 +293,8 @@ def main():
     results["descriptors"] = [{"class": classes[o[0]]["class"], "member": o[2], "descriptor": o[3].to_dict()}
                               for o in objects]
 
-    print("| descriptor | surfaces | NN | FT | ST | mAP | mAP quadrilaterals | mAP annuli | mAP circle domains |\n"
-          "|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("| descriptor | surfaces | NN | FT | ST | mAP | mAP quadrilaterals | mAP annuli | mAP circle domains | "
+          "mAP faces |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, s in results["retrieval"].items():
         by = results["retrieval_by_kind"][name]
         per_kind = " | ".join(f"{by[k]['mAP']:.3f}" if k in by else "—" for k in kinds)

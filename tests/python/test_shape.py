@@ -77,6 +77,31 @@ class Descriptors(unittest.TestCase):
         with self.assertRaises(cm.InvalidRequestError):
             cm.Descriptor.from_dict(broken)
 
+    def test_matched_circle_domain_verdict_and_correspondence_are_the_clis(self):
+        # A face whose eyes are mirror images, and its mirror image with reversed faces: the same conformal class
+        # (orientation reversal identified), whatever labelling either got.
+        g = cm.circle_domain_mesh([np.array([-0.35, 0.3]), np.array([0.35, 0.3]), np.array([0.0, -0.4])],
+                                  [0.15, 0.15, 0.2], 0.1)
+        a, b = os.path.join(self.tmp.name, "face.obj"), os.path.join(self.tmp.name, "face_mirror.obj")
+        cm.write_obj(a, g.V, g.F)
+        W = g.V.copy()
+        W[:, 0] *= -1
+        cm.write_obj(b, W, g.F[:, ::-1].copy())
+        j = json.loads(cli("compare", a, b, "--json").stdout)
+        c = cm.compare(cm.describe(a), cm.describe(b))
+        self.assertEqual(j["metric"], "matched")
+        self.assertEqual(c.metric, "matched")
+        self.assertIs(c.equivalent, True)
+        self.assertIs(j["equivalent"], True)
+        self.assertLess(c.distance, 1e-9)
+        self.assertEqual([(p["a"], p["b"], p["role"]) for p in j["correspondence"]], c.correspondence)
+        self.assertEqual(len(c.correspondence), 4)
+        # The same vertices name the same loops in both files: each loop is matched to itself or to its mirror
+        # partner (the eyes), and the outer circle to the outer circle.
+        self.assertEqual(sorted(p[0] for p in c.correspondence), sorted(p[1] for p in c.correspondence))
+        self.assertEqual(c.to_dict()["mirrored"], c.mirrored)
+        self.assertAlmostEqual(cm.distance(cm.describe(a), cm.describe(b)), c.distance, delta=1e-15)
+
     def test_log_and_l2_distances_of_rectangles_are_the_exact_formulas(self):
         a = cm.describe(self.rect[0.5][1], corners=list(self.rect[0.5][0].corners))
         b = cm.describe(self.rect[2.0][1], corners=list(self.rect[2.0][0].corners))

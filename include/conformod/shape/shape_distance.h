@@ -29,7 +29,11 @@
 ///    piecewise-linear surfaces (with these labellings) are not conformally equivalent.
 ///  - Yes: every entry's intervals overlap and their hull is at most `tolerance` wide: every pair of values
 ///    consistent with both computations is within the tolerance (relative, for radii).
-///  - Undecided: the intervals overlap but are too wide to tell (refine with --refine-to, or raise the tolerance).
+///  - Undecided: the intervals overlap but are too wide to tell (quadrilaterals/annuli: refine with --refine-to;
+///    circle domains: a finer mesh; or raise the tolerance).
+///  - Matched (circle domains, the default): the same interval rules on the coordinates of the closest loop
+///    correspondence, each side's intervals propagated from its stored vector through that correspondence's
+///    Möbius renormalisation; "no" only if no correspondence at all lets the intervals overlap (docs/verdicts.md).
 ///  - Tori (rigorous): each enclosure box lies within hyperbolic distance ρ of its τ (the farthest box corner), so
 ///    the moduli-space distance of the true values is within d ± (ρ₁ + ρ₂) by the triangle inequality: "no" when
 ///    d > ρ₁ + ρ₂, "yes" when d + ρ₁ + ρ₂ <= tolerance.
