@@ -126,7 +126,7 @@ def main():
     results["index_query_10k_six_loops"] = {
         who: {"median_s": statistics.median(w), "min_s": min(w), "runs": len(w),
               "metric": answers[who].get("metric"),
-              "nearest": [(n["distance"], n["entry"]["path"]) for n in answers[who]["neighbours"]]}
+              "nearest": [(n["distance"], n["path"]) for n in answers[who]["neighbours"]]}
         for who, w in walls.items()}
 
     c, q = results["compare_11_loops"], results["index_query_10k_six_loops"]

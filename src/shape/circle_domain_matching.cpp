@@ -42,19 +42,21 @@ bool validDomain(const std::vector<double>& x) {
   return x[0] > 0 && x[2] > 0;
 }
 
-/// Hungarian method (potentials, O(m³)) on a row-major m × m cost matrix; returns the total cost.
-double assignment(const double* cost, int m, std::vector<int>* columnOfRow) {
+/// Hungarian method (potentials, O(m³)) on a row-major m × m cost matrix, m <= kMaxMatchedLoops − 3; returns the
+/// total cost (+inf if a cost is NaN) and the column of each row.
+double assignment(const double* cost, int m, int* columnOfRow) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(m + 1, 0), v(m + 1, 0), minv(m + 1);
-  std::vector<int> p(m + 1, 0), way(m + 1, 0);
-  std::vector<char> used(m + 1);
+  constexpr int kMax = kMaxMatchedLoops - 2;
+  double u[kMax] = {}, v[kMax] = {}, minv[kMax];
+  int p[kMax] = {}, way[kMax] = {};
+  bool used[kMax];
   for (int i = 1; i <= m; ++i) {
     p[0] = i;
     int j0 = 0;
-    std::fill(minv.begin(), minv.end(), kInf);
-    std::fill(used.begin(), used.end(), 0);
+    std::fill(minv, minv + m + 1, kInf);
+    std::fill(used, used + m + 1, false);
     do {
-      used[j0] = 1;
+      used[j0] = true;
       const int i0 = p[j0];
       double delta = kInf;
       int j1 = 0;
@@ -70,6 +72,7 @@ double assignment(const double* cost, int m, std::vector<int>* columnOfRow) {
             j1 = j;
           }
         }
+      if (j1 == 0) return kInf;
       for (int j = 0; j <= m; ++j)
         if (used[j]) {
           u[p[j]] += delta;
@@ -86,52 +89,34 @@ double assignment(const double* cost, int m, std::vector<int>* columnOfRow) {
     } while (j0);
   }
   double total = 0;
-  if (columnOfRow) columnOfRow->assign(m, -1);
   for (int j = 1; j <= m; ++j) {
     total += cost[(p[j] - 1) * m + (j - 1)];
-    if (columnOfRow) (*columnOfRow)[p[j] - 1] = j - 1;
+    columnOfRow[p[j] - 1] = j - 1;
   }
   return total;
 }
 
-/// Free circles of a triple in increasing position order: (x, y, log r) per circle, and their positions.
-struct FreeCircles {
-  std::vector<double> coord;
-  std::vector<int> position;
-};
-FreeCircles freeCircles(const CircleDomainOrbit::Frame& f, int n, int o, int c, int a) {
-  const Complex rotation = rotationOntoImaginaryAxis(f.center[a]);
-  FreeCircles out;
-  for (int k = 0; k < n; ++k) {
-    if (k == o || k == c || k == a) continue;
-    const Complex z = rotation * f.center[k];
-    out.coord.insert(out.coord.end(), {z.real(), z.imag(), f.logRadius[k]});
-    out.position.push_back(k);
-  }
-  return out;
-}
-
-std::array<double, 3> headOf(const CircleDomainOrbit& orbit, const CircleDomainOrbit::Frame& f, int o, int c, int a) {
-  return {orbit.logR1(o, c), std::abs(f.center[a]), f.logRadius[a]};
-}
-
-/// Squared distances of the free circles of A to those of B (or B's mirror image), m × m row-major.
-void freeCost(const FreeCircles& fa, const FreeCircles& fb, bool mirrored, std::vector<double>& cost) {
-  const int m = static_cast<int>(fa.position.size());
-  cost.resize(static_cast<std::size_t>(m) * m);
+/// Squared distances of A's free circles to B's (or B's mirror image), m × m row-major into `cost`; returns the sum
+/// of the row minima (a lower bound of the assignment).
+double freeCost(const double* fa, const double* fb, int m, bool mirrored, double* cost) {
   const double sign = mirrored ? -1 : 1;
-  for (int i = 0; i < m; ++i)
+  double bound = 0;
+  for (int i = 0; i < m; ++i) {
+    double rowMin = std::numeric_limits<double>::infinity();
     for (int j = 0; j < m; ++j) {
-      const double dx = fa.coord[3 * i] - sign * fb.coord[3 * j], dy = fa.coord[3 * i + 1] - fb.coord[3 * j + 1],
-                   dl = fa.coord[3 * i + 2] - fb.coord[3 * j + 2];
+      const double dx = fa[3 * i] - sign * fb[3 * j], dy = fa[3 * i + 1] - fb[3 * j + 1], dl = fa[3 * i + 2] - fb[3 * j + 2];
       cost[i * m + j] = dx * dx + dy * dy + dl * dl;
+      rowMin = std::min(rowMin, cost[i * m + j]);
     }
+    bound += rowMin;
+  }
+  return bound;
 }
 
-/// Visits every role-triple pair whose lower bound beats `bound()` (re-read as it shrinks): visit(oA, cA, aA, frameA,
-/// oB, cB, aB, frameB, headSquared).
-template <class Bound, class Visit>
-void forEachTriplePair(const CircleDomainOrbit& a, const CircleDomainOrbit& b, Bound bound, Visit visit) {
+/// Visits every role-triple pair of A and B whose (o, c) pairs pass `accept(oa, ca, ob, cb, d0)` (d0 the difference
+/// of their log r1): visit(oA, cA, aA, frameA, oB, cB, aB, frameB, d0).
+template <class Accept, class Visit>
+void forEachTriplePair(const CircleDomainOrbit& a, const CircleDomainOrbit& b, Accept accept, Visit visit) {
   const int n = a.loops();
   for (int oa = 0; oa < n; ++oa)
     for (int ca = 0; ca < n; ++ca) {
@@ -140,7 +125,7 @@ void forEachTriplePair(const CircleDomainOrbit& a, const CircleDomainOrbit& b, B
         for (int cb = 0; cb < n; ++cb) {
           if (cb == ob) continue;
           const double d0 = a.logR1(oa, ca) - b.logR1(ob, cb);
-          if (!(d0 * d0 < bound(d0))) continue;
+          if (!accept(oa, ca, ob, cb, d0)) continue;
           const auto& fa = a.frame(oa, ca);
           const auto& fb = b.frame(ob, cb);
           for (int aa = 0; aa < n; ++aa) {
@@ -223,9 +208,23 @@ CircleDomainOrbit::CircleDomainOrbit(const std::vector<double>& invariants)
     circleRadius_.push_back(c.radius);
   }
   logR1_.assign(static_cast<std::size_t>(n_) * n_, kNaN);
+  sortedLogRadii_.assign(static_cast<std::size_t>(n_) * n_ * (n_ - 2), kNaN);
   for (int o = 0; o < n_; ++o) {
     const auto [inner, positionOf] = innerCirclesFor(canonical, o);
-    for (std::size_t j = 0; j < inner.size(); ++j) logR1_[o * n_ + positionOf[j]] = std::log(concentricRadius(inner[j]));
+    for (std::size_t j = 0; j < inner.size(); ++j) {
+      logR1_[o * n_ + positionOf[j]] = std::log(concentricRadius(inner[j]));
+      // The other circles' radii after the concentric automorphism z ↦ (z − a)/(1 − āz) of circle j:
+      // ρ(1 − |a|²) / ||1 − ā c|² − |a|² ρ²| (closed form; the frames' radii agree to rounding).
+      const Complex alpha = concentricAutomorphism(inner[j]).a;
+      double* out = &sortedLogRadii_[(static_cast<std::size_t>(o) * n_ + positionOf[j]) * (n_ - 2)];
+      int k = 0;
+      for (std::size_t i = 0; i < inner.size(); ++i) {
+        if (i == j) continue;
+        const double rho = inner[i].radius, q = std::norm(1.0 - std::conj(alpha) * inner[i].center);
+        out[k++] = std::log(rho * (1 - std::norm(alpha)) / std::abs(q - std::norm(alpha) * rho * rho));
+      }
+      std::sort(out, out + k);
+    }
   }
   frames_.resize(static_cast<std::size_t>(n_) * n_);
 }
@@ -248,13 +247,33 @@ const CircleDomainOrbit::Frame& CircleDomainOrbit::frame(int o, int c) const {
     f.center[p] = norm.circles[k].center;
     f.logRadius[p] = std::log(norm.circles[k].radius);
   }
+  const int m = n_ - 3;
+  f.axisC2.assign(n_, 0);
+  f.freeCoord.assign(static_cast<std::size_t>(n_) * 3 * m, 0);
+  f.freePosition.assign(static_cast<std::size_t>(n_) * m, -1);
+  for (int a = 0; a < n_; ++a) {
+    if (a == o || a == c) continue;
+    f.axisC2[a] = std::abs(f.center[a]);
+    const Complex rotation = rotationOntoImaginaryAxis(f.center[a]);
+    int i = 0;
+    for (int k = 0; k < n_; ++k) {
+      if (k == o || k == c || k == a) continue;
+      const Complex z = rotation * f.center[k];
+      double* x = &f.freeCoord[static_cast<std::size_t>(a) * 3 * m + 3 * i];
+      x[0] = z.real();
+      x[1] = z.imag();
+      x[2] = f.logRadius[k];
+      f.freePosition[static_cast<std::size_t>(a) * m + i++] = k;
+    }
+  }
   f.built = true;
   return f;
 }
 
 std::vector<int> minimumCostAssignment(const std::vector<double>& cost, int m) {
-  std::vector<int> col;
-  if (m > 0) assignment(cost.data(), m, &col);
+  if (m > kMaxMatchedLoops - 3) throw InvalidRequestError("assignment larger than the matched distance's bound");
+  std::vector<int> col(m, -1);
+  if (m > 0) assignment(cost.data(), m, col.data());
   return col;
 }
 
@@ -263,33 +282,45 @@ CircleDomainMatch matchCircleDomains(const CircleDomainOrbit& a, const CircleDom
   const int n = a.loops(), m = n - 3;
   double best = cutoff * cutoff;
   CircleDomainMatch out;
-  std::vector<double> cost;
-  std::vector<int> column;
+  double cost[2][(kMaxMatchedLoops - 3) * (kMaxMatchedLoops - 3)];
+  int column[kMaxMatchedLoops];
   // The stored labellings first: for equivalent domains they are often the best, and their distance prunes the rest.
   auto consider = [&](int oa, int ca, int aa, const CircleDomainOrbit::Frame& fa, int ob, int cb, int ab,
                       const CircleDomainOrbit::Frame& fb, double d0) {
-    const auto ha = headOf(a, fa, oa, ca, aa), hb = headOf(b, fb, ob, cb, ab);
-    const double d1 = ha[1] - hb[1], d2 = ha[2] - hb[2];
+    const double d1 = fa.axisC2[aa] - fb.axisC2[ab], d2 = fa.logRadius[aa] - fb.logRadius[ab];
     const double head = d0 * d0 + d1 * d1 + d2 * d2;
     if (!(head < best)) return;
-    const FreeCircles freeA = freeCircles(fa, n, oa, ca, aa), freeB = freeCircles(fb, n, ob, cb, ab);
-    for (bool mirrored : {false, true}) {
+    const double* freeA = &fa.freeCoord[static_cast<std::size_t>(aa) * 3 * m];
+    const double* freeB = &fb.freeCoord[static_cast<std::size_t>(ab) * 3 * m];
+    for (int mirrored = 0; mirrored < 2; ++mirrored) {
       double total = head;
       if (m > 0) {
-        freeCost(freeA, freeB, mirrored, cost);
-        total += assignment(cost.data(), m, &column);
+        if (!(head + freeCost(freeA, freeB, m, mirrored, cost[mirrored]) < best)) continue;
+        total += assignment(cost[mirrored], m, column);
       }
       if (!(total < best)) continue;
       best = total;
+      const int* positionsA = &fa.freePosition[static_cast<std::size_t>(aa) * m];
+      const int* positionsB = &fb.freePosition[static_cast<std::size_t>(ab) * m];
       std::vector<int> matchedB;
-      for (int i = 0; i < m; ++i) matchedB.push_back(freeB.position[column[i]]);
-      out.a = rolesOf(oa, ca, aa, freeA.position, false);
+      for (int i = 0; i < m; ++i) matchedB.push_back(positionsB[column[i]]);
+      out.a = rolesOf(oa, ca, aa, std::vector<int>(positionsA, positionsA + m), false);
       out.b = rolesOf(ob, cb, ab, matchedB, mirrored);
       out.distance = std::sqrt(total);
     }
   };
   consider(0, 1, 2, a.frame(0, 1), 0, 1, 2, b.frame(0, 1), a.logR1(0, 1) - b.logR1(0, 1));
-  forEachTriplePair(a, b, [&](double) { return best; }, consider);
+  // (o, c) pairs whose r1 and sorted other radii (a lower bound of the radii's share, whatever the bijection)
+  // cannot beat the best so far are skipped before their frames are built; the slack covers rounding.
+  auto accept = [&](int oa, int ca, int ob, int cb, double d0) {
+    if (!(d0 * d0 < best)) return false;
+    const double* ra = a.sortedLogRadii(oa, ca);
+    const double* rb = b.sortedLogRadii(ob, cb);
+    double bound = d0 * d0;
+    for (int k = 0; k < n - 2; ++k) bound += (ra[k] - rb[k]) * (ra[k] - rb[k]);
+    return bound * (1 - 1e-9) < best;
+  };
+  forEachTriplePair(a, b, accept, consider);
   return out;
 }
 
@@ -302,11 +333,10 @@ std::vector<std::vector<double>> orbitCoordinates(const CircleDomainOrbit& orbit
       const auto& f = orbit.frame(o, c);
       for (int a = 0; a < n; ++a) {
         if (a == o || a == c) continue;
-        const auto h = headOf(orbit, f, o, c, a);
         std::vector<double>& x = out[tripleIndex(n, o, c, a)];
-        x.assign(h.begin(), h.end());
-        const FreeCircles fr = freeCircles(f, n, o, c, a);
-        x.insert(x.end(), fr.coord.begin(), fr.coord.end());
+        x = {orbit.logR1(o, c), f.axisC2[a], f.logRadius[a]};
+        const auto free = f.freeCoord.begin() + static_cast<std::ptrdiff_t>(a) * 3 * (n - 3);
+        x.insert(x.end(), free, free + 3 * (n - 3));
       }
     }
   return out;
@@ -326,7 +356,7 @@ bool someCorrespondenceOverlaps(const CircleDomainOrbit& a, const CircleDomainOr
   std::vector<char> adjacent;
   std::vector<int> rowOfColumn;
   forEachTriplePair(
-      a, b, [&](double) { return done ? -1.0 : 4 * widestR1 * widestR1 * (1 + 1e-12) + 1e-300; },
+      a, b, [&](int, int, int, int, double d0) { return !done && std::abs(d0) <= 2 * widestR1 * (1 + 1e-12); },
       [&](int oa, int ca, int aa, const CircleDomainOrbit::Frame&, int ob, int cb, int ab, const CircleDomainOrbit::Frame&,
           double) {
         if (done) return;

@@ -19,9 +19,10 @@
 /// (or its mirror image), i.e. for conformally equivalent domains, and continuous in both descriptors (a minimum
 /// over a fixed finite set of continuous functions): a tie of the labelling rule cannot make it jump.
 ///
-/// Search: n(n−1)(n−2) triples per side, pruned by the lower bounds (log r1_A − log r1_B)² (r1 of (o, c) needs
-/// one inversion and a concentric radius, computed eagerly) and |head_A − head_B|², the free circles matched by an
-/// assignment (Hungarian, O((n−3)³)). Bounded at kMaxMatchedLoops loops (compareShapes says so in one line).
+/// Search: n(n−1)(n−2) triples per side, pruned by lower bounds: per (o, c) pair (log r1_A − log r1_B)² plus the
+/// sorted matching of the other circles' log radii (both computed eagerly from one inversion and a closed-form
+/// radius per circle), per axis pair |head_A − head_B|², per mirror the row minima of the free circles' costs; the
+/// free circles are then matched by an assignment (Hungarian, O((n−3)³)). Bounded at kMaxMatchedLoops loops (compareShapes says so in one line).
 
 #include <array>
 #include <complex>
@@ -54,13 +55,21 @@ class CircleDomainOrbit {
   explicit CircleDomainOrbit(const std::vector<double>& invariants);
   int loops() const { return n_; }
 
-  struct Frame {  ///< the domain normalised with loop o outer, c concentric (free centres unrotated)
+  /// The domain normalised with loop o outer and c concentric, and for each axis loop a its coordinates: c2 = |centre
+  /// of a| (a rotation puts it on the +imaginary axis), log r2, and the free circles rotated likewise.
+  struct Frame {
     bool built = false;
-    std::vector<std::complex<double>> center;  ///< per position (o: 0, c: 0)
+    std::vector<std::complex<double>> center;  ///< per position, before the axis rotation (o: 0, c: 0)
     std::vector<double> logRadius;             ///< per position (o: 0)
+    std::vector<double> axisC2;                ///< per axis position a: |center[a]|
+    std::vector<double> freeCoord;             ///< per axis a: (n − 3) × (x, y, log r) at [a · 3(n − 3)]
+    std::vector<int> freePosition;             ///< per axis a: the free positions, increasing, at [a · (n − 3)]
   };
   /// log r1 of (o, c): the log concentric radius of loop c with loop o as the outer circle.
   double logR1(int o, int c) const { return logR1_[o * n_ + c]; }
+  /// The n − 2 other circles' log radii with o outer and c concentric, increasing (their sorted matching bounds
+  /// the radii's share of any correspondence from below).
+  const double* sortedLogRadii(int o, int c) const { return &sortedLogRadii_[(static_cast<std::size_t>(o) * n_ + c) * (n_ - 2)]; }
   const Frame& frame(int o, int c) const;
 
  private:
@@ -68,6 +77,7 @@ class CircleDomainOrbit {
   std::vector<std::complex<double>> circleCenter_;  ///< the canonical domain, per position (0: unit circle)
   std::vector<double> circleRadius_;
   std::vector<double> logR1_;
+  std::vector<double> sortedLogRadii_;
   mutable std::vector<Frame> frames_;
 };
 
