@@ -16,6 +16,7 @@
 import argparse
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -115,16 +116,21 @@ def main():
         subprocess.run([os.path.join(args.build, "conformod"), "index", "add", db, lion], check=True,
                        capture_output=True)
     walls = {"main": [], "this": []}
+    cpus = {"main": [], "this": []}
     answers = {}
     for _ in range(args.runs):
         for who, build in (("main", args.main), ("this", args.build)):
-            t = time.monotonic()
+            t, r = time.monotonic(), resource.getrusage(resource.RUSAGE_CHILDREN)
             out = subprocess.run([os.path.join(build, "conformod"), "index", "query", db, lion, "--json"],
                                  check=True, capture_output=True, text=True).stdout
             walls[who].append(time.monotonic() - t)
+            r2 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpus[who].append(r2.ru_utime - r.ru_utime + r2.ru_stime - r.ru_stime)
             answers[who] = json.loads(out)
+    results["load_average"] = os.getloadavg()
     results["index_query_10k_six_loops"] = {
         who: {"median_s": statistics.median(w), "min_s": min(w), "runs": len(w),
+              "median_cpu_s": statistics.median(cpus[who]), "search_s": answers[who].get("search_s"),
               "metric": answers[who].get("metric"),
               "nearest": [(n["distance"], n["path"]) for n in answers[who]["neighbours"]]}
         for who, w in walls.items()}
@@ -133,8 +139,10 @@ def main():
     print("| measurement | main | this build | target |\n|---|---:|---:|---|")
     print(f"| compare of two stored 11-loop descriptors (beetle, inverted beetle), ms | {c['main']['median_ms']:.3f} "
           f"({c['main']['metric']}) | {c['this']['median_ms']:.3f} ({c['this']['metric']}) | ≤ main + 10 ms |")
-    print(f"| index query, 10,000 six-loop entries, whole process, s | {q['main']['median_s']:.3f} "
+    print(f"| index query, 10,000 six-loop entries, whole process, wall s | {q['main']['median_s']:.3f} "
           f"({q['main']['metric']}) | {q['this']['median_s']:.3f} ({q['this']['metric']}) | ≤ 0.5 s |")
+    print(f"| ... CPU s (user + system) | {q['main']['median_cpu_s']:.3f} | {q['this']['median_cpu_s']:.3f} | |")
+    print(f"load average {results['load_average']}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)
