@@ -217,6 +217,9 @@ TEST(CircleDomainMatching, SearchBoundIsStatedNotTruncated) {
   std::iota(order.begin(), order.end(), 1);
   d = exactDescriptor(many, 0, order, 1e-6);
   EXPECT_EQ(resolvedMetric(DistanceMetric::Auto, d), DistanceMetric::Log);
+  const ShapeComparison c = compareShapes(d, d);
+  EXPECT_EQ(c.metric, DistanceMetric::Log);
+  EXPECT_NE(c.reason.find("bounded at 16 loops"), std::string::npos) << c.reason;
   EXPECT_THROW(shapeDistance(d, d, DistanceMetric::Matched), InvalidRequestError);
 }
 

@@ -360,7 +360,11 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
     c.metric = DistanceMetric::Hyperbolic;
     return c;
   }
-  return compareLabelled(a, b, resolved);
+  ShapeComparison c = compareLabelled(a, b, resolved);
+  if (options.metric == DistanceMetric::Auto && a.kind == ModuleKind::CircleDomain && a.loopCount > kMaxMatchedLoops)
+    c.reason += "; labelled log metric: the labelling-free search is bounded at " + std::to_string(kMaxMatchedLoops) +
+                " loops";
+  return c;
 }
 
 namespace {
