@@ -207,6 +207,23 @@ TEST(CircleDomainMatching, RoundingNeverDecides) {
   }
 }
 
+TEST(CircleDomainMatching, UndecidedHintsNameOnlyWhatCircleDomainsAccept) {
+  // --refine-to is refused for circle domains: an undecided verdict must not suggest it.
+  const ShapeDescriptor wide = exactDescriptor(kFive, 0, {1, 2, 3, 4, 5}, 0.05);
+  ShapeDescriptor unknown = wide;
+  unknown.uncertainty.assign(unknown.uncertainty.size(), INFINITY);
+  for (DistanceMetric m : {DistanceMetric::Matched, DistanceMetric::Log}) {
+    ComparisonOptions o;
+    o.metric = m;
+    const ShapeComparison c = compareShapes(wide, wide, o), u = compareShapes(wide, unknown, o);
+    EXPECT_EQ(c.equivalent, Equivalence::Undecided) << c.reason;
+    EXPECT_EQ(u.equivalent, Equivalence::Undecided) << u.reason;
+    EXPECT_EQ(c.reason.find("--refine-to"), std::string::npos) << c.reason;
+    EXPECT_NE(c.reason.find("mesh the surfaces finer"), std::string::npos) << c.reason;
+    EXPECT_NE(u.reason.find("drop --no-error-estimate"), std::string::npos) << u.reason;
+  }
+}
+
 TEST(CircleDomainMatching, SearchBoundIsStatedNotTruncated) {
   ShapeDescriptor d;
   d.kind = ModuleKind::CircleDomain;
