@@ -347,16 +347,20 @@ bool someCorrespondenceOverlaps(const CircleDomainOrbit& a, const CircleDomainOr
                                 CircleDomainMatch& found) {
   const int n = a.loops(), m = n - 3;
   const auto coordA = orbitCoordinates(a), coordB = orbitCoordinates(b);
-  // Lower bound of the log r1 gap: the largest half-widths of log r1 over all triples.
-  double widestR1 = 0;
-  for (const auto* h : {&halfA, &halfB})
-    for (const auto& t : *h)
-      if (!t.empty()) widestR1 = std::max(widestR1, t[0]);
+  // log r1 depends on (o, c) only, so does its half-width: read it from any axis of the pair.
+  auto r1HalfWidth = [n](const std::vector<std::vector<double>>& half, int o, int c) {
+    int axis = 0;
+    while (axis == o || axis == c) ++axis;
+    return half[tripleIndex(n, o, c, axis)][0];
+  };
   bool done = false;
   std::vector<char> adjacent;
   std::vector<int> rowOfColumn;
   forEachTriplePair(
-      a, b, [&](int, int, int, int, double d0) { return !done && std::abs(d0) <= 2 * widestR1 * (1 + 1e-12); },
+      a, b,
+      [&](int oa, int ca, int ob, int cb, double d0) {
+        return !done && std::abs(d0) <= r1HalfWidth(halfA, oa, ca) + r1HalfWidth(halfB, ob, cb);
+      },
       [&](int oa, int ca, int aa, const CircleDomainOrbit::Frame&, int ob, int cb, int ab, const CircleDomainOrbit::Frame&,
           double) {
         if (done) return;
