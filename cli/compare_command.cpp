@@ -108,7 +108,11 @@ void run(const CompareArgs& args) {
     j["metric"] = toString(c.metric);
     j["tolerance"] = options.tolerance;
     j["weld"] = args.weld;
+    // The metric used and, always, the labelled log and l2 distances.
     j["distances"] = {{toString(c.metric), c.distance}, {toString(other), otherDistance}};
+    for (DistanceMetric labelled : {DistanceMetric::Log, DistanceMetric::L2})
+      if (!j["distances"].contains(toString(labelled)))
+        j["distances"][toString(labelled)] = shapeDistanceUnchecked(ea.descriptor, eb.descriptor, labelled);
     j["same_content"] = ea.contentHash == eb.contentHash;
     j["warnings"] = warnings;
     printJson(j);

@@ -109,7 +109,7 @@ std::string undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
   if (a.kind != ModuleKind::CircleDomain) return "refine (--refine-to) or raise --tolerance";
   for (const ShapeDescriptor* d : {&a, &b})
     for (double u : d->uncertainty)
-      if (!std::isfinite(u)) return "compute the error estimate (drop --no-error-estimate) or raise --tolerance";
+      if (!std::isfinite(u)) return "compute the error estimate (drop --no-error-estimate)";
   return "mesh the surfaces finer or raise --tolerance";
 }
 
