@@ -87,6 +87,13 @@ auto decoded(const char* what, F&& f) {
   }
 }
 
+/// The matched metric's loop correspondence, [{"a": min vertex in A, "b": in B, "role": A's role}, ...] (else []).
+json correspondenceArray(const ShapeComparison& c) {
+  json out = json::array();
+  for (const auto& p : c.correspondence) out.push_back({{"a", p.a}, {"b", p.b}, {"role", p.role}});
+  return out;
+}
+
 }  // namespace
 
 namespace io {
@@ -117,7 +124,10 @@ json toJson(const ShapeComparison& c) {
           {"verdict", toString(c.equivalent)},
           {"rigorous", c.rigorous},
           {"of", toString(c.of)},
-          {"reason", c.reason}};
+          {"reason", c.reason},
+          {"metric", toString(c.metric)},
+          {"correspondence", correspondenceArray(c)},
+          {"mirrored", c.mirrored}};
 }
 
 json toJson(const IndexEntry& e) {
