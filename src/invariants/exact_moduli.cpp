@@ -35,4 +35,21 @@ std::complex<double> exactTorusOfRevolution(double R, double r) {
   return {0.0, std::max(s, 1 / s)};
 }
 
+Eigen::MatrixXcd exactSilholPeriodMatrix(const std::string& name) {
+  using C = std::complex<double>;
+  const double r2 = std::sqrt(2.0), r3 = std::sqrt(3.0);
+  Eigen::MatrixXcd m(2, 2);
+  if (name == "L3") {
+    m << C(0, 5.0 / 3), C(0, -4.0 / 3), C(0, -4.0 / 3), C(0, 5.0 / 3);
+  } else if (name == "S4") {
+    const C a(-2.0 / 3, 2 * r2 / 3), b(1.0 / 3, -r2 / 3);
+    m << a, b, b, a;
+  } else if (name == "S6") {
+    m << C(0, 2 / r3), C(0, -1 / r3), C(0, -1 / r3), C(0, 2 / r3);
+  } else {
+    throw InvalidRequestError("no exact period matrix for '" + name + "' (L3, S4 or S6)");
+  }
+  return m;
+}
+
 }  // namespace conformod

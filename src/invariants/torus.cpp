@@ -4,13 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <queue>
 
 #include <Eigen/LU>
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
+#include "conformod/mesh/homology_basis.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/solve/harmonic.h"
 
@@ -18,8 +18,6 @@ namespace conformod {
 namespace {
 
 using Complex = std::complex<double>;
-/// Relative widening of the energies covering floating-point rounding in their sums (of |w_e| ω_e²).
-constexpr double kRoundingMargin = 1e-11;
 /// Slack of the feasibility test of the enclosure's candidate corners (it can only enlarge the box).
 constexpr double kFeasibilitySlack = 1e-9;
 
@@ -36,70 +34,10 @@ void requireClosedGenusOne(const SurfaceMesh& conn) {
     throw TopologyError("the torus modulus needs a closed genus-1 surface; this mesh has genus " + std::to_string(genus));
 }
 
-/// Homology basis of a closed genus-1 surface by tree–cotree (Eppstein 2003): a shortest-path tree T of the
-/// vertices, a spanning tree of the faces across the edges not in T; each of the two remaining edges closes a
-/// cycle in T (trimmed at the lowest common ancestor, so it is simple).
+/// Homology basis of a closed genus-1 surface: the two tree–cotree loops (homology_basis.h).
 std::array<std::vector<int>, 2> homologyBasis(const SurfaceMesh& conn, const Eigen::VectorXd& l) {
-  const int nV = conn.nVertices();
-  std::vector<double> dist(nV, std::numeric_limits<double>::infinity());
-  std::vector<int> parent(nV, -1), parentEdge(nV, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  dist[0] = 0;
-  queue.emplace(0.0, 0);
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (int h : conn.outgoingHalfedges(v)) {
-      const int w = conn.tipVertex(h);
-      const double nd = d + l[conn.edge(h)];
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        parent[w] = v;
-        parentEdge[w] = conn.edge(h);
-        queue.emplace(nd, w);
-      }
-    }
-  }
-  std::vector<char> used(conn.nEdges(), 0);  // in T or crossed by the cotree
-  for (int v = 0; v < nV; ++v)
-    if (parentEdge[v] >= 0) used[parentEdge[v]] = 1;
-  std::vector<char> seen(conn.nFaces(), 0);
-  std::vector<int> stack{0};
-  seen[0] = 1;
-  while (!stack.empty()) {
-    const int f = stack.back();
-    stack.pop_back();
-    for (int k = 0; k < 3; ++k) {
-      const int h = 3 * f + k, e = conn.edge(h), g = conn.face(conn.twin(h));
-      if (used[e] || seen[g]) continue;
-      used[e] = 1;
-      seen[g] = 1;
-      stack.push_back(g);
-    }
-  }
-  std::array<std::vector<int>, 2> loops;
-  int found = 0;
-  auto chainToRoot = [&](int v) {
-    std::vector<int> c;
-    for (; v >= 0; v = parent[v]) c.push_back(v);
-    std::reverse(c.begin(), c.end());
-    return c;
-  };
-  for (int e = 0; e < conn.nEdges(); ++e) {
-    if (used[e]) continue;
-    if (found == 2) throw NumericalError("tree-cotree found more than two homology generators on a genus-1 surface");
-    const int h = conn.edgeHalfedge(e);
-    const std::vector<int> ru = chainToRoot(conn.tailVertex(h)), rv = chainToRoot(conn.tipVertex(h));
-    std::size_t k = 0;
-    while (k < ru.size() && k < rv.size() && ru[k] == rv[k]) ++k;
-    std::vector<int>& loop = loops[found++];
-    loop.assign(ru.begin() + static_cast<long>(k) - 1, ru.end());
-    loop.insert(loop.end(), rv.rbegin(), rv.rend() - static_cast<long>(k));
-  }
-  if (found != 2) throw NumericalError("tree-cotree found fewer than two homology generators on a genus-1 surface");
-  return loops;
+  TreeCotreeBasis basis = treeCotreeBasis(conn, l);
+  return {std::move(basis.loops[0]), std::move(basis.loops[1])};
 }
 
 /// The same cycle on the midpoint-subdivided mesh (`fine`): every edge (u, w) becomes u, midpoint, w.
@@ -305,7 +243,7 @@ TorusLevel computeLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::
     for (int k = 0; k < 4; ++k) {
       const auto [e, eAbs] = s.energy(s.reducedForm(t.reduction, pq[k][0], pq[k][1]));
       raw[k] = e;
-      t.energies[k] = e + kRoundingMargin * eAbs;
+      t.energies[k] = e + kEnergyRoundingMargin * eAbs;
     }
     if (!std::all_of(raw.begin(), raw.end(), [](double e) { return e > 0 && std::isfinite(e); }))
       throw NumericalError("torus: harmonic energies are not positive and finite");

@@ -17,6 +17,10 @@
 
 namespace conformod {
 
+/// Relative widening of P1 energies covering the floating-point rounding of their sums (of |w_e| ω_e²), so that
+/// an energy used as an upper bound stays one.
+constexpr double kEnergyRoundingMargin = 1e-11;
+
 /// Corner shifts of a cut along the vertex path `path` (internal ids, consecutive vertices joined by edges).
 /// closed = false: an open path whose two ends lie on boundary loops (its inner vertices interior);
 /// closed = true: a simple cycle (first vertex not repeated at the end), e.g. a homology generator.

@@ -3,7 +3,9 @@
 /// Closed-form conformal moduli of model surfaces (MATH.md "Exact answers for tests"): the values tests, benchmarks
 /// and `conformod generate` compare computed moduli against. Pure formulas, no meshes.
 
+#include <Eigen/Core>
 #include <complex>
+#include <string>
 #include <vector>
 
 namespace conformod {
@@ -32,5 +34,10 @@ double eccentricAnnulusModule(double c, double rho);
 /// τ of the smooth torus of revolution with ring radius R and tube radius r < R, reduced: i·max(s, 1/s),
 /// s = √(R² − r²)/r.
 std::complex<double> exactTorusOfRevolution(double R, double r);
+
+/// Period matrices of Silhol's square-tiled genus-2 surfaces (square_tiled_generators.h), up to Sp(4, Z):
+/// "L3": (i/3)[[5, −4], [−4, 5]]; "S4": ⅓[[−2 + 2√2 i, 1 − √2 i], [1 − √2 i, −2 + 2√2 i]];
+/// "S6": (i/√3)[[2, −1], [−1, 2]]. \throw InvalidRequestError for another name.
+Eigen::MatrixXcd exactSilholPeriodMatrix(const std::string& name);
 
 }  // namespace conformod
