@@ -31,6 +31,7 @@ std::string invariantsText(const ShapeDescriptor& d) {
     case ModuleKind::Quadrilateral: s << "quadrilateral h = " << d.invariants[0]; break;
     case ModuleKind::Annulus: s << "annulus r = " << d.invariants[0]; break;
     case ModuleKind::Torus: s << "torus tau = " << d.invariants[0] << " + " << d.invariants[1] << "i"; break;
+    case ModuleKind::PeriodMatrix: s << "period matrix"; break;
     case ModuleKind::CircleDomain: {
       s << "circle domain (" << d.loopCount << " loops) [";
       for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];

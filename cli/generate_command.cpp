@@ -6,7 +6,12 @@
 #include "conformod/errors.h"
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/refinement.h"
+#include "conformod/mesh/closed_surface_generators.h"
+#include "conformod/mesh/corner_uv_lengths.h"
+#include "conformod/mesh/square_tiled_generators.h"
 #include "conformod/mesh/torus_generators.h"
+
+#include <random>
 
 namespace conformod::cli {
 namespace {
@@ -23,7 +28,47 @@ struct GenerateArgs {
   int times = 1;
   double ringRadius = 2, tubeRadius = 1;
   int tubeResolution = 0, twist = 0;
+  int genus = 2;
+  std::string surface = "L3";
+  std::vector<double> tau{0.3, 1.2};
 };
+
+/// Intrinsic surfaces (no embedding) are written with placeholder positions (seeded random points: non-degenerate
+/// triangles) and their metric as per-corner texture coordinates, for `module --lengths-from uv`.
+bool isIntrinsicKind(const std::string& kind) { return kind == "square-tiled" || kind == "flat-torus"; }
+
+void writeIntrinsic(const GenerateArgs& g, nlohmann::json& j) {
+  Eigen::MatrixX3i F;
+  Eigen::MatrixX2d cornerUv;
+  int nV = 0;
+  if (g.kind == "square-tiled") {
+    const SquareTiledSurface s = squareTiledSurfaceMesh(silholSurface(g.surface), g.n);
+    F = s.F, cornerUv = s.cornerUv, nV = s.nVertices;
+    j["surface"] = g.surface;
+  } else {
+    if (g.tau.size() != 2) throw UsageError("--tau takes two numbers re,im");
+    const IntrinsicSurface s = flatTorusMesh({g.tau[0], g.tau[1]}, g.n, g.n);
+    F = s.F, nV = s.nVertices;
+    cornerUv.resize(3 * F.rows(), 2);
+    for (Eigen::Index f = 0; f < F.rows(); ++f)  // unwrap each face next to its first corner (cells are small)
+      for (int k = 0; k < 3; ++k) {
+        Eigen::RowVector2d p = s.developed.row(F(f, k)), o = s.developed.row(F(f, 0));
+        const Eigen::RowVector2d a(1, 0), b(g.tau[0], g.tau[1]);
+        const Eigen::RowVector2d d = p - o;
+        // the lattice translate of p nearest to o: subtract round coordinates of d in the basis (a, b)
+        const double nb = std::round(d.y() / b.y()), na = std::round(d.x() - nb * b.x());
+        cornerUv.row(3 * f + k) = p - na * a - nb * b;
+      }
+    j["exact_tau"] = g.tau;
+  }
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixX3d V(nV, 3);
+  for (int v = 0; v < nV; ++v) V.row(v) << u(rng), u(rng), u(rng);
+  writeCornerUvObj(g.out, V, F, cornerUv);
+  j["vertices"] = nV;
+  j["faces"] = F.rows();
+}
 
 GeneratedSurface generate(const GenerateArgs& g) {
   const std::string& k = g.kind;
@@ -42,6 +87,7 @@ GeneratedSurface generate(const GenerateArgs& g) {
   if (k == "torus")
     return torusOfRevolutionMesh(g.ringRadius, g.tubeRadius, g.n, g.tubeResolution > 0 ? g.tubeResolution : std::max(3, g.n / 2),
                                  g.twist);
+  if (k == "pretzel") return pretzelMesh(g.genus, g.maxEdge);
   if (k == "circle-domain") {
     if (g.holes.size() % 3 != 0) throw UsageError("--holes takes cx,cy,r triples");
     std::vector<Eigen::Vector2d> centers;
@@ -72,12 +118,14 @@ void registerGenerateCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "generate",
       "Write a surface with a known module: rectangle, bent-rectangle, disk, cap, polygon, cylinder, frustum, "
-      "catenoid, circle-domain, torus; or subdivide an existing mesh (midpoint 1-to-4, same surface)");
+      "catenoid, circle-domain, torus, pretzel (closed genus g), square-tiled and flat-torus (intrinsic: the metric "
+      "as per-corner uv); or subdivide an existing mesh (midpoint 1-to-4, same surface)");
   auto g = std::make_shared<GenerateArgs>();
   cmd->add_option("KIND", g->kind, "surface kind")
       ->required()
       ->check(CLI::IsMember({"rectangle", "bent-rectangle", "disk", "cap", "polygon", "cylinder", "frustum",
-                             "catenoid", "circle-domain", "torus", "subdivide"}));
+                             "catenoid", "circle-domain", "torus", "pretzel", "square-tiled", "flat-torus",
+                             "subdivide"}));
   cmd->add_option("OUT", g->out, "output OBJ file")->required();
   cmd->add_option("--width", g->a, "rectangle width (p1->p2)");
   cmd->add_option("--height", g->b, "rectangle height");
@@ -101,7 +149,17 @@ void registerGenerateCommand(CLI::App& app) {
   cmd->add_option("--twist", g->twist, "torus: shift the rows along the ring by this many cells over one turn of the tube");
   cmd->add_option("--input", g->input, "subdivide: mesh to subdivide");
   cmd->add_option("--times", g->times, "subdivide: number of 1-to-4 rounds")->check(CLI::Range(1, 6));
+  cmd->add_option("--genus", g->genus, "pretzel: genus (closed surface: a plate with this many holes)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--surface", g->surface, "square-tiled: L3, S4 or S6 (Silhol's genus-2 surfaces); -n cells per square side")
+      ->check(CLI::IsMember({"L3", "S4", "S6"}));
+  cmd->add_option("--tau", g->tau, "flat-torus: re,im of the lattice (1, tau); -n cells per side")->delimiter(',');
   cmd->callback([g] {
+    if (isIntrinsicKind(g->kind)) {
+      nlohmann::json j = {{"path", g->out}, {"kind", g->kind}, {"metric", "per-corner uv (--lengths-from uv)"}};
+      writeIntrinsic(*g, j);
+      return printJson(j);
+    }
     const GeneratedSurface s = generate(*g);
     writeObj(g->out, s.V, s.F);
     nlohmann::json j = {{"path", g->out}, {"kind", g->kind}, {"vertices", s.V.rows()}, {"faces", s.F.rows()}};

@@ -9,6 +9,7 @@
 #include "staged_outputs.h"
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
+#include "conformod/mesh/corner_uv_lengths.h"
 #include "conformod/render/planar_render.h"
 #include "conformod/render/scene_builders.h"
 #include "conformod/render/texture_export.h"
@@ -34,6 +35,8 @@ struct ModuleArgs {
   bool noErrorEstimate = false;
   std::string weld = "none";
   std::string solver = "auto";  // --solver, parsed by makeRequest
+  std::string method = "auto";  // --method, parsed by makeRequest
+  std::string lengthsFrom;      // --lengths-from: "" (the embedding) or "uv"
   CLI::Option* maxVerticesOption = nullptr;         // set by addRequestOptions: a flag must never do nothing
   CLI::Option* curvatureToleranceOption = nullptr;
 };
@@ -62,6 +65,7 @@ ModuleRequest makeRequest(const ModuleArgs& args) {
   request.errorEstimate = !args.noErrorEstimate;
   try {
     request.solver = parseLinearSolver(args.solver);
+    request.method = moduleMethodFromString(args.method);
     validateRequest(request);
   } catch (const InvalidRequestError& e) {
     throw UsageError(e.what());
@@ -115,6 +119,10 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
   args.curvatureToleranceOption = cmd.add_option("--curvature-tolerance", args.request.curvatureTolerance,
                   "circle domain: stop Newton when max |K - K*| is below this");
   cmd.add_flag("--no-error-estimate", args.noErrorEstimate, kNoErrorEstimateHelp);
+  cmd.add_option("--method", args.method,
+                 "auto (default: by topology; closed genus >= 2 and bordered genus >= 1 get a period matrix) or "
+                 "double (the period matrix of the Schottky double, for any surface with boundary)")
+      ->check(CLI::IsMember({"auto", "double"}));
 }
 
 /// The input surface (file vertex order) with the map as texture coordinates, normalised to [0,1]²
@@ -212,6 +220,22 @@ void printCircleDomainText(const ModuleReport& report, const CircleDomainResult&
             << "\ninput faces flipped by the map: " << c.flippedInputTriangles << std::setprecision(8) << "\n";
 }
 
+/// The period-matrix part of the text summary: reduced Ω and the energy spectrum with its brackets.
+void printPeriodMatrixText(const PeriodMatrixModule& p) {
+  std::cout << "period matrix, genus " << p.genus << (p.schottkyDouble ? " (of the Schottky double)" : "") << ", class "
+            << p.classKey << "; Siegel-reduced Omega (re | im):\n" << std::setprecision(8);
+  for (Eigen::Index i = 0; i < p.reduced.rows(); ++i) {
+    std::cout << " ";
+    for (Eigen::Index j = 0; j < p.reduced.cols(); ++j) std::cout << " " << p.reduced(i, j).real();
+    std::cout << "  |";
+    for (Eigen::Index j = 0; j < p.reduced.cols(); ++j) std::cout << " " << p.reduced(i, j).imag();
+    std::cout << "\n";
+  }
+  std::cout << "energy spectrum (rigorous brackets):\n";
+  for (const SpectrumValue& v : p.spectrum)
+    std::cout << "  " << v.energy << "  [" << v.bounds.lo << ", " << v.bounds.hi << "]\n";
+}
+
 /// The human-readable summary (without --json); warnings go to stderr.
 void printText(const LoadedMesh& m, const ModuleReport& report, const std::vector<std::string>& warnings,
                double totalSeconds) {
@@ -224,7 +248,9 @@ void printText(const LoadedMesh& m, const ModuleReport& report, const std::vecto
   else if (report.annulus())
     std::cout << "annulus module r = " << report.module << "  (core geodesic hyperbolic length "
               << annulusCoreGeodesicLength(report.module) << ")\n";
-  if (const auto* t = report.torus()) {
+  if (const auto* p = report.periodMatrix()) {
+    printPeriodMatrixText(*p);
+  } else if (const auto* t = report.torus()) {
     std::cout << "torus modulus tau = " << t->tau.real() << " + " << t->tau.imag() << " i  (mirror images identified)\n"
               << "rigorous box Re [" << t->re.lo << ", " << t->re.hi << "] x Im [" << t->im.lo << ", " << t->im.hi
               << "]\n";
@@ -253,7 +279,13 @@ void run(const ModuleArgs& args) {
   }
   const ModuleReport report = aboutFile(args.path, [&] {
     refuseFlagsThatDoNotApply(args, request, m.topology);
-    return computeModule(m.mesh, *m.conn, m.topology, request);
+    if (usesPeriodMatrix(m.topology, request) &&
+        !(args.mapPath.empty() && args.uvPath.empty() && args.pngPath.empty() && args.svgPath.empty()))
+      throw InvalidRequestError("--map, --uv, --png and --svg draw a planar image, which a period matrix does not have");
+    ModuleRequest withLengths = request;
+    if (args.lengthsFrom == "uv")
+      withLengths.intrinsicLengths = std::make_shared<const Eigen::VectorXd>(objCornerUvLengths(args.path, m.mesh, *m.conn));
+    return computeModule(m.mesh, *m.conn, m.topology, withLengths);
   });
   const std::vector<std::string> warnings = moduleWarnings(args, request, m, report);
   const double writeSeconds = writeOutputs(args, m, report, files);
@@ -291,6 +323,10 @@ void registerModuleCommand(CLI::App& app) {
   cmd->add_option("--svg", args->svgPath, "the same picture as SVG");
   cmd->add_option("--width", args->width, "picture width in pixels (PNG) or points (SVG)")->check(CLI::Range(16, 16384));
   addWeldOption(*cmd, args->weld);
+  cmd->add_option("--lengths-from", args->lengthsFrom,
+                  "uv: the metric from the OBJ's per-corner texture coordinates (an edge must have the same length in "
+                  "its two faces) instead of the positions; closed surfaces of genus >= 1 and --method double")
+      ->check(CLI::IsMember({"uv"}));
   cmd->callback([args] { run(*args); });
 }
 

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/mesh/schottky_double.h"
 
 namespace conformod {
 
@@ -15,8 +17,15 @@ std::string toString(ModuleKind kind) {
     case ModuleKind::Annulus: return "annulus";
     case ModuleKind::CircleDomain: return "circle_domain";
     case ModuleKind::Torus: return "torus";
+    case ModuleKind::PeriodMatrix: return "period_matrix";
   }
   return "unknown";
+}
+
+ModuleMethod moduleMethodFromString(const std::string& text) {
+  if (text == "auto") return ModuleMethod::Auto;
+  if (text == "double") return ModuleMethod::Double;
+  throw UsageError("--method must be auto or double (got '" + text + "')");
 }
 
 namespace {
@@ -38,7 +47,55 @@ void setBracketedResult(ModuleReport& report, double module, const Interval& bou
   }
 }
 
+/// The period matrix of the closed surface (conn, l) or, when it has a boundary, of its Schottky double; the
+/// report's module, bracket and invariants are its energy spectrum.
+void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const Eigen::VectorXd& l) {
+  PeriodMatrixModule r;
+  if (conn.boundaryLoops().empty()) {
+    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(conn, l);
+  } else {
+    const SchottkyDouble d = schottkyDouble(conn, l);
+    if (2 * d.genus + d.loops - 1 == 0)
+      throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus; a disk's "
+                          "module needs --corners (quadrilateral)");
+    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(SurfaceMesh(d.F, d.nVertices), d.lengths);
+    r.loops.clear();  // cycles of the double, not of the input
+    r.schottkyDouble = true;
+    r.splitEdges = d.splitEdges;
+  }
+  const TopologyInfo& topo = report.topology;
+  r.classKey = "genus" + std::to_string(topo.genus) + "/" + std::to_string(topo.loops.size());
+  report.module = r.spectrum.front().energy;
+  report.bounds = r.spectrum.front().bounds;
+  report.invariants.clear();
+  for (const SpectrumValue& v : r.spectrum) report.invariants.push_back(v.energy);
+  report.result = std::move(r);
+}
+
+/// Closed genus >= 2, bordered genus >= 1, and --method double: the flags that apply to them.
+void requirePeriodMatrixRequest(const ModuleRequest& request) {
+  if (request.corners) throw InvalidRequestError("--corners applies to disks only; this mesh gets a period matrix");
+  if (request.cutStartVertex >= 0)
+    throw InvalidRequestError("--cut-vertex applies to annuli only; this mesh gets a period matrix");
+  if (request.order == 2)
+    throw InvalidRequestError("--order 2 is not implemented for period matrices (they use P1 elements); omit --order");
+  if (request.refineTolerance > 0)
+    throw InvalidRequestError("--refine-to is not implemented for period matrices; the energy spectrum's brackets "
+                              "are reported as computed");
+  if (request.solver != LinearSolver::Auto)
+    throw InvalidRequestError(std::string("--solver ") + toString(request.solver) +
+                              " applies to quadrilaterals and annuli; this mesh gets a period matrix");
+  if (request.outerVertex >= 0 || request.concentricVertex >= 0 || request.axisVertex >= 0)
+    throw InvalidRequestError("--outer-vertex / --concentric-vertex / --axis-vertex apply to circle domains; this "
+                              "mesh gets a period matrix");
+}
+
 }  // namespace
+
+bool usesPeriodMatrix(const TopologyInfo& topo, const ModuleRequest& request) {
+  const bool closed = topo.topologyClass == TopologyClass::Closed;
+  return (closed && topo.genus >= 2) || (!closed && topo.genus >= 1) || request.method == ModuleMethod::Double;
+}
 
 const PlanarMap& ModuleReport::map() const {
   return std::visit([](const auto& r) -> const PlanarMap& { return r.map; }, result);
@@ -74,21 +131,22 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
   const TopologyInfo& topo = report.topology;
   if (topo.components != 1)
     throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
-  const std::string supported =
-      "conformod computes the modulus of genus-0 surfaces with boundary (quadrilateral, annulus, circle domain) and "
-      "of closed genus-1 surfaces (torus)";
-  if (topo.topologyClass == TopologyClass::Closed) {
-    if (topo.genus == 0)
-      throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
-    if (topo.genus >= 2)
-      throw TopologyError("mesh is a closed surface of genus " + std::to_string(topo.genus) +
-                          ", which is not supported; " + supported);
-  } else if (topo.genus != 0) {
-    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + " and " + std::to_string(topo.loops.size()) +
-                        " boundary loop" + (topo.loops.size() == 1 ? "" : "s") +
-                        ", which is not supported" +
-                        (topo.genus == 1 ? " (a genus-1 surface must be closed for its torus modulus)" : "") + "; " +
-                        supported);
+  const bool closed = topo.topologyClass == TopologyClass::Closed;
+  if (closed && topo.genus == 0)
+    throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
+  if (request.method == ModuleMethod::Double && closed)
+    throw InvalidRequestError("--method double applies to surfaces with boundary; this mesh is closed");
+  if (request.intrinsicLengths && !closed && request.method != ModuleMethod::Double)
+    throw InvalidRequestError("--lengths-from applies to closed surfaces and to --method double; this mesh has " +
+                              std::to_string(topo.loops.size()) + " boundary loops");
+  if (request.intrinsicLengths && request.intrinsicLengths->size() != conn.nEdges())
+    throw InvalidRequestError("intrinsic lengths: one per edge is needed");
+  if (usesPeriodMatrix(topo, request)) {
+    requirePeriodMatrixRequest(request);
+    setPeriodMatrixResult(report, conn,
+                          request.intrinsicLengths ? *request.intrinsicLengths : edgeLengths(conn, mesh.V));
+    report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
   }
 
   if (topo.topologyClass == TopologyClass::MultiplyConnected && request.order != 0)
@@ -174,7 +232,8 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       TorusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
-      auto t = computeTorusModule(mesh, conn, opt);
+      auto t = request.intrinsicLengths ? computeTorusModule(conn, *request.intrinsicLengths, opt)
+                                        : computeTorusModule(mesh, conn, opt);
       setBracketedResult(report, t.tau.imag(), t.im, t.refinementLimited, static_cast<int>(t.map.V.rows()));
       report.invariants = {t.tau.real(), t.tau.imag()};
       report.result = std::move(t);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "conformod/errors.h"
+#include "conformod/mesh/polygon_soup.h"
 #include "reader_tokens.h"
 
 namespace conformod {
@@ -44,6 +45,19 @@ Eigen::VectorXd lengthsFromCornerUv(const SurfaceMesh& conn, const Eigen::Matrix
     l[conn.edge(h)] = len;
   }
   return l;
+}
+
+void writeCornerUvObj(const std::string& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                      const Eigen::MatrixX2d& cornerUv) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "# written by conformod: per-corner texture coordinates define the metric (--lengths-from uv)\n";
+  for (Eigen::Index i = 0; i < V.rows(); ++i) s << "v " << V(i, 0) << ' ' << V(i, 1) << ' ' << V(i, 2) << '\n';
+  for (Eigen::Index i = 0; i < cornerUv.rows(); ++i) s << "vt " << cornerUv(i, 0) << ' ' << cornerUv(i, 1) << '\n';
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    s << "f " << F(f, 0) + 1 << '/' << 3 * f + 1 << ' ' << F(f, 1) + 1 << '/' << 3 * f + 2 << ' ' << F(f, 2) + 1 << '/'
+      << 3 * f + 3 << '\n';
+  writeFileAtomically(path, s.str());
 }
 
 Eigen::VectorXd objCornerUvLengths(const std::string& path, const TriangleMesh& mesh, const SurfaceMesh& conn) {

@@ -6,6 +6,7 @@
 
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "json_text.h"
+#include "period_matrix_json.h"
 
 namespace conformod {
 namespace {
@@ -162,6 +163,12 @@ struct ClassFields {
         {"energies", {{"0,1", t.energies[0]}, {"1,0", t.energies[1]}, {"1,1", t.energies[2]}, {"1,-1", t.energies[3]}}}};
     j["refinement"] = {{"rounds", t.refinementRounds}, {"vertices", t.vertices}, {"limited", t.refinementLimited}};
     j["solver"] = factorizationObject(t.solver);
+  }
+
+  /// period_matrix.h conventions (docs/period-matrices.md).
+  void operator()(const PeriodMatrixModule& p) const {
+    j.update(detail::periodMatrixFields(p, report.topology, mesh));
+    j["solver"] = factorizationObject(p.solver);
   }
 };
 

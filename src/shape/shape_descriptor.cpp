@@ -49,6 +49,7 @@ std::size_t ShapeDescriptor::expectedSize(ModuleKind kind, int loopCount) {
     case ModuleKind::Annulus: return 1;
     case ModuleKind::CircleDomain: return loopCount >= 3 ? static_cast<std::size_t>(3 * loopCount - 6) : 1;
     case ModuleKind::Torus: return 2;
+    case ModuleKind::PeriodMatrix: return 0;  // describe() refuses period matrices
   }
   return 0;
 }
@@ -71,6 +72,9 @@ ShapeDescriptor describe(const ModuleReport& report) {
   d.invariants = report.invariants;
   if (d.invariants.empty()) d.invariants = {report.module};
   switch (report.kind()) {
+    case ModuleKind::PeriodMatrix:
+      throw TopologyError("shape descriptors (compare, index) of period matrices are not implemented yet; "
+                          "`conformod module` computes the energy spectrum");
     case ModuleKind::Quadrilateral:
     case ModuleKind::Annulus: {
       const double m = d.invariants[0];

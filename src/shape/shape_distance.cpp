@@ -19,6 +19,7 @@ std::string describeClass(const ShapeDescriptor& d) {
     case ModuleKind::Annulus: return "an annulus (" + loops + ")";
     case ModuleKind::CircleDomain: return "a circle domain (" + loops + ")";
     case ModuleKind::Torus: return "a torus (closed, genus 1)";
+    case ModuleKind::PeriodMatrix: return "a surface with a period matrix";
   }
   return "an unknown shape";
 }

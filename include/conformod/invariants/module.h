@@ -5,6 +5,7 @@
 /// with stable input vertex ids. Shared by the CLI, the shape index and the Python module.
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -12,6 +13,7 @@
 
 #include "conformod/invariants/annulus.h"
 #include "conformod/invariants/circle_domain.h"
+#include "conformod/invariants/period_matrix.h"
 #include "conformod/invariants/quadrilateral.h"
 #include "conformod/invariants/torus.h"
 #include "conformod/mesh/surface_mesh.h"
@@ -19,6 +21,11 @@
 #include "conformod/mesh/triangle_mesh.h"
 
 namespace conformod {
+
+/// Auto: the method of the topology class; Double: the period matrix of the Schottky double (bordered surfaces).
+enum class ModuleMethod { Auto, Double };
+/// "auto", "double". \throw UsageError for any other text.
+ModuleMethod moduleMethodFromString(const std::string& text);
 
 struct ModuleRequest {
   /// Quadrilateral corners as input vertex ids; empty: automatic corners (autoCorners()).
@@ -38,11 +45,15 @@ struct ModuleRequest {
   long long axisVertex = -1;
   double curvatureTolerance = 1e-10;  ///< circle domains: Newton stops at max |K − K*| below this
   bool errorEstimate = true;          ///< circle domains: CircleDomainOptions::errorEstimate
+  ModuleMethod method = ModuleMethod::Auto;
+  /// The metric as edge lengths (#E of the connectivity, e.g. from `--lengths-from uv`) instead of the positions;
+  /// closed surfaces of genus >= 1 and Schottky doubles only. Null: lengths of the embedding.
+  std::shared_ptr<const Eigen::VectorXd> intrinsicLengths;
 };
 
 /// The order of the alternatives of ModuleResult.
-enum class ModuleKind { Quadrilateral, Annulus, CircleDomain, Torus };
-/// "quadrilateral", "annulus", "circle_domain", "torus".
+enum class ModuleKind { Quadrilateral, Annulus, CircleDomain, Torus, PeriodMatrix };
+/// "quadrilateral", "annulus", "circle_domain", "torus", "period_matrix".
 std::string toString(ModuleKind kind);
 
 /// A quadrilateral's solve plus its corners p1..p4 as input vertex ids (QuadrilateralResult::corners are internal).
@@ -50,21 +61,32 @@ struct QuadrilateralModule : QuadrilateralResult {
   std::array<long long, 4> inputCorners{};
 };
 
+/// A period matrix (period_matrix.h): of a closed surface of genus >= 2 or, for a bordered surface, of its
+/// Schottky double (schottky_double.h), which has genus 2g + n − 1.
+struct PeriodMatrixModule : PeriodMatrixResult {
+  bool schottkyDouble = false;
+  int splitEdges = 0;  ///< interior edges between boundary vertices split before doubling
+  /// "genus<g>/<loops>" of the input surface (g its genus, loops its boundary loops), e.g. "genus2/0".
+  std::string classKey;
+};
+
 /// The typed result of the method that ran: exactly one per topology class, in ModuleKind order.
-using ModuleResult = std::variant<QuadrilateralModule, AnnulusResult, CircleDomainResult, TorusResult>;
+using ModuleResult =
+    std::variant<QuadrilateralModule, AnnulusResult, CircleDomainResult, TorusResult, PeriodMatrixModule>;
 
 /// What computeModule reports. Serialised by conformod/shape/module_json.h (the CLI's and Python's JSON):
 /// a new field goes into the typed result (or here) and into that one serializer.
 struct ModuleReport {
   ModuleRequest request;  ///< what was asked (the JSON reports the refinement tolerance and error-estimate switch)
   TopologyInfo topology;
-  double module = 0;  ///< quadrilateral h, annulus r, circle domain r1, torus Im τ
+  double module = 0;  ///< quadrilateral h, annulus r, circle domain r1, torus Im τ, period matrix: smallest energy
   /// Rigorous bracket of module for the piecewise-linear surface (quadrilateral, annulus, torus: the Im τ side of
   /// the enclosure box, TorusResult holds the whole box); none for circle domains, whose quality figures are the
   /// circles' roundness and the estimated uncertainties.
   std::optional<Interval> bounds;
   std::vector<double> invariants;  ///< quadrilateral [h], annulus [r], circle domain r1, c2, r2, c3x, c3y, r3, ...;
-                                   ///< torus [Re τ, Im τ] (mirror images identified, torus.h)
+                                   ///< torus [Re τ, Im τ] (mirror images identified, torus.h); period
+                                   ///< matrix: the energy spectrum (basis-free)
   ModuleResult result;
   std::vector<std::string> warnings;
   double solveSeconds = 0;
@@ -75,9 +97,14 @@ struct ModuleReport {
   const AnnulusResult* annulus() const { return std::get_if<AnnulusResult>(&result); }
   const CircleDomainResult* circleDomain() const { return std::get_if<CircleDomainResult>(&result); }
   const TorusResult* torus() const { return std::get_if<TorusResult>(&result); }
+  const PeriodMatrixModule* periodMatrix() const { return std::get_if<PeriodMatrixModule>(&result); }
   /// The planar image of whichever method ran.
   const PlanarMap& map() const;
 };
+
+/// Whether computeModule answers this topology and request with a period matrix: closed genus >= 2, bordered
+/// genus >= 1, or ModuleMethod::Double.
+bool usesPeriodMatrix(const TopologyInfo& topology, const ModuleRequest& request);
 
 /// The request's own consistency (ranges of the tolerances, limits and element order), independent of the mesh;
 /// computeModule calls it first. Front ends need no checks of their own. \throw InvalidRequestError.

@@ -16,6 +16,12 @@ namespace conformod {
 /// sides of an edge disagree or an edge has length 0.
 Eigen::VectorXd lengthsFromCornerUv(const SurfaceMesh& conn, const Eigen::MatrixX2d& cornerUv, const std::string& what);
 
+/// Writes an OBJ whose faces carry per-corner texture coordinates (row 3f + k of cornerUv for corner k of face f),
+/// read back by objCornerUvLengths; V are the positions (any, e.g. placeholders for an intrinsic surface).
+/// \throw InvalidInputError if the file cannot be written.
+void writeCornerUvObj(const std::string& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                      const Eigen::MatrixX2d& cornerUv);
+
 /// Edge lengths of the loaded `mesh` (its connectivity `conn`) from the "vt" coordinates of the OBJ file `path`,
 /// corner by corner ("f v/vt ..."); every pair of corners of a polygon gives the length of the segment between them,
 /// so a polygon triangulated by the loader is measured in its own chart. \throw InvalidInputError naming the file

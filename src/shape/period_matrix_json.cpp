@@ -1,0 +1,66 @@
+#include "period_matrix_json.h"
+
+namespace conformod::detail {
+namespace {
+
+using nlohmann::json;
+
+json rows(const Eigen::MatrixXd& m) {
+  json r = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    r.push_back(row);
+  }
+  return r;
+}
+json rows(const Eigen::MatrixXi& m) { return rows(Eigen::MatrixXd(m.cast<double>())); }
+
+json box(const MatrixBox& re, const MatrixBox& im) {
+  return {{"re", {{"lo", rows(re.lo)}, {"hi", rows(re.hi)}}}, {"im", {{"lo", rows(im.lo)}, {"hi", rows(im.hi)}}}};
+}
+
+}  // namespace
+
+json periodMatrixFields(const PeriodMatrixModule& r, const TopologyInfo& topology, const TriangleMesh& mesh) {
+  json loops = json::array();
+  for (const auto& loop : r.loops) {
+    json ids = json::array();
+    for (int v : loop) ids.push_back(mesh.inputVertex[static_cast<std::size_t>(v)]);
+    loops.push_back(ids);
+  }
+  json spectrum = json::array();
+  for (const SpectrumValue& v : r.spectrum) {
+    json periods = json::array();
+    for (Eigen::Index k = 0; k < v.periods.size(); ++k) periods.push_back(v.periods[k]);
+    spectrum.push_back({{"energy", v.energy}, {"bounds", {v.bounds.lo, v.bounds.hi}}, {"periods", periods}});
+  }
+  json j;
+  j["class_key"] = r.classKey;
+  j["period_matrix"] = {
+      {"genus", r.genus},
+      {"re", rows(Eigen::MatrixXd(r.omega.real()))},
+      {"im", rows(Eigen::MatrixXd(r.omega.imag()))},
+      {"box", box(r.re, r.im)},
+      {"estimate", "geometric_mean_of_primal_and_dual_gram"},
+      {"asymmetry", r.asymmetry},
+      {"convention", "integral over a_i of phi_j = delta_ij, Omega_ij = integral over b_i of phi_j, a_i . b_j = "
+                     "delta_ij, faces counter-clockwise"},
+      {"reduced", {{"re", rows(Eigen::MatrixXd(r.reduced.real()))},
+                   {"im", rows(Eigen::MatrixXd(r.reduced.imag()))},
+                   {"box", box(r.reducedRe, r.reducedIm)},
+                   {"reduction", "Siegel: LLL-reduced Im (Minkowski for genus <= 2), |Re| <= 1/2, |Omega_11| >= 1"}}},
+      {"transform", rows(r.transform)},
+      {"gram", {{"upper", rows(r.gram)}, {"lower", rows(r.gramLower)}}},
+      {"homology_basis", {{"loops", loops}, {"cycles", rows(r.cycles)}}},
+      {"vertices", r.vertices}};
+  j["energy_spectrum"] = spectrum;
+  j["double"] = r.schottkyDouble ? json{{"genus", r.genus},
+                                        {"loops", topology.loops.size()},
+                                        {"surface_genus", topology.genus},
+                                        {"split_edges", r.splitEdges}}
+                                 : json();
+  return j;
+}
+
+}  // namespace conformod::detail
