@@ -90,7 +90,7 @@ TEST(PeriodMatrix, FlatTorusIsExact) {
   }
 }
 
-TEST(PeriodMatrix, GenusOneAgreesWithTheTorusModulusInATighterBox) {
+TEST(PeriodMatrix, GenusOneAgreesWithTheTorusModulusAndItsBox) {
   for (const int twist : {0, 3}) {
     const GeneratedSurface g = torusOfRevolutionMesh(2, 1, 24, 12, twist);
     const auto s = test::makeSurface(g);
@@ -102,12 +102,13 @@ TEST(PeriodMatrix, GenusOneAgreesWithTheTorusModulusInATighterBox) {
     EXPECT_TRUE(t.reOriented.contains(z.real()) && t.im.contains(z.imag())) << twist;
     EXPECT_TRUE(r.reducedRe.contains(Eigen::MatrixXd::Constant(1, 1, t.tauOriented.real())));
     EXPECT_TRUE(r.reducedIm.contains(Eigen::MatrixXd::Constant(1, 1, t.tauOriented.imag())));
-    // The disk is the exact feasible set, the torus's box that of four of its constraints.
-    const double reWidth = r.reducedRe.hi(0, 0) - r.reducedRe.lo(0, 0);
-    EXPECT_LT(reWidth, 0.6 * t.reOriented.width()) << twist;
-    EXPECT_LE(r.reducedIm.hi(0, 0) - r.reducedIm.lo(0, 0), t.im.width() + 1e-9) << twist;  // the same Im range (up to the margins: 1.1e-10)
-    std::printf("twist %d: Re width %.4g (torus box %.4g), Im width %.12g vs %.12g\n", twist, reWidth,
-                t.reOriented.width(), r.reducedIm.hi(0, 0) - r.reducedIm.lo(0, 0), t.im.width());
+    // Both report the exact feasible set of the same Gram matrix (a disk): the same box, up to the rounding
+    // margins (taken in different bases: measured 1.9e-10).
+    EXPECT_NEAR(r.reducedRe.lo(0, 0), t.reOriented.lo, 5e-10);
+    EXPECT_NEAR(r.reducedRe.hi(0, 0), t.reOriented.hi, 5e-10);
+    EXPECT_NEAR(r.reducedIm.lo(0, 0), t.im.lo, 5e-10);
+    EXPECT_NEAR(r.reducedIm.hi(0, 0), t.im.hi, 5e-10);
+    EXPECT_NEAR(t.reOriented.width(), t.im.width(), 1e-10);  // a disk: as wide as high
   }
 }
 

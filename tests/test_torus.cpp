@@ -110,9 +110,9 @@ TEST(TorusOfRevolution, RefinementLoopMatchesExplicitSubdivision) {
   TorusOptions opt;
   opt.refineTolerance = 2e-3;
   const TorusResult refined = torusModule(g, opt);
-  EXPECT_EQ(refined.refinementRounds, 3);
+  EXPECT_EQ(refined.refinementRounds, 2);  // (3 with the box of four constraints, before the exact disk)
   EXPECT_LE(std::max(refined.re.width(), refined.im.width()) / refined.tau.imag(), 2e-3);
-  for (int k = 0; k < 3; ++k) subdivideMidpoint(g.V, g.F);
+  for (int k = 0; k < 2; ++k) subdivideMidpoint(g.V, g.F);
   const TorusResult direct = torusModule(g);
   EXPECT_EQ(refined.vertices, g.V.rows());
   EXPECT_NEAR(std::abs(refined.tau - direct.tau), 0.0, 1e-10);
@@ -283,7 +283,7 @@ TEST(TorusModule, RoutingDescriptorsAndComparison) {
   EXPECT_THROW(compareShapes(d, describe(computeModule(ring.mesh, *ring.conn))), InvalidRequestError);
 }
 
-TEST(TorusModule, OtherClosedSurfacesAndGenusOneWithBoundaryAreRefused) {
+TEST(TorusModule, SpheresAreRefusedAndOtherGeneraGetAPeriodMatrix) {
   auto message = [](const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
     const auto s = makeSurface(V, F);
     try {
@@ -311,13 +311,17 @@ TEST(TorusModule, OtherClosedSurfacesAndGenusOneWithBoundaryAreRefused) {
     F.row(f - 1) = t.F.row(f);
     F.row(nF - 2 + f) << second(t.F(f, 0)), second(t.F(f, 2)), second(t.F(f, 1));
   }
-  const std::string genus2 = message(V, F);
-  EXPECT_NE(genus2.find("closed surface of genus 2"), std::string::npos) << genus2;
-  EXPECT_NE(genus2.find("closed genus-1 surfaces (torus)"), std::string::npos) << genus2;
-
-  const std::string withHole = message(t.V, t.F.bottomRows(nF - 1));
-  EXPECT_NE(withHole.find("genus 1 and 1 boundary loop"), std::string::npos) << withHole;
-  EXPECT_NE(withHole.find("must be closed"), std::string::npos) << withHole;
+  EXPECT_EQ(message(V, F), "no error");
+  const auto genus2 = makeSurface(V, F);
+  const ModuleReport r2 = computeModule(genus2.mesh, *genus2.conn);
+  ASSERT_EQ(r2.kind(), ModuleKind::PeriodMatrix);
+  EXPECT_EQ(r2.periodMatrix()->classKey, "genus2/0");
+  const auto withHole = makeSurface(t.V, t.F.bottomRows(nF - 1));
+  const ModuleReport r1 = computeModule(withHole.mesh, *withHole.conn);
+  ASSERT_EQ(r1.kind(), ModuleKind::PeriodMatrix);
+  EXPECT_EQ(r1.periodMatrix()->classKey, "genus1/1");
+  EXPECT_TRUE(r1.periodMatrix()->schottkyDouble);
+  EXPECT_EQ(r1.periodMatrix()->genus, 2);
 }
 
 TEST(TorusCli, JsonUvAndPictures) {
@@ -326,7 +330,7 @@ TEST(TorusCli, JsonUvAndPictures) {
   ASSERT_EQ(test::runCli({"generate", "torus", mesh, "--ring-radius", "3", "--tube-radius", "1", "-n", "40",
                           "--tube-resolution", "20", "--twist", "2"}).exitCode, 0);
   const test::CliResult r = test::runCli({"module", mesh, "--json", "--uv", dir + "/uv.obj", "--png", dir + "/fd.png",
-                                          "--refine-to", "0.01"});
+                                          "--refine-to", "0.003"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["method"], "torus");
@@ -336,7 +340,7 @@ TEST(TorusCli, JsonUvAndPictures) {
   EXPECT_LE(double(j["tau"]["box"]["im"][0]), im);
   EXPECT_GE(double(j["tau"]["box"]["im"][1]), im);
   EXPECT_GE(int(j["refinement"]["rounds"]), 1);
-  EXPECT_LE((double(j["tau"]["box"]["im"][1]) - double(j["tau"]["box"]["im"][0])) / im, 0.01);
+  EXPECT_LE((double(j["tau"]["box"]["im"][1]) - double(j["tau"]["box"]["im"][0])) / im, 0.003);
   EXPECT_GE(j["tau"]["homology_basis"]["a"].size(), 3u);
   EXPECT_EQ(j["tau"]["reduction"].size(), 4u);
   EXPECT_TRUE(std::filesystem::exists(dir + "/uv.obj"));

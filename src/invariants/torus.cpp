@@ -10,6 +10,7 @@
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
+#include "conformod/invariants/period_matrix.h"
 #include "conformod/mesh/homology_basis.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/solve/harmonic.h"
@@ -18,8 +19,6 @@ namespace conformod {
 namespace {
 
 using Complex = std::complex<double>;
-/// Slack of the feasibility test of the enclosure's candidate corners (it can only enlarge the box).
-constexpr double kFeasibilitySlack = 1e-9;
 
 void requireClosedGenusOne(const SurfaceMesh& conn) {
   const int b = static_cast<int>(conn.boundaryLoops().size());
@@ -150,59 +149,17 @@ struct Box {
   Interval re, im;
 };
 
-/// Bounding box of {τ : |pτ − q|² ≤ E Im τ for every constraint}: extremes of each boundary circle and the
-/// pairwise intersections of the boundaries, kept when feasible (convexity: the box's sides touch the region
-/// at such points). `inside` is a point known to be feasible.
-Box enclosureBox(const std::array<std::array<double, 3>, 4>& constraints, Complex inside) {
-  auto feasible = [&](double x, double y) {
-    if (!(y > 0)) return false;
-    for (const auto& [p, q, E] : constraints) {
-      const double d = std::norm(Complex(p * x - q, p * y));
-      if (d > E * y * (1 + kFeasibilitySlack)) return false;
-    }
-    return true;
-  };
-  std::vector<Complex> candidates{inside};
-  struct Circle { double cx, cy, r; };
-  std::vector<Circle> circles;
-  double line = 0;
-  for (const auto& [p, q, E] : constraints) {
-    if (p == 0) {
-      line = std::max(line, q * q / E);  // Im τ ≥ q²/E
-    } else {
-      circles.push_back({q / p, E / (2 * p * p), E / (2 * p * p)});
-    }
-  }
-  for (const Circle& c : circles) {
-    candidates.insert(candidates.end(), {Complex(c.cx - c.r, c.cy), Complex(c.cx + c.r, c.cy),
-                                         Complex(c.cx, c.cy + c.r), Complex(c.cx, c.cy - c.r)});
-    const double dy = line - c.cy;
-    if (std::abs(dy) <= c.r) {
-      const double dx = std::sqrt(c.r * c.r - dy * dy);
-      candidates.insert(candidates.end(), {Complex(c.cx - dx, line), Complex(c.cx + dx, line)});
-    }
-  }
-  for (std::size_t i = 0; i < circles.size(); ++i)
-    for (std::size_t j = i + 1; j < circles.size(); ++j) {
-      const Complex c0(circles[i].cx, circles[i].cy), c1(circles[j].cx, circles[j].cy);
-      const double r0 = circles[i].r, r1 = circles[j].r, d = std::abs(c1 - c0);
-      if (d == 0 || d > r0 + r1 || d < std::abs(r0 - r1)) continue;
-      const double a = (r0 * r0 - r1 * r1 + d * d) / (2 * d), hgt = std::sqrt(std::max(0.0, r0 * r0 - a * a));
-      const Complex u = (c1 - c0) / d, m = c0 + a * u;
-      candidates.push_back(m + Complex(0, hgt) * u);
-      candidates.push_back(m - Complex(0, hgt) * u);
-    }
-  Box b{{inside.real(), inside.real()}, {inside.imag(), inside.imag()}};
-  for (const Complex& z : candidates) {
-    if (!feasible(z.real(), z.imag())) continue;
-    b.re = {std::min(b.re.lo, z.real()), std::max(b.re.hi, z.real())};
-    b.im = {std::min(b.im.lo, z.imag()), std::max(b.im.hi, z.imag())};
-  }
-  // Cover the rounding of the candidates themselves.
-  const double pad = 1e-12 * (1 + std::abs(inside));
-  b.re = {b.re.lo - pad, b.re.hi + pad};
-  b.im = {std::max(0.0, b.im.lo - pad), b.im.hi + pad};
-  return b;
+/// The enclosure of τ (reduced frame): the exact feasible set {τ : Q(τ) ≤ Q_h} of the Gram matrix Q_h of the
+/// forms with periods (1, 0) and (0, 1) along the reduced basis, a disk (period_matrix.h).
+Box enclosureBox(const TorusSolve& s, const std::array<int, 4>& reduction) {
+  const Eigen::Vector2d a = s.reducedForm(reduction, 1, 0), b = s.reducedForm(reduction, 0, 1);
+  Eigen::Matrix2d gram, absolute;
+  const Eigen::Vector2d* forms[2] = {&a, &b};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) std::tie(gram(i, j), absolute(i, j)) = s.inner(*forms[i], *forms[j]);
+  gram += kEnergyRoundingMargin * absolute.trace() * Eigen::Matrix2d::Identity();
+  const auto [re, im] = periodMatrixEnclosure(gram);
+  return {{re.lo(0, 0), re.hi(0, 0)}, {std::max(0.0, im.lo(0, 0)), im.hi(0, 0)}};
 }
 
 /// One mesh level of the computation: all of TorusResult but the map and the refinement bookkeeping.
@@ -257,9 +214,7 @@ TorusLevel computeLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::
                    again[2] * m[0] + again[3] * m[2], again[2] * m[1] + again[3] * m[3]};
     t.tauOriented = reduced;
   }
-  std::array<std::array<double, 3>, 4> constraints;
-  for (int k = 0; k < 4; ++k) constraints[k] = {pq[k][0], pq[k][1], t.energies[k]};
-  t.box = enclosureBox(constraints, t.tauOriented);
+  t.box = enclosureBox(s, t.reduction);
   return t;
 }
 

@@ -12,9 +12,9 @@
 /// the discrete holomorphic form φ = ω + i*ω.
 ///
 /// Enclosure (rigorous for the piecewise-linear surface, MATH.md "Rigorous bounds"): every discrete energy is
-/// an upper bound of the smooth minimum, so |pτ − q|² ≤ E_h(p, q) Im τ for each (p, q): a half plane
-/// (p = 0) or a disk tangent to the real axis at q/p. With (p, q) = (0, 1), (1, 0), (1, 1), (1, −1) in the
-/// reduced basis, the box around the intersection of these regions contains τ.
+/// an upper bound of the smooth minimum, so |pτ − q|² ≤ E_h(p, q) Im τ for every real (p, q), i.e. the form of
+/// τ is below the discrete one, M(τ) ≤ M_h. That set is exactly a disk, with diameter from
+/// (−M12 + i)/M22 to (−M12 + i det M_h)/M22 (period_matrix.h); the box around it contains τ.
 ///
 /// Reduction: `tauOriented` is in the standard fundamental domain −½ ≤ Re τ < ½, |τ| ≥ 1, with Re τ ≤ 0 when
 /// |τ| = 1 (the orientation of the faces decides between τ and its mirror image −τ̄). `tau` identifies mirror
