@@ -88,6 +88,7 @@ CleanedMesh cleanArrays(const PointsArray& V, const FacesArray& F) {
 Eigen::MatrixX2d inputUv(const TriangleMesh& mesh, const ModuleReport& r) {
   const PlanarMap& map = r.map();
   Eigen::MatrixX2d uv = Eigen::MatrixX2d::Constant(mesh.nInputVertices, 2, std::numeric_limits<double>::quiet_NaN());
+  if (map.uv.rows() == 0) return uv;  // a period matrix has no planar image
   std::vector<int> row(map.uv.rows());
   for (Eigen::Index i = 0; i < map.uv.rows(); ++i) row[i] = static_cast<int>(i);
   if (const TorusResult* t = r.torus()) {

@@ -16,6 +16,7 @@
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/torus_generators.h"
+#include "conformod/shape/shape_descriptor.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -73,6 +74,7 @@ TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
   EXPECT_EQ(r.periodMatrix()->genus, 2);
   EXPECT_EQ(r.periodMatrix()->classKey, "genus1/1");
   for (const SpectrumValue& v : r.periodMatrix()->spectrum) EXPECT_TRUE(v.bounds.contains(v.energy));
+  EXPECT_THROW(describe(r), InvalidRequestError);  // descriptors by the energy spectrum: not yet
   const auto disk = test::makeSurface(rectangleMesh(1, 1, 6, 6));
   ModuleRequest request;
   request.method = ModuleMethod::Double;

@@ -73,7 +73,7 @@ ShapeDescriptor describe(const ModuleReport& report) {
   if (d.invariants.empty()) d.invariants = {report.module};
   switch (report.kind()) {
     case ModuleKind::PeriodMatrix:
-      throw TopologyError("shape descriptors (compare, index) of period matrices are not implemented yet; "
+      throw InvalidRequestError("shape descriptors (compare, index) of period matrices are not implemented yet; "
                           "`conformod module` computes the energy spectrum");
     case ModuleKind::Quadrilateral:
     case ModuleKind::Annulus: {
