@@ -168,7 +168,6 @@ const std::vector<FileCase> kFileCases = {
     {"MoebiusStrip", "moebius.obj", 3, 3, {"not orientable"}},
     {"ClosedTetrahedron", "tetrahedron.obj", 0, 4, {"closed genus-0 surface has no conformal modulus", "sphere"}},
     {"ClosedTetrahedronOff", "tetrahedron.off", 0, 4, {"closed genus-0 surface has no conformal modulus", "sphere"}},
-    {"TorusWithHole", "torus_with_hole.obj", 0, 4, {"genus 1", "1 boundary loop", "must be closed"}},
     {"TwoComponents", "two_components.obj", 0, 4, {"2 connected components"}},
 };
 
@@ -238,6 +237,16 @@ TEST(BadInput, TopologyIsStillDescribedByInfo) {
   EXPECT_EQ(torus["topology"]["genus"], 1);
   EXPECT_EQ(torus["topology"]["boundary_loops"], 1);
   EXPECT_EQ(infoJson(bad("two_components.obj"))["topology"]["components"], 2);
+}
+
+TEST(BadInput, TorusWithHoleIsNoLongerRefused) {
+  // A bordered genus-1 surface gets the period matrix of its Schottky double (docs/period-matrices.md).
+  const CliResult r = runCli({"module", bad("torus_with_hole.obj"), "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["method"], "period_matrix");
+  EXPECT_EQ(j["class_key"], "genus1/1");
+  EXPECT_EQ(j["double"]["genus"], 2);
 }
 
 // ---- invalid requests on a valid mesh ---------------------------------------------------------------------
