@@ -25,6 +25,7 @@
 #include "conformod/invariants/torus.h"
 #include "conformod/mesh/closed_surface_generators.h"
 #include "conformod/mesh/homology_basis.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/square_tiled_generators.h"
 #include "conformod/mesh/torus_generators.h"
 #include "support/surfaces.h"
@@ -245,6 +246,22 @@ TEST(PeriodMatrix, SpectrumIsInvariantUnderInversionWithinTheEnclosures) {
   for (std::size_t k = 0; k < p.periods.spectrum.size(); ++k) {
     const Interval a = p.periods.spectrum[k].bounds, b = inverted.spectrum[k].bounds;
     EXPECT_LE(std::max(a.lo, b.lo), std::min(a.hi, b.hi)) << "energy " << k << ": the brackets are disjoint";
+  }
+}
+
+TEST(PeriodMatrix, MidpointSubdivisionNestsTheSpectrumBrackets) {
+  // The same polyhedral surface with a larger P1 space: Q_h decreases and Q* increases, so every bracket of the
+  // spectrum shrinks into the coarse one.
+  const Pretzel& p = pretzel(2);
+  Eigen::MatrixX3d V = p.mesh.V;
+  Eigen::MatrixX3i F = p.mesh.F;
+  subdivideMidpoint(V, F);
+  const PeriodMatrixResult fine = embeddedPeriods(V, F);
+  for (std::size_t k = 0; k < fine.spectrum.size(); ++k) {
+    const Interval coarse = p.periods.spectrum[k].bounds, sub = fine.spectrum[k].bounds;
+    EXPECT_GE(sub.lo, coarse.lo) << k;
+    EXPECT_LE(sub.hi, coarse.hi) << k;
+    EXPECT_LT(sub.width(), 0.32 * coarse.width()) << k;  // measured 0.284-0.290: about h^1.8
   }
 }
 
