@@ -120,7 +120,7 @@ Eigen::MatrixXcd omegaOfForm(const Eigen::MatrixXd& G) {
   return (omega + t) / 2.0;
 }
 
-void pad(MatrixBox& box) {
+void padPeriodBox(MatrixBox& box) {
   const double scale = 1 + std::max(box.lo.cwiseAbs().maxCoeff(), box.hi.cwiseAbs().maxCoeff());
   box.lo.array() -= kPeriodBoxPad * scale;
   box.hi.array() += kPeriodBoxPad * scale;
@@ -168,8 +168,8 @@ std::pair<MatrixBox, MatrixBox> periodMatrixEnclosure(const Eigen::MatrixXd& upp
         re.hi(i, j) = std::min(r.Xp(i, j) + dj, r.Xp(j, i) + di);
       }
   }
-  pad(re);
-  pad(im);
+  padPeriodBox(re);
+  padPeriodBox(im);
   return {re, im};
 }
 

@@ -63,7 +63,7 @@ Eigen::MatrixXi lllReduce(const Eigen::MatrixXd& Y) {
   return U;
 }
 
-Eigen::MatrixXi blocks(const Eigen::MatrixXi& A, const Eigen::MatrixXi& B, const Eigen::MatrixXi& C,
+Eigen::MatrixXi symplecticBlocks(const Eigen::MatrixXi& A, const Eigen::MatrixXi& B, const Eigen::MatrixXi& C,
                        const Eigen::MatrixXi& D) {
   const Eigen::Index g = A.rows();
   Eigen::MatrixXi M(2 * g, 2 * g);
@@ -92,7 +92,7 @@ Eigen::MatrixXcd applySymplectic(const Eigen::MatrixXi& M, const Eigen::MatrixXc
 
 Eigen::MatrixXi periodChange(const Eigen::MatrixXi& M) {
   const Eigen::Index g = M.rows() / 2;
-  return blocks(M.topLeftCorner(g, g).transpose(), -M.bottomLeftCorner(g, g).transpose(),
+  return symplecticBlocks(M.topLeftCorner(g, g).transpose(), -M.bottomLeftCorner(g, g).transpose(),
                 -M.topRightCorner(g, g).transpose(), M.bottomRightCorner(g, g).transpose());
 }
 
@@ -111,19 +111,19 @@ SiegelReduction reduceSiegel(const Eigen::MatrixXcd& omega0) {
     if (U != I) {
       const Eigen::MatrixXi Uinv = U.cast<double>().inverse().array().round().cast<int>();
       if (U * Uinv != I) throw NumericalError("LLL reduction produced a non-unimodular basis change");
-      apply(blocks(U.transpose(), Z, Z, Uinv));
+      apply(symplecticBlocks(U.transpose(), Z, Z, Uinv));
     }
     Eigen::MatrixXi B(g, g);
     for (Eigen::Index i = 0; i < g; ++i)
       for (Eigen::Index j = 0; j < g; ++j) B(i, j) = -static_cast<int>(std::floor(r.omega(i, j).real() + 0.5));
     B = (B + B.transpose()) / 2;  // r.omega is symmetric, so B is; this only guards the rounding
-    if (B != Z) apply(blocks(I, B, Z, I));
+    if (B != Z) apply(symplecticBlocks(I, B, Z, I));
     if (std::norm(r.omega(0, 0)) >= 1 - 1e-12) break;
     Eigen::MatrixXi A = I, C = Z, Bs = Z;
     A(0, 0) = 0;
     Bs(0, 0) = -1;
     C(0, 0) = 1;
-    apply(blocks(A, Bs, C, A));
+    apply(symplecticBlocks(A, Bs, C, A));
     ++r.steps;
   }
   return r;

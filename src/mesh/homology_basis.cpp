@@ -50,7 +50,7 @@ struct FaceTree {
   std::vector<int> order, parentEdge;
 };
 
-FaceTree cotree(const SurfaceMesh& conn, std::vector<char>& used) {
+FaceTree faceCotree(const SurfaceMesh& conn, std::vector<char>& used) {
   FaceTree t{{}, std::vector<int>(conn.nFaces(), -1)};
   std::vector<char> seen(conn.nFaces(), 0);
   std::vector<int> stack{0};
@@ -138,7 +138,7 @@ TreeCotreeBasis treeCotreeBasis(const SurfaceMesh& conn, const Eigen::VectorXd& 
   std::vector<char> used(conn.nEdges(), 0);  // in the vertex tree or crossed by the cotree
   for (int v = 0; v < conn.nVertices(); ++v)
     if (tree.parentEdge[v] >= 0) used[tree.parentEdge[v]] = 1;
-  const FaceTree faces = cotree(conn, used);
+  const FaceTree faces = faceCotree(conn, used);
   TreeCotreeBasis b;
   for (int e = 0; e < conn.nEdges(); ++e)
     if (!used[e]) b.generators.push_back(e);

@@ -5,7 +5,7 @@ namespace {
 
 using nlohmann::json;
 
-json rows(const Eigen::MatrixXd& m) {
+json matrixRows(const Eigen::MatrixXd& m) {
   json r = json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
     json row = json::array();
@@ -14,10 +14,10 @@ json rows(const Eigen::MatrixXd& m) {
   }
   return r;
 }
-json rows(const Eigen::MatrixXi& m) { return rows(Eigen::MatrixXd(m.cast<double>())); }
+json matrixRows(const Eigen::MatrixXi& m) { return matrixRows(Eigen::MatrixXd(m.cast<double>())); }
 
-json box(const MatrixBox& re, const MatrixBox& im) {
-  return {{"re", {{"lo", rows(re.lo)}, {"hi", rows(re.hi)}}}, {"im", {{"lo", rows(im.lo)}, {"hi", rows(im.hi)}}}};
+json matrixBoxJson(const MatrixBox& re, const MatrixBox& im) {
+  return {{"re", {{"lo", matrixRows(re.lo)}, {"hi", matrixRows(re.hi)}}}, {"im", {{"lo", matrixRows(im.lo)}, {"hi", matrixRows(im.hi)}}}};
 }
 
 }  // namespace
@@ -39,20 +39,20 @@ json periodMatrixFields(const PeriodMatrixModule& r, const TopologyInfo& topolog
   j["class_key"] = r.classKey;
   j["period_matrix"] = {
       {"genus", r.genus},
-      {"re", rows(Eigen::MatrixXd(r.omega.real()))},
-      {"im", rows(Eigen::MatrixXd(r.omega.imag()))},
-      {"box", box(r.re, r.im)},
+      {"re", matrixRows(Eigen::MatrixXd(r.omega.real()))},
+      {"im", matrixRows(Eigen::MatrixXd(r.omega.imag()))},
+      {"box", matrixBoxJson(r.re, r.im)},
       {"estimate", "geometric_mean_of_primal_and_dual_gram"},
       {"asymmetry", r.asymmetry},
       {"convention", "integral over a_i of phi_j = delta_ij, Omega_ij = integral over b_i of phi_j, a_i . b_j = "
                      "delta_ij, faces counter-clockwise"},
-      {"reduced", {{"re", rows(Eigen::MatrixXd(r.reduced.real()))},
-                   {"im", rows(Eigen::MatrixXd(r.reduced.imag()))},
-                   {"box", box(r.reducedRe, r.reducedIm)},
+      {"reduced", {{"re", matrixRows(Eigen::MatrixXd(r.reduced.real()))},
+                   {"im", matrixRows(Eigen::MatrixXd(r.reduced.imag()))},
+                   {"box", matrixBoxJson(r.reducedRe, r.reducedIm)},
                    {"reduction", "Siegel: LLL-reduced Im (Minkowski for genus <= 2), |Re| <= 1/2, |Omega_11| >= 1"}}},
-      {"transform", rows(r.transform)},
-      {"gram", {{"upper", rows(r.gram)}, {"lower", rows(r.gramLower)}}},
-      {"homology_basis", {{"loops", loops}, {"cycles", rows(r.cycles)}}},
+      {"transform", matrixRows(r.transform)},
+      {"gram", {{"upper", matrixRows(r.gram)}, {"lower", matrixRows(r.gramLower)}}},
+      {"homology_basis", {{"loops", loops}, {"cycles", matrixRows(r.cycles)}}},
       {"vertices", r.vertices}};
   j["energy_spectrum"] = spectrum;
   j["double"] = r.schottkyDouble ? json{{"genus", r.genus},
