@@ -124,6 +124,9 @@ nlohmann::json viewerMeshJson(const LoadedMesh& m, int maxDisplayTriangles) {
 
 nlohmann::json viewerResultJson(const LoadedMesh& m, const ModuleReport& report, const std::vector<std::string>& warnings) {
   // The page's result is `module --json`'s document (the one serializer) plus what only the page draws.
+  if (report.periodMatrix())
+    throw InvalidRequestError("the viewer draws a planar image, which a period matrix does not have (use conformod "
+                              "module)");
   const ModuleJsonContext context{m.path, warnings, m.readSeconds, m.cleanSeconds, 0, report.solveSeconds};
   nlohmann::json j = nlohmann::json::parse(moduleReportToJson(report, m.mesh, context));
   const int nV = static_cast<int>(m.mesh.V.rows());
