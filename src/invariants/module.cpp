@@ -7,6 +7,8 @@
 #include <utility>
 
 #include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/mesh/schottky_double.h"
 
 namespace conformod {
 
@@ -16,8 +18,15 @@ std::string toString(ModuleKind kind) {
     case ModuleKind::Annulus: return "annulus";
     case ModuleKind::CircleDomain: return "circle_domain";
     case ModuleKind::Torus: return "torus";
+    case ModuleKind::PeriodMatrix: return "period_matrix";
   }
   return "unknown";
+}
+
+ModuleMethod moduleMethodFromString(const std::string& text) {
+  if (text == "auto") return ModuleMethod::Auto;
+  if (text == "double") return ModuleMethod::Double;
+  throw UsageError("unknown method '" + text + "' (expected 'auto' or 'double')");
 }
 
 namespace {
@@ -39,7 +48,67 @@ void setBracketedResult(ModuleReport& report, double module, const Interval& bou
   }
 }
 
+/// The period matrix of the closed surface (conn, l) or, when it has a boundary, of its Schottky double; the
+/// report's module, bracket and invariants are its energy spectrum.
+void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const Eigen::VectorXd& l) {
+  PeriodMatrixModule r;
+  if (conn.boundaryLoops().empty()) {
+    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(conn, l);
+  } else {
+    const SchottkyDouble d = schottkyDouble(conn, l);
+    if (2 * d.genus + d.loops - 1 == 0)
+      throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus; a disk's "
+                          "module needs --corners (quadrilateral)");
+    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(SurfaceMesh(d.F, d.nVertices), d.lengths);
+    r.loops.clear();  // cycles of the double, not of the input
+    r.schottkyDouble = true;
+    r.splitEdges = d.splitEdges;
+  }
+  const TopologyInfo& topo = report.topology;
+  r.classKey = "genus" + std::to_string(topo.genus) + "/" + std::to_string(topo.loops.size());
+  report.module = r.spectrum.front().energy;
+  report.bounds = r.spectrum.front().bounds;
+  report.invariants.clear();
+  for (const SpectrumValue& v : r.spectrum) report.invariants.push_back(v.energy);
+  report.result = std::move(r);
+}
+
+/// Closed genus >= 2, bordered genus >= 1, --method double and --lengths-from: what applies to them.
+void refusePeriodMatrixMisuse(const ModuleRequest& request, const TopologyInfo& topo, const SurfaceMesh& conn) {
+  const bool closed = topo.topologyClass == TopologyClass::Closed;
+  if (request.method == ModuleMethod::Double && closed)
+    throw InvalidRequestError({"method", "double"}, "applies to surfaces with boundary; this mesh is closed");
+  if (request.intrinsicLengths && !closed && request.method != ModuleMethod::Double)
+    throw InvalidRequestError({"lengths_from", "uv"}, "applies to closed surfaces and to the double method; this "
+                              "mesh has " + std::to_string(topo.loops.size()) + " boundary loops");
+  if (request.intrinsicLengths && request.intrinsicLengths->size() != conn.nEdges())
+    throw InvalidRequestError({"lengths_from", "uv"}, "one length per edge is needed");
+  constexpr const char* pm = "this mesh gets a period matrix";
+  if (request.corners) throw InvalidRequestError({"corners", "given"}, std::string("applies to disks only; ") + pm);
+  if (request.cutStartVertex >= 0)
+    throw InvalidRequestError({"cut_vertex", std::to_string(request.cutStartVertex)},
+                              std::string("applies to annuli only; ") + pm);
+  if (request.order == 2)
+    throw InvalidRequestError({"order", "2"}, "is not implemented for period matrices (they use P1 elements); omit it");
+  if (request.refineTolerance > 0)
+    throw InvalidRequestError({"refine_to", "given"}, "is not implemented for period matrices; the energy spectrum's "
+                              "brackets are reported as computed");
+  if (request.solver != LinearSolver::Auto)
+    throw InvalidRequestError({"solver", toString(request.solver)},
+                              std::string("applies to quadrilaterals and annuli; ") + pm);
+  for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
+                                 std::pair{"concentric_vertex", request.concentricVertex},
+                                 std::pair{"axis_vertex", request.axisVertex}})
+    if (id >= 0)
+      throw InvalidRequestError({name, std::to_string(id)}, std::string("applies to circle domains; ") + pm);
+}
+
 }  // namespace
+
+bool usesPeriodMatrix(const TopologyInfo& topo, const ModuleRequest& request) {
+  const bool closed = topo.topologyClass == TopologyClass::Closed;
+  return (closed && topo.genus >= 2) || (!closed && topo.genus >= 1) || request.method == ModuleMethod::Double;
+}
 
 const PlanarMap& ModuleReport::map() const {
   return std::visit([](const auto& r) -> const PlanarMap& { return r.map; }, result);
@@ -61,18 +130,10 @@ std::string loopsText(std::size_t n) { return std::to_string(n) + " boundary loo
 
 /// The one refusal of each topology computeModule does not handle.
 void refuseUnsupportedTopology(const TopologyInfo& topo) {
-  constexpr const char* supported = "conformod supports genus-0 surfaces with boundary and closed genus-1 surfaces (torus)";
   if (topo.components != 1)
     throw TopologyError("mesh has " + std::to_string(topo.components) + " connected components; expected one");
-  if (topo.topologyClass == TopologyClass::Closed) {
-    if (topo.genus == 0)
-      throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
-    if (topo.genus >= 2)
-      throw TopologyError("mesh is a closed surface of genus " + std::to_string(topo.genus) + "; " + supported);
-  } else if (topo.genus != 0) {
-    throw TopologyError("mesh has genus " + std::to_string(topo.genus) + " and " + loopsText(topo.loops.size()) +
-                        (topo.genus == 1 ? "; a genus-1 surface must be closed (torus)" : "") + "; " + supported);
-  }
+  if (topo.topologyClass == TopologyClass::Closed && topo.genus == 0)
+    throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
 }
 
 /// A request field that would do nothing for this class is refused instead.
@@ -153,6 +214,13 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
   report.topology = topology;  // of the input; normalizing changes only the rounding of the loop lengths
   const TopologyInfo& topo = report.topology;
   refuseUnsupportedTopology(topo);
+  if (usesPeriodMatrix(topo, request) || request.intrinsicLengths) {
+    refusePeriodMatrixMisuse(request, topo, conn);
+    setPeriodMatrixResult(report, conn,
+                          request.intrinsicLengths ? *request.intrinsicLengths : edgeLengths(conn, mesh.V));
+    report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+  }
   refuseOptionsThatDoNotApply(request, topo);
 
   switch (topo.topologyClass) {
@@ -210,7 +278,8 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       TorusOptions opt;
       opt.refineTolerance = request.refineTolerance;
       opt.maxVertices = request.maxVertices;
-      auto t = computeTorusModule(mesh, conn, opt);
+      auto t = request.intrinsicLengths ? computeTorusModule(conn, *request.intrinsicLengths, opt)
+                                        : computeTorusModule(mesh, conn, opt);
       setBracketedResult(report, t.tau.imag(), t.im, t.refinementLimited, static_cast<int>(t.map.V.rows()));
       report.invariants = {t.tau.real(), t.tau.imag()};
       report.result = std::move(t);

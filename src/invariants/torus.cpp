@@ -4,13 +4,14 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <queue>
 
 #include <Eigen/LU>
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
+#include "conformod/invariants/period_matrix.h"
+#include "conformod/mesh/homology_basis.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/solve/harmonic.h"
 
@@ -18,10 +19,6 @@ namespace conformod {
 namespace {
 
 using Complex = std::complex<double>;
-/// Relative widening of the energies covering floating-point rounding in their sums (of |w_e| ω_e²).
-constexpr double kRoundingMargin = 1e-11;
-/// Slack of the feasibility test of the enclosure's candidate corners (it can only enlarge the box).
-constexpr double kFeasibilitySlack = 1e-9;
 
 void requireClosedGenusOne(const SurfaceMesh& conn) {
   const int b = static_cast<int>(conn.boundaryLoops().size());
@@ -36,70 +33,10 @@ void requireClosedGenusOne(const SurfaceMesh& conn) {
     throw TopologyError("the torus modulus needs a closed genus-1 surface; this mesh has genus " + std::to_string(genus));
 }
 
-/// Homology basis of a closed genus-1 surface by tree–cotree (Eppstein 2003): a shortest-path tree T of the
-/// vertices, a spanning tree of the faces across the edges not in T; each of the two remaining edges closes a
-/// cycle in T (trimmed at the lowest common ancestor, so it is simple).
+/// Homology basis of a closed genus-1 surface: the two tree–cotree loops (homology_basis.h).
 std::array<std::vector<int>, 2> homologyBasis(const SurfaceMesh& conn, const Eigen::VectorXd& l) {
-  const int nV = conn.nVertices();
-  std::vector<double> dist(nV, std::numeric_limits<double>::infinity());
-  std::vector<int> parent(nV, -1), parentEdge(nV, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  dist[0] = 0;
-  queue.emplace(0.0, 0);
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (int h : conn.outgoingHalfedges(v)) {
-      const int w = conn.tipVertex(h);
-      const double nd = d + l[conn.edge(h)];
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        parent[w] = v;
-        parentEdge[w] = conn.edge(h);
-        queue.emplace(nd, w);
-      }
-    }
-  }
-  std::vector<char> used(conn.nEdges(), 0);  // in T or crossed by the cotree
-  for (int v = 0; v < nV; ++v)
-    if (parentEdge[v] >= 0) used[parentEdge[v]] = 1;
-  std::vector<char> seen(conn.nFaces(), 0);
-  std::vector<int> stack{0};
-  seen[0] = 1;
-  while (!stack.empty()) {
-    const int f = stack.back();
-    stack.pop_back();
-    for (int k = 0; k < 3; ++k) {
-      const int h = 3 * f + k, e = conn.edge(h), g = conn.face(conn.twin(h));
-      if (used[e] || seen[g]) continue;
-      used[e] = 1;
-      seen[g] = 1;
-      stack.push_back(g);
-    }
-  }
-  std::array<std::vector<int>, 2> loops;
-  int found = 0;
-  auto chainToRoot = [&](int v) {
-    std::vector<int> c;
-    for (; v >= 0; v = parent[v]) c.push_back(v);
-    std::reverse(c.begin(), c.end());
-    return c;
-  };
-  for (int e = 0; e < conn.nEdges(); ++e) {
-    if (used[e]) continue;
-    if (found == 2) throw NumericalError("tree-cotree found more than two homology generators on a genus-1 surface");
-    const int h = conn.edgeHalfedge(e);
-    const std::vector<int> ru = chainToRoot(conn.tailVertex(h)), rv = chainToRoot(conn.tipVertex(h));
-    std::size_t k = 0;
-    while (k < ru.size() && k < rv.size() && ru[k] == rv[k]) ++k;
-    std::vector<int>& loop = loops[found++];
-    loop.assign(ru.begin() + static_cast<long>(k) - 1, ru.end());
-    loop.insert(loop.end(), rv.rbegin(), rv.rend() - static_cast<long>(k));
-  }
-  if (found != 2) throw NumericalError("tree-cotree found fewer than two homology generators on a genus-1 surface");
-  return loops;
+  TreeCotreeBasis basis = treeCotreeBasis(conn, l);
+  return {std::move(basis.loops[0]), std::move(basis.loops[1])};
 }
 
 /// The same cycle on the midpoint-subdivided mesh (`fine`): every edge (u, w) becomes u, midpoint, w.
@@ -211,60 +148,17 @@ Complex cornerPotential(const TorusSolve& s, const SurfaceMesh& conn, int h, con
 
 using Box = TauBox;
 
-/// Bounding box of {τ : |pτ − q|² ≤ E Im τ for every constraint}: extremes of each boundary circle and the
-/// pairwise intersections of the boundaries, kept when feasible (convexity: the box's sides touch the region
-/// at such points). `inside` is a point known to be feasible.
-Box enclosureBox(const std::array<std::array<double, 3>, 4>& constraints, Complex inside) {
-  auto feasible = [&](double x, double y) {
-    if (!(y > 0)) return false;
-    for (const auto& [p, q, E] : constraints) {
-      const double d = std::norm(Complex(p * x - q, p * y));
-      if (d > E * y * (1 + kFeasibilitySlack)) return false;
-    }
-    return true;
-  };
-  std::vector<Complex> candidates{inside};
-  struct Circle { double cx, cy, r; };
-  std::vector<Circle> circles;
-  double line = 0;
-  for (const auto& [p, q, E] : constraints) {
-    if (p == 0) {
-      line = std::max(line, q * q / E);  // Im τ ≥ q²/E
-    } else {
-      circles.push_back({q / p, E / (2 * p * p), E / (2 * p * p)});
-    }
-  }
-  for (const Circle& c : circles) {
-    candidates.insert(candidates.end(), {Complex(c.cx - c.r, c.cy), Complex(c.cx + c.r, c.cy),
-                                         Complex(c.cx, c.cy + c.r), Complex(c.cx, c.cy - c.r)});
-    const double dy = line - c.cy;
-    if (std::abs(dy) <= c.r) {
-      const double dx = std::sqrt(c.r * c.r - dy * dy);
-      candidates.insert(candidates.end(), {Complex(c.cx - dx, line), Complex(c.cx + dx, line)});
-    }
-  }
-  for (std::size_t i = 0; i < circles.size(); ++i)
-    for (std::size_t j = i + 1; j < circles.size(); ++j) {
-      const Complex c0(circles[i].cx, circles[i].cy), c1(circles[j].cx, circles[j].cy);
-      const double r0 = circles[i].r, r1 = circles[j].r, d = std::abs(c1 - c0);
-      if (d == 0 || d > r0 + r1 || d < std::abs(r0 - r1)) continue;
-      const double a = (r0 * r0 - r1 * r1 + d * d) / (2 * d), hgt = std::sqrt(std::max(0.0, r0 * r0 - a * a));
-      const Complex u = (c1 - c0) / d, m = c0 + a * u;
-      candidates.push_back(m + Complex(0, hgt) * u);
-      candidates.push_back(m - Complex(0, hgt) * u);
-    }
-  Box b{{inside.real(), inside.real()}, {inside.imag(), inside.imag()}};
-  for (const Complex& z : candidates) {
-    if (!feasible(z.real(), z.imag())) continue;
-    b.re = {std::min(b.re.lo, z.real()), std::max(b.re.hi, z.real())};
-    b.im = {std::min(b.im.lo, z.imag()), std::max(b.im.hi, z.imag())};
-  }
-  // Cover the rounding of the candidates themselves.
-  // mutant torus-box-unpadded [^BracketRounding\.]: "1e-12 * (1 + std::abs(inside))" -> "0.0"
-  const double pad = 1e-12 * (1 + std::abs(inside));
-  b.re = {b.re.lo - pad, b.re.hi + pad};
-  b.im = {std::max(0.0, b.im.lo - pad), b.im.hi + pad};
-  return b;
+/// The enclosure of τ (reduced frame): the exact feasible set {τ : Q(τ) ≤ Q_h} of the Gram matrix Q_h of the
+/// forms with periods (1, 0) and (0, 1) along the reduced basis, a disk (period_matrix.h).
+Box enclosureBox(const TorusSolve& s, const std::array<int, 4>& reduction) {
+  const Eigen::Vector2d a = s.reducedForm(reduction, 1, 0), b = s.reducedForm(reduction, 0, 1);
+  Eigen::Matrix2d gram, absolute;
+  const Eigen::Vector2d* forms[2] = {&a, &b};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) std::tie(gram(i, j), absolute(i, j)) = s.inner(*forms[i], *forms[j]);
+  gram += kEnergyRoundingMargin * absolute.trace() * Eigen::Matrix2d::Identity();
+  const auto [re, im] = periodMatrixEnclosure(gram);
+  return {{re.lo(0, 0), re.hi(0, 0)}, {std::max(0.0, im.lo(0, 0)), im.hi(0, 0)}};
 }
 
 /// One mesh level of the computation: all of TorusResult but the map and the refinement bookkeeping.
@@ -305,7 +199,7 @@ TorusLevel computeLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::
     for (int k = 0; k < 4; ++k) {
       const auto [e, eAbs] = s.energy(s.reducedForm(t.reduction, pq[k][0], pq[k][1]));
       raw[k] = e;
-      t.energies[k] = e + kRoundingMargin * eAbs;
+      t.energies[k] = e + kEnergyRoundingMargin * eAbs;
     }
     if (!std::all_of(raw.begin(), raw.end(), [](double e) { return e > 0 && std::isfinite(e); }))
       throw NumericalError("torus: harmonic energies are not positive and finite");
@@ -319,9 +213,7 @@ TorusLevel computeLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, std::
                    again[2] * m[0] + again[3] * m[2], again[2] * m[1] + again[3] * m[3]};
     t.tauOriented = reduced;
   }
-  std::array<std::array<double, 3>, 4> constraints;
-  for (int k = 0; k < 4; ++k) constraints[k] = {pq[k][0], pq[k][1], t.energies[k]};
-  t.box = enclosureBox(constraints, t.tauOriented);
+  t.box = enclosureBox(s, t.reduction);
   return t;
 }
 
@@ -430,10 +322,6 @@ TorusResult computeTorus(const SurfaceMesh& conn0, const Eigen::VectorXd& l0, Ei
 }
 
 }  // namespace
-
-TauBox torusEnclosureBox(const std::array<std::array<double, 3>, 4>& constraints, std::complex<double> inside) {
-  return enclosureBox(constraints, inside);
-}
 
 std::complex<double> reduceModulus(std::complex<double> tau, bool mirror, std::array<int, 4>* matrix) {
   if (!(tau.imag() > 0) || !std::isfinite(tau.real()) || !std::isfinite(tau.imag()))

@@ -8,6 +8,7 @@ namespace conformod {
 Eigen::MatrixX2d inputUv(const TriangleMesh& mesh, const ModuleReport& report) {
   const PlanarMap& map = report.map();
   Eigen::MatrixX2d uv = Eigen::MatrixX2d::Constant(mesh.nInputVertices, 2, std::numeric_limits<double>::quiet_NaN());
+  if (map.uv.rows() == 0) return uv;  // a period matrix has no planar image
   std::vector<int> row(map.uv.rows());
   for (Eigen::Index i = 0; i < map.uv.rows(); ++i) row[i] = static_cast<int>(i);
   if (const TorusResult* t = report.torus()) {
