@@ -9,6 +9,7 @@
 #include <deque>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "conformod/errors.h"
@@ -25,6 +26,12 @@ namespace {
 /// The Armijo test on Φ_A is meaningful only while the predicted decrease exceeds the rounding error of the energy
 /// sum, taken as this many units of roundoff of Σ |terms| (a sum of ~10⁵ terms loses up to ~√10⁵ ulps).
 constexpr double kEnergyRoundingUlps = 1e4;
+
+/// The line search's first step bound, in units of FlowOptions::maxStep (see CircleFlowSolver::lineSearch).
+constexpr double kInitialStepBound = 4;
+
+/// Flips allowed per edge in the evaluation of a line-search trial beyond FlowOptions::maxStep.
+constexpr long long kExtendedStepFlipsPerEdge = 4;
 
 using detail::secondsSince;
 
@@ -164,10 +171,10 @@ class FlowEvaluator {
     chi_ = tri.nVertices() - tri.nEdges() + tri.nFaces();
   }
 
-  /// `flips` is incremented by the Ptolemy flips done.
-  Evaluation evaluate(const Eigen::VectorXd& u, const Stage& stage, int& flips) {
+  /// `flips` is incremented by the Ptolemy flips done; `maxFlips` (>= 0) bounds them (NumericalError beyond).
+  Evaluation evaluate(const Eigen::VectorXd& u, const Stage& stage, int& flips, long long maxFlips = -1) {
     Evaluation ev;
-    if (keepDelaunay_) flips += tri_.makeDelaunay(u);
+    if (keepDelaunay_) flips += tri_.makeDelaunay(u, maxFlips);
     ev.lengths = tri_.lengths(u);
     if (!ev.lengths.allFinite()) return ev;
     EnergySum energy;
@@ -528,6 +535,20 @@ class CircleFlowSolver {
  private:
   Evaluation evaluate(const Eigen::VectorXd& u) { return evaluator_.evaluate(u, stage_, stats_.flips); }
 
+  /// A trial beyond FlowOptions::maxStep: its flips are bounded by a few per edge (a larger step is only worth
+  /// trying while it changes the triangulation mildly), and an exceeded bound makes the trial infeasible. The
+  /// triangulation is saved first: each Ptolemy flip rounds λ, so a rejected trial's flips are undone by restoring
+  /// it rather than by flipping back. (The restored connectivity version is the saved one; no pattern was built
+  /// at the versions the trial went through, so NewtonSystem's cache cannot confuse them.)
+  Evaluation evaluateExtended(const Eigen::VectorXd& u, std::optional<IntrinsicTriangulation>& saved) {
+    saved = tri_;
+    try {
+      return evaluator_.evaluate(u, stage_, stats_.flips, kExtendedStepFlipsPerEdge * tri_.nEdges());
+    } catch (const NumericalError&) {
+      return Evaluation{};
+    }
+  }
+
   /// FlowOptions::acceptEarly at a stage-B state (records the stop).
   bool acceptEarly(const Evaluation& ev) {
     if (!options_.acceptEarly || !ev.feasible || ev.exactError <= options_.curvatureTolerance) return false;
@@ -561,32 +582,48 @@ class CircleFlowSolver {
     return true;
   }
 
-  /// Backtracking along d from u (at most maxStep per vertex) until sufficient decrease: Armijo on Φ_A in stage A
-  /// (below the energy's rounding error, and for a direction that is not a descent direction for it, on |∇Φ|²);
-  /// on |∇Φ|² over the free vertices in stage B. On success u, ev and alpha are the accepted step.
+  /// Backtracking along d from u until sufficient decrease: Armijo on Φ_A in stage A (below the energy's rounding
+  /// error, and for a direction that is not a descent direction for it, on |∇Φ|²); on |∇Φ|² over the free vertices
+  /// in stage B. On success u, ev and alpha are the accepted step.
+  ///
+  /// The first trial moves no u_i by more than the step bound, which starts at kInitialStepBound and doubles after
+  /// every step that this bound shortened and that was accepted at once: far from the solution Newton's direction is
+  /// much longer than maxStep (u spans ~15 on a scan with small holes) but usually right, so the bound grows until
+  /// full steps are taken. A trial beyond maxStep must also not raise the stage's curvature error (the convex energy
+  /// alone accepts wild intermediate metrics); if it fails, the search resumes at maxStep and the bound resets.
   bool lineSearch(Eigen::VectorXd& u, Evaluation& ev, const Eigen::VectorXd& d, double& alpha) {
     double slope = 0;  // ∇Φ · d over the free vertices (d is 0 at pinned ones)
     for (int v = 0; v < nV_; ++v) slope += ev.residual[v] * d[v];
     const double energyRounding = kEnergyRoundingUlps * std::numeric_limits<double>::epsilon() * ev.energyScale;
-    alpha = 1;
     const double dmax = d.cwiseAbs().maxCoeff();
-    if (dmax * alpha > options_.maxStep) alpha = options_.maxStep / dmax;
+    const double safeAlpha = std::min(1.0, options_.maxStep / dmax);
+    alpha = std::min(1.0, stepBound_ / dmax);
+    const bool bounded = alpha < 1;
     const double c = options_.armijoConstant;
+    std::optional<IntrinsicTriangulation> saved;  // the triangulation before an extended trial
     for (int ls = 0; ls < options_.maxHalvings; ++ls) {
+      const bool extended = alpha > safeAlpha;
       const Eigen::VectorXd uTrial = u + alpha * d;
-      Evaluation trial = evaluate(uTrial);
+      Evaluation trial = extended ? evaluateExtended(uTrial, saved) : evaluate(uTrial);
       if (trial.feasible) {
         const bool onEnergy = stage_.convex && slope < 0 && -alpha * slope > energyRounding;
         const bool decrease = onEnergy ? trial.energy <= ev.energy + c * alpha * slope
                                        : trial.freeNorm2 <= (1 - c * alpha) * ev.freeNorm2;
-        if (decrease) {
+        if (decrease && (!extended || trial.maxError <= ev.maxError)) {
           stats_.energyArmijoSteps += onEnergy;
+          if (ls == 0 && bounded) stepBound_ *= 2;
           u = uTrial;
           ev = std::move(trial);
           return true;
         }
       }
-      alpha *= 0.5;
+      if (extended) {
+        tri_ = std::move(*saved);
+        alpha = safeAlpha;
+        stepBound_ = options_.maxStep;
+      } else {
+        alpha *= 0.5;
+      }
       ++stats_.lineSearchHalvings;
     }
     return false;
@@ -633,6 +670,7 @@ class CircleFlowSolver {
   Stage stage_;
   FlowStats stats_;
   int initialFlips_ = 0;
+  double stepBound_ = kInitialStepBound * options_.maxStep;  ///< the line search's first trial moves no u_i further
 };
 
 }  // namespace

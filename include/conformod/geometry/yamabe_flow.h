@@ -72,7 +72,7 @@ struct FlowOptions {
   /// A Newton step is shortened so that no u_i moves by more than this (lengths change by at most e^maxStep).
   double maxStep = 1.0;
   /// Stage A hands over to exact Newton once the exact problem's curvature error is below this.
-  double switchTolerance = 1e-2;
+  double switchTolerance = 3e-2;
   /// Hand-overs from stage A to stage B; each retry (after stage B crawled) divides switchTolerance by 10.
   int maxStageAttempts = 4;
   /// Refreshes of the outer targets in stage A, over all attempts.
