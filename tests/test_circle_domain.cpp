@@ -321,6 +321,8 @@ TEST(CircleDomain, NonConvergenceIsANumericalError) {
   } catch (const NumericalError& e) {
     EXPECT_EQ(exitCode(e.kind()), 5);
     EXPECT_NE(std::string(e.what()).find("curvature error"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stage"), std::string::npos) << e.what();  // which stage stopped
+    EXPECT_LE(std::string(e.what()).size(), 200u) << e.what();
   }
 }
 
@@ -343,6 +345,8 @@ TEST(CircleDomain, RealScansConverge) {
     const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
     const CircleDomainResult r = computeCircleDomain(mesh, conn, noEstimate());
     expectWellFormed(r, c.loops);
+    // The line search's growing step bound: 6-10 Newton steps on these scans (18 on the bunny with a fixed bound).
+    EXPECT_LE(r.flow.newtonSteps, 10);
     for (const auto& circle : r.circles) RecordProperty(std::string(c.file) + ":" + std::to_string(circle.minVertex),
                                                         std::to_string(circle.roundness));
   }

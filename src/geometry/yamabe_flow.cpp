@@ -519,11 +519,15 @@ class CircleFlowSolver {
       if (rounds >= options_.maxFixedPointRounds || stats_.newtonSteps >= options_.maxNewtonSteps) break;
     }
     if (ev.exactError > options_.curvatureTolerance && !stats_.stoppedEarly) {
+      const std::string where = stage_.convex ? "convex stage, fixed-point round " + std::to_string(rounds)
+                                              : std::string("exact Newton stage");
+      const std::string reached = "; stopped in the " + where + " at curvature error " + fmt(ev.exactError) +
+                                  " (tolerance " + fmt(options_.curvatureTolerance) + ")";
       if (stats_.newtonSteps >= options_.maxNewtonSteps)
         throw NumericalError("circle-domain flow did not converge in " + std::to_string(options_.maxNewtonSteps) +
-                             " Newton steps (curvature error " + fmt(ev.exactError) + ")");
+                             " Newton steps" + reached);
       throw NumericalError("circle-domain flow stalled after " + std::to_string(stats_.newtonSteps) +
-                           " Newton steps (curvature error " + fmt(ev.exactError) + ")");
+                           " Newton steps" + reached);
     }
     stats_.finalCurvatureError = ev.exactError;
     stats_.symbolicAnalyses = system_.symbolicAnalyses();

@@ -108,7 +108,7 @@ FineHyperbolicLengths fineHyperbolicLengths(const SurfaceMesh& conn, const std::
     for (int fl : fineLoop) x.push_back(all[fl]);
     return rule->converged(x, error);
   };
-  const HyperbolicMetricResult r = hyperbolicMetric(fine.conn, fineLengths, ho);
+  const HyperbolicMetricResult r = solveOnSubdivision([&] { return hyperbolicMetric(fine.conn, fineLengths, ho); }, fine);
   FineHyperbolicLengths out;
   out.stats = r.stats;
   for (std::size_t li = 0; li < value.size(); ++li)

@@ -102,7 +102,8 @@ void estimateCircleDomainError(CircleDomainResult& result, const TriangleMesh& m
   CircleDomainOptions fineOptions = optionsWithRolesOf(result, conn, options);
   fineOptions.initialU = prolongToSubdivision(result.u, mesh, fineMesh.mesh);
   fineOptions.earlyStopReference = result.circles;  // converged to 1e-3 of the differences it measures
-  const CircleDomainResult fine = computeCircleDomain(fineMesh.mesh, fineMesh.conn, fineOptions);
+  const CircleDomainResult fine = solveOnSubdivision(
+      [&] { return computeCircleDomain(fineMesh.mesh, fineMesh.conn, fineOptions); }, fineMesh);
 
   const auto error = circleDomainUncertainty;
   const std::vector<double> fineInvariants = invariantsInOrderOf(fine, result);

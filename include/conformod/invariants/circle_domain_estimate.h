@@ -17,6 +17,9 @@
 /// images, univalent images, spherical lifts, rolls onto a cylinder, inversions) over three mesh sizes; the measured
 /// coverage, order and the choice of the safety factor are in the README ("Error estimate of circle domains").
 
+#include <string>
+
+#include "conformod/errors.h"
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/mesh/triangle_mesh.h"
 
@@ -58,6 +61,18 @@ struct EstimateMesh {
 };
 /// The one place that chooses the estimate's fine mesh: today the midpoint subdivision (subdivideTriangleMesh).
 EstimateMesh estimateFineMesh(const TriangleMesh& mesh);
+
+/// Runs `solve` (a second solve on `fine`) and names that mesh in the message of a NumericalError it throws (which
+/// stage of that solve stopped, and how far it got, is in the message already), rethrown as a NumericalError.
+template <class Solve>
+auto solveOnSubdivision(const Solve& solve, const EstimateMesh& fine) {
+  try {
+    return solve();
+  } catch (const NumericalError& e) {
+    throw NumericalError("error estimate, solve on the " + std::to_string(fine.mesh.V.rows()) +
+                         "-vertex subdivision: " + e.what());
+  }
+}
 
 /// A vertex function of `coarse` carried to `fine`, the warm start of the fine solves: old vertices keep their
 /// values, each edge midpoint gets the mean of its edge's ends (subdivideMidpoint's face layout, generators.h).
