@@ -69,7 +69,9 @@ struct FlowOptions {
   double curvatureTolerance = 1e-10;  ///< stop when max_i |K_i − K*_i| (all vertices) is below this
   int maxNewtonSteps = 200;           ///< over both stages; NumericalError when exceeded
   bool keepDelaunay = true;           ///< intrinsic Ptolemy flips keep cotan weights >= 0
-  /// A Newton step is shortened so that no u_i moves by more than this (lengths change by at most e^maxStep).
+  /// The line search's safe step: a trial moving some u_i by more than this (lengths by more than e^maxStep) is
+  /// accepted only if it also lowers the curvature error; otherwise the search restarts from this bound. The first
+  /// trial's bound starts at 4 maxStep and doubles after each bounded step accepted at once.
   double maxStep = 1.0;
   /// Stage A hands over to exact Newton once the exact problem's curvature error is below this.
   double switchTolerance = 3e-2;
