@@ -173,6 +173,22 @@ TEST(CircleDomainEstimate, CoversTheErrorOnHeldOutDomains) {
   expectTheClaim(run.all, 0);
 }
 
+TEST(CircleDomainEstimate, AStoppedSecondSolveNamesTheSubdivision) {
+  const CircleDomainSpec d = test::exactTestDomains()[1];
+  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, test::circleDomainEdgeFor(300));
+  const EstimateMesh fine = estimateFineMesh(triangleMeshFromArrays(s.V, s.F));
+  const std::string stop = "circle-domain flow stalled after 3 Newton steps; stopped in the exact Newton stage";
+  try {
+    solveOnSubdivision([&]() -> int { throw NumericalError(stop); }, fine);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(exitCode(e.kind()), 5);
+    EXPECT_NE(what.find(std::to_string(fine.mesh.V.rows()) + "-vertex subdivision"), std::string::npos) << what;
+    EXPECT_NE(what.find(stop), std::string::npos) << what;  // the stage and how far it got
+  }
+}
+
 TEST(CircleDomainEstimate, SkippedOnRequest) {
   const CircleDomainSpec d = test::exactTestDomains()[1];
   const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, test::circleDomainEdgeFor(300));
