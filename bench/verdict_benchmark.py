@@ -11,7 +11,7 @@
      Target: ≤ 0.5 s.
 
     PYTHONPATH=build/python python3 bench/verdict_benchmark.py --build build --main /work/main/build \\
-        --mesh-dir /work/shared/data/meshes [--json OUT.json]
+        --mesh-dir data/meshes [--json OUT.json]
 """
 import argparse
 import json
@@ -67,8 +67,8 @@ def compare_timing(build, a_json, b_json, repeats):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build", default="build")
-    p.add_argument("--main", default="/work/main/build")
-    p.add_argument("--mesh-dir", default=os.environ.get("CONFORMOD_MESH_DIR", "/work/shared/data/meshes"))
+    p.add_argument("--main", required=True, help="baseline build folder (main's)")
+    p.add_argument("--mesh-dir", default=os.environ.get("CONFORMOD_MESH_DIR", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes")))
     p.add_argument("--work", default=None, help="scratch folder (default: a temporary one)")
     p.add_argument("--repeats", type=int, default=50)
     p.add_argument("--runs", type=int, default=7)

@@ -1,4 +1,6 @@
 #include <cmath>
+#include <map>
+#include <set>
 #include <iostream>
 #include <sstream>
 
@@ -68,6 +70,41 @@ void writeIntrinsic(const GenerateArgs& g, nlohmann::json& j) {
   writeCornerUvObj(g.out, V, F, cornerUv);
   j["vertices"] = nV;
   j["faces"] = F.rows();
+}
+
+/// The kinds each option shapes; an option given for another kind would do nothing, so it is refused.
+void refuseOptionsOfOtherKinds(const CLI::App& cmd, const std::string& kind) {
+  static const std::map<std::string, std::set<std::string>> kinds = {
+      {"--width", {"rectangle", "bent-rectangle"}},
+      {"--height", {"rectangle", "bent-rectangle"}},
+      {"--radius", {"cylinder", "bent-rectangle"}},
+      {"--max-edge", {"disk", "cap", "polygon", "circle-domain", "pretzel"}},
+      {"--angles", {"disk", "cap"}},
+      {"--A", {"polygon"}},
+      {"--B", {"polygon"}},
+      {"--R1", {"frustum"}},
+      {"--R2", {"frustum"}},
+      {"--slant", {"frustum"}},
+      {"--waist", {"catenoid"}},
+      {"--half-height", {"cylinder", "catenoid"}},
+      {"--z-cut", {"cap"}},
+      {"--holes", {"circle-domain"}},
+      {"--ring-radius", {"torus"}},
+      {"--tube-radius", {"torus"}},
+      {"--tube-resolution", {"torus"}},
+      {"--twist", {"torus"}},
+      {"--input", {"subdivide"}},
+      {"--times", {"subdivide"}},
+      {"--genus", {"pretzel"}},
+      {"--surface", {"square-tiled"}},
+      {"--tau", {"flat-torus"}},
+  };
+  for (const CLI::Option* o : cmd.get_options()) {
+    if (o->count() == 0) continue;
+    for (const std::string& name : o->get_lnames())
+      if (const auto it = kinds.find("--" + name); it != kinds.end() && !it->second.contains(kind))
+        throw UsageError(it->first + " does not apply to generate " + kind);
+  }
 }
 
 GeneratedSurface generate(const GenerateArgs& g) {
@@ -154,7 +191,8 @@ void registerGenerateCommand(CLI::App& app) {
   cmd->add_option("--surface", g->surface, "square-tiled: L3, S4 or S6 (Silhol's genus-2 surfaces); -n cells per square side")
       ->check(CLI::IsMember({"L3", "S4", "S6"}));
   cmd->add_option("--tau", g->tau, "flat-torus: re,im of the lattice (1, tau); -n cells per side")->delimiter(',');
-  cmd->callback([g] {
+  cmd->callback([cmd, g] {
+    refuseOptionsOfOtherKinds(*cmd, g->kind);
     if (isIntrinsicKind(g->kind)) {
       nlohmann::json j = {{"path", g->out}, {"kind", g->kind}, {"metric", "per-corner uv (--lengths-from uv)"}};
       writeIntrinsic(*g, j);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -149,4 +150,21 @@ TEST(Cli, EmptyCornersIsAUsageError) {
     EXPECT_NE(r.err.find("--corners"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir + "/p.png"));
   }
+}
+
+// An option that shapes another kind of surface would do nothing: `--height` is the rectangle's, the cylinder's
+// height is `-H`. Refused (exit 2, naming it) instead of writing a cylinder that ignores it.
+TEST(Cli, GenerateRefusesOptionsOfOtherKinds) {
+  const std::string dir = scratchDir("genopts");
+  const auto wrong = runCli({"generate", "cylinder", dir + "/c.obj", "--height", "2", "-n", "16"});
+  EXPECT_EQ(wrong.exitCode, 2);
+  EXPECT_NE(wrong.err.find("--height does not apply to generate cylinder"), std::string::npos) << wrong.err;
+  EXPECT_FALSE(fs::exists(dir + "/c.obj"));
+  // The cylinder's own -H changes its module r = exp(-H/R): two heights give two modules.
+  ASSERT_EQ(runCli({"generate", "cylinder", dir + "/a.obj", "-H", "1.5", "-n", "16"}).exitCode, 0);
+  ASSERT_EQ(runCli({"generate", "cylinder", dir + "/b.obj", "--half-height", "1.2", "-n", "16"}).exitCode, 0);
+  const json a = json::parse(runCli({"module", dir + "/a.obj", "--json"}).out);
+  const json b = json::parse(runCli({"module", dir + "/b.obj", "--json"}).out);
+  EXPECT_NEAR(a["module"].get<double>(), std::exp(-1.5), 5e-3);
+  EXPECT_NEAR(b["module"].get<double>(), std::exp(-1.2), 5e-3);
 }

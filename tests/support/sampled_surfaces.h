@@ -1,7 +1,7 @@
 #pragma once
 // Coarse meshes of smooth surfaces with exact invariants, for the sampling uncertainty
 // (invariants/sampling_uncertainty.h): tori of revolution and their inversions (Dupin cyclides, the same τ),
-// revolution annuli (cylinder, frustum, catenoid; MATH.md) and their inversions, disk quadrilaterals and spherical
+// revolution annuli (cylinder, frustum, catenoid; docs/math.md "Annulus") and their inversions, disk quadrilaterals and spherical
 // caps (the elliptic-integral formula), eccentric annuli, bent rectangles and the Schwarz–Christoffel polygons
 // (polygonal: the smooth surface is the PL one). Every vertex is on the smooth surface (boundary Steiner points
 // moved onto their circles). Shared by tests/test_sampling_uncertainty.cpp and bench/bench_sampling_uncertainty.cpp.
@@ -142,7 +142,7 @@ inline std::vector<SampledSurface> sampledSurfaces(const std::string& set) {
   return out;
 }
 
-/// The Schwarz–Christoffel polygons (MATH.md): polygonal, so the smooth surface is the mesh's own.
+/// The Schwarz–Christoffel polygons (docs/math.md "Quadrilateral"): polygonal, so the smooth surface is the mesh's own.
 inline std::vector<SampledSurface> polygonalQuadrilaterals() {
   std::vector<SampledSurface> out;
   for (double edge : {0.8, 0.5, 0.3}) {
