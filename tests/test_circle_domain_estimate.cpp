@@ -11,6 +11,7 @@
 #include <map>
 #include <string>
 
+#include "../cli/exit_codes.h"
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/circle_domain_estimate.h"
 #include "conformod/invariants/mobius.h"
@@ -183,7 +184,7 @@ TEST(CircleDomainEstimate, AStoppedSecondSolveNamesTheSubdivision) {
     FAIL() << "expected NumericalError";
   } catch (const NumericalError& e) {
     const std::string what = e.what();
-    EXPECT_EQ(exitCode(e.kind()), 5);
+    EXPECT_EQ(cli::exitCode(e.kind()), 5);
     EXPECT_NE(what.find(std::to_string(fine.mesh.V.rows()) + "-vertex subdivision"), std::string::npos) << what;
     EXPECT_NE(what.find(stop), std::string::npos) << what;  // the stage and how far it got
   }
