@@ -102,7 +102,9 @@ void expectUncertaintiesOfFullyConvergedFineSolves(const TriangleMesh& mesh, con
   for (std::size_t k = 0; k < r.circles.size(); ++k) {
     const CircleDomainCircle& c = r.circles[k];
     const double length = h.loopLengths[fine.conn.boundaryLoopOf(conn.boundaryLoops()[c.loop].front())];
-    const double full = richardson(c.hyperbolicLength, length, kHyperbolicLengthErrorOrder).coarseError;
+    // The reported uncertainty of a loop below the validated size is the estimate widened (circle_domain.h).
+    const double full = richardson(c.hyperbolicLength, length, kHyperbolicLengthErrorOrder).coarseError *
+                        (c.hyperbolicLengthBelowValidatedSize ? kCoarseLoopWidening : 1.0);
     worstLength = std::max(worstLength, std::abs(c.hyperbolicLengthUncertainty - full) / full);
     EXPECT_LE(std::abs(c.hyperbolicLengthUncertainty - full), lengthTolerance * full)
         << "length " << k << ": " << c.hyperbolicLengthUncertainty << " vs " << full;

@@ -77,7 +77,8 @@ std::vector<Case> cases() {
       {"corners on a torus", torus, [](ModuleRequest& r) { r.corners = {{0, 1, 2, 3}}; }, "corners"},
       {"cut_vertex on a torus", torus, [](ModuleRequest& r) { r.cutStartVertex = 0; }, "cut_vertex"},
       {"order 2 on a torus", torus, [](ModuleRequest& r) { r.order = 2; }, "order"},
-      {"genus 1 with a hole", torusWithHole, [](ModuleRequest&) {}, ""},
+      {"corners on a torus with a hole (a period matrix)", torusWithHole,
+       [](ModuleRequest& r) { r.corners = {{0, 1, 2, 3}}; }, "corners"},
       {"two components", twoRectangles(), [](ModuleRequest&) {}, ""},
   };
 }

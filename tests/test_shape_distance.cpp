@@ -105,7 +105,7 @@ TEST(ShapeDistance, DifferentClassesAreAnErrorThatSaysWhy) {
     shapeDistance(q, a);
     FAIL() << "no error";
   } catch (const InvalidRequestError& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Topology);  // CLI exit 4
+    EXPECT_EQ(e.kind(), ErrorKind::InvalidRequest);  // CLI exit 4
     const std::string m = e.what();
     EXPECT_NE(m.find("quadrilateral (1 loop)"), std::string::npos) << m;
     EXPECT_NE(m.find("annulus (2 loops)"), std::string::npos) << m;

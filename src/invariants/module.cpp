@@ -73,36 +73,6 @@ void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const 
   report.result = std::move(r);
 }
 
-/// Closed genus >= 2, bordered genus >= 1, --method double and --lengths-from: what applies to them.
-void refusePeriodMatrixMisuse(const ModuleRequest& request, const TopologyInfo& topo, const SurfaceMesh& conn) {
-  const bool closed = topo.topologyClass == TopologyClass::Closed;
-  if (request.method == ModuleMethod::Double && closed)
-    throw InvalidRequestError({"method", "double"}, "applies to surfaces with boundary; this mesh is closed");
-  if (request.intrinsicLengths && !closed && request.method != ModuleMethod::Double)
-    throw InvalidRequestError({"lengths_from", "uv"}, "applies to closed surfaces and to the double method; this "
-                              "mesh has " + std::to_string(topo.loops.size()) + " boundary loops");
-  if (request.intrinsicLengths && request.intrinsicLengths->size() != conn.nEdges())
-    throw InvalidRequestError({"lengths_from", "uv"}, "one length per edge is needed");
-  constexpr const char* pm = "this mesh gets a period matrix";
-  if (request.corners) throw InvalidRequestError({"corners", "given"}, std::string("applies to disks only; ") + pm);
-  if (request.cutStartVertex >= 0)
-    throw InvalidRequestError({"cut_vertex", std::to_string(request.cutStartVertex)},
-                              std::string("applies to annuli only; ") + pm);
-  if (request.order == 2)
-    throw InvalidRequestError({"order", "2"}, "is not implemented for period matrices (they use P1 elements); omit it");
-  if (request.refineTolerance > 0)
-    throw InvalidRequestError({"refine_to", "given"}, "is not implemented for period matrices; the energy spectrum's "
-                              "brackets are reported as computed");
-  if (request.solver != LinearSolver::Auto)
-    throw InvalidRequestError({"solver", toString(request.solver)},
-                              std::string("applies to quadrilaterals and annuli; ") + pm);
-  for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
-                                 std::pair{"concentric_vertex", request.concentricVertex},
-                                 std::pair{"axis_vertex", request.axisVertex}})
-    if (id >= 0)
-      throw InvalidRequestError({name, std::to_string(id)}, std::string("applies to circle domains; ") + pm);
-}
-
 }  // namespace
 
 bool usesPeriodMatrix(const TopologyInfo& topo, const ModuleRequest& request) {
@@ -127,6 +97,40 @@ std::string cornersText(const std::array<long long, 4>& c) {
 }
 
 std::string loopsText(std::size_t n) { return std::to_string(n) + " boundary loop" + (n == 1 ? "" : "s"); }
+
+/// --method double and --lengths-from uv where they cannot apply.
+void refuseMisplacedIntrinsicInput(const ModuleRequest& request, const TopologyInfo& topo, const SurfaceMesh& conn) {
+  const bool closed = topo.topologyClass == TopologyClass::Closed;
+  if (request.method == ModuleMethod::Double && closed)
+    throw InvalidRequestError({"method", "double"}, "applies to surfaces with boundary; this mesh is closed");
+  if (request.intrinsicLengths && !closed && request.method != ModuleMethod::Double)
+    throw InvalidRequestError({"lengths_from", "uv"}, "applies to closed surfaces and to the double method; this "
+                              "mesh has " + std::to_string(topo.loops.size()) + " boundary loops");
+  if (request.intrinsicLengths && request.intrinsicLengths->size() != conn.nEdges())
+    throw InvalidRequestError({"lengths_from", "uv"}, "one length per edge is needed");
+}
+
+/// Closed genus >= 2, bordered genus >= 1 and --method double: the options that apply to them.
+void refusePeriodMatrixMisuse(const ModuleRequest& request) {
+  constexpr const char* pm = "this mesh gets a period matrix";
+  if (request.corners) throw InvalidRequestError({"corners", cornersText(*request.corners)}, std::string("applies to disks only; ") + pm);
+  if (request.cutStartVertex >= 0)
+    throw InvalidRequestError({"cut_vertex", std::to_string(request.cutStartVertex)},
+                              std::string("applies to annuli only; ") + pm);
+  if (request.order == 2)
+    throw InvalidRequestError({"order", "2"}, "is not implemented for period matrices (they use P1 elements); omit it");
+  if (request.refineTolerance > 0)
+    throw InvalidRequestError({"refine_to", number(request.refineTolerance)}, "is not implemented for period matrices; the energy spectrum's "
+                              "brackets are reported as computed");
+  if (request.solver != LinearSolver::Auto)
+    throw InvalidRequestError({"solver", toString(request.solver)},
+                              std::string("applies to quadrilaterals and annuli; ") + pm);
+  for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
+                                 std::pair{"concentric_vertex", request.concentricVertex},
+                                 std::pair{"axis_vertex", request.axisVertex}})
+    if (id >= 0)
+      throw InvalidRequestError({name, std::to_string(id)}, std::string("applies to circle domains; ") + pm);
+}
 
 /// The one refusal of each topology computeModule does not handle.
 void refuseUnsupportedTopology(const TopologyInfo& topo) {
@@ -214,8 +218,9 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
   report.topology = topology;  // of the input; normalizing changes only the rounding of the loop lengths
   const TopologyInfo& topo = report.topology;
   refuseUnsupportedTopology(topo);
-  if (usesPeriodMatrix(topo, request) || request.intrinsicLengths) {
-    refusePeriodMatrixMisuse(request, topo, conn);
+  refuseMisplacedIntrinsicInput(request, topo, conn);
+  if (usesPeriodMatrix(topo, request)) {
+    refusePeriodMatrixMisuse(request);
     setPeriodMatrixResult(report, conn,
                           request.intrinsicLengths ? *request.intrinsicLengths : edgeLengths(conn, mesh.V));
     report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -11,10 +11,16 @@ export function boundaryIndex(loops, nVertices) {
 
 /// null if the corners (internal ids p1..p4) are accepted, else the library's message.
 /// method: "quadrilateral" | "annulus" | "circle_domain"; inputIds: internal -> input id.
+/// As the CLI names the field: `--corners P1,P2,P3,P4: reason`.
 export function cornerError(corners, boundary, inputIds, method) {
-  if (method === 'annulus') return '--corners applies to disks only; this mesh is an annulus';
-  if (method !== 'quadrilateral')
-    return `--corners applies to disks only; this mesh has ${boundary.loops.length} boundary loops`;
+  const reason = cornerRefusal(corners, boundary, inputIds, method);
+  return reason === null ? null : `--corners ${corners.map((c) => inputIds[c]).join(',')}: ${reason}`;
+}
+
+function cornerRefusal(corners, boundary, inputIds, method) {
+  const loops = `${boundary.loops.length} boundary loop${boundary.loops.length === 1 ? '' : 's'}`;
+  if (method === 'annulus') return `applies to disks only; this mesh is an annulus with ${loops}`;
+  if (method !== 'quadrilateral') return `applies to disks only; this mesh is a circle domain with ${loops}`;
   const id = (k) => inputIds[corners[k]];
   for (let k = 0; k < 4; ++k)
     if (boundary.loopOf[corners[k]] < 0) return `corner p${k + 1} = vertex ${id(k)} is not a boundary vertex`;

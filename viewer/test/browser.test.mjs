@@ -178,7 +178,11 @@ test('annulus and circle-domain pages load without errors and refuse corners lik
     await frames(page);
     const r = conformod('module', mesh, '--corners', ids.join(','));
     assert.equal(r.code, 4);
-    assert.equal(await text(page, '#message'), cliError(r));
+    // The same reason after the field; the page names the one corner picked so far, the CLI all four.
+    const reason = (m) => m.replace(/^--corners [0-9,]+: /, '');
+    const message = await text(page, '#message');
+    assert.match(message, new RegExp(`^--corners ${loops[0][0]}: `));
+    assert.equal(reason(message), reason(cliError(r)));
     await page.close();
   }
 });
