@@ -19,7 +19,7 @@ flags=(-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,addre
        -fno-sanitize-recover=undefined -I"$root/include" -I/usr/include/eigen3)
 readers=(src/errors.cpp src/file_checks.cpp src/mesh/polygon_soup.cpp src/mesh/reader_tokens.cpp src/mesh/read_obj.cpp src/mesh/read_off.cpp
          src/mesh/read_ply.cpp src/mesh/read_stl.cpp)
-cleaning=(src/mesh/triangle_mesh.cpp src/mesh/surface_mesh.cpp src/mesh/topology.cpp
+cleaning=(src/mesh/triangle_mesh.cpp src/mesh/load_mesh.cpp src/mesh/surface_mesh.cpp src/mesh/topology.cpp
           src/mesh/polygon_triangulation.cpp src/mesh/exact_weld.cpp)
 
 object() {  # compiles $1 (relative to the root) unless its object is newer than it and every header
