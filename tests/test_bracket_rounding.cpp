@@ -21,6 +21,7 @@
 #include <random>
 
 #include "conformod/invariants/annulus.h"
+#include "conformod/invariants/period_matrix.h"
 #include "conformod/invariants/quadrilateral.h"
 #include "conformod/invariants/torus.h"
 #include "conformod/solve/outward_rounding.h"
@@ -136,6 +137,42 @@ TEST(BracketRounding, AnnulusBracketIsOutwardAtTheUlp) {
     EXPECT_GE(static_cast<long double>(b.lo), lower * (1 - 1.6e-15L * (1 + kTwoPiL * eg.hi)));
     EXPECT_LE(static_cast<long double>(b.hi), upper * (1 + 1.6e-15L * (1 + kTwoPiL / ef.hi)));
   }
+}
+
+// The torus box (genus 1 of periodMatrixEnclosure, torus.h): from a Gram matrix Q_h >= Q(τ) of the energies with
+// periods (p, q), E = (q − Xp)²/Y + p²Y, the feasible set {τ : Q(τ) <= Q_h} is the disk on the diameter from
+// X_p + iY_p to X_p + iY_d, Y_p = 1/Q_qq, X_p = −Q_qp/Q_qq, Y_d = Q_pp − Q_pq²/Q_qq. Recomputed in long double,
+// the exact box must lie inside the reported one, and the reported one within its pad (1e-11 of the scale) of it.
+// Without the pad, nearest rounding of Y_p or X_p puts an end inside the exact box about half the time.
+TEST(BracketRounding, TorusDiskBoxContainsTheExactDisk) {
+  std::mt19937_64 rng(33);
+  std::uniform_real_distribution<double> re(-0.5, 0.5), unit(-1, 1);
+  int wrongSideWithoutPad = 0;
+  for (int i = 0; i < kSamples; ++i) {
+    const double x = re(rng), y = std::sqrt(std::max(0.0, 1 - x * x)) + logUniform(rng, 1e-3, 10);
+    Eigen::Matrix2d q;
+    q << x * x / y + y, -x / y, -x / y, 1 / y;
+    Eigen::Matrix2d w;
+    w << unit(rng), unit(rng), unit(rng), unit(rng);
+    const Eigen::Matrix2d upper = q + logUniform(rng, 1e-12, 1e-2) * q.norm() * (w * w.transpose());
+    const auto [boxRe, boxIm] = periodMatrixEnclosure(upper);
+    const long double a = upper(0, 0), b = upper(0, 1), c = upper(1, 1);
+    const long double yp = 1 / c, xp = -b / c, yd = a - b * b / c, radius = std::max(0.0L, (yd - yp) / 2);
+    const long double exact[4] = {xp - radius, xp + radius, yp, std::max(yp, yd)};
+    const double got[4] = {boxRe.lo(0, 0), boxRe.hi(0, 0), boxIm.lo(0, 0), boxIm.hi(0, 0)};
+    SCOPED_TRACE(testing::Message() << x << " " << y);
+    EXPECT_LE(got[0], exact[0]);
+    EXPECT_GE(got[1], exact[1]);
+    EXPECT_LE(got[2], exact[2]);
+    EXPECT_GE(got[3], exact[3]);
+    const long double scale = 1 + std::max({std::abs(exact[0]), std::abs(exact[1]), exact[3]});
+    for (int k = 0; k < 4; ++k) EXPECT_LE(std::abs(got[k] - exact[k]), 2e-11L * scale) << k;
+    // The double arithmetic alone (no pad) lands on the wrong side of an exact end this often:
+    const double ypDouble = 1 / upper(1, 1), xpDouble = -upper(0, 1) / upper(1, 1);
+    wrongSideWithoutPad += (ypDouble > yp) + (xpDouble - radius > exact[0]);
+  }
+  // So a dropped pad fails the containment above with near certainty (measured: a large fraction of 2·kSamples).
+  EXPECT_GT(wrongSideWithoutPad, kSamples / 4);
 }
 
 }  // namespace

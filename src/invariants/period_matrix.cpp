@@ -122,6 +122,7 @@ Eigen::MatrixXcd omegaOfForm(const Eigen::MatrixXd& G) {
 
 void padPeriodBox(MatrixBox& box) {
   const double scale = 1 + std::max(box.lo.cwiseAbs().maxCoeff(), box.hi.cwiseAbs().maxCoeff());
+  // mutant period-box-unpadded [^BracketRounding\.]: "box.lo.array() -= kPeriodBoxPad * scale;" -> "box.lo.array() -= 0.0;"
   box.lo.array() -= kPeriodBoxPad * scale;
   box.hi.array() += kPeriodBoxPad * scale;
 }
