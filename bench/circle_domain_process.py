@@ -41,7 +41,7 @@ def run(cmd):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("build")
-    ap.add_argument("--baseline", default="/work/main/build/conformod")
+    ap.add_argument("--baseline", required=True, help="the CLI of the build to compare with (main's)")
     ap.add_argument("--mesh-dir", default=os.environ.get("CONFORMOD_MESH_DIR", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes")))
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json")

@@ -10,7 +10,7 @@
      comes from the index): whole process wall time, median of runs alternating main's and this build's CLI.
      Target: ≤ 0.5 s.
 
-    PYTHONPATH=build/python python3 bench/verdict_benchmark.py --build build --main /work/main/build \\
+    PYTHONPATH=build/python python3 bench/verdict_benchmark.py --build build --main ../main/build \\
         --mesh-dir data/meshes [--json OUT.json]
 """
 import argparse
