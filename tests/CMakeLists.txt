@@ -3,6 +3,10 @@ include(GoogleTest)
 # One executable per tests/test_*.cpp; shared helpers live in tests/support/.
 file(GLOB CONFORMOD_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 file(GLOB CONFORMOD_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+# `serve` exists only in a CLI built with the viewer (the sanitized suite's is not).
+if(NOT CONFORMOD_VIEWER)
+  list(REMOVE_ITEM CONFORMOD_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_serve.cpp)
+endif()
 add_library(conformod_test_support STATIC ${CONFORMOD_TEST_SUPPORT})
 target_link_libraries(conformod_test_support PUBLIC conformod::core conformod::generators GTest::gtest
   nlohmann_json::nlohmann_json)

@@ -290,8 +290,8 @@ CircleDomainMatch matchCircleDomains(const CircleDomainOrbit& a, const CircleDom
     const double d1 = fa.axisC2[aa] - fb.axisC2[ab], d2 = fa.logRadius[aa] - fb.logRadius[ab];
     const double head = d0 * d0 + d1 * d1 + d2 * d2;
     if (!(head < best)) return;
-    const double* freeA = &fa.freeCoord[static_cast<std::size_t>(aa) * 3 * m];
-    const double* freeB = &fb.freeCoord[static_cast<std::size_t>(ab) * 3 * m];
+    const double* freeA = fa.freeCoord.data() + static_cast<std::size_t>(aa) * 3 * m;
+    const double* freeB = fb.freeCoord.data() + static_cast<std::size_t>(ab) * 3 * m;
     for (int mirrored = 0; mirrored < 2; ++mirrored) {
       double total = head;
       if (m > 0) {
@@ -300,8 +300,8 @@ CircleDomainMatch matchCircleDomains(const CircleDomainOrbit& a, const CircleDom
       }
       if (!(total < best)) continue;
       best = total;
-      const int* positionsA = &fa.freePosition[static_cast<std::size_t>(aa) * m];
-      const int* positionsB = &fb.freePosition[static_cast<std::size_t>(ab) * m];
+      const int* positionsA = fa.freePosition.data() + static_cast<std::size_t>(aa) * m;
+      const int* positionsB = fb.freePosition.data() + static_cast<std::size_t>(ab) * m;
       std::vector<int> matchedB;
       for (int i = 0; i < m; ++i) matchedB.push_back(positionsB[column[i]]);
       out.a = rolesOf(oa, ca, aa, std::vector<int>(positionsA, positionsA + m), false);
