@@ -41,6 +41,25 @@ gen cylinder cylinder --radius 1 -H 1.5 -n 256
 gen cone-frustum frustum --R1 0.5 --R2 1 --slant 1 -n 400
 gen catenoid catenoid --waist 1 -H 1 -n 400
 
+# Surfaces of higher genus: a closed genus-3 pretzel, Silhol's L-shaped origami (exact Ω = (i/3)[[5,-4],[-4,5]] up to
+# Sp(4, Z)), and an annulus through its Schottky double (a torus, τ = i·max(π/L, L/π), L = ln(1/r)).
+echo
+printf '%-34s %8s  %-6s %-44s %s\n' surface vertices genus "smallest energies [rigorous brackets]" "Im Omega (reduced)"
+periodic() {  # $1 label, $2 mesh, rest: module options
+  local label=$1 mesh=$2; shift 2
+  "$cli" module "$mesh" --json "$@" | python3 -c '
+import json, sys
+j = json.load(sys.stdin); p = j["period_matrix"]; s = j["energy_spectrum"][:2]
+spec = "  ".join("%.6f [%.6f, %.6f]" % (e["energy"], e["bounds"][0], e["bounds"][1]) for e in s)
+im = "; ".join(" ".join("%.5f" % x for x in row) for row in p["reduced"]["im"])
+print("%-34s %8d  %-6d %-44s %s" % (sys.argv[1], p["vertices"], p["genus"], spec, im))' "$label"
+}
+"$cli" generate pretzel "$out/pretzel-g3.obj" --genus 3 --max-edge 0.075 > /dev/null
+periodic pretzel-genus-3 "$out/pretzel-g3.obj"
+"$cli" generate square-tiled "$out/silhol-L3.obj" --surface L3 -n 4 > /dev/null
+periodic "silhol-L3 (--lengths-from uv)" "$out/silhol-L3.obj" --lengths-from uv
+periodic "cylinder via --method double" "$out/cylinder.obj" --method double
+
 if [ -d "$meshes" ]; then
   echo
   for f in "$meshes"/disk_*.obj "$meshes"/annulus_*.obj; do
