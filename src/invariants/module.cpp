@@ -98,6 +98,14 @@ std::string cornersText(const std::array<long long, 4>& c) {
 
 std::string loopsText(std::size_t n) { return std::to_string(n) + " boundary loop" + (n == 1 ? "" : "s"); }
 
+/// The circle-domain role vertices (outer, concentric, axis), refused with `reason` where any is given.
+void refuseCircleDomainVertices(const ModuleRequest& request, const std::string& reason) {
+  for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
+                                 std::pair{"concentric_vertex", request.concentricVertex},
+                                 std::pair{"axis_vertex", request.axisVertex}})
+    if (id >= 0) throw InvalidRequestError({name, std::to_string(id)}, reason);
+}
+
 /// --method double and --lengths-from uv where they cannot apply.
 void refuseMisplacedIntrinsicInput(const ModuleRequest& request, const TopologyInfo& topo, const SurfaceMesh& conn) {
   const bool closed = topo.topologyClass == TopologyClass::Closed;
@@ -125,11 +133,7 @@ void refusePeriodMatrixMisuse(const ModuleRequest& request) {
   if (request.solver != LinearSolver::Auto)
     throw InvalidRequestError({"solver", toString(request.solver)},
                               std::string("applies to quadrilaterals and annuli; ") + pm);
-  for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
-                                 std::pair{"concentric_vertex", request.concentricVertex},
-                                 std::pair{"axis_vertex", request.axisVertex}})
-    if (id >= 0)
-      throw InvalidRequestError({name, std::to_string(id)}, std::string("applies to circle domains; ") + pm);
+  refuseCircleDomainVertices(request, std::string("applies to circle domains; ") + pm);
 }
 
 /// The one refusal of each topology computeModule does not handle.
@@ -155,14 +159,8 @@ void refuseOptionsThatDoNotApply(const ModuleRequest& request, const TopologyInf
       request.solver != LinearSolver::Auto)
     throw InvalidRequestError({"solver", toString(request.solver)},
                               std::string("applies to quadrilaterals and annuli; this mesh is ") + className);
-  if (kind != TopologyClass::MultiplyConnected) {
-    for (const auto& [name, id] : {std::pair{"outer_vertex", request.outerVertex},
-                                   std::pair{"concentric_vertex", request.concentricVertex},
-                                   std::pair{"axis_vertex", request.axisVertex}})
-      if (id >= 0)
-        throw InvalidRequestError({name, std::to_string(id)},
-                                  "applies to surfaces with 3 or more boundary loops; this mesh has " + loops);
-  }
+  if (kind != TopologyClass::MultiplyConnected)
+    refuseCircleDomainVertices(request, "applies to surfaces with 3 or more boundary loops; this mesh has " + loops);
   if (kind != TopologyClass::Annulus && request.cutStartVertex >= 0)
     throw InvalidRequestError({"cut_vertex", std::to_string(request.cutStartVertex)},
                               std::string("applies to annuli (2 boundary loops) only; this mesh is ") + className +
