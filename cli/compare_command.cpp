@@ -32,7 +32,17 @@ std::string invariantsText(const ShapeDescriptor& d) {
     case ModuleKind::Quadrilateral: s << "quadrilateral h = " << d.invariants[0]; break;
     case ModuleKind::Annulus: s << "annulus r = " << d.invariants[0]; break;
     case ModuleKind::Torus: s << "torus tau = " << d.invariants[0] << " + " << d.invariants[1] << "i"; break;
-    case ModuleKind::PeriodMatrix: s << "period matrix"; break;
+    case ModuleKind::PeriodMatrix: {
+      s << d.classKey() << " energy spectrum [";
+      for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];
+      s << "]  reduced Omega [";
+      for (Eigen::Index i = 0; i < d.reducedPeriodMatrix.rows(); ++i)
+        for (Eigen::Index k = i; k < d.reducedPeriodMatrix.cols(); ++k)
+          s << (i + k ? ", " : "") << d.reducedPeriodMatrix(i, k).real() << (d.reducedPeriodMatrix(i, k).imag() < 0 ? "" : "+")
+            << d.reducedPeriodMatrix(i, k).imag() << "i";
+      s << "] (upper triangle)";
+      break;
+    }
     case ModuleKind::CircleDomain: {
       s << "circle domain (" << d.loopCount << " loops) [";
       for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];
@@ -41,7 +51,11 @@ std::string invariantsText(const ShapeDescriptor& d) {
     }
   }
   if (d.bounds) s << "  bracket [" << d.bounds->lo << ", " << d.bounds->hi << "]";
-  else if (d.kind == ModuleKind::Torus)
+  else if (!d.invariantBounds.empty()) {
+    s << std::setprecision(6) << "  brackets [";
+    for (const Interval& b : d.invariantBounds) s << (&b == &d.invariantBounds.front() ? "[" : ", [") << b.lo << ", " << b.hi << "]";
+    s << "]";
+  } else if (d.kind == ModuleKind::Torus)
     s << "  box Re +-" << std::setprecision(3) << d.uncertainty[0] << ", Im +-" << d.uncertainty[1];
   else {
     s << std::setprecision(3) << "  uncertainty [";

@@ -93,15 +93,23 @@ void writeOutput(const std::string& path, const std::string& text) {
   else writeFileAtomically(path, text);
 }
 
-/// --class "quadrilateral", "annulus", "circle_domain" or "circle_domain/4".
+/// --class "quadrilateral", "annulus", "circle_domain", "circle_domain/4", "torus" or "genus2/0" (period matrices).
 void applyClassFilter(const std::string& text, EntryFilter& f) {
   if (text.empty()) return;
   const auto slash = text.find('/');
   try {
-    f.kind = moduleKindFromString(text.substr(0, slash));
+    const std::string head = text.substr(0, slash);
+    if (head.rfind("genus", 0) == 0 && head.size() > 5) {
+      std::size_t used = 0;
+      f.genus = std::stoi(head.substr(5), &used);
+      if (used != head.size() - 5) throw std::invalid_argument(head);
+      f.kind = ModuleKind::PeriodMatrix;
+    } else {
+      f.kind = moduleKindFromString(head);
+    }
     if (slash != std::string::npos) f.loops = std::stoi(text.substr(slash + 1));
   } catch (const std::exception&) {
-    throw UsageError("--class takes quadrilateral, annulus, circle_domain or circle_domain/N, not '" + text + "'");
+    throw UsageError("--class takes quadrilateral, annulus, circle_domain[/N], torus or genusG/N, not '" + text + "'");
   }
 }
 
@@ -492,7 +500,7 @@ void registerIndexCommand(CLI::App& app) {
   auto addFilterOptions = [](CLI::App* cmd, const std::shared_ptr<ListArgs>& args) {
     cmd->add_option("DB", args->db, "index file")->required();
     cmd->add_option("--label", args->label, "only entries with this label");
-    cmd->add_option("--class", args->cls, "only quadrilateral, annulus, circle_domain or circle_domain/N");
+    cmd->add_option("--class", args->cls, "only quadrilateral, annulus, circle_domain[/N], torus or genusG/N");
     cmd->add_option("--ids", args->ids, "only these entry ids (comma-separated)");
   };
   {

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../shape/labelling_json.h"
+#include "../shape/period_matrix_descriptor.h"
 #include "../shape/sampling_uncertainty_json.h"
 #include "conformod/errors.h"
 #include "json_text.h"
@@ -36,6 +37,7 @@ ShapeDescriptor descriptorFrom(const json& j) {
   if (const json& b = j.at("bounds"); !b.is_null()) d.bounds = Interval{b.at(0).get<double>(), b.at(1).get<double>()};
   if (const json& c = j.at("corners"); !c.is_null()) d.corners = c.get<std::array<long long, 4>>();
   samplingUncertaintyFromJson(j.value("sampling_uncertainty", json()), d);
+  detail::periodMatrixFieldsFromJson(j, d);
   d.uncertaintySource = j.contains("uncertainty_source") ? j.at("uncertainty_source").get<std::string>()
                                                          : impliedUncertaintySource(d);
   validateDescriptor(d);
@@ -101,7 +103,8 @@ namespace io {
 json toJson(const ShapeDescriptor& d) {
   json unc = json::array();
   for (double u : d.uncertainty) unc.push_back(finiteOrNull(u));
-  return {{"class", toString(d.kind)},
+  json j = {{"class", toString(d.kind)},
+          {"class_key", d.classKey()},
           {"loops", d.loopCount},
           {"invariants", d.invariants},
           {"uncertainty", unc},
@@ -111,6 +114,8 @@ json toJson(const ShapeDescriptor& d) {
           {"bounds", d.bounds ? json{d.bounds->lo, d.bounds->hi} : json()},
           {"corners", d.corners ? json(*d.corners) : json()},
           {"sampling_uncertainty", samplingUncertaintyJson(d)}};
+  detail::addPeriodMatrixFields(d, j);
+  return j;
 }
 
 ShapeDescriptor descriptorFromJson(const json& j) {

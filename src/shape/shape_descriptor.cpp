@@ -9,6 +9,7 @@
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain.h"
 #include "labelling_json.h"
+#include "period_matrix_descriptor.h"
 #include "conformod/invariants/sampling_uncertainty.h"
 #include "sampling_uncertainty_json.h"
 
@@ -52,12 +53,21 @@ std::size_t ShapeDescriptor::expectedSize(ModuleKind kind, int loopCount) {
     case ModuleKind::Annulus: return 1;
     case ModuleKind::CircleDomain: return loopCount >= 3 ? static_cast<std::size_t>(3 * loopCount - 6) : 1;
     case ModuleKind::Torus: return 2;
-    case ModuleKind::PeriodMatrix: return 0;  // describe() refuses period matrices
+    case ModuleKind::PeriodMatrix: return kPeriodMatrixSpectrumSize;
   }
   return 0;
 }
 
-std::string ShapeDescriptor::classKey() const { return toString(kind) + "/" + std::to_string(loopCount); }
+std::string ShapeDescriptor::classKey() const {
+  // Period matrices: "genus<g>/<loops>", as the module JSON's class_key.
+  const std::string head = kind == ModuleKind::PeriodMatrix ? "genus" + std::to_string(genus) : toString(kind);
+  return head + "/" + std::to_string(loopCount);
+}
+
+int ShapeDescriptor::periodMatrixGenus() const {
+  if (kind != ModuleKind::PeriodMatrix) return 0;
+  return loopCount == 0 ? genus : 2 * genus + loopCount - 1;
+}
 
 bool ShapeDescriptor::isRadiusEntry(std::size_t i) const {
   if (kind == ModuleKind::Torus) return false;  // τ is compared in the hyperbolic metric (shape_distance.h)
@@ -76,8 +86,8 @@ ShapeDescriptor describe(const ModuleReport& report) {
   if (d.invariants.empty()) d.invariants = {report.module};
   switch (report.kind()) {
     case ModuleKind::PeriodMatrix:
-      throw InvalidRequestError("shape descriptors (compare, index) of period matrices are not implemented yet; "
-                          "`conformod module` computes the energy spectrum");
+      if (const PeriodMatrixModule* p = report.periodMatrix()) detail::describePeriodMatrixInto(d, *p, report.topology);
+      break;
     case ModuleKind::Quadrilateral:
     case ModuleKind::Annulus: {
       const double m = d.invariants[0];
@@ -124,7 +134,10 @@ ShapeDescriptor describe(const ModuleReport& report) {
 
 ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn) {
   ShapeDescriptor d = describe(report);
-  if (report.kind() != ModuleKind::CircleDomain) {  // circle domains: set by describe (their estimate includes it)
+  if (report.request.intrinsicLengths) {
+    // The metric is given (--lengths-from uv): the polyhedral surface is the surface itself, nothing is sampled.
+    d.samplingUncertainty.assign(d.invariants.size(), 0.0);
+  } else if (report.kind() != ModuleKind::CircleDomain) {  // circle domains: set by describe (their estimate includes it)
     try {
       d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands
@@ -154,6 +167,9 @@ void validateDescriptor(const ShapeDescriptor& d) {
     throw InvalidRequestError(what + "a circle domain has at least three boundary loops");
   if (d.kind == ModuleKind::Torus && d.loopCount != 0)
     throw InvalidRequestError(what + "a torus has no boundary loops");
+  if (d.kind == ModuleKind::PeriodMatrix) detail::validatePeriodMatrixDescriptor(d, what);
+  else if (!d.invariantBounds.empty() || d.reducedPeriodMatrix.size() != 0)
+    throw InvalidRequestError(what + "only period matrices have per-energy brackets and a period matrix");
   const std::size_t n = ShapeDescriptor::expectedSize(d.kind, d.loopCount);
   if (d.invariants.size() != n)
     throw InvalidRequestError(what + "expected " + std::to_string(n) + " invariants, got " +
@@ -249,6 +265,7 @@ std::string labellingToJson(const ShapeDescriptor& d) {
   nlohmann::json j = {{"loops", detail::loopLabelsToJson(d)}, {"uncertainty_source", d.uncertaintySource}};
   if (d.corners) j["corners"] = *d.corners;
   if (!d.samplingUncertainty.empty()) j["sampling_uncertainty"] = samplingUncertaintyJson(d);
+  detail::addPeriodMatrixFields(d, j);
   return j.dump();
 }
 
@@ -263,6 +280,7 @@ void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
     d.uncertaintySource = j.value("uncertainty_source", d.kind == ModuleKind::CircleDomain ? "roundness" : "bracket");
     // Absent in rows written before the sampling uncertainty: unknown.
     samplingUncertaintyFromJson(j.value("sampling_uncertainty", nlohmann::json()), d);
+    detail::periodMatrixFieldsFromJson(j, d);
     if (d.uncertaintySource == "roundness")
       d.uncertainty.assign(d.uncertainty.size(), std::numeric_limits<double>::infinity());
   } catch (const nlohmann::json::exception& e) {
@@ -275,7 +293,9 @@ ModuleKind moduleKindFromString(const std::string& name) {
   if (name == "annulus") return ModuleKind::Annulus;
   if (name == "circle_domain") return ModuleKind::CircleDomain;
   if (name == "torus") return ModuleKind::Torus;
-  throw InvalidInputError("unknown shape class '" + name + "' (expected quadrilateral, annulus, circle_domain or torus)");
+  if (name == "period_matrix") return ModuleKind::PeriodMatrix;
+  throw InvalidInputError("unknown shape class '" + name +
+                          "' (expected quadrilateral, annulus, circle_domain, torus or period_matrix)");
 }
 
 }  // namespace conformod

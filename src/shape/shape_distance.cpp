@@ -8,6 +8,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/shape/circle_domain_matching.h"
+#include "conformod/shape/spectrum_distance.h"
 #include "conformod/invariants/torus.h"
 
 namespace conformod {
@@ -21,7 +22,7 @@ std::string describeClass(const ShapeDescriptor& d) {
     case ModuleKind::Annulus: return "an annulus (" + loops + ")";
     case ModuleKind::CircleDomain: return "a circle domain (" + loops + ")";
     case ModuleKind::Torus: return "a torus (closed, genus 1)";
-    case ModuleKind::PeriodMatrix: return "a surface with a period matrix";
+    case ModuleKind::PeriodMatrix: return "a surface of class " + d.classKey() + " (genus/loops)";
   }
   return "an unknown shape";
 }
@@ -308,7 +309,9 @@ DistanceMetric resolvedMetric(DistanceMetric metric, const ShapeDescriptor& d) {
 Interval invariantInterval(const ShapeDescriptor& d, std::size_t i, double allowance, bool smooth) {
   const double x = d.invariants[i];
   Interval v;
-  if (i == 0 && d.bounds) {
+  if (!d.invariantBounds.empty()) {  // period matrices: a bracket per energy
+    v = d.invariantBounds[i];
+  } else if (i == 0 && d.bounds) {
     v = *d.bounds;
   } else {
     const double scale = d.isRadiusEntry(i) ? std::abs(x) : std::max(1.0, std::abs(x));
@@ -347,7 +350,7 @@ std::string toString(Equivalence e) {
 }
 
 void requireComparable(const ShapeDescriptor& a, const ShapeDescriptor& b) {
-  if (a.kind != b.kind || a.loopCount != b.loopCount)
+  if (a.kind != b.kind || a.loopCount != b.loopCount || a.genus != b.genus)
     throw InvalidRequestError("cannot compare " + describeClass(a) + " with " + describeClass(b) +
                               ": conformal modules are only comparable between surfaces of the same topology class "
                               "and number of boundary loops");
@@ -397,6 +400,8 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   } else if (resolved.metric == DistanceMetric::Hyperbolic) {
     c = compareHyperbolic(a, b, resolved);
     c.metric = DistanceMetric::Hyperbolic;
+  } else if (a.kind == ModuleKind::PeriodMatrix) {
+    c = compareSpectra(a, b, resolved);
   } else {
     c = compareLabelled(a, b, resolved);
     if (options.metric == DistanceMetric::Auto && a.kind == ModuleKind::CircleDomain && a.loopCount > kMaxMatchedLoops)

@@ -715,12 +715,13 @@ struct Where {
 Where whereOf(const EntryFilter& f) {
   Where w;
   std::vector<std::string> parts;
-  if (f.okOnly || f.kind || f.loops) parts.push_back("status='ok'");
+  if (f.okOnly || f.kind || f.loops || f.genus) parts.push_back("status='ok'");
   if (f.kind) {
     w.texts.push_back(toString(*f.kind));
     parts.push_back("kind=?" + std::to_string(w.texts.size()));
   }
   if (f.loops) parts.push_back("loops=" + std::to_string(*f.loops));
+  if (f.genus) parts.push_back("json_extract(labelling, '$.genus')=" + std::to_string(*f.genus));
   if (f.label) {
     w.texts.push_back(*f.label);
     parts.push_back("label=?" + std::to_string(w.texts.size()));
@@ -778,6 +779,7 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
   EntryFilter f = filter;
   f.kind = query.kind;
   f.loops = query.loopCount;
+  if (query.kind == ModuleKind::PeriodMatrix) f.genus = query.genus;
   Where w = whereOf(f);
   if (labelledOnly) w.sql += " AND label<>''";
   Statement s(db, dbPath, "SELECT id, content_hash, invariants, labelling FROM entries" + w.sql);
@@ -888,7 +890,8 @@ IndexStats ShapeIndex::stats() const {
   }
   {
     Statement s(impl_->db, impl_->path,
-                "SELECT kind, loops, COUNT(*) FROM entries WHERE status='ok' GROUP BY kind, loops ORDER BY kind, loops");
+                "SELECT CASE kind WHEN 'period_matrix' THEN 'genus' || json_extract(labelling, '$.genus') ELSE kind END, "
+                "loops, COUNT(*) FROM entries WHERE status='ok' GROUP BY 1, 2 ORDER BY 1, 2");
     while (s.step()) st.byClass[s.text(0) + "/" + std::to_string(s.integer(1))] = s.integer(2);
   }
   {
@@ -920,7 +923,7 @@ DistanceMatrix ShapeIndex::matrix(const EntryFilter& filter, DistanceMetric metr
     if (resolvedMetric(metric, a) == DistanceMetric::Matched) matched.emplace(a);
     for (std::size_t j = i; j < n; ++j) {
       const ShapeDescriptor& b = m.entries[j].descriptor;
-      if (a.kind != b.kind || a.loopCount != b.loopCount) continue;
+      if (a.classKey() != b.classKey()) continue;
       m.distances[i * n + j] = m.distances[j * n + i] =
           i == j ? 0.0 : matched ? (*matched)(b) : shapeDistanceUnchecked(a, b, metric);
     }

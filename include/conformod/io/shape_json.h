@@ -10,7 +10,8 @@
 /// Descriptor: {"class", "loops", "invariants", "uncertainty", "uncertainty_source", "quality", "labelling":
 /// [{min_vertex, vertices, length, role[, roundness][, hyperbolic_length, hyperbolic_length_uncertainty]}],
 /// "bounds": [lo, hi] | null, "corners": [p1..p4] | null,
-/// "sampling_uncertainty": [per invariant, null: unknown] | null}.
+/// "sampling_uncertainty": [per invariant, null: unknown] | null, "class_key": "quadrilateral/1" ... "genus2/0"}, and
+/// for period matrices "genus", "invariant_bounds": [[lo, hi] per energy], "reduced_period_matrix": {"re", "im"}.
 /// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "of":
 /// "smooth"|"mesh", "reason"}.
 ///

@@ -9,7 +9,10 @@
 ///  - quadrilateral: [h], h the rectangle height for width 1 (corners p1..p4 as input ids);
 ///  - annulus: [r], the round-annulus inner radius (outer loop = longer loop in 3D);
 ///  - circle domain (n >= 3 loops): [r1, c2, r2, c3x, c3y, r3, ...] in the canonical normalization (mobius.h);
-///  - torus (closed genus 1, class "torus/0"): [Re τ, Im τ], reduced with mirror images identified (torus.h).
+///  - torus (closed genus 1, class "torus/0"): [Re τ, Im τ], reduced with mirror images identified (torus.h);
+///  - period matrix (closed genus >= 2, bordered genus >= 1; class "genus<g>/<loops>", e.g. "genus2/0", "genus1/1"):
+///    the energy spectrum, the kPeriodMatrixSpectrumSize smallest energies of the harmonic forms with integer periods
+///    (period_matrix.h; basis-free), increasing, each with its rigorous bracket in invariantBounds.
 ///
 /// Precision:
 ///  - quadrilateral / annulus: `bounds` is the rigorous bracket of the module for the piecewise-linear surface
@@ -21,6 +24,9 @@
 ///    width (hi − lo)/m.
 ///  - torus: uncertainty = half-widths of a box about τ containing the rigorous enclosure box (bounds empty);
 ///    quality = max(box widths) / Im τ.
+///  - period matrix: invariantBounds[i] is the rigorous bracket of energy i for the piecewise-linear surface (the same
+///    order statistic of the dual and primal Gram matrices, docs/math.md "Period matrices"); uncertainty[i] =
+///    max(hi − E, E − lo); quality = max (hi − lo)/E; bounds empty.
 ///  - samplingUncertainty (all kinds, when computed: describeWithSampling): the estimated distance of each invariant
 ///    from the smooth surface's (invariants/sampling_uncertainty.h); verdicts `--of smooth` widen the intervals above
 ///    by it (shape_distance.h VerdictOf).
@@ -52,9 +58,14 @@ struct LoopLabel {
   double hyperbolicLengthUncertainty = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Energies in a period-matrix descriptor (PeriodMatrixOptions::spectrumSize of the module computation).
+inline constexpr std::size_t kPeriodMatrixSpectrumSize = 8;
+
 struct ShapeDescriptor {
   ModuleKind kind = ModuleKind::Quadrilateral;
   int loopCount = 0;                       ///< boundary loops of the surface
+  /// Period matrices: the genus of the surface itself (its class key "genus<g>/<loops>"); 0 for the other kinds.
+  int genus = 0;
   std::vector<double> invariants;          ///< see the file comment; never empty for a valid descriptor
   std::vector<double> uncertainty;         ///< same length as invariants: half-width of each entry (>= 0, may be +inf)
   std::optional<Interval> bounds;          ///< quadrilateral / annulus: rigorous bracket of invariants[0]
@@ -72,10 +83,19 @@ struct ShapeDescriptor {
   /// entries: unknown (not computed, or an index row stored before it), and a verdict about the smooth surface is
   /// then "undecided".
   std::vector<double> samplingUncertainty;
+  /// Period matrices: the rigorous bracket of each invariant (energy); empty for the other kinds.
+  std::vector<Interval> invariantBounds;
+  /// Period matrices, for display: the Siegel-reduced Ω (siegel_reduction.h) of the closed surface computed (the
+  /// Schottky double's for a bordered surface: periodMatrixGenus() rows); empty for the other kinds.
+  Eigen::MatrixXcd reducedPeriodMatrix;
 
+  /// Period matrices: the genus of the closed surface whose Ω was computed, 2g + loops − 1 for a bordered surface
+  /// (its Schottky double), g for a closed one; 0 for the other kinds.
+  int periodMatrixGenus() const;
   /// Invariant vector length implied by kind and loop count: 1 for 1-D kinds, 3n − 6 for n >= 3 loops.
   static std::size_t expectedSize(ModuleKind kind, int loopCount);
-  /// "quadrilateral/1", "annulus/2", "circle_domain/4": the class two descriptors must share to be compared.
+  /// "quadrilateral/1", "annulus/2", "circle_domain/4", "torus/0", "genus2/0": the class two descriptors must share to
+  /// be compared.
   std::string classKey() const;
   /// Whether invariant i is a radius/module (positive; compared on a log scale) rather than a centre coordinate.
   bool isRadiusEntry(std::size_t i) const;
@@ -92,7 +112,8 @@ struct ShapeDescriptor {
 /// \throw InvalidRequestError if the report has no invariants or a non-finite one.
 ShapeDescriptor describe(const ModuleReport& report);
 /// The same with the sampling uncertainty (invariants/sampling_uncertainty.h: a second solve on the smooth
-/// refinement of `mesh`), what verdicts about the smooth surface need. \pre report = computeModule(mesh, conn, ...).
+/// refinement of `mesh`), what verdicts about the smooth surface need; 0 when the request gives the metric
+/// (ModuleRequest::intrinsicLengths: the cone metric is the surface, nothing is sampled). \pre report = computeModule(mesh, conn, ...).
 /// \throw as describe(report); if the second solve fails (NumericalError), the sampling uncertainty is NaN (unknown).
 ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn);
 
@@ -109,7 +130,8 @@ std::string labellingToJson(const ShapeDescriptor& d);
 /// Fills d.loops and d.corners. \throw InvalidInputError on malformed text.
 void labellingFromJson(const std::string& json, ShapeDescriptor& d);
 
-/// ModuleKind from "quadrilateral" / "annulus" / "circle_domain". \throw InvalidInputError otherwise.
+/// ModuleKind from "quadrilateral" / "annulus" / "circle_domain" / "torus" / "period_matrix".
+/// \throw InvalidInputError otherwise.
 ModuleKind moduleKindFromString(const std::string& name);
 
 }  // namespace conformod

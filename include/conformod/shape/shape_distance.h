@@ -34,6 +34,8 @@
 ///  - Matched (circle domains, the default): the same interval rules on the coordinates of the closest loop
 ///    correspondence, each side's intervals propagated from its stored vector through that correspondence's
 ///    Möbius renormalisation; "no" only if no correspondence at all lets the intervals overlap (docs/verdicts.md).
+///  - Period matrices (classes "genus<g>/<loops>"): entry by entry on the energy spectra, each energy's rigorous
+///    bracket as its interval (spectrum_distance.h).
 ///  - Tori (rigorous): each enclosure box lies within hyperbolic distance ρ of its τ (the farthest box corner), so
 ///    the moduli-space distance of the true values is within d ± (ρ₁ + ρ₂) by the triangle inequality: "no" when
 ///    d > ρ₁ + ρ₂, "yes" when d + ρ₁ + ρ₂ <= tolerance.
@@ -110,7 +112,8 @@ struct ShapeComparison {
   double distance = 0;          ///< in options.metric
   Interval distanceBounds;      ///< range of the distance over all values inside both descriptors' intervals
   Equivalence equivalent = Equivalence::Undecided;
-  bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus / torus, of the mesh)
+  bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus / torus / period
+                                ///< matrix, of the mesh)
   VerdictOf of = VerdictOf::Mesh;  ///< what the verdict is about
   std::string reason;           ///< one sentence explaining the verdict
   DistanceMetric metric = DistanceMetric::Log;  ///< the metric used (resolvedMetric of the options')

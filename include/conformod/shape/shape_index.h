@@ -135,6 +135,7 @@ struct IndexAddSummary {
 struct EntryFilter {
   std::optional<ModuleKind> kind;
   std::optional<int> loops;
+  std::optional<int> genus;  ///< period matrices: the surface's genus (class "genus<g>/<loops>")
   std::optional<std::string> label;
   std::vector<long long> ids;
   bool okOnly = false;
