@@ -175,7 +175,7 @@ void registerShapeBindings(py::module_ m) {
                               "The conformal fingerprint of one surface: class, invariants with their uncertainty, "
                               "labelling. to_dict() / from_dict() are the CLI's JSON.")
       .def_property_readonly("kind", [](const ShapeDescriptor& d) { return toString(d.kind); })
-      .def_property_readonly("class_key", &ShapeDescriptor::classKey, "'quadrilateral/1', 'annulus/2', 'circle_domain/4'")
+      .def_property_readonly("class_key", &ShapeDescriptor::classKey, "'quadrilateral/1', 'annulus/2', 'circle_domain/4', 'torus/0', 'genus2/0'")
       .def_readonly("loop_count", &ShapeDescriptor::loopCount)
       .def_readonly("invariants", &ShapeDescriptor::invariants)
       .def_readonly("uncertainty", &ShapeDescriptor::uncertainty, "half-width of each invariant (inf: unknown)")
@@ -185,6 +185,16 @@ void registerShapeBindings(py::module_ m) {
                                return py::make_tuple(d.bounds->lo, d.bounds->hi);
                              }, "rigorous bracket of invariants[0] (quadrilateral, annulus), else None")
       .def_readonly("quality", &ShapeDescriptor::quality)
+      .def_readonly("genus", &ShapeDescriptor::genus, "period matrices: the surface's genus (class genus<g>/<loops>)")
+      .def_property_readonly("invariant_bounds",
+                             [](const ShapeDescriptor& d) -> py::object {
+                               if (d.invariantBounds.empty()) return py::none();
+                               py::list out;
+                               for (const Interval& b : d.invariantBounds) out.append(py::make_tuple(b.lo, b.hi));
+                               return out;
+                             }, "period matrices: rigorous bracket of each energy, else None")
+      .def_readonly("reduced_period_matrix", &ShapeDescriptor::reducedPeriodMatrix,
+                    "period matrices: the Siegel-reduced Omega (complex, g by g), else empty")
       .def_property_readonly("sampling_uncertainty",
                              [](const ShapeDescriptor& d) -> py::object {
                                if (d.samplingUncertainty.empty()) return py::none();

@@ -15,12 +15,14 @@ import dataclasses
 import json
 from typing import Any, Callable, ClassVar, Dict, List, NamedTuple, Optional, Tuple, Union
 
+import numpy as np
+
 __all__ = [
     "Interval", "InputInfo", "Topology", "Loop", "RefinementStep", "Refinement", "FactorizationSolver",
     "CircleDomainSolver", "QuadrilateralEnergies", "QuadrilateralEnergyBounds", "AnnulusEnergies",
     "AnnulusEnergyBounds", "TorusEnergies", "Cut", "CircleUncertainty", "Circle", "ErrorEstimate",
     "HyperbolicMetric", "Flow", "TorusBox", "HomologyBasis", "OrientedTau", "TorusPeriods", "Torus", "Timings",
-    "ModuleResult",
+    "MatrixBox", "SpectrumValue", "PeriodHomologyBasis", "SchottkyDouble", "PeriodMatrix", "ModuleResult",
 ]
 
 
@@ -342,6 +344,91 @@ class Torus(_Record):
         return super().from_dict(d, tau=complex(d["re"], d["im"]))
 
 
+class MatrixBox(NamedTuple):
+    """Entrywise enclosure of a complex matrix: re = (lo, hi), im = (lo, hi), each a real (g, g) array."""
+    re: Tuple[Any, Any]
+    im: Tuple[Any, Any]
+
+
+def _real(rows: List[List[float]]) -> Any:
+    return np.array(rows, dtype=float).reshape(len(rows), -1)
+
+
+def _complex(d: Dict[str, List[List[float]]]) -> Any:
+    return _real(d["re"]) + 1j * _real(d["im"])
+
+
+def _matrix_box(d: Dict[str, Dict[str, List[List[float]]]]) -> MatrixBox:
+    return MatrixBox((_real(d["re"]["lo"]), _real(d["re"]["hi"])), (_real(d["im"]["lo"]), _real(d["im"]["hi"])))
+
+
+class SpectrumValue(NamedTuple):
+    """One energy of the spectrum, its rigorous bracket and the integer periods (p, q) attaining it."""
+    energy: float
+    bounds: Interval
+    periods: Any  #: int array of length 2g, in the unreduced canonical basis
+
+
+class PeriodHomologyBasis(NamedTuple):
+    """The tree-cotree loops (input vertex ids; empty for a double) and the canonical cycles a_1..a_g, b_1..b_g as
+    integer combinations of them (rows of an int array)."""
+    loops: List[List[int]]
+    cycles: Any
+
+
+@dataclasses.dataclass(frozen=True)
+class SchottkyDouble(_Record):
+    """The Schottky double of a bordered surface: its genus 2g + loops - 1, the surface's loops and genus."""
+    genus: int = 0
+    loops: int = 0
+    surface_genus: int = 0
+    split_edges: int = 0
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PeriodMatrix(_Record):
+    """Closed genus >= 2 and bordered surfaces (docs/period-matrices.md). NumPy arrays: omega, reduced (complex g by
+    g), transform (int 2g by 2g, reduced = transform . omega), gram_upper / gram_lower (the rigorous Gram bounds Q_h
+    >= Q >= Q*, ordering (a, b)); spectrum / spectrum_bounds the energy spectrum (8 energies, (8, 2) brackets).
+    JSON: the result's "period_matrix" object, with "energy_spectrum", "double" and "class_key" beside it."""
+    genus: int = 0  #: of the closed surface computed (the double's for a bordered input)
+    omega: Any = None  #: unreduced Omega in the canonical basis
+    box: Optional[MatrixBox] = None  #: enclosure of omega
+    reduced: Any = None  #: Siegel-reduced Omega
+    reduced_box: Optional[MatrixBox] = None
+    transform: Any = None
+    gram_upper: Any = None
+    gram_lower: Any = None
+    asymmetry: float = 0.0
+    estimate: str = ""
+    convention: str = ""
+    homology_basis: PeriodHomologyBasis = PeriodHomologyBasis([], None)
+    vertices: int = 0
+    spectrum: Any = None  #: the energies, increasing (float array)
+    spectrum_bounds: Any = None  #: (n, 2) float array of their brackets
+    energy_spectrum: List[SpectrumValue] = dataclasses.field(default_factory=list)
+    double: Optional[SchottkyDouble] = None  #: None for a closed surface
+    class_key: str = ""  #: 'genus2/0', 'genus1/1', ... of the input surface
+    _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {
+        "box": _matrix_box, "transform": lambda m: np.array(m, dtype=int),
+        "homology_basis": lambda h: PeriodHomologyBasis(h["loops"], np.array(h["cycles"], dtype=int))}
+
+    @classmethod
+    def from_module_json(cls, j: Dict[str, Any]) -> "PeriodMatrix":
+        pm = j["period_matrix"]
+        spectrum = [SpectrumValue(e["energy"], Interval(*e["bounds"]), np.array(e["periods"], dtype=int))
+                    for e in j["energy_spectrum"]]
+        red = pm["reduced"]
+        return super().from_dict(
+            pm, omega=_complex(pm), reduced=_complex(red), reduced_box=_matrix_box(red["box"]),
+            gram_upper=_real(pm["gram"]["upper"]), gram_lower=_real(pm["gram"]["lower"]),
+            spectrum=np.array([v.energy for v in spectrum]),
+            spectrum_bounds=np.array([tuple(v.bounds) for v in spectrum], dtype=float).reshape(-1, 2),
+            energy_spectrum=spectrum,
+            double=SchottkyDouble.from_dict(j["double"]) if j.get("double") is not None else None,
+            class_key=j["class_key"])
+
+
 @dataclasses.dataclass(frozen=True)
 class Timings(_Record):
     """Seconds: reading the file, cleaning, the solve, writing outputs (0 in Python), the whole call."""
@@ -360,8 +447,8 @@ Solver = Union[FactorizationSolver, CircleDomainSolver]
 @dataclasses.dataclass(frozen=True, eq=False, repr=False)
 class ModuleResult:
     """The conformal invariants of one surface. Fields the class does not have are None (or empty lists)."""
-    kind: str  #: 'quadrilateral', 'annulus', 'circle_domain' or 'torus' (JSON "method")
-    module: float  #: quadrilateral h, annulus r, circle domain r1, torus Im tau
+    kind: str  #: 'quadrilateral', 'annulus', 'circle_domain', 'torus' or 'period_matrix' (JSON "method")
+    module: float  #: quadrilateral h, annulus r, circle domain r1, torus Im tau, period matrix: smallest energy
     bounds: Optional[Interval]  #: rigorous for the piecewise-linear surface; None for circle domains
     invariants: List[float]  #: [h], [r], [r1, c2, r2, c3x, c3y, r3, ...] or [Re tau, Im tau]
     #: circle domains: estimated error of each invariant (Richardson, mesh vs interpolatory subdivision); None without
@@ -372,6 +459,7 @@ class ModuleResult:
     loops: List[Loop]  #: boundary loops by decreasing 3D length
     circles: List[Circle]  #: circle domains: one per loop
     torus: Optional[Torus]
+    period_matrix: Optional[PeriodMatrix]  #: closed genus >= 2, bordered genus >= 1 (and method 'double')
     #: annulus: core geodesic length 2 pi^2 / ln(1/r) and its bracket (from r's); circle domains: per circle
     hyperbolic_length: Optional[float]
     hyperbolic_length_bounds: Optional[Interval]
@@ -425,6 +513,7 @@ class ModuleResult:
             corners=j.get("corners"), topology=Topology.from_dict(j["topology"]),
             loops=[Loop.from_dict(x) for x in j["loops"]],
             circles=[Circle.from_dict(x) for x in j.get("circles", [])], torus=torus,
+            period_matrix=PeriodMatrix.from_module_json(j) if kind == "period_matrix" else None,
             hyperbolic_length=j.get("hyperbolic_length"),
             hyperbolic_length_bounds=_interval(j.get("hyperbolic_length_bounds")), energies=energies,
             energy_bounds=energy_bounds, refinement=opt("refinement", Refinement.from_dict), solver=solver,
@@ -454,6 +543,8 @@ class ModuleResult:
         s = f"<conformod.ModuleResult {self.kind} module={self.module!r}"
         if self.torus is not None:
             s += f" tau={self.torus.tau!r} box={tuple(self.torus.box)!r}"
+        elif self.period_matrix is not None:
+            s += f" {self.period_matrix.class_key} spectrum={self.invariants!r}"
         elif self.bounds is not None:
             s += f" bounds=[{self.bounds.lo!r}, {self.bounds.hi!r}]"
         elif self.uncertainty is not None:
