@@ -45,6 +45,7 @@ class SameJsonAsTheCli(unittest.TestCase):
          ["--order", "1", "--refine-to", "0.02"], dict(order=1, refine_to=0.02)),
         ("cd", ["circle-domain", "--holes", "0.3,0.2,0.2,-0.4,-0.1,0.25", "--max-edge", "0.25"], [], {}),
         ("torus", ["torus", "--ring-radius", "2", "--tube-radius", "1", "-n", "12"], [], {}),
+        ("pretzel", ["pretzel", "--genus", "2", "--max-edge", "0.15"], [], {}),
     ]
 
     @classmethod
@@ -68,7 +69,7 @@ class SameJsonAsTheCli(unittest.TestCase):
                 self.assertEqual(json.loads(r.to_json()), r.to_dict())
                 self.assertEqual(set(r.to_dict()["timings_s"]), set(from_cli["timings_s"]))
                 methods.add(r.kind)
-        self.assertEqual(methods, {"quadrilateral", "annulus", "circle_domain", "torus"})
+        self.assertEqual(methods, {"quadrilateral", "annulus", "circle_domain", "torus", "period_matrix"})
 
     def test_typed_attributes_are_the_json_values(self):
         j, r = self.results["rect"]
@@ -105,6 +106,55 @@ class SameJsonAsTheCli(unittest.TestCase):
         self.assertEqual([im_lo, im_hi], j["tau"]["box"]["im"])
         self.assertEqual(t.torus.energies["1,-1"], j["tau"]["energies"]["1,-1"])
         self.assertEqual(t.torus.homology_basis.a, j["tau"]["homology_basis"]["a"])
+
+    def test_period_matrix_is_typed_numpy(self):
+        import pickle
+
+        import numpy as np
+        j, r = self.results["pretzel"]
+        pm = r.period_matrix
+        self.assertIsInstance(pm, cm.PeriodMatrix)
+        self.assertIsNone(r.torus)
+        self.assertIsNone(self.results["torus"][1].period_matrix)
+        self.assertEqual((pm.genus, pm.class_key, pm.double), (2, "genus2/0", None))
+        jp = j["period_matrix"]
+        for name, array, rows in [("omega", pm.omega, jp), ("reduced", pm.reduced, jp["reduced"])]:
+            with self.subTest(name):
+                self.assertEqual(array.dtype, np.complex128)
+                self.assertEqual(array.shape, (2, 2))
+                np.testing.assert_array_equal(array.real, rows["re"])
+                np.testing.assert_array_equal(array.imag, rows["im"])
+        self.assertEqual(pm.transform.dtype.kind, "i")
+        np.testing.assert_array_equal(pm.transform, jp["transform"])
+        np.testing.assert_array_equal(pm.gram_upper, jp["gram"]["upper"])
+        np.testing.assert_array_equal(pm.gram_lower, jp["gram"]["lower"])
+        np.testing.assert_array_equal(pm.reduced_box.im[0], jp["reduced"]["box"]["im"]["lo"])
+        np.testing.assert_array_equal(pm.spectrum, [e["energy"] for e in j["energy_spectrum"]])
+        np.testing.assert_array_equal(pm.spectrum_bounds, [e["bounds"] for e in j["energy_spectrum"]])
+        self.assertEqual(list(pm.spectrum), r.invariants)
+        # Independent of the C++ algebra: the energy (q - Xp)^T Y^-1 (q - Xp) + p^T Y p of each entry's periods in
+        # the unreduced Omega is its energy; the reduced Omega is symmetric with Im positive definite.
+        X, Y = pm.omega.real, pm.omega.imag
+        for value in pm.energy_spectrum:
+            p, q = value.periods[:2], value.periods[2:]
+            e = (q - X @ p) @ np.linalg.solve(Y, q - X @ p) + p @ Y @ p
+            self.assertAlmostEqual(e, value.energy, delta=1e-10 * value.energy)
+            self.assertTrue(value.bounds.lo <= value.energy <= value.bounds.hi)
+        np.testing.assert_allclose(pm.reduced, pm.reduced.T, atol=1e-12)
+        self.assertGreater(np.linalg.eigvalsh(pm.reduced.imag).min(), 0)
+        # The Gram bounds are ordered: Q_h - Q* is positive semidefinite.
+        self.assertGreater(np.linalg.eigvalsh(pm.gram_upper - pm.gram_lower).min(), -1e-12)
+        self.assertIn("genus2/0", repr(r))
+        # The descriptor carries the spectrum, its brackets and the reduced Omega, and round-trips.
+        d = r.descriptor
+        self.assertEqual((d.kind, d.class_key, d.genus), ("period_matrix", "genus2/0", 2))
+        self.assertEqual(d.invariant_bounds, [tuple(e["bounds"]) for e in j["energy_spectrum"]])
+        np.testing.assert_array_equal(d.reduced_period_matrix, pm.reduced)
+        self.assertEqual(cm.Descriptor.from_dict(d.to_dict()), d)
+        self.assertEqual(pickle.loads(pickle.dumps(d)), d)
+        self.assertEqual(d.to_dict()["invariant_bounds"], [list(b) for b in d.invariant_bounds])
+        c = cm.compare(d, cm.Descriptor.from_json(d.to_json()), of="mesh")
+        self.assertEqual((c.verdict, c.rigorous, c.distance), ("yes", True, 0.0))
 
     def test_earlier_dict_keys_still_answer(self):
         _, c = self.results["cd"]
