@@ -105,8 +105,12 @@ void run(const RenderArgs& args) {
     } else if (const TorusResult* t = report.torus()) {
       scene = torusSurfaceScene(*t, args.isoLines, title);
       summary = "torus tau = " + formatNumber(t->tau.real()) + " + " + formatNumber(t->tau.imag()) + "i";
+    } else if (const PeriodMatrixModule* p = report.periodMatrix()) {
+      scene = periodMatrixSurfaceScene(*p, mesh.V, mesh.F, title);
+      summary = p->classKey + " smallest energy = " + formatNumber(report.module) +
+                (p->loops.empty() ? " (the basis lives on the Schottky double)" : ", homology basis drawn");
     } else {
-      throw TopologyError("render supports disks, annuli, circle domains and tori");
+      throw TopologyError("render supports disks, annuli, circle domains, tori and period matrices");
     }
     for (const auto& w : report.warnings) std::cerr << "conformod: warning: " << w << "\n";
   }

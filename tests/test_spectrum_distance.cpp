@@ -1,11 +1,13 @@
 // Period matrices in the shape layer (spectrum_distance.h, docs/period-matrices.md "In the shape layer"): descriptors
 // of genus >= 2 and bordered surfaces by their energy spectra, the verdict's invariance (rigid motion, scale,
-// renumbering, inversion), two meshings of one surface, Silhol's L3 against S6 (different exact Ω), the codec, and an
-// index of genus-2 and genus-3 entries queried, classified and tabulated.
+// renumbering, inversion), two meshings of one surface, Silhol's L3 against S6 (different exact Ω), the codec, an
+// index of genus-2 and genus-3 entries queried, classified and tabulated, and the picture of the homology basis.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "conformod/errors.h"
@@ -17,6 +19,8 @@
 #include "conformod/mesh/corner_uv_lengths.h"
 #include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/torus_generators.h"
+#include "conformod/render/scene_builders.h"
+#include "conformod/render/surface_render.h"
 #include "conformod/shape/shape_descriptor.h"
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
@@ -297,6 +301,50 @@ TEST(SpectrumDistance, CliCompareAndIndexClassFilter) {
   ASSERT_EQ(m.exitCode, 0) << m.err;
   EXPECT_EQ(std::count(m.out.begin(), m.out.end(), '\n'), 3) << m.out;  // header + the two genus-2 rows
   EXPECT_EQ(test::runCli({"index", "matrix", db, "--class", "genusX/0", "--csv", "-"}).exitCode, 2);
+}
+
+TEST(SpectrumDistance, PictureDrawsTheCanonicalCyclesAsChainsOfMeshEdges) {
+  const GeneratedSurface p = pretzelMesh(3, 0.15);
+  const test::Surface s = test::makeSurface(p);
+  const ModuleReport report = computeModule(s.mesh, *s.conn);
+  const SurfaceScene scene = periodMatrixSurfaceScene(*report.periodMatrix(), s.mesh.V, s.mesh.F, "pretzel");
+  ASSERT_EQ(scene.paths.size(), 6u);
+  std::set<std::array<int, 2>> meshEdges;
+  for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int u = s.mesh.F(f, k), v = s.mesh.F(f, (k + 1) % 3);
+      meshEdges.insert({std::min(u, v), std::max(u, v)});
+    }
+  const std::vector<std::string> labels = {"a1", "a2", "a3", "b1", "b2", "b3"};
+  for (std::size_t m = 0; m < 6; ++m) {
+    EXPECT_EQ(scene.paths[m].label, labels[m]);
+    // A non-trivial class: a non-empty chain; a cycle: every vertex meets an even number of its edges (the
+    // canonical cycles are single loops or sums with coefficients ±1 here, so parity is the boundary mod 2).
+    ASSERT_FALSE(scene.paths[m].edges.empty()) << labels[m];
+    std::map<int, int> degree;
+    for (const auto& e : scene.paths[m].edges) {
+      EXPECT_TRUE(meshEdges.count(e)) << labels[m] << ": not a mesh edge";
+      ++degree[e[0]];
+      ++degree[e[1]];
+    }
+    for (const auto& [v, d] : degree) EXPECT_EQ(d % 2, 0) << labels[m] << " vertex " << v;
+  }
+  const RgbaImage image = renderSurface(scene, {});
+  EXPECT_GT(image.height, 0);
+  // The bordered torus: its basis lives on the double; the picture draws none and says so.
+  GeneratedSurface t = torusOfRevolutionMesh(2, 1, 24, 12);
+  t.F.conservativeResize(t.F.rows() - 1, 3);
+  const test::Surface holed = test::makeSurface(t);
+  const ModuleReport r = computeModule(holed.mesh, *holed.conn);
+  const SurfaceScene none = periodMatrixSurfaceScene(*r.periodMatrix(), holed.mesh.V, holed.mesh.F);
+  EXPECT_TRUE(none.paths.empty());
+  EXPECT_NE(none.caption.find("Schottky double"), std::string::npos);
+
+  const std::string png = test::scratchDir("spectrum_render") + "/p.png", obj = test::scratchDir("spectrum_render") + "/p.obj";
+  ASSERT_EQ(test::runCli({"generate", "pretzel", obj, "--genus", "2", "--max-edge", "0.2"}).exitCode, 0);
+  const test::CliResult cli = test::runCli({"render", obj, "--png", png, "--width", "200"});
+  EXPECT_EQ(cli.exitCode, 0) << cli.err;
+  EXPECT_NE(cli.out.find("genus2/0"), std::string::npos) << cli.out;
 }
 
 }  // namespace

@@ -34,6 +34,10 @@ void validate(const SurfaceScene& scene) {
     throw InvalidInputError("surface scene: checker size must be positive");
   if (scene.polarSectors <= 0 || scene.polarSectors % 2 != 0)
     throw InvalidInputError("surface scene: the number of polar sectors must be a positive even number");
+  for (const SurfacePath& path : scene.paths)
+    for (const auto& e : path.edges)
+      if (e[0] < 0 || e[0] >= n || e[1] < 0 || e[1] >= n)
+        throw InvalidInputError("surface scene: path '" + path.label + "' has a vertex out of range");
 }
 
 // Orthographic camera: screen x = right·(p - center), screen y = up·(p - center), depth = forward·(p - center).
@@ -317,6 +321,37 @@ void rasterizeFace(const Shader& sh, const Viewport& vp, Eigen::Index f, SampleB
   }
 }
 
+/// Draws the scene's paths: each edge a line of `halfWidth` samples, in its colour where the line's depth is within
+/// `depthSlack` of the surface drawn there, and blended at kHiddenPathOpacity where the surface covers it (a cycle
+/// around the back of a handle stays visible as a faint line).
+constexpr double kHiddenPathOpacity = 0.3;
+
+void drawPaths(const SurfaceScene& scene, const Eigen::MatrixX3d& screen, const Viewport& vp, double halfWidth,
+               double depthSlack, SampleBuffer& buffer) {
+  for (const SurfacePath& path : scene.paths)
+    for (const auto& e : path.edges) {
+      const double x0 = vp.ox + vp.sscale * screen(e[0], 0), y0 = vp.oy - vp.sscale * screen(e[0], 1);
+      const double dx = vp.ox + vp.sscale * screen(e[1], 0) - x0, dy = vp.oy - vp.sscale * screen(e[1], 1) - y0;
+      const double z0 = screen(e[0], 2), dz = screen(e[1], 2) - z0, length2 = dx * dx + dy * dy;
+      const int xmin = std::max(0, static_cast<int>(std::floor(std::min(x0, x0 + dx) - halfWidth)));
+      const int xmax = std::min(vp.sw - 1, static_cast<int>(std::ceil(std::max(x0, x0 + dx) + halfWidth)));
+      const int ymin = std::max(0, static_cast<int>(std::floor(std::min(y0, y0 + dy) - halfWidth)));
+      const int ymax = std::min(vp.sh - 1, static_cast<int>(std::ceil(std::max(y0, y0 + dy) + halfWidth)));
+      for (int y = ymin; y <= ymax; ++y)
+        for (int x = xmin; x <= xmax; ++x) {
+          const double px = x + 0.5 - x0, py = y + 0.5 - y0;
+          const double t = length2 > 0 ? std::clamp((px * dx + py * dy) / length2, 0.0, 1.0) : 0.0;
+          if (std::hypot(px - t * dx, py - t * dy) > halfWidth) continue;
+          const std::size_t idx = static_cast<std::size_t>(y) * vp.sw + x;
+          const double opacity = z0 + t * dz <= buffer.depth[idx] + depthSlack ? 1.0 : kHiddenPathOpacity;
+          float* c = &buffer.color[3 * idx];
+          c[0] = static_cast<float>(c[0] + opacity * (path.color.r - c[0]));
+          c[1] = static_cast<float>(c[1] + opacity * (path.color.g - c[1]));
+          c[2] = static_cast<float>(c[2] + opacity * (path.color.b - c[2]));
+        }
+    }
+}
+
 /// Box-filters the samples into an image of vp.width × (vp.contentHeight + extraRows) pixels (the extra rows left
 /// for the caption).
 RgbaImage downsample(const SampleBuffer& buffer, const Viewport& vp, int extraRows) {
@@ -338,11 +373,12 @@ RgbaImage downsample(const SampleBuffer& buffer, const Viewport& vp, int extraRo
   return image;
 }
 
-/// The scene's caption drawn with Cairo into the band below row `top`.
-RgbaImage withCaption(const RgbaImage& image, const std::string& caption, int top) {
+/// The scene's caption (and the legend of its paths) drawn with Cairo into the band below row `top`.
+RgbaImage withCaption(const RgbaImage& image, const std::string& caption,
+                      const std::vector<render_detail::LegendEntry>& legend, int top) {
   cairo_surface_t* surface = render_detail::surfaceFromImage(image);
   cairo_t* cr = cairo_create(surface);
-  render_detail::drawCaption(cr, caption, {}, top, image.width);
+  render_detail::drawCaption(cr, caption, legend, top, image.width);
   cairo_destroy(cr);
   RgbaImage result = render_detail::imageFromSurface(surface);
   cairo_surface_destroy(surface);
@@ -364,11 +400,17 @@ RgbaImage renderSurface(const SurfaceScene& scene, const RenderOptions& options)
 
   SampleBuffer buffer(vp.sw, vp.sh);
   for (Eigen::Index f = 0; f < scene.F.rows(); ++f) rasterizeFace(shader, vp, f, buffer);
+  // Paths ~3 output pixels wide; the depth slack is 1.5 % of the picture's extent.
+  const double extent = (screen.colwise().maxCoeff() - screen.colwise().minCoeff()).maxCoeff();
+  drawPaths(scene, screen, vp, 1.5 * vp.ss, 0.015 * extent, buffer);
 
-  const int captionHeight = options.drawCaption ? render_detail::captionBandHeight(scene.caption, false, vp.width) : 0;
+  std::vector<render_detail::LegendEntry> legend;
+  for (const SurfacePath& path : scene.paths) legend.push_back({path.color, path.label});
+  const int captionHeight =
+      options.drawCaption ? render_detail::captionBandHeight(scene.caption, !legend.empty(), vp.width) : 0;
   RgbaImage image = downsample(buffer, vp, captionHeight);
   if (captionHeight == 0) return image;
-  return withCaption(image, scene.caption, vp.contentHeight);
+  return withCaption(image, scene.caption, legend, vp.contentHeight);
 }
 
 void writeSurfacePng(const SurfaceScene& scene, const std::string& path, const RenderOptions& options) {

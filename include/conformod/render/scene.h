@@ -5,6 +5,7 @@
 /// solver results.
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +38,19 @@ struct PlanarScene {
   std::string caption;                      ///< drawn below the image; '\n' separates lines
 };
 
+/// RGB colour (components in [0, 1]).
+struct Rgb {
+  double r = 0, g = 0, b = 0;
+};
+
+/// A 1-chain drawn on a surface (e.g. a cycle of a homology basis): mesh edges as vertex pairs into the scene's V,
+/// drawn as lines over the visible surface in one colour, with a legend entry.
+struct SurfacePath {
+  std::vector<std::array<int, 2>> edges;
+  Rgb color;
+  std::string label;
+};
+
 /// A surface in space with a planar parametrisation whose checkerboard is used as texture, and optional
 /// scalar functions drawn as iso-lines.
 struct SurfaceScene {
@@ -59,7 +73,8 @@ struct SurfaceScene {
   /// Number of intervals between iso-lines: single-valued functions get lines at min + k·(max-min)/isoLines,
   /// 0 < k < isoLines; periodic ones at k·period/isoLines. 0: no iso-lines.
   int isoLines = 10;
-  std::string caption;      ///< drawn below the image; '\n' separates lines
+  std::vector<SurfacePath> paths;  ///< drawn over the surface (hidden where it is covered), in order
+  std::string caption;      ///< drawn below the image; '\n' separates lines (a legend of the paths' labels follows)
 };
 
 /// Image options shared by the renderers. Defaults give a 1024-pixel-wide picture.
@@ -78,11 +93,6 @@ struct RenderOptions {
   /// when that is within ~25° of the view direction.
   std::optional<Eigen::Vector3d> upDirection;
   double tiltDegrees = 20;      ///< surface: tilt of the automatic view about the up axis (0: straight on)
-};
-
-/// RGB colour (components in [0, 1]).
-struct Rgb {
-  double r = 0, g = 0, b = 0;
 };
 
 /// Colour of a boundary role: outer = dark blue, inner = red, concentric = orange, axis = green,

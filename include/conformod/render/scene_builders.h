@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "conformod/invariants/annulus.h"
+#include "conformod/invariants/module.h"
 #include "conformod/invariants/planar_map.h"
 #include "conformod/invariants/quadrilateral.h"
 #include "conformod/invariants/torus.h"
@@ -66,5 +67,14 @@ PlanarScene torusPlanarScene(const TorusResult& result, const std::string& title
 /// unit; seamless across the cut along b only when Im τ·8 is an integer), with iso-lines of Re z and Im z when
 /// isoLines > 0. Requires an embedded result (map.V the cut-open surface).
 SurfaceScene torusSurfaceScene(const TorusResult& result, int isoLines = 0, const std::string& title = "");
+
+/// A closed surface of genus g >= 2 (plain grey, V and F the mesh its period matrix was computed on) with the
+/// canonical homology basis drawn on it: cycle a_i (blue, green, ...) and b_i (red, orange, ...) each as its integer
+/// 1-chain on the mesh edges, Σ_k c_k γ_k over the tree–cotree loops (PeriodMatrixResult::cycles, loops), the edges
+/// traversed both ways cancelled. Caption: the class, the smallest energy with its bracket, the reduced Ω's diagonal.
+/// A Schottky double's basis lives on the double, not on the input: result.loops is empty and nothing is drawn.
+/// \throw InvalidInputError if a loop's vertex is not a vertex of V.
+SurfaceScene periodMatrixSurfaceScene(const PeriodMatrixModule& result, const Eigen::MatrixX3d& V,
+                                      const Eigen::MatrixX3i& F, const std::string& title = "");
 
 }  // namespace conformod
