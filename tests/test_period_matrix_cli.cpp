@@ -74,7 +74,7 @@ TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
   EXPECT_EQ(r.periodMatrix()->genus, 2);
   EXPECT_EQ(r.periodMatrix()->classKey, "genus1/1");
   for (const SpectrumValue& v : r.periodMatrix()->spectrum) EXPECT_TRUE(v.bounds.contains(v.energy));
-  EXPECT_THROW(describe(r), InvalidRequestError);  // descriptors by the energy spectrum: not yet
+  EXPECT_EQ(describe(r).classKey(), "genus1/1");  // by the energy spectrum: test_spectrum_distance.cpp
   const auto disk = test::makeSurface(rectangleMesh(1, 1, 6, 6));
   ModuleRequest request;
   request.method = ModuleMethod::Double;

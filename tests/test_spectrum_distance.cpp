@@ -196,6 +196,14 @@ TEST(SpectrumDistance, CodecAndIndexRowRoundTripEveryField) {
   labellingFromJson(labellingToJson(d), viaLabelling);
   expectEqual(viaLabelling, "index labelling");
 
+  // The index row as JSON (what a Dask worker sends back to the client) carries the same fields.
+  IndexEntry e;
+  e.path = "/p.obj";
+  e.request = "corners=auto";
+  e.ok = true;
+  e.descriptor = d;
+  expectEqual(entryFromJson(entryToJson(e)).descriptor, "index entry JSON");
+
   // Inconsistent or incomplete period-matrix descriptors are refused.
   nlohmann::json broken = j;
   broken.erase("invariant_bounds");
