@@ -154,6 +154,37 @@ class LocalClusterIndexing(unittest.TestCase):
             for key in sorted(set(row) | set(got[path])):
                 self.assertEqual(got[path].get(key), row.get(key), f"{path}: {key}")
 
+    def test_period_matrix_entries_on_workers_equal_the_local_ones_field_by_field(self):
+        """Genus 2 and 3 and a torus with a hole: the spectrum, its brackets, the genus and the reduced Omega travel
+        through the one codec (docs/period-matrices.md "In the shape layer")."""
+        folder = os.path.join(self.tmp.name, "period_matrices")
+        os.makedirs(folder)
+        files = []
+        for genus in (2, 3):
+            files.append(os.path.join(folder, f"pretzel{genus}.obj"))
+            r = cli("generate", "pretzel", files[-1], "--genus", str(genus), "--max-edge", "0.2")
+            self.assertEqual(r.returncode, 0, r.stderr)
+        g = cm.torus_of_revolution(2.0, 1.0, 20, 10)
+        files.append(os.path.join(folder, "holed_torus.obj"))
+        cm.write_obj(files[-1], g.V, g.F[:-1])
+        local = os.path.join(folder, "local.db")
+        with cm.Index(local) as index:
+            index.add(files, jobs=1)
+        distributed_db = os.path.join(folder, "dask.db")
+        s = cd.index_add(distributed_db, files, client=self.client, in_flight=2, progress=False)
+        self.assertEqual((s["added"], s["failed"]), (3, 0), s)
+        expected, got = rows(local), rows(distributed_db)
+        self.assertEqual(sorted(got), sorted(expected))
+        keys = {os.path.basename(p): row["descriptor"]["class_key"] for p, row in expected.items()}
+        self.assertEqual(keys, {"pretzel2.obj": "genus2/0", "pretzel3.obj": "genus3/0", "holed_torus.obj": "genus1/1"})
+        for path, row in expected.items():
+            d = row["descriptor"]
+            self.assertEqual(d["class"], "period_matrix")
+            self.assertEqual(len(d["invariant_bounds"]), len(d["invariants"]))
+            self.assertIsNotNone(d["sampling_uncertainty"])
+            for key in sorted(set(row) | set(got[path])):
+                self.assertEqual(got[path].get(key), row.get(key), f"{path}: {key}")
+
     def test_a_rerun_resumes_by_content_hash(self):
         db = self.db("resume.db")
         first = cd.index_add(db, self.files[:5], client=self.client, label="corpus", corners_file=self.corners,
