@@ -279,8 +279,8 @@ void printNeighbours(const std::vector<Neighbour>& ns) {
     d << std::setprecision(6) << n.distance;
     std::cout << std::left << std::setw(5) << rank++ << std::setw(14) << d.str() << std::setw(11)
               << toString(n.comparison.equivalent) << std::setw(7) << n.entry.id << std::setw(14)
-              << (n.entry.label.empty() ? "-" : n.entry.label) << std::setw(28)
-              << shortNumbers(n.entry.descriptor.invariants) << n.entry.path << "\n";
+              << (n.entry.label.empty() ? "-" : n.entry.label) << std::setw(27)
+              << shortNumbers(n.entry.descriptor.invariants) << " " << n.entry.path << "\n";
   }
 }
 
@@ -372,7 +372,7 @@ void runList(const ListArgs& args) {
   for (const auto& e : es) {
     std::cout << std::left << std::setw(6) << e.id << std::setw(7) << (e.ok ? "ok" : "error") << std::setw(18)
               << (e.ok ? e.descriptor.classKey() : e.errorKind) << std::setw(14) << (e.label.empty() ? "-" : e.label)
-              << std::setw(28) << (e.ok ? shortNumbers(e.descriptor.invariants) : std::string("-")) << e.path;
+              << std::setw(27) << (e.ok ? shortNumbers(e.descriptor.invariants) : std::string("-")) << " " << e.path;
     if (e.request != "corners=auto") std::cout << "  [" << e.request << "]";
     if (!e.ok) std::cout << "  (" << e.errorMessage << ")";
     std::cout << "\n";
