@@ -7,6 +7,9 @@
 
 #include "cli_common.h"
 #include "conformod/errors.h"
+#include "conformod/mesh/corner_uv_lengths.h"
+#include "conformod/mesh/load_mesh.h"
+#include "conformod/shape/content_hash.h"
 #include "shape_commands.h"
 
 namespace conformod::cli {
@@ -23,7 +26,22 @@ struct CompareArgs {
   bool json = false;
   std::string weld = "none";
   std::string of = "smooth";
+  std::string lengthsFrom;  // --lengths-from: "" (the embedding) or "uv"
 };
+
+/// The descriptor of a file whose metric is its OBJ's per-corner uv (module --lengths-from uv): a cone metric
+/// given exactly, so its sampling uncertainty is 0 (shape_descriptor.h describeWithSampling).
+IndexEntry describeWithUvMetric(const std::string& path, WeldMode weld) {
+  IndexEntry e;
+  e.path = path;
+  e.contentHash = hashFile(path).hex();
+  const LoadedMesh m = loadMesh(path, CleanOptions{weld});
+  ModuleRequest request;
+  request.intrinsicLengths = std::make_shared<const Eigen::VectorXd>(objCornerUvLengths(path, m.mesh, *m.conn));
+  e.descriptor = describeWithSampling(computeModule(m.mesh, *m.conn, m.topology, request), m.mesh, *m.conn);
+  e.ok = true;
+  return e;
+}
 
 std::string invariantsText(const ShapeDescriptor& d) {
   std::ostringstream s;
@@ -82,6 +100,9 @@ void run(const CompareArgs& args) {
   if (!args.corners.empty() && (!args.cornersA.empty() || !args.cornersB.empty()))
     throw UsageError("use either --corners (both meshes) or --corners-a / --corners-b");
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  if (!args.lengthsFrom.empty() && (args.refineTo > 0 || !args.corners.empty() || !args.cornersA.empty() ||
+                                    !args.cornersB.empty()))
+    throw UsageError("--lengths-from uv applies to closed surfaces: it takes no --corners or --refine-to");
   if (!(args.tolerance >= 0)) throw UsageError("--tolerance must be >= 0");
   ComparisonOptions options;
   options.metric = distanceMetricFromString(args.metric);
@@ -96,6 +117,7 @@ void run(const CompareArgs& args) {
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
     try {
+      if (args.lengthsFrom == "uv") return describeWithUvMetric(path, weld);
       return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld,
                           options.of == VerdictOf::Smooth);
     } catch (const Error& e) {
@@ -166,6 +188,10 @@ void registerCompareCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   addWeldOption(*cmd, args->weld);
   addVerdictOfOption(*cmd, args->of);
+  cmd->add_option("--lengths-from", args->lengthsFrom,
+                  "uv: both metrics from the OBJ's per-corner texture coordinates, as `module --lengths-from uv` "
+                  "(closed surfaces of genus >= 1; exact, so nothing is sampled)")
+      ->check(CLI::IsMember({"uv"}));
   cmd->callback([args] { run(*args); });
 }
 

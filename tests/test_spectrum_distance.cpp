@@ -144,7 +144,11 @@ TEST(SpectrumDistance, SquareTiledSurfacesAtTwoResolutionsAgreeAndL3IsNotS6) {
   EXPECT_TRUE(c.rigorous);
   EXPECT_GT(c.distanceBounds.lo, 0);
   EXPECT_NE(c.reason.find("energy 1"), std::string::npos) << c.reason;
-  EXPECT_EQ(compareShapes(l3, s6a).equivalent, Equivalence::No);  // the smooth verdict too: nothing is sampled
+  // The smooth verdict (the front ends' default) is the same and as rigorous: a given cone metric is not sampled.
+  const ShapeComparison smooth = compareShapes(l3, s6a);
+  EXPECT_EQ(smooth.equivalent, Equivalence::No);
+  EXPECT_TRUE(smooth.rigorous);
+  EXPECT_EQ(smooth.reason, c.reason);
 }
 
 TEST(SpectrumDistance, OtherClassesAndGeneraAreNotComparable) {
@@ -301,6 +305,21 @@ TEST(SpectrumDistance, CliCompareAndIndexClassFilter) {
   const test::CliResult other = test::runCli({"compare", a, c});
   EXPECT_EQ(other.exitCode, 4);
   EXPECT_NE(other.err.find("genus3/0"), std::string::npos) << other.err;
+
+  // Square-tiled surfaces through their uv metric.
+  const std::string l3 = dir + "/l3.obj", s6 = dir + "/s6.obj";
+  ASSERT_EQ(test::runCli({"generate", "square-tiled", l3, "--surface", "L3", "-n", "4"}).exitCode, 0);
+  ASSERT_EQ(test::runCli({"generate", "square-tiled", s6, "--surface", "S6", "-n", "4"}).exitCode, 0);
+  const test::CliResult uv = test::runCli({"compare", l3, s6, "--lengths-from", "uv", "--json"});
+  ASSERT_EQ(uv.exitCode, 0) << uv.err;
+  const nlohmann::json u = nlohmann::json::parse(uv.out);
+  EXPECT_EQ(u["verdict"], "no");
+  EXPECT_EQ(u["rigorous"], true);
+  EXPECT_NEAR(u["a"]["descriptor"]["invariants"][0].get<double>(), 2.0 / 3, 1e-12);
+  EXPECT_EQ(test::runCli({"compare", l3, s6, "--lengths-from", "uv", "--refine-to", "0.01"}).exitCode, 2);
+  const test::CliResult noUv = test::runCli({"compare", a, b, "--lengths-from", "uv"});
+  EXPECT_EQ(noUv.exitCode, 3);
+  EXPECT_NE(noUv.err.find("a.obj"), std::string::npos) << noUv.err;
 
   const std::string db = dir + "/i.db";
   std::remove(db.c_str());

@@ -30,16 +30,22 @@ Interval distanceRange(const ShapeDescriptor& a, const ShapeDescriptor& b, bool 
   return {std::sqrt(minSq), std::sqrt(maxSq)};
 }
 
+/// Whether some energy's sampling uncertainty is positive (a given cone metric has none: nothing is sampled).
+bool sampled(const ShapeDescriptor& d) {
+  return std::any_of(d.samplingUncertainty.begin(), d.samplingUncertainty.end(), [](double s) { return s > 0; });
+}
+
 }  // namespace
 
 ShapeComparison compareSpectra(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
   const bool smooth = options.of == VerdictOf::Smooth;
+  const bool widened = smooth && (sampled(a) || sampled(b));  // else the smooth verdict is the mesh's
   ShapeComparison c;
   c.metric = options.metric;
   c.distance = shapeDistanceUnchecked(a, b, options.metric);
   c.distanceBounds = distanceRange(a, b, options.metric == DistanceMetric::Log, smooth);
-  c.rigorous = !smooth;
-  const char* intervals = smooth ? "brackets widened by the sampling uncertainty" : "rigorous brackets";
+  c.rigorous = !widened;
+  const char* intervals = widened ? "brackets widened by the sampling uncertainty" : "rigorous brackets";
   std::ostringstream why;
   why.precision(4);
   double widestHull = 0;
@@ -51,7 +57,7 @@ ShapeComparison compareSpectra(const ShapeDescriptor& a, const ShapeDescriptor& 
       c.equivalent = Equivalence::No;
       why << "energy " << i + 1 << " of the spectra (" << a.invariants[i] << " vs " << b.invariants[i] << "): the "
           << intervals << " are disjoint (log gap " << gap << "): the "
-          << (smooth ? "sampled smooth surfaces are not conformally equivalent, nor mirror images (estimate, not rigorous)"
+          << (widened ? "sampled smooth surfaces are not conformally equivalent, nor mirror images (estimate, not rigorous)"
                      : "piecewise-linear surfaces are not conformally equivalent, nor mirror images");
       c.reason = why.str();
       return c;

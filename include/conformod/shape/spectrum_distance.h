@@ -9,7 +9,8 @@
 ///  - distance (Log, the default): sqrt(Σ_k log²(E_k(A) / E_k(B))), scale-free; L2: the Euclidean norm of the
 ///    differences (shape_distance.h computes both, as for the other classes);
 ///  - intervals: the rigorous bracket of each energy (the same order statistic of the dual and primal Gram matrices),
-///    with `--of smooth` widened by the sampling uncertainty on both sides, never narrower than kRoundingFloorUlps;
+///    with `--of smooth` widened by the sampling uncertainty on both sides; a sampling uncertainty of 0 (a cone metric
+///    given exactly, --lengths-from uv) leaves the verdict rigorous;
 ///  - "no" when some entry's two intervals are disjoint: the true spectra differ, so the surfaces are neither
 ///    conformally nor anti-conformally equivalent (rigorous for the piecewise-linear surfaces with --of mesh);
 ///  - "yes" when every entry's intervals overlap and their hull is at most `tolerance` wide on the log scale:
