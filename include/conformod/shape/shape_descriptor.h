@@ -58,8 +58,8 @@ struct LoopLabel {
   double hyperbolicLengthUncertainty = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// Energies in a period-matrix descriptor (PeriodMatrixOptions::spectrumSize of the module computation).
-inline constexpr std::size_t kPeriodMatrixSpectrumSize = 8;
+/// Energies in a period-matrix descriptor: the spectrum the module computation reports.
+inline constexpr std::size_t kPeriodMatrixSpectrumSize = PeriodMatrixOptions{}.spectrumSize;
 
 struct ShapeDescriptor {
   ModuleKind kind = ModuleKind::Quadrilateral;
