@@ -18,6 +18,7 @@
 #include "conformod/mesh/closed_surface_generators.h"
 #include "conformod/mesh/corner_uv_lengths.h"
 #include "conformod/mesh/load_mesh.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/torus_generators.h"
 #include "conformod/render/scene_builders.h"
 #include "conformod/render/surface_render.h"
@@ -100,6 +101,14 @@ TEST(SpectrumDistance, VerdictIsInvariantUnderRigidMotionScaleRenumberingAndInve
   const test::Reindexed r = test::reindex(p.V, p.F);
   expectSame(describeArrays(r.V, r.F), "renumbered");
 
+  // Midpoint subdivision: the same polyhedral surface, nested brackets (test_period_matrix), so "yes" with a hull of
+  // the coarse bracket's width.
+  Eigen::MatrixX3d V = p.V;
+  Eigen::MatrixX3i F = p.F;
+  subdivideMidpoint(V, F);
+  const ShapeComparison sub = compareShapes(d, describeArrays(V, F), ofMesh());
+  EXPECT_EQ(sub.equivalent, Equivalence::Yes) << sub.reason;
+
   // An inversion in a sphere centred off the surface is conformal on the smooth surface, not on the mesh: another
   // polyhedral surface: its brackets overlap the original's (measured hull 0.024 on the log scale, distance 3e-4).
   Eigen::MatrixX3d W = p.V;
@@ -123,13 +132,25 @@ TEST(SpectrumDistance, TwoMeshingsOfOnePretzelAreEquivalent) {
   EXPECT_LE(c.distance, c.distanceBounds.hi);
   // A tolerance below the hull: the same overlapping brackets, not narrow enough.
   EXPECT_EQ(compareShapes(a, b, ofMesh(0.01)).equivalent, Equivalence::Undecided);
+  // About the smooth surface (brackets widened by the sampling uncertainty, 0.015-0.1 here): never "no".
+  const test::Surface sa = test::makeSurface(coarse), sb = test::makeSurface(fine);
+  const ShapeDescriptor smoothA = describeWithSampling(computeModule(sa.mesh, *sa.conn), sa.mesh, *sa.conn);
+  const ShapeDescriptor smoothB = describeWithSampling(computeModule(sb.mesh, *sb.conn), sb.mesh, *sb.conn);
+  ASSERT_TRUE(smoothA.hasSamplingUncertainty() && smoothB.hasSamplingUncertainty());
+  ComparisonOptions ofSmooth;
+  ofSmooth.of = VerdictOf::Smooth;
+  const ShapeComparison smooth = compareShapes(smoothA, smoothB, ofSmooth);
+  EXPECT_NE(smooth.equivalent, Equivalence::No) << smooth.reason;
+  EXPECT_FALSE(smooth.rigorous);
 }
 
 TEST(SpectrumDistance, SquareTiledSurfacesAtTwoResolutionsAgreeAndL3IsNotS6) {
   // One exact surface at two mesh sizes: both brackets hold the exact spectrum (test_period_matrix), so they
   // overlap (measured hull 0.029 on the log scale at m = 8 and 16).
   const ShapeDescriptor s6a = describeSquareTiled("S6", 8), s6b = describeSquareTiled("S6", 16);
-  const ShapeComparison same = compareShapes(s6a, s6b);  // the front ends' default: the smooth surfaces
+  ComparisonOptions ofSmooth;  // the front ends' default
+  ofSmooth.of = VerdictOf::Smooth;
+  const ShapeComparison same = compareShapes(s6a, s6b, ofSmooth);
   EXPECT_EQ(same.equivalent, Equivalence::Yes) << same.reason;
   EXPECT_LT(same.distance, 1e-12);  // the estimate is exact on square-tiled surfaces
   const std::vector<LatticeValue> exact = smallestLatticeValues(energyForm(exactSilholPeriodMatrix("S6")), 8);
@@ -145,7 +166,7 @@ TEST(SpectrumDistance, SquareTiledSurfacesAtTwoResolutionsAgreeAndL3IsNotS6) {
   EXPECT_GT(c.distanceBounds.lo, 0);
   EXPECT_NE(c.reason.find("energy 1"), std::string::npos) << c.reason;
   // The smooth verdict (the front ends' default) is the same and as rigorous: a given cone metric is not sampled.
-  const ShapeComparison smooth = compareShapes(l3, s6a);
+  const ShapeComparison smooth = compareShapes(l3, s6a, ofSmooth);
   EXPECT_EQ(smooth.equivalent, Equivalence::No);
   EXPECT_TRUE(smooth.rigorous);
   EXPECT_EQ(smooth.reason, c.reason);
