@@ -93,15 +93,23 @@ void writeOutput(const std::string& path, const std::string& text) {
   else writeFileAtomically(path, text);
 }
 
-/// --class "quadrilateral", "annulus", "circle_domain" or "circle_domain/4".
+/// --class "quadrilateral", "annulus", "circle_domain", "circle_domain/4", "torus" or "genus2/0" (period matrices).
 void applyClassFilter(const std::string& text, EntryFilter& f) {
   if (text.empty()) return;
   const auto slash = text.find('/');
   try {
-    f.kind = moduleKindFromString(text.substr(0, slash));
+    const std::string head = text.substr(0, slash);
+    if (head.rfind("genus", 0) == 0 && head.size() > 5) {
+      std::size_t used = 0;
+      f.genus = std::stoi(head.substr(5), &used);
+      if (used != head.size() - 5) throw std::invalid_argument(head);
+      f.kind = ModuleKind::PeriodMatrix;
+    } else {
+      f.kind = moduleKindFromString(head);
+    }
     if (slash != std::string::npos) f.loops = std::stoi(text.substr(slash + 1));
   } catch (const std::exception&) {
-    throw UsageError("--class takes quadrilateral, annulus, circle_domain or circle_domain/N, not '" + text + "'");
+    throw UsageError("--class takes quadrilateral, annulus, circle_domain[/N], torus or genusG/N, not '" + text + "'");
   }
 }
 
@@ -271,8 +279,8 @@ void printNeighbours(const std::vector<Neighbour>& ns) {
     d << std::setprecision(6) << n.distance;
     std::cout << std::left << std::setw(5) << rank++ << std::setw(14) << d.str() << std::setw(11)
               << toString(n.comparison.equivalent) << std::setw(7) << n.entry.id << std::setw(14)
-              << (n.entry.label.empty() ? "-" : n.entry.label) << std::setw(28)
-              << shortNumbers(n.entry.descriptor.invariants) << n.entry.path << "\n";
+              << (n.entry.label.empty() ? "-" : n.entry.label) << std::setw(27)
+              << shortNumbers(n.entry.descriptor.invariants) << " " << n.entry.path << "\n";
   }
 }
 
@@ -364,7 +372,7 @@ void runList(const ListArgs& args) {
   for (const auto& e : es) {
     std::cout << std::left << std::setw(6) << e.id << std::setw(7) << (e.ok ? "ok" : "error") << std::setw(18)
               << (e.ok ? e.descriptor.classKey() : e.errorKind) << std::setw(14) << (e.label.empty() ? "-" : e.label)
-              << std::setw(28) << (e.ok ? shortNumbers(e.descriptor.invariants) : std::string("-")) << e.path;
+              << std::setw(27) << (e.ok ? shortNumbers(e.descriptor.invariants) : std::string("-")) << " " << e.path;
     if (e.request != "corners=auto") std::cout << "  [" << e.request << "]";
     if (!e.ok) std::cout << "  (" << e.errorMessage << ")";
     std::cout << "\n";
@@ -492,7 +500,7 @@ void registerIndexCommand(CLI::App& app) {
   auto addFilterOptions = [](CLI::App* cmd, const std::shared_ptr<ListArgs>& args) {
     cmd->add_option("DB", args->db, "index file")->required();
     cmd->add_option("--label", args->label, "only entries with this label");
-    cmd->add_option("--class", args->cls, "only quadrilateral, annulus, circle_domain or circle_domain/N");
+    cmd->add_option("--class", args->cls, "only quadrilateral, annulus, circle_domain[/N], torus or genusG/N");
     cmd->add_option("--ids", args->ids, "only these entry ids (comma-separated)");
   };
   {
