@@ -31,7 +31,7 @@ nlohmann::json inputJson(const LoadedMesh& m) {
 }
 
 std::optional<std::array<long long, 4>> parseCornersOption(const std::string& text) {
-  return text.empty() ? std::nullopt : parseCornerList(text, "--corners");
+  return text.empty() ? std::nullopt : parseCornerList(text, "corners");
 }
 
 CLI::Option* addCornersOption(CLI::App& cmd, const std::string& name, std::string& corners, const std::string& help) {

@@ -76,8 +76,8 @@ void run(const CompareArgs& args) {
   options.of = verdictOfFromString(args.of);
   const std::string ca = args.cornersA.empty() ? args.corners : args.cornersA;
   const std::string cb = args.cornersB.empty() ? args.corners : args.cornersB;
-  const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "--corners-a");
-  const auto cornersB = cb.empty() ? std::nullopt : parseCornerList(cb, "--corners-b");
+  const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "corners_a");
+  const auto cornersB = cb.empty() ? std::nullopt : parseCornerList(cb, "corners_b");
   const WeldMode weld = weldModeFromString(args.weld);
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
@@ -125,7 +125,7 @@ void run(const CompareArgs& args) {
               << " = " << otherDistance << ")\n";
     if (!c.correspondence.empty()) std::cout << "correspondence (A -> B, min vertex): " << correspondenceText(c) << "\n";
     std::cout << "conformally equivalent (" << verdictSubject(c.of) << "): " << toString(c.equivalent) << " ("
-              << c.reason << ")\n";
+              << explanation(c, &flagName) << ")\n";
   }
   for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
 }

@@ -1,5 +1,6 @@
 #pragma once
-// The CLI's exit codes (a documented contract) and how its messages name a request field: as the flag a user typed.
+// The CLI's exit codes (a documented contract), its usage error, and how its messages name a request field: as
+// the flag a user typed.
 
 #include <string>
 
@@ -7,10 +8,13 @@
 
 namespace conformod::cli {
 
+/// Exit code of a command line the CLI cannot use, and of a value a flag never takes.
+constexpr int kExitUsage = 2;
+
 /// Exit code of each kind of failure: 2 usage, 3 invalid input, 4 topology or request, 5 numerical.
 constexpr int exitCode(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::Usage: return 2;
+    case ErrorKind::InvalidValue: return kExitUsage;
     case ErrorKind::InvalidInput: return 3;
     case ErrorKind::Topology:
     case ErrorKind::InvalidRequest: return 4;
@@ -22,8 +26,20 @@ constexpr int exitCode(ErrorKind kind) {
 /// Exit code when the Dask scheduler cannot be reached (or Dask is not installed): `index add --scheduler`.
 constexpr int kExitCluster = 6;
 
-/// A library field as its flag: "outer_vertex" → "--outer-vertex", "k" → "-k"; the value after a space.
+/// A command line the CLI cannot use: a malformed or missing flag, flags that exclude each other (exit 2).
+class UsageError : public InvalidRequestError {
+ public:
+  explicit UsageError(const std::string& m) : InvalidRequestError(m, ErrorKind::InvalidValue) {}
+  UsageError(RequestField field, const std::string& reason)
+      : InvalidRequestError(std::move(field), reason, ErrorKind::InvalidValue) {}
+};
+
+/// A library field as its flag: "outer_vertex" → "--outer-vertex", "k" → "-k"; the value after a space. The
+/// error estimate, on by default, is switched by `--no-error-estimate`: "error_estimate true" is "drop
+/// --no-error-estimate".
 inline std::string flagName(const RequestField& field) {
+  if (field.name == "error_estimate")
+    return field.value == "false" ? "--no-error-estimate" : "drop --no-error-estimate";
   std::string flag = field.name.size() == 1 ? "-" + field.name : "--" + field.name;
   for (char& c : flag)
     if (c == '_') c = '-';

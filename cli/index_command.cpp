@@ -256,7 +256,7 @@ struct QueryArgs {
 
 /// The query's entry: reused from the index when this content and request are already there.
 IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
-  const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "--corners");
+  const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "corners");
   return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex, !args.noErrorEstimate,
                              weldModeFromString(args.weld));
 }

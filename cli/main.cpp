@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "conformod: usage error: " << e.what() << " (see --help)" << std::endl;
-    return conformod::cli::exitCode(conformod::ErrorKind::Usage);
+    return conformod::cli::kExitUsage;
   } catch (const conformod::Error& e) {
     std::cerr << "conformod: error: " << conformod::cli::cliMessage(e) << std::endl;
     return conformod::cli::exitCode(e.kind());

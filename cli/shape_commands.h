@@ -41,8 +41,8 @@ inline std::string verdictSubject(VerdictOf of) {
 }
 
 inline nlohmann::json descriptorJson(const ShapeDescriptor& d) { return io::toJson(d); }
-inline nlohmann::json comparisonJson(const ShapeComparison& c) { return io::toJson(c); }
+inline nlohmann::json comparisonJson(const ShapeComparison& c) { return io::toJson(c, &flagName); }
 inline nlohmann::json entryJson(const IndexEntry& e) { return io::toJson(e); }
-inline nlohmann::json neighbourJson(const Neighbour& n, int rank) { return io::toJson(n, rank); }
+inline nlohmann::json neighbourJson(const Neighbour& n, int rank) { return io::toJson(n, rank, &flagName); }
 
 }  // namespace conformod::cli

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "conformod/errors.h"
+#include "exit_codes.h"
 #include "conformod/file_checks.h"
 
 namespace conformod::cli {

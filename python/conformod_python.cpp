@@ -185,24 +185,49 @@ struct ErrorTypes {
   PyObject* topology;
   PyObject* invalidRequest;
   PyObject* numerical;
-  PyObject* usage;
 };
 ErrorTypes errorTypes{};
 
 PyObject* errorType(const Error& e) {
   switch (e.kind()) {
-    case ErrorKind::InvalidRequest: return errorTypes.invalidRequest;
+    case ErrorKind::InvalidRequest:
+    case ErrorKind::InvalidValue: return errorTypes.invalidRequest;
     case ErrorKind::InvalidInput: return errorTypes.invalidInput;
     case ErrorKind::Topology: return errorTypes.topology;
     case ErrorKind::Numerical: return errorTypes.numerical;
-    case ErrorKind::Usage: return errorTypes.usage;
   }
   return errorTypes.error;
 }
 
-/// A library field as the keyword argument a Python caller passed: "outer_vertex=7".
-std::string keywordName(const RequestField& field) {
-  return field.value.empty() ? field.name : field.name + "=" + field.value;
+/// The error's kind as the `kind` attribute of the Python exception: "invalid_value", "invalid_request", ...
+const char* kindName(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::InvalidInput: return "invalid_input";
+    case ErrorKind::Topology: return "topology";
+    case ErrorKind::InvalidRequest: return "invalid_request";
+    case ErrorKind::InvalidValue: return "invalid_value";
+    case ErrorKind::Numerical: return "numerical";
+  }
+  return "error";
+}
+
+/// The Python exception of `e`, with its message and the attributes kind, field, value and reason (field and value
+/// None unless the error is about one request field, named as its keyword).
+py::object pythonException(const Error& e) {
+  const std::string text = e.message(&python::keywordName);
+  PyObject* message = PyUnicode_DecodeFSDefault(text.c_str());
+  if (!message) {
+    PyErr_Clear();
+    message = PyUnicode_FromString(validUtf8(text).c_str());
+  }
+  const py::object exception = py::reinterpret_steal<py::object>(PyObject_CallOneArg(errorType(e), message));
+  Py_XDECREF(message);
+  if (!exception) throw py::error_already_set();
+  exception.attr("kind") = kindName(e.kind());
+  exception.attr("field") = e.field() ? py::object(py::str(e.field()->name)) : py::none();
+  exception.attr("value") = e.field() ? py::object(py::str(e.field()->value)) : py::none();
+  exception.attr("reason") = py::str(validUtf8(e.reason()));
+  return exception;
 }
 
 // Messages start with the file's path, which need not be UTF-8: decoded as os.fsdecode does (surrogate escapes),
@@ -220,19 +245,19 @@ void registerErrors(py::module_& m) {
   errorTypes.topology = type("TopologyError", errorTypes.error);
   errorTypes.invalidRequest = type("InvalidRequestError", errorTypes.error);
   errorTypes.numerical = type("NumericalError", errorTypes.error);
-  errorTypes.usage = type("UsageError", errorTypes.error);
+  // UsageError: the name of the request error class for callers that catch it (one class: InvalidRequestError;
+  // its `kind` attribute is "invalid_value" for a value the parameter never takes).
+  m.attr("UsageError") = m.attr("InvalidRequestError");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const Error& e) {
-      const std::string text = e.message(&keywordName);
-      PyObject* message = PyUnicode_DecodeFSDefault(text.c_str());
-      if (!message) {
-        PyErr_Clear();
-        message = PyUnicode_FromString(validUtf8(text).c_str());
+      try {
+        const py::object exception = pythonException(e);
+        PyErr_SetObject(errorType(e), exception.ptr());
+      } catch (const py::error_already_set& failed) {
+        failed.restore();
       }
-      PyErr_SetObject(errorType(e), message);
-      Py_XDECREF(message);
     }
   });
 }

@@ -29,6 +29,12 @@ inline std::string fileSystemPath(const pybind11::handle& x) {
   return path;
 }
 
+/// A library field as the keyword argument a Python caller passed: "outer_vertex=7", "error_estimate=True".
+inline std::string keywordName(const RequestField& field) {
+  const std::string value = field.value == "true" ? "True" : field.value == "false" ? "False" : field.value;
+  return value.empty() ? field.name : field.name + "=" + value;
+}
+
 /// The `corners` argument: None or "auto" (automatic corners), "p1,p2,p3,p4", or a sequence of four ids.
 /// Typed so that the signature says so (Optional[Union[str, List[int]]]).
 using CornersArg = std::optional<std::variant<std::string, std::vector<long long>>>;
@@ -36,13 +42,7 @@ using CornersArg = std::optional<std::variant<std::string, std::vector<long long
 /// \throw InvalidRequestError for anything else (a malformed string, not four ids).
 inline std::optional<CornerIds> cornersOf(const CornersArg& corners) {
   if (!corners) return std::nullopt;
-  if (const auto* text = std::get_if<std::string>(&*corners)) {
-    try {
-      return parseCornerList(*text, "corners");
-    } catch (const UsageError& e) {
-      throw InvalidRequestError(e.what());
-    }
-  }
+  if (const auto* text = std::get_if<std::string>(&*corners)) return parseCornerList(*text, "corners");
   const auto& ids = std::get<std::vector<long long>>(*corners);
   if (ids.size() != 4) throw InvalidRequestError("corners must be four vertex ids, got " + std::to_string(ids.size()));
   return CornerIds{ids[0], ids[1], ids[2], ids[3]};

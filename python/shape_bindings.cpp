@@ -40,6 +40,7 @@ using python::isFileSystemPath;
 
 using python::CornersArg;
 using python::cornersOf;  // None / 'auto' / "p1,p2,p3,p4" / four ids, shared with module()
+using python::keywordName;
 
 ShapeDescriptor descriptorFromDict(const py::handle& d) { return descriptorFromJson(toJson(d)); }
 
@@ -67,11 +68,7 @@ ComparisonOptions comparisonOptions(const std::string& metric, double tolerance,
                                     const std::string& of) {
   if (!(tolerance >= 0)) throw InvalidRequestError("tolerance must be >= 0");
   ComparisonOptions o;
-  try {
-    o.of = verdictOfFromString(of);
-  } catch (const UsageError& e) {
-    throw InvalidRequestError(std::string("of: ") + e.what());
-  }
+  o.of = verdictOfFromString(of);
   o.metric = distanceMetricFromString(metric);
   o.tolerance = tolerance;
   o.discretizationAllowance = allowance;
@@ -157,7 +154,7 @@ py::object outcomeDict(const IndexAddOutcome& o) {
 py::list neighbourList(const std::vector<Neighbour>& ns) {
   py::list out;
   int rank = 1;
-  for (const Neighbour& n : ns) out.append(fromJson(neighbourToJson(n, rank++)));
+  for (const Neighbour& n : ns) out.append(fromJson(neighbourToJson(n, rank++, &keywordName)));
   return out;
 }
 
@@ -208,13 +205,14 @@ void registerShapeBindings(py::module_ m) {
       .def_property_readonly("distance_bounds",
                              [](const ShapeComparison& c) { return py::make_tuple(c.distanceBounds.lo, c.distanceBounds.hi); })
       .def_property_readonly("equivalent",
-                             [](const ShapeComparison& c) { return py::object(fromJson(comparisonToJson(c))["equivalent"]); },
+                             [](const ShapeComparison& c) { return py::object(fromJson(comparisonToJson(c, &keywordName))["equivalent"]); },
                              "True / False / None (undecided), as the CLI's JSON")
       .def_property_readonly("verdict", [](const ShapeComparison& c) { return toString(c.equivalent); })
       .def_readonly("rigorous", &ShapeComparison::rigorous)
       .def_property_readonly("of", [](const ShapeComparison& c) { return toString(c.of); },
                              "'smooth' or 'mesh': what the verdict is about")
-      .def_readonly("reason", &ShapeComparison::reason)
+      .def_property_readonly("reason", [](const ShapeComparison& c) { return explanation(c, &keywordName); },
+                             "why the verdict is what it is, and what could decide it when undecided")
       .def_property_readonly("metric", [](const ShapeComparison& c) { return toString(c.metric); })
       .def_property_readonly(
           "correspondence",
@@ -225,8 +223,8 @@ void registerShapeBindings(py::module_ m) {
           },
           "matched metric: [(A's loop min_vertex, B's loop min_vertex, A's role), ...] of the closest correspondence")
       .def_readonly("mirrored", &ShapeComparison::mirrored, "matched metric: B matches A's mirror image")
-      .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c)); })
-      .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c) + ">"; });
+      .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c, &keywordName)); })
+      .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c, &keywordName) + ">"; });
 
   m.def(
       "describe",
@@ -253,7 +251,7 @@ void registerShapeBindings(py::module_ m) {
       "Distance of two descriptors (or anything describe() takes) of the same class: metric 'auto' (default: "
       "'matched', labelling-free, for circle domains with >= 3 loops; 'log', |log h1 - log h2|, otherwise) or any "
       "other metric name the library knows ('matched', 'log', 'l2', 'hyperbolic'). "
-      "Raises InvalidRequestError for different classes, UsageError for an unknown metric.");
+      "Raises InvalidRequestError for different classes or an unknown metric.");
 
   m.def(
       "compare",

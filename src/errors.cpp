@@ -2,20 +2,30 @@
 
 namespace conformod {
 
-namespace {
-
-std::string libraryName(const RequestField& field) {
+std::string libraryFieldName(const RequestField& field) {
   return field.value.empty() ? field.name : field.name + " " + field.value;
 }
 
-}  // namespace
+std::string FieldText::render(FieldNamer name) const {
+  std::string out;
+  std::size_t next = 0, from = 0;
+  for (std::size_t at = text.find("{}"); at != std::string::npos; at = text.find("{}", from)) {
+    out.append(text, from, at - from);
+    if (next < fields.size()) out += name(fields[next++]);
+    from = at + 2;
+  }
+  return out.append(text, from);
+}
 
 Error::Error(ErrorKind kind, RequestField field, const std::string& reason)
-    : std::runtime_error(libraryName(field) + ": " + reason), kind_(kind), field_(std::move(field)), reason_(reason) {}
+    : std::runtime_error(libraryFieldName(field) + ": " + reason), kind_(kind), field_(std::move(field)), reason_(reason) {}
+
+Error::Error(ErrorKind kind, const std::string& message, FieldText hint)
+    : std::runtime_error(message + "; " + hint.render()), kind_(kind), reason_(message), hint_(std::move(hint)) {}
 
 std::string Error::message(FieldNamer name) const {
-  if (!field_) return what();
-  return (context_.empty() ? "" : context_ + ": ") + name(*field_) + ": " + reason_;
+  const std::string text = field_ ? (context_.empty() ? "" : context_ + ": ") + name(*field_) + ": " + reason_ : reason_;
+  return hint_.empty() ? text : text + "; " + hint_.render(name);
 }
 
 Error Error::withContext(const std::string& context) const {
@@ -23,7 +33,8 @@ Error Error::withContext(const std::string& context) const {
   if (what.rfind(context + ":", 0) == 0) return *this;
   Error e(kind_, context + ": " + what);
   e.field_ = field_;
-  e.reason_ = reason_;
+  e.reason_ = field_ ? reason_ : context + ": " + reason_;  // without a field, the context leads the reason
+  e.hint_ = hint_;
   e.context_ = context_.empty() ? context : context + ": " + context_;
   return e;
 }
@@ -31,10 +42,10 @@ Error Error::withContext(const std::string& context) const {
 void rethrowWithContext(const Error& error, const std::string& context) {
   const Error e = error.withContext(context);
   switch (e.kind()) {
-    case ErrorKind::Usage: throw UsageError(e);
     case ErrorKind::InvalidInput: throw InvalidInputError(e);
     case ErrorKind::Topology: throw TopologyError(e);
-    case ErrorKind::InvalidRequest: throw InvalidRequestError(e);
+    case ErrorKind::InvalidRequest:
+    case ErrorKind::InvalidValue: throw InvalidRequestError(e);
     case ErrorKind::Numerical: throw NumericalError(e);
   }
   throw e;

@@ -218,9 +218,14 @@ TEST(CircleDomainMatching, UndecidedHintsNameOnlyWhatCircleDomainsAccept) {
     const ShapeComparison c = compareShapes(wide, wide, o), u = compareShapes(wide, unknown, o);
     EXPECT_EQ(c.equivalent, Equivalence::Undecided) << c.reason;
     EXPECT_EQ(u.equivalent, Equivalence::Undecided) << u.reason;
-    EXPECT_EQ(c.reason.find("--refine-to"), std::string::npos) << c.reason;
-    EXPECT_NE(c.reason.find("mesh the surfaces finer"), std::string::npos) << c.reason;
-    EXPECT_NE(u.reason.find("drop --no-error-estimate"), std::string::npos) << u.reason;
+    const auto names = [](const FieldText& hint) {
+      std::string out;
+      for (const RequestField& f : hint.fields) out += f.name + "=" + f.value + ";";
+      return out;
+    };
+    EXPECT_EQ(names(c.hint), "tolerance=;") << explanation(c);  // never refine_to: refused for circle domains
+    EXPECT_NE(c.hint.text.find("mesh the surfaces finer"), std::string::npos) << explanation(c);
+    EXPECT_EQ(names(u.hint), "error_estimate=true;") << explanation(u);
   }
 }
 

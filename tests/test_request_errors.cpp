@@ -15,6 +15,8 @@
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "conformod/shape/corners_file.h"
+#include "conformod/shape/shape_distance.h"
 #include "support/test_support.h"
 
 namespace conformod {
@@ -125,6 +127,53 @@ TEST(RequestErrors, TheFieldSurvivesTheFileContextAndTheExceptionType) {
   } catch (...) {
   }
   FAIL() << "not rethrown as an InvalidRequestError";
+}
+
+// Text a parameter never takes, whatever the mesh: InvalidValue, about that field and value, in the library's words.
+TEST(RequestErrors, AValueAParameterNeverTakesIsAnInvalidValueOfThatField) {
+  const std::vector<std::pair<std::function<void()>, RequestField>> parsers = {
+      {[] { weldModeFromString("fuzzy"); }, {"weld", "fuzzy"}},
+      {[] { moduleMethodFromString("fast"); }, {"method", "fast"}},
+      {[] { parseCornerList("1,2,x,4"); }, {"corners", "1,2,x,4"}},
+      {[] { parseCornerList("1,2,3", "corners_a"); }, {"corners_a", "1,2,3"}},
+      {[] { distanceMetricFromString("cosine"); }, {"metric", "cosine"}},
+      {[] { verdictOfFromString("both"); }, {"of", "both"}},
+  };
+  for (const auto& [parse, field] : parsers) {
+    try {
+      parse();
+      ADD_FAILURE() << field.name << " " << field.value << ": accepted";
+    } catch (const InvalidRequestError& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::InvalidValue) << e.what();
+      ASSERT_TRUE(e.field()) << e.what();
+      EXPECT_EQ(e.field()->name, field.name);
+      EXPECT_EQ(e.field()->value, field.value);
+      EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
+      EXPECT_EQ(e.message(&flag), flag(field) + ": " + e.reason());
+    }
+  }
+}
+
+// A hint that names fields is rendered by each front end, and keeps its fields through the file context.
+TEST(RequestErrors, AHintNamesItsFieldsInTheFrontEndsWords) {
+  const InvalidInputError e("vertex 2 is non-manifold", FieldText{"{} merges them", {{"weld", "exact"}}});
+  EXPECT_STREQ(e.what(), "vertex 2 is non-manifold; weld exact merges them");
+  try {
+    rethrowWithContext(e, "a.obj");
+  } catch (const InvalidInputError& withFile) {
+    EXPECT_STREQ(withFile.what(), "a.obj: vertex 2 is non-manifold; weld exact merges them");
+    EXPECT_EQ(withFile.message(&flag), "a.obj: vertex 2 is non-manifold; --weld exact merges them");
+    EXPECT_EQ(withFile.reason(), "a.obj: vertex 2 is non-manifold");
+    return;
+  } catch (...) {
+  }
+  FAIL() << "not rethrown as an InvalidInputError";
+}
+
+TEST(RequestErrors, AFieldTextFillsItsSlotsInOrder) {
+  const FieldText t{"refine ({}) or raise {}", {{"refine_to", ""}, {"tolerance", "0.1"}}};
+  EXPECT_EQ(t.render(), "refine (refine_to) or raise tolerance 0.1");
+  EXPECT_EQ(t.render(&flag), "refine (--refine_to ) or raise --tolerance 0.1");
 }
 
 TEST(RequestErrors, TheCliNamesTheFieldAsItsFlag) {

@@ -299,8 +299,8 @@ TEST(CornersFile, MalformedLinesNameFileAndLine) {
   EXPECT_NE(message("a.obj\n").find("c.tsv:1"), std::string::npos);
   EXPECT_NE(message("a.obj auto\na.obj 1,2,3,4\n").find("twice"), std::string::npos);
   EXPECT_NE(message("a.obj 1,2,3,4 extra\n").find("extra"), std::string::npos);
-  EXPECT_THROW(parseCornerList("1,2,3,4,"), UsageError);
-  EXPECT_THROW(parseCornerList("-1,2,3,4"), UsageError);
+  EXPECT_THROW(parseCornerList("1,2,3,4,"), InvalidRequestError);
+  EXPECT_THROW(parseCornerList("-1,2,3,4"), InvalidRequestError);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@ import time
 
 import conformod
 
+EXIT_USAGE = 2  #: a flag or argument the command cannot use (as the CLI's usage errors)
 EXIT_CLUSTER = 6  #: the scheduler cannot be reached, or Dask's distributed package is missing
 
 
@@ -177,7 +178,7 @@ def index_add(db, files, scheduler=None, *, client=None, label=None, corners_fil
     otherwise workers open the absolute paths. progress: stderr progress lines.
     KeyboardInterrupt stops submitting; the committed rows stay and a re-run resumes."""
     if refine_to < 0:
-        raise conformod.UsageError("--refine-to must be positive")
+        raise conformod.InvalidRequestError("refine_to must be positive")
     if isinstance(corners_file, (str, os.PathLike)):
         corners_file = conformod.CornersFile.read(os.fspath(corners_file))
     files = [os.fspath(f) for f in files]
@@ -273,7 +274,9 @@ def _exit_code(error):
     """The CLI's exit codes (docs/cli.md): 2 usage, 3 bad file, 4 topology/request, 5 numerical, 6 cluster."""
     if isinstance(error, ClusterUnavailable):
         return EXIT_CLUSTER
-    return {conformod.UsageError: 2, conformod.InvalidInputError: 3, conformod.TopologyError: 4,
+    if getattr(error, "kind", None) == "invalid_value":
+        return EXIT_USAGE
+    return {conformod.InvalidInputError: 3, conformod.TopologyError: 4,
             conformod.InvalidRequestError: 4, conformod.NumericalError: 5}.get(type(error), 1)
 
 
@@ -296,6 +299,9 @@ def main(argv=None):
     args = p.parse_args(argv)
     if args.in_flight is not None and args.in_flight < 1:
         p.error("--in-flight must be at least 1")
+    if args.refine_to < 0:
+        print("conformod: error: --refine-to must be positive", file=sys.stderr)
+        return EXIT_USAGE
     # SIGTERM stops like Ctrl-C: no new task, committed rows stay.
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     try:

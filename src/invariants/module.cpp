@@ -26,7 +26,7 @@ std::string toString(ModuleKind kind) {
 ModuleMethod moduleMethodFromString(const std::string& text) {
   if (text == "auto") return ModuleMethod::Auto;
   if (text == "double") return ModuleMethod::Double;
-  throw UsageError("unknown method '" + text + "' (expected 'auto' or 'double')");
+  throw invalidValue({"method", text}, "unknown method (expected 'auto' or 'double')");
 }
 
 namespace {
@@ -57,8 +57,8 @@ void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const 
   } else {
     const SchottkyDouble d = schottkyDouble(conn, l);
     if (2 * d.genus + d.loops - 1 == 0)
-      throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus; a disk's "
-                          "module needs --corners (quadrilateral)");
+      throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus",
+                          FieldText{"a disk's module needs {} (quadrilateral)", {{"corners", ""}}});
     static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(SurfaceMesh(d.F, d.nVertices), d.lengths);
     r.loops.clear();  // cycles of the double, not of the input
     r.schottkyDouble = true;

@@ -117,14 +117,14 @@ ShapeDescriptor descriptorFromJson(const json& j) {
   return decoded("shape descriptor", [&] { return descriptorFrom(j); });
 }
 
-json toJson(const ShapeComparison& c) {
+json toJson(const ShapeComparison& c, FieldNamer name) {
   return {{"distance", c.distance},
           {"distance_bounds", {finiteOrNull(c.distanceBounds.lo), finiteOrNull(c.distanceBounds.hi)}},
           {"equivalent", equivalenceValue(c.equivalent)},
           {"verdict", toString(c.equivalent)},
           {"rigorous", c.rigorous},
           {"of", toString(c.of)},
-          {"reason", c.reason},
+          {"reason", explanation(c, name)},
           {"metric", toString(c.metric)},
           {"correspondence", correspondenceArray(c)},
           {"mirrored", c.mirrored}};
@@ -152,8 +152,8 @@ IndexEntry entryFromJson(const json& j) {
   return decoded("index entry", [&] { return entryFrom(j); });
 }
 
-json toJson(const Neighbour& n, int rank) {
-  json j = toJson(n.comparison);
+json toJson(const Neighbour& n, int rank, FieldNamer name) {
+  json j = toJson(n.comparison, name);
   j["rank"] = rank;
   j["id"] = n.entry.id;
   j["label"] = n.entry.label;
@@ -185,9 +185,13 @@ json toJson(const IndexAddSummary& s) {
 }  // namespace io
 
 std::string descriptorToJson(const ShapeDescriptor& d) { return detail::jsonText(io::toJson(d)); }
-std::string comparisonToJson(const ShapeComparison& c) { return detail::jsonText(io::toJson(c)); }
+std::string comparisonToJson(const ShapeComparison& c, FieldNamer name) {
+  return detail::jsonText(io::toJson(c, name));
+}
 std::string entryToJson(const IndexEntry& e) { return detail::jsonText(io::toJson(e)); }
-std::string neighbourToJson(const Neighbour& n, int rank) { return detail::jsonText(io::toJson(n, rank)); }
+std::string neighbourToJson(const Neighbour& n, int rank, FieldNamer name) {
+  return detail::jsonText(io::toJson(n, rank, name));
+}
 std::string statsToJson(const IndexStats& s) { return detail::jsonText(io::toJson(s)); }
 std::string addSummaryToJson(const IndexAddSummary& s) { return detail::jsonText(io::toJson(s)); }
 

@@ -51,7 +51,7 @@ void writeCornerUvObj(const std::string& path, const Eigen::MatrixX3d& V, const 
                       const Eigen::MatrixX2d& cornerUv) {
   std::ostringstream s;
   s.precision(17);
-  s << "# written by conformod: per-corner texture coordinates define the metric (--lengths-from uv)\n";
+  s << "# written by conformod: per-corner texture coordinates define the metric (lengths_from uv)\n";
   for (Eigen::Index i = 0; i < V.rows(); ++i) s << "v " << V(i, 0) << ' ' << V(i, 1) << ' ' << V(i, 2) << '\n';
   for (Eigen::Index i = 0; i < cornerUv.rows(); ++i) s << "vt " << cornerUv(i, 0) << ' ' << cornerUv(i, 1) << '\n';
   for (Eigen::Index f = 0; f < F.rows(); ++f)
@@ -91,7 +91,7 @@ Eigen::VectorXd objCornerUvLengths(const std::string& path, const TriangleMesh& 
       long long v = 0, k = 0;
       if (slash == std::string_view::npos || !detail::parseInteger(token.substr(0, slash), v) ||
           !detail::parseInteger(token.substr(slash + 1, token.find('/', slash + 1) - slash - 1), k))
-        fail("--lengths-from uv needs v/vt indices at every face corner");
+        fail("lengths from the texture coordinates need v/vt indices at every face corner");
       v = v < 0 ? nV + v : v - 1;
       k = k < 0 ? static_cast<long long>(vt.size()) + k : k - 1;
       if (k < 0 || k >= static_cast<long long>(vt.size()) || v < 0 || v >= mesh.nInputVertices)

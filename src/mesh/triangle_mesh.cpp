@@ -187,7 +187,7 @@ std::string coincide(int a, int b) {
 WeldMode weldModeFromString(const std::string& text) {
   if (text == "none") return WeldMode::None;
   if (text == "exact") return WeldMode::Exact;
-  throw UsageError({"weld", text}, "takes 'none' or 'exact'");
+  throw invalidValue({"weld", text}, "takes 'none' or 'exact'");
 }
 
 TriangleMesh normalizedMesh(const TriangleMesh& mesh) {
@@ -239,7 +239,7 @@ void noteExactDuplicates(const std::vector<char>& used, const std::vector<int>& 
   if (duplicates > 0)
     warnings.push_back(std::to_string(duplicates) + (duplicates == 1 ? " vertex is an exact duplicate" : " vertices are exact duplicates") +
                        " of another vertex (same coordinates); kept distinct as the faces connect them "
-                       "(--weld exact merges them where the surface stays a manifold)");
+                       "(weld 'exact' merges them where the surface stays a manifold)");
 }
 
 /// For each of the file's n points, a representative of its connected piece (by the triangles).
@@ -456,7 +456,7 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
     if (mesh.warnings.empty() || corners || options.weld == WeldMode::Exact) throw;
     // The file's own connectivity is broken: say whether welding its exact duplicates might help.
     throw InvalidInputError(std::string(e.what()) + "; the file has exact duplicate vertices, which it does not "
-                            "connect: --weld exact merges them where that keeps a manifold");
+                            "connect", FieldText{"{} merges them where that keeps a manifold", {{"weld", "exact"}}});
   }
 
   noteRepairs(nTriangulated, nDropped, corners ? 0 : nMerged, nFlipped, mesh.repairs);

@@ -199,8 +199,9 @@ CircleDomainOrbit::CircleDomainOrbit(const std::vector<double>& invariants)
   if (n_ < 3 || invariants.size() != static_cast<std::size_t>(3 * n_ - 6))
     throw InvalidRequestError("the matched distance needs a circle-domain invariant vector of 3n - 6 entries, n >= 3");
   if (n_ > kMaxMatchedLoops)
-    throw InvalidRequestError("the matched distance searches at most " + std::to_string(kMaxMatchedLoops) +
-                              " loops; this domain has " + std::to_string(n_) + " (use --metric log or hyperbolic)");
+    throw InvalidRequestError({"metric", "matched"}, "the matched distance searches at most " +
+                              std::to_string(kMaxMatchedLoops) + " loops; this domain has " + std::to_string(n_) +
+                              " (log or hyperbolic have no such bound)");
   if (!validDomain(invariants)) throw InvalidRequestError("the matched distance needs finite positive radii");
   const std::vector<Circle> canonical = canonicalCircles(invariants, n_);
   for (const Circle& c : canonical) {

@@ -9,25 +9,26 @@
 namespace conformod {
 namespace fs = std::filesystem;
 
-std::optional<CornerIds> parseCornerList(const std::string& text, const std::string& what) {
+std::optional<CornerIds> parseCornerList(const std::string& text, const std::string& field) {
   if (text == "auto") return std::nullopt;
   CornerIds c{};
   std::stringstream s(text);
   std::string item;
   int k = 0;
-  const std::string usage = what + " takes 'auto' or exactly four vertex ids, e.g. 12,40,77,103";
+  const auto refusal = [&](const std::string& reason) { return invalidValue({field, text}, reason); };
+  const std::string usage = "takes 'auto' or exactly four vertex ids, e.g. 12,40,77,103";
   while (std::getline(s, item, ',')) {
-    if (k == 4) throw UsageError(usage);
+    if (k == 4) throw refusal(usage);
     try {
       std::size_t used = 0;
       c[k] = std::stoll(item, &used);
       if (used != item.size() || item.empty() || c[k] < 0) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw UsageError(what + ": '" + item + "' is not a vertex id");
+      throw refusal("'" + item + "' is not a vertex id");
     }
     ++k;
   }
-  if (k != 4 || (!text.empty() && text.back() == ',')) throw UsageError(usage);
+  if (k != 4 || (!text.empty() && text.back() == ',')) throw refusal(usage);
   return c;
 }
 
@@ -63,7 +64,7 @@ CornersFile CornersFile::parse(const std::string& text, const std::string& sourc
     std::optional<CornerIds> ids;
     try {
       ids = parseCornerList(corners, "corners");
-    } catch (const UsageError& e) {
+    } catch (const InvalidRequestError& e) {
       throw InvalidInputError(where + e.what());
     }
     if (!out.byKey_.emplace(key, ids).second) throw InvalidInputError(where + "'" + key + "' is listed twice");

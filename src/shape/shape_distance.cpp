@@ -118,18 +118,19 @@ ShapeComparison unknownSampling(const ShapeDescriptor& a, const ShapeDescriptor&
   c.reason = std::string("the sampling uncertainty of ") +
              (a.hasSamplingUncertainty() ? "B" : b.hasSamplingUncertainty() ? "A" : "A and B") +
              " is unknown (not computed, or an index entry stored before it: re-add it), so nothing is known about "
-             "the smooth surfaces; --of mesh gives the verdict about the meshes";
+             "the smooth surfaces";
+  c.hint = {"{} gives the verdict about the meshes", {{"of", "mesh"}}};
   return c;
 }
 
 
 /// What a user can do about an undecided verdict of these descriptors: only options the tool accepts for the class.
-std::string undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
-  if (a.kind != ModuleKind::CircleDomain) return "refine (--refine-to) or raise --tolerance";
+FieldText undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
+  if (a.kind != ModuleKind::CircleDomain) return {"refine ({}) or raise {}", {{"refine_to", ""}, {"tolerance", ""}}};
   for (const ShapeDescriptor* d : {&a, &b})
     for (double u : d->uncertainty)
-      if (!std::isfinite(u)) return "compute the error estimate (drop --no-error-estimate)";
-  return "mesh the surfaces finer or raise --tolerance";
+      if (!std::isfinite(u)) return {"compute the error estimate ({})", {{"error_estimate", "true"}}};
+  return {"mesh the surfaces finer or raise {}", {{"tolerance", ""}}};
 }
 
 /// Half-widths of the matched coordinates (circle_domain_matching.h) of every role triple, or of one triple
@@ -244,9 +245,11 @@ ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& 
     why << "with the best loop correspondence the propagated uncertainty intervals overlap";
     if (c.equivalent == Equivalence::Yes)
       why << " and their hull is " << widestHull << " wide (tolerance " << options.tolerance << ")";
-    else
+    else {
       why << " but coordinate " << widest << " is only known to a hull of width " << widestHull << " (tolerance "
-          << options.tolerance << "); " << undecidedHint(a, b);
+          << options.tolerance << ")";
+      c.hint = undecidedHint(a, b);
+    }
     c.reason = why.str();
     return c;
   }
@@ -255,8 +258,8 @@ ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& 
   CircleDomainMatch overlapping;
   if (someCorrespondenceOverlaps(oa, ob, halfA, halfB, overlapping)) {
     c.equivalent = Equivalence::Undecided;
-    why << "the closest loop correspondence's intervals are disjoint but those of another overlap; "
-        << undecidedHint(a, b);
+    why << "the closest loop correspondence's intervals are disjoint but those of another overlap";
+    c.hint = undecidedHint(a, b);
   } else {
     c.equivalent = Equivalence::No;
     c.distanceBounds.lo = std::max(0.0, c.distance - largestNorm(halfA) - largestNorm(halfB));
@@ -269,12 +272,16 @@ ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& 
 }
 }  // namespace
 
+std::string explanation(const ShapeComparison& c, FieldNamer name) {
+  return c.hint.empty() ? c.reason : c.reason + "; " + c.hint.render(name);
+}
+
 std::string toString(VerdictOf of) { return of == VerdictOf::Smooth ? "smooth" : "mesh"; }
 
 VerdictOf verdictOfFromString(const std::string& name) {
   if (name == "smooth") return VerdictOf::Smooth;
   if (name == "mesh") return VerdictOf::Mesh;
-  throw UsageError("unknown verdict subject '" + name + "' (expected 'smooth' or 'mesh')");
+  throw invalidValue({"of", name}, "unknown verdict subject (expected 'smooth' or 'mesh')");
 }
 
 std::string toString(DistanceMetric metric) {
@@ -294,7 +301,7 @@ DistanceMetric distanceMetricFromString(const std::string& name) {
   if (name == "hyperbolic") return DistanceMetric::Hyperbolic;
   if (name == "matched") return DistanceMetric::Matched;
   if (name == "auto") return DistanceMetric::Auto;
-  throw UsageError("unknown distance metric '" + name + "' (expected 'auto', 'matched', 'log', 'l2' or 'hyperbolic')");
+  throw invalidValue({"metric", name}, "unknown distance metric (expected 'auto', 'matched', 'log', 'l2' or 'hyperbolic')");
 }
 
 DistanceMetric resolvedMetric(DistanceMetric metric, const ShapeDescriptor& d) {
@@ -444,7 +451,8 @@ ShapeComparison compareLabelled(const ShapeDescriptor& a, const ShapeDescriptor&
     } else {
       c.equivalent = Equivalence::Undecided;
       why << "the enclosures of tau overlap but only bound the hyperbolic distance by " << d + rho << " (tolerance "
-          << options.tolerance << "); refine (--refine-to) or raise --tolerance";
+          << options.tolerance << ")";
+      c.hint = undecidedHint(a, b);
     }
     c.reason = why.str();
     return c;
@@ -503,9 +511,10 @@ ShapeComparison compareLabelled(const ShapeDescriptor& a, const ShapeDescriptor&
   } else {
     c.equivalent = Equivalence::Undecided;
     why << "the " << intervals << " overlap but invariant " << widestEntry << " is only known to a hull of width "
-        << widestHull << " (tolerance " << options.tolerance << "); "
-        << (widened ? "finer meshes of the surfaces shrink the sampling uncertainty, or raise --tolerance"
-                    : undecidedHint(a, b));
+        << widestHull << " (tolerance " << options.tolerance << ")";
+    c.hint = widened ? FieldText{"finer meshes of the surfaces shrink the sampling uncertainty, or raise {}",
+                                 {{"tolerance", ""}}}
+                     : undecidedHint(a, b);
   }
   c.reason = why.str();
   return c;

@@ -57,7 +57,7 @@ std::string absolutePath(const std::string& path) {
 
 std::string errorKindName(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::Usage: return "usage";
+    case ErrorKind::InvalidValue: return "usage";
     case ErrorKind::InvalidInput: return "invalid_input";
     case ErrorKind::Topology:
     case ErrorKind::InvalidRequest: return "topology";  // one kind in rows: the CLI's exit code 4
@@ -663,7 +663,7 @@ IndexAddSummary summarize(std::vector<std::optional<IndexAddOutcome>>& outcomes)
 }  // namespace
 
 IndexAddSummary ShapeIndex::add(const std::vector<std::string>& paths, const IndexAddOptions& options) {
-  if (options.jobs < 1) throw UsageError({"jobs", std::to_string(options.jobs)}, "must be at least 1");
+  if (options.jobs < 1) throw invalidValue({"jobs", std::to_string(options.jobs)}, "must be at least 1");
   const auto t0 = Clock::now();
   const int jobs = static_cast<int>(std::min<std::size_t>(options.jobs, std::max<std::size_t>(paths.size(), 1)));
   const std::vector<std::size_t> order = processingOrder(paths, jobs);
@@ -822,7 +822,7 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
 
 std::vector<Neighbour> ShapeIndex::nearest(const ShapeDescriptor& query, int k, const ComparisonOptions& options,
                                            const std::string& excludeHash, const EntryFilter& filter) const {
-  if (k < 1) throw UsageError({"k", std::to_string(k)}, "must be at least 1");
+  if (k < 1) throw invalidValue({"k", std::to_string(k)}, "must be at least 1");
   validateDescriptor(query);
   std::vector<Candidate> found;
   {
@@ -843,7 +843,7 @@ std::vector<Neighbour> ShapeIndex::nearest(const ShapeDescriptor& query, int k, 
 
 Classification ShapeIndex::classify(const ShapeDescriptor& query, int k, const ComparisonOptions& options,
                                     const std::string& excludeHash) const {
-  if (k < 1) throw UsageError({"k", std::to_string(k)}, "must be at least 1");
+  if (k < 1) throw invalidValue({"k", std::to_string(k)}, "must be at least 1");
   validateDescriptor(query);
   std::vector<Candidate> found;
   {

@@ -114,6 +114,32 @@ class Descriptors(unittest.TestCase):
         with self.assertRaises(cm.InvalidRequestError):
             cm.distance(a, annulus)
 
+    def test_request_errors_name_the_keyword_and_usage_error_is_the_request_error(self):
+        self.assertIs(cm.UsageError, cm.InvalidRequestError)
+        g, path = self.rect[0.5]
+        a = cm.describe(path, corners=list(g.corners))
+        cases = [(lambda: cm.distance(a, a, metric="cosine"), "metric", "cosine"),
+                 (lambda: cm.compare(a, a, of="both"), "of", "both"),
+                 (lambda: cm.describe(path, corners="1,2,x,4"), "corners", "1,2,x,4"),
+                 (lambda: cm.read_mesh(path, weld="fuzzy"), "weld", "fuzzy")]
+        for call, field, value in cases:
+            with self.assertRaises(cm.UsageError) as caught:  # the name callers catch keeps catching them
+                call()
+            e = caught.exception
+            self.assertIsInstance(e, cm.InvalidRequestError)
+            self.assertEqual((e.kind, e.field, e.value), ("invalid_value", field, value))
+            self.assertEqual(str(e), f"{field}={value}: {e.reason}")
+            self.assertNotIn("--", str(e))
+        # A hint that names a parameter names the keyword: the file's own connectivity is broken, welding helps.
+        bad = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "bad", "duplicate_vertices.obj")
+        with self.assertRaises(cm.InvalidInputError) as caught:
+            cm.read_mesh(bad)
+        self.assertIn("weld=exact merges them", str(caught.exception))
+        self.assertNotIn("--", str(caught.exception))
+        self.assertEqual((caught.exception.kind, caught.exception.field), ("invalid_input", None))
+        _, _, repairs = cm.read_mesh(bad, weld="exact")  # as the hint says
+        self.assertTrue(any("merged 2 exactly duplicated vertices" in r for r in repairs), repairs)
+
     def test_compare_verdicts_are_the_clis(self):
         g, path = self.rect[0.5]
         moved = os.path.join(self.tmp.name, "moved.obj")
@@ -134,8 +160,14 @@ class Descriptors(unittest.TestCase):
                                "--json").stdout)
             self.assertIs(r.equivalent, expected, r.reason)
             self.assertIs(j["equivalent"], expected)
-            for key in ("distance", "distance_bounds", "equivalent", "verdict", "rigorous", "reason"):
+            for key in ("distance", "distance_bounds", "equivalent", "verdict", "rigorous"):
                 self.assertEqual(r.to_dict()[key], j[key], key)
+            # The same reason; its hint names Python's keywords where the CLI names its flags.
+            self.assertEqual(r.to_dict()["reason"], r.reason)
+            self.assertEqual(r.reason, j["reason"].replace("--refine-to", "refine_to").replace("--tolerance", "tolerance"))
+            if expected is None:
+                self.assertIn("refine (refine_to) or raise tolerance", r.reason)
+                self.assertIn("refine (--refine-to) or raise --tolerance", j["reason"])
 
     def test_verdicts_of_the_smooth_surfaces_and_of_the_meshes(self):
         """Two meshings of one cylinder (r = e^{-1.5}): different PL surfaces (rigorously not equivalent), one smooth

@@ -24,7 +24,7 @@ namespace conformod {
 
 /// Auto: the method of the topology class; Double: the period matrix of the Schottky double (bordered surfaces).
 enum class ModuleMethod { Auto, Double };
-/// "auto", "double". \throw UsageError for any other text.
+/// "auto", "double". \throw InvalidRequestError (InvalidValue) for any other text.
 ModuleMethod moduleMethodFromString(const std::string& text);
 
 struct ModuleRequest {

@@ -31,11 +31,12 @@ nlohmann::json toJson(const ShapeDescriptor& d);
 /// \throw InvalidInputError on missing or mistyped fields; InvalidRequestError if it is inconsistent
 /// (validateDescriptor).
 ShapeDescriptor descriptorFromJson(const nlohmann::json& j);
-nlohmann::json toJson(const ShapeComparison& c);
+/// "reason" is explanation(c, name): the hint's fields named by the front end.
+nlohmann::json toJson(const ShapeComparison& c, FieldNamer name = &libraryFieldName);
 nlohmann::json toJson(const IndexEntry& e);
 /// \throw InvalidInputError on missing or mistyped fields.
 IndexEntry entryFromJson(const nlohmann::json& j);
-nlohmann::json toJson(const Neighbour& n, int rank);
+nlohmann::json toJson(const Neighbour& n, int rank, FieldNamer name = &libraryFieldName);
 nlohmann::json toJson(const IndexStats& s);
 nlohmann::json toJson(const IndexAddSummary& s);
 
@@ -47,7 +48,7 @@ std::string descriptorToJson(const ShapeDescriptor& d);
 ShapeDescriptor descriptorFromJson(const std::string& json);
 
 /// true (Yes) / false (No) / null (Undecided) inside the comparison JSON.
-std::string comparisonToJson(const ShapeComparison& c);
+std::string comparisonToJson(const ShapeComparison& c, FieldNamer name = &libraryFieldName);
 
 /// One index row: {"id", "path", "content_hash", "bytes", "request", "label", "status", "vertices", "faces",
 /// "timings_s": {read, solve, total}, "version", "added_at"} plus "descriptor" (ok) or "error": {kind, message}.
@@ -56,7 +57,7 @@ std::string entryToJson(const IndexEntry& e);
 IndexEntry entryFromJson(const std::string& json);
 
 /// A neighbour of a query: the comparison fields plus "rank", "id", "label", "path", "invariants", "bounds".
-std::string neighbourToJson(const Neighbour& n, int rank);
+std::string neighbourToJson(const Neighbour& n, int rank, FieldNamer name = &libraryFieldName);
 
 /// {"entries", "ok", "errors", "labelled", "by_class", "by_label", "by_error_kind", "by_version", "compute_s"}.
 std::string statsToJson(const IndexStats& s);

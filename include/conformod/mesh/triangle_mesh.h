@@ -18,7 +18,7 @@ enum class WeldMode {
   Exact,  ///< also merge exactly coincident points where the surface stays a manifold with the same components
 };
 
-/// "none" or "exact". \throw UsageError for any other text.
+/// "none" or "exact". \throw InvalidRequestError (InvalidValue) for any other text.
 WeldMode weldModeFromString(const std::string& text);
 
 struct CleanOptions {

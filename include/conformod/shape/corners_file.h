@@ -23,8 +23,9 @@ namespace conformod {
 
 using CornerIds = std::array<long long, 4>;
 
-/// "p1,p2,p3,p4" → ids; "auto" → nullopt. \throw UsageError naming `what` for anything else.
-std::optional<CornerIds> parseCornerList(const std::string& text, const std::string& what = "--corners");
+/// "p1,p2,p3,p4" → ids; "auto" → nullopt. \throw InvalidRequestError (InvalidValue) about the request field
+/// `field` for anything else.
+std::optional<CornerIds> parseCornerList(const std::string& text, const std::string& field = "corners");
 
 /// "auto" or "p1,p2,p3,p4".
 std::string cornerListToString(const std::optional<CornerIds>& corners);

@@ -24,7 +24,7 @@
 ///    verdicts for circle domains are estimates, not proofs (rigorous = false). An entry without an estimate
 ///    (--no-error-estimate, or a descriptor stored before the estimate) has u = +inf: never "yes" nor "no".
 ///    `discretizationAllowance` (default 0: none) optionally widens these intervals to a least half-width
-///    (relative for radii, absolute for centres); the fixed 1 % allowance it used to default to is gone.
+///    (relative for radii, absolute for centres).
 ///  - No: some entry's two intervals are disjoint. For quadrilaterals and annuli this is rigorous: the two
 ///    piecewise-linear surfaces (with these labellings) are not conformally equivalent.
 ///  - Yes: every entry's intervals overlap and their hull is at most `tolerance` wide: every pair of values
@@ -44,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "conformod/errors.h"
 #include "conformod/invariants/planar_map.h"
 #include "conformod/shape/shape_descriptor.h"
 
@@ -61,7 +62,7 @@ namespace conformod {
 enum class DistanceMetric { L2, Log, Hyperbolic, Matched, Auto };
 /// "l2" / "log" / "hyperbolic" / "matched" / "auto".
 std::string toString(DistanceMetric metric);
-/// \throw UsageError for anything but "l2" / "log" / "hyperbolic" / "matched" / "auto".
+/// \throw InvalidRequestError (InvalidValue) for anything but "l2" / "log" / "hyperbolic" / "matched" / "auto".
 DistanceMetric distanceMetricFromString(const std::string& name);
 /// The metric actually used for descriptors of d's class: Auto resolved, Matched is Log outside circle domains.
 DistanceMetric resolvedMetric(DistanceMetric metric, const ShapeDescriptor& d);
@@ -87,7 +88,7 @@ double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b
 enum class VerdictOf { Smooth, Mesh };
 /// "smooth" / "mesh".
 std::string toString(VerdictOf of);
-/// \throw UsageError for anything but "smooth" / "mesh".
+/// \throw InvalidRequestError (InvalidValue) for anything but "smooth" / "mesh".
 VerdictOf verdictOfFromString(const std::string& name);
 
 enum class Equivalence { Yes, No, Undecided };
@@ -113,6 +114,9 @@ struct ShapeComparison {
   bool rigorous = false;        ///< the verdict rests on rigorous brackets (quadrilateral / annulus / torus, of the mesh)
   VerdictOf of = VerdictOf::Mesh;  ///< what the verdict is about
   std::string reason;           ///< one sentence explaining the verdict
+  /// What could decide an undecided verdict (empty if nothing), naming request fields for the front end to render:
+  /// explanation() joins it to `reason`.
+  FieldText hint;
   DistanceMetric metric = DistanceMetric::Log;  ///< the metric used (resolvedMetric of the options')
   /// Matched metric: the minimising correspondence, one pair per loop in A's roles (outer, concentric, axis, then
   /// free): A's loop → B's loop, each named by its min_vertex.
@@ -123,6 +127,10 @@ struct ShapeComparison {
   std::vector<LoopPair> correspondence;
   bool mirrored = false;        ///< Matched: B matches A's mirror image (faces' orientation reversed)
 };
+
+/// The reason of a comparison and its hint, fields named by `name`: "<reason>; <hint>" ("...; refine (--refine-to)
+/// or raise --tolerance" in the CLI's words).
+std::string explanation(const ShapeComparison& c, FieldNamer name = &libraryFieldName);
 
 /// The interval of invariant i of a descriptor (value space), the one place it is built: the rigorous bracket, or
 /// x ± u (u the error estimate) widened to the allowance (relative for radii, absolute for centres), and never

@@ -180,7 +180,7 @@ class ShapeIndex {
   ShapeIndex& operator=(const ShapeIndex&) = delete;
 
   /// Indexes files (see the file comment). Never throws for a bad file; throws only for database failures
-  /// (InvalidInputError) and bad options (UsageError).
+  /// (InvalidInputError) and bad options (InvalidRequestError, InvalidValue).
   IndexAddSummary add(const std::vector<std::string>& paths, const IndexAddOptions& options = {});
 
   /// The two halves of add() for one file, for callers that compute elsewhere (a Dask cluster): prepare() hashes
