@@ -167,7 +167,9 @@ files (those in flight are committed) and raises KeyboardInterrupt. Returns the 
 
 }  // namespace
 
-void registerShapeBindings(py::module_ m) {
+namespace {
+
+void registerDescriptorClass(py::module_& m) {
   py::class_<ShapeDescriptor>(m, "Descriptor",
                               "The conformal fingerprint of one surface: class, invariants with their uncertainty, "
                               "labelling. to_dict() / from_dict() are the CLI's JSON.")
@@ -199,7 +201,9 @@ void registerShapeBindings(py::module_ m) {
       .def(py::pickle([](const ShapeDescriptor& d) { return descriptorToJson(d); },
                       [](const std::string& s) { return descriptorFromJson(s); }))
       .def("__repr__", [](const ShapeDescriptor& d) { return "<conformod.Descriptor " + descriptorToJson(d) + ">"; });
+}
 
+void registerComparisonClass(py::module_& m) {
   py::class_<ShapeComparison>(m, "Comparison", "Distance and equivalence verdict of two descriptors (compare()).")
       .def_readonly("distance", &ShapeComparison::distance)
       .def_property_readonly("distance_bounds",
@@ -225,7 +229,10 @@ void registerShapeBindings(py::module_ m) {
       .def_readonly("mirrored", &ShapeComparison::mirrored, "matched metric: B matches A's mirror image")
       .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c, &keywordName)); })
       .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c, &keywordName) + ">"; });
+}
 
+/// describe, distance, compare, content_hash, index_entry.
+void registerShapeFunctions(py::module_& m) {
   m.def(
       "describe",
       [m](const py::object& x, const py::object& F, const CornersArg& corners, double refineTo, int maxVertices) {
@@ -288,7 +295,10 @@ void registerShapeBindings(py::module_ m) {
       py::arg("max_vertices") = 3'000'000, py::arg("error_estimate") = true,
       "One file's index row as a dict (the computation of `index add`, on any machine); never raises for a bad "
       "file: it comes back with status 'error'. Index.commit() stores it.");
+}
 
+/// CornersFile and IndexTask (Index.prepare's result).
+void registerIndexInputs(py::module_& m) {
   py::class_<CornersFile>(m, "CornersFile", "Per-file quadrilateral corners for Index.add (corners_file.h).")
       .def_static("read", [](const py::object& path) { return CornersFile::read(fileSystemPath(path)); }, py::arg("path"))
       .def_static("parse", &CornersFile::parse, py::arg("text"), py::arg("source_name") = "<string>")
@@ -318,22 +328,11 @@ void registerShapeBindings(py::module_ m) {
         if (!t.task.done) return py::none();
         return outcomeDict(*t.task.done);
       }, "the outcome dict when nothing needs computing (already indexed), else None");
+}
 
-  py::class_<PyIndex>(m, "Index",
-                      "The SQLite shape index of `conformod index` (same file format): add, query, classify, list, "
-                      "stats, iteration over entry dicts. Use as a context manager or call close().")
-      .def(py::init([](const py::object& path, bool readonly) {
-             PyIndex i;
-             i.path = fileSystemPath(path);
-             i.index = std::make_unique<ShapeIndex>(i.path, readonly ? ShapeIndex::Mode::ReadOnly
-                                                                     : ShapeIndex::Mode::CreateOrOpen);
-             return i;
-           }),
-           py::arg("path"), py::arg("readonly") = false)
-      .def_property_readonly("path", [](const PyIndex& i) { return i.path; })
-      .def("close", [](PyIndex& i) { i.index.reset(); })
-      .def("__enter__", [](PyIndex& i) -> PyIndex& { return i; }, py::return_value_policy::reference)
-      .def("__exit__", [](PyIndex& i, const py::args&) { i.index.reset(); })
+/// Index.add, prepare, commit.
+void defineIndexAdding(py::class_<PyIndex>& index) {
+  index
       .def(
           "add",
           [](PyIndex& self, const py::object& paths, int jobs, const py::object& label, const py::object& cornersFile,
@@ -413,7 +412,12 @@ void registerShapeBindings(py::module_ m) {
           },
           py::arg("task"), py::arg("entry"),
           "Stores an entry computed by index_entry() (dict or JSON) for a prepared task, in one transaction, with "
-          "add()'s rules. Returns the outcome dict {path, status, id, message, seconds}.")
+          "add()'s rules. Returns the outcome dict {path, status, id, message, seconds}.");
+}
+
+/// Index.query, classify, list, get, descriptor, stats, matrix, len, iteration.
+void defineIndexQueries(py::class_<PyIndex>& index) {
+  index
       .def(
           "query",
           [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
@@ -503,7 +507,31 @@ void registerShapeBindings(py::module_ m) {
         return py::iter(all);
       })
       .def("__repr__", [](const PyIndex& self) { return "<conformod.Index " + self.path + (self.index ? ">" : " (closed)>"); });
+}
 
+void registerIndexClass(py::module_& m) {
+  py::class_<PyIndex> index(m, "Index",
+                            "The SQLite shape index of `conformod index` (same file format): add, query, classify, "
+                            "list, stats, iteration over entry dicts. Use as a context manager or call close().");
+  index
+      .def(py::init([](const py::object& path, bool readonly) {
+             PyIndex i;
+             i.path = fileSystemPath(path);
+             i.index = std::make_unique<ShapeIndex>(i.path, readonly ? ShapeIndex::Mode::ReadOnly
+                                                                     : ShapeIndex::Mode::CreateOrOpen);
+             return i;
+           }),
+           py::arg("path"), py::arg("readonly") = false)
+      .def_property_readonly("path", [](const PyIndex& i) { return i.path; })
+      .def("close", [](PyIndex& i) { i.index.reset(); })
+      .def("__enter__", [](PyIndex& i) -> PyIndex& { return i; }, py::return_value_policy::reference)
+      .def("__exit__", [](PyIndex& i, const py::args&) { i.index.reset(); });
+  defineIndexAdding(index);
+  defineIndexQueries(index);
+}
+
+/// write_obj, circle_domain_mesh, subdivide.
+void registerMeshUtilities(py::module_& m) {
   m.def(
       "write_obj",
       [](const py::object& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
@@ -519,4 +547,15 @@ void registerShapeBindings(py::module_ m) {
         return py::make_tuple(V, F);
       },
       py::arg("V"), py::arg("F"), "Midpoint (1-to-4) subdivision: same surface, old ids kept, new vertices appended.");
+}
+
+}  // namespace
+
+void registerShapeBindings(py::module_ m) {
+  registerDescriptorClass(m);
+  registerComparisonClass(m);
+  registerShapeFunctions(m);
+  registerIndexInputs(m);
+  registerIndexClass(m);
+  registerMeshUtilities(m);
 }

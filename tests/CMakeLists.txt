@@ -64,6 +64,16 @@ if(NOT CONFORMOD_SANITIZE)
   set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
 endif()
 
+# No function in src/, cli/ or python/ over 120 lines (a brace-matching scan; the allowed list names the exceptions).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME FunctionLength COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/support/function_lengths.py
+    --limit 120 --allow ${CMAKE_CURRENT_SOURCE_DIR}/support/function_length_allowed.txt ${CMAKE_SOURCE_DIR} src cli python)
+  # The library names request fields, never a command-line flag: no string literal in src/ or include/ says `--x`.
+  add_test(NAME LibraryNamesNoFlag COMMAND ${Python3_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/flag_names_in_library.py ${CMAKE_SOURCE_DIR} src include)
+endif()
+
 # The Python module's tests (stdlib unittest), with the module just built on PYTHONPATH.
 if(TARGET conformod_python)
   add_test(NAME Python.conformod COMMAND ${Python3_EXECUTABLE} -m unittest -v test_conformod

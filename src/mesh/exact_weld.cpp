@@ -33,6 +33,59 @@ void forEachEdge(const Eigen::MatrixX3i& faces, const std::vector<int>& order, F
   }
 }
 
+/// Whether the edges `link` (pairs of vertex classes) form one path or one cycle: no edge twice, degrees <= 2,
+/// connected. `linkVertices` is scratch.
+bool isOnePathOrCycle(std::vector<std::pair<int, int>>& link, std::vector<int>& linkVertices) {
+  std::sort(link.begin(), link.end());
+  if (std::adjacent_find(link.begin(), link.end()) != link.end()) return false;
+  linkVertices.clear();
+  for (const auto& [x, y] : link) linkVertices.push_back(x), linkVertices.push_back(y);
+  std::sort(linkVertices.begin(), linkVertices.end());
+  for (std::size_t i = 0; i < linkVertices.size();) {
+    std::size_t j = i;
+    while (j < linkVertices.size() && linkVertices[j] == linkVertices[i]) ++j;
+    if (j - i > 2) return false;
+    i = j;
+  }
+  // With degrees <= 2 the link is paths and cycles: it must be a single one.
+  linkVertices.erase(std::unique(linkVertices.begin(), linkVertices.end()), linkVertices.end());
+  auto at = [&](int v) {
+    return static_cast<int>(std::lower_bound(linkVertices.begin(), linkVertices.end(), v) - linkVertices.begin());
+  };
+  UnionFind local(static_cast<int>(linkVertices.size()));
+  for (const auto& [x, y] : link) local.unite(at(x), at(y));
+  for (std::size_t i = 0; i < linkVertices.size(); ++i)
+    if (local.find(static_cast<int>(i)) != 0) return false;
+  return true;
+}
+
+/// The warnings about what stayed apart: coincident points (whatever the reason; named by their smallest input
+/// id, `names`), and the coincident edges left apart across components or beside a third face.
+void noteNotMerged(const std::vector<int>& pos, const std::vector<int>& start, const std::vector<int>& names,
+                   bool components, long long acrossComponents, long long crowded, WeldResult& result) {
+  const int nBase = static_cast<int>(pos.size());
+  std::vector<std::pair<int, int>> positionClass;
+  for (int v = 0; v < nBase; ++v)
+    if (start[v + 1] > start[v]) positionClass.emplace_back(pos[v], result.classOf[v]);
+  std::sort(positionClass.begin(), positionClass.end());
+  positionClass.erase(std::unique(positionClass.begin(), positionClass.end()), positionClass.end());
+  std::vector<int> apart;
+  for (std::size_t i = 1; i < positionClass.size(); ++i)
+    if (positionClass[i].first == positionClass[i - 1].first) apart.push_back(names[positionClass[i].second]);
+  std::sort(apart.begin(), apart.end());
+  if (!apart.empty())
+    result.notMerged.push_back(
+        "kept " + std::to_string(apart.size()) + " exactly coincident " + (apart.size() == 1 ? "vertex" : "vertices") +
+        " apart (" + idList(apart) + "): merging " + (apart.size() == 1 ? "it" : "them") +
+        " would make a non-manifold vertex or edge" + (components ? " or join two components" : ""));
+  if (acrossComponents > 0)
+    result.notMerged.push_back("left " + std::to_string(acrossComponents) +
+                               " coincident edge(s) apart because merging would join two components");
+  if (crowded > 0)
+    result.notMerged.push_back("left " + std::to_string(crowded) +
+                               " coincident edge(s) apart because merging would make an edge of more than two faces");
+}
+
 }  // namespace
 
 WeldResult weldAlongEdges(const std::vector<std::array<int, 3>>& triangles, const std::vector<int>& pos,
@@ -119,29 +172,7 @@ WeldResult weldAlongEdges(const std::vector<std::array<int, 3>>& triangles, cons
           if (x == r || y == r || x == y) ok = false;
           link.emplace_back(std::min(x, y), std::max(x, y));
         }
-      if (ok) {
-        std::sort(link.begin(), link.end());
-        ok = std::adjacent_find(link.begin(), link.end()) == link.end();
-        linkVertices.clear();
-        for (const auto& [x, y] : link) linkVertices.push_back(x), linkVertices.push_back(y);
-        std::sort(linkVertices.begin(), linkVertices.end());
-        for (std::size_t i = 0; i < linkVertices.size() && ok;) {
-          std::size_t j = i;
-          while (j < linkVertices.size() && linkVertices[j] == linkVertices[i]) ++j;
-          ok = j - i <= 2;
-          i = j;
-        }
-        if (ok) {  // with degrees <= 2 the link is paths and cycles: it must be a single one
-          linkVertices.erase(std::unique(linkVertices.begin(), linkVertices.end()), linkVertices.end());
-          auto at = [&](int v) {
-            return static_cast<int>(std::lower_bound(linkVertices.begin(), linkVertices.end(), v) -
-                                    linkVertices.begin());
-          };
-          UnionFind local(static_cast<int>(linkVertices.size()));
-          for (const auto& [x, y] : link) local.unite(at(x), at(y));
-          for (std::size_t i = 0; i < linkVertices.size() && ok; ++i) ok = local.find(static_cast<int>(i)) == 0;
-        }
-      }
+      if (ok) ok = isOnePathOrCycle(link, linkVertices);
       if (!ok) {
         blocked[pos[r]] = 1;
         anyBlocked = true;
@@ -152,27 +183,7 @@ WeldResult weldAlongEdges(const std::vector<std::array<int, 3>>& triangles, cons
     for (int v = 0; v < nBase; ++v) result.merged += result.classOf[v] != v;
     break;
   }
-  // Coincident points still apart (whatever the reason), named by their smallest input id.
-  std::vector<std::pair<int, int>> positionClass;
-  for (int v = 0; v < nBase; ++v)
-    if (start[v + 1] > start[v]) positionClass.emplace_back(pos[v], result.classOf[v]);
-  std::sort(positionClass.begin(), positionClass.end());
-  positionClass.erase(std::unique(positionClass.begin(), positionClass.end()), positionClass.end());
-  std::vector<int> apart;
-  for (std::size_t i = 1; i < positionClass.size(); ++i)
-    if (positionClass[i].first == positionClass[i - 1].first) apart.push_back(names[positionClass[i].second]);
-  std::sort(apart.begin(), apart.end());
-  if (!apart.empty())
-    result.notMerged.push_back(
-        "kept " + std::to_string(apart.size()) + " exactly coincident " + (apart.size() == 1 ? "vertex" : "vertices") +
-        " apart (" + idList(apart) + "): merging " + (apart.size() == 1 ? "it" : "them") +
-        " would make a non-manifold vertex or edge" + (component ? " or join two components" : ""));
-  if (acrossComponents > 0)
-    result.notMerged.push_back("left " + std::to_string(acrossComponents) +
-                               " coincident edge(s) apart because merging would join two components");
-  if (crowded > 0)
-    result.notMerged.push_back("left " + std::to_string(crowded) +
-                               " coincident edge(s) apart because merging would make an edge of more than two faces");
+  noteNotMerged(pos, start, names, component != nullptr, acrossComponents, crowded, result);
   return result;
 }
 

@@ -100,7 +100,15 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
   detail::freeStorage(boundaryFrom);
   faces_ = F;
 
-  // Vertex halfedges: for boundary vertices, the interior halfedge leaving v along the boundary.
+  findVertexHalfedges(vertexNames);
+  traceBoundaryLoops();
+  numberComponents(F);
+}
+
+void SurfaceMesh::findVertexHalfedges(const std::vector<int>* vertexNames) {
+  // For boundary vertices, the interior halfedge leaving v along the boundary.
+  const int nVertices = nVertices_, nInterior = nInterior_;
+  auto tail = [&](int h) { return faces_(h / 3, h % 3); };
   std::vector<int> faceCount(nVertices, 0);
   vertexHalfedge_.assign(nVertices, -1);
   for (int h = 0; h < nInterior; ++h) {
@@ -119,12 +127,17 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
       if (seen > faceCount[v]) break;
     } while (h != start && !isBoundaryHalfedge(h));
     if (seen != faceCount[v])
-      throw InvalidInputError("vertex " + name(v) + " is non-manifold (its faces do not form one fan)");
+      throw InvalidInputError("vertex " + std::to_string(vertexNames ? (*vertexNames)[v] : v) +
+                              " is non-manifold (its faces do not form one fan)");
   }
   detail::freeStorage(faceCount);
+}
 
-  // Boundary loops, listed in the direction of the interior halfedges.
-  boundaryLoopOf_.assign(nVertices, -1);
+void SurfaceMesh::traceBoundaryLoops() {
+  // Listed in the direction of the interior halfedges.
+  const int nInterior = nInterior_;
+  const std::size_t nBoundary = boundaryTip_.size();
+  boundaryLoopOf_.assign(nVertices_, -1);
   std::vector<char> visited(nBoundary, 0);
   for (int bh = nInterior; bh < nHalfedges(); ++bh) {
     if (visited[bh - nInterior]) continue;
@@ -140,8 +153,11 @@ SurfaceMesh::SurfaceMesh(const Eigen::MatrixX3i& F, int nVertices, const std::ve
     std::reverse(loop.begin(), loop.end());
     boundaryLoops_.push_back(std::move(loop));
   }
+}
 
-  // Components: union-find, then each root numbered in increasing vertex order (the parent array is reused).
+void SurfaceMesh::numberComponents(const Eigen::MatrixX3i& F) {
+  // Union-find, then each root numbered in increasing vertex order.
+  const int nF = static_cast<int>(F.rows()), nVertices = nVertices_;
   detail::UnionFind uf(nVertices);
   for (int f = 0; f < nF; ++f) {
     uf.unite(F(f, 0), F(f, 1));

@@ -343,6 +343,25 @@ void noteRepairs(int nTriangulated, int nDropped, long long nMerged, int nFlippe
   if (nFlipped > 0) repairs.push_back("flipped " + count(nFlipped, "face", "faces") + " to orient the surface consistently");
 }
 
+/// Orients the faces consistently and builds the connectivity, which checks vertex-manifoldness; returns the
+/// number of faces flipped. `face` (each triangle's polygon) is freed once used. When the file's own connectivity
+/// is broken and `weldingMightHelp` (it has exact duplicates kept apart), the error says that welding might help.
+int orientAndConnect(TriangleMesh& mesh, int nV, std::vector<int>& face, std::optional<SurfaceMesh>* connectivity,
+                     bool weldingMightHelp) {
+  try {
+    std::vector<int> halfedgeOrder, twins;
+    const int nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, face, halfedgeOrder, twins);
+    detail::freeStorage(face);
+    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex, std::move(halfedgeOrder), std::move(twins));
+    if (connectivity) connectivity->emplace(std::move(conn));
+    return nFlipped;
+  } catch (const InvalidInputError& e) {
+    if (!weldingMightHelp) throw;
+    throw InvalidInputError(std::string(e.what()) + "; the file has exact duplicate vertices, which it does not "
+                            "connect", FieldText{"{} merges them where that keeps a manifold", {{"weld", "exact"}}});
+  }
+}
+
 /// cleanPolygonSoup; with `release` (the same soup), its polygon lists are freed once the triangles are checked and
 /// its points are moved into the mesh if every point becomes the mesh vertex of the same id.
 TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<SurfaceMesh>* connectivity,
@@ -444,20 +463,8 @@ TriangleMesh clean(const PolygonSoup& soup, PolygonSoup* release, std::optional<
     if (samePoints) mesh.V = std::move(release->points);
   }
 
-  int nFlipped = 0;
-  try {
-    std::vector<int> halfedgeOrder, twins;
-    nFlipped = orientConsistently(mesh.F, nV, mesh.inputVertex, tri.face, halfedgeOrder, twins);
-    detail::freeStorage(tri.face);
-    // Also checks vertex-manifoldness.
-    SurfaceMesh conn(mesh.F, nV, &mesh.inputVertex, std::move(halfedgeOrder), std::move(twins));
-    if (connectivity) connectivity->emplace(std::move(conn));
-  } catch (const InvalidInputError& e) {
-    if (mesh.warnings.empty() || corners || options.weld == WeldMode::Exact) throw;
-    // The file's own connectivity is broken: say whether welding its exact duplicates might help.
-    throw InvalidInputError(std::string(e.what()) + "; the file has exact duplicate vertices, which it does not "
-                            "connect", FieldText{"{} merges them where that keeps a manifold", {{"weld", "exact"}}});
-  }
+  const bool weldingMightHelp = !(mesh.warnings.empty() || corners || options.weld == WeldMode::Exact);
+  const int nFlipped = orientAndConnect(mesh, nV, tri.face, connectivity, weldingMightHelp);
 
   noteRepairs(nTriangulated, nDropped, corners ? 0 : nMerged, nFlipped, mesh.repairs);
   if (nFolded > 0)

@@ -89,6 +89,38 @@ struct FullView : PlanarView {
   bool drawCaption = true;
 };
 
+/// The marked points (the quadrilateral's corners), each a white dot labelled p1, p2, ... away from the middle.
+void drawMarkedPoints(cairo_t* cr, const PlanarScene& scene, const FullView& view) {
+  if (scene.marked.empty()) return;
+  const double k = view.width / 1024.0;  // line widths are designed at 1024 px
+  const Eigen::Vector2d center = 0.5 * (scene.uv.colwise().minCoeff() + scene.uv.colwise().maxCoeff()).transpose();
+  render_detail::selectCaptionFont(cr, true);
+  cairo_set_font_size(cr, render_detail::captionFontSize(view.width) * 1.1);
+  for (std::size_t i = 0; i < scene.marked.size(); ++i) {
+    const Eigen::Vector2d uv = scene.uv.row(scene.marked[i]).transpose();
+    const Eigen::Vector2d p = view.toImage(uv);
+    cairo_new_path(cr);
+    cairo_arc(cr, p.x(), p.y(), 5.5 * k, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
+    cairo_set_line_width(cr, 2 * k);
+    cairo_stroke(cr);
+    // Label pushed away from the middle of the picture, so it sits outside the domain at a corner.
+    Eigen::Vector2d away = uv - center;
+    away = away.norm() > 0 ? away.normalized() : Eigen::Vector2d(1, 1).normalized();
+    std::string label = "p";  // (not "p" + to_string: GCC 12 -Wrestrict false positive)
+    label += std::to_string(i + 1);
+    cairo_text_extents_t extents;
+    cairo_text_extents(cr, label.c_str(), &extents);
+    const double dist = 18 * k;
+    const double lx = p.x() + away.x() * dist - extents.width / 2 - extents.x_bearing;
+    const double ly = p.y() - away.y() * dist - extents.height / 2 - extents.y_bearing;
+    cairo_move_to(cr, lx, ly);
+    cairo_show_text(cr, label.c_str());
+  }
+}
+
 void drawPlanar(cairo_t* cr, const PlanarScene& scene, const FullView& view) {
   const double k = view.width / 1024.0;  // line widths are designed at 1024 px
   auto moveTo = [&](int v) {
@@ -177,34 +209,7 @@ void drawPlanar(cairo_t* cr, const PlanarScene& scene, const FullView& view) {
     cairo_set_dash(cr, nullptr, 0, 0);
   }
 
-  if (!scene.marked.empty()) {
-    const Eigen::Vector2d center = 0.5 * (scene.uv.colwise().minCoeff() + scene.uv.colwise().maxCoeff()).transpose();
-    render_detail::selectCaptionFont(cr, true);
-    cairo_set_font_size(cr, render_detail::captionFontSize(view.width) * 1.1);
-    for (std::size_t i = 0; i < scene.marked.size(); ++i) {
-      const Eigen::Vector2d uv = scene.uv.row(scene.marked[i]).transpose();
-      const Eigen::Vector2d p = view.toImage(uv);
-      cairo_new_path(cr);
-      cairo_arc(cr, p.x(), p.y(), 5.5 * k, 0, 2 * M_PI);
-      cairo_set_source_rgb(cr, 1, 1, 1);
-      cairo_fill_preserve(cr);
-      cairo_set_source_rgb(cr, 0.05, 0.05, 0.05);
-      cairo_set_line_width(cr, 2 * k);
-      cairo_stroke(cr);
-      // Label pushed away from the middle of the picture, so it sits outside the domain at a corner.
-      Eigen::Vector2d away = uv - center;
-      away = away.norm() > 0 ? away.normalized() : Eigen::Vector2d(1, 1).normalized();
-      std::string label = "p";  // (not "p" + to_string: GCC 12 -Wrestrict false positive)
-      label += std::to_string(i + 1);
-      cairo_text_extents_t extents;
-      cairo_text_extents(cr, label.c_str(), &extents);
-      const double dist = 18 * k;
-      const double lx = p.x() + away.x() * dist - extents.width / 2 - extents.x_bearing;
-      const double ly = p.y() - away.y() * dist - extents.height / 2 - extents.y_bearing;
-      cairo_move_to(cr, lx, ly);
-      cairo_show_text(cr, label.c_str());
-    }
-  }
+  drawMarkedPoints(cr, scene, view);
 
   if (view.drawCaption)
     render_detail::drawCaption(cr, scene.caption, hasLegend(scene) ? legendOf(scene, anyFlipped) : std::vector<LegendEntry>{},

@@ -68,6 +68,11 @@ class SurfaceMesh {
   std::vector<int> outgoingHalfedges(int v) const;
 
  private:
+  // The constructor's phases after twins and edges: each vertex's halfedge (and the check that its faces form one
+  // fan), the boundary loops, the components.
+  void findVertexHalfedges(const std::vector<int>* vertexNames);
+  void traceBoundaryLoops();
+  void numberComponents(const Eigen::MatrixX3i& F);
   int nVertices_;
   int nEdges_ = 0;
   int nComponents_ = 0;
