@@ -34,8 +34,8 @@ inline constexpr double kCircleDomainErrorOrder = 2;
 /// 10× where |1 − ρ| > 7.5 / safety. Measured on the test's domains (201 pairs (h, h/2) and (h/2, h/4),
 /// bench/bench_circle_domain_coverage --set test --third, with the O(h⁶) boundary scheme of the subdivision):
 /// |1 − ρ| has 5 % quantile 0.443, median 0.76, 99 % quantile 1.88; 0.75 / 0.443 = 1.69 → 1.7 covers down to the
-/// 5 % quantile and overstates only above the 99 % one (7.5 / 1.7 = 4.4). (Session 5's 2.25 came from the wider
-/// spread of the O(h⁴) boundary scheme: 5 % quantile 0.337, 99 % 3.3.)
+/// 5 % quantile and overstates only above the 99 % one (7.5 / 1.7 = 4.4). (An O(h⁴) boundary scheme spreads
+/// wider, 5 % quantile 0.337 and 99 % 3.3, and would need 2.25.)
 inline constexpr double kCircleDomainErrorSafety = 1.7;
 
 /// The mesh size from which the estimate was validated not to overstate the error more than 10×: on the three sets

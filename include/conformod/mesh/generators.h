@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "conformod/mesh/refinement.h"  // subdivideMidpoint, which used to be declared here
+#include "conformod/mesh/refinement.h"  // subdivideMidpoint, for the generators' callers
 
 namespace conformod {
 
