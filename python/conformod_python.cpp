@@ -255,7 +255,7 @@ void registerErrors(py::module_& m) {
       try {
         const py::object exception = pythonException(e);
         PyErr_SetObject(errorType(e), exception.ptr());
-      } catch (const py::error_already_set& failed) {
+      } catch (py::error_already_set& failed) {
         failed.restore();
       }
     }

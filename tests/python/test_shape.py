@@ -165,9 +165,13 @@ class Descriptors(unittest.TestCase):
             # The same reason; its hint names Python's keywords where the CLI names its flags.
             self.assertEqual(r.to_dict()["reason"], r.reason)
             self.assertEqual(r.reason, j["reason"].replace("--refine-to", "refine_to").replace("--tolerance", "tolerance"))
+            self.assertNotIn("--", r.reason)
             if expected is None:
-                self.assertIn("refine (refine_to) or raise tolerance", r.reason)
-                self.assertIn("refine (--refine-to) or raise --tolerance", j["reason"])
+                self.assertIn("or raise tolerance", r.reason)
+                self.assertIn("or raise --tolerance", j["reason"])
+                of_mesh = cm.compare(cm.describe(pa, corners=ca), cm.describe(pb, corners=cb), tolerance=tol, of="mesh")
+                self.assertIsNone(of_mesh.equivalent)
+                self.assertTrue(of_mesh.reason.endswith("; refine (refine_to) or raise tolerance"), of_mesh.reason)
 
     def test_verdicts_of_the_smooth_surfaces_and_of_the_meshes(self):
         """Two meshings of one cylinder (r = e^{-1.5}): different PL surfaces (rigorously not equivalent), one smooth
