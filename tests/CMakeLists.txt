@@ -69,6 +69,9 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME FunctionLength COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/support/function_lengths.py
     --limit 120 --allow ${CMAKE_CURRENT_SOURCE_DIR}/support/function_length_allowed.txt ${CMAKE_SOURCE_DIR} src cli python)
+  add_test(NAME SourceScans COMMAND ${Python3_EXECUTABLE} -m unittest -v test_function_lengths
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  set_tests_properties(SourceScans PROPERTIES ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
   # The library names request fields, never a command-line flag: no string literal in src/ or include/ says `--x`.
   add_test(NAME LibraryNamesNoFlag COMMAND ${Python3_EXECUTABLE}
     ${CMAKE_CURRENT_SOURCE_DIR}/support/flag_names_in_library.py ${CMAKE_SOURCE_DIR} src include)

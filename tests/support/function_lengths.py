@@ -109,13 +109,17 @@ def strip_template_heads(decl):
 
 
 def depth_zero(decl):
-    """The characters of `decl` outside any (), [] or {} group."""
+    """`decl` with the inside of every (), [] or {} group removed (the outermost brackets kept: "f(int x)" -> "f()")."""
     depth, out = 0, []
     for c in decl:
         if c in "([{":
+            if depth == 0:
+                out.append(c)
             depth += 1
         elif c in ")]}":
             depth -= 1
+            if depth == 0:
+                out.append(c)
         elif depth == 0:
             out.append(c)
     return "".join(out)
