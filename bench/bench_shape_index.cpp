@@ -8,7 +8,10 @@
 //    `conformod index query` process pays beyond its own descriptor); query/circle_domain4_nearest_k5 on
 //    10,000 synthetic 4-loop circle domains (6 invariants each); query/circle_domain6_nearest_k5/matched:0 (log) and
 //    :1 (matched, the default) on 10,000 valid random 6-loop circle domains (synthetic_cd6_10k.db, which
-//    bench/verdict_benchmark.py also queries through the CLI).
+//    bench/verdict_benchmark.py also queries through the CLI; bench/index_query_timing.py times that whole process).
+//  - compare/beetle11/matched:0 (log, the stored labelling) and :1 (matched, the default): `compareShapes` of two
+//    stored 11-loop descriptors, the beetle (CONFORMOD_MESH_DIR/multi11_beetle_bff.obj) and the beetle inverted in a
+//    sphere beside it (conformally equivalent), both indexed once into beetle11.db. Target (#21): matched ≤ log + 10 ms.
 //
 //   bench_shape_index [--work-dir=DIR] [google benchmark flags]
 // DIR (default: bench/shape beside the CLI in the build folder) receives the index files.
@@ -21,6 +24,8 @@
 #include <vector>
 
 #include "conformod/invariants/mobius.h"
+#include "conformod/mesh/polygon_soup.h"
+#include "conformod/mesh/triangle_mesh.h"
 #include "conformod/solve/solver_tuning.h"
 #include "conformod/shape/content_hash.h"
 #include "conformod/shape/shape_index.h"
@@ -212,6 +217,47 @@ void queryCircleDomains(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(index.nearest(q, 5));
 }
 BENCHMARK(queryCircleDomains)->Name("query/circle_domain4_nearest_k5")->Unit(benchmark::kMillisecond);
+
+/// The beetle and its image under an inversion in a sphere centred beside its bounding box (conformal), indexed once.
+std::vector<conformod::ShapeDescriptor> beetleDescriptors() {
+  fs::create_directories(workDir);
+  const fs::path db = workDir / "beetle11.db", inverted = workDir / "beetle_inverted.obj";
+  const fs::path beetle = fs::path(CONFORMOD_MESH_DIR) / "multi11_beetle_bff.obj";
+  {
+    conformod::ShapeIndex index(db.string());
+    if (index.size() < 2) {
+      const conformod::TriangleMesh m = conformod::loadTriangleMesh(beetle.string());
+      const Eigen::RowVector3d lo = m.V.colwise().minCoeff(), hi = m.V.colwise().maxCoeff();
+      const double size = (hi - lo).norm();
+      const Eigen::RowVector3d c = hi + Eigen::RowVector3d(0.4, 0.2, 0.6) * size;
+      Eigen::MatrixX3d W = m.V;
+      for (Eigen::Index i = 0; i < W.rows(); ++i) W.row(i) = c + size * size * (m.V.row(i) - c) / (m.V.row(i) - c).squaredNorm();
+      conformod::writeObj(inverted.string(), W, m.F);
+      index.add({beetle.string(), inverted.string()}, {});
+    }
+  }
+  std::vector<conformod::ShapeDescriptor> out;
+  for (const auto& e : conformod::ShapeIndex(db.string(), conformod::ShapeIndex::Mode::ReadOnly).entries({}))
+    out.push_back(e.descriptor);
+  return out;
+}
+
+void compareBeetles(benchmark::State& state) {
+  const auto d = beetleDescriptors();
+  if (d.size() != 2 || d[0].loopCount != 11) {
+    state.SkipWithError("the beetle descriptors could not be computed");
+    return;
+  }
+  conformod::ComparisonOptions options;
+  options.metric = state.range(0) ? conformod::DistanceMetric::Matched : conformod::DistanceMetric::Log;
+  options.of = conformod::VerdictOf::Smooth;  // the front ends' default
+  conformod::ShapeComparison c;
+  for (auto _ : state) benchmark::DoNotOptimize(c = conformod::compareShapes(d[0], d[1], options));
+  state.counters["distance"] = c.distance;
+  state.counters["equivalent"] = c.equivalent == conformod::Equivalence::Yes ? 1 : c.equivalent == conformod::Equivalence::No ? 0 : 0.5;
+  state.SetLabel(state.range(0) ? "matched" : "log");
+}
+BENCHMARK(compareBeetles)->Name("compare/beetle11/matched")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -99,12 +99,15 @@ void expectUncertaintiesOfFullyConvergedFineSolves(const TriangleMesh& mesh, con
   }
   // Hyperbolic lengths: the same solve as the estimate's (cold start) without the stop.
   const HyperbolicMetricResult h = hyperbolicMetric(fine.conn, edgeLengths(fine.conn, fine.mesh.V));
+  // The reported uncertainties of a domain with a loop below the validated size are the estimate widened
+  // (circle_domain.h).
+  const bool hasCoarseLoop = std::any_of(r.circles.begin(), r.circles.end(),
+                                         [](const CircleDomainCircle& c) { return c.hyperbolicLengthBelowValidatedSize; });
   for (std::size_t k = 0; k < r.circles.size(); ++k) {
     const CircleDomainCircle& c = r.circles[k];
     const double length = h.loopLengths[fine.conn.boundaryLoopOf(conn.boundaryLoops()[c.loop].front())];
-    // The reported uncertainty of a loop below the validated size is the estimate widened (circle_domain.h).
     const double full = richardson(c.hyperbolicLength, length, kHyperbolicLengthErrorOrder).coarseError *
-                        (c.hyperbolicLengthBelowValidatedSize ? kCoarseLoopWidening : 1.0);
+                        (hasCoarseLoop ? kCoarseLoopWidening : 1.0);
     worstLength = std::max(worstLength, std::abs(c.hyperbolicLengthUncertainty - full) / full);
     EXPECT_LE(std::abs(c.hyperbolicLengthUncertainty - full), lengthTolerance * full)
         << "length " << k << ": " << c.hyperbolicLengthUncertainty << " vs " << full;

@@ -230,10 +230,13 @@ std::vector<double> circleParameters(const NormalizedInner& n, const std::vector
 /// Floors of every uncertainty from the computation itself (docs/verdicts.md, "Floors"): the flow's final residual
 /// times kFlowResidualFloorFactor (absolute, in units of the outer radius) and kUncertaintyFloorUlps ulps of the
 /// value; the hyperbolic lengths likewise from the hyperbolic solve's final angle residual. Loops with fewer than
-/// kHyperbolicLengthValidatedLoopVertices vertices get their length's uncertainty widened and flagged. Entries
-/// without an estimate (NaN) stay unknown.
+/// kHyperbolicLengthValidatedLoopVertices vertices are flagged, and if the domain has one, every length's
+/// uncertainty is widened by kCoarseLoopWidening (circle_domain.h). Entries without an estimate (NaN) stay unknown.
 void applyUncertaintyFloors(CircleDomainResult& r) {
   constexpr double eps = std::numeric_limits<double>::epsilon();
+  const bool hasCoarseLoop = std::any_of(r.circles.begin(), r.circles.end(), [](const CircleDomainCircle& c) {
+    return c.nVertices < kHyperbolicLengthValidatedLoopVertices;
+  });
   const double flowFloor = kFlowResidualFloorFactor * r.flow.finalCurvatureError;
   auto floored = [&](double u, double x, double residualFloor) {
     return std::isnan(u) ? u : std::max({u, residualFloor, kUncertaintyFloorUlps * eps * std::abs(x)});
@@ -248,7 +251,8 @@ void applyUncertaintyFloors(CircleDomainResult& r) {
     if (std::isnan(c.hyperbolicLength)) continue;
     c.hyperbolicLengthBelowValidatedSize = c.nVertices < kHyperbolicLengthValidatedLoopVertices;
     double u = c.hyperbolicLengthUncertainty;
-    if (c.hyperbolicLengthBelowValidatedSize) u *= kCoarseLoopWidening;
+    // mutant coarse-loop-unwidened [CoarseLoopUncertainty]: "if (hasCoarseLoop)" -> "if (c.hyperbolicLengthBelowValidatedSize)"
+    if (hasCoarseLoop) u *= kCoarseLoopWidening;
     c.hyperbolicLengthUncertainty = floored(u, c.hyperbolicLength, angleFloor * c.hyperbolicLength);
   }
 }

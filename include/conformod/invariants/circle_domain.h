@@ -52,7 +52,8 @@ struct CircleDomainCircle {
   /// the piecewise-flat surface, exact under Möbius maps / inversions); NaN for n = 2.
   double hyperbolicLength = std::numeric_limits<double>::quiet_NaN();
   /// Richardson estimate of |hyperbolicLength − smooth-surface value| (NaN without the error estimate or n = 2),
-  /// floored and, for a loop below kHyperbolicLengthValidatedLoopVertices vertices, widened by kCoarseLoopWidening.
+  /// floored and, in a domain with a loop below kHyperbolicLengthValidatedLoopVertices vertices, widened by
+  /// kCoarseLoopWidening.
   double hyperbolicLengthUncertainty = std::numeric_limits<double>::quiet_NaN();
   bool hyperbolicLengthBelowValidatedSize = false;  ///< the loop has < kHyperbolicLengthValidatedLoopVertices vertices
   /// Estimated discretisation error of center (x, y) and radius (circle_domain_estimate.h); NaN without an
@@ -116,8 +117,12 @@ inline constexpr double kLabellingTieTolerance = 1e-2;
 inline constexpr double kFlowResidualFloorFactor = 1.0;
 /// ... and never below this many ulps of the value.
 inline constexpr double kUncertaintyFloorUlps = 16;
-/// Loops with fewer vertices have a hyperbolic length whose Richardson uncertainty is not validated (a 13–18-vertex
-/// hole's length was off by 1.5× its uncertainty): flagged per loop and widened by kCoarseLoopWidening.
+/// Loops with fewer vertices are flagged (hyperbolicLengthBelowValidatedSize): the subdivision reconstructs their
+/// curve only roughly, which the Richardson uncertainty cannot see, and that error moves every loop's length, not
+/// only theirs. In a domain with such a loop every hyperbolic length's uncertainty is widened by kCoarseLoopWidening.
+/// Measured (bench/coarse_loop_coverage.py, docs/estimate-validation.md "Coarse loops"): the Richardson uncertainty
+/// alone was 0.47–0.64× the error of 10-vertex elongated ellipses and of the outer loop of domains with them; widened,
+/// every loop of the designed-on and held-out sets is covered, at a median 3.4× its error.
 inline constexpr int kHyperbolicLengthValidatedLoopVertices = 40;
 inline constexpr double kCoarseLoopWidening = 3;
 
