@@ -5,9 +5,10 @@
 A loop is covered when |coarse - reference| <= uncertainty + reference_uncertainty (the reference's own error is
 given the benefit of the doubt; it is <= 3 % of every true error measured, printed below); overstatement =
 uncertainty / |coarse - reference|. Rules compared (all from the ingredients the harness records):
-  library   the uncertainty the library reports (computeCircleDomain with the error estimate)
-  raw       Richardson between the mesh and the estimate's fine mesh, order 1.5, no widening
-  raw x3    raw widened 3x below 40 vertices (the session-7 rule)
+  library        the uncertainty the build that ran the harness reports (computeCircleDomain with the estimate)
+  raw            Richardson between the mesh and the estimate's fine mesh, order 1.5, no widening
+  x3 own loop    raw widened 3x for loops under 40 vertices (the session-7 rule)
+  x3 domain      raw widened 3x for every loop of a domain with a loop under 40 vertices (the rule since session 8)
 The observed order log2(|fine - coarse| / |finer - fine|) is summarised per size band.
 
 Usage: bench/coarse_loop_coverage.py BUILD [--set design|heldout] [--count N] [--json OUT.json] [--from IN.json ...]
@@ -31,10 +32,12 @@ def richardson_coarse_error(coarse, fine, order=ORDER):
 
 
 def rules():
+    raw = lambda l: richardson_coarse_error(l["coarse"], l["fine"])
     return {
         "library": lambda l: l["uncertainty"],
-        "raw": lambda l: richardson_coarse_error(l["coarse"], l["fine"]),
-        "raw x3": lambda l: richardson_coarse_error(l["coarse"], l["fine"]) * (3 if l["vertices"] < 40 else 1),
+        "raw": raw,
+        "x3 own loop": lambda l: raw(l) * (3 if l["vertices"] < 40 else 1),
+        "x3 domain": lambda l: raw(l) * (3 if l["domain_min_vertices"] < 40 else 1),
     }
 
 
@@ -45,8 +48,10 @@ def loops_of(docs):
                 print("failed: %s domain %d: %s" % (doc["set"], d["index"], d["error"]), file=sys.stderr)
                 continue
             for k in d["kinds"]:
+                smallest = min(l["vertices"] for l in k["loops"])
                 for l in k["loops"]:
-                    yield dict(l, set=doc["set"], domain=d["index"], n_loops=d["loops"], kind=k["kind"])
+                    yield dict(l, set="%s (seed %d)" % (doc["set"], doc["seed"]), domain=d["index"],
+                               n_loops=d["loops"], kind=k["kind"], domain_min_vertices=smallest)
 
 
 class Tally:
@@ -69,7 +74,9 @@ class Tally:
 
 
 def band_name(lo, hi):
-    return "%d-%d" % (lo, hi) if hi < 10 ** 9 else ">= %d" % lo
+    if hi < 10 ** 9:
+        return "%d-%d" % (lo, hi)
+    return ">= %d" % lo if lo > 10 else "all"
 
 
 def main():
@@ -100,7 +107,7 @@ def main():
         print("|---|---|---|---|---|---|---|")
         for name, rule in rules().items():
             summary[s][name] = {}
-            for lo, hi in SIZE_BANDS + [(10, 39)]:
+            for lo, hi in SIZE_BANDS + [(10, 39), (10, 10 ** 9)]:
                 t = Tally()
                 for l in ls:
                     if lo <= l["vertices"] <= hi:
