@@ -8,10 +8,12 @@ the query's descriptor comes from the index and the process does what a user's r
 index, hash the file, read every six-loop row, the matched distance per row, JSON. Runs alternate between the builds;
 for each process: wall time, CPU seconds (getrusage of the child: user + system) and the 1-minute load average
 before it. Breakdown processes: `conformod --version` (start-up and dynamic linking) and `--metric log` (the same scan
-without the matched distance). Best and median are reported; on a loaded machine compare CPU seconds.
+without the matched distance). Best and median are reported; on a loaded machine compare CPU seconds. With
+--max-load L each round of runs first waits (up to --wait seconds in all) until the 1-minute load average is <= L, so
+that a quiet moment of a shared machine gives the wall times.
 
     bench/index_query_timing.py --build build --main /work/main/build [--mesh-dir data/meshes] [--runs 9]
-        [--work DIR] [--json OUT.json]
+        [--max-load L --wait SECONDS] [--work DIR] [--json OUT.json]
 """
 import argparse
 import json
@@ -51,8 +53,11 @@ def main():
     p.add_argument("--mesh-dir", default=os.environ.get("CONFORMOD_MESH_DIR", os.path.join(here, "..", "data", "meshes")))
     p.add_argument("--work", default=os.path.join("/tmp", "conformod_index_query_timing"))
     p.add_argument("--runs", type=int, default=9)
+    p.add_argument("--max-load", type=float, help="wait before each round until the 1-minute load is at most this")
+    p.add_argument("--wait", type=float, default=600, help="longest total wait for --max-load, seconds")
     p.add_argument("--json")
     a = p.parse_args()
+    deadline = time.monotonic() + a.wait
     os.makedirs(a.work, exist_ok=True)
     shape_dir = os.path.join(a.work, "shape")
     lib_json = os.path.join(a.work, "bench_shape_index.json")
@@ -74,6 +79,8 @@ def main():
     samples = {who: {case: [] for case in cases} for who in builds}
     answers = {}
     for _ in range(a.runs):
+        while a.max_load is not None and os.getloadavg()[0] > a.max_load and time.monotonic() < deadline:
+            time.sleep(5)
         for who, build in builds.items():
             for case, args in cases.items():
                 s, out = timed([os.path.join(build, "conformod")] + args)
