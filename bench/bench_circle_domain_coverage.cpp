@@ -63,12 +63,8 @@ std::vector<std::pair<double, double>> referenceHyperbolicLengths(const CircleDo
     if (level < 2) mesh = subdivideTriangleMesh(mesh);
   }
   std::vector<std::pair<double, double>> out;
-  for (std::size_t c = 0; c < levels[0].size(); ++c) {
-    const double d01 = levels[1][c] - levels[0][c], d12 = levels[2][c] - levels[1][c];
-    const double ratio = std::clamp(d01 / d12, 2.0, 16.0);  // 2^p, p in [1, 4]
-    const double extrapolated = levels[2][c] + d12 / (ratio - 1);
-    out.push_back({extrapolated, std::fabs(extrapolated - levels[2][c])});
-  }
+  for (std::size_t c = 0; c < levels[0].size(); ++c)
+    out.push_back(extrapolatedWithObservedOrder(levels[0][c], levels[1][c], levels[2][c]));
   return out;
 }
 

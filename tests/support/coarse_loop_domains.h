@@ -17,6 +17,7 @@
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/triangle_mesh.h"
+#include "support/exact_circle_domains.h"
 
 namespace conformod::test {
 
@@ -120,8 +121,8 @@ inline std::vector<int> internalCurveLabels(const TriangleMesh& mesh, const Doma
 }
 
 struct Reference {
-  std::vector<double> value, uncertainty, levels0, levels1, levels2;
-  int vertices = 0;
+  std::vector<double> value, uncertainty;  ///< per curve (0 the outer curve, k + 1 hole k)
+  int vertices = 0;                        ///< of the finest level
 };
 
 /// The smooth domain's lengths: half the coarse spacing on exact curves, two interpolatory subdivisions, Richardson
@@ -138,13 +139,10 @@ inline Reference referenceLengths(const Domain& d) {
   }
   Reference r;
   r.vertices = static_cast<int>(mesh.V.rows());
-  r.levels0 = levels[0], r.levels1 = levels[1], r.levels2 = levels[2];
   for (std::size_t c = 0; c < nCurves; ++c) {
-    const double d01 = levels[1][c] - levels[0][c], d12 = levels[2][c] - levels[1][c];
-    const double ratio = std::clamp(d01 / d12, 2.0, 16.0);
-    const double extrapolated = levels[2][c] + d12 / (ratio - 1);
-    r.value.push_back(extrapolated);
-    r.uncertainty.push_back(std::fabs(extrapolated - levels[2][c]));
+    const auto [value, uncertainty] = extrapolatedWithObservedOrder(levels[0][c], levels[1][c], levels[2][c]);
+    r.value.push_back(value);
+    r.uncertainty.push_back(uncertainty);
   }
   return r;
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "conformod/invariants/circle_domain.h"
@@ -23,6 +24,15 @@ struct CircleDomainSpec {
   std::vector<Eigen::Vector2d> centers;
   std::vector<double> radii;
 };
+
+/// A reference value from three levels x0, x1, x2 (each at half the mesh size of the one before): Richardson with the
+/// order observed over the three, clamped to [1, 4]. Returns {value, |value − x2|}.
+inline std::pair<double, double> extrapolatedWithObservedOrder(double x0, double x1, double x2) {
+  const double d01 = x1 - x0, d12 = x2 - x1;
+  const double ratio = std::clamp(d01 / d12, 2.0, 16.0);  // 2^p, p in [1, 4]
+  const double extrapolated = x2 + d12 / (ratio - 1);
+  return {extrapolated, std::fabs(extrapolated - x2)};
+}
 
 /// Target edge length for about nVertices vertices on a unit disk with holes of ~40 % of its area.
 inline double circleDomainEdgeFor(int nVertices) { return std::sqrt(M_PI / (0.6 * nVertices)); }
