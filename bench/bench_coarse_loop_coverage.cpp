@@ -10,9 +10,11 @@
 // curves, then two interpolatory subdivisions, Richardson-extrapolated with the order observed over the three.
 // bench/coarse_loop_coverage.py turns the JSON into the coverage tables of bench/RESULTS.md.
 //
-// Usage: bench_coarse_loop_coverage [--set design|heldout] [--count N] [--seed S] [--out FILE.json]
+// Usage: bench_coarse_loop_coverage [--set design|heldout|stress] [--count N] [--seed S] [--out FILE.json]
 // "design" and "heldout" draw from different seeds; "heldout" adds shapes the design set has none of (three- and
-// four-lobed stars, more elongated ellipses, a non-circular outer curve) and samples holes at jittered angles.
+// four-lobed stars, more elongated ellipses, a non-circular outer curve) and samples holes at jittered angles;
+// "stress" is "heldout" beyond its range (ellipses of aspect 2.5–3.5, 10–20 samples per hole), to find where the
+// rule stops covering.
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -65,7 +67,7 @@ nlohmann::json runKind(const std::string& kind, const Eigen::MatrixX3d& V, const
   return c;
 }
 
-StarCurve randomHole(std::mt19937_64& rng, bool heldOut) {
+StarCurve randomHole(std::mt19937_64& rng, bool heldOut, bool stress) {
   std::uniform_real_distribution<double> U(0, 1);
   StarCurve h;
   const double pick = U(rng);
@@ -82,12 +84,16 @@ StarCurve randomHole(std::mt19937_64& rng, bool heldOut) {
   }
   h.samples = 10 + static_cast<int>(31 * U(rng));
   if (heldOut) h.jitter = 0.3 * U(rng), h.jitterSeed = static_cast<unsigned>(rng());
+  if (stress) {  // beyond the held-out range: ellipses of aspect 2.5–3.5, 10–20 samples
+    if (h.shape == "ellipse") h.aspect = 2.5 + U(rng);
+    h.samples = 10 + static_cast<int>(11 * U(rng));
+  }
   return h;
 }
 
 /// A domain with n loops: holes placed at random in the outer curve, disjoint with a margin of 0.4–2 edges; the coarse
 /// spacing is the largest hole edge times 1–1.5, so every hole keeps its sample count.
-Domain randomDomain(std::mt19937_64& rng, int nLoops, bool heldOut) {
+Domain randomDomain(std::mt19937_64& rng, int nLoops, bool heldOut, bool stress) {
   std::uniform_real_distribution<double> U(0, 1);
   Domain d;
   d.outer.shape = "circle";
@@ -96,7 +102,7 @@ Domain randomDomain(std::mt19937_64& rng, int nLoops, bool heldOut) {
     d.holes.clear();
     const double edge = 0.06 + 0.08 * U(rng);
     for (int k = 0; k + 1 < nLoops; ++k) {
-      StarCurve h = randomHole(rng, heldOut);
+      StarCurve h = randomHole(rng, heldOut, stress);
       // Hole size from its samples: its edge is 0.3–1 times the coarse spacing.
       const double circumferenceFactor = 2 * M_PI * (1 + 1 / h.aspect) / 2 * (1 + h.amp);
       h.scale = std::min(0.28, edge * (0.3 + 0.7 * U(rng)) * h.samples / circumferenceFactor);
@@ -135,21 +141,21 @@ int main(int argc, char** argv) {
     else if (a == "--seed" && i + 1 < argc) seed = std::stoull(argv[++i]);
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else {
-      std::cerr << "usage: bench_coarse_loop_coverage [--set design|heldout] [--count N] [--seed S] [--out FILE.json]\n";
+      std::cerr << "usage: bench_coarse_loop_coverage [--set design|heldout|stress] [--count N] [--seed S] [--out FILE.json]\n";
       return 2;
     }
   }
-  if (set != "design" && set != "heldout") {
-    std::cerr << "bench_coarse_loop_coverage: --set must be design or heldout\n";
+  if (set != "design" && set != "heldout" && set != "stress") {
+    std::cerr << "bench_coarse_loop_coverage: --set must be design, heldout or stress\n";
     return 2;
   }
   setSolverTuning(true);
-  const bool heldOut = set == "heldout";
+  const bool heldOut = set != "design", stress = set == "stress";
   std::mt19937_64 rng(seed + (heldOut ? 7919 : 17));
   nlohmann::json doc = {{"set", set}, {"seed", seed}, {"domains", nlohmann::json::array()}};
   for (int i = 0; i < count; ++i) {
     const int nLoops = 3 + i % 4;
-    const Domain d = randomDomain(rng, nLoops, heldOut);
+    const Domain d = randomDomain(rng, nLoops, heldOut, stress);
     nlohmann::json dj = {{"index", i}, {"loops", nLoops}, {"edge", d.edge}, {"kinds", nlohmann::json::array()}};
     try {
       const double t0 = cpuSeconds();

@@ -122,7 +122,7 @@ inline constexpr double kUncertaintyFloorUlps = 16;
 /// only theirs. In a domain with such a loop every hyperbolic length's uncertainty is widened by kCoarseLoopWidening.
 /// Measured (bench/coarse_loop_coverage.py, docs/estimate-validation.md "Coarse loops"): the Richardson uncertainty
 /// alone was 0.47–0.64× the error of 10-vertex elongated ellipses and of the outer loop of domains with them; widened,
-/// every loop of the designed-on and held-out sets is covered, at a median 3.4× its error.
+/// every loop of the designed-on, held-out and two fresh sets is covered, at a median 3.4× its error (at most 4×).
 inline constexpr int kHyperbolicLengthValidatedLoopVertices = 40;
 inline constexpr double kCoarseLoopWidening = 3;
 
