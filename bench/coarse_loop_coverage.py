@@ -3,7 +3,7 @@
 (or reads its JSON) and prints the tables of bench/RESULTS.md and docs/estimate-validation.md.
 
 A loop is covered when |coarse - reference| <= uncertainty + reference_uncertainty (the reference's own error is
-given the benefit of the doubt; it is <= 3 % of every true error measured, printed below); overstatement =
+given the benefit of the doubt; it is <= 3 % of every true error on the validated sets, printed below); overstatement =
 uncertainty / |coarse - reference|. Rules compared (all from the ingredients the harness records):
   library        the uncertainty the build that ran the harness reports (computeCircleDomain with the estimate)
   raw            Richardson between the mesh and the estimate's fine mesh, order 1.5, no widening
@@ -11,7 +11,8 @@ uncertainty / |coarse - reference|. Rules compared (all from the ingredients the
   x3 domain      raw widened 3x for every loop of a domain with a loop under 40 vertices (the rule since session 8)
 The observed order log2(|fine - coarse| / |finer - fine|) is summarised per size band.
 
-Usage: bench/coarse_loop_coverage.py BUILD [--set design|heldout] [--count N] [--json OUT.json] [--from IN.json ...]
+Usage: bench/coarse_loop_coverage.py BUILD [--set design|heldout|stress] [--count N] [--json OUT.json]
+       bench/coarse_loop_coverage.py --from IN.json [IN2.json ...]
 Output: markdown on stdout; with --summary FILE a machine-readable summary (JSON).
 """
 import argparse
