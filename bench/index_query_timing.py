@@ -10,10 +10,12 @@ for each process: wall time, CPU seconds (getrusage of the child: user + system)
 before it. Breakdown processes: `conformod --version` (start-up and dynamic linking) and `--metric log` (the same scan
 without the matched distance). Best and median are reported; on a loaded machine compare CPU seconds. With
 --max-load L each round of runs first waits (up to --wait seconds in all) until the 1-minute load average is <= L, so
-that a quiet moment of a shared machine gives the wall times.
+that a quiet moment of a shared machine gives the wall times. With --realtime every timed process runs under
+`chrt -f 1` (SCHED_FIFO; needs root): it gets a core as soon as it is runnable, so its wall time approaches an idle
+machine's even when other processes load it (it still shares caches, memory bandwidth and the disk).
 
     bench/index_query_timing.py --build build --main /work/main/build [--mesh-dir data/meshes] [--runs 9]
-        [--max-load L --wait SECONDS] [--work DIR] [--json OUT.json]
+        [--max-load L --wait SECONDS] [--realtime] [--work DIR] [--json OUT.json]
 """
 import argparse
 import json
@@ -55,8 +57,10 @@ def main():
     p.add_argument("--runs", type=int, default=9)
     p.add_argument("--max-load", type=float, help="wait before each round until the 1-minute load is at most this")
     p.add_argument("--wait", type=float, default=600, help="longest total wait for --max-load, seconds")
+    p.add_argument("--realtime", action="store_true", help="run every timed process under chrt -f 1")
     p.add_argument("--json")
     a = p.parse_args()
+    prefix = ["chrt", "-f", "1"] if a.realtime else []
     deadline = time.monotonic() + a.wait
     os.makedirs(a.work, exist_ok=True)
     shape_dir = os.path.join(a.work, "shape")
@@ -83,7 +87,7 @@ def main():
             time.sleep(5)
         for who, build in builds.items():
             for case, args in cases.items():
-                s, out = timed([os.path.join(build, "conformod")] + args)
+                s, out = timed(prefix + [os.path.join(build, "conformod")] + args)
                 samples[who][case].append(s)
                 if case == "query":
                     answers[who] = json.loads(out)
@@ -91,6 +95,7 @@ def main():
                                                  for who, c in samples.items()},
               "nearest": {who: [(n["distance"], n["path"]) for n in ans["neighbours"]] for who, ans in answers.items()},
               "metric": {who: ans.get("metric") for who, ans in answers.items()},
+              "realtime": a.realtime,
               "samples": samples}
     pr = result["processes"]
     print("| process | build | best wall s (load) | median wall s | best CPU s | median CPU s | load range |")
