@@ -41,12 +41,14 @@ double cpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
 
 /// The coarse mesh of one kind: the library's lengths and uncertainties, and the raw ingredients of an estimate.
 nlohmann::json runKind(const std::string& kind, const Eigen::MatrixX3d& V, const DomainMesh& m, const Domain& d,
-                       const Reference& ref) {
+                       const Reference& ref, std::string& stage) {
   const TriangleMesh mesh = triangleMeshFromArrays(V, m.s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
   const double t0 = cpuSeconds();
+  stage = kind + " mesh, the library";
   const CircleDomainResult r = computeCircleDomain(mesh, conn);
   const double seconds = cpuSeconds() - t0;
+  stage = kind + " mesh, the fine and finer lengths";
   const std::size_t nCurves = d.holes.size() + 1;
   const EstimateMesh fine = estimateFineMesh(mesh);
   const std::vector<int> curveOfMesh = internalCurveLabels(mesh, m);
@@ -157,6 +159,7 @@ int main(int argc, char** argv) {
     const int nLoops = 3 + i % 4;
     const Domain d = randomDomain(rng, nLoops, heldOut, stress);
     nlohmann::json dj = {{"index", i}, {"loops", nLoops}, {"edge", d.edge}, {"kinds", nlohmann::json::array()}};
+    std::string stage = "reference";  // named in the error of a failed domain
     try {
       const double t0 = cpuSeconds();
       const Reference ref = referenceLengths(d);
@@ -170,11 +173,12 @@ int main(int argc, char** argv) {
       const Eigen::MatrixX3d inv = planarImage(m.s.V, [p](Complex z) { return 1.0 / (z - p); });
       const double liftScale = 1.0 / inv.leftCols<2>().rowwise().norm().maxCoeff();  // inside the unit disk, lifted
       for (const auto& [kind, V] : {std::pair<std::string, Eigen::MatrixX3d>{"planar", m.s.V}, {"inverted", inv},
-                                     {"inverted_lifted", liftToSphere(inv, 1.6 * liftScale)}})
-        dj["kinds"].push_back(runKind(kind, V, m, d, ref));
+                                     {"inverted_lifted", liftToSphere(inv, 1.6 * liftScale)}}) {
+        dj["kinds"].push_back(runKind(kind, V, m, d, ref, stage));
+      }
     } catch (const std::exception& e) {
-      dj["error"] = e.what();
-      std::cerr << set << " domain " << i << ": " << e.what() << "\n";
+      dj["error"] = stage + ": " + e.what();
+      std::cerr << set << " domain " << i << ", " << stage << ": " << e.what() << "\n";
     }
     doc["domains"].push_back(dj);
     std::cerr << set << " domain " << i << " done\n";

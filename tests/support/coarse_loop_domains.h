@@ -7,10 +7,12 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "conformod/errors.h"
 #include "conformod/geometry/hyperbolic_flow.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/circle_domain_estimate.h"
@@ -102,7 +104,16 @@ inline DomainMesh meshDomain(const Domain& d, double spacingFactor) {
 /// vertices (internal ids) carry the curve labels (subdivisions keep the old vertices first).
 inline std::vector<double> lengthsByCurve(const TriangleMesh& mesh, const std::vector<int>& curveOf, std::size_t nCurves) {
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-  const HyperbolicMetricResult h = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
+  const Eigen::VectorXd lengths = edgeLengths(conn, mesh.V);
+  HyperbolicFlowOptions options;
+  std::optional<HyperbolicMetricResult> solved;
+  try {
+    solved = hyperbolicMetric(conn, lengths, options);
+  } catch (const NumericalError&) {  // as the library: a stalled flow is retried on the intrinsic Delaunay triangulation
+    options.intrinsicDelaunayStart = true;
+    solved = hyperbolicMetric(conn, lengths, options);
+  }
+  const HyperbolicMetricResult& h = *solved;
   std::vector<double> L(nCurves, NAN);
   for (std::size_t li = 0; li < conn.boundaryLoops().size(); ++li)
     for (int v : conn.boundaryLoops()[li])
