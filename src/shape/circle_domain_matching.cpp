@@ -324,6 +324,29 @@ CircleDomainMatch matchCircleDomains(const CircleDomainOrbit& a, const CircleDom
   return out;
 }
 
+CircleDomainMatch inRolesOfA(const CircleDomainMatch& m, int outer, int concentric, int axis) {
+  const int n = static_cast<int>(m.a.positions.size());
+  std::vector<int> imageOf(n, -1);
+  for (int k = 0; k < n; ++k) imageOf[m.a.positions[k]] = m.b.positions[k];
+  std::vector<int> free;
+  for (int p = 0; p < n; ++p)
+    if (p != outer && p != concentric && p != axis) free.push_back(p);
+  CircleDomainMatch out;
+  out.distance = m.distance;
+  out.a = rolesOf(outer, concentric, axis, free, m.a.mirrored);
+  std::vector<int> freeImages;
+  for (int p : free) freeImages.push_back(imageOf[p]);
+  out.b = rolesOf(imageOf[outer], imageOf[concentric], imageOf[axis], freeImages, m.b.mirrored);
+  return out;
+}
+
+std::array<int, 3> preimagesOfStoredRoles(const CircleDomainMatch& m) {
+  std::array<int, 3> out{-1, -1, -1};
+  for (std::size_t k = 0; k < m.b.positions.size(); ++k)
+    if (m.b.positions[k] < 3) out[m.b.positions[k]] = m.a.positions[k];
+  return out;
+}
+
 std::vector<std::vector<double>> orbitCoordinates(const CircleDomainOrbit& orbit) {
   const int n = orbit.loops();
   std::vector<std::vector<double>> out(static_cast<std::size_t>(n) * n * n);

@@ -141,12 +141,13 @@ std::string undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
 constexpr double kPropagationMargin = 1.25;
 
 template <class Coordinates>
-std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, double allowance, Coordinates coordinates) {
+std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, double allowance, bool smooth,
+                                                      Coordinates coordinates) {
   const std::vector<std::vector<double>> base = coordinates(d.invariants);
   std::vector<std::vector<double>> half(base.size());
   for (std::size_t t = 0; t < base.size(); ++t) half[t].assign(base[t].size(), 0.0);
   for (std::size_t j = 0; j < d.invariants.size(); ++j) {
-    const Interval iv = invariantInterval(d, j, allowance);
+    const Interval iv = invariantInterval(d, j, allowance, smooth);
     std::vector<std::vector<double>> change(base.size());
     for (std::size_t t = 0; t < base.size(); ++t) change[t].assign(base[t].size(), 0.0);
     for (double end : {iv.lo, iv.hi}) {
@@ -176,14 +177,15 @@ std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, 
   return half;
 }
 
-std::vector<double> tripleHalfWidths(const ShapeDescriptor& d, double allowance, const MatchedRoles& roles) {
-  return propagatedHalfWidths(d, allowance, [&](const std::vector<double>& x) {
+std::vector<double> tripleHalfWidths(const ShapeDescriptor& d, double allowance, const MatchedRoles& roles,
+                                     bool smooth) {
+  return propagatedHalfWidths(d, allowance, smooth, [&](const std::vector<double>& x) {
     return std::vector<std::vector<double>>{matchedCoordinates(x, roles)};
   }).front();
 }
 
-std::vector<std::vector<double>> orbitHalfWidths(const ShapeDescriptor& d, double allowance) {
-  return propagatedHalfWidths(d, allowance, [](const std::vector<double>& x) {
+std::vector<std::vector<double>> orbitHalfWidths(const ShapeDescriptor& d, double allowance, bool smooth) {
+  return propagatedHalfWidths(d, allowance, smooth, [](const std::vector<double>& x) {
     return orbitCoordinates(CircleDomainOrbit(x));
   });
 }
@@ -207,51 +209,93 @@ double largestNorm(const std::vector<std::vector<double>>& half) {
   return r;
 }
 
+/// One fixed loop correspondence seen in one normalisation: both sides' coordinates, their propagated half-widths,
+/// the first coordinate whose intervals are disjoint (size() if none) and the widest hull.
+struct CorrespondenceView {
+  CircleDomainMatch roles;
+  std::vector<double> xa, xb, ua, ub;
+  std::size_t disjoint = 0, widest = 0;
+  double gap = 0, widestHull = 0;
+  bool overlaps() const { return disjoint == xa.size(); }
+};
+
+CorrespondenceView viewOf(const ShapeDescriptor& a, const ShapeDescriptor& b, const CircleDomainMatch& roles,
+                          double allowance, bool smooth) {
+  CorrespondenceView v;
+  v.roles = roles;
+  v.xa = matchedCoordinates(a.invariants, roles.a);
+  v.xb = matchedCoordinates(b.invariants, roles.b);
+  v.ua = tripleHalfWidths(a, allowance, roles.a, smooth);
+  v.ub = tripleHalfWidths(b, allowance, roles.b, smooth);
+  v.disjoint = v.xa.size();
+  for (std::size_t i = 0; i < v.xa.size(); ++i) {
+    const double g = std::abs(v.xa[i] - v.xb[i]) - v.ua[i] - v.ub[i];
+    if (!(g <= 0) && v.disjoint == v.xa.size()) {
+      v.disjoint = i;
+      v.gap = g;
+    }
+    const double hull = std::max(v.xa[i] + v.ua[i], v.xb[i] + v.ub[i]) - std::min(v.xa[i] - v.ua[i], v.xb[i] - v.ub[i]);
+    if (!(hull <= v.widestHull)) {
+      v.widestHull = hull;
+      v.widest = i;
+    }
+  }
+  return v;
+}
+
+/// The closest correspondence in the normalisations worth trying: its own (the distance's minimiser), A's stored
+/// roles (outer, concentric, axis of A's labelling: the best-conditioned loops of A, the longest in the hyperbolic
+/// metric) and B's stored roles pulled back to A. The first overlapping one with the narrowest widest hull decides;
+/// if none overlaps, the minimiser's own view `own` is returned (it names the closest disjoint coordinate).
+CorrespondenceView bestConditionedView(const ShapeDescriptor& a, const ShapeDescriptor& b, const CorrespondenceView& own,
+                                       double allowance, bool smooth) {
+  const CircleDomainMatch& best = own.roles;
+  const std::array<int, 3> fromB = preimagesOfStoredRoles(best);
+  CorrespondenceView chosen = own;
+  for (const CircleDomainMatch& roles : {inRolesOfA(best, 0, 1, 2), inRolesOfA(best, fromB[0], fromB[1], fromB[2])}) {
+    CorrespondenceView v = viewOf(a, b, roles, allowance, smooth);
+    if (v.overlaps() && (!chosen.overlaps() || v.widestHull < chosen.widestHull)) chosen = std::move(v);
+  }
+  return chosen;
+}
+
+/// "outer loop A:<min vertex> -> B:<min vertex>" of a view's normalisation.
+std::string normalisationName(const ShapeDescriptor& a, const ShapeDescriptor& b, const CircleDomainMatch& roles) {
+  const auto pairs = correspondenceOf(a, b, roles);
+  return "outer loop " + std::to_string(pairs.front().a) + " -> " + std::to_string(pairs.front().b);
+}
+
 /// Verdict and distance range for DistanceMetric::Matched (circle_domain_matching.h, docs/verdicts.md).
 ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& b, const ComparisonOptions& options) {
   const CircleDomainOrbit oa(a.invariants), ob(b.invariants);
   const CircleDomainMatch best = matchCircleDomains(oa, ob);
+  const bool smooth = options.of == VerdictOf::Smooth;
   ShapeComparison c;
   c.metric = DistanceMetric::Matched;
   c.distance = best.distance;
   c.correspondence = correspondenceOf(a, b, best);
   c.mirrored = best.b.mirrored;
   const double allowance = options.discretizationAllowance;
-  const std::vector<double> xa = matchedCoordinates(a.invariants, best.a), xb = matchedCoordinates(b.invariants, best.b);
-  const std::vector<double> ua = tripleHalfWidths(a, allowance, best.a), ub = tripleHalfWidths(b, allowance, best.b);
-  double widestHull = 0, normA = 0, normB = 0;
-  std::size_t widest = 0, disjoint = xa.size();
-  double gap = 0;
-  for (std::size_t i = 0; i < xa.size(); ++i) {
-    normA += ua[i] * ua[i];
-    normB += ub[i] * ub[i];
-    const double g = std::abs(xa[i] - xb[i]) - ua[i] - ub[i];
-    if (!(g <= 0) && disjoint == xa.size()) {
-      disjoint = i;
-      gap = g;
-    }
-    const double hull = std::max(xa[i] + ua[i], xb[i] + ub[i]) - std::min(xa[i] - ua[i], xb[i] - ub[i]);
-    if (!(hull <= widestHull)) {
-      widestHull = hull;
-      widest = i;
-    }
-  }
-  c.distanceBounds = {0, c.distance + std::sqrt(normA) + std::sqrt(normB)};
+  const CorrespondenceView own = viewOf(a, b, best, allowance, smooth);
+  const CorrespondenceView v = bestConditionedView(a, b, own, allowance, smooth);
+  auto norm = [](const std::vector<double>& u) { return std::sqrt(std::inner_product(u.begin(), u.end(), u.begin(), 0.0)); };
+  c.distanceBounds = {0, c.distance + norm(own.ua) + norm(own.ub)};
   std::ostringstream why;
   why.precision(4);
-  if (disjoint == xa.size()) {
-    c.equivalent = widestHull <= options.tolerance ? Equivalence::Yes : Equivalence::Undecided;
-    why << "with the best loop correspondence the propagated uncertainty intervals overlap";
+  if (v.overlaps()) {
+    c.equivalent = v.widestHull <= options.tolerance ? Equivalence::Yes : Equivalence::Undecided;
+    why << "with the best loop correspondence (compared with " << normalisationName(a, b, v.roles)
+        << ") the propagated uncertainty intervals overlap";
     if (c.equivalent == Equivalence::Yes)
-      why << " and their hull is " << widestHull << " wide (tolerance " << options.tolerance << ")";
+      why << " and their hull is " << v.widestHull << " wide (tolerance " << options.tolerance << ")";
     else
-      why << " but coordinate " << widest << " is only known to a hull of width " << widestHull << " (tolerance "
+      why << " but coordinate " << v.widest << " is only known to a hull of width " << v.widestHull << " (tolerance "
           << options.tolerance << "); " << undecidedHint(a, b);
     c.reason = why.str();
     return c;
   }
   // Not equivalent only if no correspondence at all lets the intervals overlap.
-  const auto halfA = orbitHalfWidths(a, allowance), halfB = orbitHalfWidths(b, allowance);
+  const auto halfA = orbitHalfWidths(a, allowance, smooth), halfB = orbitHalfWidths(b, allowance, smooth);
   CircleDomainMatch overlapping;
   if (someCorrespondenceOverlaps(oa, ob, halfA, halfB, overlapping)) {
     c.equivalent = Equivalence::Undecided;
@@ -262,7 +306,8 @@ ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& 
     c.distanceBounds.lo = std::max(0.0, c.distance - largestNorm(halfA) - largestNorm(halfB));
     why << "no correspondence of the loops (mirror images included) makes the propagated uncertainty intervals "
            "overlap; closest: coordinate "
-        << disjoint << " differs by " << gap << " more than both (error estimates, not rigorous)";
+        << v.disjoint << " differs by " << v.gap << " more than both (error estimates"
+        << (smooth ? " and sampling uncertainties" : "") << ", not rigorous)";
   }
   c.reason = why.str();
   return c;
@@ -393,7 +438,7 @@ ShapeComparison compareShapes(const ShapeDescriptor& a, const ShapeDescriptor& b
   resolved.metric = resolvedMetric(options.metric, a);
   ShapeComparison c;
   if (resolved.metric == DistanceMetric::Matched) {
-    c = compareMatched(a, b, resolved);  // circle domains: their sampling uncertainty is 0
+    c = compareMatched(a, b, resolved);
   } else if (resolved.metric == DistanceMetric::Hyperbolic) {
     c = compareHyperbolic(a, b, resolved);
     c.metric = DistanceMetric::Hyperbolic;

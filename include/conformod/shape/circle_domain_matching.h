@@ -91,6 +91,15 @@ struct CircleDomainMatch {
 CircleDomainMatch matchCircleDomains(const CircleDomainOrbit& a, const CircleDomainOrbit& b,
                                      double cutoff = std::numeric_limits<double>::infinity());
 
+/// The loop correspondence of `m` (a.positions[k] ↔ b.positions[k], B mirrored or not) in another normalisation:
+/// A's loops `outer`, `concentric`, `axis` (positions of A) in those roles, A's other loops as free circles in
+/// increasing position, and on B's side the images of the same loops. Equivalence under a fixed correspondence
+/// does not depend on the normalisation it is compared in; the propagated intervals do (docs/verdicts.md).
+CircleDomainMatch inRolesOfA(const CircleDomainMatch& m, int outer, int concentric, int axis);
+
+/// A's positions that the correspondence `m` maps onto B's positions 0, 1, 2 (B's stored outer, concentric, axis).
+std::array<int, 3> preimagesOfStoredRoles(const CircleDomainMatch& m);
+
 /// Whether some correspondence puts every coordinate of A within the boxes: |coord_A − coord_B| <= halfA + halfB
 /// entry by entry, where `halfWidth(side, roles)` gives the coordinates' half-widths of a side (0: A, 1: B) in the
 /// given triple (its free circles in position order, n − 3 triples of x, y, log r). Fills `found` with one.
