@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "conformod/invariants/module.h"
 #include "conformod/invariants/sampling_uncertainty.h"
 #include "conformod/mesh/interpolatory_subdivision.h"
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_json.h"
+#include "support/exact_circle_domains.h"
 #include "support/sampled_surfaces.h"
 
 namespace conformod {
@@ -166,6 +168,88 @@ TEST(SamplingUncertainty, CircleDomainsUseTheirErrorEstimate) {
   for (double x : none.uncertainty) EXPECT_TRUE(std::isnan(x));
 }
 
+// ---- circle domains with linearly interpolated boundary samples ------------------------------------------------
+
+/// The mesher's circle domain as it comes (Steiner points on the chords of the boundary polygons), optionally
+/// midpoint-subdivided (every new boundary vertex on a chord too).
+GeneratedSurface chordMesh(const test::CircleDomainSpec& d, double maxEdge, bool subdivided) {
+  GeneratedSurface g = circleDomainMesh(d.centers, d.radii, maxEdge);
+  if (subdivided) subdivideMidpoint(g.V, g.F);
+  return g;
+}
+
+/// Distance of a planar point from the nearest circle of `d` (the unit circle or a hole's).
+double offCircles(const Eigen::Vector2d& z, const test::CircleDomainSpec& d) {
+  double off = std::fabs(z.norm() - 1);
+  for (std::size_t k = 0; k < d.centers.size(); ++k) off = std::min(off, std::fabs((z - d.centers[k]).norm() - d.radii[k]));
+  return off;
+}
+
+const test::CircleDomainSpec kThreeLoops{{{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}};
+const test::CircleDomainSpec kFourLoops{{{0.4, 0.35}, {-0.35, 0.4}, {-0.15, -0.5}}, {0.22, 0.18, 0.12}};
+
+// The re-read samples land on the circles the other samples lie on (the circle rule is exact on circles); a mesh of
+// the smooth domain (every boundary vertex on its circle) has none; a polygon's sides (corners of pi/2) stay sides.
+TEST(SamplingUncertainty, InterpolatedBoundarySamplesGoOntoTheCurveThroughTheOthers) {
+  for (bool subdivided : {false, true}) {
+    const GeneratedSurface g = chordMesh(kFourLoops, 0.1, subdivided);
+    const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
+    const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+    int moved = 0, offBefore = 0;
+    const TriangleMesh curved = withInterpolatedBoundarySamplesOnCurves(mesh, conn, &moved);
+    for (const auto& loop : conn.boundaryLoops())
+      for (int v : loop) {
+        offBefore += offCircles(mesh.V.row(v).head<2>().transpose(), kFourLoops) > 1e-9;
+        EXPECT_LT(offCircles(curved.V.row(v).head<2>().transpose(), kFourLoops), 1e-12) << "vertex " << v;
+      }
+    EXPECT_EQ(moved, offBefore);
+    EXPECT_GT(moved, 20);
+  }
+  const GeneratedSurface onCircles = test::circleDomainMeshOnCircles(kFourLoops.centers, kFourLoops.radii, 0.1);
+  GeneratedSurface rectangle = rectangleMesh(2, 1, 2, 1);
+  subdivideMidpoint(rectangle.V, rectangle.F);  // sides with 1 and 3 collinear vertices between corners
+  for (const GeneratedSurface* g : std::initializer_list<const GeneratedSurface*>{&onCircles, &rectangle}) {
+    const TriangleMesh mesh = triangleMeshFromArrays(g->V, g->F);
+    const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+    int moved = -1;
+    const TriangleMesh same = withInterpolatedBoundarySamplesOnCurves(mesh, conn, &moved);
+    EXPECT_EQ(moved, 0);
+    EXPECT_EQ(same.V, mesh.V);
+  }
+}
+
+// Coverage of the smooth circle domain's exact invariants by the error estimate plus the sampling uncertainty on
+// meshes with chord samples (3 and 4 loops, three sizes, as meshed and midpoint-subdivided), and no overstatement:
+// the sampling uncertainty is at most 10x the distance to the exact value. Measured: 36 of 36 covered; the error
+// estimate alone covers 3 (it reads the chords as a wiggly curve through every vertex; docs/sampling-uncertainty.md).
+TEST(SamplingUncertainty, CircleDomainChordSamplesAreCoveredBothWays) {
+  int total = 0, covered = 0, coveredByEstimateAlone = 0;
+  for (const test::CircleDomainSpec* d : {&kThreeLoops, &kFourLoops})
+    for (double h : {0.12, 0.09})
+      for (bool subdivided : {false, true}) {
+        const GeneratedSurface g = chordMesh(*d, h, subdivided);
+        const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
+        const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+        GeneratedSurface onCircles = g;  // names each loop by its circle (the test above: every vertex on it)
+        onCircles.V = withInterpolatedBoundarySamplesOnCurves(mesh, conn).V;
+        const ModuleReport report = computeModule(mesh, conn);
+        const SamplingUncertainty s = estimateSamplingUncertainty(mesh, conn, report);
+        EXPECT_EQ(s.source, "interpolated_boundary_samples");
+        const std::vector<double> exact =
+            test::exactCircleDomainInvariants(*report.circleDomain(), mesh, conn, onCircles, *d);
+        for (std::size_t i = 0; i < exact.size(); ++i) {
+          const double error = std::fabs(report.invariants[i] - exact[i]), u = report.circleDomain()->uncertainty[i];
+          ++total;
+          covered += error <= u + s.uncertainty[i];
+          coveredByEstimateAlone += error <= u;
+          EXPECT_LE(s.uncertainty[i], 10 * std::max(error, 1e-9)) << "h " << h << " invariant " << i;
+        }
+      }
+  std::printf("covered %d of %d (error estimate alone: %d)\n", covered, total, coveredByEstimateAlone);
+  EXPECT_GE(covered, 0.95 * total) << covered << " of " << total;
+  EXPECT_LT(coveredByEstimateAlone, 0.8 * total) << "the chord samples no longer bias the mesh: re-measure";
+}
+
 ShapeDescriptor smoothDescriptor(const GeneratedSurface& g) {
   const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
@@ -188,6 +272,27 @@ TEST(SamplingUncertainty, VerdictsOfTheSmoothSurfacesAndOfTheMeshes) {
   EXPECT_TRUE(m.rigorous);
   EXPECT_EQ(compareShapes(a, other, smooth).equivalent, Equivalence::No);
   EXPECT_NE(comparisonToJson(s).find("\"of\":\"smooth\""), std::string::npos);
+}
+
+// Two meshings of one smooth planar circle domain, as meshed (chord samples) and midpoint-subdivided, are "yes" of
+// the smooth surfaces, 3 and 4 loops (meshes whose readings agree within the 0.05 tolerance: loops of 20+ samples);
+// the same domain with one hole 15 % larger is "no".
+TEST(SamplingUncertainty, CircleDomainMeshingsAreTheSameSmoothDomain) {
+  for (const test::CircleDomainSpec* d : {&kThreeLoops, &kFourLoops}) {
+    test::CircleDomainSpec larger = *d;
+    larger.radii[0] *= 1.15;
+    const ShapeDescriptor a = smoothDescriptor(chordMesh(*d, 0.06, false)), b = smoothDescriptor(chordMesh(*d, 0.045, false)),
+                          sub = smoothDescriptor(chordMesh(*d, 0.08, true)),
+                          other = smoothDescriptor(chordMesh(larger, 0.045, false));
+    ComparisonOptions smooth;
+    smooth.of = VerdictOf::Smooth;
+    for (const ShapeDescriptor* x : {&b, &sub}) {
+      const ShapeComparison c = compareShapes(a, *x, smooth);
+      EXPECT_EQ(c.equivalent, Equivalence::Yes) << d->centers.size() + 1 << " loops: " << c.reason;
+    }
+    EXPECT_EQ(compareShapes(b, sub, smooth).equivalent, Equivalence::Yes) << compareShapes(b, sub, smooth).reason;
+    EXPECT_EQ(compareShapes(a, other, smooth).equivalent, Equivalence::No) << compareShapes(a, other, smooth).reason;
+  }
 }
 
 // Two meshings of one torus of revolution (τ = i√3) are one smooth torus; the torus with τ = i√8 is not.

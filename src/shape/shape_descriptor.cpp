@@ -124,7 +124,7 @@ ShapeDescriptor describe(const ModuleReport& report) {
 
 ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn) {
   ShapeDescriptor d = describe(report);
-  if (report.kind() != ModuleKind::CircleDomain) {  // circle domains: set by describe (their estimate includes it)
+  if (report.kind() != ModuleKind::CircleDomain || report.circleDomain()->estimate.computed) {
     try {
       d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands

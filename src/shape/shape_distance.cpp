@@ -136,16 +136,23 @@ std::string undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
 /// (`roles` set), propagated from the invariants' intervals: for each invariant j, the larger change of the
 /// coordinates when x_j moves to either end of its interval (a secant, so the curvature over the interval counts),
 /// summed over j (first order: the worst case of independent entries), times kPropagationMargin for the
-/// neglected cross terms, plus a rounding floor of the coordinate itself. +inf where an end is infinite or leaves
-/// the valid domains.
+/// neglected cross terms where two or more entries move the coordinate (one entry alone: the secants are exact, the
+/// coordinate being a monotone function of it, as in a side's own stored normalisation), plus a rounding floor of
+/// the coordinate itself. +inf where an end is infinite or leaves the valid domains.
 constexpr double kPropagationMargin = 1.25;
+/// A change below this fraction of a coordinate's largest one is rounding of the renormalisation, not a dependence.
+constexpr double kDependenceFraction = 1e-6;
 
 template <class Coordinates>
 std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, double allowance, bool smooth,
                                                       Coordinates coordinates) {
   const std::vector<std::vector<double>> base = coordinates(d.invariants);
-  std::vector<std::vector<double>> half(base.size());
-  for (std::size_t t = 0; t < base.size(); ++t) half[t].assign(base[t].size(), 0.0);
+  std::vector<std::vector<double>> half(base.size()), largest(base.size()), second(base.size());
+  for (std::size_t t = 0; t < base.size(); ++t) {
+    half[t].assign(base[t].size(), 0.0);
+    largest[t].assign(base[t].size(), 0.0);
+    second[t].assign(base[t].size(), 0.0);
+  }
   for (std::size_t j = 0; j < d.invariants.size(); ++j) {
     const Interval iv = invariantInterval(d, j, allowance, smooth);
     std::vector<std::vector<double>> change(base.size());
@@ -168,12 +175,19 @@ std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, 
         }
     }
     for (std::size_t t = 0; t < base.size(); ++t)
-      for (std::size_t i = 0; i < base[t].size(); ++i) half[t][i] += change[t][i];
+      for (std::size_t i = 0; i < base[t].size(); ++i) {
+        const double c = change[t][i];
+        half[t][i] += c;
+        second[t][i] = std::max(second[t][i], std::min(c, largest[t][i]));
+        largest[t][i] = std::max(largest[t][i], c);
+      }
   }
   for (std::size_t t = 0; t < base.size(); ++t)
-    for (std::size_t i = 0; i < base[t].size(); ++i)
-      half[t][i] = kPropagationMargin * half[t][i] +
+    for (std::size_t i = 0; i < base[t].size(); ++i) {
+      const bool severalEntries = !(second[t][i] <= kDependenceFraction * largest[t][i]);
+      half[t][i] = (severalEntries ? kPropagationMargin : 1.0) * half[t][i] +
                    kRoundingFloorUlps * std::numeric_limits<double>::epsilon() * (1 + std::abs(base[t][i]));
+    }
   return half;
 }
 

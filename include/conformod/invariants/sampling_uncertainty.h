@@ -12,9 +12,19 @@
 /// the mesh's P2 one) and x_reported is the module the report gives (P2 by default). The interval of the smooth
 /// value is the PL bracket widened by the uncertainty on both sides (shape_distance.h, "--of smooth").
 ///
-/// Circle domains: their error estimate (circle_domain_estimate.h) is already relative to the smooth surface
-/// (the same subdivision), so their sampling uncertainty is 0 on top of it ("error_estimate"), or unknown (NaN)
-/// without the estimate.
+/// Circle domains: their error estimate (circle_domain_estimate.h) is relative to the smooth surface through the
+/// mesh's vertices (the same subdivision), so their sampling uncertainty is 0 on top of it ("error_estimate"), or
+/// unknown (NaN) without the estimate, unless some boundary vertices are *linearly interpolated samples*: a run of
+/// 1..kMaxInterpolatedRun consecutive loop vertices on the straight segment between their two neighbouring samples
+/// (a mesher's Steiner points on a chord, the new vertices of a midpoint subdivision), where the loop turns by at
+/// most kChordMaxTurning at both ends (measured between samples; a polygon's corners turn more, and its straight
+/// sides stay sides). Such vertices say nothing about the curve between the
+/// samples: the surface may be the polygon or the smooth curve through the other samples. Both readings are
+/// covered: the circle domain is solved again with those vertices moved onto the curve through the other samples
+/// (withInterpolatedBoundarySamplesOnCurves), and uncertainty = |x_mesh − x_curved|, so that x ± (u + s) contains
+/// x_curved ± u, both readings with the error estimate u (no safety factor: x_curved is a second reading, not an
+/// extrapolation; "interpolated_boundary_samples"; docs/sampling-uncertainty.md "Circle domains"). Not detected:
+/// chords mapped by a non-affine map afterwards (a 3D inversion of such a mesh bends them into arcs).
 ///
 /// Validated, not assumed: bench/bench_sampling_uncertainty + bench/sampling_uncertainty.py (designed-on and
 /// held-out surfaces with exact smooth values), tests/test_sampling_uncertainty.cpp.
@@ -38,6 +48,16 @@ inline constexpr double kSamplingSafety = 1.9;
 /// annuli with 12–14 vertices around, where the error decays by only 1.3–1.4 under subdivision instead of 4).
 inline constexpr int kSamplingValidatedVertices = 100;
 
+/// Relative tolerance of "on the segment" for a linearly interpolated boundary sample (|cross| <= tol · |pq|²):
+/// rounding of coordinates that were computed as p + t (q − p); a sample of a curve with turning angle θ has 2θ.
+inline constexpr double kInterpolatedSampleTolerance = 1e-9;
+/// Longest run of consecutive interpolated boundary samples read as a chord of a curve (3: a chord with a Steiner
+/// point, midpoint-subdivided); longer straight runs are straight sides.
+inline constexpr int kMaxInterpolatedRun = 3;
+/// Largest turning angle (between samples) at either end of a chord read as a chord of a curve: 1 rad, a loop of 7
+/// samples; a hexagon's corners (π/3) and sharper ones keep their sides straight.
+inline constexpr double kChordMaxTurning = 1.0;
+
 struct SamplingOptions {
   /// Lagrange order of the mesh/subdivision pair (quadrilaterals, annuli): 1 or 2. Tori are P1 throughout.
   int order = 1;
@@ -46,6 +66,7 @@ struct SamplingOptions {
 struct SamplingUncertainty {
   bool computed = false;
   /// "subdivision" (the second solve), "error_estimate" (circle domains: included in their uncertainty, 0 here),
+  /// "interpolated_boundary_samples" (circle domains with such samples: the second reading, file comment),
   /// "none" (circle domain without the error estimate: NaN).
   std::string source = "none";
   std::vector<double> uncertainty;    ///< per invariant, estimate of |x_reported − x_smooth| (>= 0; NaN: unknown)
@@ -54,6 +75,7 @@ struct SamplingUncertainty {
   std::vector<double> fineValues;     ///< the subdivision's values
   int order = 0;                      ///< elements of the pair
   int fineVertices = 0;
+  int interpolatedBoundaryVertices = 0;  ///< circle domains: linearly interpolated boundary samples moved (above)
   bool belowValidatedSize = false;    ///< the mesh has fewer than kSamplingValidatedVertices vertices
   double safety = kSamplingSafety;
   double seconds = 0;                 ///< the extra solves' time
@@ -62,6 +84,12 @@ struct SamplingUncertainty {
 /// The mesh of the second solve: the interpolatory subdivision of normalizedMesh(mesh) with the boundary broken at
 /// the quadrilateral's corners and the loops' kinks (boundaryKinks); old vertices keep their ids and input ids.
 TriangleMesh smoothRefinement(const TriangleMesh& mesh, const SurfaceMesh& conn, const ModuleReport& report);
+
+/// `mesh` with its linearly interpolated boundary samples (file comment) moved onto the curve through the other
+/// samples: the mean of their nearest points on the circles through the two samples before and after each chord
+/// (exact on circles; a sample triple on a line keeps that side straight). `moved`: how many vertices moved.
+TriangleMesh withInterpolatedBoundarySamplesOnCurves(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                                     int* moved = nullptr);
 
 /// Sampling uncertainty of `report` = computeModule(mesh, conn, report.request).
 /// \throw NumericalError if a solve on the subdivision fails; InvalidRequestError for an order other than 1 or 2.
