@@ -196,6 +196,30 @@ TEST(CircleDomainMatching, PerturbationsInsideTheUncertaintiesAreNeverRefused) {
   EXPECT_EQ(compareShapes(a, far, matched()).equivalent, Equivalence::No);
 }
 
+TEST(CircleDomainMatching, VerdictIsTakenInTheBestConditionedNormalisation) {
+  // A domain with a tiny hole, 1 % relative uncertainties, and B its own vector moved to corners of that box: the
+  // closest correspondence is the identity, but its minimising role triple may make the tiny hole the outer circle,
+  // where the propagated intervals are ~10x wider than the tolerance. Equivalence under a fixed correspondence does
+  // not depend on the normalisation, so the verdict is taken in the stored roles too: always "yes" (the hull there
+  // is at most 4 % of a radius). Judged only in the minimiser's triple, 66 of these 240 comparisons are not "yes".
+  const std::vector<Holes> domains = {{{Complex(0.3, 0.1), 0.25}, {Complex(-0.5, -0.3), 0.04}},
+                                      {{Complex(0.1, -0.4), 0.3}, {Complex(0.55, 0.4), 0.03}}};
+  std::mt19937 rng(5);
+  std::bernoulli_distribution sign(0.5);
+  for (const Holes& holes : domains)
+    for (const std::vector<int>& order : {std::vector<int>{1, 2}, std::vector<int>{2, 1}}) {
+      ShapeDescriptor a = exactDescriptor(holes, 0, order, 0);
+      for (std::size_t i = 0; i < a.invariants.size(); ++i) a.uncertainty[i] = 0.01 * a.invariants[i];
+      for (int trial = 0; trial < 30; ++trial) {
+        ShapeDescriptor b = a;
+        for (std::size_t i = 0; i < b.invariants.size(); ++i) b.invariants[i] += (sign(rng) ? 1 : -1) * a.uncertainty[i];
+        const ShapeComparison c = compareShapes(a, b, matched());
+        EXPECT_EQ(c.equivalent, Equivalence::Yes) << c.reason;
+        EXPECT_EQ(compareShapes(b, a, matched()).equivalent, Equivalence::Yes);
+      }
+    }
+}
+
 TEST(CircleDomainMatching, RoundingNeverDecides) {
   // Equal domains whose vectors differ by rounding only, with (claimed) uncertainties below it: not "no".
   ShapeDescriptor a = exactDescriptor(kFive, 0, {1, 2, 3, 4, 5}, 0), b = a;
