@@ -33,7 +33,9 @@
 ///    circle domains: a finer mesh; or raise the tolerance).
 ///  - Matched (circle domains, the default): the same interval rules on the coordinates of the closest loop
 ///    correspondence, each side's intervals propagated from its stored vector through that correspondence's
-///    Möbius renormalisation; "no" only if no correspondence at all lets the intervals overlap (docs/verdicts.md).
+///    Möbius renormalisation, in the best-conditioned of three normalisations of it (its minimising role triple,
+///    A's stored roles, B's stored roles); "no" only if no correspondence at all lets the intervals overlap
+///    (docs/verdicts.md).
 ///  - Tori (rigorous): each enclosure box lies within hyperbolic distance ρ of its τ (the farthest box corner), so
 ///    the moduli-space distance of the true values is within d ± (ρ₁ + ρ₂) by the triangle inequality: "no" when
 ///    d > ρ₁ + ρ₂, "yes" when d + ρ₁ + ρ₂ <= tolerance.
@@ -83,7 +85,8 @@ double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b
 ///    uncertainty makes the verdict "undecided". The default of `compare`, `index query/classify` and Python.
 ///  - Mesh: the piecewise-linear surfaces themselves (rigorous brackets for quadrilaterals, annuli and tori).
 ///    The library's default (ComparisonOptions), for descriptors built without a mesh at hand.
-/// Circle domains: their error estimate is relative to the smooth surface already, so both verdicts agree.
+/// Circle domains: their error estimate is relative to the smooth surface through the vertices already; the smooth
+/// verdict adds only the other reading of linearly interpolated boundary samples (sampling_uncertainty.h).
 enum class VerdictOf { Smooth, Mesh };
 /// "smooth" / "mesh".
 std::string toString(VerdictOf of);
