@@ -1,6 +1,6 @@
 // Sampling uncertainty (invariants/sampling_uncertainty.h): coverage of the exact smooth values on held-out sampled
 // surfaces, ~0 on polygons (smooth = PL) with their sides kept straight by the subdivision, the convergence order,
-// invariance under similarity, and the circle-domain convention.
+// invariance under similarity, and for circle domains the other reading of linearly interpolated boundary samples.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -150,8 +150,9 @@ TEST(SamplingUncertainty, InvariantUnderSimilarity) {
   EXPECT_NEAR(b.sampling.uncertainty[0] / a.sampling.uncertainty[0], 1.0, 1e-6);
 }
 
-// Circle domains: the error estimate is already relative to the smooth surface, so the sampling uncertainty adds
-// nothing (0, source "error_estimate"); without the estimate it is unknown (NaN).
+// Circle domains whose boundary vertices are all samples (on the circles): the error estimate is already relative
+// to the smooth surface, so the sampling uncertainty adds nothing (0, source "error_estimate"); without the estimate
+// it is unknown (NaN).
 TEST(SamplingUncertainty, CircleDomainsUseTheirErrorEstimate) {
   const GeneratedSurface g = test::circleDomainMeshOnCircles({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.15);
   const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
