@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../shape/labelling_json.h"
+#include "../shape/period_matrix_descriptor.h"
 #include "../shape/sampling_uncertainty_json.h"
 #include "conformod/errors.h"
 #include "json_text.h"
@@ -36,6 +37,7 @@ ShapeDescriptor descriptorFrom(const json& j) {
   if (const json& b = j.at("bounds"); !b.is_null()) d.bounds = Interval{b.at(0).get<double>(), b.at(1).get<double>()};
   if (const json& c = j.at("corners"); !c.is_null()) d.corners = c.get<std::array<long long, 4>>();
   samplingUncertaintyFromJson(j.value("sampling_uncertainty", json()), d);
+  detail::periodMatrixFieldsFromJson(j, d);
   d.uncertaintySource = j.contains("uncertainty_source") ? j.at("uncertainty_source").get<std::string>()
                                                          : impliedUncertaintySource(d);
   validateDescriptor(d);
@@ -101,7 +103,8 @@ namespace io {
 json toJson(const ShapeDescriptor& d) {
   json unc = json::array();
   for (double u : d.uncertainty) unc.push_back(finiteOrNull(u));
-  return {{"class", toString(d.kind)},
+  json j = {{"class", toString(d.kind)},
+          {"class_key", d.classKey()},
           {"loops", d.loopCount},
           {"invariants", d.invariants},
           {"uncertainty", unc},
@@ -111,20 +114,22 @@ json toJson(const ShapeDescriptor& d) {
           {"bounds", d.bounds ? json{d.bounds->lo, d.bounds->hi} : json()},
           {"corners", d.corners ? json(*d.corners) : json()},
           {"sampling_uncertainty", samplingUncertaintyJson(d)}};
+  detail::addPeriodMatrixFields(d, j);
+  return j;
 }
 
 ShapeDescriptor descriptorFromJson(const json& j) {
   return decoded("shape descriptor", [&] { return descriptorFrom(j); });
 }
 
-json toJson(const ShapeComparison& c) {
+json toJson(const ShapeComparison& c, FieldNamer name) {
   return {{"distance", c.distance},
           {"distance_bounds", {finiteOrNull(c.distanceBounds.lo), finiteOrNull(c.distanceBounds.hi)}},
           {"equivalent", equivalenceValue(c.equivalent)},
           {"verdict", toString(c.equivalent)},
           {"rigorous", c.rigorous},
           {"of", toString(c.of)},
-          {"reason", c.reason},
+          {"reason", explanation(c, name)},
           {"metric", toString(c.metric)},
           {"correspondence", correspondenceArray(c)},
           {"mirrored", c.mirrored}};
@@ -152,8 +157,8 @@ IndexEntry entryFromJson(const json& j) {
   return decoded("index entry", [&] { return entryFrom(j); });
 }
 
-json toJson(const Neighbour& n, int rank) {
-  json j = toJson(n.comparison);
+json toJson(const Neighbour& n, int rank, FieldNamer name) {
+  json j = toJson(n.comparison, name);
   j["rank"] = rank;
   j["id"] = n.entry.id;
   j["label"] = n.entry.label;
@@ -185,9 +190,13 @@ json toJson(const IndexAddSummary& s) {
 }  // namespace io
 
 std::string descriptorToJson(const ShapeDescriptor& d) { return detail::jsonText(io::toJson(d)); }
-std::string comparisonToJson(const ShapeComparison& c) { return detail::jsonText(io::toJson(c)); }
+std::string comparisonToJson(const ShapeComparison& c, FieldNamer name) {
+  return detail::jsonText(io::toJson(c, name));
+}
 std::string entryToJson(const IndexEntry& e) { return detail::jsonText(io::toJson(e)); }
-std::string neighbourToJson(const Neighbour& n, int rank) { return detail::jsonText(io::toJson(n, rank)); }
+std::string neighbourToJson(const Neighbour& n, int rank, FieldNamer name) {
+  return detail::jsonText(io::toJson(n, rank, name));
+}
 std::string statsToJson(const IndexStats& s) { return detail::jsonText(io::toJson(s)); }
 std::string addSummaryToJson(const IndexAddSummary& s) { return detail::jsonText(io::toJson(s)); }
 

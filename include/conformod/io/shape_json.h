@@ -10,7 +10,8 @@
 /// Descriptor: {"class", "loops", "invariants", "uncertainty", "uncertainty_source", "quality", "labelling":
 /// [{min_vertex, vertices, length, role[, roundness][, hyperbolic_length, hyperbolic_length_uncertainty]}],
 /// "bounds": [lo, hi] | null, "corners": [p1..p4] | null,
-/// "sampling_uncertainty": [per invariant, null: unknown] | null}.
+/// "sampling_uncertainty": [per invariant, null: unknown] | null, "class_key": "quadrilateral/1" ... "genus2/0"}, and
+/// for period matrices "genus", "invariant_bounds": [[lo, hi] per energy], "reduced_period_matrix": {"re", "im"}.
 /// Comparison: {"distance", "distance_bounds", "equivalent": true|false|null, "verdict", "rigorous", "of":
 /// "smooth"|"mesh", "reason"}.
 ///
@@ -31,11 +32,12 @@ nlohmann::json toJson(const ShapeDescriptor& d);
 /// \throw InvalidInputError on missing or mistyped fields; InvalidRequestError if it is inconsistent
 /// (validateDescriptor).
 ShapeDescriptor descriptorFromJson(const nlohmann::json& j);
-nlohmann::json toJson(const ShapeComparison& c);
+/// "reason" is explanation(c, name): the hint's fields named by the front end.
+nlohmann::json toJson(const ShapeComparison& c, FieldNamer name = &libraryFieldName);
 nlohmann::json toJson(const IndexEntry& e);
 /// \throw InvalidInputError on missing or mistyped fields.
 IndexEntry entryFromJson(const nlohmann::json& j);
-nlohmann::json toJson(const Neighbour& n, int rank);
+nlohmann::json toJson(const Neighbour& n, int rank, FieldNamer name = &libraryFieldName);
 nlohmann::json toJson(const IndexStats& s);
 nlohmann::json toJson(const IndexAddSummary& s);
 
@@ -47,7 +49,7 @@ std::string descriptorToJson(const ShapeDescriptor& d);
 ShapeDescriptor descriptorFromJson(const std::string& json);
 
 /// true (Yes) / false (No) / null (Undecided) inside the comparison JSON.
-std::string comparisonToJson(const ShapeComparison& c);
+std::string comparisonToJson(const ShapeComparison& c, FieldNamer name = &libraryFieldName);
 
 /// One index row: {"id", "path", "content_hash", "bytes", "request", "label", "status", "vertices", "faces",
 /// "timings_s": {read, solve, total}, "version", "added_at"} plus "descriptor" (ok) or "error": {kind, message}.
@@ -56,7 +58,7 @@ std::string entryToJson(const IndexEntry& e);
 IndexEntry entryFromJson(const std::string& json);
 
 /// A neighbour of a query: the comparison fields plus "rank", "id", "label", "path", "invariants", "bounds".
-std::string neighbourToJson(const Neighbour& n, int rank);
+std::string neighbourToJson(const Neighbour& n, int rank, FieldNamer name = &libraryFieldName);
 
 /// {"entries", "ok", "errors", "labelled", "by_class", "by_label", "by_error_kind", "by_version", "compute_s"}.
 std::string statsToJson(const IndexStats& s);
