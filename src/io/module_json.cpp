@@ -218,7 +218,9 @@ json toJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJs
     j["sampling_uncertainty"] = {{"per_invariant", perInvariant}, {"source", s->source},
                                  {"extrapolated", s->extrapolated}, {"order", s->order},
                                  {"fine_vertices", s->fineVertices}, {"safety", s->safety},
-                                 {"below_validated_size", s->belowValidatedSize}, {"seconds", s->seconds}};
+                                 {"below_validated_size", s->belowValidatedSize},
+                                 {"interpolated_boundary_vertices", s->interpolatedBoundaryVertices},
+                                 {"seconds", s->seconds}};
   }
   j["warnings"] = context.warnings;
   j["timings_s"] = {{"read", context.readSeconds}, {"clean", context.cleanSeconds}, {"solve", report.solveSeconds},
