@@ -137,7 +137,7 @@ ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleM
   if (report.request.intrinsicLengths) {
     // The metric is given (--lengths-from uv): the polyhedral surface is the surface itself, nothing is sampled.
     d.samplingUncertainty.assign(d.invariants.size(), 0.0);
-  } else if (report.kind() != ModuleKind::CircleDomain) {  // circle domains: set by describe (their estimate includes it)
+  } else if (report.kind() != ModuleKind::CircleDomain || report.circleDomain()->estimate.computed) {
     try {
       d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands
