@@ -104,7 +104,7 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
                   "refine (without changing the surface) until the bracket's relative width is <= TOL");
   // The values' ranges are checked by validateRequest (makeRequest), the same for the CLI and Python; only the
   // flag's own rule stays here: --order 0 (the library's "default") is not a value a user may type.
-  cmd.add_option("--order", args.request.order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)")
+  cmd.add_option("--order", args.request.order, "finite elements: 1 (P1) or 2 (P2); default 2 for quadrilaterals and annuli, 1 for period matrices")
       ->check(CLI::IsMember({1, 2}));
   cmd.add_option("--solver", args.solver,
                  "quadrilaterals and annuli: linear solver auto (default: Cholesky up to 400K unknowns, then conjugate "

@@ -21,6 +21,7 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/exact_moduli.h"
 #include "conformod/invariants/period_matrix.h"
+#include "conformod/invariants/reflection_basis.h"
 #include "conformod/invariants/siegel_reduction.h"
 #include "conformod/invariants/torus.h"
 #include "conformod/mesh/closed_surface_generators.h"
@@ -75,6 +76,89 @@ TEST(SymplecticBasis, GramSchmidtMakesAnyUnimodularPairingStandard) {
   degenerate.row(3).setZero();
   degenerate.col(3).setZero();
   EXPECT_THROW(symplecticChange(degenerate), NumericalError);
+}
+
+TEST(ReflectionAdaptedBasis, PutsAnyReflectionIntoTheStandardFormWithTheFixedLoopsFirst) {
+  // σ = P⁻¹ R₀ P for the standard R₀ = [[I, 0], [H₀, −I]] (genus 3, H₀ of rank 2 mod 2, a_3 a fixed loop) and a
+  // random symplectic P: the adapted basis must bring back that form, with a_1 = the given loop and an H congruent
+  // to H₀ mod 2 (rank 2, zero diagonal).
+  std::mt19937 rng(11);
+  const int g = 3;
+  Eigen::MatrixXi R0 = Eigen::MatrixXi::Zero(2 * g, 2 * g);
+  R0.topLeftCorner(g, g).setIdentity();
+  R0.bottomRightCorner(g, g) = -Eigen::MatrixXi::Identity(g, g);
+  R0.bottomLeftCorner(g, g) << 0, 1, 0, 1, 0, 0, 0, 0, 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::MatrixXi P = Eigen::MatrixXi::Identity(2 * g, 2 * g);
+    for (int k = 0; k < 6; ++k) {  // [[I, S], [0, I]] and [[I, 0], [S, I]] with S symmetric, alternately
+      Eigen::MatrixXi S = Eigen::MatrixXi::Zero(g, g);
+      const int i = static_cast<int>(rng() % g), j = static_cast<int>(rng() % g), c = static_cast<int>(rng() % 5) - 2;
+      S(i, j) += c;
+      if (i != j) S(j, i) += c;
+      Eigen::MatrixXi E = Eigen::MatrixXi::Identity(2 * g, 2 * g);
+      (k % 2 ? E.topRightCorner(g, g) : E.bottomLeftCorner(g, g)) = S;
+      P = E * P;
+    }
+    ASSERT_EQ(P * standardSymplectic(g) * P.transpose(), standardSymplectic(g));
+    const Eigen::MatrixXi Pinv = P.cast<double>().inverse().array().round().cast<int>();
+    const Eigen::MatrixXi R = Pinv * R0 * P;
+    const Eigen::MatrixXi fixed = P.row(2);  // a_3 of the standard basis, in the canonical coordinates
+    const ReflectionAdaptedBasis a = reflectionAdaptedBasis(R, fixed);
+    EXPECT_EQ(a.change.row(0), fixed.row(0)) << trial;
+    EXPECT_EQ(a.change * standardSymplectic(g) * a.change.transpose(), standardSymplectic(g));
+    EXPECT_EQ(a.reflection.topLeftCorner(g, g), Eigen::MatrixXi::Identity(g, g));
+    EXPECT_EQ(a.reflection.topRightCorner(g, g), Eigen::MatrixXi::Zero(g, g));
+    EXPECT_EQ(a.reflection.bottomRightCorner(g, g), -Eigen::MatrixXi::Identity(g, g));
+    const Eigen::MatrixXi& H = a.realPart2;
+    EXPECT_EQ(H, H.transpose());
+    EXPECT_TRUE((H.array() == 0 || H.array() == 1).all()) << H;
+    EXPECT_EQ(H.diagonal(), Eigen::VectorXi::Zero(g)) << H;
+    EXPECT_EQ(H.row(0), Eigen::RowVectorXi::Zero(g)) << H;  // the fixed loop: its dual b is anti-invariant
+    EXPECT_EQ(H.sum(), 2) << H;                              // rank 2: one pair of handle cycles
+  }
+  const Eigen::MatrixXi identity = Eigen::MatrixXi::Identity(2 * g, 2 * g);
+  EXPECT_THROW(reflectionAdaptedBasis(identity, Eigen::MatrixXi(0, 2 * g)), NumericalError);  // not reversing
+  EXPECT_THROW(reflectionAdaptedBasis(2 * R0, Eigen::MatrixXi(0, 2 * g)), NumericalError);
+}
+
+TEST(SiegelReduction, GenusThreeImaginaryPartIsMinkowskiReduced) {
+  // Minkowski's definition checked by brute force (independent of the {−1, 0, 1} criterion the reduction uses):
+  // xᵀYx ≥ Y_kk for every x ∈ [−3, 3]³ with gcd(x_k, ..., x_3) = 1, on random period matrices with skewed
+  // imaginary parts (a random unimodular change of a random reduced form).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  for (int trial = 0; trial < 100; ++trial) {
+    Eigen::Matrix3d A;
+    for (int i = 0; i < 9; ++i) A(i / 3, i % 3) = unit(rng);
+    A += 2 * Eigen::Matrix3d::Identity();
+    Eigen::Matrix3i U = Eigen::Matrix3i::Identity();
+    for (int k = 0; k < 8; ++k) {
+      const int i = static_cast<int>(rng() % 3), j = static_cast<int>(rng() % 3);
+      if (i != j) U.col(i) += (static_cast<int>(rng() % 5) - 2) * U.col(j);
+    }
+    const Eigen::Matrix3d Y0 = U.cast<double>().transpose() * A.transpose() * A * U.cast<double>();
+    Eigen::Matrix3d X0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j <= i; ++j) X0(i, j) = X0(j, i) = unit(rng) / 2;
+    Eigen::MatrixXcd omega(3, 3);
+    omega.real() = X0;
+    omega.imag() = Y0;
+    const SiegelReduction r = reduceSiegel(omega);
+    const Eigen::Matrix3d Y = r.omega.imag();
+    for (int code = 0; code < 343; ++code) {
+      const Eigen::Vector3i x(code % 7 - 3, (code / 7) % 7 - 3, code / 49 - 3);
+      for (int k = 0; k < 3; ++k) {
+        int gcd = 0;
+        for (int j = k; j < 3; ++j) gcd = std::gcd(gcd, x[j]);
+        if (gcd != 1) continue;
+        const Eigen::Vector3d xd = x.cast<double>();
+        EXPECT_GE(xd.dot(Y * xd), Y(k, k) * (1 - 1e-10)) << "trial " << trial << " x " << x.transpose() << " k " << k;
+      }
+    }
+    EXPECT_LT((r.omega.real().array().abs() - 0.5).maxCoeff(), 1e-9) << trial;
+    EXPECT_GE(std::abs(r.omega(0, 0)), 1 - 1e-9) << trial;
+    EXPECT_LT((applySymplectic(r.transform, omega) - r.omega).cwiseAbs().maxCoeff(), 1e-9) << trial;
+  }
 }
 
 TEST(PeriodMatrix, FlatTorusIsExact) {
@@ -158,6 +242,39 @@ TEST(PeriodMatrix, SilholSquareTiledSurfacesAreExactAndTheirEnclosuresHoldTheExa
     EXPECT_NEAR(std::log2(widths[2] / widths[3]), c.widthOrder, 0.05) << c.name;
     EXPECT_NEAR(std::log2(widths[1] / widths[2]), c.widthOrder, 0.1) << c.name;
     EXPECT_NEAR(std::log2(averageErrors[2] / averageErrors[3]), c.averageOrder, 0.1) << c.name;
+  }
+}
+
+TEST(PeriodMatrix, P2EnclosuresHoldSilholsExactSpectrumAndShrinkFasterThanP1) {
+  // Whitney forms plus P2 potentials are closed L² forms with the canonical periods, so their energies bound the
+  // smooth ones from above as P1's do: the brackets must hold the exact spectrum at every mesh size. Cone points
+  // cap the order (the forms behave like r^(2π/θ − 1) at a cone of angle θ) at about P1's, but P2 is narrower on
+  // every mesh: measured orders m = 6 -> 12 -> 24 (P1: 0.68, 1.0, 1.32) and the ratio of P2 to P1 widths at m = 12.
+  struct Case {
+    const char* name;
+    double order, ratio;
+  };
+  for (const Case c : {Case{"L3", 0.67, 0.46}, Case{"S4", 1.0, 0.30}, Case{"S6", 1.34, 0.18}}) {
+    const std::vector<double> exact = exactSpectrum(exactSilholPeriodMatrix(c.name));
+    std::vector<double> widths;
+    double ratio = 0;
+    for (int m : {3, 6, 12, 24}) {
+      const SquareTiledSurface s = squareTiledSurfaceMesh(silholSurface(c.name), m);
+      PeriodMatrixOptions options;
+      options.order = 2;
+      const PeriodMatrixResult r = computePeriodMatrix(SurfaceMesh(s.F, s.nVertices), s.lengths, options);
+      EXPECT_EQ(r.order, 2);
+      for (std::size_t k = 0; k < exact.size(); ++k)
+        EXPECT_TRUE(r.spectrum[k].bounds.contains(exact[k]))
+            << c.name << " m=" << m << " energy " << k << ": " << exact[k] << " outside [" << r.spectrum[k].bounds.lo
+            << ", " << r.spectrum[k].bounds.hi << "]";
+      widths.push_back(r.spectrum[0].bounds.width() / exact[0]);
+      EXPECT_LT(maxRelativeSpectrumError(r, exact), 1e-12) << c.name << " m=" << m;  // as for P1 (measured 2e-13)
+      if (m == 12) ratio = widths.back() / (intrinsicPeriods(s).spectrum[0].bounds.width() / exact[0]);
+    }
+    EXPECT_NEAR(std::log2(widths[1] / widths[2]), c.order, 0.05) << c.name;
+    EXPECT_NEAR(std::log2(widths[2] / widths[3]), c.order, 0.05) << c.name;
+    EXPECT_NEAR(ratio, c.ratio, 0.02) << c.name;
   }
 }
 

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "conformod/errors.h"
+#include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/exact_moduli.h"
 #include "conformod/invariants/module.h"
 #include "conformod/invariants/siegel_reduction.h"
@@ -17,6 +18,7 @@
 #include "conformod/mesh/polygon_soup.h"
 #include "conformod/mesh/torus_generators.h"
 #include "conformod/shape/shape_descriptor.h"
+#include "conformod/solve/harmonic.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -55,7 +57,79 @@ TEST(SchottkyDouble, AnnulusDoubleIsTheTorusOfItsModuleWithTheSameP1Bracket) {
     EXPECT_NEAR(p.reducedIm.hi(0, 0), hi, 3e-10 * hi) << radius;
     EXPECT_NEAR(p.reduced(0, 0).real(), 0.0, 1e-9);
     EXPECT_NEAR(p.reduced(0, 0).imag(), imTau(annulus.module), 0.5 * (hi - lo)) << radius;
+    // The reflection-adapted basis: a = a boundary loop (fixed), b = a bridge (reversed), so τ = i·L/π, not the
+    // reduced i·max(π/L, L/π) (here π/L): the adapted basis tells the annulus of modulus L from that of π²/L.
+    ASSERT_TRUE(p.adapted);
+    const ReflectionAdaptedPeriods& adapted = *p.adapted;
+    EXPECT_EQ(adapted.basis.reflection, (Eigen::Matrix2i() << 1, 0, 0, -1).finished());
+    EXPECT_EQ(adapted.basis.boundaryCycles, 1);
+    auto adaptedIm = [](double r) { return std::log(1 / r) / std::numbers::pi; };
+    const double aLo = adaptedIm(annulus.bounds->hi), aHi = adaptedIm(annulus.bounds->lo);
+    EXPECT_GT(std::abs(adaptedIm(annulus.module) - imTau(annulus.module)), 0.1);
+    EXPECT_NEAR(adapted.im.lo(0, 0), aLo, 3e-10 * aHi) << radius;
+    EXPECT_NEAR(adapted.im.hi(0, 0), aHi, 3e-10 * aHi) << radius;
+    EXPECT_NEAR(adapted.omega(0, 0).imag(), adaptedIm(annulus.module), 0.5 * (aHi - aLo)) << radius;
+    EXPECT_LT(std::abs(adapted.omega(0, 0).real()), 1e-12);
+    EXPECT_TRUE(adapted.re.contains(Eigen::Matrix<double, 1, 1>::Zero()));
   }
+}
+
+/// Riemann's period matrix of a planar domain: P_kl = ∫ ∇ω_k·∇ω_l for the P1 harmonic measures ω_k of the boundary
+/// loops k = 0..n−2 in topology order (1 on loop k, 0 on the other loops).
+Eigen::MatrixXd harmonicMeasureGram(const test::Surface& s) {
+  const SurfaceMesh& conn = *s.conn;
+  std::vector<std::vector<int>> loops;
+  for (const BoundaryLoop& loop : analyzeTopology(s.mesh, conn).loops) loops.push_back(loop.vertices);
+  const Eigen::Index n = static_cast<Eigen::Index>(loops.size()) - 1;
+  const Eigen::SparseMatrix<double> L = cotanLaplacian(conn, edgeLengths(conn, s.mesh.V));
+  HarmonicSolver solver(L);
+  std::vector<char> fixed(conn.nVertices(), 0);
+  Eigen::MatrixXd values = Eigen::MatrixXd::Zero(conn.nVertices(), n);
+  for (std::size_t k = 0; k < loops.size(); ++k)
+    for (int v : loops[k]) {
+      fixed[v] = 1;
+      if (static_cast<Eigen::Index>(k) < n) values(v, static_cast<Eigen::Index>(k)) = 1;
+    }
+  const Eigen::MatrixXd u = solver.solve(fixed, values, Eigen::MatrixXd());
+  return u.transpose() * L * u;
+}
+
+PeriodMatrixModule doubleOf(const test::Surface& s) {
+  ModuleRequest request;
+  request.method = ModuleMethod::Double;
+  const ModuleReport r = computeModule(s.mesh, *s.conn, request);
+  EXPECT_EQ(r.kind(), ModuleKind::PeriodMatrix);
+  return *r.periodMatrix();
+}
+
+TEST(SchottkyDouble, PlanarThreeLoopDomainIsPurelyImaginaryInTheAdaptedBasisAndMatchesItsHarmonicMeasures) {
+  // The double of a planar domain with loops c_0..c_{n−1}: in the adapted basis a_k = c_k (k < n − 1) the
+  // differentials are 2∂ω_k reflected (Schwarz), whose a-periods are i·P and b-periods 2δ, so Ω = 2i·P⁻¹, purely
+  // imaginary (docs/period-matrices.md). With P1 on both routes the double's primal reading of its Gram matrix is
+  // 2·P_h⁻¹ of the planar P1 Dirichlet problems, up to rounding: a check of every entry of the adapted basis.
+  const auto s = test::makeSurface(
+      circleDomainMesh({Eigen::Vector2d(-0.4, 0.1), Eigen::Vector2d(0.35, -0.2)}, {0.2, 0.25}, 0.07));
+  const PeriodMatrixModule p = doubleOf(s);
+  ASSERT_EQ(p.genus, 2);
+  ASSERT_TRUE(p.adapted);
+  const ReflectionAdaptedPeriods& a = *p.adapted;
+  EXPECT_EQ(a.basis.realPart2, Eigen::Matrix2i::Zero());
+  EXPECT_EQ(a.basis.boundaryCycles, 2);
+  EXPECT_LT(a.omega.real().cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(a.re.contains(Eigen::Matrix2d::Zero()));
+  EXPECT_TRUE(a.im.contains(a.omega.imag()));
+  const Eigen::MatrixXd N = periodChange(a.transform).cast<double>();
+  const Eigen::MatrixXd Yp = (N.transpose() * p.gram * N).bottomRightCorner(2, 2).inverse();
+  const Eigen::MatrixXd expected = 2 * harmonicMeasureGram(s).inverse();
+  EXPECT_LT((Yp - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.norm()) << Yp << "\n" << expected;
+  EXPECT_GT(expected(0, 1), 0.0);  // harmonic measures' fluxes into the other loop are negative: P⁻¹ > 0
+  // The adapted Ω is the same on a renumbered mesh, up to GL(2, Z) congruence (the loops may come in another
+  // order): the values of Im Ω on Z² agree.
+  const test::Reindexed renumbered = test::reindex(s.mesh.V, s.mesh.F);
+  const PeriodMatrixModule q = doubleOf(test::makeSurface(renumbered.V, renumbered.F));
+  ASSERT_TRUE(q.adapted);
+  const auto va = smallestLatticeValues(a.omega.imag(), 6), vb = smallestLatticeValues(q.adapted->omega.imag(), 6);
+  for (std::size_t k = 0; k < va.size(); ++k) EXPECT_NEAR(va[k].value, vb[k].value, 1e-10 * va[k].value) << k;
 }
 
 TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
@@ -74,6 +148,17 @@ TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
   EXPECT_EQ(r.periodMatrix()->genus, 2);
   EXPECT_EQ(r.periodMatrix()->classKey, "genus1/1");
   for (const SpectrumValue& v : r.periodMatrix()->spectrum) EXPECT_TRUE(v.bounds.contains(v.energy));
+  // A dividing real curve with one real oval: in the adapted basis Re Ω = H/2 with H mod 2 alternating of rank 2g
+  // (Vinnikov), here H = [[0, 1], [1, 0]]; the enclosure holds it.
+  ASSERT_TRUE(r.periodMatrix()->adapted);
+  const ReflectionAdaptedPeriods& a = *r.periodMatrix()->adapted;
+  EXPECT_EQ(a.basis.boundaryCycles, 0);
+  EXPECT_EQ(a.basis.realPart2, (Eigen::Matrix2i() << 0, 1, 1, 0).finished());
+  const Eigen::Matrix2d half = a.basis.realPart2.cast<double>() / 2;
+  EXPECT_LT((a.omega.real() - half).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_TRUE(a.re.contains(half));
+  EXPECT_TRUE(a.im.contains(a.omega.imag()));
+  EXPECT_GT(a.omega.imag().determinant(), 0.0);
   EXPECT_THROW(describe(r), InvalidRequestError);  // descriptors by the energy spectrum: not yet
   const auto disk = test::makeSurface(rectangleMesh(1, 1, 6, 6));
   ModuleRequest request;
@@ -105,6 +190,7 @@ TEST(PeriodMatrixCli, LengthsFromUvGiveFlatToriAndSilholSurfacesExactly) {
   EXPECT_EQ(s["method"], "period_matrix");
   EXPECT_EQ(s["class_key"], "genus2/0");
   EXPECT_TRUE(s["double"].is_null());
+  EXPECT_TRUE(s["period_matrix"]["reflection_adapted"].is_null());  // a closed surface has no reflection given
   EXPECT_EQ(s["period_matrix"]["genus"], 2);
   const std::vector<LatticeValue> exact = smallestLatticeValues(energyForm(exactSilholPeriodMatrix("S6")), 8);
   ASSERT_EQ(s["energy_spectrum"].size(), 8u);
@@ -124,6 +210,40 @@ TEST(PeriodMatrixCli, LengthsFromUvGiveFlatToriAndSilholSurfacesExactly) {
   EXPECT_EQ(s["period_matrix"]["transform"].size(), 4u);
   EXPECT_EQ(s["period_matrix"]["gram"]["upper"].size(), 4u);
   EXPECT_EQ(s["period_matrix"]["homology_basis"]["loops"].size(), 4u);
+}
+
+TEST(PeriodMatrixCli, RefineToBringsEveryEnergyBracketBelowTheToleranceAroundTheExactSpectrum) {
+  // Silhol's S6 on a coarse grid: midpoint subdivision of the flat metric until every bracket of the spectrum has
+  // relative width ≤ 0.02; the brackets hold the exact values at the end. P2 needs fewer rounds.
+  const std::string dir = test::scratchDir("period_matrix_refine");
+  const std::string s6 = dir + "/s6.obj";
+  ASSERT_EQ(test::runCli({"generate", "square-tiled", s6, "--surface", "S6", "-n", "2"}).exitCode, 0);
+  const std::vector<LatticeValue> exact = smallestLatticeValues(energyForm(exactSilholPeriodMatrix("S6")), 8);
+  int p1Rounds = 0;
+  for (const char* order : {"1", "2"}) {
+    const json j = moduleJson({"module", s6, "--lengths-from", "uv", "--refine-to", "0.02", "--order", order, "--json"});
+    EXPECT_EQ(j["period_matrix"]["order"], std::stoi(order));
+    EXPECT_FALSE(j["period_matrix"]["refinement_limited"].get<bool>());
+    const int rounds = j["period_matrix"]["refinement_rounds"].get<int>();
+    EXPECT_GE(rounds, 1) << order;
+    if (order[0] == '1') p1Rounds = rounds;
+    else EXPECT_LT(rounds, p1Rounds);
+    for (std::size_t k = 0; k < 8; ++k) {
+      const json& e = j["energy_spectrum"][k];
+      const double lo = e["bounds"][0].get<double>(), hi = e["bounds"][1].get<double>();
+      EXPECT_LE(hi - lo, 0.02 * e["energy"].get<double>()) << order << " " << k;
+      EXPECT_LE(lo, exact[k].value) << order << " " << k;
+      EXPECT_GE(hi, exact[k].value) << order << " " << k;
+    }
+    EXPECT_TRUE(j["period_matrix"]["homology_basis"]["loops"].empty());  // the refined mesh's vertices
+  }
+  // A vertex limit stops it with a warning naming the width reached.
+  const json limited = moduleJson({"module", s6, "--lengths-from", "uv", "--refine-to", "1e-6", "--max-vertices",
+                                   "400", "--json"});
+  EXPECT_TRUE(limited["period_matrix"]["refinement_limited"].get<bool>());
+  bool warned = false;
+  for (const auto& w : limited["warnings"]) warned = warned || w.get<std::string>().find("vertex limit") != std::string::npos;
+  EXPECT_TRUE(warned) << limited["warnings"];
 }
 
 TEST(PeriodMatrixCli, PretzelJsonAndOneLineErrors) {

@@ -1,5 +1,6 @@
 #include "conformod/invariants/module.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -8,6 +9,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/mesh/refinement.h"
 #include "conformod/mesh/schottky_double.h"
 
 namespace conformod {
@@ -31,6 +33,15 @@ ModuleMethod moduleMethodFromString(const std::string& text) {
 
 namespace {
 
+/// The warning of a refinement stopped at the vertex limit with the given relative bracket width.
+std::string refinementLimitWarning(const ModuleRequest& request, int vertices, double width) {
+  std::ostringstream w;
+  w << std::setprecision(3) << "refinement stopped at the vertex limit (" << request.maxVertices
+    << "; the last mesh has " << vertices << " vertices) with relative bracket width " << width << ", "
+    << width / request.refineTolerance << " times the requested " << request.refineTolerance;
+  return w.str();
+}
+
 /// Quadrilateral, annulus, torus: a module with a rigorous bracket, possibly from a capped refinement.
 void setBracketedResult(ModuleReport& report, double module, const Interval& bounds, bool refinementLimited,
                         int vertices) {
@@ -38,33 +49,78 @@ void setBracketedResult(ModuleReport& report, double module, const Interval& bou
   report.module = module;
   report.bounds = bounds;
   report.invariants = {module};
-  if (refinementLimited) {
-    const double width = bounds.width() / module;
-    std::ostringstream w;
-    w << std::setprecision(3) << "refinement stopped at the vertex limit (" << request.maxVertices
-      << "; the last mesh has " << vertices << " vertices) with relative bracket width " << width << ", "
-      << width / request.refineTolerance << " times the requested " << request.refineTolerance;
-    report.warnings.push_back(w.str());
-  }
+  if (refinementLimited)
+    report.warnings.push_back(refinementLimitWarning(request, vertices, bounds.width() / module));
 }
 
-/// The period matrix of the closed surface (conn, l) or, when it has a boundary, of its Schottky double; the
-/// report's module, bracket and invariants are its energy spectrum.
-void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const Eigen::VectorXd& l) {
+/// The boundary loops of conn in the order of the input's topology.loops, each found by one of its input vertices
+/// (which keep their ids under midpoint subdivision).
+std::vector<std::vector<int>> loopsInTopologyOrder(const SurfaceMesh& conn, const TopologyInfo& topo) {
+  std::vector<std::vector<int>> ordered;
+  for (const BoundaryLoop& loop : topo.loops)
+    for (const auto& candidate : conn.boundaryLoops())
+      if (std::find(candidate.begin(), candidate.end(), loop.vertices.front()) != candidate.end())
+        ordered.push_back(candidate);
+  if (ordered.size() != conn.boundaryLoops().size())
+    throw NumericalError("period matrix: the boundary loops of the refined mesh do not match the input's (a bug)");
+  return ordered;
+}
+
+/// The period matrix of the closed surface (conn, l) or, when it has a boundary, of its Schottky double with the
+/// reflection-adapted basis (a-cycles led by the loops in topology order), at one mesh level.
+PeriodMatrixModule periodMatrixLevel(const SurfaceMesh& conn, const Eigen::VectorXd& l, const TopologyInfo& topo,
+                                     int order) {
   PeriodMatrixModule r;
+  PeriodMatrixOptions options;
+  options.order = order;
   if (conn.boundaryLoops().empty()) {
-    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(conn, l);
-  } else {
-    const SchottkyDouble d = schottkyDouble(conn, l);
-    if (2 * d.genus + d.loops - 1 == 0)
-      throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus; a disk's "
-                          "module needs --corners (quadrilateral)");
-    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(SurfaceMesh(d.F, d.nVertices), d.lengths);
-    r.loops.clear();  // cycles of the double, not of the input
-    r.schottkyDouble = true;
-    r.splitEdges = d.splitEdges;
+    static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(conn, l, options);
+    return r;
   }
+  const SchottkyDouble d = schottkyDouble(conn, l);
+  if (2 * d.genus + d.loops - 1 == 0)
+    throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus; a disk's "
+                        "module needs --corners (quadrilateral)");
+  const MeshReflection reflection{d.mirror, loopsInTopologyOrder(conn, topo)};  // the double keeps conn's ids
+  options.reflection = &reflection;
+  static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(SurfaceMesh(d.F, d.nVertices), d.lengths, options);
+  r.loops.clear();  // cycles of the double, not of the input
+  r.schottkyDouble = true;
+  r.splitEdges = d.splitEdges;
+  return r;
+}
+
+/// The period matrix (P1 unless --order 2), refined by midpoint subdivision of the input surface (its double
+/// rebuilt each time) until every energy bracket's relative width is at most --refine-to; the report's module,
+/// bracket and invariants are its energy spectrum.
+void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const Eigen::VectorXd& l) {
+  const ModuleRequest& request = report.request;
+  const int order = request.order == 0 ? 1 : request.order;
   const TopologyInfo& topo = report.topology;
+  PeriodMatrixModule r = periodMatrixLevel(conn, l, topo, order);
+  FactorizationStats stats = r.solver;
+  std::unique_ptr<SurfaceMesh> fine;
+  Eigen::VectorXd fineLengths;
+  while (request.refineTolerance > 0 && spectrumRelativeWidth(r) > request.refineTolerance) {
+    const int nextVertices = r.vertices + 3 * (r.vertices + 2 * r.genus - 2);  // V + E of the solved closed mesh
+    if (nextVertices > request.maxVertices) {
+      report.warnings.push_back(refinementLimitWarning(request, r.vertices, spectrumRelativeWidth(r)));
+      r.refinementLimited = true;
+      break;
+    }
+    std::unique_ptr<SurfaceMesh> next;
+    Eigen::VectorXd nextLengths = subdivideIntrinsic(fine ? *fine : conn, fine ? fineLengths : l, next).second;
+    fine = std::move(next);
+    fineLengths = std::move(nextLengths);
+    const int rounds = r.refinementRounds + 1;
+    const bool limited = r.refinementLimited;
+    r = periodMatrixLevel(*fine, fineLengths, topo, order);
+    stats += r.solver;
+    r.refinementRounds = rounds;
+    r.refinementLimited = limited;
+    r.loops.clear();  // vertices of the refined mesh, which the input does not have
+  }
+  r.solver = stats;
   r.classKey = "genus" + std::to_string(topo.genus) + "/" + std::to_string(topo.loops.size());
   report.module = r.spectrum.front().energy;
   report.bounds = r.spectrum.front().bounds;
@@ -125,11 +181,6 @@ void refusePeriodMatrixMisuse(const ModuleRequest& request) {
   if (request.cutStartVertex >= 0)
     throw InvalidRequestError({"cut_vertex", std::to_string(request.cutStartVertex)},
                               std::string("applies to annuli only; ") + pm);
-  if (request.order == 2)
-    throw InvalidRequestError({"order", "2"}, "is not implemented for period matrices (they use P1 elements); omit it");
-  if (request.refineTolerance > 0)
-    throw InvalidRequestError({"refine_to", number(request.refineTolerance)}, "is not implemented for period matrices; the energy spectrum's "
-                              "brackets are reported as computed");
   if (request.solver != LinearSolver::Auto)
     throw InvalidRequestError({"solver", toString(request.solver)},
                               std::string("applies to quadrilaterals and annuli; ") + pm);

@@ -13,6 +13,7 @@
 #include "conformod/invariants/siegel_reduction.h"
 #include "conformod/mesh/homology_basis.h"
 #include "conformod/solve/harmonic.h"
+#include "conformod/solve/lagrange_elements.h"
 
 namespace conformod {
 namespace {
@@ -30,20 +31,28 @@ void requireClosedGenusAtLeastOne(const SurfaceMesh& conn) {
     throw TopologyError("a closed genus-0 surface has no conformal modulus (it is conformally a sphere)");
 }
 
-/// Values on every edge (oriented as edgeHalfedge) of the harmonic representatives of the canonical cocycles
-/// α_m = Σ_k C_km w_k: #E by 2g. One factorization of the cotan Laplacian serves all 2g problems.
-Eigen::MatrixXd canonicalHarmonicForms(const SurfaceMesh& conn, const Eigen::VectorXd& l, const TreeCotreeBasis& basis,
-                                       const Eigen::MatrixXd& C, FactorizationStats& stats) {
-  const Eigen::Index n = C.cols();
+/// Values of the canonical cocycles α_m = Σ_k C_km w_k on the interior halfedges (#H by 2g, integers).
+Eigen::MatrixXd halfedgeCocycles(const SurfaceMesh& conn, const TreeCotreeBasis& basis, const Eigen::MatrixXd& C) {
   const Eigen::MatrixXd alpha = basis.cocycles * C;  // integers, exact
+  Eigen::MatrixXd omega(conn.nInteriorHalfedges(), alpha.cols());
+  for (int h = 0; h < conn.nInteriorHalfedges(); ++h)
+    omega.row(h) = (conn.edgeHalfedge(conn.edge(h)) == h ? 1.0 : -1.0) * alpha.row(conn.edge(h));
+  return omega;
+}
+
+/// The energy Gram matrix of the harmonic representatives, and the same sums of absolute values (the scale of
+/// their rounding).
+struct HarmonicGram {
+  Eigen::MatrixXd energy, absolute;
+};
+
+/// P1: h_m = α_m + df_m on the edges, Q = Σ_e w_e h_m(e) h_n(e). One factorization serves all 2g problems.
+HarmonicGram cotanGram(const SurfaceMesh& conn, const Eigen::VectorXd& l, const Eigen::MatrixXd& omega,
+                       FactorizationStats& stats) {
+  const Eigen::Index n = omega.cols();
   const Eigen::VectorXd halfW = halfedgeCotanWeights(conn, l);
   Eigen::MatrixXd rhs(conn.nVertices(), n);
-  Eigen::VectorXd omega(conn.nInteriorHalfedges());
-  for (Eigen::Index m = 0; m < n; ++m) {
-    for (int h = 0; h < conn.nInteriorHalfedges(); ++h)
-      omega[h] = (conn.edgeHalfedge(conn.edge(h)) == h ? 1.0 : -1.0) * alpha(conn.edge(h), m);
-    rhs.col(m) = closedFormRhs(conn, halfW, omega);
-  }
+  for (Eigen::Index m = 0; m < n; ++m) rhs.col(m) = closedFormRhs(conn, halfW, omega.col(m));
   HarmonicSolver solver(cotanLaplacian(conn, l));
   std::vector<char> pin(conn.nVertices(), 0);
   pin[0] = 1;  // potentials are defined up to a constant
@@ -52,9 +61,45 @@ Eigen::MatrixXd canonicalHarmonicForms(const SurfaceMesh& conn, const Eigen::Vec
   Eigen::MatrixXd form(conn.nEdges(), n);
   for (int e = 0; e < conn.nEdges(); ++e) {
     const int h = conn.edgeHalfedge(e);
-    form.row(e) = f.row(conn.tipVertex(h)) - f.row(conn.tailVertex(h)) + alpha.row(e);
+    form.row(e) = f.row(conn.tipVertex(h)) - f.row(conn.tailVertex(h)) + omega.row(h);
   }
-  return form;
+  const Eigen::VectorXd w = cotanWeights(conn, l);
+  return {form.transpose() * w.asDiagonal() * form, form.transpose() * w.cwiseAbs().asDiagonal() * form};
+}
+
+/// P2: h_m = a_m + ∇u_m with a_m the Whitney form of α_m (constant on each face: the gradient of the face's P1
+/// function φ with φ_tip − φ_tail = α(h)) and u_m a P2 function. Tangential components agree across edges, so
+/// these are closed L² forms with the canonical periods and their energies are upper bounds as for P1. For u ∈ P2,
+/// ∫_T ∇u·∇φ = ∫_T ∇ũ·∇φ with ũ the P1 function of ∫_T ∇u = |T|∇ũ, ũ_b − ũ_a = (u_b − u_a + 4u_bc − 4u_ca)/3
+/// (halfedge a→b, c opposite), so the cross term is Σ_h w_h α(h)(ũ_b − ũ_a) and
+/// Q_mn = u_mᵀ K u_n + u_mᵀ c_n + c_mᵀ u_n + Σ_h w_h α_m(h) α_n(h), evaluated as it stands (no use of optimality).
+HarmonicGram lagrangeP2Gram(const SurfaceMesh& conn, const Eigen::VectorXd& l, const Eigen::MatrixXd& omega,
+                            FactorizationStats& stats) {
+  const Eigen::Index n = omega.cols();
+  const int dofs = lagrangeDofCount(conn, 2), nV = conn.nVertices();
+  const Eigen::VectorXd halfW = halfedgeCotanWeights(conn, l);
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(dofs, n);
+  Eigen::MatrixXd whitney = Eigen::MatrixXd::Zero(n, n), whitneyAbs = Eigen::MatrixXd::Zero(n, n);
+  for (int h = 0; h < conn.nInteriorHalfedges(); ++h) {
+    const Eigen::RowVectorXd wa = halfW[h] * omega.row(h);
+    c.row(conn.tipVertex(h)) += wa / 3;
+    c.row(conn.tailVertex(h)) -= wa / 3;
+    c.row(nV + conn.edge(conn.next(h))) += 4 * wa / 3;
+    c.row(nV + conn.edge(conn.prev(h))) -= 4 * wa / 3;
+    whitney += omega.row(h).transpose() * wa;
+    whitneyAbs += std::abs(halfW[h]) * omega.row(h).transpose() * omega.row(h);
+  }
+  const Eigen::SparseMatrix<double> K = lagrangeStiffness(conn, l, 2);
+  HarmonicSolver solver(K);
+  std::vector<char> pin(dofs, 0);
+  pin[0] = 1;
+  const Eigen::MatrixXd u = solver.solve(pin, Eigen::MatrixXd::Zero(dofs, n), c);
+  stats = solver.stats();
+  const Eigen::MatrixXd cross = u.transpose() * c;
+  const Eigen::MatrixXd uAbs = u.cwiseAbs();
+  const Eigen::SparseMatrix<double> KAbs = K.cwiseAbs();
+  return {u.transpose() * (K * u) + cross + cross.transpose() + whitney,
+          uAbs.transpose() * (KAbs * uAbs) + 2 * uAbs.transpose() * c.cwiseAbs() + whitneyAbs};
 }
 
 /// Primal and dual readings of an energy Gram matrix Q (ordering (p, q)).
@@ -138,10 +183,38 @@ std::vector<SpectrumValue> energySpectrum(const Eigen::MatrixXd& Q, const Eigen:
   return s;
 }
 
+/// M ∈ Sp(2g, Z) acting on Ω as the change of cycles P (new cycle m = Σ_l P_ml old cycle l): the new a- and
+/// b-periods of φ are P_aa + P_ab Ω and P_ba + P_bb Ω, so M = [[P_bb, P_ba], [P_ab, P_aa]].
+Eigen::MatrixXi symplecticOfCycleChange(const Eigen::MatrixXi& P) {
+  const Eigen::Index g = P.rows() / 2;
+  Eigen::MatrixXi M(2 * g, 2 * g);
+  M << P.bottomRightCorner(g, g), P.bottomLeftCorner(g, g), P.topRightCorner(g, g), P.topLeftCorner(g, g);
+  return M;
+}
+
+ReflectionAdaptedPeriods adaptedPeriods(const SurfaceMesh& conn, const TreeCotreeBasis& basis, const Eigen::MatrixXi& C,
+                                        const MeshReflection& reflection, const PeriodMatrixResult& res) {
+  Eigen::MatrixXi fixed;
+  const Eigen::MatrixXi R = reflectionOnCanonicalBasis(conn, basis, C, reflection, fixed);
+  ReflectionAdaptedPeriods a;
+  a.basis = reflectionAdaptedBasis(R, fixed);
+  a.transform = symplecticOfCycleChange(a.basis.change);
+  a.omega = applySymplectic(a.transform, res.omega);
+  const Eigen::MatrixXd N = periodChange(a.transform).cast<double>();
+  std::tie(a.re, a.im) = periodMatrixEnclosure(N.transpose() * res.gram * N);
+  return a;
+}
+
 }  // namespace
 
 bool MatrixBox::contains(const Eigen::MatrixXd& m, double slack) const {
   return (m.array() >= lo.array() - slack).all() && (m.array() <= hi.array() + slack).all();
+}
+
+double spectrumRelativeWidth(const PeriodMatrixResult& r) {
+  double width = 0;
+  for (const SpectrumValue& v : r.spectrum) width = std::max(width, v.bounds.width() / v.energy);
+  return width;
 }
 
 std::pair<MatrixBox, MatrixBox> periodMatrixEnclosure(const Eigen::MatrixXd& upper) {
@@ -177,6 +250,7 @@ std::pair<MatrixBox, MatrixBox> periodMatrixEnclosure(const Eigen::MatrixXd& upp
 PeriodMatrixResult computePeriodMatrix(const SurfaceMesh& conn, const Eigen::VectorXd& lengths,
                                        const PeriodMatrixOptions& options) {
   requireClosedGenusAtLeastOne(conn);
+  if (options.order != 1 && options.order != 2) throw InvalidRequestError("period matrix: order 1 or 2 is needed");
   if (lengths.size() != conn.nEdges()) throw InvalidRequestError("period matrix: one length per edge is needed");
   PeriodMatrixResult res;
   const TreeCotreeBasis basis = treeCotreeBasis(conn, lengths);
@@ -186,10 +260,10 @@ PeriodMatrixResult computePeriodMatrix(const SurfaceMesh& conn, const Eigen::Vec
   res.vertices = conn.nVertices();
   res.loops = basis.loops;
   res.cycles = C.cast<double>().inverse().array().round().cast<int>();
-  const Eigen::MatrixXd form = canonicalHarmonicForms(conn, lengths, basis, C.cast<double>(), res.solver);
-  const Eigen::VectorXd w = cotanWeights(conn, lengths);
-  const Eigen::MatrixXd Qh = form.transpose() * w.asDiagonal() * form;
-  const Eigen::MatrixXd Qabs = form.transpose() * w.cwiseAbs().asDiagonal() * form;
+  const Eigen::MatrixXd omega = halfedgeCocycles(conn, basis, C.cast<double>());
+  const auto [Qh, Qabs] = options.order == 2 ? lagrangeP2Gram(conn, lengths, omega, res.solver)
+                                             : cotanGram(conn, lengths, omega, res.solver);
+  res.order = options.order;
   if (!Qh.allFinite() || Eigen::LLT<Eigen::MatrixXd>(Qh).info() != Eigen::Success)
     throw NumericalError("period matrix: the harmonic energies are not positive definite");
   res.gram = (Qh + Qh.transpose()) / 2 +
@@ -210,6 +284,7 @@ PeriodMatrixResult computePeriodMatrix(const SurfaceMesh& conn, const Eigen::Vec
   const Eigen::MatrixXd N = periodChange(red.transform).cast<double>();
   std::tie(res.reducedRe, res.reducedIm) = periodMatrixEnclosure(N.transpose() * res.gram * N);
   res.spectrum = energySpectrum(energyForm(res.omega), res.gramLower, res.gram, options.spectrumSize);
+  if (options.reflection) res.adapted = adaptedPeriods(conn, basis, C, *options.reflection, res);
   return res;
 }
 

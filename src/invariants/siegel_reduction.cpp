@@ -1,10 +1,12 @@
 #include "conformod/invariants/siegel_reduction.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <numeric>
 
 #include "conformod/errors.h"
 
@@ -63,6 +65,42 @@ Eigen::MatrixXi lllReduce(const Eigen::MatrixXd& Y) {
   return U;
 }
 
+/// Whether Y (3 by 3) is Minkowski-reduced: xᵀYx ≥ Y_kk whenever gcd(x_k, ..., x_3) = 1; for n ≤ 4 the vectors
+/// x ∈ {−1, 0, 1}ⁿ suffice, where the condition is xᵀYx ≥ max_{k ≤ m} Y_kk with x_m the last nonzero entry. To a
+/// relative 1e-12.
+bool isMinkowskiReduced3(const Eigen::MatrixXd& Y) {
+  for (int code = 0; code < 27; ++code) {
+    const Eigen::Vector3d x(code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1);
+    if (x.isZero()) continue;
+    const int m = x[2] != 0 ? 2 : x[1] != 0 ? 1 : 0;
+    if (x.dot(Y * x) < Y.diagonal().head(m + 1).maxCoeff() * (1 - 1e-12)) return false;
+  }
+  return true;
+}
+
+/// Integer U whose columns are a Minkowski-reduced basis for the Gram matrix Y (3 by 3): b_k is a shortest vector
+/// with b_1..b_k extendable to a basis of Z³ (for n ≤ 4 these attain the successive minima); I if Y is reduced.
+Eigen::MatrixXi minkowskiReduce3(const Eigen::MatrixXd& Y) {
+  if (isMinkowskiReduced3(Y)) return Eigen::MatrixXi::Identity(3, 3);
+  for (int count = 16; count <= 4096; count *= 4) {
+    std::vector<Eigen::Vector3i> basis;
+    for (const LatticeValue& v : smallestLatticeValues(Y, count)) {
+      const Eigen::Vector3i x = v.vector;
+      if (basis.empty()) {
+        basis.push_back(x);  // a shortest vector is primitive
+      } else if (basis.size() == 1) {
+        const Eigen::Vector3i minors = basis[0].cross(x);  // {b_1, x} extends to a basis iff their gcd is 1
+        if (std::gcd(std::gcd(minors[0], minors[1]), minors[2]) == 1) basis.push_back(x);
+      } else if (std::abs(basis[0].cross(basis[1]).dot(x)) == 1) {
+        Eigen::MatrixXi U(3, 3);
+        U << basis[0], basis[1], x;
+        return U;
+      }
+    }
+  }
+  throw NumericalError("Minkowski reduction of Im Omega found no basis among the short vectors");
+}
+
 Eigen::MatrixXi symplecticBlocks(const Eigen::MatrixXi& A, const Eigen::MatrixXi& B, const Eigen::MatrixXi& C,
                        const Eigen::MatrixXi& D) {
   const Eigen::Index g = A.rows();
@@ -107,7 +145,7 @@ SiegelReduction reduceSiegel(const Eigen::MatrixXcd& omega0) {
   };
   for (int iter = 0;; ++iter) {
     if (iter > 1000) throw NumericalError("Siegel reduction of the period matrix did not terminate");
-    const Eigen::MatrixXi U = lllReduce(r.omega.imag());
+    const Eigen::MatrixXi U = g == 3 ? minkowskiReduce3(r.omega.imag()) : lllReduce(r.omega.imag());
     if (U != I) {
       const Eigen::MatrixXi Uinv = U.cast<double>().inverse().array().round().cast<int>();
       if (U * Uinv != I) throw NumericalError("LLL reduction produced a non-unimodular basis change");

@@ -49,11 +49,28 @@ json periodMatrixFields(const PeriodMatrixModule& r, const TopologyInfo& topolog
       {"reduced", {{"re", matrixRows(Eigen::MatrixXd(r.reduced.real()))},
                    {"im", matrixRows(Eigen::MatrixXd(r.reduced.imag()))},
                    {"box", matrixBoxJson(r.reducedRe, r.reducedIm)},
-                   {"reduction", "Siegel: LLL-reduced Im (Minkowski for genus <= 2), |Re| <= 1/2, |Omega_11| >= 1"}}},
+                   {"reduction", "Siegel: Minkowski-reduced Im for genus <= 3 (LLL beyond), |Re| <= 1/2, |Omega_11| >= 1"}}},
       {"transform", matrixRows(r.transform)},
       {"gram", {{"upper", matrixRows(r.gram)}, {"lower", matrixRows(r.gramLower)}}},
       {"homology_basis", {{"loops", loops}, {"cycles", matrixRows(r.cycles)}}},
       {"vertices", r.vertices}};
+  j["period_matrix"]["order"] = r.order;
+  j["period_matrix"]["refinement_rounds"] = r.refinementRounds;
+  j["period_matrix"]["refinement_limited"] = r.refinementLimited;
+  j["period_matrix"]["reflection_adapted"] = json();
+  if (r.adapted) {
+    const ReflectionAdaptedPeriods& a = *r.adapted;
+    j["period_matrix"]["reflection_adapted"] = {
+        {"re", matrixRows(Eigen::MatrixXd(a.omega.real()))},
+        {"im", matrixRows(Eigen::MatrixXd(a.omega.imag()))},
+        {"box", matrixBoxJson(a.re, a.im)},
+        {"twice_re", matrixRows(a.basis.realPart2)},
+        {"reflection", matrixRows(a.basis.reflection)},
+        {"transform", matrixRows(a.transform)},
+        {"boundary_cycles", a.basis.boundaryCycles},
+        {"convention", "a_1..a_k = boundary loops 1..k of topology.loops (k = loops - 1), every a-cycle fixed by the "
+                       "reflection, sigma(b) = -b + H a: Omega = H/2 + iT"}};
+  }
   j["energy_spectrum"] = spectrum;
   j["double"] = r.schottkyDouble ? json{{"genus", r.genus},
                                         {"loops", topology.loops.size()},

@@ -150,4 +150,21 @@ bool AdaptiveMesh::refine(const std::vector<char>& marked, const std::vector<Gra
   return true;
 }
 
+std::pair<Eigen::MatrixX3i, Eigen::VectorXd> subdivideIntrinsic(const SurfaceMesh& conn, const Eigen::VectorXd& l,
+                                                                 std::unique_ptr<SurfaceMesh>& fine) {
+  Eigen::MatrixX3d dummy = Eigen::MatrixX3d::Zero(conn.nVertices(), 3);
+  Eigen::MatrixX3i F = conn.faces();
+  subdivideMidpoint(dummy, F);
+  fine = std::make_unique<SurfaceMesh>(F, static_cast<int>(dummy.rows()));
+  Eigen::VectorXd l2(fine->nEdges());
+  for (int f = 0; f < conn.nFaces(); ++f) {
+    // Halfedges a→b, b→c, c→a of the coarse face; children as in subdivideMidpoint.
+    const double ab = l[conn.edge(3 * f)] / 2, bc = l[conn.edge(3 * f + 1)] / 2, ca = l[conn.edge(3 * f + 2)] / 2;
+    const double child[4][3] = {{ab, bc, ca}, {ab, bc, ca}, {ab, bc, ca}, {ca, ab, bc}};
+    for (int c = 0; c < 4; ++c)
+      for (int k = 0; k < 3; ++k) l2[fine->edge(3 * (4 * f + c) + k)] = child[c][k];
+  }
+  return {F, l2};
+}
+
 }  // namespace conformod

@@ -23,9 +23,11 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <optional>
 #include <vector>
 
 #include "conformod/invariants/planar_map.h"
+#include "conformod/invariants/reflection_basis.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/solve/sparse_cholesky.h"
 
@@ -33,6 +35,10 @@ namespace conformod {
 
 struct PeriodMatrixOptions {
   int spectrumSize = 8;  ///< energies in the spectrum
+  /// The reflection of a Schottky double (schottky_double.h): Ω is also reported in a basis adapted to it.
+  const MeshReflection* reflection = nullptr;
+  /// Finite elements of the harmonic forms: 1 (cotan, the default: fastest) or 2 (Whitney form + P2 potential).
+  int order = 1;
 };
 
 /// Entrywise enclosure of a real g by g matrix.
@@ -47,6 +53,14 @@ struct SpectrumValue {
   Eigen::VectorXi periods; ///< (p, q) in the unreduced canonical basis attaining `energy`
 };
 
+/// Ω of a Schottky double in the reflection-adapted basis (reflection_basis.h): Ω = H/2 + iT.
+struct ReflectionAdaptedPeriods {
+  ReflectionAdaptedBasis basis;
+  Eigen::MatrixXcd omega;     ///< transform·Ω (Re = H/2 up to rounding)
+  MatrixBox re, im;           ///< its enclosure (from Nᵀ Q_h N)
+  Eigen::MatrixXi transform;  ///< M in Sp(2g, Z) with omega = M·(the unreduced Ω)
+};
+
 struct PeriodMatrixResult {
   int genus = 0;
   Eigen::MatrixXcd omega;         ///< unreduced, in the canonical basis: from Q_h # Q* (symmetric)
@@ -58,10 +72,14 @@ struct PeriodMatrixResult {
   Eigen::MatrixXd gram;           ///< Q_h, the P1 energy Gram matrix (upper bound, with the rounding margin)
   Eigen::MatrixXd gramLower;      ///< Q* = Jᵀ Q_h⁻¹ J (lower bound)
   std::vector<SpectrumValue> spectrum;
+  std::optional<ReflectionAdaptedPeriods> adapted;  ///< for a double given its reflection
   std::vector<std::vector<int>> loops;  ///< tree–cotree loops γ_k, vertex cycles (internal ids)
   Eigen::MatrixXi cycles;               ///< rows: a_1..a_g, b_1..b_g as integer combinations of the loops
   PlanarMap map;                        ///< empty: a period matrix has no planar image
   int vertices = 0;
+  int order = 1;                ///< finite elements used (1 or 2)
+  int refinementRounds = 0;     ///< midpoint subdivisions done for --refine-to
+  bool refinementLimited = false;  ///< stopped at the vertex limit before the tolerance
   FactorizationStats solver;
 };
 
@@ -70,6 +88,9 @@ struct PeriodMatrixResult {
 /// homology basis cannot be made symplectic (a bug, never a property of the input).
 PeriodMatrixResult computePeriodMatrix(const SurfaceMesh& conn, const Eigen::VectorXd& lengths,
                                        const PeriodMatrixOptions& options = {});
+
+/// max over the spectrum of (hi − lo)/energy: the refinement's stop criterion (basis-free).
+double spectrumRelativeWidth(const PeriodMatrixResult& r);
 
 /// The enclosure of Ω implied by Q(Ω) ≤ Q_upper (exposed for tests): boxes of X and Y.
 std::pair<MatrixBox, MatrixBox> periodMatrixEnclosure(const Eigen::MatrixXd& upper);

@@ -29,7 +29,8 @@ struct SiegelReduction {
   int steps = 0;              ///< quasi-inversions applied
 };
 
-/// Siegel's reduction, repeated until nothing changes: Im Ω LLL-reduced (δ = 0.99; Minkowski-reduced for g ≤ 2),
+/// Siegel's reduction, repeated until nothing changes: Im Ω Minkowski-reduced for g ≤ 3 (LLL with δ = 0.99, which is
+/// Minkowski's reduction for g ≤ 2; successive minima for g = 3), LLL-reduced (δ = 0.99) for g ≥ 4,
 /// |Re Ω_ij| ≤ ½ (Re Ω_ij − round), and, when |Ω_11| < 1, the quasi-inversion Ω_11 ↦ −1/Ω_11 on the first
 /// coordinate. For g = 1 this is the standard fundamental domain of SL(2, Z) (as reduceModulus, without mirroring).
 /// \throw NumericalError if Ω is not symmetric with positive definite imaginary part, or the reduction cycles.

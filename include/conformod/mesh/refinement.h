@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "conformod/mesh/surface_mesh.h"
@@ -78,5 +79,11 @@ class AdaptiveMesh {
   int rounds_ = 0;
 };
 
+
+/// Midpoint subdivision of connectivity and intrinsic lengths: every triangle splits into four similar ones of
+/// half the size in its own flat metric (the numbering of subdivideMidpoint; old vertices keep their ids).
+/// Returns the fine faces and #E lengths indexed by `fine`'s edges, which it sets.
+std::pair<Eigen::MatrixX3i, Eigen::VectorXd> subdivideIntrinsic(const SurfaceMesh& conn, const Eigen::VectorXd& l,
+                                                                 std::unique_ptr<SurfaceMesh>& fine);
 
 }  // namespace conformod
