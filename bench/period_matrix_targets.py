@@ -5,8 +5,9 @@ Usage: bench/period_matrix_targets.py BUILD_DIR [REFERENCE_BUILD_DIR] [OUT_JSON]
 Meshes are generated with the build's own `conformod generate` (pretzels of genus 3 and 2; the Schottky double of a
 planar domain with 4 holes, genus 4). Each case runs 3 separate processes; wall time and CPU time (user + system of
 that child, os.wait4) of the fastest run are reported, with the load average, since a shared machine's wall time is
-mostly waiting. When REFERENCE_BUILD_DIR is given (main's build), its torus of about the same size runs in the same
-session as a yardstick. Writes one JSON document and prints the Markdown table of bench/RESULTS.md.
+mostly waiting. When REFERENCE_BUILD_DIR is given (main's build), every case also runs with its binary in the same
+session, and its torus of about the same size as a yardstick. Each case also runs with `--order 2` (P2 elements,
+opt-in for period matrices) to show what P2 costs. Writes one JSON document and prints the Markdown table of bench/RESULTS.md.
 """
 import json
 import os
@@ -55,9 +56,16 @@ def main():
         path = os.path.join(tmp, name.split()[0] + name.split()[1] + ".obj")
         subprocess.run([CLI, "generate", gen[0], path] + gen[1:], check=True, capture_output=True)
         doc, wall, cpu = best(CLI, ["module", path, "--json"] + extra)
-        rows.append({"case": name, "genus": doc["period_matrix"]["genus"], "vertices": doc["period_matrix"]["vertices"],
-                     "wall_s": wall, "cpu_s": cpu, "solve_s": doc["timings_s"]["solve"],
-                     "factor_s": doc["solver"]["factor_s"], "target_s": target})
+        p2_doc, p2_wall, p2_cpu = best(CLI, ["module", path, "--json", "--order", "2"] + extra)
+        row = {"case": name, "genus": doc["period_matrix"]["genus"], "vertices": doc["period_matrix"]["vertices"],
+               "wall_s": wall, "cpu_s": cpu, "solve_s": doc["timings_s"]["solve"],
+               "factor_s": doc["solver"]["factor_s"], "target_s": target, "p2_wall_s": p2_wall, "p2_cpu_s": p2_cpu,
+               "width": max((e["bounds"][1] - e["bounds"][0]) / e["energy"] for e in doc["energy_spectrum"]),
+               "p2_width": max((e["bounds"][1] - e["bounds"][0]) / e["energy"] for e in p2_doc["energy_spectrum"])}
+        if REFERENCE:
+            _, row["main_wall_s"], row["main_cpu_s"] = best(os.path.join(REFERENCE, "conformod"),
+                                                           ["module", path, "--json"] + extra)
+        rows.append(row)
     reference = None
     if REFERENCE:
         path = os.path.join(tmp, "torus.obj")
@@ -71,11 +79,12 @@ def main():
     with open(OUT, "w") as f:
         json.dump(result, f, indent=1)
     print(f"load average {result['load_average'][0]:.1f}\n")
-    print("| case | genus | vertices | wall s | CPU s | solve s | target s |")
-    print("|---|---|---|---|---|---|---|")
+    print("| case | genus | vertices | wall s | CPU s | main CPU s | target s | P2 CPU s | bracket width P1 / P2 |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['case']} | {r['genus']} | {r['vertices']} | {r['wall_s']:.3f} | {r['cpu_s']:.3f} | "
-              f"{r['solve_s']:.3f} | {r['target_s']} |")
+        main_cpu = f"{r['main_cpu_s']:.3f}" if "main_cpu_s" in r else "-"
+        print(f"| {r['case']} | {r['genus']} | {r['vertices']} | {r['wall_s']:.3f} | {r['cpu_s']:.3f} | {main_cpu} | "
+              f"{r['target_s']} | {r['p2_cpu_s']:.3f} | {r['width']:.3g} / {r['p2_width']:.3g} |")
     if reference:
         print(f"\nyardstick: {reference['case']}: main {reference['main_wall_s']:.3f} s wall / "
               f"{reference['main_cpu_s']:.3f} s CPU, this build {reference['wall_s']:.3f} / {reference['cpu_s']:.3f}; "

@@ -126,23 +126,63 @@ TEST(SchottkyDouble, PlanarThreeLoopDomainIsPurelyImaginaryInTheAdaptedBasisAndM
   // The adapted Ω is the same on a renumbered mesh, up to GL(2, Z) congruence (the loops may come in another
   // order): the values of Im Ω on Z² agree.
   const test::Reindexed renumbered = test::reindex(s.mesh.V, s.mesh.F);
-  const PeriodMatrixModule q = doubleOf(test::makeSurface(renumbered.V, renumbered.F));
-  ASSERT_TRUE(q.adapted);
-  const auto va = smallestLatticeValues(a.omega.imag(), 6), vb = smallestLatticeValues(q.adapted->omega.imag(), 6);
-  for (std::size_t k = 0; k < va.size(); ++k) EXPECT_NEAR(va[k].value, vb[k].value, 1e-10 * va[k].value) << k;
+  // The mirror image (x ↦ −x, faces reversed to keep them consistent) has −conj(Ω): the same T.
+  Eigen::MatrixX3d mirrored = s.mesh.V;
+  mirrored.col(0) *= -1;
+  Eigen::MatrixX3i reversed = s.mesh.F;
+  reversed.col(1).swap(reversed.col(2));
+  const auto va = smallestLatticeValues(a.omega.imag(), 6);
+  for (const test::Surface& other : {test::makeSurface(renumbered.V, renumbered.F), test::makeSurface(mirrored, reversed)}) {
+    const PeriodMatrixModule q = doubleOf(other);
+    ASSERT_TRUE(q.adapted);
+    EXPECT_LT(q.adapted->omega.real().cwiseAbs().maxCoeff(), 1e-12);
+    const auto vb = smallestLatticeValues(q.adapted->omega.imag(), 6);
+    for (std::size_t k = 0; k < va.size(); ++k) EXPECT_NEAR(va[k].value, vb[k].value, 1e-10 * va[k].value) << k;
+  }
+}
+
+/// The torus of revolution with holes: the faces around each given vertex dropped, unused vertices removed.
+test::Surface holedTorus(const std::vector<int>& centres) {
+  const GeneratedSurface t = torusOfRevolutionMesh(2, 1, 24, 12);
+  std::vector<int> keep, id(static_cast<std::size_t>(t.V.rows()), -1);
+  for (Eigen::Index f = 0; f < t.F.rows(); ++f) {
+    bool touches = false;
+    for (int c : centres) touches = touches || (t.F.row(f).array() == c).any();
+    if (!touches) keep.push_back(static_cast<int>(f));
+  }
+  Eigen::MatrixX3i F(static_cast<Eigen::Index>(keep.size()), 3);
+  std::vector<int> used;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      int& v = id[static_cast<std::size_t>(t.F(keep[i], k))];
+      if (v < 0) v = static_cast<int>(used.size()), used.push_back(t.F(keep[i], k));
+      F(static_cast<Eigen::Index>(i), k) = v;
+    }
+  Eigen::MatrixX3d V(static_cast<Eigen::Index>(used.size()), 3);
+  for (std::size_t v = 0; v < used.size(); ++v) V.row(static_cast<Eigen::Index>(v)) = t.V.row(used[v]);
+  return test::makeSurface(V, F);
+}
+
+TEST(SchottkyDouble, TorusWithTwoHolesHasTheStandardReflectionWithItsFirstLoopAsACycle) {
+  // Genus 1, 2 loops: the double has genus 3, a_1 = loop 1 (H = 0 on it: its dual is an anti-invariant bridge) and
+  // one hyperbolic block of H on the handle cycles (rank 2g = 2 mod 2).
+  const auto s = holedTorus({0, 150});
+  const ModuleReport r = computeModule(s.mesh, *s.conn);
+  ASSERT_EQ(r.kind(), ModuleKind::PeriodMatrix);
+  EXPECT_EQ(r.periodMatrix()->classKey, "genus1/2");
+  ASSERT_EQ(r.periodMatrix()->genus, 3);
+  ASSERT_TRUE(r.periodMatrix()->adapted);
+  const ReflectionAdaptedPeriods& a = *r.periodMatrix()->adapted;
+  EXPECT_EQ(a.basis.boundaryCycles, 1);
+  EXPECT_EQ(a.basis.realPart2, (Eigen::Matrix3i() << 0, 0, 0, 0, 0, 1, 0, 1, 0).finished());
+  const Eigen::Matrix3d half = a.basis.realPart2.cast<double>() / 2;
+  EXPECT_LT((a.omega.real() - half).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_TRUE(a.re.contains(half));
+  EXPECT_TRUE(a.im.contains(a.omega.imag()));
 }
 
 TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
-  GeneratedSurface t = torusOfRevolutionMesh(2, 1, 24, 12);
-  // Cut a hole: drop the faces around vertex 0.
-  std::vector<int> keep;
-  for (Eigen::Index f = 0; f < t.F.rows(); ++f)
-    if ((t.F.row(f).array() != 0).all()) keep.push_back(static_cast<int>(f));
-  Eigen::MatrixX3i F(static_cast<Eigen::Index>(keep.size()), 3);
-  for (std::size_t i = 0; i < keep.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = t.F.row(keep[i]);
-  Eigen::MatrixX3d V = t.V.bottomRows(t.V.rows() - 1);
-  F.array() -= 1;
-  const auto s = test::makeSurface(V, F);
+  const auto s = holedTorus({0});
   const ModuleReport r = computeModule(s.mesh, *s.conn);
   ASSERT_EQ(r.kind(), ModuleKind::PeriodMatrix);
   EXPECT_EQ(r.periodMatrix()->genus, 2);
