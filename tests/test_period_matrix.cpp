@@ -41,9 +41,11 @@ PeriodMatrixResult intrinsicPeriods(const IntrinsicSurface& s) {
   return computePeriodMatrix(SurfaceMesh(s.F, s.nVertices), s.lengths);
 }
 
-PeriodMatrixResult embeddedPeriods(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
+PeriodMatrixResult embeddedPeriods(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, int order = 1) {
   const SurfaceMesh conn(F, static_cast<int>(V.rows()));
-  return computePeriodMatrix(conn, edgeLengths(conn, V));
+  PeriodMatrixOptions options;
+  options.order = order;
+  return computePeriodMatrix(conn, edgeLengths(conn, V), options);
 }
 
 std::vector<double> exactSpectrum(const Eigen::MatrixXcd& omega, int count = 8) {
@@ -349,6 +351,14 @@ TEST(PeriodMatrix, SpectrumIsInvariantUnderRigidMotionScaleAndRenumbering) {
   const PeriodMatrixResult renumbered = embeddedPeriods(V, F);
   expectSameSpectrum(p.periods, renumbered, 1e-10, "renumbered");
   EXPECT_GT((renumbered.omega - p.periods.omega).cwiseAbs().maxCoeff(), 1e-3) << "the basis should have changed";
+  // P2 too (its edge nodes follow the edges, which the renumbering reorders); its brackets nest in P1's.
+  const PeriodMatrixResult p2 = embeddedPeriods(p.mesh.V, p.mesh.F, 2);
+  expectSameSpectrum(p2, embeddedPeriods(V, F, 2), 1e-10, "P2 renumbered");
+  expectSameSpectrum(p2, embeddedPeriods(rigidMotion(p.mesh.V, 1e3), p.mesh.F, 2), 1e-10, "P2 rigid motion x1e3");
+  for (std::size_t k = 0; k < p2.spectrum.size(); ++k) {
+    EXPECT_GE(p2.spectrum[k].bounds.lo, p.periods.spectrum[k].bounds.lo * (1 - 1e-12)) << k;
+    EXPECT_LE(p2.spectrum[k].bounds.hi, p.periods.spectrum[k].bounds.hi * (1 + 1e-12)) << k;
+  }
 }
 
 TEST(PeriodMatrix, SpectrumIsInvariantUnderInversionWithinTheEnclosures) {

@@ -270,12 +270,11 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
                                         const HyperbolicFlowOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const int nLoops = static_cast<int>(mesh.boundaryLoops().size());
-  if (nLoops < 3)
-    throw TopologyError("hyperbolic boundary lengths need a genus-0 surface with >= 3 boundary loops; this one has " +
-                        std::to_string(nLoops) + (nLoops == 2 ? " (an annulus: use its module r, L = 2π²/ln(1/r))" : ""));
-  if (mesh.eulerCharacteristic() != 2 - nLoops)
-    throw TopologyError("hyperbolic boundary lengths need one connected genus-0 surface (Euler characteristic " +
-                        std::to_string(2 - nLoops) + " for " + std::to_string(nLoops) + " loops)");
+  const int chi = mesh.eulerCharacteristic();
+  if (mesh.nComponents() != 1 || nLoops == 0 || chi >= 0 || (2 - chi - nLoops) % 2 != 0)
+    throw TopologyError("hyperbolic boundary lengths need one connected bordered surface with Euler characteristic < 0; "
+                        "this one has " + std::to_string(nLoops) + " boundary loops and chi " + std::to_string(chi) +
+                        (nLoops == 2 && chi == 0 ? " (an annulus: use its module r, L = 2π²/ln(1/r))" : ""));
   if (lengths.size() != mesh.nEdges() || !lengths.allFinite() || lengths.minCoeff() <= 0)
     throw InvalidInputError("hyperbolic flow: need one positive finite length per edge");
 
@@ -284,12 +283,12 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   HyperbolicFlowStats stats;
   configureSolverThreads();
   // Scale-free start: small hyperbolic triangles have l̃ ≈ 2ℓe^u, so a constant u0 with 4 e^{2u0} · Euclidean area =
-  // 2π(n − 2) (Gauss–Bonnet) starts near the right size; rescaling the input only shifts u0.
+  // −2πχ (Gauss–Bonnet) starts near the right size; rescaling the input only shifts u0.
   double euclideanArea = 0;
   for (int f = 0; f < mesh.nFaces(); ++f)
     euclideanArea += triangleArea(lengths[mesh.edge(3 * f)], lengths[mesh.edge(3 * f + 1)], lengths[mesh.edge(3 * f + 2)]);
   Eigen::VectorXd u = Eigen::VectorXd::Constant(
-      mesh.nVertices(), 0.5 * std::log(2 * std::numbers::pi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
+      mesh.nVertices(), 0.5 * std::log(-2 * std::numbers::pi * chi / (4 * std::max(euclideanArea, 1e-300))));
   if (options.initialU.size() == mesh.nVertices() && options.initialU.allFinite()) u = options.initialU;
 
   const FlowMesh flow = flowMesh(tri);

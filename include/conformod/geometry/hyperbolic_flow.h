@@ -1,6 +1,7 @@
 #pragma once
 /// \file hyperbolic_flow.h
-/// The hyperbolic metric with geodesic boundary of a genus-0 surface with n >= 3 boundary loops, by discrete
+/// The hyperbolic metric with geodesic boundary of a bordered surface with χ < 0 (genus 0 with n >= 3 loops, or any
+/// genus g >= 1 with n >= 1 loops), by discrete
 /// conformal vertex scaling in hyperbolic background geometry (Bobenko, Pinkall, Springborn 2015, *Discrete
 /// conformal maps and ideal hyperbolic polyhedra*, §6), and the lengths of its boundary geodesics: conformal
 /// invariants that order the loops (docs/math.md "Hyperbolic lengths").
@@ -92,15 +93,15 @@ struct HyperbolicMetricResult {
   IntrinsicTriangulation triangulation;  ///< the input triangulation with reference lengths ℓ
   Eigen::VectorXd lengths;               ///< #E hyperbolic edge lengths l̃
   std::vector<double> loopLengths;       ///< per mesh.boundaryLoops(): Σ of l̃ over the loop's edges
-  double area = 0;                       ///< hyperbolic area (Gauss–Bonnet: 2π(n − 2))
+  double area = 0;                       ///< hyperbolic area (Gauss–Bonnet: −2πχ = 2π(2g + n − 2))
   double maxGeodesicCurvature = 0;       ///< max over boundary vertices of |π − angle sum| (discrete k_g)
   HyperbolicFlowStats stats;
 };
 
 /// Hyperbolic metric with geodesic boundary in the discrete conformal class of the Euclidean metric
 /// `lengths` (#E, indexed like mesh edges) on `mesh` (connectivity only: no embedding needed).
-/// \pre mesh is connected, genus 0.
-/// \throw TopologyError unless the surface has >= 3 boundary loops (an annulus has no geodesic-boundary metric);
+/// \throw TopologyError unless the surface is connected, bordered and of Euler characteristic < 0 (an annulus or a
+///        disk has no geodesic-boundary metric);
 ///        InvalidInputError for a non-positive or non-finite length;
 ///        NumericalError if Newton does not converge within maxNewtonSteps (message carries the reached error).
 HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
