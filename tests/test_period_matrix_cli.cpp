@@ -286,6 +286,28 @@ TEST(PeriodMatrixCli, RefineToBringsEveryEnergyBracketBelowTheToleranceAroundThe
   EXPECT_TRUE(warned) << limited["warnings"];
 }
 
+TEST(PeriodMatrixCli, DoubleReportsItsReflectionAdaptedPeriodMatrix) {
+  const std::string dir = test::scratchDir("period_matrix_adapted");
+  const std::string domain = dir + "/three_loops.obj";
+  ASSERT_EQ(test::runCli({"generate", "circle-domain", domain, "--holes", "-0.4,0.1,0.2,0.35,-0.2,0.25", "--max-edge",
+                          "0.1"}).exitCode, 0);
+  const json j = moduleJson({"module", domain, "--method", "double", "--json"});
+  const json& a = j["period_matrix"]["reflection_adapted"];
+  ASSERT_TRUE(a.is_object()) << j["period_matrix"];
+  EXPECT_EQ(a["boundary_cycles"], 2);
+  EXPECT_EQ(a["twice_re"], json::parse("[[0, 0], [0, 0]]"));
+  EXPECT_EQ(a["reflection"], json::parse("[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, -1, 0], [0, 0, 0, -1]]"));
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_LT(std::abs(a["re"][i][k].get<double>()), 1e-12);
+      EXPECT_LE(a["box"]["im"]["lo"][i][k].get<double>(), a["im"][i][k].get<double>());
+      EXPECT_GE(a["box"]["im"]["hi"][i][k].get<double>(), a["im"][i][k].get<double>());
+    }
+  EXPECT_EQ(a["transform"].size(), 4u);
+  EXPECT_EQ(j["period_matrix"]["order"], 1);
+  EXPECT_EQ(j["period_matrix"]["refinement_rounds"], 0);
+}
+
 TEST(PeriodMatrixCli, PretzelJsonAndOneLineErrors) {
   const std::string dir = test::scratchDir("period_matrix_cli_errors");
   const std::string p3 = dir + "/p3.obj";
