@@ -7,6 +7,9 @@
 
 #include "cli_common.h"
 #include "conformod/errors.h"
+#include "conformod/mesh/corner_uv_lengths.h"
+#include "conformod/mesh/load_mesh.h"
+#include "conformod/shape/content_hash.h"
 #include "shape_commands.h"
 
 namespace conformod::cli {
@@ -23,7 +26,22 @@ struct CompareArgs {
   bool json = false;
   std::string weld = "none";
   std::string of = "smooth";
+  std::string lengthsFrom;  // --lengths-from: "" (the embedding) or "uv"
 };
+
+/// The descriptor of a file whose metric is its OBJ's per-corner uv (module --lengths-from uv): a cone metric
+/// given exactly, so its sampling uncertainty is 0 (shape_descriptor.h describeWithSampling).
+IndexEntry describeWithUvMetric(const std::string& path, WeldMode weld) {
+  IndexEntry e;
+  e.path = path;
+  e.contentHash = hashFile(path).hex();
+  const LoadedMesh m = loadMesh(path, CleanOptions{weld});
+  ModuleRequest request;
+  request.intrinsicLengths = std::make_shared<const Eigen::VectorXd>(objCornerUvLengths(path, m.mesh, *m.conn));
+  e.descriptor = describeWithSampling(computeModule(m.mesh, *m.conn, m.topology, request), m.mesh, *m.conn);
+  e.ok = true;
+  return e;
+}
 
 std::string invariantsText(const ShapeDescriptor& d) {
   std::ostringstream s;
@@ -32,7 +50,17 @@ std::string invariantsText(const ShapeDescriptor& d) {
     case ModuleKind::Quadrilateral: s << "quadrilateral h = " << d.invariants[0]; break;
     case ModuleKind::Annulus: s << "annulus r = " << d.invariants[0]; break;
     case ModuleKind::Torus: s << "torus tau = " << d.invariants[0] << " + " << d.invariants[1] << "i"; break;
-    case ModuleKind::PeriodMatrix: s << "period matrix"; break;
+    case ModuleKind::PeriodMatrix: {
+      s << d.classKey() << " energy spectrum [";
+      for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];
+      s << "]  reduced Omega [";
+      for (Eigen::Index i = 0; i < d.reducedPeriodMatrix.rows(); ++i)
+        for (Eigen::Index k = i; k < d.reducedPeriodMatrix.cols(); ++k)
+          s << (i + k ? ", " : "") << d.reducedPeriodMatrix(i, k).real() << (d.reducedPeriodMatrix(i, k).imag() < 0 ? "" : "+")
+            << d.reducedPeriodMatrix(i, k).imag() << "i";
+      s << "] (upper triangle)";
+      break;
+    }
     case ModuleKind::CircleDomain: {
       s << "circle domain (" << d.loopCount << " loops) [";
       for (std::size_t i = 0; i < d.invariants.size(); ++i) s << (i ? ", " : "") << d.invariants[i];
@@ -41,7 +69,11 @@ std::string invariantsText(const ShapeDescriptor& d) {
     }
   }
   if (d.bounds) s << "  bracket [" << d.bounds->lo << ", " << d.bounds->hi << "]";
-  else if (d.kind == ModuleKind::Torus)
+  else if (!d.invariantBounds.empty()) {
+    s << std::setprecision(6) << "  brackets [";
+    for (const Interval& b : d.invariantBounds) s << (&b == &d.invariantBounds.front() ? "[" : ", [") << b.lo << ", " << b.hi << "]";
+    s << "]";
+  } else if (d.kind == ModuleKind::Torus)
     s << "  box Re +-" << std::setprecision(3) << d.uncertainty[0] << ", Im +-" << d.uncertainty[1];
   else {
     s << std::setprecision(3) << "  uncertainty [";
@@ -68,6 +100,9 @@ void run(const CompareArgs& args) {
   if (!args.corners.empty() && (!args.cornersA.empty() || !args.cornersB.empty()))
     throw UsageError("use either --corners (both meshes) or --corners-a / --corners-b");
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
+  if (!args.lengthsFrom.empty() && (args.refineTo > 0 || !args.corners.empty() || !args.cornersA.empty() ||
+                                    !args.cornersB.empty()))
+    throw UsageError("--lengths-from uv applies to closed surfaces: it takes no --corners or --refine-to");
   if (!(args.tolerance >= 0)) throw UsageError("--tolerance must be >= 0");
   ComparisonOptions options;
   options.metric = distanceMetricFromString(args.metric);
@@ -76,12 +111,13 @@ void run(const CompareArgs& args) {
   options.of = verdictOfFromString(args.of);
   const std::string ca = args.cornersA.empty() ? args.corners : args.cornersA;
   const std::string cb = args.cornersB.empty() ? args.corners : args.cornersB;
-  const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "--corners-a");
-  const auto cornersB = cb.empty() ? std::nullopt : parseCornerList(cb, "--corners-b");
+  const auto cornersA = ca.empty() ? std::nullopt : parseCornerList(ca, "corners_a");
+  const auto cornersB = cb.empty() ? std::nullopt : parseCornerList(cb, "corners_b");
   const WeldMode weld = weldModeFromString(args.weld);
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
     try {
+      if (args.lengthsFrom == "uv") return describeWithUvMetric(path, weld);
       return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld,
                           options.of == VerdictOf::Smooth);
     } catch (const Error& e) {
@@ -125,7 +161,7 @@ void run(const CompareArgs& args) {
               << " = " << otherDistance << ")\n";
     if (!c.correspondence.empty()) std::cout << "correspondence (A -> B, min vertex): " << correspondenceText(c) << "\n";
     std::cout << "conformally equivalent (" << verdictSubject(c.of) << "): " << toString(c.equivalent) << " ("
-              << c.reason << ")\n";
+              << explanation(c, &flagName) << ")\n";
   }
   for (const auto& w : warnings) std::cerr << "conformod: warning: " << w << "\n";
 }
@@ -152,6 +188,10 @@ void registerCompareCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json, "print one JSON object on stdout");
   addWeldOption(*cmd, args->weld);
   addVerdictOfOption(*cmd, args->of);
+  cmd->add_option("--lengths-from", args->lengthsFrom,
+                  "uv: both metrics from the OBJ's per-corner texture coordinates, as `module --lengths-from uv` "
+                  "(closed surfaces of genus >= 1; exact, so nothing is sampled)")
+      ->check(CLI::IsMember({"uv"}));
   cmd->callback([args] { run(*args); });
 }
 

@@ -40,6 +40,7 @@ using python::isFileSystemPath;
 
 using python::CornersArg;
 using python::cornersOf;  // None / 'auto' / "p1,p2,p3,p4" / four ids, shared with module()
+using python::keywordName;
 
 ShapeDescriptor descriptorFromDict(const py::handle& d) { return descriptorFromJson(toJson(d)); }
 
@@ -67,11 +68,7 @@ ComparisonOptions comparisonOptions(const std::string& metric, double tolerance,
                                     const std::string& of) {
   if (!(tolerance >= 0)) throw InvalidRequestError("tolerance must be >= 0");
   ComparisonOptions o;
-  try {
-    o.of = verdictOfFromString(of);
-  } catch (const UsageError& e) {
-    throw InvalidRequestError(std::string("of: ") + e.what());
-  }
+  o.of = verdictOfFromString(of);
   o.metric = distanceMetricFromString(metric);
   o.tolerance = tolerance;
   o.discretizationAllowance = allowance;
@@ -157,7 +154,7 @@ py::object outcomeDict(const IndexAddOutcome& o) {
 py::list neighbourList(const std::vector<Neighbour>& ns) {
   py::list out;
   int rank = 1;
-  for (const Neighbour& n : ns) out.append(fromJson(neighbourToJson(n, rank++)));
+  for (const Neighbour& n : ns) out.append(fromJson(neighbourToJson(n, rank++, &keywordName)));
   return out;
 }
 
@@ -170,12 +167,14 @@ files (those in flight are committed) and raises KeyboardInterrupt. Returns the 
 
 }  // namespace
 
-void registerShapeBindings(py::module_ m) {
+namespace {
+
+void registerDescriptorClass(py::module_& m) {
   py::class_<ShapeDescriptor>(m, "Descriptor",
                               "The conformal fingerprint of one surface: class, invariants with their uncertainty, "
                               "labelling. to_dict() / from_dict() are the CLI's JSON.")
       .def_property_readonly("kind", [](const ShapeDescriptor& d) { return toString(d.kind); })
-      .def_property_readonly("class_key", &ShapeDescriptor::classKey, "'quadrilateral/1', 'annulus/2', 'circle_domain/4'")
+      .def_property_readonly("class_key", &ShapeDescriptor::classKey, "'quadrilateral/1', 'annulus/2', 'circle_domain/4', 'torus/0', 'genus2/0'")
       .def_readonly("loop_count", &ShapeDescriptor::loopCount)
       .def_readonly("invariants", &ShapeDescriptor::invariants)
       .def_readonly("uncertainty", &ShapeDescriptor::uncertainty, "half-width of each invariant (inf: unknown)")
@@ -185,6 +184,16 @@ void registerShapeBindings(py::module_ m) {
                                return py::make_tuple(d.bounds->lo, d.bounds->hi);
                              }, "rigorous bracket of invariants[0] (quadrilateral, annulus), else None")
       .def_readonly("quality", &ShapeDescriptor::quality)
+      .def_readonly("genus", &ShapeDescriptor::genus, "period matrices: the surface's genus (class genus<g>/<loops>)")
+      .def_property_readonly("invariant_bounds",
+                             [](const ShapeDescriptor& d) -> py::object {
+                               if (d.invariantBounds.empty()) return py::none();
+                               py::list out;
+                               for (const Interval& b : d.invariantBounds) out.append(py::make_tuple(b.lo, b.hi));
+                               return out;
+                             }, "period matrices: rigorous bracket of each energy, else None")
+      .def_readonly("reduced_period_matrix", &ShapeDescriptor::reducedPeriodMatrix,
+                    "period matrices: the Siegel-reduced Omega (complex, g by g), else empty")
       .def_property_readonly("sampling_uncertainty",
                              [](const ShapeDescriptor& d) -> py::object {
                                if (d.samplingUncertainty.empty()) return py::none();
@@ -202,19 +211,22 @@ void registerShapeBindings(py::module_ m) {
       .def(py::pickle([](const ShapeDescriptor& d) { return descriptorToJson(d); },
                       [](const std::string& s) { return descriptorFromJson(s); }))
       .def("__repr__", [](const ShapeDescriptor& d) { return "<conformod.Descriptor " + descriptorToJson(d) + ">"; });
+}
 
+void registerComparisonClass(py::module_& m) {
   py::class_<ShapeComparison>(m, "Comparison", "Distance and equivalence verdict of two descriptors (compare()).")
       .def_readonly("distance", &ShapeComparison::distance)
       .def_property_readonly("distance_bounds",
                              [](const ShapeComparison& c) { return py::make_tuple(c.distanceBounds.lo, c.distanceBounds.hi); })
       .def_property_readonly("equivalent",
-                             [](const ShapeComparison& c) { return py::object(fromJson(comparisonToJson(c))["equivalent"]); },
+                             [](const ShapeComparison& c) { return py::object(fromJson(comparisonToJson(c, &keywordName))["equivalent"]); },
                              "True / False / None (undecided), as the CLI's JSON")
       .def_property_readonly("verdict", [](const ShapeComparison& c) { return toString(c.equivalent); })
       .def_readonly("rigorous", &ShapeComparison::rigorous)
       .def_property_readonly("of", [](const ShapeComparison& c) { return toString(c.of); },
                              "'smooth' or 'mesh': what the verdict is about")
-      .def_readonly("reason", &ShapeComparison::reason)
+      .def_property_readonly("reason", [](const ShapeComparison& c) { return explanation(c, &keywordName); },
+                             "why the verdict is what it is, and what could decide it when undecided")
       .def_property_readonly("metric", [](const ShapeComparison& c) { return toString(c.metric); })
       .def_property_readonly(
           "correspondence",
@@ -225,9 +237,12 @@ void registerShapeBindings(py::module_ m) {
           },
           "matched metric: [(A's loop min_vertex, B's loop min_vertex, A's role), ...] of the closest correspondence")
       .def_readonly("mirrored", &ShapeComparison::mirrored, "matched metric: B matches A's mirror image")
-      .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c)); })
-      .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c) + ">"; });
+      .def("to_dict", [](const ShapeComparison& c) { return fromJson(comparisonToJson(c, &keywordName)); })
+      .def("__repr__", [](const ShapeComparison& c) { return "<conformod.Comparison " + comparisonToJson(c, &keywordName) + ">"; });
+}
 
+/// describe, distance, compare, content_hash, index_entry.
+void registerShapeFunctions(py::module_& m) {
   m.def(
       "describe",
       [m](const py::object& x, const py::object& F, const CornersArg& corners, double refineTo, int maxVertices) {
@@ -253,7 +268,7 @@ void registerShapeBindings(py::module_ m) {
       "Distance of two descriptors (or anything describe() takes) of the same class: metric 'auto' (default: "
       "'matched', labelling-free, for circle domains with >= 3 loops; 'log', |log h1 - log h2|, otherwise) or any "
       "other metric name the library knows ('matched', 'log', 'l2', 'hyperbolic'). "
-      "Raises InvalidRequestError for different classes, UsageError for an unknown metric.");
+      "Raises InvalidRequestError for different classes or an unknown metric.");
 
   m.def(
       "compare",
@@ -290,7 +305,10 @@ void registerShapeBindings(py::module_ m) {
       py::arg("max_vertices") = 3'000'000, py::arg("error_estimate") = true,
       "One file's index row as a dict (the computation of `index add`, on any machine); never raises for a bad "
       "file: it comes back with status 'error'. Index.commit() stores it.");
+}
 
+/// CornersFile and IndexTask (Index.prepare's result).
+void registerIndexInputs(py::module_& m) {
   py::class_<CornersFile>(m, "CornersFile", "Per-file quadrilateral corners for Index.add (corners_file.h).")
       .def_static("read", [](const py::object& path) { return CornersFile::read(fileSystemPath(path)); }, py::arg("path"))
       .def_static("parse", &CornersFile::parse, py::arg("text"), py::arg("source_name") = "<string>")
@@ -320,22 +338,11 @@ void registerShapeBindings(py::module_ m) {
         if (!t.task.done) return py::none();
         return outcomeDict(*t.task.done);
       }, "the outcome dict when nothing needs computing (already indexed), else None");
+}
 
-  py::class_<PyIndex>(m, "Index",
-                      "The SQLite shape index of `conformod index` (same file format): add, query, classify, list, "
-                      "stats, iteration over entry dicts. Use as a context manager or call close().")
-      .def(py::init([](const py::object& path, bool readonly) {
-             PyIndex i;
-             i.path = fileSystemPath(path);
-             i.index = std::make_unique<ShapeIndex>(i.path, readonly ? ShapeIndex::Mode::ReadOnly
-                                                                     : ShapeIndex::Mode::CreateOrOpen);
-             return i;
-           }),
-           py::arg("path"), py::arg("readonly") = false)
-      .def_property_readonly("path", [](const PyIndex& i) { return i.path; })
-      .def("close", [](PyIndex& i) { i.index.reset(); })
-      .def("__enter__", [](PyIndex& i) -> PyIndex& { return i; }, py::return_value_policy::reference)
-      .def("__exit__", [](PyIndex& i, const py::args&) { i.index.reset(); })
+/// Index.add, prepare, commit.
+void defineIndexAdding(py::class_<PyIndex>& index) {
+  index
       .def(
           "add",
           [](PyIndex& self, const py::object& paths, int jobs, const py::object& label, const py::object& cornersFile,
@@ -415,7 +422,12 @@ void registerShapeBindings(py::module_ m) {
           },
           py::arg("task"), py::arg("entry"),
           "Stores an entry computed by index_entry() (dict or JSON) for a prepared task, in one transaction, with "
-          "add()'s rules. Returns the outcome dict {path, status, id, message, seconds}.")
+          "add()'s rules. Returns the outcome dict {path, status, id, message, seconds}.");
+}
+
+/// Index.query, classify, list, get, descriptor, stats, matrix, len, iteration.
+void defineIndexQueries(py::class_<PyIndex>& index) {
+  index
       .def(
           "query",
           [](const PyIndex& self, const py::object& x, int k, const std::string& metric, double tolerance,
@@ -505,7 +517,31 @@ void registerShapeBindings(py::module_ m) {
         return py::iter(all);
       })
       .def("__repr__", [](const PyIndex& self) { return "<conformod.Index " + self.path + (self.index ? ">" : " (closed)>"); });
+}
 
+void registerIndexClass(py::module_& m) {
+  py::class_<PyIndex> index(m, "Index",
+                            "The SQLite shape index of `conformod index` (same file format): add, query, classify, "
+                            "list, stats, iteration over entry dicts. Use as a context manager or call close().");
+  index
+      .def(py::init([](const py::object& path, bool readonly) {
+             PyIndex i;
+             i.path = fileSystemPath(path);
+             i.index = std::make_unique<ShapeIndex>(i.path, readonly ? ShapeIndex::Mode::ReadOnly
+                                                                     : ShapeIndex::Mode::CreateOrOpen);
+             return i;
+           }),
+           py::arg("path"), py::arg("readonly") = false)
+      .def_property_readonly("path", [](const PyIndex& i) { return i.path; })
+      .def("close", [](PyIndex& i) { i.index.reset(); })
+      .def("__enter__", [](PyIndex& i) -> PyIndex& { return i; }, py::return_value_policy::reference)
+      .def("__exit__", [](PyIndex& i, const py::args&) { i.index.reset(); });
+  defineIndexAdding(index);
+  defineIndexQueries(index);
+}
+
+/// write_obj, circle_domain_mesh, subdivide.
+void registerMeshUtilities(py::module_& m) {
   m.def(
       "write_obj",
       [](const py::object& path, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
@@ -521,4 +557,15 @@ void registerShapeBindings(py::module_ m) {
         return py::make_tuple(V, F);
       },
       py::arg("V"), py::arg("F"), "Midpoint (1-to-4) subdivision: same surface, old ids kept, new vertices appended.");
+}
+
+}  // namespace
+
+void registerShapeBindings(py::module_ m) {
+  registerDescriptorClass(m);
+  registerComparisonClass(m);
+  registerShapeFunctions(m);
+  registerIndexInputs(m);
+  registerIndexClass(m);
+  registerMeshUtilities(m);
 }

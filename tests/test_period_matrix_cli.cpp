@@ -199,7 +199,7 @@ TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
   EXPECT_TRUE(a.re.contains(half));
   EXPECT_TRUE(a.im.contains(a.omega.imag()));
   EXPECT_GT(a.omega.imag().determinant(), 0.0);
-  EXPECT_THROW(describe(r), InvalidRequestError);  // descriptors by the energy spectrum: not yet
+  EXPECT_EQ(describe(r).classKey(), "genus1/1");  // by the energy spectrum: test_spectrum_distance.cpp
   const auto disk = test::makeSurface(rectangleMesh(1, 1, 6, 6));
   ModuleRequest request;
   request.method = ModuleMethod::Double;

@@ -28,7 +28,7 @@ std::string toString(ModuleKind kind) {
 ModuleMethod moduleMethodFromString(const std::string& text) {
   if (text == "auto") return ModuleMethod::Auto;
   if (text == "double") return ModuleMethod::Double;
-  throw UsageError("unknown method '" + text + "' (expected 'auto' or 'double')");
+  throw invalidValue({"method", text}, "unknown method (expected 'auto' or 'double')");
 }
 
 namespace {
@@ -79,8 +79,8 @@ PeriodMatrixModule periodMatrixLevel(const SurfaceMesh& conn, const Eigen::Vecto
   }
   const SchottkyDouble d = schottkyDouble(conn, l);
   if (2 * d.genus + d.loops - 1 == 0)
-    throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus; a disk's "
-                        "module needs --corners (quadrilateral)");
+    throw TopologyError("the Schottky double of a disk is a sphere, which has no conformal modulus",
+                        FieldText{"a disk's module needs {} (quadrilateral)", {{"corners", ""}}});
   const MeshReflection reflection{d.mirror, loopsInTopologyOrder(conn, topo)};  // the double keeps conn's ids
   options.reflection = &reflection;
   static_cast<PeriodMatrixResult&>(r) = computePeriodMatrix(SurfaceMesh(d.F, d.nVertices), d.lengths, options);
