@@ -73,3 +73,35 @@ TEST(CircleDomainCli, ThreefoldSymmetricDomainWarnsOfTheTie) {
               c[k]["hyperbolic_length_uncertainty"].get<double>() + c[1]["hyperbolic_length_uncertainty"].get<double>());
   EXPECT_GT(c[0]["hyperbolic_length"].get<double>(), 1.5 * c[1]["hyperbolic_length"].get<double>());
 }
+
+TEST(CircleDomainCli, StagesReportStepsFactorizationsAndSecondsOfEverySolve) {
+  const std::string dir = scratchDir("circle_domain_cli_stages");
+  ASSERT_EQ(runCli({"generate", "circle-domain", dir + "/three.obj", "--holes", "0.4,0,0.2,-0.4,0.1,0.15",
+                    "--max-edge", "0.1"})
+                .exitCode,
+            0);
+  const auto r = runCli({"module", dir + "/three.obj", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& s = j["stages"];
+  // The same counts as the per-solve blocks; every Newton step factors its system at least once.
+  EXPECT_EQ(s["flow"]["newton_steps"], j["flow"]["newton_steps"]);
+  EXPECT_EQ(s["hyperbolic"]["newton_steps"], j["hyperbolic"]["newton_steps"]);
+  EXPECT_EQ(s["fine_flow"]["newton_steps"], j["error_estimate"]["fine_newton_steps"]);
+  EXPECT_EQ(s["fine_hyperbolic"]["newton_steps"], j["error_estimate"]["fine_hyperbolic_newton_steps"]);
+  double seconds = 0;
+  for (const char* stage : {"hyperbolic", "flow", "fine_hyperbolic", "fine_flow"}) {
+    SCOPED_TRACE(stage);
+    EXPECT_GE(s[stage]["newton_steps"].get<int>(), 1);
+    EXPECT_GE(s[stage]["factorizations"].get<int>(), s[stage]["newton_steps"].get<int>());
+    EXPECT_GT(s[stage]["seconds"].get<double>(), 0);
+    seconds += s[stage]["seconds"].get<double>();
+  }
+  EXPECT_LE(seconds, j["timings_s"]["solve"].get<double>());  // parts of the solve, none counted twice
+  const auto n = runCli({"module", dir + "/three.obj", "--json", "--no-error-estimate"});
+  ASSERT_EQ(n.exitCode, 0) << n.err;
+  const auto k = nlohmann::json::parse(n.out);
+  EXPECT_TRUE(k["stages"]["fine_flow"].is_null());
+  EXPECT_TRUE(k["stages"]["fine_hyperbolic"].is_null());
+  EXPECT_EQ(k["stages"]["flow"]["newton_steps"], j["stages"]["flow"]["newton_steps"]);  // the same first flow
+}

@@ -266,9 +266,10 @@ std::vector<double> hyperbolicLoopLengths(const SurfaceMesh& mesh, const Eigen::
   return loopLengths;
 }
 
-HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
-                                        const HyperbolicFlowOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+/// \throw TopologyError / InvalidInputError as documented at hyperbolicMetric.
+void checkHyperbolicInput(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths) {
   const int nLoops = static_cast<int>(mesh.boundaryLoops().size());
   if (nLoops < 3)
     throw TopologyError("hyperbolic boundary lengths need a genus-0 surface with >= 3 boundary loops; this one has " +
@@ -278,117 +279,146 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
                         std::to_string(2 - nLoops) + " for " + std::to_string(nLoops) + " loops)");
   if (lengths.size() != mesh.nEdges() || !lengths.allFinite() || lengths.minCoeff() <= 0)
     throw InvalidInputError("hyperbolic flow: need one positive finite length per edge");
+}
 
-  IntrinsicTriangulation tri(mesh, lengths);
-  if (options.intrinsicDelaunayStart) tri.makeDelaunayIsometric();  // boundary edges never flip: loop ids stay valid
-  HyperbolicFlowStats stats;
-  configureSolverThreads();
-  // Scale-free start: small hyperbolic triangles have l̃ ≈ 2ℓe^u, so a constant u0 with 4 e^{2u0} · Euclidean area =
-  // 2π(n − 2) (Gauss–Bonnet) starts near the right size; rescaling the input only shifts u0.
+/// The start: options.initialU if it fits, else the scale-free constant. Small hyperbolic triangles have
+/// l̃ ≈ 2ℓe^u, so a constant u0 with 4 e^{2u0} · Euclidean area = 2π(n − 2) (Gauss–Bonnet) starts near the right
+/// size; rescaling the input only shifts u0.
+Eigen::VectorXd startMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, const HyperbolicFlowOptions& options) {
+  if (options.initialU.size() == mesh.nVertices() && options.initialU.allFinite()) return options.initialU;
+  const int nLoops = static_cast<int>(mesh.boundaryLoops().size());
   double euclideanArea = 0;
   for (int f = 0; f < mesh.nFaces(); ++f)
     euclideanArea += triangleArea(lengths[mesh.edge(3 * f)], lengths[mesh.edge(3 * f + 1)], lengths[mesh.edge(3 * f + 2)]);
-  Eigen::VectorXd u = Eigen::VectorXd::Constant(
+  return Eigen::VectorXd::Constant(
       mesh.nVertices(), 0.5 * std::log(2 * std::numbers::pi * (nLoops - 2) / (4 * std::max(euclideanArea, 1e-300))));
-  if (options.initialU.size() == mesh.nVertices() && options.initialU.allFinite()) u = options.initialU;
+}
 
-  const FlowMesh flow = flowMesh(tri);
-  const std::vector<char>& isBoundary = flow.isBoundary;
-  // The energy is evaluated only where the line search needs it (energyAt), the Hessian only at accepted points.
-  auto evaluate = [&](const Eigen::VectorXd& x) { return faceTerms(flow, x); };
+double maxAngleError(const FaceTerms& ev, const Eigen::VectorXd& x) {
+  return ev.gradient.allFinite() && x.allFinite() ? ev.gradient.cwiseAbs().maxCoeff()
+                                                  : std::numeric_limits<double>::infinity();
+}
+
+/// Factors the Hessian. Its convex energy makes it positive definite, but near-degenerate triangles (cot β → ±∞ in
+/// cancelling pairs) can make the rounded matrix indefinite: then a growing diagonal shift (Levenberg) is added,
+/// which keeps a descent direction for the Armijo search.
+void factorizeHessian(SparseCholesky& cholesky, const Eigen::SparseMatrix<double>& hessian, HyperbolicFlowStats& stats) {
+  if (!cholesky.analyzed()) cholesky.analyzePattern(hessian);  // fixed triangulation: one pattern
+  double shift = 0;
+  const double diagScale = std::max(hessian.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+  for (;;) {
+    try {
+      ++stats.factorizations;
+      if (shift == 0) {
+        cholesky.factorize(hessian);
+      } else {
+        Eigen::SparseMatrix<double> shifted = hessian;
+        for (int v = 0; v < shifted.rows(); ++v) shifted.coeffRef(v, v) += shift;
+        cholesky.factorize(shifted);
+      }
+      return;
+    } catch (const NumericalError&) {
+      shift = shift == 0 ? 1e-12 * diagScale : 10 * shift;
+      ++stats.hessianShifts;
+      if (shift > diagScale) throw NumericalError("hyperbolic flow: the Newton system stays indefinite");
+    }
+  }
+}
+
+/// The Newton iterate: u, its face terms and angle error.
+struct HyperbolicIterate {
+  Eigen::VectorXd u;
+  FaceTerms terms;
+  double error = 0;
+};
+
+/// Backtracking along d from `it` (step bounded by kMaxStep); on success `it` and `alpha` are the accepted step.
+/// The energy is evaluated only where the test needs it (energyAt).
+bool lineSearch(const FlowMesh& flow, HyperbolicIterate& it, const Eigen::VectorXd& d, double& alpha,
+                HyperbolicFlowStats& stats) {
   auto energyOf = [&](FaceTerms& terms, const Eigen::VectorXd& x) {
     if (std::isnan(terms.energy)) terms.energy = energyAt(flow, terms, x);
     return terms.energy;
   };
-  auto maxError = [](const FaceTerms& ev, const Eigen::VectorXd& x) {
-    return ev.gradient.allFinite() && x.allFinite() ? ev.gradient.cwiseAbs().maxCoeff()
-                                                    : std::numeric_limits<double>::infinity();
-  };
-  FaceTerms ev = evaluate(u);
-  double error = maxError(ev, u);
-  if (!std::isfinite(error)) throw NumericalError("hyperbolic flow: the start metric is not finite");
+  const double slope = it.terms.gradient.dot(d);  // < 0: a descent direction
+  alpha = std::min(1.0, kMaxStep / std::max(d.cwiseAbs().maxCoeff(), 1e-300));
+  for (int ls = 0; ls < 50; ++ls) {
+    const Eigen::VectorXd trial = it.u + alpha * d;
+    FaceTerms evTrial = faceTerms(flow, trial);
+    const double trialError = maxAngleError(evTrial, trial);
+    // Armijo on E. Near the solution the decrease of E falls below the rounding of E itself (a sum of ~#V
+    // terms of size 2π|u|), so a step that lowers |∇E| by the same sufficient fraction is accepted as well
+    // (tested first: it needs no energy).
+    const bool finite = std::isfinite(trialError);
+    const bool gradientDecrease =
+        finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * it.terms.gradient.squaredNorm();
+    const bool armijo =
+        finite && !gradientDecrease && energyOf(evTrial, trial) <= energyOf(it.terms, it.u) + 1e-4 * alpha * slope;
+    if (armijo || gradientDecrease) {
+      it.u = trial;
+      it.terms = std::move(evTrial);
+      it.error = trialError;
+      return true;
+    }
+    alpha *= 0.5;
+    ++stats.lineSearchHalvings;
+  }
+  return false;
+}
+
+}  // namespace
+
+HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
+                                        const HyperbolicFlowOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  checkHyperbolicInput(mesh, lengths);
+  IntrinsicTriangulation tri(mesh, lengths);
+  if (options.intrinsicDelaunayStart) tri.makeDelaunayIsometric();  // boundary edges never flip: loop ids stay valid
+  HyperbolicFlowStats stats;
+  configureSolverThreads();
+  const FlowMesh flow = flowMesh(tri);
+  HyperbolicIterate it{startMetric(mesh, lengths, options), {}, 0};
+  it.terms = faceTerms(flow, it.u);
+  it.error = maxAngleError(it.terms, it.u);
+  if (!std::isfinite(it.error)) throw NumericalError("hyperbolic flow: the start metric is not finite");
   HessianAssembler assembleHessian(tri);
   SparseCholesky cholesky;
+  auto stalled = [&] {
+    return NumericalError("hyperbolic flow stalled after " + std::to_string(stats.newtonSteps) +
+                          " Newton steps (angle error " + fmt(it.error) + ")");
+  };
   int tinySteps = 0;
-  while (error > options.angleTolerance) {
+  while (it.error > options.angleTolerance) {
     if (stats.newtonSteps >= options.maxNewtonSteps)
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
-                           " Newton steps (angle error " + fmt(error) + ")");
-    const Eigen::SparseMatrix<double>& hessian = assembleHessian(ev, weights(flow, ev));
-    if (!cholesky.analyzed()) cholesky.analyzePattern(hessian);  // fixed triangulation: one pattern
-    // The Hessian of the convex energy is positive definite, but near-degenerate triangles (cot β → ±∞ in
-    // cancelling pairs) can make the rounded matrix indefinite: then a growing diagonal shift (Levenberg) is added,
-    // which keeps a descent direction for the Armijo search.
-    double shift = 0;
-    const double diagScale = std::max(hessian.diagonal().cwiseAbs().maxCoeff(), 1e-300);
-    for (;;) {
-      try {
-        if (shift == 0) {
-          cholesky.factorize(hessian);
-        } else {
-          Eigen::SparseMatrix<double> shifted = hessian;
-          for (int v = 0; v < shifted.rows(); ++v) shifted.coeffRef(v, v) += shift;
-          cholesky.factorize(shifted);
-        }
-        break;
-      } catch (const NumericalError&) {
-        shift = shift == 0 ? 1e-12 * diagScale : 10 * shift;
-        ++stats.hessianShifts;
-        if (shift > diagScale) throw NumericalError("hyperbolic flow: the Newton system stays indefinite");
-      }
-    }
-    const Eigen::VectorXd d = -cholesky.solve(ev.gradient);
-    const double slope = ev.gradient.dot(d);  // < 0: a descent direction
-    double alpha = std::min(1.0, kMaxStep / std::max(d.cwiseAbs().maxCoeff(), 1e-300));
-    bool accepted = false;
-    for (int ls = 0; ls < 50; ++ls) {
-      const Eigen::VectorXd trial = u + alpha * d;
-      FaceTerms evTrial = evaluate(trial);
-      const double trialError = maxError(evTrial, trial);
-      // Armijo on E. Near the solution the decrease of E falls below the rounding of E itself (a sum of ~#V
-      // terms of size 2π|u|), so a step that lowers |∇E| by the same sufficient fraction is accepted as well
-      // (tested first: it needs no energy).
-      const bool finite = std::isfinite(trialError);
-      const bool gradientDecrease =
-          finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * ev.gradient.squaredNorm();
-      const bool armijo =
-          finite && !gradientDecrease && energyOf(evTrial, trial) <= energyOf(ev, u) + 1e-4 * alpha * slope;
-      if (armijo || gradientDecrease) {
-        u = trial;
-        ev = std::move(evTrial);
-        error = trialError;
-        accepted = true;
-        break;
-      }
-      alpha *= 0.5;
-      ++stats.lineSearchHalvings;
-    }
-    if (!accepted) {
-      if (error <= 1e3 * options.angleTolerance) break;  // rounding floor just above a tight tolerance
-      throw NumericalError("hyperbolic flow stalled after " + std::to_string(stats.newtonSteps) +
-                           " Newton steps (angle error " + fmt(error) + ")");
+                           " Newton steps (angle error " + fmt(it.error) + ")");
+    factorizeHessian(cholesky, assembleHessian(it.terms, weights(flow, it.terms)), stats);
+    const Eigen::VectorXd d = -cholesky.solve(it.terms.gradient);
+    double alpha = 0;
+    if (!lineSearch(flow, it, d, alpha, stats)) {
+      if (it.error <= 1e3 * options.angleTolerance) break;  // rounding floor just above a tight tolerance
+      throw stalled();
     }
     ++stats.newtonSteps;
     // Crawling (tiny accepted steps): near-degenerate triangles of the fixed triangulation; fail fast.
     tinySteps = alpha < 1e-6 ? tinySteps + 1 : 0;
-    if (tinySteps >= 5)
-      throw NumericalError("hyperbolic flow stalled after " + std::to_string(stats.newtonSteps) +
-                           " Newton steps (angle error " + fmt(error) + ")");
+    if (tinySteps >= 5) throw stalled();
     if (options.log)
-      options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(error) +
+      options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(it.error) +
                   ", step " + fmt(alpha));
-    if (options.acceptEarly && error > options.angleTolerance && options.acceptEarly(u, error)) {
+    if (options.acceptEarly && it.error > options.angleTolerance && options.acceptEarly(it.u, it.error)) {
       stats.stoppedEarly = true;
       break;
     }
   }
 
-  HyperbolicMetricResult result{u, tri, hyperbolicLengths(tri, u), hyperbolicLoopLengths(mesh, lengths, u), ev.area, 0,
-                                stats};
+  HyperbolicMetricResult result{it.u, tri, hyperbolicLengths(tri, it.u), hyperbolicLoopLengths(mesh, lengths, it.u),
+                                it.terms.area, 0, stats};
   for (int v = 0; v < tri.nVertices(); ++v)
-    if (isBoundary[v]) result.maxGeodesicCurvature = std::max(result.maxGeodesicCurvature, std::abs(ev.gradient[v]));
-  result.stats.degenerateTriangles = ev.degenerateTriangles;
-  result.stats.finalAngleError = error;
+    if (flow.isBoundary[v])
+      result.maxGeodesicCurvature = std::max(result.maxGeodesicCurvature, std::abs(it.terms.gradient[v]));
+  result.stats.degenerateTriangles = it.terms.degenerateTriangles;
+  result.stats.finalAngleError = it.error;
   result.stats.seconds = secondsSince(t0);
   return result;
 }

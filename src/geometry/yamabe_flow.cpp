@@ -341,6 +341,7 @@ class NewtonSystem {
   /// Distinct sparsity patterns met (each analysed once per solver that needs it).
   int symbolicAnalyses() const { return analyses_; }
   int pivotingFallbacks() const { return indefinite_.pivotingFallbacks(); }
+  int factorizations() const { return factorizations_; }
 
  private:
   struct PatternKey {
@@ -443,6 +444,7 @@ class NewtonSystem {
           cholesky_.analyzePattern(S);
           choleskyKey_ = key;
         }
+        ++factorizations_;
         cholesky_.factorize(S);
         return cholesky_.solve(rhs);
       } catch (const NumericalError&) {
@@ -453,6 +455,7 @@ class NewtonSystem {
       indefinite_.analyzePattern(S);
       indefiniteKey_ = key;
     }
+    ++factorizations_;
     indefinite_.factorize(S);
     return indefinite_.solve(rhs);
   }
@@ -472,6 +475,7 @@ class NewtonSystem {
   Pattern pattern_;
   PatternKey choleskyKey_, indefiniteKey_;  ///< patterns the two factorizations were analysed for
   int analyses_ = 0;
+  int factorizations_ = 0;
 };
 
 /// The two-stage Newton solve of yamabe_flow.h: stage control, Newton iterations and their line search.
@@ -532,6 +536,7 @@ class CircleFlowSolver {
     stats_.finalCurvatureError = ev.exactError;
     stats_.symbolicAnalyses = system_.symbolicAnalyses();
     stats_.pivotingFallbacks = system_.pivotingFallbacks();
+    stats_.factorizations = system_.factorizations();
     stats_.seconds = secondsSince(t0);
     return CircleFlowResult{u, tri_, ev.lengths, stats_};
   }

@@ -253,15 +253,17 @@ void applyUncertaintyFloors(CircleDomainResult& r) {
   }
 }
 
-}  // namespace
+/// The loops of the surface and the roles the options fix (SurfaceMesh loop indices, −1 where the rule decides).
+struct LoopRoles {
+  std::vector<double> length;  ///< per loop: 3D length
+  std::vector<int> minVertex, size;  ///< per loop: smallest input id, vertex count
+  int outer = -1, concentric = -1, axis = -1;
+};
 
-CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn,
-                                       const CircleDomainOptions& options) {
-  return computeCircleDomain(mesh, conn, analyzeTopology(mesh, conn), options);
-}
-
-CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
-                                       const CircleDomainOptions& options) {
+/// Checks the topology and the role overrides of `options`.
+/// \throw TopologyError unless genus 0, one component, >= 2 loops; InvalidRequestError for a bad override.
+LoopRoles loopRoles(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
+                    const CircleDomainOptions& options) {
   const int nLoops = static_cast<int>(info.loops.size());
   if (info.components != 1)
     throw TopologyError("circle domain needs one connected surface; this mesh has " +
@@ -285,213 +287,228 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     return loop;
   };
   // Per SurfaceMesh loop: its 3D length and smallest input id (from the topology summary).
-  std::vector<double> loopLength(nLoops);
-  std::vector<int> loopMinVertex(nLoops), loopSize(nLoops);
+  LoopRoles r;
+  r.length.resize(nLoops);
+  r.minVertex.resize(nLoops);
+  r.size.resize(nLoops);
   for (const BoundaryLoop& bl : info.loops) {
     const int li = conn.boundaryLoopOf(bl.vertices.front());
-    loopLength[li] = bl.length;
-    loopMinVertex[li] = bl.minVertex;
-    loopSize[li] = static_cast<int>(bl.vertices.size());
+    r.length[li] = bl.length;
+    r.minVertex[li] = bl.minVertex;
+    r.size[li] = static_cast<int>(bl.vertices.size());
   }
-  int outerLoop = options.outerVertex >= 0 ? loopOfVertex(options.outerVertex, "outer_vertex") : -1;
-  int concentricLoop = -1, axisLoop = -1;
+  r.outer = options.outerVertex >= 0 ? loopOfVertex(options.outerVertex, "outer_vertex") : -1;
   if (options.concentricVertex >= 0) {
-    concentricLoop = loopOfVertex(options.concentricVertex, "concentric_vertex");
-    if (concentricLoop == outerLoop)
+    r.concentric = loopOfVertex(options.concentricVertex, "concentric_vertex");
+    if (r.concentric == r.outer)
       throw InvalidRequestError(field("concentric_vertex", options.concentricVertex),
                                 "the vertex is on the outer loop; pick an inner loop");
   }
   if (options.axisVertex >= 0) {
     const RequestField axis = field("axis_vertex", options.axisVertex);
-    axisLoop = loopOfVertex(options.axisVertex, "axis_vertex");
-    if (axisLoop == outerLoop) throw InvalidRequestError(axis, "the vertex is on the outer loop; pick an inner loop");
-    if (axisLoop == concentricLoop)
+    r.axis = loopOfVertex(options.axisVertex, "axis_vertex");
+    if (r.axis == r.outer) throw InvalidRequestError(axis, "the vertex is on the outer loop; pick an inner loop");
+    if (r.axis == r.concentric)
       throw InvalidRequestError(axis, "the vertex is on the concentric loop; pick another inner loop");
     if (nLoops < 3) throw InvalidRequestError(axis, "needs at least 3 boundary loops");
   }
+  return r;
+}
 
-  // Labelling (circle_domain.h): n >= 3 by decreasing hyperbolic length, overrides in their positions.
-  CircleDomainResult result;
+/// The rule's labelling before the flow (circle_domain.h): for n >= 3 the loops without an override by decreasing
+/// hyperbolic length (the coarse hyperbolic solve), overrides in their positions.
+struct RuleLabelling {
   std::optional<LoopHyperbolicLengths> hyperbolic;
-  Labelling base;                          // the rule's labelling (ties unresolved)
-  std::vector<std::vector<int>> tieGroups;  // loops the rule cannot order (each sorted by loop index)
-  // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
-  std::optional<EstimateMesh> fine;
-  if (options.errorEstimate) fine = estimateFineMesh(mesh);
-  // The options of the fine solve of the lengths' uncertainty, set with the coarse solve's outcome: that solve
-  // is independent of the Euclidean flow (which needs only the order of the lengths) and runs after it, where the
-  // ties need it. (A thread beside the flow was measured: more CPU and memory than the wall time it saves,
-  // bench/RESULTS.md.)
+  Labelling base;         ///< the rule's labelling (ties unresolved); empty for n = 2
+  std::vector<int> free;  ///< n >= 3: loops without an override, by decreasing hyperbolic length (or in loop order)
+  int outerLoop = -1;
+  /// The options of the fine solve of the lengths' uncertainty (with the estimate), set with the coarse solve's
+  /// outcome: that solve is independent of the Euclidean flow (which needs only the order of the lengths) and runs
+  /// after it, where the ties need it. (A thread beside the flow was measured: more CPU and memory than the wall
+  /// time it saves, bench/RESULTS.md.)
   std::optional<HyperbolicFlowOptions> fineLengthsOptions;
-  const std::function<void(const std::string&)>& log = options.log;
-  std::vector<int> free;  // n >= 3: loops without an override, by decreasing hyperbolic length (or in loop order)
-  if (nLoops >= 3) {
-    for (int li = 0; li < nLoops; ++li)
-      if (li != outerLoop && li != concentricLoop && li != axisLoop) free.push_back(li);
-    if (options.hyperbolicLabelling) {
-      HyperbolicFlowOptions ho;
-      ho.log = log;
-      hyperbolic = hyperbolicLoopLengths(mesh, conn, ho);
-      if (hyperbolic->delaunayStart)
-        result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
-                                  "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
-                                  "surface), so they are Möbius-invariant only up to their discretisation error");
-      if (fine) fineLengthsOptions = ho;
-      const auto& L = hyperbolic->value;
-      std::stable_sort(free.begin(), free.end(), [&](int a, int b) { return L[a] > L[b]; });
-    }
-    base.assign(nLoops, -1);
-    if (outerLoop >= 0) base[0] = outerLoop;
-    if (concentricLoop >= 0) base[1] = concentricLoop;
-    if (axisLoop >= 0) base[2] = axisLoop;
-    std::size_t next = 0;
-    for (int& slot : base)
-      if (slot < 0) slot = free[next++];
-    outerLoop = base[0];
-  } else if (outerLoop < 0) {
-    outerLoop = conn.boundaryLoopOf(info.loops.front().vertices.front());  // n = 2: the longest loop in 3D
-  }
+};
 
+RuleLabelling ruleLabelling(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
+                            const LoopRoles& roles, const CircleDomainOptions& options, CircleDomainResult& result) {
+  const int nLoops = static_cast<int>(info.loops.size());
+  RuleLabelling r;
+  r.outerLoop = roles.outer;
+  if (nLoops < 3) {
+    if (r.outerLoop < 0) r.outerLoop = conn.boundaryLoopOf(info.loops.front().vertices.front());  // the longest in 3D
+    return r;
+  }
+  for (int li = 0; li < nLoops; ++li)
+    if (li != roles.outer && li != roles.concentric && li != roles.axis) r.free.push_back(li);
+  if (options.hyperbolicLabelling) {
+    HyperbolicFlowOptions ho;
+    ho.log = options.log;
+    r.hyperbolic = hyperbolicLoopLengths(mesh, conn, ho);
+    if (r.hyperbolic->delaunayStart)
+      result.warnings.push_back("the hyperbolic flow stalled on the input triangulation (sliver triangles); the "
+                                "hyperbolic lengths come from its intrinsic Delaunay triangulation (the same "
+                                "surface), so they are Möbius-invariant only up to their discretisation error");
+    if (options.errorEstimate) r.fineLengthsOptions = ho;
+    const auto& L = r.hyperbolic->value;
+    std::stable_sort(r.free.begin(), r.free.end(), [&](int a, int b) { return L[a] > L[b]; });
+  }
+  r.base.assign(nLoops, -1);
+  if (roles.outer >= 0) r.base[0] = roles.outer;
+  if (roles.concentric >= 0) r.base[1] = roles.concentric;
+  if (roles.axis >= 0) r.base[2] = roles.axis;
+  std::size_t next = 0;
+  for (int& slot : r.base)
+    if (slot < 0) slot = r.free[next++];
+  r.outerLoop = r.base[0];
+  return r;
+}
+
+/// The Euclidean flow with loop `rule.outerLoop` outer. The estimate's second run (options.earlyStopReference, no
+/// hyperbolic labelling) stops once the circles are converged far below their difference to the first run's
+/// (EstimateStopRule); its labelling is known (no ties), so every flow state normalises like the result.
+CircleFlowResult circleFlow(const TriangleMesh& mesh, const SurfaceMesh& conn, const LoopRoles& roles,
+                            const RuleLabelling& rule, const CircleDomainOptions& options) {
   FlowOptions flowOptions;
   flowOptions.curvatureTolerance = options.curvatureTolerance;
   flowOptions.maxNewtonSteps = options.maxNewtonSteps;
   flowOptions.keepDelaunay = options.keepDelaunay;
-  flowOptions.log = log;
+  flowOptions.log = options.log;
   flowOptions.initialU = options.initialU;
   const auto& loops = conn.boundaryLoops();
-  if (!options.earlyStopReference.empty() && !hyperbolic) {
-    // The estimate's second run: stop once the circles are converged far below their difference to the first run's
-    // (EstimateStopRule); the labelling is known (no ties), so every flow state normalises like the result below.
+  if (!options.earlyStopReference.empty() && !rule.hyperbolic) {
     std::vector<double> reference;
     for (const CircleDomainCircle& c : options.earlyStopReference)
       reference.insert(reference.end(), {c.center.x(), c.center.y(), c.radius});
-    auto rule = std::make_shared<EstimateStopRule>(std::move(reference));
-    flowOptions.acceptEarly = [rule, &loops, outerLoop, &base, concentricLoop, axisLoop, &loopMinVertex,
-                               &options](const IntrinsicTriangulation& tri, const Eigen::VectorXd& lengths, double error) {
-      if (!rule->worthChecking(error)) return false;
-      const Eigen::MatrixX2d Z = unitDiskLayout(tri, lengths, loops, outerLoop);
-      const NormalizedInner n =
-          normalizeInner(innerCircleFits(Z, loops, outerLoop), outerLoop, base, concentricLoop, axisLoop, loopMinVertex);
-      return rule->converged(circleParameters(n, options.earlyStopReference, loopMinVertex), error);
+    auto stop = std::make_shared<EstimateStopRule>(std::move(reference));
+    flowOptions.acceptEarly = [stop, &loops, &rule, &roles, &options](const IntrinsicTriangulation& tri,
+                                                                      const Eigen::VectorXd& lengths, double error) {
+      if (!stop->worthChecking(error)) return false;
+      const Eigen::MatrixX2d Z = unitDiskLayout(tri, lengths, loops, rule.outerLoop);
+      const NormalizedInner n = normalizeInner(innerCircleFits(Z, loops, rule.outerLoop), rule.outerLoop, rule.base,
+                                               roles.concentric, roles.axis, roles.minVertex);
+      return stop->converged(circleParameters(n, options.earlyStopReference, roles.minVertex), error);
     };
   }
-  const CircleFlowResult flow = circleDomainFlow(conn, edgeLengths(conn, mesh.V), outerLoop, flowOptions);
+  return circleDomainFlow(conn, edgeLengths(conn, mesh.V), rule.outerLoop, flowOptions);
+}
 
-  std::vector<double> hyperbolicUncertainty;  // per loop, NaN without the estimate
-  if (hyperbolic) {
-    // Ties of the hyperbolic lengths: loops the rule cannot order.
-    const auto& L = hyperbolic->value;
-    std::vector<double>& U = hyperbolicUncertainty;
-    U.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
-    if (fineLengthsOptions) {
-      FineHyperbolicLengths f = fineHyperbolicLengths(conn, L, *fineLengthsOptions, *fine);
-      U = f.uncertainty;
-      result.fineHyperbolicFlow = f.stats;
-      hyperbolic->seconds += f.seconds;
-    }
-    // One rule with and without the estimate (its uncertainties may not decide the labelling).
-    result.tieTolerance = kLabellingTieTolerance;
-    auto tied = [&](int a, int b) { return std::abs(L[a] - L[b]) <= kLabellingTieTolerance * std::max(L[a], L[b]); };
-    for (std::size_t k = 0; k < free.size(); ++k) {
-      if (k > 0 && tied(free[k - 1], free[k])) tieGroups.back().push_back(free[k]);
-      else tieGroups.push_back({free[k]});
-    }
-    std::erase_if(tieGroups, [](const std::vector<int>& g) { return g.size() < 2; });
-    for (auto& g : tieGroups) std::sort(g.begin(), g.end());
+/// Loops the hyperbolic lengths `L` cannot order (relative kLabellingTieTolerance, the same rule with and without
+/// the estimate: its uncertainties may not decide the labelling), each group sorted by loop index.
+std::vector<std::vector<int>> tieGroupsOf(const std::vector<double>& L, const std::vector<int>& free) {
+  std::vector<std::vector<int>> groups;
+  auto tied = [&](int a, int b) { return std::abs(L[a] - L[b]) <= kLabellingTieTolerance * std::max(L[a], L[b]); };
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    if (k > 0 && tied(free[k - 1], free[k])) groups.back().push_back(free[k]);
+    else groups.push_back({free[k]});
   }
+  std::erase_if(groups, [](const std::vector<int>& g) { return g.size() < 2; });
+  for (auto& g : groups) std::sort(g.begin(), g.end());
+  return groups;
+}
 
-  const auto t0 = std::chrono::steady_clock::now();
-  Eigen::MatrixX2d Z = unitDiskLayout(flow.triangulation, flow.lengths, loops, outerLoop);
-  std::vector<Circle> circleOf = innerCircleFits(Z, loops, outerLoop);
+/// The unit-disk layout of the flow, its fitted circles and the labelling with ties resolved.
+struct ResolvedLayout {
+  Eigen::MatrixX2d Z;
+  std::vector<Circle> circleOf;
+  Labelling labelling;
+  int outerLoop = -1;
+};
 
-  Labelling labelling = base;
-  if (!tieGroups.empty()) {
-    // Ties: every permutation of the tied loops is a candidate; the smallest invariant vector wins (circle_domain.h).
-    long long count = 1;
-    for (const auto& g : tieGroups)
-      for (std::size_t k = 2; k <= g.size(); ++k) count *= static_cast<long long>(k);
-    auto describeGroups = [&] {
-      std::string text;
-      for (const auto& g : tieGroups) {
-        text += text.empty() ? "" : "; ";
-        for (std::size_t k = 0; k < g.size(); ++k)
-          text += (k ? ", " : "") + std::to_string(loopMinVertex[g[k]]);
-      }
-      return text;
-    };
-    if (count > kMaxTieCandidates) {
-      result.warnings.push_back("hyperbolic lengths tie among loops (min vertex) " + describeGroups() + ": " +
-                                std::to_string(count) + " labellings are too many to compare; kept the order of the "
-                                "computed lengths, which is not conformally invariant");
-    } else {
-      std::vector<std::vector<int>> perm = tieGroups;
-      std::vector<std::pair<std::vector<double>, Labelling>> candidates;
-      for (long long c = 0; c < count; ++c) {
-        // Positions of each group's loops in `base` receive the group's current permutation.
-        Labelling lab = base;
-        for (std::size_t gi = 0; gi < tieGroups.size(); ++gi) {
-          std::vector<int> slots;
-          for (int p = 0; p < nLoops; ++p)
-            if (std::find(tieGroups[gi].begin(), tieGroups[gi].end(), base[p]) != tieGroups[gi].end()) slots.push_back(p);
-          for (std::size_t k = 0; k < slots.size(); ++k) lab[slots[k]] = perm[gi][k];
-        }
-        candidates.emplace_back(invariantsOf(lab, outerLoop, circleOf), lab);
-        for (auto& g : perm)  // odometer over the groups' permutations
-          if (std::next_permutation(g.begin(), g.end())) break;
-      }
-      std::sort(candidates.begin(), candidates.end());
-      labelling = candidates.front().second;
-      // Unbreakable: another labelling gives the same invariants within the tie tolerance.
-      const double delta = kLabellingTieTolerance;
-      const auto& best = candidates.front().first;
-      bool unbreakable = false;
-      for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
-        bool same = true;
-        for (std::size_t k = 0; k < best.size() && same; ++k)
-          same = std::abs(best[k] - candidates[c].first[k]) <= delta * std::max(1.0, std::abs(best[k]));
-        unbreakable = same;
-      }
-      if (unbreakable)
-        result.warnings.push_back(
-            "hyperbolic lengths tie among loops (min vertex) " + describeGroups() +
-            " and the labellings give the same invariants within " + std::to_string(delta) +
-            " (a symmetric surface?): the roles of these loops are not determined by the conformal class; chose the "
-            "labelling with the lexicographically smallest invariant vector");
+/// Ties: every permutation of the tied loops is a candidate; the smallest invariant vector wins (circle_domain.h).
+/// The layout is re-normalised if the winner has another outer loop.
+void resolveTies(ResolvedLayout& lay, const std::vector<std::vector<int>>& tieGroups, const Labelling& base,
+                 const std::vector<int>& loopMinVertex, const std::vector<std::vector<int>>& loops,
+                 std::vector<std::string>& warnings) {
+  const int nLoops = static_cast<int>(base.size());
+  long long count = 1;
+  for (const auto& g : tieGroups)
+    for (std::size_t k = 2; k <= g.size(); ++k) count *= static_cast<long long>(k);
+  auto describeGroups = [&] {
+    std::string text;
+    for (const auto& g : tieGroups) {
+      text += text.empty() ? "" : "; ";
+      for (std::size_t k = 0; k < g.size(); ++k)
+        text += (k ? ", " : "") + std::to_string(loopMinVertex[g[k]]);
     }
-    if (labelling[0] != outerLoop) {
-      // Re-normalize the layout so the chosen loop is the unit circle: z ↦ ρ / (z − c) (mobius.h).
-      const Circle c = circleOf[labelling[0]];
-      for (int v = 0; v < Z.rows(); ++v) {
-        const Complex w = c.radius / (Complex(Z(v, 0), Z(v, 1)) - c.center);
-        Z(v, 0) = w.real();
-        Z(v, 1) = w.imag();
+    return text;
+  };
+  if (count > kMaxTieCandidates) {
+    warnings.push_back("hyperbolic lengths tie among loops (min vertex) " + describeGroups() + ": " +
+                       std::to_string(count) + " labellings are too many to compare; kept the order of the "
+                       "computed lengths, which is not conformally invariant");
+  } else {
+    std::vector<std::vector<int>> perm = tieGroups;
+    std::vector<std::pair<std::vector<double>, Labelling>> candidates;
+    for (long long c = 0; c < count; ++c) {
+      // Positions of each group's loops in `base` receive the group's current permutation.
+      Labelling lab = base;
+      for (std::size_t gi = 0; gi < tieGroups.size(); ++gi) {
+        std::vector<int> slots;
+        for (int p = 0; p < nLoops; ++p)
+          if (std::find(tieGroups[gi].begin(), tieGroups[gi].end(), base[p]) != tieGroups[gi].end()) slots.push_back(p);
+        for (std::size_t k = 0; k < slots.size(); ++k) lab[slots[k]] = perm[gi][k];
       }
-      outerLoop = labelling[0];
-      circleOf = innerCircleFits(Z, loops, outerLoop);
+      candidates.emplace_back(invariantsOf(lab, lay.outerLoop, lay.circleOf), lab);
+      for (auto& g : perm)  // odometer over the groups' permutations
+        if (std::next_permutation(g.begin(), g.end())) break;
     }
+    std::sort(candidates.begin(), candidates.end());
+    lay.labelling = candidates.front().second;
+    // Unbreakable: another labelling gives the same invariants within the tie tolerance.
+    const double delta = kLabellingTieTolerance;
+    const auto& best = candidates.front().first;
+    bool unbreakable = false;
+    for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
+      bool same = true;
+      for (std::size_t k = 0; k < best.size() && same; ++k)
+        same = std::abs(best[k] - candidates[c].first[k]) <= delta * std::max(1.0, std::abs(best[k]));
+      unbreakable = same;
+    }
+    if (unbreakable)
+      warnings.push_back("hyperbolic lengths tie among loops (min vertex) " + describeGroups() +
+                         " and the labellings give the same invariants within " + std::to_string(delta) +
+                         " (a symmetric surface?): the roles of these loops are not determined by the conformal "
+                         "class; chose the labelling with the lexicographically smallest invariant vector");
   }
+  if (lay.labelling[0] != lay.outerLoop) {
+    // Re-normalize the layout so the chosen loop is the unit circle: z ↦ ρ / (z − c) (mobius.h).
+    const Circle c = lay.circleOf[lay.labelling[0]];
+    for (int v = 0; v < lay.Z.rows(); ++v) {
+      const Complex w = c.radius / (Complex(lay.Z(v, 0), lay.Z(v, 1)) - c.center);
+      lay.Z(v, 0) = w.real();
+      lay.Z(v, 1) = w.imag();
+    }
+    lay.outerLoop = lay.labelling[0];
+    lay.circleOf = innerCircleFits(lay.Z, loops, lay.outerLoop);
+  }
+}
 
+/// The result's map, circles and invariants from the resolved layout.
+void writeDomain(CircleDomainResult& result, const TriangleMesh& mesh, const SurfaceMesh& conn,
+                 const CircleFlowResult& flow, const ResolvedLayout& lay, const LoopRoles& roles,
+                 const std::optional<LoopHyperbolicLengths>& hyperbolic,
+                 const std::vector<double>& hyperbolicUncertainty) {
+  const auto& loops = conn.boundaryLoops();
   const NormalizedInner normalized =
-      normalizeInner(circleOf, outerLoop, labelling, concentricLoop, axisLoop, loopMinVertex);
+      normalizeInner(lay.circleOf, lay.outerLoop, lay.labelling, roles.concentric, roles.axis, roles.minVertex);
   const std::vector<int>& innerLoops = normalized.innerLoops;
   const CircleDomainNormalization& norm = normalized.norm;
-
   result.flow = flow.stats;
   result.u = flow.u;
   result.map.V = mesh.V;
   result.map.F = flow.triangulation.faces();  // the layout's own triangles: the map is an embedding on them
-  result.map.uv.resize(Z.rows(), 2);
-  for (int v = 0; v < Z.rows(); ++v) {
-    const Complex w = norm.map(Complex(Z(v, 0), Z(v, 1)));
+  result.map.uv.resize(lay.Z.rows(), 2);
+  for (int v = 0; v < lay.Z.rows(); ++v) {
+    const Complex w = norm.map(Complex(lay.Z(v, 0), lay.Z(v, 1)));
     result.map.uv(v, 0) = w.real();
     result.map.uv(v, 1) = w.imag();
   }
   auto makeCircle = [&](int li, const std::string& role, const Circle& c, double cr) {
     CircleDomainCircle out;
     out.loop = li;
-    out.minVertex = loopMinVertex[li];
-    out.nVertices = loopSize[li];
-    out.length = loopLength[li];
+    out.minVertex = roles.minVertex[li];
+    out.nVertices = roles.size[li];
+    out.length = roles.length[li];
     out.role = role;
     out.center = Eigen::Vector2d(c.center.real(), c.center.imag());
     out.radius = c.radius;
@@ -503,7 +520,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     }
     return out;
   };
-  result.circles.push_back(makeCircle(outerLoop, "outer", Circle{0, 1}, 0));
+  result.circles.push_back(makeCircle(lay.outerLoop, "outer", Circle{0, 1}, 0));
   for (std::size_t k = 0; k < norm.order.size(); ++k) {
     const std::string role = k == 0 ? "concentric" : k == 1 ? "axis" : "free";
     result.circles.push_back(makeCircle(innerLoops[norm.order[k]], role, norm.circles[k], norm.concentricRadii[k]));
@@ -517,6 +534,49 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     result.hyperbolicArea = hyperbolic->coarse.area;
     result.hyperbolicSeconds = hyperbolic->seconds;
   }
+}
+
+}  // namespace
+
+CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                       const CircleDomainOptions& options) {
+  return computeCircleDomain(mesh, conn, analyzeTopology(mesh, conn), options);
+}
+
+CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMesh& conn, const TopologyInfo& info,
+                                       const CircleDomainOptions& options) {
+  const LoopRoles roles = loopRoles(mesh, conn, info, options);
+  CircleDomainResult result;
+  // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
+  std::optional<EstimateMesh> fine;
+  if (options.errorEstimate) fine = estimateFineMesh(mesh);
+  RuleLabelling rule = ruleLabelling(mesh, conn, info, roles, options, result);
+  const CircleFlowResult flow = circleFlow(mesh, conn, roles, rule, options);
+
+  std::vector<double> hyperbolicUncertainty;  // per loop, NaN without the estimate
+  std::vector<std::vector<int>> tieGroups;    // loops the rule cannot order
+  if (rule.hyperbolic) {
+    const auto& L = rule.hyperbolic->value;
+    hyperbolicUncertainty.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
+    if (rule.fineLengthsOptions) {
+      FineHyperbolicLengths f = fineHyperbolicLengths(conn, L, *rule.fineLengthsOptions, *fine);
+      hyperbolicUncertainty = f.uncertainty;
+      result.fineHyperbolicFlow = f.stats;
+      rule.hyperbolic->seconds += f.seconds;
+    }
+    result.tieTolerance = kLabellingTieTolerance;
+    tieGroups = tieGroupsOf(L, rule.free);
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& loops = conn.boundaryLoops();
+  ResolvedLayout lay;
+  lay.Z = unitDiskLayout(flow.triangulation, flow.lengths, loops, rule.outerLoop);
+  lay.circleOf = innerCircleFits(lay.Z, loops, rule.outerLoop);
+  lay.labelling = rule.base;
+  lay.outerLoop = rule.outerLoop;
+  if (!tieGroups.empty()) resolveTies(lay, tieGroups, rule.base, roles.minVertex, loops, result.warnings);
+  writeDomain(result, mesh, conn, flow, lay, roles, rule.hyperbolic, hyperbolicUncertainty);
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.uncertainty.assign(result.invariants.size(), NAN);
   if (fine) estimateCircleDomainError(result, mesh, conn, options, *fine);

@@ -23,6 +23,21 @@ json loopObject(int minVertex, std::size_t vertices, double length) {
 }
 json loopObject(const BoundaryLoop& loop) { return loopObject(loop.minVertex, loop.vertices.size(), loop.length); }
 
+/// Per stage of a circle-domain run (issue #23): Newton steps, numeric factorizations and seconds of the hyperbolic
+/// solve, the flow, and the estimate's two fine solves; null for a stage that did not run.
+json circleDomainStages(const CircleDomainResult& c) {
+  auto stage = [](int steps, int factorizations, double seconds) {
+    return json{{"newton_steps", steps}, {"factorizations", factorizations}, {"seconds", seconds}};
+  };
+  const bool hyperbolic = c.circles.size() >= 3, fine = c.estimate.computed;
+  const HyperbolicFlowStats &h = c.hyperbolicFlow, &fh = c.fineHyperbolicFlow;
+  const FlowStats& ff = c.estimate.fineFlow;
+  return {{"hyperbolic", hyperbolic ? stage(h.newtonSteps, h.factorizations, h.seconds) : json()},
+          {"flow", stage(c.flow.newtonSteps, c.flow.factorizations, c.flow.seconds)},
+          {"fine_hyperbolic", hyperbolic && fine ? stage(fh.newtonSteps, fh.factorizations, fh.seconds) : json()},
+          {"fine_flow", fine ? stage(ff.newtonSteps, ff.factorizations, ff.seconds) : json()}};
+}
+
 json factorizationObject(const FactorizationStats& s) {
   json j = {{"analyze_s", s.analyzeSeconds}, {"factor_s", s.factorSeconds}, {"solve_s", s.solveSeconds},
             {"factorizations", s.factorCount}, {"inlined_openmp_regions", s.inlinedOpenMPRegions}};
@@ -134,6 +149,7 @@ struct ClassFields {
                  {"step_seconds", c.flow.stepSeconds},
                  {"pivoting_fallbacks", c.flow.pivotingFallbacks}};
     j["solver"] = {{"symbolic_analyses", c.flow.symbolicAnalyses}};
+    j["stages"] = circleDomainStages(c);
   }
 
   /// torus.h conventions.

@@ -69,6 +69,7 @@ struct HyperbolicFlowStats {
   int newtonSteps = 0;
   int lineSearchHalvings = 0;
   int hessianShifts = 0;           ///< factorizations retried with a diagonal shift (rounded Hessian indefinite)
+  int factorizations = 0;          ///< numeric Cholesky factorizations, the retried ones included
   int degenerateTriangles = 0;     ///< triangles in the convex extension at the solution
   double finalAngleError = 0;      ///< max_i |Θ_i − angle sum_i| at the solution
   double seconds = 0;

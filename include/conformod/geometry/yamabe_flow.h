@@ -115,6 +115,7 @@ struct FlowStats {
   std::vector<double> curvatureErrors; ///< max |K − K*| after each accepted step (first entry: at u = 0)
   int lineSearchHalvings = 0;
   int symbolicAnalyses = 0;
+  int factorizations = 0;              ///< numeric factorizations of the Newton systems (Cholesky and L D Lᵀ)
   int pivotingFallbacks = 0;           ///< stage-B factorizations redone with pivoting (near-zero L D Lᵀ pivot)
   /// Steps accepted by the Armijo test on the stage-A energy (the others, below its rounding error or in stage B,
   /// by the decrease of |∇Φ|²).
