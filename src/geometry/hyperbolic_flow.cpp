@@ -76,8 +76,16 @@ double clausen2(double theta) {
   const double x = std::abs(t);
   const double x2 = x * x;
   const auto& c = clausenCoefficients();
-  double series = 0;
-  for (int k = kClausenTerms - 1; k >= 0; --k) series = series * x2 + c[k];  // Horner in x², from the small end
+  // Σ c_k x^{2k}: two interleaved Horner chains in x⁴ (even and odd k), from the small end; half the dependent
+  // multiply-adds of one chain in x².
+  static_assert(kClausenTerms % 2 == 0);
+  const double x4 = x2 * x2;
+  double even = 0, odd = 0;
+  for (int k = kClausenTerms - 2; k >= 0; k -= 2) {
+    even = even * x4 + c[k];
+    odd = odd * x4 + c[k + 1];
+  }
+  const double series = even + x2 * odd;
   const double value = x - x * std::log(x) + series * x2 * x;
   return t < 0 ? -value : value;
 }
