@@ -77,7 +77,8 @@ ShapeComparison compareSpectra(const ShapeDescriptor& a, const ShapeDescriptor& 
     c.equivalent = Equivalence::Undecided;
     why << "the energy spectra's " << intervals << " overlap but energy " << widest + 1
         << " is only known to a hull of width " << widestHull << " on the log scale (tolerance " << options.tolerance
-        << "); finer meshes narrow the brackets, or raise --tolerance";
+        << "); finer meshes narrow the brackets";
+    c.hint = {"refine ({}) or raise {}", {{"refine_to", ""}, {"tolerance", ""}}};
   }
   c.reason = why.str();
   return c;
