@@ -1,5 +1,6 @@
 #include "conformod/solve/lagrange_elements.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -89,25 +90,83 @@ void faceDofs(const SurfaceMesh& mesh, int order, int f, int* dofs) {
     for (int k = 0; k < 3; ++k) dofs[3 + k] = mesh.nVertices() + mesh.edge(3 * f + k);
 }
 
+namespace {
+
+/// The faces of each dof (ascending), as compressed lists: begin[d]..begin[d + 1] in `faces`.
+struct DofFaces {
+  std::vector<int> begin, faces;
+};
+
+DofFaces dofFaces(const SurfaceMesh& mesh, int order, int n, int nodes) {
+  DofFaces d;
+  d.begin.assign(n + 1, 0);
+  int dofs[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < nodes; ++p) ++d.begin[dofs[p] + 1];
+  }
+  for (int i = 0; i < n; ++i) d.begin[i + 1] += d.begin[i];
+  d.faces.resize(d.begin[n]);
+  std::vector<int> fill(d.begin.begin(), d.begin.end() - 1);
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < nodes; ++p) d.faces[fill[dofs[p]]++] = f;
+  }
+  return d;
+}
+
+}  // namespace
+
 Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order) {
   if (order == 1) return cotanLaplacian(mesh, lengths);
+  // Written column by column into its compressed storage (rows found from the faces of the column's dof, values
+  // summed in face order): the matrix is the only mesh-sized allocation, where element triplets took 576 bytes a
+  // face, and the sums are those of summing the triplets in face order.
   const LocalForm& form = localForm(order);
   const auto M = localMatrices(form);
   const Eigen::VectorXd cot = cotanOpposite(mesh, lengths);
   const int n = lagrangeDofCount(mesh, order);
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<std::size_t>(mesh.nFaces()) * form.nodes * form.nodes);
-  int dofs[6];
-  for (int f = 0; f < mesh.nFaces(); ++f) {
-    faceDofs(mesh, order, f, dofs);
-    for (int p = 0; p < form.nodes; ++p)
-      for (int q = 0; q < form.nodes; ++q)
-        triplets.emplace_back(dofs[p], dofs[q],
-                              cot[3 * f] * M[0][p][q] + cot[3 * f + 1] * M[1][p][q] + cot[3 * f + 2] * M[2][p][q]);
-  }
+  const DofFaces incident = dofFaces(mesh, order, n, form.nodes);
   Eigen::SparseMatrix<double> K(n, n);
-  K.setFromTriplets(triplets.begin(), triplets.end());
-  K.makeCompressed();
+  std::vector<int> slot(n, -1);  // slot[i]: position of row i in the current column (pass 2), or its stamp
+  std::vector<int> rows;
+  int dofs[6];
+  auto columnRows = [&](int j) {  // the rows of column j, ascending
+    rows.clear();
+    for (int k = incident.begin[j]; k < incident.begin[j + 1]; ++k) {
+      faceDofs(mesh, order, incident.faces[k], dofs);
+      for (int q = 0; q < form.nodes; ++q)
+        if (slot[dofs[q]] != j) slot[dofs[q]] = j, rows.push_back(dofs[q]);
+    }
+    std::sort(rows.begin(), rows.end());
+  };
+  int* outer = K.outerIndexPtr();
+  outer[0] = 0;
+  for (int j = 0; j < n; ++j) {
+    columnRows(j);
+    outer[j + 1] = outer[j] + static_cast<int>(rows.size());
+  }
+  K.resizeNonZeros(outer[n]);
+  std::fill(slot.begin(), slot.end(), -1);
+  for (int j = 0; j < n; ++j) {
+    columnRows(j);
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      K.innerIndexPtr()[outer[j] + r] = rows[r];
+      K.valuePtr()[outer[j] + r] = 0;
+    }
+    for (int k = incident.begin[j]; k < incident.begin[j + 1]; ++k) {
+      const int f = incident.faces[k];
+      faceDofs(mesh, order, f, dofs);
+      int p = 0;
+      while (dofs[p] != j) ++p;
+      double* column = K.valuePtr() + outer[j];
+      const int* columnRow = K.innerIndexPtr() + outer[j];
+      for (int q = 0; q < form.nodes; ++q) {
+        const int at = static_cast<int>(std::lower_bound(columnRow, columnRow + rows.size(), dofs[q]) - columnRow);
+        column[at] += cot[3 * f] * M[0][q][p] + cot[3 * f + 1] * M[1][q][p] + cot[3 * f + 2] * M[2][q][p];
+      }
+    }
+  }
   return K;
 }
 
