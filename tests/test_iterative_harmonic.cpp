@@ -167,6 +167,29 @@ TEST(IterativeHarmonic, FanAroundAHubVertexBracketsTheExactModule) {
   EXPECT_NEAR(cg.module, direct.module, 1e-9 * direct.module);
 }
 
+// P2 on the fan: the edge bubbles of consecutive spokes form a ring of d unknowns coupled ~d/2π (a one-dimensional
+// Laplacian), which the Jacobi part of the two-level preconditioner alone takes ~d iterations to resolve (it stopped
+// at the 2000-iteration cap of each solve at d = 5,000 and 20,000, the bracket left wide). With multigrid on the strongly coupled bubbles the
+// iterations stay flat in d (measured 62 and 71 for both solves at d = 5,000 and 20,000; 1.1× for 4× the size), the solve reaches its
+// energy tolerance, and it agrees with Cholesky to that tolerance.
+TEST(IterativeHarmonic, P2OnAFanConvergesAsOnOrdinaryMeshes) {
+  std::vector<int> iterations;
+  for (int d : {5000, 20000}) {
+    const auto s = fanDisk(d);
+    const std::vector<int> marked = {1, 1 + d / 4, 1 + d / 2, 1 + 3 * d / 4};
+    const QuadrilateralResult cg = quadrilateral(s, marked, 2, LinearSolver::Iterative);
+    const QuadrilateralResult direct = quadrilateral(s, marked, 2, LinearSolver::Direct);
+    EXPECT_EQ(cg.solver.cgSolves, 2);
+    EXPECT_LE(cg.solver.cgRelativeEnergyExcess, 1e-10) << d;
+    EXPECT_LE(cg.bounds.lo, 1.0);
+    EXPECT_GE(cg.bounds.hi, 1.0);
+    EXPECT_NEAR(cg.module, direct.module, 1e-9 * direct.module) << d;
+    iterations.push_back(cg.solver.cgIterations);
+  }
+  EXPECT_LE(iterations[0], 100);
+  EXPECT_LE(iterations[1], 1.25 * iterations[0]);
+}
+
 }  // namespace
 
 namespace {

@@ -42,6 +42,31 @@ Eigen::SparseMatrix<double> reducedP1(Eigen::SparseMatrix<double> K1, const std:
 /// Jacobi weight of the P2 two-level preconditioner's fine part (additive with the P1 coarse correction).
 constexpr double kJacobiWeight = 1.0;
 
+/// Edge bubbles coupled at least this strongly (|k_ef| / √(k_ee·k_ff)) get multigrid instead of Jacobi. Needle
+/// triangles make chains of them coupled at 0.5 against ~1/θ (θ the needles' angle): a one-dimensional Laplacian
+/// that Jacobi takes ~1/θ iterations to resolve. On the sample scans 4–18 % of the edges pass it, and the iteration
+/// counts drop there too (disk_face_bff 101 → 60 for its two solves).
+constexpr double kStrongBubbleCoupling = 0.45;
+
+/// The free edge dofs whose bubbles are strongly coupled, and smoothed-aggregation multigrid on their block of K
+/// (null when there are none).
+struct StrongBubbles {
+  std::vector<int> dofs;
+  std::unique_ptr<SmoothedAggregationMultigrid> multigrid;
+};
+
+StrongBubbles strongBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, const std::vector<char>& isFixed) {
+  StrongBubbles b;
+  const std::vector<char> strong = strongEdgeBubbles(mesh, lengths, isFixed, kStrongBubbleCoupling);
+  std::vector<int> blockOf(isFixed.size(), -1);
+  for (int e = 0; e < mesh.nEdges(); ++e)
+    if (strong[e]) blockOf[mesh.nVertices() + e] = static_cast<int>(b.dofs.size()), b.dofs.push_back(mesh.nVertices() + e);
+  if (b.dofs.empty()) return b;
+  b.multigrid = std::make_unique<SmoothedAggregationMultigrid>(
+      lagrangeStiffnessBlock(mesh, lengths, 2, blockOf, static_cast<int>(b.dofs.size())));
+  return b;
+}
+
 }  // namespace
 
 struct IterativeHarmonicSolver::Impl {
@@ -74,6 +99,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
   };
   const std::vector<char> vertexFixed(isFixed.begin(), isFixed.begin() + nV);
   const SmoothedAggregationMultigrid multigrid(reducedP1(cotanLaplacian(m.mesh, m.lengths), vertexFixed));
+  const StrongBubbles chains = m.order == 2 ? strongBubbles(m.mesh, m.lengths, isFixed) : StrongBubbles{};
   stats_.analyzeSeconds += detail::secondsSince(t0);
   ++stats_.analyzeCount;
   stats_.multigridLevels = std::max(stats_.multigridLevels, multigrid.levels());
@@ -95,7 +121,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
     applyLagrangeStiffness(m.mesh, m.lengths, m.order, x, y);
     mask(y);
   };
-  Eigen::VectorXd coarseR(nV), coarseZ;
+  Eigen::VectorXd coarseR(nV), coarseZ, chainR(chains.dofs.size()), chainZ;
   const LinearOperator M = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
     if (m.order == 1) {
       multigrid.apply(r, z);
@@ -113,6 +139,11 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
       if (vertexFixed[v]) coarseR[v] = 0;
     multigrid.apply(coarseR, coarseZ);
     z = kJacobiWeight * m.inverseDiagonal.cast<double>().cwiseProduct(r);
+    if (chains.multigrid) {  // the strongly coupled bubbles: multigrid on their block instead of Jacobi
+      for (std::size_t k = 0; k < chains.dofs.size(); ++k) chainR[k] = r[chains.dofs[k]];
+      chains.multigrid->apply(chainR, chainZ);
+      for (std::size_t k = 0; k < chains.dofs.size(); ++k) z[chains.dofs[k]] = chainZ[k];
+    }
     z.head(nV) += coarseZ;
     for (int e = 0; e < m.mesh.nEdges(); ++e) {
       const int h = m.mesh.edgeHalfedge(e);

@@ -92,51 +92,59 @@ void faceDofs(const SurfaceMesh& mesh, int order, int f, int* dofs) {
 
 namespace {
 
-/// The faces of each dof (ascending), as compressed lists: begin[d]..begin[d + 1] in `faces`.
+/// The faces of each block dof (ascending), as compressed lists: begin[b]..begin[b + 1] in `faces`.
 struct DofFaces {
   std::vector<int> begin, faces;
 };
 
-DofFaces dofFaces(const SurfaceMesh& mesh, int order, int n, int nodes) {
+/// blockOf(d): the index of dof d in the block, or −1 outside it.
+template <class BlockOf>
+DofFaces dofFaces(const SurfaceMesh& mesh, int order, int n, const BlockOf& blockOf) {
+  const int nodes = order == 1 ? 3 : 6;
   DofFaces d;
   d.begin.assign(n + 1, 0);
   int dofs[6];
   for (int f = 0; f < mesh.nFaces(); ++f) {
     faceDofs(mesh, order, f, dofs);
-    for (int p = 0; p < nodes; ++p) ++d.begin[dofs[p] + 1];
+    for (int p = 0; p < nodes; ++p)
+      if (blockOf(dofs[p]) >= 0) ++d.begin[blockOf(dofs[p]) + 1];
   }
   for (int i = 0; i < n; ++i) d.begin[i + 1] += d.begin[i];
   d.faces.resize(d.begin[n]);
   std::vector<int> fill(d.begin.begin(), d.begin.end() - 1);
   for (int f = 0; f < mesh.nFaces(); ++f) {
     faceDofs(mesh, order, f, dofs);
-    for (int p = 0; p < nodes; ++p) d.faces[fill[dofs[p]]++] = f;
+    for (int p = 0; p < nodes; ++p)
+      if (blockOf(dofs[p]) >= 0) d.faces[fill[blockOf(dofs[p])]++] = f;
   }
   return d;
 }
 
-}  // namespace
-
-Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order) {
-  if (order == 1) return cotanLaplacian(mesh, lengths);
-  // Written column by column into its compressed storage (rows found from the faces of the column's dof, values
-  // summed in face order): the matrix is the only mesh-sized allocation, where element triplets took 576 bytes a
-  // face, and the sums are those of summing the triplets in face order.
+/// The principal block of K on the n dofs with blockOf(d) ≥ 0, written column by column into its compressed
+/// storage (rows found from the faces of the column's dof, values summed in face order): the matrix is the only
+/// mesh-sized allocation, where element triplets took 576 bytes a face, and its sums are those of summing the
+/// triplets in face order.
+template <class BlockOf>
+Eigen::SparseMatrix<double> stiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, int n,
+                                           const BlockOf& blockOf) {
   const LocalForm& form = localForm(order);
   const auto M = localMatrices(form);
   const Eigen::VectorXd cot = cotanOpposite(mesh, lengths);
-  const int n = lagrangeDofCount(mesh, order);
-  const DofFaces incident = dofFaces(mesh, order, n, form.nodes);
+  const DofFaces incident = dofFaces(mesh, order, n, blockOf);
   Eigen::SparseMatrix<double> K(n, n);
-  std::vector<int> slot(n, -1);  // slot[i]: position of row i in the current column (pass 2), or its stamp
+  std::vector<int> stamp(n, -1);  // stamp[i] == j: row i already found in column j
   std::vector<int> rows;
   int dofs[6];
+  auto faceBlockDofs = [&](int f) {
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < form.nodes; ++p) dofs[p] = blockOf(dofs[p]);
+  };
   auto columnRows = [&](int j) {  // the rows of column j, ascending
     rows.clear();
     for (int k = incident.begin[j]; k < incident.begin[j + 1]; ++k) {
-      faceDofs(mesh, order, incident.faces[k], dofs);
+      faceBlockDofs(incident.faces[k]);
       for (int q = 0; q < form.nodes; ++q)
-        if (slot[dofs[q]] != j) slot[dofs[q]] = j, rows.push_back(dofs[q]);
+        if (dofs[q] >= 0 && stamp[dofs[q]] != j) stamp[dofs[q]] = j, rows.push_back(dofs[q]);
     }
     std::sort(rows.begin(), rows.end());
   };
@@ -147,27 +155,62 @@ Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eig
     outer[j + 1] = outer[j] + static_cast<int>(rows.size());
   }
   K.resizeNonZeros(outer[n]);
-  std::fill(slot.begin(), slot.end(), -1);
+  std::fill(stamp.begin(), stamp.end(), -1);
   for (int j = 0; j < n; ++j) {
     columnRows(j);
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      K.innerIndexPtr()[outer[j] + r] = rows[r];
-      K.valuePtr()[outer[j] + r] = 0;
-    }
+    int* columnRow = K.innerIndexPtr() + outer[j];
+    double* column = K.valuePtr() + outer[j];
+    std::copy(rows.begin(), rows.end(), columnRow);
+    std::fill(column, column + rows.size(), 0.0);
     for (int k = incident.begin[j]; k < incident.begin[j + 1]; ++k) {
       const int f = incident.faces[k];
-      faceDofs(mesh, order, f, dofs);
+      faceBlockDofs(f);
       int p = 0;
       while (dofs[p] != j) ++p;
-      double* column = K.valuePtr() + outer[j];
-      const int* columnRow = K.innerIndexPtr() + outer[j];
       for (int q = 0; q < form.nodes; ++q) {
-        const int at = static_cast<int>(std::lower_bound(columnRow, columnRow + rows.size(), dofs[q]) - columnRow);
+        if (dofs[q] < 0) continue;
+        const auto at = std::lower_bound(columnRow, columnRow + rows.size(), dofs[q]) - columnRow;
         column[at] += cot[3 * f] * M[0][q][p] + cot[3 * f + 1] * M[1][q][p] + cot[3 * f + 2] * M[2][q][p];
       }
     }
   }
   return K;
+}
+
+}  // namespace
+
+Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order) {
+  if (order == 1) return cotanLaplacian(mesh, lengths);
+  return stiffnessBlock(mesh, lengths, order, lagrangeDofCount(mesh, order), [](int d) { return d; });
+}
+
+Eigen::SparseMatrix<double> lagrangeStiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
+                                                   const std::vector<int>& blockOf, int blockSize) {
+  if (static_cast<int>(blockOf.size()) != lagrangeDofCount(mesh, order))
+    throw InvalidRequestError("stiffness block: the dof map has the wrong size");
+  return stiffnessBlock(mesh, lengths, order, blockSize, [&](int d) { return blockOf[d]; });
+}
+
+std::vector<char> strongEdgeBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
+                                    const std::vector<char>& isFixed, double theta) {
+  const auto M = localMatrices(localForm(2));
+  const int nV = mesh.nVertices();
+  const Eigen::VectorXd diagonal = lagrangeStiffnessDiagonal(mesh, lengths, 2);
+  std::vector<char> strong(mesh.nEdges(), 0);
+  int dofs[6];
+  double cot[3];
+  for (int f = 0; f < mesh.nFaces(); ++f) {
+    faceDofs(mesh, 2, f, dofs);
+    faceCotangents(mesh, lengths, f, cot);
+    for (int p = 3; p < 6; ++p)
+      for (int q = p + 1; q < 6; ++q) {  // two edges share only this face: its entry is K's
+        if (isFixed[dofs[p]] || isFixed[dofs[q]]) continue;
+        const double k = cot[0] * M[0][p][q] + cot[1] * M[1][p][q] + cot[2] * M[2][p][q];
+        if (std::abs(k) >= theta * std::sqrt(diagonal[dofs[p]] * diagonal[dofs[q]]))
+          strong[dofs[p] - nV] = strong[dofs[q] - nV] = 1;
+      }
+  }
+  return strong;
 }
 
 void applyLagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, const Eigen::VectorXd& x,

@@ -5,8 +5,10 @@
 /// n log n; a million-vertex P1 factor ~0.7 GB). Memory is O(#dofs) with a small constant: P2 is applied face by face
 /// without assembling its matrix, and the preconditioner is smoothed-aggregation multigrid on the P1 (cotan)
 /// Laplacian: for P1 directly, for P2 as the coarse space of a two-level method (P1 ⊂ P2: vertex values, edge
-/// nodes at the mean of their endpoints) plus Jacobi on all P2 dofs (the P2 space splits stably into P1 and the
-/// edge bubbles, so the iteration count does not grow with the mesh).
+/// nodes at the mean of their endpoints) plus, additively, Jacobi on the P2 dofs except the edge bubbles that are
+/// strongly coupled to another (chains of needle triangles, such as a fan around a hub vertex), which get
+/// smoothed-aggregation multigrid on their block of K (the P2 space splits stably into P1 and the edge bubbles, so
+/// the iteration count does not grow with the mesh).
 ///
 /// Exactness: the boundary values are set exactly and the iteration only changes the free dofs, so every iterate
 /// is a conforming function with the problem's boundary conditions. The brackets use the energies of the

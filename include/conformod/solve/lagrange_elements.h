@@ -32,6 +32,14 @@ void faceDofs(const SurfaceMesh& mesh, int order, int f, int* dofs);
 /// Stiffness matrix K (#dofs by #dofs, symmetric positive semi-definite, K·1 = 0) from intrinsic edge lengths:
 /// uᵀ K u = ∫ |∇u|² dA. For order 1 this is cotanLaplacian. Every dof pair of a face is stored (also zeros).
 Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order);
+/// The principal block of K on the dofs d with blockOf[d] ≥ 0 (#dofs entries; blockOf[d] is d's row in the block,
+/// 0..blockSize−1), assembled without the rest of K.
+Eigen::SparseMatrix<double> lagrangeStiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
+                                                   const std::vector<int>& blockOf, int blockSize);
+/// P2: the edges (#E flags) whose bubble is coupled to another free edge's bubble with |k_ef| ≥ θ·√(k_ee·k_ff),
+/// both free (isFixed: #dofs flags). Computed face by face: two edges share one face, so k_ef is that face's entry.
+std::vector<char> strongEdgeBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
+                                    const std::vector<char>& isFixed, double theta);
 
 /// Face-local shifts of a function on the surface cut open along an edge path (the annulus' conjugate problem):
 /// corner[h] is added at the corner tail(h) of face(h) (size 3·#F, values 0/1). For P2 the edge node of halfedge
