@@ -107,8 +107,8 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
   cmd.add_option("--order", args.request.order, "finite elements for quadrilaterals and annuli: 1 (P1) or 2 (P2, default)")
       ->check(CLI::IsMember({1, 2}));
   cmd.add_option("--solver", args.solver,
-                 "quadrilaterals and annuli: linear solver auto (default: Cholesky up to 400K unknowns, then conjugate "
-                 "gradient with multigrid, for memory), direct or iterative")
+                 "quadrilaterals and annuli: linear solver auto (default: Cholesky while its memory, estimated first, fits "
+                 "640 MiB; else conjugate gradient with multigrid), direct or iterative")
       ->check(CLI::IsMember({"auto", "direct", "iterative"}));
   args.maxVerticesOption = cmd.add_option("--max-vertices", args.request.maxVertices, "vertex limit for --refine-to");
   cmd.add_option("--cut-vertex", args.request.cutStartVertex, "annulus: outer-loop vertex id where the cut path starts");

@@ -163,8 +163,8 @@ concentric / centred on the +imaginary axis. curvature_tolerance: circle domains
 error_estimate: circle domains, estimate each invariant's error by a second solve on the interpolatory subdivision
 (False: faster, uncertainty None).
 order: quadrilaterals and annuli, Lagrange elements 1 (P1) or 2 (P2); 0 (default): P2.
-solver: quadrilaterals and annuli, the linear solver: 'auto' (default: Cholesky up to 400K unknowns, then the
-conjugate gradient with multigrid, for memory), 'direct' or 'iterative' (the CLI's --solver).
+solver: quadrilaterals and annuli, the linear solver: 'auto' (default: Cholesky while its memory, estimated first,
+fits 640 MiB; else the conjugate gradient with multigrid), 'direct' or 'iterative' (the CLI's --solver).
 sampling_uncertainty: also compute the descriptor's sampling uncertainty (a second solve on the smooth refinement of
 the mesh; what verdicts about the smooth surface need, docs/sampling-uncertainty.md). describe() does.
 

@@ -14,6 +14,8 @@
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/triangle_mesh.h"
 #include "conformod/solve/algebraic_multigrid.h"
+#include "conformod/solve/iterative_harmonic.h"
+#include "conformod/solve/lagrange_elements.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -188,6 +190,32 @@ TEST(IterativeHarmonic, P2OnAFanConvergesAsOnOrdinaryMeshes) {
   }
   EXPECT_LE(iterations[0], 100);
   EXPECT_LE(iterations[1], 1.25 * iterations[0]);
+}
+
+// Auto's memory estimate. The nonzeros counted from the mesh are the assembled matrix's (a miscount would let auto
+// assemble a matrix it meant to refuse, or refuse one that fits), on a polygon, an annulus (boundary edges on two
+// loops) and a fan (a hub row of 3d entries). The estimate is at least the matrices plus a factor the size of their
+// lower triangle, and it decides: within a budget above it Cholesky, below it the iterative solver.
+TEST(IterativeHarmonic, AutoChoosesByTheEstimatedDirectMemory) {
+  const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.1);
+  const GeneratedSurface ring = coneFrustumMesh(1.0, 2.0, 1.5, 48);
+  for (const auto& s : {makeSurface(polygon), makeSurface(ring), fanDisk(3000)})
+    for (int order : {1, 2}) {
+      const Eigen::VectorXd l = edgeLengths(*s.conn, s.mesh.V);
+      const double nonZeros = static_cast<double>(lagrangeStiffness(*s.conn, l, order).nonZeros());
+      EXPECT_EQ(lagrangeStiffnessNonZeros(*s.conn, order), nonZeros) << order;
+      const double dofs = lagrangeDofCount(*s.conn, order);
+      const double atLeast = 30 * nonZeros + 40 * dofs + 6 * (nonZeros + dofs);
+      const LagrangeHarmonicSolver roomy(*s.conn, l, order, LinearSolver::Auto, 1e12);
+      EXPECT_FALSE(roomy.iterative());
+      const double estimate = roomy.stats().directMemoryEstimate;
+      EXPECT_GE(estimate, atLeast) << order;
+      EXPECT_LT(estimate, 4 * atLeast) << order;  // these meshes factor with little fill
+      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, estimate).iterative());
+      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, 0.999 * estimate).iterative());
+      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, 0.999 * atLeast).iterative());
+      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Direct, 0).iterative());
+    }
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ json factorizationObject(const FactorizationStats& s) {
     j["cg_relative_energy_excess"] = s.cgRelativeEnergyExcess;
     j["multigrid_levels"] = s.multigridLevels;
   }
+  if (s.directMemoryEstimate > 0) j["direct_memory_estimate_mb"] = s.directMemoryEstimate / (1024.0 * 1024.0);
   return j;
 }
 

@@ -45,6 +45,11 @@ Eigen::MatrixXd HarmonicSolver::solve(const std::vector<char>& isFixed, const Ei
   return u;
 }
 
+double HarmonicSolver::analyzedFactorBytes() {
+  if (!cholesky_.analyzed()) cholesky_.analyzePattern(reduced_);
+  return cholesky_.factorBytes();
+}
+
 double dirichletEnergy(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& u) { return u.dot(L * u); }
 
 }  // namespace conformod

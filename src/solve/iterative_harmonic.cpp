@@ -164,18 +164,42 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
   return u;
 }
 
+namespace {
+
+/// The direct solver's memory besides its factor: HarmonicSolver's matrix and its reduced copy (a value and a row
+/// index a nonzero each), CHOLMOD's permuted copy of the lower triangle while it factorizes, and the dof vectors of
+/// a solve (right-hand side, solution, values, flags).
+double directMatrixBytes(double nonZeros, double dofs) { return 30.0 * nonZeros + 40.0 * dofs; }
+
+}  // namespace
+
 struct LagrangeHarmonicSolver::Impl {
   std::unique_ptr<HarmonicSolver> direct;
   std::unique_ptr<IterativeHarmonicSolver> iterative;
+  double directMemoryEstimate = 0;
+  mutable FactorizationStats stats;
 };
 
 LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                                               LinearSolver choice)
+                                               LinearSolver choice, double directMemoryBudget)
     : impl_(std::make_unique<Impl>()) {
-  const bool iterative = choice == LinearSolver::Iterative ||
-                         (choice == LinearSolver::Auto && lagrangeDofCount(mesh, order) > kDirectDofLimit);
+  bool iterative = choice == LinearSolver::Iterative;
+  if (choice == LinearSolver::Auto) {
+    // From the mesh: the matrices, and a factor at least the matrix's lower triangle. Then, if that fits, the
+    // symbolic analysis's exact factor size (the analysis is kept for the factorizations).
+    const double nonZeros = lagrangeStiffnessNonZeros(mesh, order), dofs = lagrangeDofCount(mesh, order);
+    const double matrices = directMatrixBytes(nonZeros, dofs);
+    impl_->directMemoryEstimate = matrices + 6.0 * (nonZeros + dofs);
+    iterative = impl_->directMemoryEstimate > directMemoryBudget;
+    if (!iterative) {
+      impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+      impl_->directMemoryEstimate = matrices + impl_->direct->analyzedFactorBytes();
+      iterative = impl_->directMemoryEstimate > directMemoryBudget;
+      if (iterative) impl_->direct.reset();
+    }
+  }
   if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order);
-  else impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+  else if (!impl_->direct) impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
 }
 
 LagrangeHarmonicSolver::~LagrangeHarmonicSolver() = default;
@@ -189,7 +213,9 @@ Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, 
 bool LagrangeHarmonicSolver::iterative() const { return impl_->iterative != nullptr; }
 
 const FactorizationStats& LagrangeHarmonicSolver::stats() const {
-  return impl_->iterative ? impl_->iterative->stats() : impl_->direct->stats();
+  impl_->stats = impl_->iterative ? impl_->iterative->stats() : impl_->direct->stats();
+  impl_->stats.directMemoryEstimate = impl_->directMemoryEstimate;
+  return impl_->stats;
 }
 
 }  // namespace conformod

@@ -184,6 +184,14 @@ Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eig
   return stiffnessBlock(mesh, lengths, order, lagrangeDofCount(mesh, order), [](int d) { return d; });
 }
 
+double lagrangeStiffnessNonZeros(const SurfaceMesh& mesh, int order) {
+  const double n = lagrangeDofCount(mesh, order);
+  if (order == 1) return n + 2.0 * mesh.nEdges();
+  int interior = 0;
+  for (int e = 0; e < mesh.nEdges(); ++e) interior += mesh.isBoundaryEdge(e) ? 0 : 1;
+  return n + 2.0 * (15.0 * mesh.nFaces() - 3.0 * interior);
+}
+
 Eigen::SparseMatrix<double> lagrangeStiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                    const std::vector<int>& blockOf, int blockSize) {
   if (static_cast<int>(blockOf.size()) != lagrangeDofCount(mesh, order))

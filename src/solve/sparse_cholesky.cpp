@@ -19,10 +19,16 @@ using detail::SerialBlasScope;
 
 using detail::secondsSince;
 
+/// Eigen's CHOLMOD wrapper with its factor readable (Eigen keeps it protected): after the symbolic analysis it
+/// holds the factor's sizes, before any numeric storage is allocated.
+struct ReadableLLT : Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> {
+  const cholmod_factor* factor() const { return m_cholmodFactor; }
+};
+
 }  // namespace
 
 struct SparseCholesky::Impl {
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  ReadableLLT llt;
   bool analyzed = false;
   bool factorized = false;
 };
@@ -54,6 +60,15 @@ SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
 
 bool SparseCholesky::analyzed() const { return impl_->analyzed; }
+
+double SparseCholesky::factorBytes() const {
+  const cholmod_factor* L = impl_->analyzed ? impl_->llt.factor() : nullptr;
+  if (!L) throw InvalidRequestError("sparse Cholesky: factorBytes called before the symbolic analysis");
+  if (L->is_super)  // values, supernode row indices, and per-supernode and per-column integers
+    return 8.0 * static_cast<double>(L->xsize) + 4.0 * static_cast<double>(L->ssize) +
+           16.0 * static_cast<double>(L->nsuper) + 12.0 * static_cast<double>(L->n);
+  return 12.0 * impl_->llt.cholmod().lnz + 24.0 * static_cast<double>(L->n);  // simplicial: a value and a row each
+}
 
 void SparseCholesky::requireFactorized(Eigen::Index rows) const {
   if (!impl_->factorized) throw InvalidRequestError("sparse Cholesky: solve called without a successful factorization");

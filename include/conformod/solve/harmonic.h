@@ -30,6 +30,10 @@ class HarmonicSolver {
   Eigen::MatrixXd solve(const std::vector<char>& isFixed, const Eigen::MatrixXd& values,
                         const Eigen::MatrixXd& c);
 
+  /// Runs the symbolic analysis of L's pattern (once; the solves reuse it) and returns the bytes its numeric
+  /// factor will take (SparseCholesky::factorBytes).
+  double analyzedFactorBytes();
+
   const Eigen::SparseMatrix<double>& laplacian() const { return L_; }
   const FactorizationStats& stats() const { return cholesky_.stats(); }
 

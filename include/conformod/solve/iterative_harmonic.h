@@ -28,14 +28,19 @@ namespace conformod {
 
 /// Which linear solver the finite-element harmonic problems use.
 enum class LinearSolver {
-  Auto,       ///< Cholesky up to kDirectDofLimit unknowns, the iterative solver above (memory)
+  Auto,       ///< Cholesky while its memory, estimated before choosing, is within kDirectMemoryBudget; else iterative
   Direct,     ///< CHOLMOD's supernodal Cholesky (HarmonicSolver)
   Iterative,  ///< conjugate gradient with multigrid (IterativeHarmonicSolver)
 };
 
-/// Auto's switch: above this many dofs the Cholesky factor alone passes ~0.5 GB (P1 or P2; measured in
-/// bench/RESULTS.md, "Memory"), so the iterative solver is used.
-constexpr int kDirectDofLimit = 400'000;
+/// Auto's budget for the direct solver's memory: its matrices (the stiffness, its reduced copy, CHOLMOD's permuted
+/// copy while factorizing), the dof vectors of a solve and the Cholesky factor, whose size the symbolic analysis
+/// gives before any numeric storage exists. First a bound from the mesh alone (the matrices' nonzeros counted from
+/// the faces, the factor at least their lower triangle): above the budget the matrix is never assembled. Otherwise the
+/// matrix is assembled and analysed, and the analysed size decides. Within the budget, a whole `module` run of a
+/// quadrilateral or annulus stays under 1 GB (bench/RESULTS.md, "Solver choice by memory"); the iterative solver
+/// needs a few hundred bytes a dof whatever the mesh.
+constexpr double kDirectMemoryBudget = 640.0 * 1024 * 1024;
 
 /// "auto", "direct", "iterative"; parseLinearSolver throws InvalidRequestError on anything else.
 const char* toString(LinearSolver solver);
@@ -67,10 +72,13 @@ class IterativeHarmonicSolver {
 };
 
 /// One entry point for the four harmonic problems of quadrilaterals and annuli: HarmonicSolver on the assembled
-/// stiffness matrix or IterativeHarmonicSolver, as `choice` says (Auto: by the dof count).
+/// stiffness matrix or IterativeHarmonicSolver, as `choice` says (Auto: by the direct solver's estimated memory,
+/// reported as stats().directMemoryEstimate).
 class LagrangeHarmonicSolver {
  public:
-  LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice);
+  /// \param directMemoryBudget Auto's budget (bytes; kDirectMemoryBudget unless a program has another limit).
+  LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice,
+                         double directMemoryBudget = kDirectMemoryBudget);
   ~LagrangeHarmonicSolver();
   Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                         const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);

@@ -32,6 +32,9 @@ void faceDofs(const SurfaceMesh& mesh, int order, int f, int* dofs);
 /// Stiffness matrix K (#dofs by #dofs, symmetric positive semi-definite, K·1 = 0) from intrinsic edge lengths:
 /// uᵀ K u = ∫ |∇u|² dA. For order 1 this is cotanLaplacian. Every dof pair of a face is stored (also zeros).
 Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order);
+/// lagrangeStiffness's nonzeros counted from the mesh alone (without assembling): the diagonal and every dof pair of
+/// a face (P1: a pair per edge; P2: 15 a face, of which an interior edge's 3 are shared by its two faces).
+double lagrangeStiffnessNonZeros(const SurfaceMesh& mesh, int order);
 /// The principal block of K on the dofs d with blockOf[d] ≥ 0 (#dofs entries; blockOf[d] is d's row in the block,
 /// 0..blockSize−1), assembled without the rest of K.
 Eigen::SparseMatrix<double> lagrangeStiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,

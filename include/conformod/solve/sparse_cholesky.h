@@ -27,6 +27,9 @@ struct FactorizationStats {
   int cgIterations = 0;
   double cgRelativeEnergyExcess = 0;
   int multigridLevels = 0;
+  /// LinearSolver::Auto (iterative_harmonic.h): the direct solver's memory as estimated before choosing, in bytes
+  /// (0: not estimated).
+  double directMemoryEstimate = 0;
 
   FactorizationStats& operator+=(const FactorizationStats& o) {
     analyzeSeconds += o.analyzeSeconds;
@@ -40,6 +43,7 @@ struct FactorizationStats {
     cgIterations += o.cgIterations;
     cgRelativeEnergyExcess = std::max(cgRelativeEnergyExcess, o.cgRelativeEnergyExcess);
     multigridLevels = std::max(multigridLevels, o.multigridLevels);
+    directMemoryEstimate = std::max(directMemoryEstimate, o.directMemoryEstimate);
     return *this;
   }
 };
@@ -90,6 +94,9 @@ class SparseCholesky {
   Eigen::MatrixXd solve(const Eigen::MatrixXd& B);
 
   bool analyzed() const;
+  /// Bytes the numeric factor will take, from the symbolic analysis (exact for the supernodal factor: its
+  /// values and integer parts). \throw InvalidRequestError before analyzePattern.
+  double factorBytes() const;
   const FactorizationStats& stats() const { return stats_; }
   const CholeskyOptions& options() const { return options_; }
 
