@@ -206,15 +206,15 @@ TEST(IterativeHarmonic, AutoChoosesByTheEstimatedDirectMemory) {
       EXPECT_EQ(lagrangeStiffnessNonZeros(*s.conn, order), nonZeros) << order;
       const double dofs = lagrangeDofCount(*s.conn, order);
       const double atLeast = 30 * nonZeros + 40 * dofs + 6 * (nonZeros + dofs);
-      const LagrangeHarmonicSolver roomy(*s.conn, l, order, LinearSolver::Auto, 1e12);
+      const LagrangeHarmonicSolver roomy(*s.conn, l, order, LinearSolver::Auto, {}, 1e12);
       EXPECT_FALSE(roomy.iterative());
       const double estimate = roomy.stats().directMemoryEstimate;
       EXPECT_GE(estimate, atLeast) << order;
       EXPECT_LT(estimate, 4 * atLeast) << order;  // these meshes factor with little fill
-      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, estimate).iterative());
-      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, 0.999 * estimate).iterative());
-      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, 0.999 * atLeast).iterative());
-      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Direct, 0).iterative());
+      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, estimate).iterative());
+      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, 0.999 * estimate).iterative());
+      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, 0.999 * atLeast).iterative());
+      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Direct, {}, 0).iterative());
     }
 }
 

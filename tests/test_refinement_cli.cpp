@@ -93,6 +93,46 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
   EXPECT_TRUE(warned) << j["warnings"];
 }
 
+// A tolerance below what floating point allows for the bracket (the two energy enclosures' relative widths) is
+// answered after the first solve with the measured floor, instead of refining to the vertex limit; the bracket still
+// holds the Schwarz–Christoffel value (docs/math.md "Quadrilateral"). 1e-13 is ~20x below the first mesh's floor
+// (measured 1.9e-12 there; 5e-11 at 210K vertices).
+TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
+  const std::string dir = scratchDir("rounding_floor");
+  const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
+  ASSERT_EQ(g.exitCode, 0) << g.err;
+  std::string corners;
+  const json generated = json::parse(g.out);
+  for (int c : generated["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
+  const auto r = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "1e-13", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& ref = j["refinement"];
+  EXPECT_TRUE(ref["below_rounding_floor"].get<bool>());
+  EXPECT_FALSE(ref["reached"].get<bool>());
+  EXPECT_FALSE(ref["limited"].get<bool>());
+  EXPECT_EQ(ref["rounds"].get<int>(), 0);
+  // The floor is the enclosures' relative widths, and is above the tolerance.
+  const auto& e = j["energy_bounds"];
+  double floor = 0;
+  for (const char* f : {"f1", "f2"}) floor += (e[f][1].get<double>() - e[f][0].get<double>()) / e[f][0].get<double>();
+  EXPECT_DOUBLE_EQ(ref["rounding_floor"].get<double>(), floor);
+  EXPECT_GT(floor, 1e-13);
+  EXPECT_LE(j["bounds"][0].get<double>(), 1.17336589158553);
+  EXPECT_GE(j["bounds"][1].get<double>(), 1.17336589158553);
+  bool warned = false;
+  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("floating-point floor") != std::string::npos;
+  EXPECT_TRUE(warned) << j["warnings"];
+  // A tolerance above the floor is refined to as before, without the flag.
+  const auto ok = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "1e-6", "--json"});
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  const json okJson = json::parse(ok.out);
+  const json& okRef = okJson["refinement"];
+  EXPECT_TRUE(okRef["reached"].get<bool>());
+  EXPECT_FALSE(okRef.contains("below_rounding_floor"));
+  EXPECT_LT(okRef["rounding_floor"].get<double>(), 1e-6);
+}
+
 TEST(RefinementCli, OrderOnACircleDomainIsRefused) {
   // Circle domains use no finite elements of selectable order: the flag must not be silently ignored.
   const std::string dir = scratchDir("order_circle_domain");

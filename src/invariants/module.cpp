@@ -243,6 +243,13 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       QuadrilateralModule q{computeQuadrilateralModule(mesh, conn, topo, corners, opt)};
       for (int k = 0; k < 4; ++k) q.inputCorners[k] = mesh.inputVertex[corners[k]];
       setBracketedResult(report, q.module, q.bounds, q.refinementLimited, static_cast<int>(q.map.V.rows()));
+      if (q.belowRoundingFloor) {
+        std::ostringstream w;
+        w << std::setprecision(3) << "--refine-to " << request.refineTolerance
+          << " is below this bracket's floating-point floor " << q.roundingFloor << " (measured on "
+          << q.map.V.rows() << " vertices); refinement stopped at relative width " << q.bounds.width() / q.module;
+        report.warnings.push_back(w.str());
+      }
       report.result = std::move(q);
       break;
     }

@@ -64,11 +64,19 @@ struct QuadSolve {
 
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
+/// What floating point alone may add to the bracket's relative width: the relative widths of the two energy
+/// enclosures (outward rounding of coordinates, cotangents and sums; docs/math.md, Rigorous bounds). Refinement
+/// shrinks the discretization gap, not this (it grows slowly with the faces and with the corners' grading).
+double roundingFloor(const Interval& e1, const Interval& e2) { return e1.width() / e1.lo + e2.width() / e2.lo; }
+
 QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
                              const std::array<int, 4>& corners, int order, LinearSolver choice,
-                             const ExactSurface& exact) {
+                             const ExactSurface& exact, double refineTolerance) {
   const CornerWalk walk = cornerWalk(conn, corners);
-  LagrangeHarmonicSolver solver(conn, lengths, order, choice);
+  // An iterative solve adds its energy excess to the bracket's relative width: keep it at 1 % of the tolerance.
+  ConjugateGradientOptions cg;
+  if (refineTolerance > 0) cg.relativeEnergyTolerance = std::min(cg.relativeEnergyTolerance, 0.01 * refineTolerance);
+  LagrangeHarmonicSolver solver(conn, lengths, order, choice, cg);
   const int nV = conn.nVertices();
   auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo) {
     std::vector<char> fixed(nV, 0);
@@ -238,7 +246,8 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   QuadSolve last;
   for (;;) {
     const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
-    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, options.solver, exact);
+    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, options.solver, exact,
+                                          options.refineTolerance);
     r.solver += q.stats;
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const double lambda = quadrilateralModuleValue(q.e1, q.e2);
@@ -246,7 +255,12 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     r.refinementHistory.push_back({static_cast<int>(refined.V().rows()), static_cast<int>(q.f1.size()),
                                    q.relativeWidth, defect.sum()});
     last = q;
+    r.roundingFloor = roundingFloor(q.e1, q.e2);
     if (!(options.refineTolerance > 0 && q.relativeWidth > options.refineTolerance)) break;
+    if (options.refineTolerance < r.roundingFloor) {  // no refinement can reach it: say so now
+      r.belowRoundingFloor = true;
+      break;
+    }
     std::vector<GradedVertex> graded =
         predictedGrading(refined, defect, singular, options.refineTolerance / q.relativeWidth);
     const std::vector<char> marked = dorflerMarking(defect, options.dorflerTheta);

@@ -66,6 +66,8 @@ struct ClassFields {
     j["energy_bounds"] = {{"f1", interval(q.energyF1Bounds)}, {"f2", interval(q.energyF2Bounds)}};
     j["refinement"] = refinementObject(q, report.request.refineTolerance);
     j["refinement"]["corner_grading_levels"] = q.cornerGradingLevels;
+    j["refinement"]["rounding_floor"] = q.roundingFloor;
+    if (q.belowRoundingFloor) j["refinement"]["below_rounding_floor"] = true;
     j["solver"] = factorizationObject(q.solver);
   }
 

@@ -181,7 +181,8 @@ struct LagrangeHarmonicSolver::Impl {
 };
 
 LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                                               LinearSolver choice, double directMemoryBudget)
+                                               LinearSolver choice, const ConjugateGradientOptions& cg,
+                                               double directMemoryBudget)
     : impl_(std::make_unique<Impl>()) {
   bool iterative = choice == LinearSolver::Iterative;
   if (choice == LinearSolver::Auto) {
@@ -198,7 +199,7 @@ LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Ei
       if (iterative) impl_->direct.reset();
     }
   }
-  if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order);
+  if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order, cg);
   else if (!impl_->direct) impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
 }
 

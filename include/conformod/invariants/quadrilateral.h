@@ -22,7 +22,7 @@ struct QuadrilateralOptions {
   double refineTolerance = 0;
   int maxVertices = 3'000'000;  ///< refinement stops (refinementLimited) before exceeding this
   int order = 2;                ///< Lagrange elements: 1 (P1, cotan Laplacian) or 2 (P2, edge-midpoint nodes)
-  /// Cholesky or conjugate gradient with multigrid (iterative_harmonic.h); Auto: by the dof count (memory).
+  /// Cholesky or conjugate gradient with multigrid (iterative_harmonic.h); Auto: by the estimated memory.
   LinearSolver solver = LinearSolver::Auto;
   double dorflerTheta = 0.8;    ///< each round refines the faces carrying this fraction of the defect (fewer, larger rounds: 0.8 was fastest on the face scan)
 };
@@ -48,6 +48,10 @@ struct QuadrilateralResult {
   /// a-priori grading before the first solve plus the predicted ones of the rounds.
   std::array<int, 4> cornerGradingLevels{};
   bool refinementLimited = false;  ///< refinement stopped by maxVertices before reaching the tolerance
+  /// Relative width that floating point alone may add to the bracket on the final mesh: the two energy enclosures'
+  /// relative widths. A refineTolerance below it cannot be reached.
+  double roundingFloor = 0;
+  bool belowRoundingFloor = false;  ///< refinement stopped as soon as refineTolerance was found below roundingFloor
   FactorizationStats solver;
 };
 

@@ -76,9 +76,10 @@ class IterativeHarmonicSolver {
 /// reported as stats().directMemoryEstimate).
 class LagrangeHarmonicSolver {
  public:
-  /// \param directMemoryBudget Auto's budget (bytes; kDirectMemoryBudget unless a program has another limit).
+  /// \param cg the iterative solver's stopping rule. \param directMemoryBudget Auto's budget (bytes;
+  /// kDirectMemoryBudget unless a program has another limit).
   LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice,
-                         double directMemoryBudget = kDirectMemoryBudget);
+                         const ConjugateGradientOptions& cg = {}, double directMemoryBudget = kDirectMemoryBudget);
   ~LagrangeHarmonicSolver();
   Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                         const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
