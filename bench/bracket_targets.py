@@ -105,6 +105,21 @@ def main():
                                    "vertices": j["refinement"]["vertices"], "rounds": j["refinement"]["rounds"]})
         results.setdefault("sc_paths", []).append((path, corners))
 
+    # Target 2b (issue #23): the same quadrilaterals to 1e-10 (<= 5 s, <= 1 GB, containing the 14-digit value), and
+    # 1e-13, below the bracket's floating-point floor: answered after the first solve with the measured floor.
+    for (path, corners), (A, B, h) in zip(results["sc_paths"], SC):
+        for tol in (1e-10, 1e-13):
+            j, median, fastest, rss, cpu = best_of(["module", path, "--corners", corners, "--refine-to", str(tol),
+                                                    "--json"], repeats=1)
+            lo, hi = j["bounds"]
+            ref = j["refinement"]
+            results["targets"].append({"case": f"SC A={A} B={B}", "tolerance": tol, "time_limit_s": 5.0,
+                                       "relative_width": relative_width(j), "contains_published": lo <= h <= hi,
+                                       "rounding_floor": ref.get("rounding_floor"),
+                                       "below_rounding_floor": ref.get("below_rounding_floor", False),
+                                       "solver": j["solver"]["method"], "median_s": median, "cpu_s": cpu,
+                                       "peak_rss_mb": rss, "vertices": ref["vertices"], "rounds": ref["rounds"]})
+
     # Target 3: a thin annulus (the face scan with a punched hole), --refine-to 1e-4 within 10 s and 1 GB.
     ring = punched_annulus(FACE, os.path.join(tmp, "face_punched.obj"))
     j, median, fastest, rss, cpu = best_of(["module", ring, "--refine-to", "1e-4", "--json"], repeats=1)
