@@ -83,11 +83,12 @@ struct AnnulusSolve {
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
 AnnulusSolve solveAnnulus(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& l, int outerLoop,
-                          int cutStart, int order, LinearSolver choice, const ExactSurface& exact) {
+                          int cutStart, int order, LinearSolver choice, const ExactSurface& exact,
+                          double refineTolerance) {
   AnnulusSolve a;
   a.outer = outerLoop;
   a.inner = 1 - outerLoop;
-  LagrangeHarmonicSolver solver(conn, l, order, choice);
+  LagrangeHarmonicSolver solver(conn, l, order, choice, conjugateGradientForTolerance(refineTolerance));
   const int nV = conn.nVertices();
   {
     std::vector<char> fixed(nV, 0);
@@ -154,7 +155,7 @@ AnnulusResult computeAnnulusModule(const TriangleMesh& mesh, const SurfaceMesh& 
     // Loop ids follow boundary order, which refinement preserves; find the outer loop (the longer in 3D: info.loops
     // is sorted by length) by an old vertex.
     s = solveAnnulus(refined.conn(), refined.V(), lengths, refined.conn().boundaryLoopOf(info.loops[0].vertices[0]),
-                     options.cutStartVertex, options.order, options.solver, exact);
+                     options.cutStartVertex, options.order, options.solver, exact, options.refineTolerance);
     r.solver += s.stats;
     const double relativeWidth = s.bounds.width() / s.module;
     // The defect of h·f + i·g per face (h = −log r / 2π): where the bracket's gap lives.

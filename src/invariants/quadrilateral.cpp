@@ -73,10 +73,7 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
                              const std::array<int, 4>& corners, int order, LinearSolver choice,
                              const ExactSurface& exact, double refineTolerance) {
   const CornerWalk walk = cornerWalk(conn, corners);
-  // An iterative solve adds its energy excess to the bracket's relative width: keep it at 1 % of the tolerance.
-  ConjugateGradientOptions cg;
-  if (refineTolerance > 0) cg.relativeEnergyTolerance = std::min(cg.relativeEnergyTolerance, 0.01 * refineTolerance);
-  LagrangeHarmonicSolver solver(conn, lengths, order, choice, cg);
+  LagrangeHarmonicSolver solver(conn, lengths, order, choice, conjugateGradientForTolerance(refineTolerance));
   const int nV = conn.nVertices();
   auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo) {
     std::vector<char> fixed(nV, 0);

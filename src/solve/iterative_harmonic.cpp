@@ -1,5 +1,6 @@
 #include "conformod/solve/iterative_harmonic.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -25,6 +26,12 @@ LinearSolver parseLinearSolver(const std::string& name) {
   for (LinearSolver s : {LinearSolver::Auto, LinearSolver::Direct, LinearSolver::Iterative})
     if (name == toString(s)) return s;
   throw InvalidRequestError("linear solver '" + name + "' is not one of auto, direct, iterative");
+}
+
+ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance) {
+  ConjugateGradientOptions cg;
+  if (refineTolerance > 0) cg.relativeEnergyTolerance = std::min(cg.relativeEnergyTolerance, 0.01 * refineTolerance);
+  return cg;
 }
 
 namespace {

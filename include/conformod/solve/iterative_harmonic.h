@@ -46,6 +46,11 @@ constexpr double kDirectMemoryBudget = 640.0 * 1024 * 1024;
 const char* toString(LinearSolver solver);
 LinearSolver parseLinearSolver(const std::string& name);
 
+/// The stopping rule for solves refined to a relative bracket width `refineTolerance` (0: none): an iterative solve
+/// adds its energy excess to the bracket's relative width, so it stops at 1 % of the tolerance (at most the default
+/// 1e-10).
+ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance);
+
 class IterativeHarmonicSolver {
  public:
   /// \param lengths #E intrinsic edge lengths (kept by reference: must outlive the solver). \param order 1 or 2
