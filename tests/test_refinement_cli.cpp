@@ -95,8 +95,8 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
 
 // A tolerance below what floating point allows for the bracket (the two energy enclosures' relative widths) is
 // answered after the first solve with the measured floor, instead of refining to the vertex limit; the bracket still
-// holds the Schwarz–Christoffel value (docs/math.md "Quadrilateral"). 1e-13 is ~20x below the first mesh's floor
-// (measured 1.9e-12 there; 5e-11 at 210K vertices).
+// holds the Schwarz–Christoffel value (docs/math.md "Quadrilateral"). 1e-13 is ~10x below the first mesh's floor
+// (measured 9.7e-13 there; 2.5e-11 at 210K vertices).
 TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
   const std::string dir = scratchDir("rounding_floor");
   const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
@@ -112,10 +112,12 @@ TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
   EXPECT_FALSE(ref["reached"].get<bool>());
   EXPECT_FALSE(ref["limited"].get<bool>());
   EXPECT_EQ(ref["rounds"].get<int>(), 0);
-  // The floor is the enclosures' relative widths, and is above the tolerance.
+  // The floor is half the enclosures' relative widths (the width with the energies at their midpoints), above the
+  // tolerance.
   const auto& e = j["energy_bounds"];
   double floor = 0;
-  for (const char* f : {"f1", "f2"}) floor += (e[f][1].get<double>() - e[f][0].get<double>()) / e[f][0].get<double>();
+  for (const char* f : {"f1", "f2"})
+    floor += 0.5 * (e[f][1].get<double>() - e[f][0].get<double>()) / e[f][0].get<double>();
   EXPECT_DOUBLE_EQ(ref["rounding_floor"].get<double>(), floor);
   EXPECT_GT(floor, 1e-13);
   EXPECT_LE(j["bounds"][0].get<double>(), 1.17336589158553);

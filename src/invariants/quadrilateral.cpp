@@ -64,10 +64,12 @@ struct QuadSolve {
 
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
-/// What floating point alone may add to the bracket's relative width: the relative widths of the two energy
-/// enclosures (outward rounding of coordinates, cotangents and sums; docs/math.md, Rigorous bounds). Refinement
-/// shrinks the discretization gap, not this (it grows slowly with the faces and with the corners' grading).
-double roundingFloor(const Interval& e1, const Interval& e2) { return e1.width() / e1.lo + e2.width() / e2.lo; }
+/// The bracket's relative width with no discretization gap left and the energies at their enclosures' midpoints: half
+/// of the two enclosures' relative widths (outward rounding of coordinates, cotangents and sums; docs/math.md,
+/// Rigorous bounds). Refinement shrinks the gap, not this; it grows slowly with the faces and the corners' grading.
+double roundingFloor(const Interval& e1, const Interval& e2) {
+  return 0.5 * (e1.width() / e1.lo + e2.width() / e2.lo);
+}
 
 QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
                              const std::array<int, 4>& corners, int order, LinearSolver choice,

@@ -48,8 +48,8 @@ struct QuadrilateralResult {
   /// a-priori grading before the first solve plus the predicted ones of the rounds.
   std::array<int, 4> cornerGradingLevels{};
   bool refinementLimited = false;  ///< refinement stopped by maxVertices before reaching the tolerance
-  /// Relative width that floating point alone may add to the bracket on the final mesh: the two energy enclosures'
-  /// relative widths. A refineTolerance below it cannot be reached.
+  /// The bracket's relative width from floating point alone on the final mesh (no discretization gap, energies at
+  /// their enclosures' midpoints): half the enclosures' relative widths. A refineTolerance below it is not reached.
   double roundingFloor = 0;
   bool belowRoundingFloor = false;  ///< refinement stopped as soon as refineTolerance was found below roundingFloor
   FactorizationStats solver;
