@@ -14,6 +14,8 @@
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/triangle_mesh.h"
 #include "conformod/solve/algebraic_multigrid.h"
+#include "conformod/solve/iterative_harmonic.h"
+#include "conformod/solve/lagrange_elements.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -165,6 +167,55 @@ TEST(IterativeHarmonic, FanAroundAHubVertexBracketsTheExactModule) {
   EXPECT_LE(cg.bounds.lo, 1.0);
   EXPECT_GE(cg.bounds.hi, 1.0);
   EXPECT_NEAR(cg.module, direct.module, 1e-9 * direct.module);
+}
+
+// P2 on the fan: the edge bubbles of consecutive spokes form a ring of d unknowns coupled ~d/2π (a one-dimensional
+// Laplacian), which the Jacobi part of the two-level preconditioner alone takes ~d iterations to resolve (it stopped
+// at the 2000-iteration cap of each solve at d = 5,000 and 20,000, the bracket left wide). With multigrid on the strongly coupled bubbles the
+// iterations stay flat in d (measured 62 and 71 for both solves at d = 5,000 and 20,000; 1.1× for 4× the size), the solve reaches its
+// energy tolerance, and it agrees with Cholesky to that tolerance.
+TEST(IterativeHarmonic, P2OnAFanConvergesAsOnOrdinaryMeshes) {
+  std::vector<int> iterations;
+  for (int d : {5000, 20000}) {
+    const auto s = fanDisk(d);
+    const std::vector<int> marked = {1, 1 + d / 4, 1 + d / 2, 1 + 3 * d / 4};
+    const QuadrilateralResult cg = quadrilateral(s, marked, 2, LinearSolver::Iterative);
+    const QuadrilateralResult direct = quadrilateral(s, marked, 2, LinearSolver::Direct);
+    EXPECT_EQ(cg.solver.cgSolves, 2);
+    EXPECT_LE(cg.solver.cgRelativeEnergyExcess, 1e-10) << d;
+    EXPECT_LE(cg.bounds.lo, 1.0);
+    EXPECT_GE(cg.bounds.hi, 1.0);
+    EXPECT_NEAR(cg.module, direct.module, 1e-9 * direct.module) << d;
+    iterations.push_back(cg.solver.cgIterations);
+  }
+  EXPECT_LE(iterations[0], 100);
+  EXPECT_LE(iterations[1], 1.25 * iterations[0]);
+}
+
+// Auto's memory estimate. The nonzeros counted from the mesh are the assembled matrix's (a miscount would let auto
+// assemble a matrix it meant to refuse, or refuse one that fits), on a polygon, an annulus (boundary edges on two
+// loops) and a fan (a hub row of 3d entries). The estimate is at least the matrices plus a factor the size of their
+// lower triangle, and it decides: within a budget above it Cholesky, below it the iterative solver.
+TEST(IterativeHarmonic, AutoChoosesByTheEstimatedDirectMemory) {
+  const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.1);
+  const GeneratedSurface ring = coneFrustumMesh(1.0, 2.0, 1.5, 48);
+  for (const auto& s : {makeSurface(polygon), makeSurface(ring), fanDisk(3000)})
+    for (int order : {1, 2}) {
+      const Eigen::VectorXd l = edgeLengths(*s.conn, s.mesh.V);
+      const double nonZeros = static_cast<double>(lagrangeStiffness(*s.conn, l, order).nonZeros());
+      EXPECT_EQ(lagrangeStiffnessNonZeros(*s.conn, order), nonZeros) << order;
+      const double dofs = lagrangeDofCount(*s.conn, order);
+      const double atLeast = 30 * nonZeros + 40 * dofs + 6 * (nonZeros + dofs);
+      const LagrangeHarmonicSolver roomy(*s.conn, l, order, LinearSolver::Auto, {}, 1e12);
+      EXPECT_FALSE(roomy.iterative());
+      const double estimate = roomy.stats().directMemoryEstimate;
+      EXPECT_GE(estimate, atLeast) << order;
+      EXPECT_LT(estimate, 4 * atLeast) << order;  // these meshes factor with little fill
+      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, estimate).iterative());
+      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, 0.999 * estimate).iterative());
+      EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, 0.999 * atLeast).iterative());
+      EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Direct, {}, 0).iterative());
+    }
 }
 
 }  // namespace

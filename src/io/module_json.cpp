@@ -48,6 +48,7 @@ json factorizationObject(const FactorizationStats& s) {
     j["cg_relative_energy_excess"] = s.cgRelativeEnergyExcess;
     j["multigrid_levels"] = s.multigridLevels;
   }
+  if (s.directMemoryEstimate > 0) j["direct_memory_estimate_mb"] = s.directMemoryEstimate / (1024.0 * 1024.0);
   return j;
 }
 
@@ -80,6 +81,8 @@ struct ClassFields {
     j["energy_bounds"] = {{"f1", interval(q.energyF1Bounds)}, {"f2", interval(q.energyF2Bounds)}};
     j["refinement"] = refinementObject(q, report.request.refineTolerance);
     j["refinement"]["corner_grading_levels"] = q.cornerGradingLevels;
+    j["refinement"]["rounding_floor"] = q.roundingFloor;
+    if (q.belowRoundingFloor) j["refinement"]["below_rounding_floor"] = true;
     j["solver"] = factorizationObject(q.solver);
   }
 

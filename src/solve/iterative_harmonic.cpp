@@ -1,5 +1,6 @@
 #include "conformod/solve/iterative_harmonic.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -27,6 +28,12 @@ LinearSolver parseLinearSolver(const std::string& name) {
   throw InvalidRequestError("linear solver '" + name + "' is not one of auto, direct, iterative");
 }
 
+ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance) {
+  ConjugateGradientOptions cg;
+  if (refineTolerance > 0) cg.relativeEnergyTolerance = std::min(cg.relativeEnergyTolerance, 0.01 * refineTolerance);
+  return cg;
+}
+
 namespace {
 
 /// The P1 matrix with the rows and columns of fixed vertices replaced by the identity (explicit zeros dropped):
@@ -41,6 +48,31 @@ Eigen::SparseMatrix<double> reducedP1(Eigen::SparseMatrix<double> K1, const std:
 
 /// Jacobi weight of the P2 two-level preconditioner's fine part (additive with the P1 coarse correction).
 constexpr double kJacobiWeight = 1.0;
+
+/// Edge bubbles coupled at least this strongly (|k_ef| / √(k_ee·k_ff)) get multigrid instead of Jacobi. Needle
+/// triangles make chains of them coupled at 0.5 against ~1/θ (θ the needles' angle): a one-dimensional Laplacian
+/// that Jacobi takes ~1/θ iterations to resolve. On the sample scans 4–18 % of the edges pass it, and the iteration
+/// counts drop there too (disk_face_bff 101 → 60 for its two solves).
+constexpr double kStrongBubbleCoupling = 0.45;
+
+/// The free edge dofs whose bubbles are strongly coupled, and smoothed-aggregation multigrid on their block of K
+/// (null when there are none).
+struct StrongBubbles {
+  std::vector<int> dofs;
+  std::unique_ptr<SmoothedAggregationMultigrid> multigrid;
+};
+
+StrongBubbles strongBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, const std::vector<char>& isFixed) {
+  StrongBubbles b;
+  const std::vector<char> strong = strongEdgeBubbles(mesh, lengths, isFixed, kStrongBubbleCoupling);
+  std::vector<int> blockOf(isFixed.size(), -1);
+  for (int e = 0; e < mesh.nEdges(); ++e)
+    if (strong[e]) blockOf[mesh.nVertices() + e] = static_cast<int>(b.dofs.size()), b.dofs.push_back(mesh.nVertices() + e);
+  if (b.dofs.empty()) return b;
+  b.multigrid = std::make_unique<SmoothedAggregationMultigrid>(
+      lagrangeStiffnessBlock(mesh, lengths, 2, blockOf, static_cast<int>(b.dofs.size())));
+  return b;
+}
 
 }  // namespace
 
@@ -74,6 +106,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
   };
   const std::vector<char> vertexFixed(isFixed.begin(), isFixed.begin() + nV);
   const SmoothedAggregationMultigrid multigrid(reducedP1(cotanLaplacian(m.mesh, m.lengths), vertexFixed));
+  const StrongBubbles chains = m.order == 2 ? strongBubbles(m.mesh, m.lengths, isFixed) : StrongBubbles{};
   stats_.analyzeSeconds += detail::secondsSince(t0);
   ++stats_.analyzeCount;
   stats_.multigridLevels = std::max(stats_.multigridLevels, multigrid.levels());
@@ -95,7 +128,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
     applyLagrangeStiffness(m.mesh, m.lengths, m.order, x, y);
     mask(y);
   };
-  Eigen::VectorXd coarseR(nV), coarseZ;
+  Eigen::VectorXd coarseR(nV), coarseZ, chainR(chains.dofs.size()), chainZ;
   const LinearOperator M = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
     if (m.order == 1) {
       multigrid.apply(r, z);
@@ -113,6 +146,11 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
       if (vertexFixed[v]) coarseR[v] = 0;
     multigrid.apply(coarseR, coarseZ);
     z = kJacobiWeight * m.inverseDiagonal.cast<double>().cwiseProduct(r);
+    if (chains.multigrid) {  // the strongly coupled bubbles: multigrid on their block instead of Jacobi
+      for (std::size_t k = 0; k < chains.dofs.size(); ++k) chainR[k] = r[chains.dofs[k]];
+      chains.multigrid->apply(chainR, chainZ);
+      for (std::size_t k = 0; k < chains.dofs.size(); ++k) z[chains.dofs[k]] = chainZ[k];
+    }
     z.head(nV) += coarseZ;
     for (int e = 0; e < m.mesh.nEdges(); ++e) {
       const int h = m.mesh.edgeHalfedge(e);
@@ -133,18 +171,43 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
   return u;
 }
 
+namespace {
+
+/// The direct solver's memory besides its factor: HarmonicSolver's matrix and its reduced copy (a value and a row
+/// index a nonzero each), CHOLMOD's permuted copy of the lower triangle while it factorizes, and the dof vectors of
+/// a solve (right-hand side, solution, values, flags).
+double directMatrixBytes(double nonZeros, double dofs) { return 30.0 * nonZeros + 40.0 * dofs; }
+
+}  // namespace
+
 struct LagrangeHarmonicSolver::Impl {
   std::unique_ptr<HarmonicSolver> direct;
   std::unique_ptr<IterativeHarmonicSolver> iterative;
+  double directMemoryEstimate = 0;
+  mutable FactorizationStats stats;
 };
 
 LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                                               LinearSolver choice)
+                                               LinearSolver choice, const ConjugateGradientOptions& cg,
+                                               double directMemoryBudget)
     : impl_(std::make_unique<Impl>()) {
-  const bool iterative = choice == LinearSolver::Iterative ||
-                         (choice == LinearSolver::Auto && lagrangeDofCount(mesh, order) > kDirectDofLimit);
-  if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order);
-  else impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+  bool iterative = choice == LinearSolver::Iterative;
+  if (choice == LinearSolver::Auto) {
+    // From the mesh: the matrices, and a factor at least the matrix's lower triangle. Then, if that fits, the
+    // symbolic analysis's exact factor size (the analysis is kept for the factorizations).
+    const double nonZeros = lagrangeStiffnessNonZeros(mesh, order), dofs = lagrangeDofCount(mesh, order);
+    const double matrices = directMatrixBytes(nonZeros, dofs);
+    impl_->directMemoryEstimate = matrices + 6.0 * (nonZeros + dofs);
+    iterative = impl_->directMemoryEstimate > directMemoryBudget;
+    if (!iterative) {
+      impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+      impl_->directMemoryEstimate = matrices + impl_->direct->analyzedFactorBytes();
+      iterative = impl_->directMemoryEstimate > directMemoryBudget;
+      if (iterative) impl_->direct.reset();
+    }
+  }
+  if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order, cg);
+  else if (!impl_->direct) impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
 }
 
 LagrangeHarmonicSolver::~LagrangeHarmonicSolver() = default;
@@ -158,7 +221,9 @@ Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, 
 bool LagrangeHarmonicSolver::iterative() const { return impl_->iterative != nullptr; }
 
 const FactorizationStats& LagrangeHarmonicSolver::stats() const {
-  return impl_->iterative ? impl_->iterative->stats() : impl_->direct->stats();
+  impl_->stats = impl_->iterative ? impl_->iterative->stats() : impl_->direct->stats();
+  impl_->stats.directMemoryEstimate = impl_->directMemoryEstimate;
+  return impl_->stats;
 }
 
 }  // namespace conformod

@@ -5,8 +5,10 @@
 /// n log n; a million-vertex P1 factor ~0.7 GB). Memory is O(#dofs) with a small constant: P2 is applied face by face
 /// without assembling its matrix, and the preconditioner is smoothed-aggregation multigrid on the P1 (cotan)
 /// Laplacian: for P1 directly, for P2 as the coarse space of a two-level method (P1 ⊂ P2: vertex values, edge
-/// nodes at the mean of their endpoints) plus Jacobi on all P2 dofs (the P2 space splits stably into P1 and the
-/// edge bubbles, so the iteration count does not grow with the mesh).
+/// nodes at the mean of their endpoints) plus, additively, Jacobi on the P2 dofs except the edge bubbles that are
+/// strongly coupled to another (chains of needle triangles, such as a fan around a hub vertex), which get
+/// smoothed-aggregation multigrid on their block of K (the P2 space splits stably into P1 and the edge bubbles, so
+/// the iteration count does not grow with the mesh).
 ///
 /// Exactness: the boundary values are set exactly and the iteration only changes the free dofs, so every iterate
 /// is a conforming function with the problem's boundary conditions. The brackets use the energies of the
@@ -26,18 +28,28 @@ namespace conformod {
 
 /// Which linear solver the finite-element harmonic problems use.
 enum class LinearSolver {
-  Auto,       ///< Cholesky up to kDirectDofLimit unknowns, the iterative solver above (memory)
+  Auto,       ///< Cholesky while its memory, estimated before choosing, is within kDirectMemoryBudget; else iterative
   Direct,     ///< CHOLMOD's supernodal Cholesky (HarmonicSolver)
   Iterative,  ///< conjugate gradient with multigrid (IterativeHarmonicSolver)
 };
 
-/// Auto's switch: above this many dofs the Cholesky factor alone passes ~0.5 GB (P1 or P2; measured in
-/// bench/RESULTS.md, "Memory"), so the iterative solver is used.
-constexpr int kDirectDofLimit = 400'000;
+/// Auto's budget for the direct solver's memory: its matrices (the stiffness, its reduced copy, CHOLMOD's permuted
+/// copy while factorizing), the dof vectors of a solve and the Cholesky factor, whose size the symbolic analysis
+/// gives before any numeric storage exists. First a bound from the mesh alone (the matrices' nonzeros counted from
+/// the faces, the factor at least their lower triangle): above the budget the matrix is never assembled. Otherwise the
+/// matrix is assembled and analysed, and the analysed size decides. Within the budget, a whole `module` run of a
+/// quadrilateral or annulus stays under 1 GB (bench/RESULTS.md, "Solver choice by memory"); the iterative solver
+/// needs a few hundred bytes a dof whatever the mesh.
+constexpr double kDirectMemoryBudget = 640.0 * 1024 * 1024;
 
 /// "auto", "direct", "iterative"; parseLinearSolver throws InvalidRequestError on anything else.
 const char* toString(LinearSolver solver);
 LinearSolver parseLinearSolver(const std::string& name);
+
+/// The stopping rule for solves refined to a relative bracket width `refineTolerance` (0: none): an iterative solve
+/// adds its energy excess to the bracket's relative width, so it stops at 1 % of the tolerance (at most the default
+/// 1e-10).
+ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance);
 
 class IterativeHarmonicSolver {
  public:
@@ -65,10 +77,14 @@ class IterativeHarmonicSolver {
 };
 
 /// One entry point for the four harmonic problems of quadrilaterals and annuli: HarmonicSolver on the assembled
-/// stiffness matrix or IterativeHarmonicSolver, as `choice` says (Auto: by the dof count).
+/// stiffness matrix or IterativeHarmonicSolver, as `choice` says (Auto: by the direct solver's estimated memory,
+/// reported as stats().directMemoryEstimate).
 class LagrangeHarmonicSolver {
  public:
-  LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice);
+  /// \param cg the iterative solver's stopping rule. \param directMemoryBudget Auto's budget (bytes;
+  /// kDirectMemoryBudget unless a program has another limit).
+  LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice,
+                         const ConjugateGradientOptions& cg = {}, double directMemoryBudget = kDirectMemoryBudget);
   ~LagrangeHarmonicSolver();
   Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                         const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
