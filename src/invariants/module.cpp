@@ -296,7 +296,7 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
       setBracketedResult(report, q.module, q.bounds, q.refinementLimited, static_cast<int>(q.map.V.rows()));
       if (q.belowRoundingFloor) {
         std::ostringstream w;
-        w << std::setprecision(3) << "--refine-to " << request.refineTolerance
+        w << std::setprecision(3) << "the tolerance " << request.refineTolerance
           << " is below this bracket's floating-point floor " << q.roundingFloor << " (measured on "
           << q.map.V.rows() << " vertices); refinement stopped at relative width " << q.bounds.width() / q.module;
         report.warnings.push_back(w.str());
