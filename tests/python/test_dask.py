@@ -136,23 +136,30 @@ class LocalClusterIndexing(unittest.TestCase):
             g = cm.circle_domain_mesh(centers, radii, 0.12)
             files.append(os.path.join(folder, f"domain{k}.obj"))
             cm.write_obj(files[-1], g.V, g.F)
+        expected = self.local_and_distributed_rows_agree(folder, files)
+        for path, row in expected.items():
+            d = row["descriptor"]
+            self.assertEqual(d["class"], "circle_domain")
+            self.assertEqual(d["uncertainty_source"], "richardson")
+            for loop in d["labelling"]:  # the hyperbolic lengths travel with the labelling
+                self.assertGreater(loop["hyperbolic_length"], 0)
+                self.assertGreater(loop["hyperbolic_length_uncertainty"], 0)
+
+    def local_and_distributed_rows_agree(self, folder, files):
+        """Indexes `files` locally (one thread) and on the cluster, checks the rows are equal field by field, and
+        returns the local rows by path."""
         local = os.path.join(folder, "local.db")
         with cm.Index(local) as index:
             index.add(files, jobs=1)
         distributed_db = os.path.join(folder, "dask.db")
         s = cd.index_add(distributed_db, files, client=self.client, in_flight=2, progress=False)
-        self.assertEqual((s["added"], s["failed"]), (3, 0), s)
+        self.assertEqual((s["added"], s["failed"]), (len(files), 0), s)
         expected, got = rows(local), rows(distributed_db)
         self.assertEqual(sorted(got), sorted(expected))
         for path, row in expected.items():
-            d = row["descriptor"]
-            self.assertEqual(d["class"], "circle_domain")
-            self.assertEqual(d["uncertainty_source"], "richardson")
-            for loop in d["labelling"]:  # what the workers' rows used to lack
-                self.assertGreater(loop["hyperbolic_length"], 0)
-                self.assertGreater(loop["hyperbolic_length_uncertainty"], 0)
             for key in sorted(set(row) | set(got[path])):
                 self.assertEqual(got[path].get(key), row.get(key), f"{path}: {key}")
+        return expected
 
     def test_period_matrix_entries_on_workers_equal_the_local_ones_field_by_field(self):
         """Genus 2 and 3 and a torus with a hole: the spectrum, its brackets, the genus and the reduced Omega travel
@@ -167,14 +174,7 @@ class LocalClusterIndexing(unittest.TestCase):
         g = cm.torus_of_revolution(2.0, 1.0, 20, 10)
         files.append(os.path.join(folder, "holed_torus.obj"))
         cm.write_obj(files[-1], g.V, g.F[:-1])
-        local = os.path.join(folder, "local.db")
-        with cm.Index(local) as index:
-            index.add(files, jobs=1)
-        distributed_db = os.path.join(folder, "dask.db")
-        s = cd.index_add(distributed_db, files, client=self.client, in_flight=2, progress=False)
-        self.assertEqual((s["added"], s["failed"]), (3, 0), s)
-        expected, got = rows(local), rows(distributed_db)
-        self.assertEqual(sorted(got), sorted(expected))
+        expected = self.local_and_distributed_rows_agree(folder, files)
         keys = {os.path.basename(p): row["descriptor"]["class_key"] for p, row in expected.items()}
         self.assertEqual(keys, {"pretzel2.obj": "genus2/0", "pretzel3.obj": "genus3/0", "holed_torus.obj": "genus1/1"})
         for path, row in expected.items():
@@ -182,8 +182,6 @@ class LocalClusterIndexing(unittest.TestCase):
             self.assertEqual(d["class"], "period_matrix")
             self.assertEqual(len(d["invariant_bounds"]), len(d["invariants"]))
             self.assertIsNotNone(d["sampling_uncertainty"])
-            for key in sorted(set(row) | set(got[path])):
-                self.assertEqual(got[path].get(key), row.get(key), f"{path}: {key}")
 
     def test_a_rerun_resumes_by_content_hash(self):
         db = self.db("resume.db")
