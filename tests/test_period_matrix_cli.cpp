@@ -252,6 +252,25 @@ TEST(PeriodMatrixCli, LengthsFromUvGiveFlatToriAndSilholSurfacesExactly) {
   EXPECT_EQ(s["period_matrix"]["homology_basis"]["loops"].size(), 4u);
 }
 
+TEST(PeriodMatrixCli, AGivenUvMetricHasNoSamplingUncertaintyAndItsBracketsHoldTheExactSpectrum) {
+  // --lengths-from uv: the cone metric is the surface, so the smooth interval is the PL bracket itself, and that
+  // bracket must hold Silhol's exact spectrum (the subdivision pair would fail here: the uv lengths are per edge).
+  const std::string dir = test::scratchDir("period_matrix_uv_sampling");
+  const std::string s6 = dir + "/s6.obj";
+  ASSERT_EQ(test::runCli({"generate", "square-tiled", s6, "--surface", "S6", "-n", "4"}).exitCode, 0);
+  const json j = moduleJson({"module", s6, "--lengths-from", "uv", "--sampling-uncertainty", "--json"});
+  ASSERT_TRUE(j["sampling_uncertainty"].is_object()) << j.dump();
+  EXPECT_EQ(j["sampling_uncertainty"]["source"], "given_metric");
+  const std::vector<LatticeValue> exact = smallestLatticeValues(energyForm(exactSilholPeriodMatrix("S6")), 8);
+  ASSERT_EQ(j["sampling_uncertainty"]["per_invariant"].size(), 8u);
+  for (std::size_t k = 0; k < 8; ++k) {
+    EXPECT_EQ(j["sampling_uncertainty"]["per_invariant"][k].get<double>(), 0.0) << k;
+    const json& e = j["energy_spectrum"][k];
+    EXPECT_LE(e["bounds"][0].get<double>(), exact[k].value) << k;
+    EXPECT_GE(e["bounds"][1].get<double>(), exact[k].value) << k;
+  }
+}
+
 TEST(PeriodMatrixCli, RefineToBringsEveryEnergyBracketBelowTheToleranceAroundTheExactSpectrum) {
   // Silhol's S6 on a coarse grid: midpoint subdivision of the flat metric until every bracket of the spectrum has
   // relative width ≤ 0.02; the brackets hold the exact values at the end. P2 needs fewer rounds.

@@ -133,6 +133,14 @@ SamplingUncertainty estimateSamplingUncertainty(const TriangleMesh& mesh, const 
   SamplingUncertainty s;
   const std::size_t n = report.invariants.size();
   const auto t0 = std::chrono::steady_clock::now();
+  if (report.request.intrinsicLengths) {
+    // The metric is given (lengths_from uv): the polyhedral surface is the surface itself, nothing is sampled.
+    s.computed = true;
+    s.source = "given_metric";
+    s.uncertainty.assign(n, 0.0);
+    s.coarseValues = s.fineValues = s.extrapolated = report.invariants;
+    return s;
+  }
   if (const CircleDomainResult* c = report.circleDomain()) {
     const bool estimated = c->estimate.computed;
     s.computed = estimated;

@@ -134,10 +134,7 @@ ShapeDescriptor describe(const ModuleReport& report) {
 
 ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleMesh& mesh, const SurfaceMesh& conn) {
   ShapeDescriptor d = describe(report);
-  if (report.request.intrinsicLengths) {
-    // The metric is given (--lengths-from uv): the polyhedral surface is the surface itself, nothing is sampled.
-    d.samplingUncertainty.assign(d.invariants.size(), 0.0);
-  } else if (report.kind() != ModuleKind::CircleDomain || report.circleDomain()->estimate.computed) {
+  if (report.kind() != ModuleKind::CircleDomain || report.circleDomain()->estimate.computed) {
     try {
       d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands

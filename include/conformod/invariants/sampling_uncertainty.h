@@ -67,6 +67,7 @@ struct SamplingUncertainty {
   bool computed = false;
   /// "subdivision" (the second solve), "error_estimate" (circle domains: included in their uncertainty, 0 here),
   /// "interpolated_boundary_samples" (circle domains with such samples: the second reading, file comment),
+  /// "given_metric" (the edge lengths are the input, e.g. lengths_from uv: the mesh is the surface, 0),
   /// "none" (circle domain without the error estimate: NaN).
   std::string source = "none";
   std::vector<double> uncertainty;    ///< per invariant, estimate of |x_reported − x_smooth| (>= 0; NaN: unknown)
