@@ -174,6 +174,7 @@ def main():
     p.add_argument("--list", action="store_true", help="list the mutants and check their originals, build nothing")
     p.add_argument("--report", help="write the markdown table here")
     a = p.parse_args()
+    a.build = os.path.abspath(a.build)  # ctest runs inside it: a relative junit path would land one level deeper
     mutants = find_mutants(root)
     if a.only:
         mutants = [m for m in mutants if re.search(a.only, m.name)]
