@@ -10,6 +10,7 @@
 #include "conformod/shape/circle_domain_matching.h"
 #include "conformod/shape/spectrum_distance.h"
 #include "conformod/invariants/torus.h"
+#include "interval_scan.h"
 
 namespace conformod {
 namespace {
@@ -522,49 +523,37 @@ ShapeComparison compareLabelled(const ShapeDescriptor& a, const ShapeDescriptor&
     return c;
   }
 
-  // Distance range over the product of the entry intervals: it separates per entry.
   const bool metricLog = options.metric == DistanceMetric::Log;
-  double minSq = 0, maxSq = 0;
-  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = entryInterval(a, i, metricLog, options.discretizationAllowance, smooth),
-                   ib = entryInterval(b, i, metricLog, options.discretizationAllowance, smooth);
-    const double gap = std::max({0.0, ia.lo - ib.hi, ib.lo - ia.hi});
-    const double spread = std::max(ia.hi - ib.lo, ib.hi - ia.lo);
-    minSq += gap * gap;
-    maxSq += spread * spread;
-  }
-  c.distanceBounds = {std::sqrt(minSq), std::sqrt(maxSq)};
+  auto intervalsOf = [&](const ShapeDescriptor& d, bool logScale) {
+    std::vector<Interval> out;
+    for (std::size_t i = 0; i < d.invariants.size(); ++i)
+      out.push_back(entryInterval(d, i, logScale, options.discretizationAllowance, smooth));
+    return out;
+  };
+  c.distanceBounds = separableDistanceRange(intervalsOf(a, metricLog), intervalsOf(b, metricLog));
 
   // Verdict on the log scale for radii whatever the metric, so "equivalent" does not depend on it.
   std::ostringstream why;
   why.precision(4);
-  double widestHull = 0;
-  std::size_t widestEntry = 0;
-  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = entryInterval(a, i, true, options.discretizationAllowance, smooth),
-                   ib = entryInterval(b, i, true, options.discretizationAllowance, smooth);
-    if (ia.hi < ib.lo || ib.hi < ia.lo) {
-      c.equivalent = Equivalence::No;
-      const double gap = std::max(ib.lo - ia.hi, ia.lo - ib.hi);
-      if (c.rigorous)
-        why << "the rigorous brackets are disjoint (log gap " << gap
-            << "): the piecewise-linear surfaces are not conformally equivalent with these labellings";
-      else if (smooth && a.bounds && b.bounds)
-        why << "the brackets widened by the sampling uncertainty are disjoint (log gap " << gap
-            << "): the sampled smooth surfaces are not conformally equivalent with these labellings (estimate, not "
-               "rigorous)";
-      else
-        why << "invariant " << i << " differs by more than both uncertainty intervals (gap " << gap
-            << "; error estimates, not rigorous)";
-      c.reason = why.str();
-      return c;
-    }
-    const double hull = std::max(ia.hi, ib.hi) - std::min(ia.lo, ib.lo);
-    if (!(hull <= widestHull)) {
-      widestHull = hull;
-      widestEntry = i;
-    }
+  const IntervalScan scan = scanIntervals(intervalsOf(a, true), intervalsOf(b, true));
+  if (!scan.overlaps(a.invariants.size())) {
+    c.equivalent = Equivalence::No;
+    const double gap = scan.gap;
+    if (c.rigorous)
+      why << "the rigorous brackets are disjoint (log gap " << gap
+          << "): the piecewise-linear surfaces are not conformally equivalent with these labellings";
+    else if (smooth && a.bounds && b.bounds)
+      why << "the brackets widened by the sampling uncertainty are disjoint (log gap " << gap
+          << "): the sampled smooth surfaces are not conformally equivalent with these labellings (estimate, not "
+             "rigorous)";
+    else
+      why << "invariant " << scan.disjoint << " differs by more than both uncertainty intervals (gap " << gap
+          << "; error estimates, not rigorous)";
+    c.reason = why.str();
+    return c;
   }
+  const double widestHull = scan.widestHull;
+  const std::size_t widestEntry = scan.widest;
   const bool widened = smooth && a.bounds && b.bounds;  // circle domains: their estimates, smooth already
   const char* intervals =
       c.rigorous ? "rigorous brackets" : widened ? "brackets widened by the sampling uncertainty" : "uncertainty intervals";

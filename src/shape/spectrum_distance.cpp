@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "interval_scan.h"
+
 namespace conformod {
 namespace {
 
@@ -17,17 +19,11 @@ Interval energyInterval(const ShapeDescriptor& d, std::size_t i, bool logScale, 
   return logScale ? Interval{logOrMinusInf(v.lo), std::log(v.hi)} : v;
 }
 
-/// The range of the distance over all spectra inside both descriptors' intervals (it separates per entry).
-Interval distanceRange(const ShapeDescriptor& a, const ShapeDescriptor& b, bool logScale, bool smooth) {
-  double minSq = 0, maxSq = 0;
-  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = energyInterval(a, i, logScale, smooth), ib = energyInterval(b, i, logScale, smooth);
-    const double gap = std::max({0.0, ia.lo - ib.hi, ib.lo - ia.hi});
-    const double spread = std::max(ia.hi - ib.lo, ib.hi - ia.lo);
-    minSq += gap * gap;
-    maxSq += spread * spread;
-  }
-  return {std::sqrt(minSq), std::sqrt(maxSq)};
+/// Every energy's interval (energyInterval).
+std::vector<Interval> energyIntervals(const ShapeDescriptor& d, bool logScale, bool smooth) {
+  std::vector<Interval> out;
+  for (std::size_t i = 0; i < d.invariants.size(); ++i) out.push_back(energyInterval(d, i, logScale, smooth));
+  return out;
 }
 
 /// Whether some energy's sampling uncertainty is positive (a given cone metric has none: nothing is sampled).
@@ -43,31 +39,25 @@ ShapeComparison compareSpectra(const ShapeDescriptor& a, const ShapeDescriptor& 
   ShapeComparison c;
   c.metric = options.metric;
   c.distance = shapeDistanceUnchecked(a, b, options.metric);
-  c.distanceBounds = distanceRange(a, b, options.metric == DistanceMetric::Log, smooth);
+  const bool metricLog = options.metric == DistanceMetric::Log;
+  c.distanceBounds = separableDistanceRange(energyIntervals(a, metricLog, smooth), energyIntervals(b, metricLog, smooth));
   c.rigorous = !widened;
   const char* intervals = widened ? "brackets widened by the sampling uncertainty" : "rigorous brackets";
   std::ostringstream why;
   why.precision(4);
-  double widestHull = 0;
-  std::size_t widest = 0;
-  for (std::size_t i = 0; i < a.invariants.size(); ++i) {
-    const Interval ia = energyInterval(a, i, true, smooth), ib = energyInterval(b, i, true, smooth);
-    const double gap = std::max(ib.lo - ia.hi, ia.lo - ib.hi);
-    if (gap > 0) {
-      c.equivalent = Equivalence::No;
-      why << "energy " << i + 1 << " of the spectra (" << a.invariants[i] << " vs " << b.invariants[i] << "): the "
-          << intervals << " are disjoint (log gap " << gap << "): the "
-          << (widened ? "sampled smooth surfaces are not conformally equivalent, nor mirror images (estimate, not rigorous)"
-                     : "piecewise-linear surfaces are not conformally equivalent, nor mirror images");
-      c.reason = why.str();
-      return c;
-    }
-    const double hull = std::max(ia.hi, ib.hi) - std::min(ia.lo, ib.lo);
-    if (!(hull <= widestHull)) {
-      widestHull = hull;
-      widest = i;
-    }
+  const IntervalScan scan = scanIntervals(energyIntervals(a, true, smooth), energyIntervals(b, true, smooth));
+  if (!scan.overlaps(a.invariants.size())) {
+    const std::size_t i = scan.disjoint;
+    c.equivalent = Equivalence::No;
+    why << "energy " << i + 1 << " of the spectra (" << a.invariants[i] << " vs " << b.invariants[i] << "): the "
+        << intervals << " are disjoint (log gap " << scan.gap << "): the "
+        << (widened ? "sampled smooth surfaces are not conformally equivalent, nor mirror images (estimate, not rigorous)"
+                   : "piecewise-linear surfaces are not conformally equivalent, nor mirror images");
+    c.reason = why.str();
+    return c;
   }
+  const double widestHull = scan.widestHull;
+  const std::size_t widest = scan.widest;
   if (widestHull <= options.tolerance) {
     c.equivalent = Equivalence::Yes;
     why << "the energy spectra's " << intervals << " overlap and their hull is " << widestHull
