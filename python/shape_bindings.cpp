@@ -199,6 +199,12 @@ void registerDescriptorClass(py::module_& m) {
                                if (d.samplingUncertainty.empty()) return py::none();
                                return py::cast(d.samplingUncertainty);
                              }, "estimated distance of each invariant to the smooth surface's (NaN: unknown), or None")
+      .def_property_readonly("sampling_side",
+                             [](const ShapeDescriptor& d) -> py::object {
+                               if (d.samplingSide.empty()) return py::none();
+                               return py::cast(d.samplingSide);
+                             }, "per invariant, the side the smooth value lies on (+1 above, -1 below, 0 either), "
+                                "or None (either, for all)")
       .def_readonly("corners", &ShapeDescriptor::corners)
       .def_property_readonly("labelling", [](const ShapeDescriptor& d) { return py::object(fromJson(descriptorToJson(d))["labelling"]); })
       .def("to_dict", [](const ShapeDescriptor& d) { return fromJson(descriptorToJson(d)); })

@@ -105,7 +105,8 @@ namespace {
 
 /// Circle domains: the other reading of linearly interpolated boundary samples (sampling_uncertainty.h). The
 /// circle domain solved again on the mesh with those samples on the curves through the others, with the roles of
-/// `result`; each invariant's uncertainty is the change, so x ± (u + s) holds both readings with the error estimate u.
+/// `result`; each invariant's uncertainty is the change and its side the direction of the change, so the one-sided
+/// interval holds both readings with the error estimate u.
 void addInterpolatedBoundaryReading(SamplingUncertainty& s, const TriangleMesh& mesh, const SurfaceMesh& conn,
                                     const ModuleReport& report, const CircleDomainResult& result) {
   const TriangleMesh curved = withInterpolatedBoundarySamplesOnCurves(mesh, conn, &s.interpolatedBoundaryVertices);
@@ -117,8 +118,11 @@ void addInterpolatedBoundaryReading(SamplingUncertainty& s, const TriangleMesh& 
   const CircleDomainResult other = computeCircleDomain(curved, conn, options);
   s.coarseValues = result.invariants;
   s.fineValues = invariantsInOrderOf(other, result);
-  for (std::size_t i = 0; i < s.uncertainty.size(); ++i)
+  s.side.assign(s.uncertainty.size(), 0);
+  for (std::size_t i = 0; i < s.uncertainty.size(); ++i) {
     s.uncertainty[i] = std::fabs(s.coarseValues[i] - s.fineValues[i]);
+    s.side[i] = (s.fineValues[i] > s.coarseValues[i]) - (s.fineValues[i] < s.coarseValues[i]);
+  }
   s.source = "interpolated_boundary_samples";
   s.safety = 1;
 }

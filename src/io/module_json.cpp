@@ -234,7 +234,8 @@ json toJson(const ModuleReport& report, const TriangleMesh& mesh, const ModuleJs
   if (const auto& s = context.sampling) {
     json perInvariant = json::array();
     for (double u : s->uncertainty) perInvariant.push_back(std::isfinite(u) ? json(u) : json());
-    j["sampling_uncertainty"] = {{"per_invariant", perInvariant}, {"source", s->source},
+    const std::vector<int> side = s->side.empty() ? std::vector<int>(s->uncertainty.size(), 0) : s->side;
+    j["sampling_uncertainty"] = {{"per_invariant", perInvariant}, {"side", side}, {"source", s->source},
                                  {"extrapolated", s->extrapolated}, {"order", s->order},
                                  {"fine_vertices", s->fineVertices}, {"safety", s->safety},
                                  {"below_validated_size", s->belowValidatedSize},

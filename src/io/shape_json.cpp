@@ -37,6 +37,7 @@ ShapeDescriptor descriptorFrom(const json& j) {
   if (const json& b = j.at("bounds"); !b.is_null()) d.bounds = Interval{b.at(0).get<double>(), b.at(1).get<double>()};
   if (const json& c = j.at("corners"); !c.is_null()) d.corners = c.get<std::array<long long, 4>>();
   samplingUncertaintyFromJson(j.value("sampling_uncertainty", json()), d);
+  samplingSideFromJson(j, d);
   detail::periodMatrixFieldsFromJson(j, d);
   d.uncertaintySource = j.contains("uncertainty_source") ? j.at("uncertainty_source").get<std::string>()
                                                          : impliedUncertaintySource(d);
@@ -114,6 +115,7 @@ json toJson(const ShapeDescriptor& d) {
           {"bounds", d.bounds ? json{d.bounds->lo, d.bounds->hi} : json()},
           {"corners", d.corners ? json(*d.corners) : json()},
           {"sampling_uncertainty", samplingUncertaintyJson(d)}};
+  addSamplingSide(d, j);
   detail::addPeriodMatrixFields(d, j);
   return j;
 }

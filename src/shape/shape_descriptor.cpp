@@ -136,9 +136,12 @@ ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleM
   ShapeDescriptor d = describe(report);
   if (report.kind() != ModuleKind::CircleDomain || report.circleDomain()->estimate.computed) {
     try {
-      d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
+      SamplingUncertainty s = estimateSamplingUncertainty(mesh, conn, report);
+      d.samplingUncertainty = std::move(s.uncertainty);
+      if (std::any_of(s.side.begin(), s.side.end(), [](int side) { return side != 0; })) d.samplingSide = std::move(s.side);
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands
       d.samplingUncertainty.assign(d.invariants.size(), std::numeric_limits<double>::quiet_NaN());
+      d.samplingSide.clear();
     }
   }
   validateDescriptor(d);
@@ -185,6 +188,11 @@ void validateDescriptor(const ShapeDescriptor& d) {
                               std::to_string(d.samplingUncertainty.size()));
   for (double s : d.samplingUncertainty)
     if (s < 0 || std::isinf(s)) throw InvalidRequestError(what + "negative or infinite sampling uncertainty");
+  if (!d.samplingSide.empty() && d.samplingSide.size() != d.samplingUncertainty.size())
+    throw InvalidRequestError(what + "expected one sampling side per sampling uncertainty, got " +
+                              std::to_string(d.samplingSide.size()));
+  for (int side : d.samplingSide)
+    if (side < -1 || side > 1) throw InvalidRequestError(what + "a sampling side is not -1, 0 or 1");
   if (d.kind == ModuleKind::Torus && !(d.invariants[1] > 0))
     throw InvalidRequestError(what + "Im tau is not positive");
   if (d.bounds) {
@@ -226,6 +234,14 @@ void samplingUncertaintyFromJson(const nlohmann::json& j, ShapeDescriptor& d) {
     d.samplingUncertainty.push_back(s.is_null() ? std::numeric_limits<double>::quiet_NaN() : s.get<double>());
 }
 
+void addSamplingSide(const ShapeDescriptor& d, nlohmann::json& j) {
+  if (!d.samplingSide.empty()) j["sampling_side"] = d.samplingSide;
+}
+
+void samplingSideFromJson(const nlohmann::json& j, ShapeDescriptor& d) {
+  d.samplingSide = j.contains("sampling_side") ? j.at("sampling_side").get<std::vector<int>>() : std::vector<int>{};
+}
+
 namespace detail {
 
 nlohmann::json loopLabelsToJson(const ShapeDescriptor& d) {
@@ -262,6 +278,7 @@ std::string labellingToJson(const ShapeDescriptor& d) {
   nlohmann::json j = {{"loops", detail::loopLabelsToJson(d)}, {"uncertainty_source", d.uncertaintySource}};
   if (d.corners) j["corners"] = *d.corners;
   if (!d.samplingUncertainty.empty()) j["sampling_uncertainty"] = samplingUncertaintyJson(d);
+  addSamplingSide(d, j);
   detail::addPeriodMatrixFields(d, j);
   return j.dump();
 }
@@ -277,6 +294,7 @@ void labellingFromJson(const std::string& text, ShapeDescriptor& d) {
     d.uncertaintySource = j.value("uncertainty_source", d.kind == ModuleKind::CircleDomain ? "roundness" : "bracket");
     // Absent in rows written before the sampling uncertainty: unknown.
     samplingUncertaintyFromJson(j.value("sampling_uncertainty", nlohmann::json()), d);
+    samplingSideFromJson(j, d);
     detail::periodMatrixFieldsFromJson(j, d);
     if (d.uncertaintySource == "roundness")
       d.uncertainty.assign(d.uncertainty.size(), std::numeric_limits<double>::infinity());

@@ -135,10 +135,11 @@ FieldText undecidedHint(const ShapeDescriptor& a, const ShapeDescriptor& b) {
   return {"mesh the surfaces finer or raise {}", {{"tolerance", ""}}};
 }
 
-/// Half-widths of the matched coordinates (circle_domain_matching.h) of every role triple, or of one triple
-/// (`roles` set), propagated from the invariants' intervals: for each invariant j, the larger change of the
-/// coordinates when x_j moves to either end of its interval (a secant, so the curvature over the interval counts),
-/// summed over j (first order: the worst case of independent entries), times kPropagationMargin for the
+/// Intervals of the matched coordinates (circle_domain_matching.h) of every role triple, or of one triple,
+/// propagated from the invariants' intervals: for each invariant j, the changes of the coordinates when x_j moves to
+/// either end of its interval (secants, so the curvature over the interval counts; downwards and upwards apart where
+/// the two ends move a coordinate in opposite directions, so a one-sided entry interval stays one-sided), summed over
+/// j (first order: the worst case of independent entries), times kPropagationMargin for the
 /// neglected cross terms where two or more entries move the coordinate (one entry alone: the secants are exact, the
 /// coordinate being a monotone function of it, as in a side's own stored normalisation), plus a rounding floor of
 /// the coordinate itself. +inf where an end is infinite or leaves the valid domains.
@@ -146,41 +147,71 @@ constexpr double kPropagationMargin = 1.25;
 /// A change below this fraction of a coordinate's largest one is rounding of the renormalisation, not a dependence.
 constexpr double kDependenceFraction = 1e-6;
 
+/// A coordinate vector's propagated intervals about its value: [x_i − below_i, x_i + above_i]; `half` the
+/// symmetric half-widths (per entry the larger of its two changes, summed), for the distance bounds and the search
+/// for any overlapping correspondence.
+struct Spread {
+  std::vector<double> below, above, half;
+  explicit Spread(std::size_t n = 0) : below(n, 0.0), above(n, 0.0), half(n, 0.0) {}
+};
+
+/// Per coordinate, how far x_j's interval moves it down and up: the secants to both ends, signed where the ends move
+/// it in opposite directions (monotone), the larger change on both sides otherwise; +inf where an end is infinite
+/// or leaves the valid domains.
 template <class Coordinates>
-std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, double allowance, bool smooth,
-                                                      Coordinates coordinates) {
+std::pair<std::vector<std::vector<double>>, std::vector<std::vector<double>>> entryChanges(
+    const ShapeDescriptor& d, std::size_t j, const Interval& iv, const std::vector<std::vector<double>>& base,
+    Coordinates& coordinates) {
+  std::vector<std::vector<double>> down(base.size()), up(base.size());
+  for (std::size_t t = 0; t < base.size(); ++t) down[t].assign(base[t].size(), 0.0), up[t].assign(base[t].size(), 0.0);
+  std::vector<std::vector<int>> sides(base.size());
+  for (std::size_t t = 0; t < base.size(); ++t) sides[t].assign(base[t].size(), 0);
+  for (double end : {iv.lo, iv.hi}) {
+    if (end == d.invariants[j]) continue;
+    std::vector<double> x = d.invariants;
+    x[j] = end;
+    std::vector<std::vector<double>> moved;
+    if (std::isfinite(end) && !(d.isRadiusEntry(j) && end <= 0)) {
+      try {
+        moved = coordinates(x);
+      } catch (const InvalidRequestError&) {  // not a circle domain any more
+      }
+    }
+    for (std::size_t t = 0; t < base.size(); ++t)
+      for (std::size_t i = 0; i < base[t].size(); ++i) {
+        const double m = moved.empty() || moved[t].empty() ? NAN : moved[t][i] - base[t][i];
+        if (std::isnan(m)) {
+          down[t][i] = up[t][i] = std::numeric_limits<double>::infinity();
+          continue;
+        }
+        (m < 0 ? down : up)[t][i] = std::max((m < 0 ? down : up)[t][i], std::abs(m));
+        sides[t][i] |= m < 0 ? 1 : m > 0 ? 2 : 0;
+      }
+  }
+  for (std::size_t t = 0; t < base.size(); ++t)
+    for (std::size_t i = 0; i < base[t].size(); ++i)
+      if (sides[t][i] != 3) down[t][i] = up[t][i] = std::max(down[t][i], up[t][i]);  // not seen monotone
+  return {down, up};
+}
+
+template <class Coordinates>
+std::vector<Spread> propagatedSpreads(const ShapeDescriptor& d, double allowance, bool smooth, Coordinates coordinates) {
   const std::vector<std::vector<double>> base = coordinates(d.invariants);
-  std::vector<std::vector<double>> half(base.size()), largest(base.size()), second(base.size());
+  std::vector<Spread> spread;
+  std::vector<std::vector<double>> largest(base.size()), second(base.size());
   for (std::size_t t = 0; t < base.size(); ++t) {
-    half[t].assign(base[t].size(), 0.0);
+    spread.emplace_back(base[t].size());
     largest[t].assign(base[t].size(), 0.0);
     second[t].assign(base[t].size(), 0.0);
   }
   for (std::size_t j = 0; j < d.invariants.size(); ++j) {
-    const Interval iv = invariantInterval(d, j, allowance, smooth);
-    std::vector<std::vector<double>> change(base.size());
-    for (std::size_t t = 0; t < base.size(); ++t) change[t].assign(base[t].size(), 0.0);
-    for (double end : {iv.lo, iv.hi}) {
-      if (end == d.invariants[j]) continue;
-      std::vector<double> x = d.invariants;
-      x[j] = end;
-      std::vector<std::vector<double>> moved;
-      if (std::isfinite(end) && !(d.isRadiusEntry(j) && end <= 0)) {
-        try {
-          moved = coordinates(x);
-        } catch (const InvalidRequestError&) {  // not a circle domain any more
-        }
-      }
-      for (std::size_t t = 0; t < base.size(); ++t)
-        for (std::size_t i = 0; i < base[t].size(); ++i) {
-          const double m = moved.empty() || moved[t].empty() ? NAN : std::abs(moved[t][i] - base[t][i]);
-          change[t][i] = std::isnan(m) ? std::numeric_limits<double>::infinity() : std::max(change[t][i], m);
-        }
-    }
+    const auto [down, up] = entryChanges(d, j, invariantInterval(d, j, allowance, smooth), base, coordinates);
     for (std::size_t t = 0; t < base.size(); ++t)
       for (std::size_t i = 0; i < base[t].size(); ++i) {
-        const double c = change[t][i];
-        half[t][i] += c;
+        const double c = std::max(down[t][i], up[t][i]);
+        spread[t].below[i] += down[t][i];
+        spread[t].above[i] += up[t][i];
+        spread[t].half[i] += c;
         second[t][i] = std::max(second[t][i], std::min(c, largest[t][i]));
         largest[t][i] = std::max(largest[t][i], c);
       }
@@ -188,23 +219,27 @@ std::vector<std::vector<double>> propagatedHalfWidths(const ShapeDescriptor& d, 
   for (std::size_t t = 0; t < base.size(); ++t)
     for (std::size_t i = 0; i < base[t].size(); ++i) {
       const bool severalEntries = !(second[t][i] <= kDependenceFraction * largest[t][i]);
-      half[t][i] = (severalEntries ? kPropagationMargin : 1.0) * half[t][i] +
-                   kRoundingFloorUlps * std::numeric_limits<double>::epsilon() * (1 + std::abs(base[t][i]));
+      const double margin = severalEntries ? kPropagationMargin : 1.0;
+      const double floor = kRoundingFloorUlps * std::numeric_limits<double>::epsilon() * (1 + std::abs(base[t][i]));
+      for (std::vector<double>* w : {&spread[t].below, &spread[t].above, &spread[t].half})
+        (*w)[i] = margin * (*w)[i] + floor;
     }
-  return half;
+  return spread;
 }
 
-std::vector<double> tripleHalfWidths(const ShapeDescriptor& d, double allowance, const MatchedRoles& roles,
-                                     bool smooth) {
-  return propagatedHalfWidths(d, allowance, smooth, [&](const std::vector<double>& x) {
+Spread tripleSpread(const ShapeDescriptor& d, double allowance, const MatchedRoles& roles, bool smooth) {
+  return propagatedSpreads(d, allowance, smooth, [&](const std::vector<double>& x) {
     return std::vector<std::vector<double>>{matchedCoordinates(x, roles)};
   }).front();
 }
 
 std::vector<std::vector<double>> orbitHalfWidths(const ShapeDescriptor& d, double allowance, bool smooth) {
-  return propagatedHalfWidths(d, allowance, smooth, [](const std::vector<double>& x) {
-    return orbitCoordinates(CircleDomainOrbit(x));
-  });
+  std::vector<std::vector<double>> half;
+  for (Spread& s : propagatedSpreads(d, allowance, smooth, [](const std::vector<double>& x) {
+         return orbitCoordinates(CircleDomainOrbit(x));
+       }))
+    half.push_back(std::move(s.half));
+  return half;
 }
 
 std::vector<ShapeComparison::LoopPair> correspondenceOf(const ShapeDescriptor& a, const ShapeDescriptor& b,
@@ -230,7 +265,8 @@ double largestNorm(const std::vector<std::vector<double>>& half) {
 /// the first coordinate whose intervals are disjoint (size() if none) and the widest hull.
 struct CorrespondenceView {
   CircleDomainMatch roles;
-  std::vector<double> xa, xb, ua, ub;
+  std::vector<double> xa, xb;
+  Spread ua, ub;
   std::size_t disjoint = 0, widest = 0;
   double gap = 0, widestHull = 0;
   bool overlaps() const { return disjoint == xa.size(); }
@@ -242,16 +278,18 @@ CorrespondenceView viewOf(const ShapeDescriptor& a, const ShapeDescriptor& b, co
   v.roles = roles;
   v.xa = matchedCoordinates(a.invariants, roles.a);
   v.xb = matchedCoordinates(b.invariants, roles.b);
-  v.ua = tripleHalfWidths(a, allowance, roles.a, smooth);
-  v.ub = tripleHalfWidths(b, allowance, roles.b, smooth);
+  v.ua = tripleSpread(a, allowance, roles.a, smooth);
+  v.ub = tripleSpread(b, allowance, roles.b, smooth);
   v.disjoint = v.xa.size();
   for (std::size_t i = 0; i < v.xa.size(); ++i) {
-    const double g = std::abs(v.xa[i] - v.xb[i]) - v.ua[i] - v.ub[i];
+    const double loA = v.xa[i] - v.ua.below[i], hiA = v.xa[i] + v.ua.above[i];
+    const double loB = v.xb[i] - v.ub.below[i], hiB = v.xb[i] + v.ub.above[i];
+    const double g = std::max(loB - hiA, loA - hiB);
     if (!(g <= 0) && v.disjoint == v.xa.size()) {
       v.disjoint = i;
       v.gap = g;
     }
-    const double hull = std::max(v.xa[i] + v.ua[i], v.xb[i] + v.ub[i]) - std::min(v.xa[i] - v.ua[i], v.xb[i] - v.ub[i]);
+    const double hull = std::max(hiA, hiB) - std::min(loA, loB);
     if (!(hull <= v.widestHull)) {
       v.widestHull = hull;
       v.widest = i;
@@ -296,7 +334,7 @@ ShapeComparison compareMatched(const ShapeDescriptor& a, const ShapeDescriptor& 
   const CorrespondenceView own = viewOf(a, b, best, allowance, smooth);
   const CorrespondenceView v = bestConditionedView(a, b, own, allowance, smooth);
   auto norm = [](const std::vector<double>& u) { return std::sqrt(std::inner_product(u.begin(), u.end(), u.begin(), 0.0)); };
-  c.distanceBounds = {0, c.distance + norm(own.ua) + norm(own.ub)};
+  c.distanceBounds = {0, c.distance + norm(own.ua.half) + norm(own.ub.half)};
   std::ostringstream why;
   why.precision(4);
   if (v.overlaps()) {
@@ -389,8 +427,9 @@ Interval invariantInterval(const ShapeDescriptor& d, std::size_t i, double allow
     }
   }
   if (smooth) {
-    v.lo -= d.samplingUncertainty[i];
-    v.hi += d.samplingUncertainty[i];
+    const int side = d.samplingSide.empty() ? 0 : d.samplingSide[i];
+    if (side <= 0) v.lo -= d.samplingUncertainty[i];
+    if (side >= 0) v.hi += d.samplingUncertainty[i];
   }
   return v;
 }

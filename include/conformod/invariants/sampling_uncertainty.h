@@ -21,9 +21,10 @@
 /// sides stay sides). Such vertices say nothing about the curve between the
 /// samples: the surface may be the polygon or the smooth curve through the other samples. Both readings are
 /// covered: the circle domain is solved again with those vertices moved onto the curve through the other samples
-/// (withInterpolatedBoundarySamplesOnCurves), and uncertainty = |x_mesh − x_curved|, so that x ± (u + s) contains
-/// x_curved ± u, both readings with the error estimate u (no safety factor: x_curved is a second reading, not an
-/// extrapolation; "interpolated_boundary_samples"; docs/sampling-uncertainty.md "Circle domains"). Not detected:
+/// (withInterpolatedBoundarySamplesOnCurves), uncertainty = |x_mesh − x_curved| and side = sign(x_curved − x_mesh):
+/// the smooth interval is the hull of both readings with the error estimate u, [x − u, x + u + s] or
+/// [x − u − s, x + u] (no safety factor: x_curved is a second reading, not an extrapolation;
+/// "interpolated_boundary_samples"; docs/sampling-uncertainty.md "Circle domains"). Not detected:
 /// chords mapped by a non-affine map afterwards (a 3D inversion of such a mesh bends them into arcs).
 ///
 /// Validated, not assumed: bench/bench_sampling_uncertainty + bench/sampling_uncertainty.py (designed-on and
@@ -71,6 +72,9 @@ struct SamplingUncertainty {
   /// "none" (circle domain without the error estimate: NaN).
   std::string source = "none";
   std::vector<double> uncertainty;    ///< per invariant, estimate of |x_reported − x_smooth| (>= 0; NaN: unknown)
+  /// Per invariant, the side of x_reported the smooth value lies on: +1 above, −1 below, 0 either (the default;
+  /// empty: 0 for all). Nonzero only for "interpolated_boundary_samples" (the side of the second reading).
+  std::vector<int> side;
   std::vector<double> extrapolated;   ///< per invariant, the Richardson value x* (empty for circle domains)
   std::vector<double> coarseValues;   ///< the mesh's values with the pair's elements
   std::vector<double> fineValues;     ///< the subdivision's values

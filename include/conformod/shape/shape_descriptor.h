@@ -83,6 +83,9 @@ struct ShapeDescriptor {
   /// entries: unknown (not computed, or an index row stored before it), and a verdict about the smooth surface is
   /// then "undecided".
   std::vector<double> samplingUncertainty;
+  /// Per invariant, the side of the invariant the smooth value lies on (SamplingUncertainty::side): +1 above, −1
+  /// below, 0 either; empty: 0 for all. The smooth interval is widened by samplingUncertainty on that side only.
+  std::vector<int> samplingSide;
   /// Period matrices: the rigorous bracket of each invariant (energy); empty for the other kinds.
   std::vector<Interval> invariantBounds;
   /// Period matrices, for display: the Siegel-reduced Ω (siegel_reduction.h) of the closed surface computed (the

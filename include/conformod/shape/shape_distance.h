@@ -142,7 +142,8 @@ std::string explanation(const ShapeComparison& c, FieldNamer name = &libraryFiel
 /// x ± u (u the error estimate) widened to the allowance (relative for radii, absolute for centres), and never
 /// narrower than kRoundingFloorUlps ulps of the value's scale (|x| for radii, max(1, |x|) for centres: the outer
 /// circle is the unit), so rounding cannot decide a verdict.
-/// With `smooth`, widened by the sampling uncertainty on both sides (\pre d.hasSamplingUncertainty()).
+/// With `smooth`, widened by the sampling uncertainty on the side(s) the smooth value may lie on (samplingSide: both
+/// where 0 or absent) (\pre d.hasSamplingUncertainty()).
 Interval invariantInterval(const ShapeDescriptor& d, std::size_t i, double allowance, bool smooth = false);
 inline constexpr double kRoundingFloorUlps = 16;
 
