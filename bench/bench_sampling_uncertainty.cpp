@@ -5,11 +5,16 @@
 // docs/sampling-uncertainty.md and derives the safety factor on the designed-on set.
 //
 // Sets: "design" (the safety factor is chosen on it), "heldout" (other parameters, inversions, spherical caps, bent
-// rectangles, twisted tori, other sizes), "polygon" (the Schwarz–Christoffel quadrilaterals: smooth = PL).
+// rectangles, twisted tori, other sizes), "polygon" (the Schwarz–Christoffel quadrilaterals: smooth = PL),
+// "circle_domain" (the retrieval benchmark's twelve circle domains at its four edge lengths, as generated and as it
+// transforms them; tests/support/sampled_circle_domains.h), "circle_domain_beyond" (the same domains' meshes whose
+// linearly interpolated boundary vertices nothing can tell from samples). Circle-domain cases give the error
+// estimate's interval x ± u as their "bracket", the sampling uncertainty s (safety 1) and its side: covered is x* in
+// the smooth interval, x ± u widened by s on the side(s) `side` names (shape_distance.h invariantInterval).
 //
 // --pl-exact adds the piecewise-linear values of the mesh and of its subdivision (refined to a 1e-6 bracket).
 //
-// Usage: bench_sampling_uncertainty [--set design|heldout|polygon|all] [--order 1|2] [--pl-exact] [--out FILE.json]
+// Usage: bench_sampling_uncertainty [--set design|heldout|polygon|circle_domain|circle_domain_beyond|all] [--order 1|2] [--pl-exact] [--out FILE.json]
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -19,6 +24,7 @@
 
 #include "conformod/invariants/module.h"
 #include "conformod/invariants/sampling_uncertainty.h"
+#include "support/sampled_circle_domains.h"
 #include "support/sampled_surfaces.h"
 
 using namespace conformod;
@@ -61,6 +67,45 @@ nlohmann::json runCase(const std::string& set, const SampledSurface& s, int orde
           {"pl_exact", plExact}, {"module_seconds", moduleSeconds}, {"sampling_seconds", u.seconds}};
 }
 
+nlohmann::json runCircleDomainCase(const std::string& set, const SampledCircleDomain& c) {
+  const TriangleMesh mesh = triangleMeshFromArrays(c.V, c.planar.F);
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+  const auto t0 = std::chrono::steady_clock::now();
+  const ModuleReport report = computeModule(mesh, conn);
+  const double moduleSeconds = secondsSince(t0);
+  const SamplingUncertainty u = estimateSamplingUncertainty(mesh, conn, report);
+  const CircleDomainResult& r = *report.circleDomain();
+  nlohmann::json bracket = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.invariants.size(); ++i)
+    bracket.push_back({r.invariants[i] - r.uncertainty[i], r.invariants[i] + r.uncertainty[i]});
+  return {{"set", set}, {"family", c.family}, {"surface", c.surface}, {"size", std::lround(1 / c.maxEdge)},
+          {"vertices", mesh.V.rows()}, {"kind", toString(report.kind())}, {"order", u.order},
+          {"exact", exactCircleDomainInvariants(r, mesh, conn, c.planar, c.domain)}, {"reported", report.invariants},
+          {"bracket", bracket}, {"uncertainty", u.uncertainty}, {"side", u.side}, {"safety", u.safety}, {"source", u.source},
+          {"interpolated_boundary_vertices", u.interpolatedBoundaryVertices}, {"module_seconds", moduleSeconds},
+          {"sampling_seconds", u.seconds}};
+}
+
+/// The circle-domain sets: every retrieval-benchmark domain at its four edge lengths.
+void addCircleDomainSets(nlohmann::json& doc, const std::string& set) {
+  for (const std::string name : {"circle_domain", "circle_domain_beyond"}) {
+    if (set != "all" && set != name) continue;
+    for (const CircleDomainSpec& d : retrievalCircleDomains())
+      for (double h : {0.07, 0.08, 0.1, 0.12}) {
+        std::vector<SampledCircleDomain> members = sampledCircleDomainMembers(d, h, name == "circle_domain_beyond");
+        if (name == "circle_domain_beyond") members.erase(members.begin(), members.end() - kBeyondDetectionMembers);
+        for (const SampledCircleDomain& c : members) {
+          try {
+            doc["cases"].push_back(runCircleDomainCase(name, c));
+          } catch (const std::exception& e) {
+            std::cerr << name << " / " << c.family << " / " << c.surface << ": " << e.what() << "\n";
+            doc["cases"].push_back({{"set", name}, {"family", c.family}, {"surface", c.surface}, {"error", e.what()}});
+          }
+        }
+      }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,7 +119,7 @@ int main(int argc, char** argv) {
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--pl-exact") plExact = true;
     else {
-      std::cerr << "usage: bench_sampling_uncertainty [--set design|heldout|polygon|all] [--order 1|2] [--pl-exact] [--out F]\n";
+      std::cerr << "usage: bench_sampling_uncertainty [--set design|heldout|polygon|circle_domain|circle_domain_beyond|all] [--order 1|2] [--pl-exact] [--out F]\n";
       return 2;
     }
   }
@@ -92,6 +137,7 @@ int main(int argc, char** argv) {
       }
     }
   }
+  addCircleDomainSets(doc, set);
   if (out.empty()) {
     std::cout << doc.dump(1) << "\n";
   } else {

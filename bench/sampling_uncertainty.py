@@ -3,7 +3,7 @@
 bench_sampling_uncertainty (or reads its JSON) and prints the coverage tables.
 
 For each invariant of each case: the mesh's piecewise-linear value x_PL is only known to lie in its rigorous bracket
-[lo, hi] (tori: the box's side), so its distance to the exact smooth value x* lies in [d_min, d_max],
+[lo, hi] (tori: the box's side; circle domains: the error estimate's x ± u, an estimate), so its distance to the exact smooth value x* lies in [d_min, d_max],
 d_min = dist(x*, [lo, hi]), d_max = max(|lo - x*|, |hi - x*|). With s the sampling uncertainty:
   covered      s >= d_min (the smooth interval [lo - s, hi + s] of `--of smooth` contains x*),
   overstated   s > 10 max(d_max, floor) (s is more than 10x the distance, whatever x_PL is in the bracket),
@@ -11,7 +11,7 @@ floor = 1e-6 |x*| + 1e-9 (errors below it are not told apart). "needed" = d_min 
 factor that would cover the case; the safety factor is chosen on the designed-on set as the smallest multiple of 0.1
 that covers 97.5 % of its invariants (--derive).
 
-Usage: bench/sampling_uncertainty.py BUILD [--set design|heldout|polygon|all] [--order 1|2] [--json OUT.json]
+Usage: bench/sampling_uncertainty.py BUILD [--set design|heldout|polygon|circle_domain|circle_domain_beyond|all] [--order 1|2] [--json OUT.json]
        [--from IN.json] [--derive]
 """
 import argparse
@@ -29,15 +29,17 @@ def quantile(v, q):
 
 
 def entries(case):
-    """(invariant index, exact, reported, lo, hi, s) of the invariants the case validates (tori: Im tau, and Re tau
-    where the exact Re tau is not a symmetry zero reproduced to rounding)."""
+    """(invariant index, exact, reported, lo, hi, s, side) of the invariants the case validates (tori: Im tau, and Re
+    tau where the exact Re tau is not a symmetry zero reproduced to rounding); side: the side(s) s widens (+1 above,
+    -1 below, 0 both)."""
     out = []
     for i, x in enumerate(case["exact"]):
         if case["kind"] == "torus" and i == 0 and x == 0 and abs(case["reported"][0]) < 1e-12:
             continue  # Re tau of an untwisted torus of revolution: 0 by symmetry, reproduced to rounding
-        b = case["bracket"]
-        lo, hi = (b[i] if case["kind"] == "torus" else b) if b is not None else (case["reported"][i],) * 2
-        out.append((i, x, case["reported"][i], lo, hi, case["uncertainty"][i]))
+        b = case["bracket"]  # one [lo, hi], or one per invariant (tori: the box; circle domains: x ± u)
+        lo, hi = (b[i] if isinstance(b[0], list) else b) if b is not None else (case["reported"][i],) * 2
+        side = case["side"][i] if case.get("side") else 0
+        out.append((i, x, case["reported"][i], lo, hi, case["uncertainty"][i], side))
     return out
 
 
@@ -47,9 +49,11 @@ def tally(cases, safety_override=None):
     for c in cases:
         if "error" in c:
             continue
-        for i, x, rep, lo, hi, s in entries(c):
+        for i, x, rep, lo, hi, s, side in entries(c):
             floor = 1e-6 * max(abs(v) for v in c["exact"]) + 1e-9
             d_min = max(0.0, lo - x, x - hi)
+            if (side > 0 and x < lo) or (side < 0 and x > hi):
+                d_min = math.inf if d_min > floor else d_min  # beyond the side s does not widen
             d_max = max(abs(lo - x), abs(hi - x))
             raw = s / c["safety"]
             if safety_override is not None:
@@ -103,7 +107,9 @@ def main():
     for c in failed:
         print(f"failed: {c['set']} / {c['surface']} / {c['size']}: {c['error']}", file=sys.stderr)
     rows, _ = tally(cases)
-    total = print_table(rows, f"Sampling uncertainty, P{doc['order']} pair (safety {cases[0].get('safety')})")
+    subdivision = [c for c in cases if "error" not in c and not c["set"].startswith("circle_domain")]
+    safety = f"safety {subdivision[0]['safety']}" if subdivision else "circle domains: the second reading, safety 1"
+    total = print_table(rows, f"Sampling uncertainty, P{doc['order']} pair ({safety})")
     ok = [c for c in cases if "error" not in c]
     module = sum(c["module_seconds"] for c in ok)
     extra = sum(c["sampling_seconds"] for c in ok)

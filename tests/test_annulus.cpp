@@ -55,7 +55,7 @@ TEST(Annulus, ConeFrustumAndCatenoidAt50KVertices) {
 
 TEST(Annulus, EccentricPlanarAnnulusMatchesClosedForm) {
   const double c = 0.35, rho = 0.3;
-  const auto r = annulusModule(circleDomainMesh({{c, 0.0}}, {rho}, 0.02));
+  const auto r = annulusModule(circlePolygonDomainMesh({{c, 0.0}}, {rho}, 0.02));
   const double exact = eccentricAnnulusModule(c, rho);
   EXPECT_NEAR(r.module, exact, 1e-3 * exact);
 }
@@ -79,7 +79,7 @@ TEST(Annulus, ConvergesAtSecondOrderUnderRefinement) {
 
 TEST(Annulus, IndependentOfTheCut) {
   // Two cuts differ by an exact form, so the discrete conjugate energy is the same up to rounding.
-  const GeneratedSurface g = circleDomainMesh({{0.2, -0.25}}, {0.3}, 0.05);
+  const GeneratedSurface g = circlePolygonDomainMesh({{0.2, -0.25}}, {0.3}, 0.05);
   const auto s = makeSurface(g);
   const auto r0 = computeAnnulusModule(s.mesh, *s.conn);
   const int outer = r0.outerLoop;
@@ -112,7 +112,7 @@ TEST(Annulus, InvariantUnderRigidMotionScalingAndReindexing) {
 }
 
 TEST(Annulus, MapIsOntoTheRoundAnnulusAndOrientationPreserving) {
-  const GeneratedSurface g = circleDomainMesh({{0.3, 0.1}}, {0.25}, 0.05);
+  const GeneratedSurface g = circlePolygonDomainMesh({{0.3, 0.1}}, {0.25}, 0.05);
   const auto s = makeSurface(g);
   const auto r = computeAnnulusModule(s.mesh, *s.conn);
   const Eigen::VectorXd radius = r.map.uv.rowwise().norm();
@@ -151,7 +151,7 @@ TEST(Annulus, InversionThatMakesTheInnerLoopLongerKeepsTheModuleAndSwapsTheMap) 
   // the old inner circle (now radius 1/rho) is the longer loop. The round annulus has the automorphism z -> r/z
   // that swaps its boundaries, so r is the same and the new map is r / (old map) up to a rotation.
   const double c = 0.35, rho = 0.3;
-  const GeneratedSurface g = circleDomainMesh({{c, 0.0}}, {rho}, 0.04);
+  const GeneratedSurface g = circlePolygonDomainMesh({{c, 0.0}}, {rho}, 0.04);
   GeneratedSurface inverted = g;
   for (int v = 0; v < g.V.rows(); ++v) {
     const std::complex<double> w = 1.0 / (std::complex<double>(g.V(v, 0), g.V(v, 1)) - c);

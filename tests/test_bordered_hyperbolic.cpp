@@ -93,7 +93,7 @@ TEST(BorderedHyperbolicMetric, TripleCoverOfThePillowcaseIsAGenusOneSurfaceWithT
 }
 
 TEST(BorderedHyperbolicMetric, AnnuliAndDisksAreRefused) {
-  const GeneratedSurface annulus = circleDomainMesh({{0.2, 0.1}}, {0.3}, 0.2);
+  const GeneratedSurface annulus = circlePolygonDomainMesh({{0.2, 0.1}}, {0.3}, 0.2);
   const SurfaceMesh conn(annulus.F, static_cast<int>(annulus.V.rows()));
   EXPECT_THROW(hyperbolicMetric(conn, edgeLengths(conn, annulus.V)), TopologyError);
   const GeneratedSurface disk = rectangleMesh(1, 1, 4, 4);

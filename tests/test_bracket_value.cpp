@@ -62,7 +62,7 @@ TEST(BracketValue, AnnulusValueIsNearTheModuleOfItsPiecewiseLinearSurface) {
   };
   for (const Case& c : {Case{"frustum", coneFrustumMesh(0.5, 1.0, 1.0, 24), 0.2},
                         Case{"catenoid", catenoidMesh(1.0, 1.0, 24), 0.2},
-                        Case{"eccentric", circleDomainMesh({{0.35, 0.0}}, {0.3}, 0.08), 0.1}}) {
+                        Case{"eccentric", circlePolygonDomainMesh({{0.35, 0.0}}, {0.3}, 0.08), 0.1}}) {
     const auto s = makeSurface(c.g);
     const AnnulusResult coarse = computeAnnulusModule(s.mesh, *s.conn);
     AnnulusOptions tight;

@@ -152,7 +152,7 @@ TEST(CircleDomain, PlanarCircleDomainsAreReproduced) {
   // discretization error of the inscribed polygons, O(h²).
   const int n = sanitized() ? 3000 : 20000;
   for (const Domain& d : kDomains) {
-    const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(n));
+    const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, edgeFor(n));
     const CircleDomainResult r = solve(s.V, s.F);
     SCOPED_TRACE(d.radii.size());
     expectWellFormed(r, static_cast<int>(d.radii.size()) + 1);
@@ -167,7 +167,7 @@ TEST(CircleDomain, UnivalentImageAndSphericalLiftHaveTheSameInvariants) {
   const int n = sanitized() ? 3000 : 15000;
   for (std::size_t k : {std::size_t(1), std::size_t(2)}) {
     const Domain& d = kDomains[k];
-    const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(n));
+    const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, edgeFor(n));
     const std::vector<double> exact = normalizeCircleDomain(circles(d)).invariants;
     // z ↦ z + εz², univalent on the unit disk for |ε| <= 1/2.
     Eigen::MatrixX3d W = s.V;
@@ -188,7 +188,7 @@ TEST(CircleDomain, UnivalentImageAndSphericalLiftHaveTheSameInvariants) {
 
 TEST(CircleDomain, InvariantUnderRigidMotionScalingAndReindexing) {
   const Domain& d = kDomains[2];
-  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(sanitized() ? 1500 : 5000));
+  const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, edgeFor(sanitized() ? 1500 : 5000));
   const Eigen::MatrixX3d V = liftToSphere(s.V, 0.9);
   const CircleDomainResult ref = solve(V, s.F);
   expectWellFormed(ref, 5);
@@ -222,7 +222,7 @@ TEST(CircleDomain, InvariantUnderRigidMotionScalingAndReindexing) {
 TEST(CircleDomain, AnnulusAgreesWithTheLinearMethod) {
   // n = 2: the flow's r1 equals the harmonic-function annulus module and the exact eccentric-annulus value.
   const Domain& d = kDomains[0];
-  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(sanitized() ? 3000 : 12000));
+  const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, edgeFor(sanitized() ? 3000 : 12000));
   const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
   const CircleDomainResult flow = computeCircleDomain(mesh, conn, oneSolve());
@@ -236,7 +236,7 @@ TEST(CircleDomain, AnnulusAgreesWithTheLinearMethod) {
 
 TEST(CircleDomain, LoopChoiceOptions) {
   const Domain& d = kDomains[2];
-  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(3000));
+  const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, edgeFor(3000));
   const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
   const CircleDomainResult ref = computeCircleDomain(mesh, conn, noEstimate());
@@ -310,7 +310,7 @@ TEST(CircleDomain, RefusesUnsupportedTopology) {
 
 TEST(CircleDomain, NonConvergenceIsANumericalError) {
   const Domain& d = kDomains[1];
-  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, edgeFor(2000));
+  const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, edgeFor(2000));
   CircleDomainOptions o = noEstimate();
   o.maxNewtonSteps = 1;
   o.curvatureTolerance = 1e-14;

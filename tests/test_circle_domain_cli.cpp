@@ -77,10 +77,13 @@ TEST(CircleDomainCli, ThreefoldSymmetricDomainWarnsOfTheTie) {
 TEST(CircleDomainCli, StagesReportStepsFactorizationsAndSecondsOfEverySolve) {
   const std::string dir = scratchDir("circle_domain_cli_stages");
   ASSERT_EQ(runCli({"generate", "circle-domain", dir + "/three.obj", "--holes", "0.4,0,0.2,-0.4,0.1,0.15",
-                    "--max-edge", "0.1"})
+                    "--max-edge", "0.15"})
                 .exitCode,
             0);
-  const auto r = runCli({"module", dir + "/three.obj", "--json"});
+  // Subdivided: its boundary midpoints are off the circles, so every flow has work to do (the generated mesh, with
+  // every boundary vertex on its circle, is its own discrete circle domain: 0 Newton steps).
+  ASSERT_EQ(runCli({"generate", "subdivide", dir + "/three4.obj", "--input", dir + "/three.obj"}).exitCode, 0);
+  const auto r = runCli({"module", dir + "/three4.obj", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto& s = j["stages"];
@@ -98,7 +101,7 @@ TEST(CircleDomainCli, StagesReportStepsFactorizationsAndSecondsOfEverySolve) {
     seconds += s[stage]["seconds"].get<double>();
   }
   EXPECT_LE(seconds, j["timings_s"]["solve"].get<double>());  // parts of the solve, none counted twice
-  const auto n = runCli({"module", dir + "/three.obj", "--json", "--no-error-estimate"});
+  const auto n = runCli({"module", dir + "/three4.obj", "--json", "--no-error-estimate"});
   ASSERT_EQ(n.exitCode, 0) << n.err;
   const auto k = nlohmann::json::parse(n.out);
   EXPECT_TRUE(k["stages"]["fine_flow"].is_null());

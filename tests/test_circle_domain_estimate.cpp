@@ -176,7 +176,7 @@ TEST(CircleDomainEstimate, CoversTheErrorOnHeldOutDomains) {
 
 TEST(CircleDomainEstimate, AStoppedSecondSolveNamesTheSubdivision) {
   const CircleDomainSpec d = test::exactTestDomains()[1];
-  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, test::circleDomainEdgeFor(300));
+  const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, test::circleDomainEdgeFor(300));
   const EstimateMesh fine = estimateFineMesh(triangleMeshFromArrays(s.V, s.F));
   const std::string stop = "circle-domain flow stalled after 3 Newton steps; stopped in the exact Newton stage";
   try {
@@ -192,7 +192,7 @@ TEST(CircleDomainEstimate, AStoppedSecondSolveNamesTheSubdivision) {
 
 TEST(CircleDomainEstimate, SkippedOnRequest) {
   const CircleDomainSpec d = test::exactTestDomains()[1];
-  const GeneratedSurface s = circleDomainMesh(d.centers, d.radii, test::circleDomainEdgeFor(300));
+  const GeneratedSurface s = circlePolygonDomainMesh(d.centers, d.radii, test::circleDomainEdgeFor(300));
   const TriangleMesh mesh = triangleMeshFromArrays(test::exactTestKinds()[4].make(s.V, d), s.F);  // z + 0.35 z²
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
   CircleDomainOptions o;

@@ -298,7 +298,7 @@ std::vector<double> radiiOf(const Holes& h) {
 }
 
 TEST(CircleDomainMatching, MeshesMovedByExactMobiusMapsRenumberedMirroredAndLifted) {
-  const GeneratedSurface face = test::circleDomainMeshOnCircles(centersOf(kFace), radiiOf(kFace), 0.08);
+  const GeneratedSurface face = circleDomainMesh(centersOf(kFace), radiiOf(kFace), 0.08);
   const Computed a = computed(face.V, face.F);
   const Complex p(0.3, 0.2), eye = kFace[0].center;
   const Eigen::MatrixX3d automorphism =
@@ -331,7 +331,7 @@ TEST(CircleDomainMatching, MeshesMovedByExactMobiusMapsRenumberedMirroredAndLift
 }
 
 TEST(CircleDomainMatching, CorrespondenceOfARenumberedMeshNamesTheImageLoops) {
-  const GeneratedSurface five = test::circleDomainMeshOnCircles(centersOf(kFive), radiiOf(kFive), 0.08);
+  const GeneratedSurface five = circleDomainMesh(centersOf(kFive), radiiOf(kFive), 0.08);
   const test::Reindexed r = test::reindex(five.V, five.F);
   const Computed a = computed(five.V, five.F), b = computed(r.V, r.F);
   const ShapeComparison c = compareShapes(a.descriptor, b.descriptor);
@@ -351,7 +351,7 @@ TEST(CircleDomainMatching, CorrespondenceOfARenumberedMeshNamesTheImageLoops) {
 }
 
 TEST(CircleDomainMatching, LabellingDoesNotDependOnTheErrorEstimate) {
-  const GeneratedSurface face = test::circleDomainMeshOnCircles(centersOf(kFace), radiiOf(kFace), 0.06);
+  const GeneratedSurface face = circleDomainMesh(centersOf(kFace), radiiOf(kFace), 0.06);
   const test::Reindexed renumbered = test::reindex(face.V, face.F);
   for (const auto& [V, F] : {std::pair{face.V, face.F}, std::pair{renumbered.V, renumbered.F}}) {
     const Computed with = computed(V, F, true), without = computed(V, F, false);

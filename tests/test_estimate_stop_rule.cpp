@@ -137,7 +137,7 @@ TEST(EstimateStopRule, RealScanUncertaintiesMatchFullyConvergedFineSolves) {
 // A generated three-circle domain (the JSON snapshot's), whose fine solves also stop early.
 TEST(EstimateStopRule, CircleDomainUncertaintiesMatchFullyConvergedFineSolves) {
   setSolverTuning(true);
-  const auto s = test::makeSurface(circleDomainMesh({{0.3, 0.2}, {-0.4, -0.1}}, {0.2, 0.25}, 0.25));
+  const auto s = test::makeSurface(circlePolygonDomainMesh({{0.3, 0.2}, {-0.4, -0.1}}, {0.2, 0.25}, 0.25));
   const CircleDomainResult r = computeCircleDomain(s.mesh, *s.conn);
   EXPECT_TRUE(r.estimate.fineFlow.stoppedEarly);
   EXPECT_TRUE(r.fineHyperbolicFlow.stoppedEarly);

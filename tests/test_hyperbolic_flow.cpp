@@ -64,7 +64,7 @@ struct EnergyCase {
 };
 
 EnergyCase energyCase() {
-  const GeneratedSurface s = circleDomainMesh({{0.4, 0.1}, {-0.35, -0.2}}, {0.2, 0.15}, 0.2);
+  const GeneratedSurface s = circlePolygonDomainMesh({{0.4, 0.1}, {-0.35, -0.2}}, {0.2, 0.15}, 0.2);
   SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
   Eigen::VectorXd lengths = edgeLengths(conn, s.V);
   Eigen::VectorXd u(s.V.rows());
@@ -125,7 +125,7 @@ TEST(HyperbolicFlow, PillowcaseSymmetricSeams) {
 }
 
 TEST(HyperbolicFlow, RefusesFewerThanThreeLoops) {
-  const GeneratedSurface s = circleDomainMesh({{0.2, 0.1}}, {0.3}, 0.2);
+  const GeneratedSurface s = circlePolygonDomainMesh({{0.2, 0.1}}, {0.3}, 0.2);
   const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
   EXPECT_THROW(hyperbolicMetric(conn, edgeLengths(conn, s.V)), TopologyError);
   EXPECT_NEAR(annulusCoreGeodesicLength(0.1), 8.57262946, 1e-8);

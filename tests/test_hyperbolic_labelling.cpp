@@ -80,7 +80,7 @@ void expectSameInvariants(const std::vector<double>& a, const std::vector<double
 }
 
 TEST(HyperbolicLabelling, MobiusImagesHaveTheSameLengthsLabellingAndInvariants) {
-  const GeneratedSurface s = circleDomainMesh(kCenters, kRadii, edgeFor(sanitized() ? 1500 : 4000));
+  const GeneratedSurface s = circlePolygonDomainMesh(kCenters, kRadii, edgeFor(sanitized() ? 1500 : 4000));
   const CircleDomainResult ref = solve(s.V, s.F);
   // Disk automorphism z ↦ (z − a)/(1 − āz).
   const std::complex<double> a(0.3, -0.25);
@@ -111,7 +111,7 @@ TEST(HyperbolicLabelling, MobiusImagesHaveTheSameLengthsLabellingAndInvariants) 
 }
 
 TEST(HyperbolicLabelling, HyperbolicMetricIsLabellingFreeAndReadsOldLabellings) {
-  const GeneratedSurface s = circleDomainMesh(kCenters, kRadii, edgeFor(1500));
+  const GeneratedSurface s = circlePolygonDomainMesh(kCenters, kRadii, edgeFor(1500));
   const TopologyInfo topo = analyzeTopology(triangleMeshFromArrays(s.V, s.F), SurfaceMesh(s.F, static_cast<int>(s.V.rows())));
   const std::complex<double> p(kCenters[1].x(), kCenters[1].y());
   const ShapeDescriptor a = describe(solve(s.V, s.F, true), topo);
@@ -124,7 +124,7 @@ TEST(HyperbolicLabelling, HyperbolicMetricIsLabellingFreeAndReadsOldLabellings) 
   // Another domain (one hole moved): different sorted lengths, and the verdict says so.
   std::vector<Eigen::Vector2d> moved = kCenters;
   moved[2] = {-0.05, -0.1};
-  const GeneratedSurface t = circleDomainMesh(moved, kRadii, edgeFor(1500));
+  const GeneratedSurface t = circlePolygonDomainMesh(moved, kRadii, edgeFor(1500));
   const ShapeDescriptor c = describe(solve(t.V, t.F, true), topo);
   const ShapeComparison other = compareShapes(a, c, o);
   EXPECT_GT(other.distance, 0.1);
@@ -139,7 +139,7 @@ TEST(HyperbolicLabelling, HyperbolicMetricIsLabellingFreeAndReadsOldLabellings) 
 }
 
 TEST(HyperbolicLabelling, InversionOfSpaceKeepsLengthsAndLabelling) {
-  const GeneratedSurface s = circleDomainMesh(kCenters, kRadii, edgeFor(sanitized() ? 1500 : 4000));
+  const GeneratedSurface s = circlePolygonDomainMesh(kCenters, kRadii, edgeFor(sanitized() ? 1500 : 4000));
   const CircleDomainResult ref = solve(s.V, s.F);
   // Inversion in the sphere of radius 0.8 around (0.1, 0.2, 0.6), which misses the plane: a curved surface.
   const Eigen::RowVector3d c(0.1, 0.2, 0.6);
@@ -157,7 +157,7 @@ TEST(HyperbolicLabelling, InversionOfSpaceKeepsLengthsAndLabelling) {
 TEST(HyperbolicLabelling, MeshAndItsCircleDomainImageHaveTheSameLengths) {
   // Without intrinsic flips the Euclidean flow is a vertex scaling of the input triangulation, and its image is
   // laid out on the input faces: the same discrete conformal class.
-  const GeneratedSurface s = circleDomainMesh(kCenters, kRadii, edgeFor(2000));
+  const GeneratedSurface s = circlePolygonDomainMesh(kCenters, kRadii, edgeFor(2000));
   const TriangleMesh mesh = triangleMeshFromArrays(s.V, s.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
   CircleDomainOptions o;
@@ -177,7 +177,7 @@ TEST(HyperbolicLabelling, ThreeFoldSymmetricDomainIsATieWithADeterministicChoice
   // rotation — a tie the invariants cannot break. The result must say so and not depend on the vertex numbering.
   std::vector<Eigen::Vector2d> centers;
   for (int k = 0; k < 3; ++k) centers.emplace_back(0.5 * std::cos(2 * M_PI * k / 3 + 0.3), 0.5 * std::sin(2 * M_PI * k / 3 + 0.3));
-  const GeneratedSurface s = circleDomainMesh(centers, {0.15, 0.15, 0.15}, edgeFor(sanitized() ? 1500 : 3000));
+  const GeneratedSurface s = circlePolygonDomainMesh(centers, {0.15, 0.15, 0.15}, edgeFor(sanitized() ? 1500 : 3000));
   const CircleDomainResult r = solve(s.V, s.F, true);
   ASSERT_EQ(r.circles.size(), 4u);
   for (int k = 2; k < 4; ++k)
@@ -204,7 +204,7 @@ TEST(HyperbolicLabelling, RichardsonEstimateCoversTheTrueError) {
   // Lengths on the mesh (h), its subdivision (h/2) and the next (h/4); the "true" value is the Richardson
   // extrapolation of the two finer ones (order 1.75, measured). The estimate of the coarse error must cover it, by
   // at most 10x (measured: 1.09–1.12x).
-  const GeneratedSurface s = circleDomainMesh(kCenters, kRadii, edgeFor(sanitized() ? 600 : 1200));
+  const GeneratedSurface s = circlePolygonDomainMesh(kCenters, kRadii, edgeFor(sanitized() ? 600 : 1200));
   Eigen::MatrixX3d V = s.V;
   Eigen::MatrixX3i F = s.F;
   std::vector<std::vector<double>> L;

@@ -22,7 +22,7 @@ namespace {
 const std::vector<Eigen::Vector2d> kCenters = {{0.3, 0.1}, {-0.4, 0.2}};
 const std::vector<double> kRadii = {0.2, 0.15};
 
-GeneratedSurface domain(double maxEdge) { return test::circleDomainMeshOnCircles(kCenters, kRadii, maxEdge); }
+GeneratedSurface domain(double maxEdge) { return circleDomainMesh(kCenters, kRadii, maxEdge); }
 
 Eigen::MatrixX3d onUnitSphere(const Eigen::MatrixX3d& V) {  // inverse stereographic projection, scale 0.8
   Eigen::MatrixX3d S(V.rows(), 3);

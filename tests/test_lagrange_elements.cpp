@@ -257,7 +257,7 @@ TEST(LagrangeElements, AnnulusP2BracketInsideP1AndRefinementNests) {
   // An eccentric planar annulus: P2 brackets inside P1 brackets on the same mesh; the refined bracket inside the
   // coarse one; both contain the closed form up to the polygonal approximation of the circles (checked as nesting
   // only: the polygon's module is not known in closed form).
-  const GeneratedSurface g = circleDomainMesh({{0.3, 0.1}}, {0.25}, 0.08);
+  const GeneratedSurface g = circlePolygonDomainMesh({{0.3, 0.1}}, {0.25}, 0.08);
   const auto s = makeSurface(g);
   AnnulusOptions o1, o2;
   o1.order = 1;

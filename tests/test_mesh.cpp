@@ -43,7 +43,7 @@ TEST(Mesh, HalfedgeInvariantsAndTopologyOfGeneratedSurfaces) {
       {rectangleMesh(1, 1, 5, 4), TopologyClass::Disk, 1},
       {diskMesh({0, 1, 2, 3}, 0.2), TopologyClass::Disk, 1},
       {cylinderMesh(1, 1, 12), TopologyClass::Annulus, 2},
-      {circleDomainMesh({{-0.4, 0}, {0.4, 0}, {0, 0.5}}, {0.2, 0.2, 0.15}, 0.1), TopologyClass::MultiplyConnected, 4},
+      {circlePolygonDomainMesh({{-0.4, 0}, {0.4, 0}, {0, 0.5}}, {0.2, 0.2, 0.15}, 0.1), TopologyClass::MultiplyConnected, 4},
   };
   for (const auto& c : cases) {
     const auto s = makeSurface(c.g);

@@ -33,7 +33,7 @@ TEST(SchottkyDouble, AnnulusDoubleIsTheTorusOfItsModuleWithTheSameP1Bracket) {
   // Im τ bracket is the annulus's P1 bracket mapped by r ↦ π/ln(1/r), up to rounding.
   // Eccentric round holes (P1 brackets of relative width 3e-2 and 3e-3).
   for (const double radius : {0.07, 0.3}) {
-    const auto s = test::makeSurface(circleDomainMesh({Eigen::Vector2d(0.2, 0.1)}, {radius}, 0.06));
+    const auto s = test::makeSurface(circlePolygonDomainMesh({Eigen::Vector2d(0.2, 0.1)}, {radius}, 0.06));
     ModuleRequest annulusRequest;
     annulusRequest.order = 1;
     const ModuleReport annulus = computeModule(s.mesh, *s.conn, annulusRequest);
@@ -108,7 +108,7 @@ TEST(SchottkyDouble, PlanarThreeLoopDomainIsPurelyImaginaryInTheAdaptedBasisAndM
   // imaginary (docs/period-matrices.md). With P1 on both routes the double's primal reading of its Gram matrix is
   // 2·P_h⁻¹ of the planar P1 Dirichlet problems, up to rounding: a check of every entry of the adapted basis.
   const auto s = test::makeSurface(
-      circleDomainMesh({Eigen::Vector2d(-0.4, 0.1), Eigen::Vector2d(0.35, -0.2)}, {0.2, 0.25}, 0.07));
+      circlePolygonDomainMesh({Eigen::Vector2d(-0.4, 0.1), Eigen::Vector2d(0.35, -0.2)}, {0.2, 0.25}, 0.07));
   const PeriodMatrixModule p = doubleOf(s);
   ASSERT_EQ(p.genus, 2);
   ASSERT_TRUE(p.adapted);

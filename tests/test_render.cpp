@@ -253,7 +253,7 @@ TEST(RenderPlanar, CircleDomainLoopsTakeTheRolesOfTheirCircles) {
   // Unit disk minus two round holes, meshed as a circle domain: the loops are (inscribed in) the circles.
   const std::vector<Eigen::Vector2d> centers = {{0.3, 0.1}, {-0.35, -0.2}};
   const std::vector<double> radii = {0.2, 0.15};
-  const GeneratedSurface domain = circleDomainMesh(centers, radii, 0.03);
+  const GeneratedSurface domain = circlePolygonDomainMesh(centers, radii, 0.03);
   PlanarMap map;
   map.V = domain.V;
   map.F = domain.F;
@@ -591,7 +591,7 @@ TEST(RenderTexture, CheckerboardTextureAndMaterial) {
 
 TEST(RenderScenes, CircleDomainIsoLinesAreLogRadiusAndTurns) {
   // A planar circle domain mapped by the identity: its polar iso-families are log|z| and arg z / 2π.
-  const GeneratedSurface domain = circleDomainMesh({{0.0, 0.0}, {0.5, 0.2}}, {0.3, 0.1}, 0.05);
+  const GeneratedSurface domain = circlePolygonDomainMesh({{0.0, 0.0}, {0.5, 0.2}}, {0.3, 0.1}, 0.05);
   CircleDomainResult result;
   result.map.V = domain.V;
   result.map.F = domain.F;

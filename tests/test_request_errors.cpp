@@ -55,7 +55,7 @@ GeneratedSurface twoRectangles() {
 std::vector<Case> cases() {
   const GeneratedSurface disk = rectangleMesh(1.0, 0.5, 6, 3);
   const GeneratedSurface annulus = coneFrustumMesh(1.0, 2.0, 1.5, 12);
-  const GeneratedSurface domain = circleDomainMesh({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.2);
+  const GeneratedSurface domain = circlePolygonDomainMesh({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.2);
   const GeneratedSurface torus = torusOfRevolutionMesh(2.0, 0.8, 12, 6);
   GeneratedSurface torusWithHole = torus;
   torusWithHole.F = torus.F.bottomRows(torus.F.rows() - 1);
@@ -178,7 +178,7 @@ TEST(RequestErrors, AFieldTextFillsItsSlotsInOrder) {
 
 TEST(RequestErrors, TheCliNamesTheFieldAsItsFlag) {
   const std::string dir = test::scratchDir("request_errors");
-  const GeneratedSurface domain = circleDomainMesh({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.2);
+  const GeneratedSurface domain = circlePolygonDomainMesh({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.2);
   writeObj(dir + "/cd.obj", domain.V, domain.F);
   const auto r = test::runCli({"module", dir + "/cd.obj", "--outer-vertex", "100000000"});
   EXPECT_EQ(r.exitCode, 4) << r.err;

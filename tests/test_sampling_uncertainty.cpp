@@ -12,6 +12,7 @@
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_json.h"
 #include "support/exact_circle_domains.h"
+#include "support/sampled_circle_domains.h"
 #include "support/sampled_surfaces.h"
 
 namespace conformod {
@@ -154,7 +155,7 @@ TEST(SamplingUncertainty, InvariantUnderSimilarity) {
 // to the smooth surface, so the sampling uncertainty adds nothing (0, source "error_estimate"); without the estimate
 // it is unknown (NaN).
 TEST(SamplingUncertainty, CircleDomainsUseTheirErrorEstimate) {
-  const GeneratedSurface g = test::circleDomainMeshOnCircles({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.15);
+  const GeneratedSurface g = circleDomainMesh({{0.4, 0.0}, {-0.4, 0.1}}, {0.2, 0.15}, 0.15);
   const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
   const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
   ModuleRequest request;
@@ -171,10 +172,10 @@ TEST(SamplingUncertainty, CircleDomainsUseTheirErrorEstimate) {
 
 // ---- circle domains with linearly interpolated boundary samples ------------------------------------------------
 
-/// The mesher's circle domain as it comes (Steiner points on the chords of the boundary polygons), optionally
-/// midpoint-subdivided (every new boundary vertex on a chord too).
+/// The inscribed polygons' domain as the mesher gives it (Steiner points on the chords of the boundary polygons),
+/// optionally midpoint-subdivided (every new boundary vertex on a chord too).
 GeneratedSurface chordMesh(const test::CircleDomainSpec& d, double maxEdge, bool subdivided) {
-  GeneratedSurface g = circleDomainMesh(d.centers, d.radii, maxEdge);
+  GeneratedSurface g = circlePolygonDomainMesh(d.centers, d.radii, maxEdge);
   if (subdivided) subdivideMidpoint(g.V, g.F);
   return g;
 }
@@ -206,7 +207,7 @@ TEST(SamplingUncertainty, InterpolatedBoundarySamplesGoOntoTheCurveThroughTheOth
     EXPECT_EQ(moved, offBefore);
     EXPECT_GT(moved, 20);
   }
-  const GeneratedSurface onCircles = test::circleDomainMeshOnCircles(kFourLoops.centers, kFourLoops.radii, 0.1);
+  const GeneratedSurface onCircles = circleDomainMesh(kFourLoops.centers, kFourLoops.radii, 0.1);
   GeneratedSurface rectangle = rectangleMesh(2, 1, 2, 1);
   subdivideMidpoint(rectangle.V, rectangle.F);  // sides with 1 and 3 collinear vertices between corners
   for (const GeneratedSurface* g : std::initializer_list<const GeneratedSurface*>{&onCircles, &rectangle}) {
@@ -249,6 +250,42 @@ TEST(SamplingUncertainty, CircleDomainChordSamplesAreCoveredBothWays) {
   std::printf("covered %d of %d (error estimate alone: %d)\n", covered, total, coveredByEstimateAlone);
   EXPECT_GE(covered, 0.95 * total) << covered << " of " << total;
   EXPECT_LT(coveredByEstimateAlone, 0.8 * total) << "the chord samples no longer bias the mesh: re-measure";
+}
+
+// The generator's circle domains (every boundary vertex on its circle) and what the retrieval benchmark makes of them
+// (tests/support/sampled_circle_domains.h), a 3-loop and a face-like 4-loop domain at h = 0.1: the mesh and its Möbius
+// images (3D inversion, stereographic lift, disk automorphism, a hole made the outer loop) are discretely conformally
+// equivalent to a mesh with cocircular boundary loops, which is its own discrete circle domain, so they give the exact
+// invariants (normalised from the circles themselves, mobius.h) to the flow's tolerance; midpoint subdivisions (of the
+// mesh, of its univalent image) and the univalent image are covered by the smooth interval (the hull of both
+// readings with the error estimate u), and s is never more than 10x the distance to the exact value.
+TEST(SamplingUncertainty, GeneratedCircleDomainsAreCoveredAndTheirMoebiusImagesExact) {
+  const std::vector<test::CircleDomainSpec> domains = test::retrievalCircleDomains();
+  int total = 0, covered = 0;
+  for (const test::CircleDomainSpec& d : {domains[0], domains[6]})
+    for (const test::SampledCircleDomain& c : test::sampledCircleDomainMembers(d, 0.1, false)) {
+      const TriangleMesh mesh = triangleMeshFromArrays(c.V, c.planar.F);
+      const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()), &mesh.inputVertex);
+      const ModuleReport report = computeModule(mesh, conn);
+      const SamplingUncertainty s = estimateSamplingUncertainty(mesh, conn, report);
+      const CircleDomainResult& r = *report.circleDomain();
+      const std::vector<double> exact = test::exactCircleDomainInvariants(r, mesh, conn, c.planar, c.domain);
+      ShapeDescriptor smooth = describe(report);  // what describeWithSampling stores, without a third solve
+      smooth.samplingUncertainty = s.uncertainty;
+      smooth.samplingSide = s.side;
+      const bool moebiusImage = c.family.find("subdivided") == std::string::npos && c.family.find("z + ") == std::string::npos;
+      EXPECT_EQ(s.interpolatedBoundaryVertices > 0, c.family.find("subdivided") != std::string::npos) << c.family;
+      for (std::size_t i = 0; i < exact.size(); ++i) {
+        const double error = std::fabs(report.invariants[i] - exact[i]);
+        ++total;
+        const Interval interval = invariantInterval(smooth, i, 0, true);
+        covered += interval.lo <= exact[i] && exact[i] <= interval.hi;
+        if (moebiusImage) EXPECT_LT(error, 1e-8) << c.family << " " << c.surface << " invariant " << i;
+        EXPECT_LE(s.uncertainty[i], 10 * std::max(error, 1e-9)) << c.family << " " << c.surface << " invariant " << i;
+      }
+    }
+  std::printf("covered %d of %d\n", covered, total);
+  EXPECT_GE(covered, 0.95 * total) << covered << " of " << total;
 }
 
 ShapeDescriptor smoothDescriptor(const GeneratedSurface& g) {
@@ -294,6 +331,37 @@ TEST(SamplingUncertainty, CircleDomainMeshingsAreTheSameSmoothDomain) {
     EXPECT_EQ(compareShapes(b, sub, smooth).equivalent, Equivalence::Yes) << compareShapes(b, sub, smooth).reason;
     EXPECT_EQ(compareShapes(a, other, smooth).equivalent, Equivalence::No) << compareShapes(a, other, smooth).reason;
   }
+}
+
+// A midpoint subdivision of a generated circle domain reads as its polygon; the smooth interval is the hull of both
+// readings (one-sided, samplingSide), so against the generated mesh (exact) the widest hull is s + 2u: "yes" at the
+// default tolerance 0.05. Widened on both sides (the side dropped), the hull is 2 (s + u) = 0.066: "undecided". The
+// sides round-trip through the descriptor JSON and the index labelling.
+TEST(SamplingUncertainty, SubdividedCircleDomainIsJudgedOnTheHullOfBothReadings) {
+  const test::CircleDomainSpec d = test::retrievalCircleDomains()[2];  // holes of radius 0.1 (8 samples) and 0.3
+  GeneratedSurface g = circleDomainMesh(d.centers, d.radii, 0.08);
+  const ShapeDescriptor exact = smoothDescriptor(g);
+  subdivideMidpoint(g.V, g.F);
+  const ShapeDescriptor subdivided = smoothDescriptor(g);
+  ASSERT_EQ(subdivided.samplingSide.size(), subdivided.invariants.size());
+  for (std::size_t i = 0; i < subdivided.invariants.size(); ++i) {
+    const Interval v = invariantInterval(subdivided, i, 0, true);
+    const double u = subdivided.uncertainty[i], s = subdivided.samplingUncertainty[i], x = subdivided.invariants[i];
+    EXPECT_NEAR(v.hi - v.lo, s + 2 * u, 1e-12 * std::max(1.0, std::abs(x))) << i;
+    EXPECT_TRUE(v.lo <= exact.invariants[i] && exact.invariants[i] <= v.hi) << i;  // the curved reading is exact
+  }
+  ComparisonOptions smooth;
+  smooth.of = VerdictOf::Smooth;
+  const ShapeComparison c = compareShapes(exact, subdivided, smooth);
+  EXPECT_EQ(c.equivalent, Equivalence::Yes) << c.reason;
+  ShapeDescriptor bothSides = subdivided;
+  bothSides.samplingSide.clear();
+  const ShapeComparison wide = compareShapes(exact, bothSides, smooth);
+  EXPECT_EQ(wide.equivalent, Equivalence::Undecided) << wide.reason;
+  EXPECT_EQ(descriptorFromJson(descriptorToJson(subdivided)).samplingSide, subdivided.samplingSide);
+  ShapeDescriptor fromLabelling = subdivided;
+  labellingFromJson(labellingToJson(subdivided), fromLabelling);
+  EXPECT_EQ(fromLabelling.samplingSide, subdivided.samplingSide);
 }
 
 // Two meshings of one torus of revolution (τ = i√3) are one smooth torus; the torus with τ = i√8 is not.

@@ -89,7 +89,7 @@ TEST(ShapeDescriptor, AnnulusLabelsOuterAndInner) {
 }
 
 TEST(ShapeDescriptor, CircleDomainFromItsComputation) {
-  const auto g = circleDomainMesh({{0.0, 0.0}, {0.45, 0.3}}, {0.3, 0.12}, sanitized() ? 0.08 : 0.05);
+  const auto g = circlePolygonDomainMesh({{0.0, 0.0}, {0.45, 0.3}}, {0.3, 0.12}, sanitized() ? 0.08 : 0.05);
   auto s = test::makeSurface(g);
   const TopologyInfo topo = analyzeTopology(s.mesh, *s.conn);
   const CircleDomainResult cd = computeCircleDomain(s.mesh, *s.conn);

@@ -87,7 +87,7 @@ TEST(ShapeJson, EveryKindRoundTripsThroughTheCodecAndTheIndexFieldByField) {
   writeObj(dir + "/quadrilateral.obj", rect.V, rect.F);
   const auto frustum = coneFrustumMesh(1.0, 2.0, 1.5, 16);
   writeObj(dir + "/annulus.obj", frustum.V, frustum.F);
-  const auto holes = circleDomainMesh({{0.35, 0.1}, {-0.3, -0.2}}, {0.2, 0.12}, 0.12);
+  const auto holes = circlePolygonDomainMesh({{0.35, 0.1}, {-0.3, -0.2}}, {0.2, 0.12}, 0.12);
   writeObj(dir + "/circle_domain.obj", holes.V, holes.F);
   const auto torus = torusOfRevolutionMesh(2.0, 0.8, 18, 9);
   writeObj(dir + "/torus.obj", torus.V, torus.F);

@@ -153,7 +153,7 @@ TEST(SolverTuning, AnnulusModuleAndBracketAreBitIdentical) {
 }
 
 TEST(SolverTuning, CircleDomainIsBitIdentical) {
-  const GeneratedSurface g = circleDomainMesh({{0.35, 0.1}, {-0.3, -0.25}}, {0.2, 0.15}, 0.06);
+  const GeneratedSurface g = circlePolygonDomainMesh({{0.35, 0.1}, {-0.3, -0.25}}, {0.2, 0.15}, 0.06);
   ModuleRequest request;
   request.errorEstimate = false;
   const auto [off, on] = offAndOn<ModuleReport>([&] { return moduleOf(g, request); });

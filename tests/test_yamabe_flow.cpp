@@ -123,7 +123,7 @@ TEST(IntrinsicTriangulation, PtolemyFlipIsAnInvolutionAndCommutesWithScaling) {
 }
 
 TEST(IntrinsicTriangulation, MakeDelaunayOnASliverMesh) {
-  const GeneratedSurface g = circleDomainMesh(kCenters, kRadii, 0.1);
+  const GeneratedSurface g = circlePolygonDomainMesh(kCenters, kRadii, 0.1);
   Eigen::MatrixX3d V = g.V;
   Eigen::MatrixX3i F = g.F;
   centroidSplit(V, F);
@@ -172,7 +172,7 @@ TEST(IntrinsicTriangulation, MakeDelaunayOnASliverMesh) {
 }
 
 TEST(YamabeFlow, GaussBonnetQuadraticConvergenceAndConcyclicLoops) {
-  const GeneratedSurface g = circleDomainMesh(kCenters, kRadii, sanitized() ? 0.08 : 0.04);
+  const GeneratedSurface g = circlePolygonDomainMesh(kCenters, kRadii, sanitized() ? 0.08 : 0.04);
   const Eigen::MatrixX3d V = liftToSphere(g.V, 1.0);
   const SurfaceMesh mesh(g.F, static_cast<int>(V.rows()));
   const CircleFlowResult r = circleDomainFlow(mesh, edgeLengths(mesh, V), 0);
@@ -218,7 +218,7 @@ TEST(YamabeFlow, IntrinsicDelaunayRescuesASliverTriangulation) {
   // factor varies by a factor ~2 across slivers spanning the whole original triangle, which plain vertex
   // scaling cannot follow (it converges to a wrong metric or fails); the intrinsic Delaunay flow (isometric
   // flips of the input, then Ptolemy flips) reproduces the circle domain.
-  const GeneratedSurface g = circleDomainMesh(kCenters, kRadii, 0.1);
+  const GeneratedSurface g = circlePolygonDomainMesh(kCenters, kRadii, 0.1);
   Eigen::MatrixX3d V = g.V;
   Eigen::MatrixX3i F = g.F;
   for (int k = 0; k < 3; ++k) centroidSplit(V, F);
@@ -258,7 +258,7 @@ TEST(YamabeFlow, RejectsBadInput) {
   const GeneratedSurface disk = diskMesh({0, 1, 2, 3}, 0.3);
   const SurfaceMesh mesh(disk.F, static_cast<int>(disk.V.rows()));
   EXPECT_THROW(circleDomainFlow(mesh, edgeLengths(mesh, disk.V), 0), TopologyError);
-  const GeneratedSurface g = circleDomainMesh(kCenters, kRadii, 0.2);
+  const GeneratedSurface g = circlePolygonDomainMesh(kCenters, kRadii, 0.2);
   const SurfaceMesh m2(g.F, static_cast<int>(g.V.rows()));
   EXPECT_THROW(circleDomainFlow(m2, edgeLengths(m2, g.V), 9), InvalidRequestError);
   Eigen::VectorXd l = edgeLengths(m2, g.V);

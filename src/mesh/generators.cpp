@@ -7,6 +7,8 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <complex>
@@ -17,6 +19,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/exact_moduli.h"
+#include "conformod/mesh/surface_mesh.h"
 
 namespace conformod {
 namespace {
@@ -239,8 +242,42 @@ GeneratedSurface catenoidMesh(double c, double H, int nAround) {
   });
 }
 
-GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
-                                  double maxEdge) {
+namespace {
+
+/// The unit circle's and the holes' centres and radii, in that order.
+std::pair<std::vector<Eigen::Vector2d>, std::vector<double>> withUnitCircle(const std::vector<Eigen::Vector2d>& centers,
+                                                                            const std::vector<double>& radii) {
+  std::pair<std::vector<Eigen::Vector2d>, std::vector<double>> all{{Eigen::Vector2d::Zero()}, {1.0}};
+  all.first.insert(all.first.end(), centers.begin(), centers.end());
+  all.second.insert(all.second.end(), radii.begin(), radii.end());
+  return all;
+}
+
+}  // namespace
+
+void moveBoundaryOntoCircles(GeneratedSurface& s, const std::vector<Eigen::Vector2d>& centers,
+                             const std::vector<double>& radii) {
+  const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
+  for (int v = 0; v < s.V.rows(); ++v) {
+    if (!conn.isBoundaryVertex(v)) continue;
+    const Eigen::Vector2d z = s.V.row(v).head<2>().transpose();
+    std::size_t nearest = 0;
+    for (std::size_t k = 1; k < centers.size(); ++k)
+      if (std::fabs((z - centers[k]).norm() - radii[k]) < std::fabs((z - centers[nearest]).norm() - radii[nearest]))
+        nearest = k;
+    const Eigen::Vector2d w = centers[nearest] + radii[nearest] * (z - centers[nearest]).normalized();
+    s.V.row(v).head<2>() = w.transpose();
+  }
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const Eigen::Vector3d a = s.V.row(s.F(f, 0)), b = s.V.row(s.F(f, 1)), c = s.V.row(s.F(f, 2));
+    if (!((b - a).cross(c - a).z() > 0))
+      throw NumericalError("moving the boundary onto its circles folds triangle " + std::to_string(f) +
+                           "; use a smaller edge length");
+  }
+}
+
+GeneratedSurface circlePolygonDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
+                                         double maxEdge) {
   if (centers.size() != radii.size()) throw InvalidRequestError("circle domain: one radius per centre");
   PlanarDomain d;
   d.outer = circlePolygon(Eigen::Vector2d::Zero(), 1.0, maxEdge);
@@ -251,6 +288,14 @@ GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, c
   }
   GeneratedSurface s = meshPlanarDomain(d, maxEdge);
   s.marked.clear();
+  return s;
+}
+
+GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
+                                  double maxEdge) {
+  GeneratedSurface s = circlePolygonDomainMesh(centers, radii, maxEdge);
+  const auto [allCenters, allRadii] = withUnitCircle(centers, radii);
+  moveBoundaryOntoCircles(s, allCenters, allRadii);
   return s;
 }
 

@@ -38,7 +38,7 @@ inline std::pair<double, double> extrapolatedWithObservedOrder(double x0, double
 inline double circleDomainEdgeFor(int nVertices) { return std::sqrt(M_PI / (0.6 * nVertices)); }
 
 inline GeneratedSurface inscribedCircleDomainMesh(const CircleDomainSpec& d, int nVertices) {
-  return circleDomainMeshOnCircles(d.centers, d.radii, circleDomainEdgeFor(nVertices));
+  return circleDomainMesh(d.centers, d.radii, circleDomainEdgeFor(nVertices));
 }
 
 using PlaneMap = std::function<Complex(Complex)>;
@@ -125,13 +125,15 @@ inline Eigen::MatrixX3d rollOntoEllipticCylinder(const Eigen::MatrixX3d& V, doub
 }
 
 /// The circle of `d` a loop of a mesh of it (generated as `s`, vertices in `mesh` order) lies on: −1 the unit circle, k
-/// hole k (its first vertex decides).
+/// hole k (the circle nearest to its first vertex: a chord point or a subdivision's midpoint is off it by a sagitta).
 inline int originalCircleOfLoop(const std::vector<int>& loop, const TriangleMesh& mesh, const GeneratedSurface& s,
                                 const CircleDomainSpec& d) {
   const Eigen::Vector2d z = s.V.row(mesh.inputVertex[loop.front()]).head<2>().transpose();
+  int nearest = -1;
+  double off = std::fabs(z.norm() - 1);
   for (std::size_t k = 0; k < d.centers.size(); ++k)
-    if (std::fabs((z - d.centers[k]).norm() - d.radii[k]) < 1e-9) return static_cast<int>(k);
-  return -1;
+    if (const double o = std::fabs((z - d.centers[k]).norm() - d.radii[k]); o < off) off = o, nearest = static_cast<int>(k);
+  return nearest;
 }
 
 /// The exact invariants of the smooth domain for the loop roles of `r` (computed on a conformal image of the circle

@@ -44,22 +44,6 @@ inline Eigen::MatrixX3d invertOutside(const Eigen::MatrixX3d& V, const Eigen::Ro
   return W;
 }
 
-/// The boundary vertices of a planar mesh moved radially onto the nearest of the circles (centre, radius).
-inline void moveBoundaryOntoCircles(GeneratedSurface& s, const std::vector<Eigen::Vector2d>& centers,
-                                    const std::vector<double>& radii) {
-  const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
-  for (int v = 0; v < s.V.rows(); ++v) {
-    if (!conn.isBoundaryVertex(v)) continue;
-    Eigen::Vector2d z = s.V.row(v).head<2>().transpose(), center = centers[0];
-    double radius = radii[0];
-    for (std::size_t k = 1; k < centers.size(); ++k)
-      if (std::abs((z - centers[k]).norm() - radii[k]) < std::abs((z - center).norm() - radius))
-        center = centers[k], radius = radii[k];
-    z = center + radius * (z - center).normalized();
-    s.V.row(v).head<2>() = z.transpose();
-  }
-}
-
 inline SampledSurface sampled(const std::string& family, const std::string& surface, int size,
                               const GeneratedSurface& g, std::vector<double> exact) {
   return {family, surface, size, g.V, g.F, g.marked, std::move(exact)};
@@ -92,8 +76,7 @@ inline SampledSurface capQuadrilateralCase(const std::string& surface, const std
 }
 
 inline SampledSurface eccentricAnnulusCase(const std::string& surface, double c, double rho, int size) {
-  GeneratedSurface g = circleDomainMesh({Eigen::Vector2d(c, 0)}, {rho}, 2.0 / size);
-  moveBoundaryOntoCircles(g, {Eigen::Vector2d::Zero(), Eigen::Vector2d(c, 0)}, {1.0, rho});
+  const GeneratedSurface g = circleDomainMesh({Eigen::Vector2d(c, 0)}, {rho}, 2.0 / size);  // boundary on the circles
   return sampled("eccentric annulus", surface, size, g, {eccentricAnnulusModule(c, rho)});
 }
 

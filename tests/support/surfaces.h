@@ -26,25 +26,6 @@ inline Surface makeSurface(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F)
 }
 inline Surface makeSurface(const GeneratedSurface& g) { return makeSurface(g.V, g.F); }
 
-/// circleDomainMesh with every boundary vertex moved radially onto its circle (the unit circle or a hole's): the
-/// mesher puts Steiner points on the chords, and a mesh of the smooth circle domain has them on the circles.
-inline GeneratedSurface circleDomainMeshOnCircles(const std::vector<Eigen::Vector2d>& centers,
-                                                  const std::vector<double>& radii, double maxEdge) {
-  GeneratedSurface s = circleDomainMesh(centers, radii, maxEdge);
-  const SurfaceMesh conn(s.F, static_cast<int>(s.V.rows()));
-  for (int v = 0; v < s.V.rows(); ++v) {
-    if (!conn.isBoundaryVertex(v)) continue;
-    Eigen::Vector2d z = s.V.row(v).head<2>().transpose(), center = Eigen::Vector2d::Zero();
-    double radius = 1;
-    for (std::size_t k = 0; k < centers.size(); ++k)
-      if (std::abs((z - centers[k]).norm() - radii[k]) < std::abs((z - center).norm() - radius))
-        center = centers[k], radius = radii[k];
-    z = center + radius * (z - center).normalized();
-    s.V.row(v) << z.x(), z.y(), 0;
-  }
-  return s;
-}
-
 /// A fixed rotation (about a generic axis), scale and translation.
 inline Eigen::MatrixX3d rigidMotion(const Eigen::MatrixX3d& V, double scale) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();

@@ -62,9 +62,21 @@ GeneratedSurface coneFrustumMesh(double R1, double R2, double L, int nAround);
 /// Catenoid ρ(z) = c cosh(z/c) over z ∈ [−H, H]. exactModule = catenoidModule(c, H).
 GeneratedSurface catenoidMesh(double c, double H, int nAround);
 
-/// Unit disk minus circular holes (centres, radii), each circle an inscribed polygon with edges of about
-/// maxEdge. Used for circle-domain tests; exactModule = 0.
+/// Unit disk minus circular holes (centres, radii), sampled: every boundary vertex lies on its circle (the
+/// mesher's Steiner points on the polygons' chords are moved radially onto the arcs), boundary edges of about
+/// maxEdge. A planar mesh whose boundary loops are cocircular is its own discrete circle domain, so its invariants
+/// are the smooth domain's (docs/math.md, "Circle domains"). exactModule = 0.
 GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
                                   double maxEdge);
+
+/// The polygonal domain behind circleDomainMesh: unit disk minus holes, each circle an inscribed polygon with edges
+/// of about maxEdge, meshed as a polygon (Steiner points on the chords). Not a sample of the circle domain.
+GeneratedSurface circlePolygonDomainMesh(const std::vector<Eigen::Vector2d>& centers, const std::vector<double>& radii,
+                                         double maxEdge);
+
+/// Every boundary vertex of the planar mesh `s` moved radially onto the nearest of the circles (centres, radii; list
+/// the unit circle too where it bounds). Throws NumericalError if a triangle loses its counter-clockwise orientation.
+void moveBoundaryOntoCircles(GeneratedSurface& s, const std::vector<Eigen::Vector2d>& centers,
+                             const std::vector<double>& radii);
 
 }  // namespace conformod
