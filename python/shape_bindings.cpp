@@ -555,7 +555,8 @@ void registerMeshUtilities(py::module_& m) {
       },
       py::arg("path"), py::arg("V"), py::arg("F"), "Writes (V, F) as an OBJ file (atomically: temp file + rename).");
   m.def("circle_domain_mesh", &circleDomainMesh, py::arg("centers"), py::arg("radii"), py::arg("max_edge"),
-        "Unit disk minus round holes (centres (x, y), radii), boundary polygons with edges of about max_edge.");
+        "Unit disk minus round holes (centres (x, y), radii), every boundary vertex on its circle, boundary edges of "
+        "about max_edge.");
   m.def(
       "subdivide",
       [](Eigen::MatrixX3d V, Eigen::MatrixX3i F) {
