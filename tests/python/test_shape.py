@@ -193,6 +193,22 @@ class Descriptors(unittest.TestCase):
         with self.assertRaises(cm.InvalidRequestError):
             cm.compare(a, b, of="surface")
 
+    def test_a_subdivided_circle_domain_is_judged_on_the_hull_of_both_readings(self):
+        """The generator samples its circles; a midpoint subdivision's boundary midpoints are on chords, so its
+        sampling uncertainty is one-sided (towards the curved reading) and it is "yes" against the generated mesh.
+        The side is in the descriptor's dict and survives from_dict."""
+        g = cm.circle_domain_mesh([np.array([0.5, 0.0]), np.array([-0.2, 0.0])], [0.1, 0.3], 0.08)
+        exact = cm.describe(g.V, g.F)
+        self.assertIsNone(exact.sampling_side)
+        self.assertEqual(exact.sampling_uncertainty, [0.0] * 3)
+        sub = cm.describe(*cm.subdivide(g.V, g.F))
+        self.assertEqual(len(sub.sampling_side), 3)
+        self.assertTrue(all(s in (-1, 1) for s in sub.sampling_side), sub.sampling_side)
+        self.assertEqual(sub.to_dict()["sampling_side"], sub.sampling_side)
+        self.assertEqual(cm.Descriptor.from_dict(sub.to_dict()).sampling_side, sub.sampling_side)
+        c = cm.compare(exact, sub)
+        self.assertIs(c.equivalent, True, c.reason)
+
     def test_threads_describe_concurrently_with_the_serial_results(self):
         g = cm.disk([0.0, 1.0, 2.5, 4.0], 0.05)
         serial = cm.describe(g.V, g.F, corners=list(g.corners))
