@@ -6,7 +6,8 @@ surfaces that look different (rigid motions and scalings, other triangulations o
 subdivisions, 3D inversions in spheres that miss the surface; for annuli also other frusta and cylinders with the
 same modulus; quadrilaterals keep the same corners throughout; face-like 4-loop circle domains with a
 mirror-symmetric pair of eyes, whose members include planar inversions that make an eye the outer loop, a disk
-automorphism, a stereographic lift and the mirror image with reversed faces). Reported, as the Princeton Shape Benchmark /
+automorphism, a stereographic lift and the mirror image with reversed faces; circle domains and faces also have
+planar univalent images that are not Moebius maps, whose holes are no longer round). Reported, as the Princeton Shape Benchmark /
 SHREC tracks define them (each object queries all others, its own class is relevant):
   NN  fraction of queries whose nearest neighbour is in the query's class,
   FT  first tier: recall in the top |C| - 1,  ST  second tier: recall in the top 2 (|C| - 1),
@@ -107,13 +108,24 @@ def circle_domain_classes():
         for h in (0.08, 0.1, 0.12, 0.07):
             g = cm.circle_domain_mesh([np.array(c) for c in centers], radii, h)
             variants.append((g.V, g.F))
-        yield f"circle domain {centers} {radii}", members(variants, {k: None for k in "ABCD"})
+        yield f"circle domain {centers} {radii}", members(variants, {k: None for k in "ABCD"}) + [
+            (V, variants[k][1], None, name) for k, V, name in univalent_images(variants)]
 
 
 def planar(V, f):
     """Vertices moved by the complex map f in the plane z = 0."""
     z = f(V[:, 0] + 1j * V[:, 1])
     return np.column_stack([z.real, z.imag, np.zeros(len(z))])
+
+
+def univalent_images(variants):
+    """Conformal images of the unit-disk domains that are not Moebius maps, so the flow has to work: their
+    boundaries are no longer circles. Each map is univalent on the unit disk (Re f' > 0, or exp on a strip of
+    height < 2 pi), so the image is a conformally equivalent domain sampled at the mapped vertices."""
+    maps = ((0, lambda z: z + 0.25 * z * z, "A univalent z + z^2/4"),
+            (2, lambda z: z / (1 - 0.3 * z) ** 2, "C univalent Koebe z/(1 - 0.3z)^2"),
+            (3, lambda z: np.exp(0.8 * z), "D univalent exp(0.8z)"))
+    return [(k, planar(variants[k][0], f), name) for k, f, name in maps]
 
 
 def stereographic(V, scale=0.8):
@@ -142,6 +154,7 @@ def face_classes():
                (stereographic(C[0]), C[1], "C stereographic lift"),
                (invert(D[0], (0.4, 0.2, 0.6), 1.0), D[1], "D inverted (3D)"),
                (planar(B[0], np.conj), B[1][:, ::-1].copy(), "B mirrored, faces reversed")]
+        out += [(V, (A, B, C, D)[k][1], name) for k, V, name in univalent_images((A, B, C, D))]
         yield f"face eyes (+-{ex}, {ey}) r {er}, mouth (0, {my}) r {mr}", [(V, F, None, n) for V, F, n in out]
 
 
@@ -186,7 +199,10 @@ def retrieval_scores(D, labels):
 def pair_type(a, b):
     """How two members of one class are related (member names as members() gives them): the same mesh up to a
     similarity or a midpoint subdivision (the same piecewise-linear surface), one a 3D inversion of the other's
-    mesh, or two different meshes of the smooth surface (another triangulation or, for annuli, another frustum)."""
+    mesh, two different meshes of the smooth surface (another triangulation or, for annuli, another frustum), or one
+    a planar univalent (non-Moebius) image of a circle domain."""
+    if "univalent" in a + b:
+        return "non-Moebius conformal image"
     if a[0] != b[0]:
         return "different meshes"
     if "inverted" in a + b or "automorphism" in a + b or "lift" in a + b:
@@ -218,6 +234,8 @@ def main():
     p.add_argument("--metrics", default="auto,log,hyperbolic,l2",
                    help="conformod.distance metrics to report (comma-separated; 'auto' is the labelling-free 'matched' "
                         "for circle domains, 'log' the labelled vector, 'hyperbolic' the sorted hyperbolic lengths)")
+    p.add_argument("--kinds", default="quadrilateral,annulus,circle_domain,face",
+                   help="the kinds of class to generate (comma-separated)")
     p.add_argument("--tolerance", type=float, default=0.05, help="compare() tolerance (default 0.05, the CLI's)")
     args = p.parse_args()
 
@@ -225,8 +243,9 @@ def main():
     objects = []  # (class id, kind name, member name, descriptor, D2)
     rng = np.random.default_rng(12)
     classes = []
-    for kind, gen in (("quadrilateral", quadrilateral_classes), ("annulus", annulus_classes),
-                      ("circle_domain", circle_domain_classes), ("face", face_classes)):
+    generators = (("quadrilateral", quadrilateral_classes), ("annulus", annulus_classes),
+                  ("circle_domain", circle_domain_classes), ("face", face_classes))
+    for kind, gen in (g for g in generators if g[0] in args.kinds.split(",")):
         for cname, ms in gen():
             cid = len(classes)
             classes.append({"class": cname, "kind": kind})
@@ -239,7 +258,7 @@ def main():
 
     results = {"classes": classes, "objects": n, "retrieval": {}, "retrieval_by_kind": {}, "confusion": {},
                "confusion_same_class_by_pair": {}}
-    kinds = ("quadrilateral", "annulus", "circle_domain", "face")
+    kinds = tuple(k for k in ("quadrilateral", "annulus", "circle_domain", "face") if k in args.kinds.split(","))
     matrices = {}  # name -> (distance matrix, the kinds it applies to)
     for metric in args.metrics.split(","):
         D = np.full((n, n), np.inf)
@@ -293,8 +312,8 @@ def main():
     results["descriptors"] = [{"class": classes[o[0]]["class"], "member": o[2], "descriptor": o[3].to_dict()}
                               for o in objects]
 
-    print("| descriptor | surfaces | NN | FT | ST | mAP | mAP quadrilaterals | mAP annuli | mAP circle domains | "
-          "mAP faces |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| descriptor | surfaces | NN | FT | ST | mAP | " + " | ".join(f"mAP {k}" for k in kinds) + " |\n"
+          "|---|---|---:|---:|---:|---:|" + "---:|" * len(kinds))
     for name, s in results["retrieval"].items():
         by = results["retrieval_by_kind"][name]
         per_kind = " | ".join(f"{by[k]['mAP']:.3f}" if k in by else "—" for k in kinds)
