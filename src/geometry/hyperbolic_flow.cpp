@@ -21,6 +21,9 @@ namespace {
 /// Newton steps are scaled so that no u_i moves by more than this (hyperbolic lengths change by a bounded factor).
 constexpr double kMaxStep = 2.0;
 
+/// The first Levenberg shift of an indefinite rounded Hessian, relative to its largest diagonal entry.
+constexpr double kFirstRelativeShift = 1e-12;
+
 /// Coefficients c_k = 2 ζ(2k) / ((2π)^{2k} · 2k (2k+1)) of Cl₂(θ) = θ − θ log|θ| + Σ_k c_k θ^{2k+1}, |θ| < 2π
 /// (Abramowitz–Stegun 27.8.2 with |B_2k| = 2 (2k)! ζ(2k) / (2π)^{2k}).
 constexpr int kClausenTerms = 30;
@@ -308,11 +311,15 @@ double maxAngleError(const FaceTerms& ev, const Eigen::VectorXd& x) {
 
 /// Factors the Hessian. Its convex energy makes it positive definite, but near-degenerate triangles (cot β → ±∞ in
 /// cancelling pairs) can make the rounded matrix indefinite: then a growing diagonal shift (Levenberg) is added,
-/// which keeps a descent direction for the Armijo search.
-void factorizeHessian(SparseCholesky& cholesky, const Eigen::SparseMatrix<double>& hessian, HyperbolicFlowStats& stats) {
+/// which keeps a descent direction for the Armijo search. `relativeShift` (shift / max |diagonal|) is where the
+/// ladder starts and returns the shift that factored: the indefinite triangles stay for the rest of the solve (on
+/// the bunny every step after the fifth fails unshifted and factors at the first shift), so later steps start there
+/// instead of repeating the failing factorization.
+void factorizeHessian(SparseCholesky& cholesky, const Eigen::SparseMatrix<double>& hessian, double& relativeShift,
+                      HyperbolicFlowStats& stats) {
   if (!cholesky.analyzed()) cholesky.analyzePattern(hessian);  // fixed triangulation: one pattern
-  double shift = 0;
   const double diagScale = std::max(hessian.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+  double shift = relativeShift * diagScale;
   for (;;) {
     try {
       ++stats.factorizations;
@@ -323,9 +330,10 @@ void factorizeHessian(SparseCholesky& cholesky, const Eigen::SparseMatrix<double
         for (int v = 0; v < shifted.rows(); ++v) shifted.coeffRef(v, v) += shift;
         cholesky.factorize(shifted);
       }
+      relativeShift = shift / diagScale;
       return;
     } catch (const NumericalError&) {
-      shift = shift == 0 ? 1e-12 * diagScale : 10 * shift;
+      shift = shift == 0 ? kFirstRelativeShift * diagScale : 10 * shift;
       ++stats.hessianShifts;
       if (shift > diagScale) throw NumericalError("hyperbolic flow: the Newton system stays indefinite");
     }
@@ -395,11 +403,12 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
                           " Newton steps (angle error " + fmt(it.error) + ")");
   };
   int tinySteps = 0;
+  double relativeShift = 0;  // the Levenberg shift that factored the last Hessian (factorizeHessian)
   while (it.error > options.angleTolerance) {
     if (stats.newtonSteps >= options.maxNewtonSteps)
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
                            " Newton steps (angle error " + fmt(it.error) + ")");
-    factorizeHessian(cholesky, assembleHessian(it.terms, weights(flow, it.terms)), stats);
+    factorizeHessian(cholesky, assembleHessian(it.terms, weights(flow, it.terms)), relativeShift, stats);
     const Eigen::VectorXd d = -cholesky.solve(it.terms.gradient);
     double alpha = 0;
     if (!lineSearch(flow, it, d, alpha, stats)) {

@@ -433,12 +433,15 @@ class NewtonSystem {
   }
 
   /// Stage A: L + Σ_inner B_ℓ with one pinned vertex is positive definite: supernodal Cholesky (if rounding makes it
-  /// indefinite, the checked L D Lᵀ). Stage B: the sparse part is symmetric but indefinite (the concave outer-loop
-  /// term acts on the near-constant mode that the pinned gauge leaves soft). Each reuses its symbolic analysis while
-  /// the pattern (connectivity and stage kind) does not change.
+  /// indefinite, the checked L D Lᵀ). Stage B: the sparse part is symmetric but may be indefinite (the concave
+  /// outer-loop term acts on the near-constant mode that the pinned gauge leaves soft). It is positive definite on
+  /// four of the five sample scans (not the lion's, nor the bunny's subdivision), and a completed Cholesky
+  /// factorization is backward stable, so stage B tries the supernodal Cholesky first until it fails once in this
+  /// solve, then keeps to the simplicial L D Lᵀ (whose Newton steps take ~2× as long at 10⁵ unknowns). Each reuses
+  /// its symbolic analysis while the pattern (connectivity and stage kind) does not change.
   Eigen::MatrixXd solveSparse(const Eigen::SparseMatrix<double>& S, const Eigen::MatrixXd& rhs, bool convex,
                               const PatternKey& key) {
-    if (convex) {
+    if (convex || !exactStageIndefinite_) {
       try {
         if (!(choleskyKey_ == key) || !cholesky_.analyzed()) {
           cholesky_.analyzePattern(S);
@@ -448,7 +451,8 @@ class NewtonSystem {
         cholesky_.factorize(S);
         return cholesky_.solve(rhs);
       } catch (const NumericalError&) {
-        // rounding made it indefinite: L D Lᵀ below
+        // rounding (stage A) or the outer-loop term (stage B) made it indefinite: L D Lᵀ below
+        if (!convex) exactStageIndefinite_ = true;
       }
     }
     if (!(indefiniteKey_ == key) || !indefinite_.analyzed()) {
@@ -474,6 +478,7 @@ class NewtonSystem {
   SymmetricIndefiniteSolver indefinite_;
   Pattern pattern_;
   PatternKey choleskyKey_, indefiniteKey_;  ///< patterns the two factorizations were analysed for
+  bool exactStageIndefinite_ = false;       ///< a stage-B Cholesky factorization failed in this solve
   int analyses_ = 0;
   int factorizations_ = 0;
 };

@@ -418,6 +418,22 @@ struct ResolvedLayout {
   int outerLoop = -1;
 };
 
+/// Relative difference below which two entries of candidate invariant vectors count as equal in the lexicographic
+/// order: a mirror-symmetric scan's labellings agree in their first entries to ~1e-12, so rounding would decide.
+constexpr double kLexicographicRounding = 1e-8;
+
+/// A tied labelling with its invariant vector.
+using Candidate = std::pair<std::vector<double>, Labelling>;
+
+/// a before b in the lexicographic order of the invariant vectors, entries within kLexicographicRounding (relative)
+/// counting as equal; candidates equal to that tolerance in every entry are ordered exactly (vector, then labelling).
+bool candidateBefore(const Candidate& a, const Candidate& b) {
+  for (std::size_t k = 0; k < a.first.size() && k < b.first.size(); ++k)
+    if (std::abs(a.first[k] - b.first[k]) > kLexicographicRounding * std::max(1.0, std::abs(a.first[k])))
+      return a.first[k] < b.first[k];
+  return a < b;
+}
+
 /// Ties: every permutation of the tied loops is a candidate; the smallest invariant vector wins (circle_domain.h).
 /// The layout is re-normalised if the winner has another outer loop.
 void resolveTies(ResolvedLayout& lay, const std::vector<std::vector<int>>& tieGroups, const Labelling& base,
@@ -442,7 +458,7 @@ void resolveTies(ResolvedLayout& lay, const std::vector<std::vector<int>>& tieGr
                        "computed lengths, which is not conformally invariant");
   } else {
     std::vector<std::vector<int>> perm = tieGroups;
-    std::vector<std::pair<std::vector<double>, Labelling>> candidates;
+    std::vector<Candidate> candidates;
     for (long long c = 0; c < count; ++c) {
       // Positions of each group's loops in `base` receive the group's current permutation.
       Labelling lab = base;
@@ -456,13 +472,16 @@ void resolveTies(ResolvedLayout& lay, const std::vector<std::vector<int>>& tieGr
       for (auto& g : perm)  // odometer over the groups' permutations
         if (std::next_permutation(g.begin(), g.end())) break;
     }
-    std::sort(candidates.begin(), candidates.end());
-    lay.labelling = candidates.front().second;
+    std::size_t winner = 0;
+    for (std::size_t c = 1; c < candidates.size(); ++c)
+      if (candidateBefore(candidates[c], candidates[winner])) winner = c;
+    lay.labelling = candidates[winner].second;
     // Unbreakable: another labelling gives the same invariants within the tie tolerance.
     const double delta = kLabellingTieTolerance;
-    const auto& best = candidates.front().first;
+    const auto& best = candidates[winner].first;
     bool unbreakable = false;
-    for (std::size_t c = 1; c < candidates.size() && !unbreakable; ++c) {
+    for (std::size_t c = 0; c < candidates.size() && !unbreakable; ++c) {
+      if (c == winner) continue;
       bool same = true;
       for (std::size_t k = 0; k < best.size() && same; ++k)
         same = std::abs(best[k] - candidates[c].first[k]) <= delta * std::max(1.0, std::abs(best[k]));
