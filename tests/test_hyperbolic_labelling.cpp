@@ -263,4 +263,22 @@ TEST(HyperbolicLabelling, RealScansAreStableUnderRigidMotionScalingAndRenumberin
   }
 }
 
+// The beetle (11 loops) has a mirror pair of tied loops (712, 814) whose two labellings agree in their first
+// invariants to ~1e-12, so an exact lexicographic comparison lets rounding choose: main's build of session 8 chose
+// the mirror labelling (every later invariant of the other sign or order) after a rotation by 2.5 and scaling by 17.
+// Entries equal to 1e-8 count as equal, and the choice must not move under rigid motions and scaling.
+TEST(HyperbolicLabelling, MirrorTieOfTheBeetleIsDecidedAboveRounding) {
+  REQUIRE_MESH_DIR();
+  const TriangleMesh mesh = loadTriangleMesh(test::meshPath("multi11_beetle_bff.obj"));
+  const CircleDomainResult ref = solve(mesh.V, mesh.F);
+  for (const auto& [angle, scale] : {std::pair{2.5, 17.0}, std::pair{1.1, 1e3}}) {
+    SCOPED_TRACE(angle);
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::MatrixX3d M = (scale * mesh.V * R.transpose()).rowwise() + Eigen::RowVector3d(5, -2, 40);
+    const CircleDomainResult moved = solve(M, mesh.F);
+    EXPECT_EQ(rolesByLoop(moved), rolesByLoop(ref));
+    expectSameInvariants(moved.invariants, ref.invariants, 1e-8);
+  }
+}
+
 }  // namespace
