@@ -14,7 +14,9 @@
 #include "conformod/geometry/hyperbolic_flow.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/mesh/generators.h"
+#include "conformod/mesh/triangle_mesh.h"
 #include "support/hyperbolic_surfaces.h"
+#include "support/test_support.h"
 
 using namespace conformod;
 
@@ -137,6 +139,20 @@ TEST(HyperbolicFlow, NonConvergenceIsANumericalError) {
   HyperbolicFlowOptions opt;
   opt.maxNewtonSteps = 1;
   EXPECT_THROW(hyperbolicMetric(c.conn, c.lengths, opt), NumericalError);
+}
+
+// The bunny scan's near-degenerate triangles make its rounded Hessian indefinite at 10 of its 14 Newton steps; each
+// such step used to fail unshifted and factor at the first Levenberg shift (25 factorizations). The ladder now starts
+// at the last shift that factored: one failure per solve, and the same boundary lengths to their tolerance.
+TEST(HyperbolicFlow, LevenbergShiftIsNotRediscoveredAtEveryStep) {
+  REQUIRE_MESH_DIR();
+  const TriangleMesh mesh = loadTriangleMesh(test::meshPath("multi5_stanford_bunny_scan_gpp.off"));
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  const HyperbolicMetricResult r = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
+  EXPECT_LE(r.stats.finalAngleError, 1e-11);
+  EXPECT_GE(r.stats.hessianShifts, 1);  // the case this guards: an indefinite rounded Hessian
+  EXPECT_LE(r.stats.factorizations, r.stats.newtonSteps + 2) << r.stats.hessianShifts << " shifts";
+  EXPECT_NEAR(r.area, 2 * M_PI * (static_cast<double>(r.loopLengths.size()) - 2), 1e-8);  // Gauss–Bonnet
 }
 
 }  // namespace
