@@ -30,6 +30,10 @@ constexpr double kEnergyRoundingUlps = 1e4;
 /// The line search's first step bound, in units of FlowOptions::maxStep (see CircleFlowSolver::lineSearch).
 constexpr double kInitialStepBound = 4;
 
+/// A Newton direction longer than the step bound at no more than this many vertices per thousand is first tried
+/// with those components clamped (CircleFlowSolver::clampedTrial).
+constexpr int kClampedVerticesPerMille = 1;
+
 /// Flips allowed per edge in the evaluation of a line-search trial beyond FlowOptions::maxStep.
 constexpr long long kExtendedStepFlipsPerEdge = 4;
 
@@ -615,6 +619,10 @@ class CircleFlowSolver {
     const bool bounded = alpha < 1;
     const double c = options_.armijoConstant;
     std::optional<IntrinsicTriangulation> saved;  // the triangulation before an extended trial
+    if (bounded && clampedTrial(u, ev, d, saved)) {
+      alpha = 1;
+      return true;
+    }
     for (int ls = 0; ls < options_.maxHalvings; ++ls) {
       const bool extended = alpha > safeAlpha;
       const Eigen::VectorXd uTrial = u + alpha * d;
@@ -641,6 +649,39 @@ class CircleFlowSolver {
       ++stats_.lineSearchHalvings;
     }
     return false;
+  }
+
+  /// A direction that exceeds the step bound at a few vertices only (a cone of the estimate's subdivision: Newton
+  /// moves u by ~13 at one vertex of the bunny's and by < 1 at all but 6 of 139K) is first tried in full with those
+  /// components clamped to the bound, instead of shortening the whole step for their sake. Accepted on the test of
+  /// an extended trial (sufficient decrease along the clamped direction, curvature error not raised); otherwise the
+  /// triangulation is restored and the search goes on as for the unclamped direction.
+  bool clampedTrial(Eigen::VectorXd& u, Evaluation& ev, const Eigen::VectorXd& d,
+                    std::optional<IntrinsicTriangulation>& saved) {
+    int beyond = 0;
+    for (int v = 0; v < nV_; ++v) beyond += std::abs(d[v]) > stepBound_;
+    if (beyond == 0 || beyond > kClampedVerticesPerMille * nV_ / 1000) return false;
+    const Eigen::VectorXd dc = d.cwiseMax(-stepBound_).cwiseMin(stepBound_);
+    double slope = 0;
+    for (int v = 0; v < nV_; ++v) slope += ev.residual[v] * dc[v];
+    if (!(slope < 0)) return false;
+    const Eigen::VectorXd uTrial = u + dc;
+    Evaluation trial = evaluateExtended(uTrial, saved);
+    const double energyRounding = kEnergyRoundingUlps * std::numeric_limits<double>::epsilon() * ev.energyScale;
+    const double c = options_.armijoConstant;
+    const bool onEnergy = stage_.convex && -slope > energyRounding;
+    const bool accepted = trial.feasible && trial.maxError <= ev.maxError &&
+                          (onEnergy ? trial.energy <= ev.energy + c * slope : trial.freeNorm2 <= (1 - c) * ev.freeNorm2);
+    if (!accepted) {
+      tri_ = std::move(*saved);
+      ++stats_.lineSearchHalvings;
+      return false;
+    }
+    stats_.energyArmijoSteps += onEnergy;
+    stepBound_ *= 2;
+    u = uTrial;
+    ev = std::move(trial);
+    return true;
   }
 
   /// Switches between stage A and stage B (see Stage), with the fixed outer targets of stage A taken from `ev`.
