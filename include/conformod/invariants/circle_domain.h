@@ -19,8 +19,8 @@
 /// without the error estimate, so the labelling never depends on it). Every labelling that permutes tied loops
 /// is then a candidate; the one with the lexicographically smallest invariant vector is taken (depends only on
 /// the conformal class; entries that agree to 1e-8 relative count as equal, so rounding does not decide a
-/// mirror-symmetric scan's choice). If the smallest and another candidate agree within the tie tolerance in every entry,
-/// the tie cannot be broken by the invariants (e.g. a symmetric surface): the choice is still the smallest
+/// mirror-symmetric scan's choice). If the smallest and another candidate agree within the tie tolerance in every
+/// entry, the tie cannot be broken by the invariants (e.g. a symmetric surface): the choice is still the smallest
 /// vector, the invariants are the same either way, and `warnings` says which loops were tied.
 /// n = 2: the outer loop is the longest loop in 3D (the annulus module does not depend on it).
 
