@@ -194,6 +194,17 @@ void registerDescriptorClass(py::module_& m) {
                              }, "period matrices: rigorous bracket of each energy, else None")
       .def_readonly("reduced_period_matrix", &ShapeDescriptor::reducedPeriodMatrix,
                     "period matrices: the Siegel-reduced Omega (complex, g by g), else empty")
+      .def_property_readonly("reflection_spectrum",
+                             [](const ShapeDescriptor& d) -> py::object {
+                               if (d.reflectionSpectrum.empty()) return py::none();
+                               py::list out;
+                               for (std::size_t i = 0; i < d.reflectionSpectrum.size(); ++i)
+                                 out.append(py::make_tuple(d.reflectionSpectrum[i], d.reflectionSpectrumBounds[i].lo,
+                                                           d.reflectionSpectrumBounds[i].hi));
+                               return out;
+                             }, "bordered period matrices: (energy, lo, hi) of the reflection spectrum, else None")
+      .def_readonly("canonical_reflection_form", &ShapeDescriptor::canonicalReflectionForm,
+                    "bordered period matrices: the canonical adapted Omega H'/2 + iT' (complex), else empty")
       .def_property_readonly("sampling_uncertainty",
                              [](const ShapeDescriptor& d) -> py::object {
                                if (d.samplingUncertainty.empty()) return py::none();

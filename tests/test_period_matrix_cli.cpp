@@ -141,32 +141,10 @@ TEST(SchottkyDouble, PlanarThreeLoopDomainIsPurelyImaginaryInTheAdaptedBasisAndM
   }
 }
 
-/// The torus of revolution with holes: the faces around each given vertex dropped, unused vertices removed.
-test::Surface holedTorus(const std::vector<int>& centres) {
-  const GeneratedSurface t = torusOfRevolutionMesh(2, 1, 24, 12);
-  std::vector<int> keep, id(static_cast<std::size_t>(t.V.rows()), -1);
-  for (Eigen::Index f = 0; f < t.F.rows(); ++f) {
-    bool touches = false;
-    for (int c : centres) touches = touches || (t.F.row(f).array() == c).any();
-    if (!touches) keep.push_back(static_cast<int>(f));
-  }
-  Eigen::MatrixX3i F(static_cast<Eigen::Index>(keep.size()), 3);
-  std::vector<int> used;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      int& v = id[static_cast<std::size_t>(t.F(keep[i], k))];
-      if (v < 0) v = static_cast<int>(used.size()), used.push_back(t.F(keep[i], k));
-      F(static_cast<Eigen::Index>(i), k) = v;
-    }
-  Eigen::MatrixX3d V(static_cast<Eigen::Index>(used.size()), 3);
-  for (std::size_t v = 0; v < used.size(); ++v) V.row(static_cast<Eigen::Index>(v)) = t.V.row(used[v]);
-  return test::makeSurface(V, F);
-}
-
 TEST(SchottkyDouble, TorusWithTwoHolesHasTheStandardReflectionWithItsFirstLoopAsACycle) {
   // Genus 1, 2 loops: the double has genus 3, a_1 = loop 1 (H = 0 on it: its dual is an anti-invariant bridge) and
   // one hyperbolic block of H on the handle cycles (rank 2g = 2 mod 2).
-  const auto s = holedTorus({0, 150});
+  const auto s = test::holedTorus({0, 150});
   const ModuleReport r = computeModule(s.mesh, *s.conn);
   ASSERT_EQ(r.kind(), ModuleKind::PeriodMatrix);
   EXPECT_EQ(r.periodMatrix()->classKey, "genus1/2");
@@ -182,7 +160,7 @@ TEST(SchottkyDouble, TorusWithTwoHolesHasTheStandardReflectionWithItsFirstLoopAs
 }
 
 TEST(SchottkyDouble, BorderedTorusDoublesToGenusTwoAndDisksAreRefused) {
-  const auto s = holedTorus({0});
+  const auto s = test::holedTorus({0});
   const ModuleReport r = computeModule(s.mesh, *s.conn);
   ASSERT_EQ(r.kind(), ModuleKind::PeriodMatrix);
   EXPECT_EQ(r.periodMatrix()->genus, 2);

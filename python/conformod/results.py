@@ -409,6 +409,10 @@ class PeriodMatrix(_Record):
     energy_spectrum: List[SpectrumValue] = dataclasses.field(default_factory=list)
     double: Optional[SchottkyDouble] = None  #: None for a closed surface
     class_key: str = ""  #: 'genus2/0', 'genus1/1', ... of the input surface
+    #: bordered surfaces: the energies of the double's forms with zero periods on the reflection-invariant cycles
+    reflection_spectrum: List[SpectrumValue] = dataclasses.field(default_factory=list)
+    #: bordered surfaces: the canonical reflection-adapted Omega H'/2 + iT' (complex), else None
+    canonical_reflection_form: Any = None
     _build: ClassVar[Dict[str, Callable[[Any], Any]]] = {
         "box": _matrix_box, "transform": lambda m: np.array(m, dtype=int),
         "homology_basis": lambda h: PeriodHomologyBasis(h["loops"], np.array(h["cycles"], dtype=int))}
@@ -416,8 +420,12 @@ class PeriodMatrix(_Record):
     @classmethod
     def from_module_json(cls, j: Dict[str, Any]) -> "PeriodMatrix":
         pm = j["period_matrix"]
-        spectrum = [SpectrumValue(e["energy"], Interval(*e["bounds"]), np.array(e["periods"], dtype=int))
-                    for e in j["energy_spectrum"]]
+
+        def values(entries):
+            return [SpectrumValue(e["energy"], Interval(*e["bounds"]), np.array(e["periods"], dtype=int))
+                    for e in entries]
+        spectrum = values(j["energy_spectrum"])
+        adapted = pm.get("reflection_adapted")
         red = pm["reduced"]
         return super().from_dict(
             pm, omega=_complex(pm), reduced=_complex(red), reduced_box=_matrix_box(red["box"]),
@@ -426,7 +434,9 @@ class PeriodMatrix(_Record):
             spectrum_bounds=np.array([tuple(v.bounds) for v in spectrum], dtype=float).reshape(-1, 2),
             energy_spectrum=spectrum,
             double=SchottkyDouble.from_dict(j["double"]) if j.get("double") is not None else None,
-            class_key=j["class_key"])
+            class_key=j["class_key"],
+            reflection_spectrum=values(adapted["spectrum"]) if adapted else [],
+            canonical_reflection_form=_complex(adapted["canonical"]) if adapted else None)
 
 
 @dataclasses.dataclass(frozen=True)

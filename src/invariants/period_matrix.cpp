@@ -183,6 +183,23 @@ std::vector<SpectrumValue> energySpectrum(const Eigen::MatrixXd& Q, const Eigen:
   return s;
 }
 
+/// The values of T⁻¹ = Q(Ω)_bb in the adapted coordinates N (adapted periods v ↦ unreduced N v), bracketed by the
+/// b-blocks of Nᵀ Q* N and Nᵀ Q_h N (restriction keeps the Loewner order); periods as unreduced (0, q).
+std::vector<SpectrumValue> reflectionSpectrum(const PeriodMatrixResult& res, const Eigen::MatrixXd& N, int count) {
+  const Eigen::Index g = res.genus;
+  auto bBlock = [&](const Eigen::MatrixXd& Q) {
+    const Eigen::MatrixXd B = (N.transpose() * Q * N).bottomRightCorner(g, g);
+    return Eigen::MatrixXd((B + B.transpose()) / 2);
+  };
+  std::vector<SpectrumValue> s = energySpectrum(bBlock(energyForm(res.omega)), bBlock(res.gramLower), bBlock(res.gram), count);
+  for (SpectrumValue& v : s) {
+    Eigen::VectorXd adapted = Eigen::VectorXd::Zero(2 * g);
+    adapted.tail(g) = v.periods.cast<double>();
+    v.periods = (N * adapted).array().round().cast<int>();
+  }
+  return s;
+}
+
 /// M ∈ Sp(2g, Z) acting on Ω as the change of cycles P (new cycle m = Σ_l P_ml old cycle l): the new a- and
 /// b-periods of φ are P_aa + P_ab Ω and P_ba + P_bb Ω, so M = [[P_bb, P_ba], [P_ab, P_aa]].
 Eigen::MatrixXi symplecticOfCycleChange(const Eigen::MatrixXi& P) {
@@ -202,6 +219,12 @@ ReflectionAdaptedPeriods adaptedPeriods(const SurfaceMesh& conn, const TreeCotre
   a.omega = applySymplectic(a.transform, res.omega);
   const Eigen::MatrixXd N = periodChange(a.transform).cast<double>();
   std::tie(a.re, a.im) = periodMatrixEnclosure(N.transpose() * res.gram * N);
+  a.canonicalForm = canonicalReflectionForm(a.omega.imag(), a.basis.realPart2);
+  a.canonicalTransform = a.canonicalForm.transform * a.transform;
+  a.canonical = applySymplectic(a.canonicalTransform, res.omega);
+  const Eigen::MatrixXd Nc = periodChange(a.canonicalTransform).cast<double>();
+  std::tie(a.canonicalRe, a.canonicalIm) = periodMatrixEnclosure(Nc.transpose() * res.gram * Nc);
+  a.spectrum = reflectionSpectrum(res, N, static_cast<int>(res.spectrum.size()));
   return a;
 }
 
@@ -209,6 +232,13 @@ ReflectionAdaptedPeriods adaptedPeriods(const SurfaceMesh& conn, const TreeCotre
 
 bool MatrixBox::contains(const Eigen::MatrixXd& m, double slack) const {
   return (m.array() >= lo.array() - slack).all() && (m.array() <= hi.array() + slack).all();
+}
+
+std::vector<double> reflectionSpectrumEnergies(const PeriodMatrixResult& r) {
+  std::vector<double> e;
+  if (r.adapted)
+    for (const SpectrumValue& v : r.adapted->spectrum) e.push_back(v.energy);
+  return e;
 }
 
 double spectrumRelativeWidth(const PeriodMatrixResult& r) {

@@ -8,6 +8,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/invariants/cut_forms.h"
+#include "conformod/invariants/siegel_reduction.h"
 
 namespace conformod {
 namespace {
@@ -216,6 +217,36 @@ ReflectionAdaptedBasis reflectionAdaptedBasis(const Eigen::MatrixXi& reflectionM
   r.realPart2 = H.cast<int>();
   r.boundaryCycles = static_cast<int>(fixedCoordinates.rows());
   return r;
+}
+
+CanonicalReflectionForm canonicalReflectionForm(const Eigen::MatrixXd& T, const Eigen::MatrixXi& H) {
+  const Eigen::Index g = T.rows();
+  const Eigen::MatrixXd Ts = (T + T.transpose()) / 2;
+  // Minkowski's reduction of T is the Siegel reduction of i·c·T once c·T takes no value below 1 on Z^ĝ \ {0}: the
+  // quasi-inversion then never applies and Re stays 0, so the transform is [[V, 0], [0, V⁻ᵀ]].
+  const double first = smallestLatticeValues(Ts, 1).front().value;
+  const SiegelReduction red = reduceSiegel(std::complex<double>(0, 4 / first) * Ts.cast<std::complex<double>>());
+  if (!red.transform.topRightCorner(g, g).isZero() || !red.transform.bottomLeftCorner(g, g).isZero())
+    bug("the reduction of T left GL(g, Z)");
+  IntMatrix V = red.transform.topLeftCorner(g, g).cast<std::int64_t>();
+  Eigen::MatrixXd reduced = V.cast<double>() * Ts * V.cast<double>().transpose();
+  for (Eigen::Index i = 1; i < g; ++i)
+    if (reduced(i - 1, i) < 0) {
+      V.row(i) *= -1;
+      reduced.row(i) *= -1;
+      reduced.col(i) *= -1;
+    }
+  const IntMatrix VH = V * H.cast<std::int64_t>() * V.transpose();
+  IntMatrix H2 = VH.unaryExpr([](std::int64_t x) { return ((x % 2) + 2) % 2; });
+  const IntMatrix S = (H2 - VH) / 2;
+  const IntMatrix Vit = unimodularInverse(V).transpose();
+  IntMatrix M = IntMatrix::Zero(2 * g, 2 * g);
+  M.topLeftCorner(g, g) = V;
+  M.topRightCorner(g, g) = S * Vit;
+  M.bottomRightCorner(g, g) = Vit;
+  const IntMatrix J = standardSymplectic(static_cast<int>(g)).cast<std::int64_t>();
+  if (M.transpose() * J * M != J || H2 != H2.transpose()) bug("the canonical change of an adapted basis is not symplectic");
+  return {V.cast<int>(), H2.cast<int>(), M.cast<int>()};
 }
 
 }  // namespace conformod

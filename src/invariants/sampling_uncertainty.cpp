@@ -123,6 +123,20 @@ void addInterpolatedBoundaryReading(SamplingUncertainty& s, const TriangleMesh& 
   s.safety = 1;
 }
 
+
+/// The reflection spectrum's uncertainty, as the invariants': kSamplingSafety · |reported − Richardson value|.
+std::vector<double> reflectionSamplingUncertainty(const PeriodMatrixModule& reported, const PeriodMatrixModule& coarse,
+                                                  const PeriodMatrixModule& fine) {
+  const std::vector<double> r = reflectionSpectrumEnergies(reported), c = reflectionSpectrumEnergies(coarse),
+                            f = reflectionSpectrumEnergies(fine);
+  if (c.size() != r.size() || f.size() != r.size())
+    throw NumericalError("sampling uncertainty: the subdivided double gave another reflection spectrum size");
+  std::vector<double> u;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    u.push_back(kSamplingSafety * std::fabs(r[i] - richardson(c[i], f[i], kSamplingErrorOrder).extrapolated));
+  return u;
+}
+
 }  // namespace
 
 SamplingUncertainty estimateSamplingUncertainty(const TriangleMesh& mesh, const SurfaceMesh& conn,
@@ -139,6 +153,7 @@ SamplingUncertainty estimateSamplingUncertainty(const TriangleMesh& mesh, const 
     s.source = "given_metric";
     s.uncertainty.assign(n, 0.0);
     s.coarseValues = s.fineValues = s.extrapolated = report.invariants;
+    if (const PeriodMatrixModule* p = report.periodMatrix()) s.reflectionUncertainty.assign(reflectionSpectrumEnergies(*p).size(), 0.0);
     return s;
   }
   if (const CircleDomainResult* c = report.circleDomain()) {
@@ -153,10 +168,14 @@ SamplingUncertainty estimateSamplingUncertainty(const TriangleMesh& mesh, const 
   const ModuleRequest request = pairRequest(report, options.order);
   const TriangleMesh fine = smoothRefinement(mesh, conn, report);
   const SurfaceMesh fineConn(fine.F, static_cast<int>(fine.V.rows()), &fine.inputVertex);
-  s.fineValues = computeModule(fine, fineConn, request).invariants;
-  s.coarseValues = reportIsCoarseSolve(report, request.order == 0 ? 2 : request.order)
-                       ? report.invariants
-                       : computeModule(mesh, conn, report.topology, request).invariants;
+  const ModuleReport fineReport = computeModule(fine, fineConn, request);
+  const bool coarseIsReport = reportIsCoarseSolve(report, request.order == 0 ? 2 : request.order);
+  const ModuleReport coarseReport = coarseIsReport ? ModuleReport{} : computeModule(mesh, conn, report.topology, request);
+  s.fineValues = fineReport.invariants;
+  s.coarseValues = coarseIsReport ? report.invariants : coarseReport.invariants;
+  if (const PeriodMatrixModule* p = report.periodMatrix())
+    s.reflectionUncertainty = reflectionSamplingUncertainty(*p, coarseIsReport ? *p : *coarseReport.periodMatrix(),
+                                                            *fineReport.periodMatrix());
   if (s.fineValues.size() != n || s.coarseValues.size() != n)
     throw NumericalError("sampling uncertainty: the subdivided mesh gave " + std::to_string(s.fineValues.size()) +
                          " invariants instead of " + std::to_string(n));

@@ -174,7 +174,7 @@ std::vector<LatticeValue> smallestLatticeValues(const Eigen::MatrixXd& Q, int co
   const Eigen::MatrixXd R = llt.matrixU();
   // A bound on the count-th value: the count-th smallest over short candidate vectors.
   std::vector<double> candidates;
-  const int range = n <= 2 ? 2 : n <= 8 ? 1 : 0;
+  const int range = n == 1 ? std::max(count, 1) : n <= 2 ? 2 : n <= 8 ? 1 : 0;  // Z¹ has one pair per multiple
   if (range > 0) {
     Eigen::VectorXi v = Eigen::VectorXi::Constant(n, -range);
     for (;;) {

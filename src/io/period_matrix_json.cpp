@@ -16,6 +16,16 @@ json matrixRows(const Eigen::MatrixXd& m) {
 }
 json matrixRows(const Eigen::MatrixXi& m) { return matrixRows(Eigen::MatrixXd(m.cast<double>())); }
 
+json spectrumJson(const std::vector<SpectrumValue>& values) {
+  json spectrum = json::array();
+  for (const SpectrumValue& v : values) {
+    json periods = json::array();
+    for (Eigen::Index k = 0; k < v.periods.size(); ++k) periods.push_back(v.periods[k]);
+    spectrum.push_back({{"energy", v.energy}, {"bounds", {v.bounds.lo, v.bounds.hi}}, {"periods", periods}});
+  }
+  return spectrum;
+}
+
 json matrixBoxJson(const MatrixBox& re, const MatrixBox& im) {
   return {{"re", {{"lo", matrixRows(re.lo)}, {"hi", matrixRows(re.hi)}}}, {"im", {{"lo", matrixRows(im.lo)}, {"hi", matrixRows(im.hi)}}}};
 }
@@ -28,12 +38,6 @@ json periodMatrixFields(const PeriodMatrixModule& r, const TopologyInfo& topolog
     json ids = json::array();
     for (int v : loop) ids.push_back(mesh.inputVertex[static_cast<std::size_t>(v)]);
     loops.push_back(ids);
-  }
-  json spectrum = json::array();
-  for (const SpectrumValue& v : r.spectrum) {
-    json periods = json::array();
-    for (Eigen::Index k = 0; k < v.periods.size(); ++k) periods.push_back(v.periods[k]);
-    spectrum.push_back({{"energy", v.energy}, {"bounds", {v.bounds.lo, v.bounds.hi}}, {"periods", periods}});
   }
   json j;
   j["class_key"] = r.classKey;
@@ -69,9 +73,18 @@ json periodMatrixFields(const PeriodMatrixModule& r, const TopologyInfo& topolog
         {"transform", matrixRows(a.transform)},
         {"boundary_cycles", a.basis.boundaryCycles},
         {"convention", "a_1..a_k = boundary loops 1..k of topology.loops (k = loops - 1), every a-cycle fixed by the "
-                       "reflection, sigma(b) = -b + H a: Omega = H/2 + iT"}};
+                       "reflection, sigma(b) = -b + H a: Omega = H/2 + iT"},
+        {"canonical", {{"re", matrixRows(Eigen::MatrixXd(a.canonical.real()))},
+                       {"im", matrixRows(Eigen::MatrixXd(a.canonical.imag()))},
+                       {"box", matrixBoxJson(a.canonicalRe, a.canonicalIm)},
+                       {"twice_re", matrixRows(a.canonicalForm.realPart2)},
+                       {"change", matrixRows(a.canonicalForm.change)},
+                       {"transform", matrixRows(a.canonicalTransform)},
+                       {"reduction", "T Minkowski-reduced under GL(g, Z) (LLL beyond genus 3), T_{i,i+1} >= 0, "
+                                     "H = V H V^T mod 2"}}},
+        {"spectrum", spectrumJson(a.spectrum)}};
   }
-  j["energy_spectrum"] = spectrum;
+  j["energy_spectrum"] = spectrumJson(r.spectrum);
   j["double"] = r.schottkyDouble ? json{{"genus", r.genus},
                                         {"loops", topology.loops.size()},
                                         {"surface_genus", topology.genus},

@@ -136,9 +136,12 @@ ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleM
   ShapeDescriptor d = describe(report);
   if (report.kind() != ModuleKind::CircleDomain || report.circleDomain()->estimate.computed) {
     try {
-      d.samplingUncertainty = estimateSamplingUncertainty(mesh, conn, report).uncertainty;
+      const SamplingUncertainty s = estimateSamplingUncertainty(mesh, conn, report);
+      d.samplingUncertainty = s.uncertainty;
+      if (!d.reflectionSpectrum.empty()) d.reflectionSamplingUncertainty = s.reflectionUncertainty;
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands
       d.samplingUncertainty.assign(d.invariants.size(), std::numeric_limits<double>::quiet_NaN());
+      d.reflectionSamplingUncertainty.assign(d.reflectionSpectrum.size(), std::numeric_limits<double>::quiet_NaN());
     }
   }
   validateDescriptor(d);
@@ -165,7 +168,7 @@ void validateDescriptor(const ShapeDescriptor& d) {
   if (d.kind == ModuleKind::Torus && d.loopCount != 0)
     throw InvalidRequestError(what + "a torus has no boundary loops");
   if (d.kind == ModuleKind::PeriodMatrix) detail::validatePeriodMatrixDescriptor(d, what);
-  else if (!d.invariantBounds.empty() || d.reducedPeriodMatrix.size() != 0)
+  else if (!d.invariantBounds.empty() || d.reducedPeriodMatrix.size() != 0 || !d.reflectionSpectrum.empty())
     throw InvalidRequestError(what + "only period matrices have per-energy brackets and a period matrix");
   const std::size_t n = ShapeDescriptor::expectedSize(d.kind, d.loopCount);
   if (d.invariants.size() != n)

@@ -437,6 +437,7 @@ double shapeDistanceUnchecked(const ShapeDescriptor& a, const ShapeDescriptor& b
   }
   if (a.kind == ModuleKind::Torus)
     return metric == DistanceMetric::Log ? moduliDistance(tauOf(a), tauOf(b)) : std::abs(tauOf(a) - tauOf(b));
+  if (a.kind == ModuleKind::PeriodMatrix) return spectrumDistance(a, b, metric);
   const bool logScale = metric == DistanceMetric::Log;
   double sum = 0;
   for (std::size_t i = 0; i < a.invariants.size(); ++i) {

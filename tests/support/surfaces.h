@@ -10,6 +10,7 @@
 
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/surface_mesh.h"
+#include "conformod/mesh/torus_generators.h"
 #include "conformod/mesh/triangle_mesh.h"
 
 namespace conformod::test {
@@ -77,6 +78,29 @@ inline Reindexed reindex(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F) {
     r.F.row(f) << t[1], t[2], t[0];
   }
   return r;
+}
+
+/// The torus of revolution (R = 2, r = 1, 24 by 12) with holes: the faces around each given vertex dropped, unused
+/// vertices removed.
+inline Surface holedTorus(const std::vector<int>& centres) {
+  const GeneratedSurface t = torusOfRevolutionMesh(2, 1, 24, 12);
+  std::vector<int> keep, id(static_cast<std::size_t>(t.V.rows()), -1);
+  for (Eigen::Index f = 0; f < t.F.rows(); ++f) {
+    bool touches = false;
+    for (int c : centres) touches = touches || (t.F.row(f).array() == c).any();
+    if (!touches) keep.push_back(static_cast<int>(f));
+  }
+  Eigen::MatrixX3i F(static_cast<Eigen::Index>(keep.size()), 3);
+  std::vector<int> used;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      int& v = id[static_cast<std::size_t>(t.F(keep[i], k))];
+      if (v < 0) v = static_cast<int>(used.size()), used.push_back(t.F(keep[i], k));
+      F(static_cast<Eigen::Index>(i), k) = v;
+    }
+  Eigen::MatrixX3d V(static_cast<Eigen::Index>(used.size()), 3);
+  for (std::size_t v = 0; v < used.size(); ++v) V.row(static_cast<Eigen::Index>(v)) = t.V.row(used[v]);
+  return makeSurface(V, F);
 }
 
 }  // namespace conformod::test

@@ -59,6 +59,17 @@ struct ReflectionAdaptedPeriods {
   Eigen::MatrixXcd omega;     ///< transform·Ω (Re = H/2 up to rounding)
   MatrixBox re, im;           ///< its enclosure (from Nᵀ Q_h N)
   Eigen::MatrixXi transform;  ///< M in Sp(2g, Z) with omega = M·(the unreduced Ω)
+  /// The canonical form H'/2 + iT' (reflection_basis.h canonicalReflectionForm), its enclosure and the transform
+  /// from the unreduced Ω: what tells the bordered surface from the others with the same double, up to ties in
+  /// Minkowski's conditions.
+  CanonicalReflectionForm canonicalForm;
+  Eigen::MatrixXcd canonical;
+  MatrixBox canonicalRe, canonicalIm;
+  Eigen::MatrixXi canonicalTransform;  ///< canonical = canonicalTransform·(the unreduced Ω)
+  /// The reflection spectrum: the smallest values of T⁻¹ on Z^g \ {0}, i.e. the energies of the harmonic forms
+  /// whose periods vanish on every reflection-invariant cycle (basis-free); brackets from the b-blocks of the
+  /// adapted Q* and Q_h; `periods` (0, q) in the unreduced canonical basis.
+  std::vector<SpectrumValue> spectrum;
 };
 
 struct PeriodMatrixResult {
@@ -88,6 +99,9 @@ struct PeriodMatrixResult {
 /// homology basis cannot be made symplectic (a bug, never a property of the input).
 PeriodMatrixResult computePeriodMatrix(const SurfaceMesh& conn, const Eigen::VectorXd& lengths,
                                        const PeriodMatrixOptions& options = {});
+
+/// The reflection spectrum's energies (empty unless r is a double with its reflection).
+std::vector<double> reflectionSpectrumEnergies(const PeriodMatrixResult& r);
 
 /// max over the spectrum of (hi − lo)/energy: the refinement's stop criterion (basis-free).
 double spectrumRelativeWidth(const PeriodMatrixResult& r);

@@ -32,6 +32,21 @@ struct ReflectionAdaptedBasis {
   int boundaryCycles = 0;      ///< a_1..a_k are the fixed loops 1..k (k = n − 1)
 };
 
+/// The canonical form of the adapted data (T, H) (docs/period-matrices.md "Canonical form"). The changes of basis
+/// that keep a basis adapted are a' = U a, b' = V b + S U a with V = U⁻ᵀ ∈ GL(ĝ, Z) and S integer symmetric; they
+/// act by T ↦ V T Vᵀ, H ↦ V H Vᵀ + 2S. So (T, H mod 2) up to GL(ĝ, Z) acting on both is the invariant, and its
+/// canonical form is T' = V T Vᵀ Minkowski-reduced (as reduceSiegel reduces Im Ω: Minkowski for ĝ ≤ 3, LLL beyond),
+/// with the signs making T'_{i,i+1} ≥ 0, and H' = V H Vᵀ reduced to entries 0/1 (sign changes leave it alone).
+struct CanonicalReflectionForm {
+  Eigen::MatrixXi change;     ///< V: T' = V T Vᵀ
+  Eigen::MatrixXi realPart2;  ///< H' = V H Vᵀ + 2S, entries 0 or 1
+  Eigen::MatrixXi transform;  ///< M = [[V, S V⁻ᵀ], [0, V⁻ᵀ]] ∈ Sp(2ĝ, Z): M·(H/2 + iT) = H'/2 + iT'
+};
+
+/// The canonical form of T (symmetric positive definite) with H = 2 Re Ω of an adapted basis.
+/// \throw NumericalError if T is not positive definite or the reduction leaves the adapted form (a bug).
+CanonicalReflectionForm canonicalReflectionForm(const Eigen::MatrixXd& T, const Eigen::MatrixXi& H);
+
 /// R for the canonical basis of (basis, C) (homology_basis.h): row m holds the canonical coordinates of σ(c_m).
 /// Also the coordinates of the fixed loops 1..n−1 (rows of `fixedCoordinates`).
 /// \throw NumericalError if σ does not map edges to edges or R is not an orientation-reversing involution (a bug).

@@ -74,6 +74,9 @@ struct SamplingUncertainty {
   std::vector<double> extrapolated;   ///< per invariant, the Richardson value x* (empty for circle domains)
   std::vector<double> coarseValues;   ///< the mesh's values with the pair's elements
   std::vector<double> fineValues;     ///< the subdivision's values
+  /// A Schottky double's reflection spectrum (period_matrix.h reflectionSpectrumEnergies), estimated as the
+  /// invariants are; empty for the other surfaces.
+  std::vector<double> reflectionUncertainty;
   int order = 0;                      ///< elements of the pair
   int fineVertices = 0;
   int interpolatedBoundaryVertices = 0;  ///< circle domains: linearly interpolated boundary samples moved (above)

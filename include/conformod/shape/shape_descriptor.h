@@ -88,6 +88,17 @@ struct ShapeDescriptor {
   /// Period matrices, for display: the Siegel-reduced Ω (siegel_reduction.h) of the closed surface computed (the
   /// Schottky double's for a bordered surface: periodMatrixGenus() rows); empty for the other kinds.
   Eigen::MatrixXcd reducedPeriodMatrix;
+  /// Bordered period-matrix surfaces (Schottky doubles with their reflection): the reflection spectrum, the
+  /// smallest energies of the double's harmonic forms with zero periods on every reflection-invariant cycle
+  /// (values of T⁻¹, Ω = H/2 + iT in the adapted basis; basis-free; period_matrix.h), increasing, with their rigorous
+  /// brackets and (describeWithSampling) sampling uncertainties. It tells apart bordered surfaces whose doubles are
+  /// isomorphic (annuli of moduli L and π²/L). Empty for the other kinds and for descriptors stored before it.
+  std::vector<double> reflectionSpectrum;
+  std::vector<Interval> reflectionSpectrumBounds;
+  std::vector<double> reflectionSamplingUncertainty;  ///< empty or NaN entries: unknown
+  /// The canonical form H'/2 + iT' of the adapted period matrix (reflection_basis.h canonicalReflectionForm), for
+  /// display; empty when reflectionSpectrum is.
+  Eigen::MatrixXcd canonicalReflectionForm;
 
   /// Period matrices: the genus of the closed surface whose Ω was computed, 2g + loops − 1 for a bordered surface
   /// (its Schottky double), g for a closed one; 0 for the other kinds.

@@ -16,10 +16,18 @@
 ///  - "yes" when every entry's intervals overlap and their hull is at most `tolerance` wide on the log scale:
 ///    equivalent within the uncertainty (8 energies are not a complete invariant: a "yes" is not a proof);
 ///  - "undecided" otherwise (finer meshes narrow the brackets).
+///
+/// Bordered surfaces (Schottky doubles) also carry the reflection spectrum (shape_descriptor.h): its energies are
+/// appended to the 8 entries (distance, intervals and scan alike) when both descriptors have it (with `--of smooth`:
+/// with its sampling uncertainty), so surfaces whose doubles are isomorphic but which are not (annuli of moduli L and
+/// π²/L) get a "no". Without it on either side the verdict is the energy spectrum's and the reason says so.
 
 #include "conformod/shape/shape_distance.h"
 
 namespace conformod {
+
+/// The distance above (Log or L2 in `metric`), over the energies and, when both have it, the reflection spectrum.
+double spectrumDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric);
 
 /// The verdict above. \pre a and b are period-matrix descriptors of one class (requireComparable); with
 /// options.of == Smooth both have a sampling uncertainty. options.metric is Log or L2 (resolvedMetric).
