@@ -20,6 +20,7 @@
 #include "conformod/shape/shape_index.h"
 #include "conformod/shape/spectrum_distance.h"
 #include "support/surfaces.h"
+#include "support/test_support.h"
 
 using namespace conformod;
 
@@ -244,6 +245,36 @@ TEST(BorderedShape, CodecAndIndexRowCarryTheReflectionSpectrum) {
   nlohmann::json broken = j;
   broken["reflection_spectrum_bounds"][2] = {100.0, 101.0};
   EXPECT_THROW(io::descriptorFromJson(broken), InvalidRequestError);
+}
+
+TEST(BorderedShape, IndexQueryRanksAndJudgesByTheReflectionSpectrumToo) {
+  // Annuli of moduli 2 and π²/2 (one double) and a finer mesh of the first, put into an index: the query by the
+  // coarse one ranks its finer mesh first and the other annulus last, with the verdicts of compare.
+  const std::string dir = test::scratchDir("bordered_index");
+  ShapeIndex index(dir + "/i.db");
+  std::vector<IndexEntry> entries;
+  const std::vector<std::pair<std::string, std::pair<double, int>>> cylinders = {{"01", {kPi * kPi / 2, 40}},
+                                                                                 {"02", {2.0, 56}}};
+  for (const auto& [hash, c] : cylinders) {
+    IndexEntry e;
+    e.contentHash = "000000000000000000" + hash;
+    e.path = "/cylinder" + hash + ".obj";
+    e.request = "method=double";
+    e.ok = true;
+    e.descriptor = describe(doubled(flatCylinder(c.first, c.second).surface));
+    entries.push_back(e);
+  }
+  index.put(entries);
+  const ShapeDescriptor query = describe(doubled(flatCylinder(2.0, 40).surface));
+  const std::vector<Neighbour> found = index.nearest(query, 2, ofMesh());
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].entry.path, "/cylinder02.obj");
+  EXPECT_EQ(found[0].comparison.equivalent, Equivalence::Yes) << found[0].comparison.reason;
+  EXPECT_EQ(found[1].entry.path, "/cylinder01.obj");
+  EXPECT_EQ(found[1].comparison.equivalent, Equivalence::No) << found[1].comparison.reason;
+  // The ranking distance is the verdict's: log(π²/4) on each of the 8 reflection energies, 0 on the energies.
+  EXPECT_NEAR(found[1].distance, found[1].comparison.distance, 1e-12);
+  EXPECT_NEAR(found[1].distance, std::sqrt(8.0) * std::log(kPi * kPi / 4), 1e-8);
 }
 
 }  // namespace

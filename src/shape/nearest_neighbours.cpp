@@ -52,6 +52,8 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
     if (metric == DistanceMetric::Hyperbolic) {
       labellingFromJson(s.text(3), scratch);  // the lengths live in the labelling
       if (scratch.sortedHyperbolicLengths().empty()) continue;  // entries from before the hyperbolic lengths
+    } else if (!query.reflectionSpectrum.empty()) {
+      labellingFromJson(s.text(3), scratch);  // so does a bordered period matrix's reflection spectrum
     }
     const Candidate c{distanceTo(scratch), s.integer(0)};
     if (best.size() < k) best.push(c);

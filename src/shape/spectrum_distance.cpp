@@ -64,12 +64,15 @@ std::string entryName(std::size_t i, std::size_t energies) {
 
 double spectrumDistance(const ShapeDescriptor& a, const ShapeDescriptor& b, DistanceMetric metric) {
   const bool reflection = useReflection(a, b, false), logScale = metric == DistanceMetric::Log;
-  const Entries ea = entries(a, false, reflection), eb = entries(b, false, reflection);
   double sum = 0;
-  for (std::size_t i = 0; i < ea.values.size(); ++i) {
-    const double diff = logScale ? logOrMinusInf(ea.values[i]) - logOrMinusInf(eb.values[i]) : ea.values[i] - eb.values[i];
-    sum += diff * diff;
-  }
+  auto add = [&](const std::vector<double>& x, const std::vector<double>& y) {
+    for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) {
+      const double diff = logScale ? logOrMinusInf(x[i]) - logOrMinusInf(y[i]) : x[i] - y[i];
+      sum += diff * diff;
+    }
+  };
+  add(a.invariants, b.invariants);
+  if (reflection) add(a.reflectionSpectrum, b.reflectionSpectrum);
   return std::sqrt(sum);
 }
 
