@@ -182,6 +182,13 @@ class LocalClusterIndexing(unittest.TestCase):
             self.assertEqual(d["class"], "period_matrix")
             self.assertEqual(len(d["invariant_bounds"]), len(d["invariants"]))
             self.assertIsNotNone(d["sampling_uncertainty"])
+            # The bordered surface also carries its reflection spectrum, with a sampling uncertainty per energy.
+            bordered = path.endswith("holed_torus.obj")
+            self.assertEqual("reflection_spectrum" in d, bordered, path)
+            if bordered:
+                self.assertEqual(len(d["reflection_spectrum_bounds"]), 8)
+                self.assertEqual(len(d["reflection_sampling_uncertainty"]), 8)
+                self.assertEqual(len(d["canonical_reflection_form"]["im"]), 2)
 
     def test_a_rerun_resumes_by_content_hash(self):
         db = self.db("resume.db")

@@ -156,6 +156,36 @@ class SameJsonAsTheCli(unittest.TestCase):
         c = cm.compare(d, cm.Descriptor.from_json(d.to_json()), of="mesh")
         self.assertEqual((c.verdict, c.rigorous, c.distance), ("yes", True, 0.0))
 
+    def test_bordered_period_matrix_carries_the_reflection_spectrum_and_canonical_form(self):
+        """A torus with a hole (its double has genus 2): the reflection spectrum and the canonical adapted Omega,
+        typed, equal to the JSON, in the descriptor, and the energies are those of (0, q) in the adapted basis."""
+        import numpy as np
+        g = cm.torus_of_revolution(2.0, 1.0, 20, 10)
+        path = os.path.join(self.tmp.name, "holed_torus.obj")
+        cm.write_obj(path, g.V, g.F[:-1])
+        r = cm.module_file(path)
+        pm = r.period_matrix
+        adapted = r.to_dict()["period_matrix"]["reflection_adapted"]
+        self.assertEqual(len(pm.reflection_spectrum), 8)
+        self.assertEqual([v.energy for v in pm.reflection_spectrum], [e["energy"] for e in adapted["spectrum"]])
+        np.testing.assert_array_equal(pm.canonical_reflection_form.imag, adapted["canonical"]["im"])
+        # Re of the canonical form is H'/2 with H' one hyperbolic plane (a handle), and T' is positive definite.
+        np.testing.assert_allclose(pm.canonical_reflection_form.real, [[0, 0.5], [0.5, 0]], atol=1e-10)
+        self.assertGreater(np.linalg.eigvalsh(pm.canonical_reflection_form.imag).min(), 0)
+        # Each reflection energy is q^T T'^-1 q for some integer q (T' the canonical Im), within its bracket.
+        T = pm.canonical_reflection_form.imag
+        vectors = [np.array([a, b]) for a in range(-4, 5) for b in range(0, 5) if b > 0 or a > 0]
+        values = sorted(q @ np.linalg.solve(T, q) for q in vectors)
+        for k, v in enumerate(pm.reflection_spectrum):
+            self.assertAlmostEqual(v.energy, values[k], delta=1e-9 * v.energy)
+            self.assertTrue(v.bounds.lo <= v.energy <= v.bounds.hi)
+        d = r.descriptor
+        self.assertEqual([e for e, _, _ in d.reflection_spectrum], [v.energy for v in pm.reflection_spectrum])
+        np.testing.assert_array_equal(d.canonical_reflection_form, pm.canonical_reflection_form)
+        self.assertEqual(cm.Descriptor.from_dict(d.to_dict()).reflection_spectrum, d.reflection_spectrum)
+        self.assertIsNone(self.results["pretzel"][1].descriptor.reflection_spectrum)
+        self.assertEqual(self.results["pretzel"][1].period_matrix.reflection_spectrum, [])
+
     def test_earlier_dict_keys_still_answer(self):
         _, c = self.results["cd"]
         circle = c.circles[0]
