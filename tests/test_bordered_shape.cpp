@@ -10,8 +10,10 @@
 #include <complex>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <random>
 
 #include "conformod/invariants/module.h"
+#include "conformod/invariants/reflection_basis.h"
 #include "conformod/invariants/siegel_reduction.h"
 #include "conformod/io/shape_json.h"
 #include "conformod/mesh/generators.h"
@@ -86,6 +88,47 @@ TEST(BorderedShape, FlatCylindersHaveTheExactCanonicalFormAndReflectionSpectrum)
       // the periods are (0, ±k) in the adapted basis: energy of the unreduced vector equals the value
       const Eigen::VectorXd v = a.spectrum[k].periods.cast<double>();
       EXPECT_NEAR(v.dot(energyForm(p.omega) * v), a.spectrum[k].energy, 1e-10 * a.spectrum[k].energy);
+    }
+  }
+}
+
+/// A random unimodular integer matrix: a product of elementary moves and sign changes.
+Eigen::MatrixXi randomUnimodular(int n, std::mt19937& rng) {
+  Eigen::MatrixXi W = Eigen::MatrixXi::Identity(n, n);
+  std::uniform_int_distribution<int> pick(0, n - 1), coefficient(-2, 2);
+  for (int step = 0; step < 6; ++step) {
+    const int i = pick(rng), j = pick(rng);
+    if (i != j) W.row(i) += coefficient(rng) * W.row(j);
+    if (step % 3 == 0) W.row(i) *= -1;
+  }
+  return W;
+}
+
+TEST(BorderedShape, CanonicalFormIsInvariantUnderEveryAdmissibleChangeOfAdaptedBasis) {
+  // (T, H) and (W T Wᵀ, W H Wᵀ mod 2) are the same bordered surface for every W ∈ GL(g, Z) (docs/period-matrices.md
+  // "Canonical form"): both reduce to the same T' and H', and the transform maps H/2 + iT onto H'/2 + iT'. Generic T
+  // (no ties in Minkowski's conditions), g = 2 and 3, H zero (planar) or one handle.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  for (const int g : {2, 3}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      Eigen::MatrixXd A(g, g);
+      for (Eigen::Index k = 0; k < A.size(); ++k) A(k) = normal(rng);
+      const Eigen::MatrixXd T = A * A.transpose() + 0.3 * Eigen::MatrixXd::Identity(g, g);
+      Eigen::MatrixXi H = Eigen::MatrixXi::Zero(g, g);
+      if (trial % 2) H(g - 2, g - 1) = H(g - 1, g - 2) = 1;
+      const Eigen::MatrixXi W = randomUnimodular(g, rng);
+      const Eigen::MatrixXd T2 = W.cast<double>() * T * W.cast<double>().transpose();
+      const Eigen::MatrixXi H2 = (W * H * W.transpose()).unaryExpr([](int x) { return ((x % 2) + 2) % 2; });
+      const CanonicalReflectionForm a = canonicalReflectionForm(T, H), b = canonicalReflectionForm(T2, H2);
+      const Eigen::MatrixXd Ta = a.change.cast<double>() * T * a.change.cast<double>().transpose();
+      const Eigen::MatrixXd Tb = b.change.cast<double>() * T2 * b.change.cast<double>().transpose();
+      EXPECT_LT((Ta - Tb).cwiseAbs().maxCoeff(), 1e-10 * Ta.norm()) << "g " << g << " trial " << trial << "\n" << Ta << "\n" << Tb;
+      EXPECT_EQ(a.realPart2, b.realPart2) << "g " << g << " trial " << trial;
+      Eigen::MatrixXcd omega = H.cast<std::complex<double>>() / 2.0 + std::complex<double>(0, 1) * T.cast<std::complex<double>>();
+      const Eigen::MatrixXcd image = applySymplectic(a.transform, omega);
+      EXPECT_LT((image.imag() - Ta).cwiseAbs().maxCoeff(), 1e-10 * Ta.norm());
+      EXPECT_LT((image.real() - a.realPart2.cast<double>() / 2).cwiseAbs().maxCoeff(), 1e-12);
     }
   }
 }
