@@ -318,6 +318,11 @@ TEST(BorderedShape, IndexQueryRanksAndJudgesByTheReflectionSpectrumToo) {
   // The ranking distance is the verdict's: log(π²/4) on each of the 8 reflection energies, 0 on the energies.
   EXPECT_NEAR(found[1].distance, found[1].comparison.distance, 1e-12);
   EXPECT_NEAR(found[1].distance, std::sqrt(8.0) * std::log(kPi * kPi / 4), 1e-8);
+  // k = 1: the scan decodes a row's reflection spectrum only when its energies do not already exclude it.
+  const std::vector<Neighbour> nearest = index.nearest(query, 1, ofMesh());
+  ASSERT_EQ(nearest.size(), 1u);
+  EXPECT_EQ(nearest[0].entry.path, "/cylinder02.obj");
+  EXPECT_LT(nearest[0].distance, 1e-8);
 }
 
 }  // namespace

@@ -53,7 +53,11 @@ std::vector<Candidate> nearestCandidates(sqlite3* db, const std::string& dbPath,
       labellingFromJson(s.text(3), scratch);  // the lengths live in the labelling
       if (scratch.sortedHyperbolicLengths().empty()) continue;  // entries from before the hyperbolic lengths
     } else if (!query.reflectionSpectrum.empty()) {
-      labellingFromJson(s.text(3), scratch);  // so does a bordered period matrix's reflection spectrum
+      // A bordered period matrix's reflection spectrum lives there too. The energies' part of the distance is a
+      // lower bound of the whole, so a row it already excludes is not decoded.
+      scratch.reflectionSpectrum.clear();
+      if (best.size() >= k && !(Candidate{distanceTo(scratch), s.integer(0)} < best.top())) continue;
+      labellingFromJson(s.text(3), scratch);
     }
     const Candidate c{distanceTo(scratch), s.integer(0)};
     if (best.size() < k) best.push(c);
