@@ -59,6 +59,11 @@ std::string invariantsText(const ShapeDescriptor& d) {
           s << (i + k ? ", " : "") << d.reducedPeriodMatrix(i, k).real() << (d.reducedPeriodMatrix(i, k).imag() < 0 ? "" : "+")
             << d.reducedPeriodMatrix(i, k).imag() << "i";
       s << "] (upper triangle)";
+      if (!d.reflectionSpectrum.empty()) {
+        s << "  reflection spectrum [";
+        for (std::size_t i = 0; i < d.reflectionSpectrum.size(); ++i) s << (i ? ", " : "") << d.reflectionSpectrum[i];
+        s << "]";
+      }
       break;
     }
     case ModuleKind::CircleDomain: {

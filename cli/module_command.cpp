@@ -233,6 +233,16 @@ void printPeriodMatrixText(const PeriodMatrixModule& p) {
   std::cout << "energy spectrum (rigorous brackets):\n";
   for (const SpectrumValue& v : p.spectrum)
     std::cout << "  " << v.energy << "  [" << v.bounds.lo << ", " << v.bounds.hi << "]\n";
+  if (!p.adapted) return;
+  std::cout << "canonical reflection-adapted Omega = H'/2 + iT', T' (rows):\n";
+  for (Eigen::Index i = 0; i < p.adapted->canonical.rows(); ++i) {
+    std::cout << " ";
+    for (Eigen::Index j = 0; j < p.adapted->canonical.cols(); ++j) std::cout << " " << p.adapted->canonical(i, j).imag();
+    std::cout << "\n";
+  }
+  std::cout << "reflection spectrum (forms with zero periods on the reflection-invariant cycles; rigorous brackets):\n";
+  for (const SpectrumValue& v : p.adapted->spectrum)
+    std::cout << "  " << v.energy << "  [" << v.bounds.lo << ", " << v.bounds.hi << "]\n";
 }
 
 /// The human-readable summary (without --json); warnings go to stderr.
