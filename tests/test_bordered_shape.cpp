@@ -247,6 +247,29 @@ TEST(BorderedShape, HoledTorusAgainstItsRenumberingAndItsInversion) {
   EXPECT_GT(inverted.distance, 1e-6);
 }
 
+TEST(BorderedShape, RefineToNarrowsTheReflectionSpectrumBelowTheToleranceToo) {
+  const test::Surface s = test::holedTorus({0});
+  ModuleRequest request;
+  request.refineTolerance = 0.01;
+  const ModuleReport coarse = computeModule(s.mesh, *s.conn), refined = computeModule(s.mesh, *s.conn, request);
+  const PeriodMatrixModule &c = *coarse.periodMatrix(), &r = *refined.periodMatrix();
+  ASSERT_TRUE(c.adapted && r.adapted);
+  auto widest = [](const std::vector<SpectrumValue>& values) {
+    double w = 0;
+    for (const SpectrumValue& v : values) w = std::max(w, v.bounds.width() / v.energy);
+    return w;
+  };
+  EXPECT_GT(widest(c.adapted->spectrum), 0.01);  // so the tolerance asks for a refinement
+  EXPECT_GE(r.refinementRounds, 1);
+  EXPECT_LE(widest(r.adapted->spectrum), 0.01);
+  EXPECT_LE(widest(r.spectrum), 0.01);
+  // A refinement keeps the polyhedral surface: the refined brackets lie inside the coarse ones (nested P1 spaces).
+  for (std::size_t k = 0; k < r.adapted->spectrum.size(); ++k) {
+    EXPECT_GE(r.adapted->spectrum[k].bounds.lo, c.adapted->spectrum[k].bounds.lo * (1 - 1e-9)) << k;
+    EXPECT_LE(r.adapted->spectrum[k].bounds.hi, c.adapted->spectrum[k].bounds.hi * (1 + 1e-9)) << k;
+  }
+}
+
 TEST(BorderedShape, CodecAndIndexRowCarryTheReflectionSpectrum) {
   const FlatCylinder c = flatCylinder(2.0, 24);
   ShapeDescriptor d = describe(doubled(c.surface));

@@ -244,6 +244,8 @@ std::vector<double> reflectionSpectrumEnergies(const PeriodMatrixResult& r) {
 double spectrumRelativeWidth(const PeriodMatrixResult& r) {
   double width = 0;
   for (const SpectrumValue& v : r.spectrum) width = std::max(width, v.bounds.width() / v.energy);
+  if (r.adapted)
+    for (const SpectrumValue& v : r.adapted->spectrum) width = std::max(width, v.bounds.width() / v.energy);
   return width;
 }
 

@@ -103,7 +103,8 @@ PeriodMatrixResult computePeriodMatrix(const SurfaceMesh& conn, const Eigen::Vec
 /// The reflection spectrum's energies (empty unless r is a double with its reflection).
 std::vector<double> reflectionSpectrumEnergies(const PeriodMatrixResult& r);
 
-/// max over the spectrum of (hi − lo)/energy: the refinement's stop criterion (basis-free).
+/// max over the spectrum (and a double's reflection spectrum) of (hi − lo)/energy: the refinement's stop criterion
+/// (basis-free).
 double spectrumRelativeWidth(const PeriodMatrixResult& r);
 
 /// The enclosure of Ω implied by Q(Ω) ≤ Q_upper (exposed for tests): boxes of X and Y.
