@@ -341,6 +341,9 @@ TEST(BorderedShape, IndexQueryRanksAndJudgesByTheReflectionSpectrumToo) {
   // The ranking distance is the verdict's: log(π²/4) on each of the 8 reflection energies, 0 on the energies.
   EXPECT_NEAR(found[1].distance, found[1].comparison.distance, 1e-12);
   EXPECT_NEAR(found[1].distance, std::sqrt(8.0) * std::log(kPi * kPi / 4), 1e-8);
+  const DistanceMatrix m = index.matrix({});
+  ASSERT_EQ(m.entries.size(), 2u);
+  EXPECT_NEAR(m.distances[1], std::sqrt(8.0) * std::log(kPi * kPi / 4), 1e-8);  // index matrix: the same distance
   // k = 1: the scan decodes a row's reflection spectrum only when its energies do not already exclude it.
   const std::vector<Neighbour> nearest = index.nearest(query, 1, ofMesh());
   ASSERT_EQ(nearest.size(), 1u);
