@@ -139,9 +139,11 @@ ShapeDescriptor describeWithSampling(const ModuleReport& report, const TriangleM
       SamplingUncertainty s = estimateSamplingUncertainty(mesh, conn, report);
       d.samplingUncertainty = std::move(s.uncertainty);
       if (std::any_of(s.side.begin(), s.side.end(), [](int side) { return side != 0; })) d.samplingSide = std::move(s.side);
+      if (!d.reflectionSpectrum.empty()) d.reflectionSamplingUncertainty = std::move(s.reflectionUncertainty);
     } catch (const NumericalError&) {  // the second solve failed: unknown, the module stands
       d.samplingUncertainty.assign(d.invariants.size(), std::numeric_limits<double>::quiet_NaN());
       d.samplingSide.clear();
+      d.reflectionSamplingUncertainty.assign(d.reflectionSpectrum.size(), std::numeric_limits<double>::quiet_NaN());
     }
   }
   validateDescriptor(d);
@@ -168,7 +170,7 @@ void validateDescriptor(const ShapeDescriptor& d) {
   if (d.kind == ModuleKind::Torus && d.loopCount != 0)
     throw InvalidRequestError(what + "a torus has no boundary loops");
   if (d.kind == ModuleKind::PeriodMatrix) detail::validatePeriodMatrixDescriptor(d, what);
-  else if (!d.invariantBounds.empty() || d.reducedPeriodMatrix.size() != 0)
+  else if (!d.invariantBounds.empty() || d.reducedPeriodMatrix.size() != 0 || !d.reflectionSpectrum.empty())
     throw InvalidRequestError(what + "only period matrices have per-energy brackets and a period matrix");
   const std::size_t n = ShapeDescriptor::expectedSize(d.kind, d.loopCount);
   if (d.invariants.size() != n)
