@@ -121,6 +121,9 @@ void addRequestOptions(CLI::App& cmd, ModuleArgs& args) {
   args.curvatureToleranceOption = cmd.add_option("--curvature-tolerance", args.request.curvatureTolerance,
                   "circle domain: stop Newton when max |K - K*| is below this");
   cmd.add_flag("--no-error-estimate", args.noErrorEstimate, kNoErrorEstimateHelp);
+  cmd.add_flag("--hyperbolic-lengths", args.request.hyperbolicLengths,
+               "bordered surfaces with a period matrix (genus >= 1, or --method double) and Euler characteristic < 0: "
+               "also the boundary geodesics' hyperbolic lengths with their uncertainties");
   cmd.add_option("--method", args.method,
                  "auto (default: by topology; closed genus >= 2 and bordered genus >= 1 get a period matrix) or "
                  "double (the period matrix of the Schottky double, for any surface with boundary)")

@@ -129,6 +129,16 @@ void setPeriodMatrixResult(ModuleReport& report, const SurfaceMesh& conn, const 
   report.result = std::move(r);
 }
 
+/// The boundary geodesics' lengths of the bordered input (ModuleRequest::hyperbolicLengths), in topology order.
+BorderedHyperbolicLengths borderedLengthsInTopologyOrder(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                                        const TopologyInfo& topo, bool errorEstimate) {
+  BorderedHyperbolicLengths h = borderedHyperbolicLengths(mesh, conn, errorEstimate);
+  std::vector<BorderedHyperbolicLength> ordered;
+  for (const BoundaryLoop& loop : topo.loops) ordered.push_back(h.loops[conn.boundaryLoopOf(loop.vertices.front())]);
+  h.loops = std::move(ordered);
+  return h;
+}
+
 }  // namespace
 
 bool usesPeriodMatrix(const TopologyInfo& topo, const ModuleRequest& request) {
@@ -185,6 +195,22 @@ void refusePeriodMatrixMisuse(const ModuleRequest& request) {
     throw InvalidRequestError({"solver", toString(request.solver)},
                               std::string("applies to quadrilaterals and annuli; ") + pm);
   refuseCircleDomainVertices(request, std::string("applies to circle domains; ") + pm);
+}
+
+/// hyperbolic_lengths where it cannot apply: surfaces without geodesic-boundary metric, the intrinsic input (the
+/// estimate reconstructs the smooth surface the embedding samples), circle domains (which always report them).
+void refuseMisplacedHyperbolicLengths(const ModuleRequest& request, const TopologyInfo& topo) {
+  if (!request.hyperbolicLengths) return;
+  const RequestField field{"hyperbolic_lengths", ""};
+  if (topo.loops.empty() || topo.eulerCharacteristic >= 0)
+    throw InvalidRequestError(field, "applies to surfaces with boundary and Euler characteristic < 0; this one has " +
+                                         loopsText(topo.loops.size()) + " and Euler characteristic " +
+                                         std::to_string(topo.eulerCharacteristic));
+  if (!usesPeriodMatrix(topo, request))
+    throw InvalidRequestError(field, "circle domains always report them (circles' hyperbolic_length)");
+  if (request.intrinsicLengths)
+    throw InvalidRequestError(field, "needs the embedding: their error estimate resamples the surface the vertices "
+                                     "lie on, which given lengths do not define");
 }
 
 /// The one refusal of each topology computeModule does not handle.
@@ -268,10 +294,14 @@ ModuleReport computeModule(const TriangleMesh& input, const SurfaceMesh& conn, c
   const TopologyInfo& topo = report.topology;
   refuseUnsupportedTopology(topo);
   refuseMisplacedIntrinsicInput(request, topo, conn);
+  refuseMisplacedHyperbolicLengths(request, topo);
   if (usesPeriodMatrix(topo, request)) {
     refusePeriodMatrixMisuse(request);
     setPeriodMatrixResult(report, conn,
                           request.intrinsicLengths ? *request.intrinsicLengths : edgeLengths(conn, mesh.V));
+    if (request.hyperbolicLengths)
+      std::get<PeriodMatrixModule>(report.result).hyperbolicLengths =
+          borderedLengthsInTopologyOrder(mesh, conn, topo, request.errorEstimate);
     report.solveSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return report;
   }

@@ -38,6 +38,34 @@ json circleDomainStages(const CircleDomainResult& c) {
           {"fine_flow", fine ? stage(ff.newtonSteps, ff.factorizations, ff.seconds) : json()}};
 }
 
+/// Per loop (in topology.loops order, `loop` its index there): the boundary geodesic's length and uncertainty.
+json borderedHyperbolicLengthsJson(const BorderedHyperbolicLengths& h) {
+  json out = json::array();
+  for (std::size_t k = 0; k < h.loops.size(); ++k) {
+    const BorderedHyperbolicLength& l = h.loops[k];
+    out.push_back({{"loop", k}, {"min_vertex", l.minVertex}, {"vertices", l.vertices}, {"length", l.length},
+                   {"uncertainty", numberOrNull(l.uncertainty)}, {"below_validated_size", l.belowValidatedSize}});
+  }
+  return out;
+}
+
+/// How the lengths and their uncertainties were computed (bordered_hyperbolic_lengths.h).
+json borderedHyperbolicEstimateJson(const BorderedHyperbolicLengths& h) {
+  return {{"method", h.estimated ? json("richardson_interpolatory_subdivision") : json()},
+          {"order", kHyperbolicLengthErrorOrder},
+          {"coarse_loop_widening", kCoarseLoopWidening},
+          {"validated_from_loop_vertices", kHyperbolicLengthValidatedLoopVertices},
+          {"fine_vertices", h.fineVertices},
+          {"newton_steps", h.flow.newtonSteps},
+          {"final_angle_error", h.flow.finalAngleError},
+          {"degenerate_triangles", h.flow.degenerateTriangles},
+          {"delaunay_start", h.delaunayStart},
+          {"area", h.area},
+          {"fine_newton_steps", h.fineFlow.newtonSteps},
+          {"fine_stopped_early", h.fineFlow.stoppedEarly},
+          {"seconds", h.seconds}};
+}
+
 json factorizationObject(const FactorizationStats& s) {
   json j = {{"analyze_s", s.analyzeSeconds}, {"factor_s", s.factorSeconds}, {"solve_s", s.solveSeconds},
             {"factorizations", s.factorCount}, {"inlined_openmp_regions", s.inlinedOpenMPRegions}};
@@ -182,6 +210,9 @@ struct ClassFields {
   /// period_matrix.h conventions (docs/period-matrices.md).
   void operator()(const PeriodMatrixModule& p) const {
     j.update(detail::periodMatrixFields(p, report.topology, mesh));
+    j["hyperbolic_lengths"] = p.hyperbolicLengths ? borderedHyperbolicLengthsJson(*p.hyperbolicLengths) : json();
+    j["hyperbolic_lengths_estimate"] =
+        p.hyperbolicLengths ? borderedHyperbolicEstimateJson(*p.hyperbolicLengths) : json();
     j["solver"] = factorizationObject(p.solver);
   }
 };

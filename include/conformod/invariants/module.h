@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "conformod/invariants/annulus.h"
+#include "conformod/invariants/bordered_hyperbolic_lengths.h"
 #include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/period_matrix.h"
 #include "conformod/invariants/quadrilateral.h"
@@ -49,6 +50,10 @@ struct ModuleRequest {
   /// The metric as edge lengths (#E of the connectivity, e.g. from `--lengths-from uv`) instead of the positions;
   /// closed surfaces of genus >= 1 and Schottky doubles only. Null: lengths of the embedding.
   std::shared_ptr<const Eigen::VectorXd> intrinsicLengths;
+  /// Bordered surfaces with χ < 0 answered by a period matrix (genus >= 1, or ModuleMethod::Double): also the
+  /// boundary geodesics' hyperbolic lengths with their uncertainties (bordered_hyperbolic_lengths.h; the estimate
+  /// follows errorEstimate). Circle domains always report them (CircleDomainCircle::hyperbolicLength).
+  bool hyperbolicLengths = false;
 };
 
 /// The order of the alternatives of ModuleResult.
@@ -68,6 +73,8 @@ struct PeriodMatrixModule : PeriodMatrixResult {
   int splitEdges = 0;  ///< interior edges between boundary vertices split before doubling
   /// "genus<g>/<loops>" of the input surface (g its genus, loops its boundary loops), e.g. "genus2/0".
   std::string classKey;
+  /// With ModuleRequest::hyperbolicLengths: of the input surface, per loop in topology.loops order.
+  std::optional<BorderedHyperbolicLengths> hyperbolicLengths;
 };
 
 /// The typed result of the method that ran: exactly one per topology class, in ModuleKind order.
