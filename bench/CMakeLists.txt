@@ -16,5 +16,7 @@ endforeach()
 target_include_directories(bench_circle_domain_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # The coarse-loop domains of the coarse loops' test (tests/support/coarse_loop_domains.h, header-only).
 target_include_directories(bench_coarse_loop_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# The planar covers of the bordered hyperbolic lengths' test (tests/support/planar_covers.h, header-only).
+target_include_directories(bench_bordered_hyperbolic_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # The sampled smooth surfaces of the sampling uncertainty's test (tests/support/sampled_surfaces.h, header-only).
 target_include_directories(bench_sampling_uncertainty PRIVATE ${PROJECT_SOURCE_DIR}/tests)

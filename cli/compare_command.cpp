@@ -7,9 +7,6 @@
 
 #include "cli_common.h"
 #include "conformod/errors.h"
-#include "conformod/mesh/corner_uv_lengths.h"
-#include "conformod/mesh/load_mesh.h"
-#include "conformod/shape/content_hash.h"
 #include "shape_commands.h"
 
 namespace conformod::cli {
@@ -28,20 +25,6 @@ struct CompareArgs {
   std::string of = "smooth";
   std::string lengthsFrom;  // --lengths-from: "" (the embedding) or "uv"
 };
-
-/// The descriptor of a file whose metric is its OBJ's per-corner uv (module --lengths-from uv): a cone metric
-/// given exactly, so its sampling uncertainty is 0 (shape_descriptor.h describeWithSampling).
-IndexEntry describeWithUvMetric(const std::string& path, WeldMode weld) {
-  IndexEntry e;
-  e.path = path;
-  e.contentHash = hashFile(path).hex();
-  const LoadedMesh m = loadMesh(path, CleanOptions{weld});
-  ModuleRequest request;
-  request.intrinsicLengths = std::make_shared<const Eigen::VectorXd>(objCornerUvLengths(path, m.mesh, *m.conn));
-  e.descriptor = describeWithSampling(computeModule(m.mesh, *m.conn, m.topology, request), m.mesh, *m.conn);
-  e.ok = true;
-  return e;
-}
 
 std::string invariantsText(const ShapeDescriptor& d) {
   std::ostringstream s;
@@ -117,9 +100,9 @@ void run(const CompareArgs& args) {
 
   auto describeOne = [&](const std::string& path, const std::optional<CornerIds>& corners) {
     try {
-      if (args.lengthsFrom == "uv") return describeWithUvMetric(path, weld);
       return describeFile(path, corners, args.refineTo, 3'000'000, !args.noErrorEstimate, weld,
-                          options.of == VerdictOf::Smooth);
+                          options.of == VerdictOf::Smooth,
+                          args.lengthsFrom == "uv" ? MetricSource::CornerUv : MetricSource::Embedding);
     } catch (const Error& e) {
       rethrowWithContext(e, path);
     }

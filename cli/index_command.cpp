@@ -129,6 +129,14 @@ std::vector<long long> parseIds(const std::string& text) {
   return ids;
 }
 
+/// --lengths-from uv, as `compare --lengths-from uv` (stored in the entry's request: lengths=uv).
+void addLengthsFromOption(CLI::App& cmd, std::string& lengthsFrom, const std::string& whose) {
+  cmd.add_option("--lengths-from", lengthsFrom,
+                 "uv: " + whose + " metric from the OBJ's per-corner texture coordinates, as `module --lengths-from "
+                 "uv` (closed surfaces of genus >= 1; exact, so nothing is sampled)")
+      ->check(CLI::IsMember({"uv"}));
+}
+
 // ---- add ------------------------------------------------------------------------------------------------------
 
 struct AddArgs {
@@ -143,6 +151,7 @@ struct AddArgs {
   bool noErrorEstimate = false;
   bool json = false;
   std::string weld = "none";
+  std::string lengthsFrom;  ///< --lengths-from: "" (the embedding) or "uv"
   std::string scheduler;   ///< Dask scheduler address: compute on the cluster (distributed_add.cpp)
   bool shipBytes = false;
   int inFlight = 0;
@@ -178,11 +187,28 @@ void keepFreedMemoryForTheNextFile() {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest dynamic threshold on 64-bit
 }
 
+/// --lengths-from: "uv" is the OBJ's per-corner texture coordinates, "" the embedding.
+MetricSource metricSource(const std::string& lengthsFrom) {
+  return lengthsFrom == "uv" ? MetricSource::CornerUv : MetricSource::Embedding;
+}
+
+/// --lengths-from uv takes what `compare --lengths-from uv` takes: no corners, no refinement.
+void refuseUvMetricWith(const std::string& lengthsFrom, double refineTo, const std::string& cornersFlag) {
+  if (lengthsFrom.empty()) return;
+  if (refineTo > 0 || !cornersFlag.empty())
+    throw UsageError("--lengths-from uv applies to closed surfaces: it takes no " +
+                     (cornersFlag.empty() ? std::string("--refine-to") : cornersFlag));
+}
+
 void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
   args.hasLabel = labelOption->count() > 0;
   if (args.refineTo < 0) throw UsageError("--refine-to must be positive");
   const WeldMode weld = weldModeFromString(args.weld);
+  refuseUvMetricWith(args.lengthsFrom, args.refineTo, !args.cornersFile.empty() ? "--corners-file" : "");
   if (!args.scheduler.empty()) {
+    if (!args.lengthsFrom.empty())
+      throw UsageError("--lengths-from uv is not available with --scheduler (the Dask workers read the embedding); "
+                       "index without --scheduler");
     if (weld != WeldMode::None)  // conformod.dask's workers clean with the default
       throw InvalidRequestError("--weld exact is not available with --scheduler (the Dask workers read files without "
                                 "welding); index without --scheduler, or without --weld");
@@ -205,6 +231,7 @@ void runAdd(AddArgs& args, CLI::Option* labelOption, CLI::Option* jobsOption) {
     options.maxVertices = args.maxVertices;
     options.errorEstimate = !args.noErrorEstimate;
     options.weld = weld;
+    options.metric = metricSource(args.lengthsFrom);
     options.cancel = &gInterrupted;
     std::atomic<std::size_t> committed{0};
     options.progress = [&](const IndexProgress& p) {
@@ -259,14 +286,16 @@ struct QueryArgs {
   bool json = false;
   bool includeSelf = false;
   std::string weld = "none";
+  std::string lengthsFrom;  ///< --lengths-from: "" (the embedding) or "uv"
   std::string of = "smooth";
 };
 
 /// The query's entry: reused from the index when this content and request are already there.
 IndexEntry queryEntry(const ShapeIndex& index, const QueryArgs& args, bool* fromIndex) {
+  refuseUvMetricWith(args.lengthsFrom, args.refineTo, args.corners.empty() ? "" : "--corners");
   const auto corners = args.corners.empty() ? std::nullopt : parseCornerList(args.corners, "corners");
   return index.describeQuery(args.mesh, corners, args.refineTo, fromIndex, !args.noErrorEstimate,
-                             weldModeFromString(args.weld));
+                             weldModeFromString(args.weld), metricSource(args.lengthsFrom));
 }
 
 void printNeighbours(const std::vector<Neighbour>& ns) {
@@ -460,6 +489,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print the per-file outcomes as JSON");
     addWeldOption(*cmd, args->weld);
+    addLengthsFromOption(*cmd, args->lengthsFrom, "every file's");
     cmd->add_option("--scheduler", args->scheduler,
                     "compute on a Dask cluster (tcp://HOST:PORT); this process stays the only writer (runs "
                     "python3 -m conformod.dask; exit 6 if the scheduler cannot be reached)");
@@ -482,6 +512,7 @@ void registerIndexCommand(CLI::App& app) {
     cmd->add_flag("--no-error-estimate", args->noErrorEstimate, kNoErrorEstimateHelp);
     cmd->add_flag("--json", args->json, "print one JSON object on stdout");
     addWeldOption(*cmd, args->weld);
+    addLengthsFromOption(*cmd, args->lengthsFrom, "the query's");
   };
   {
     auto* cmd = index->add_subcommand("query", "Nearest neighbours of a mesh by descriptor distance");

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "conformod/errors.h"
+#include "conformod/mesh/corner_uv_lengths.h"
 #include "conformod/mesh/load_mesh.h"
 #include "conformod/mesh/surface_mesh.h"
 #include "conformod/mesh/triangle_mesh.h"
@@ -59,7 +60,7 @@ bool isCurrent(const IndexEntry& e) {
 
 /// Fills everything describeFile computes after the hash; throws conformod errors.
 void computeEntry(IndexEntry& e, const std::string& path, const std::optional<CornerIds>& corners,
-                  double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld,
+                  double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld, MetricSource metric,
                   bool samplingUncertainty = true) {
   const auto t0 = Clock::now();
   const LoadedMesh loaded = loadMesh(path, CleanOptions{weld});
@@ -71,6 +72,9 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
   request.refineTolerance = refineTolerance;
   request.maxVertices = maxVertices;
   request.errorEstimate = errorEstimate;
+  if (metric == MetricSource::CornerUv)
+    request.intrinsicLengths =
+        std::make_shared<const Eigen::VectorXd>(objCornerUvLengths(path, loaded.mesh, *loaded.conn));
   const auto t1 = Clock::now();
   const ModuleReport report = computeModule(loaded.mesh, *loaded.conn, loaded.topology, request);
   e.descriptor = samplingUncertainty ? describeWithSampling(report, loaded.mesh, *loaded.conn) : describe(report);
@@ -80,9 +84,10 @@ void computeEntry(IndexEntry& e, const std::string& path, const std::optional<Co
 
 /// computeEntry that records a failure as an error row (message naming `given`) instead of throwing.
 void computeOrRecordError(IndexEntry& e, const std::string& given, const std::optional<CornerIds>& corners,
-                          double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
+                          double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld,
+                          MetricSource metric) {
   try {
-    computeEntry(e, given, corners, refineTolerance, maxVertices, errorEstimate, weld);
+    computeEntry(e, given, corners, refineTolerance, maxVertices, errorEstimate, weld, metric);
   } catch (const Error& err) {
     e.ok = false;
     e.errorKind = errorKindName(err.kind());
@@ -116,23 +121,26 @@ bool hashInto(IndexEntry& e, const std::string& given) {
 }  // namespace
 
 IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners,
-                             double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld) {
+                             double refineTolerance, int maxVertices, bool errorEstimate, WeldMode weld,
+                             MetricSource metric) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance, errorEstimate, weld);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate, weld, metric);
   e.version = kIndexVersion;
-  if (hashInto(e, path)) computeOrRecordError(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld);
+  if (hashInto(e, path))
+    computeOrRecordError(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld, metric);
   e.totalSeconds = secondsSince(t0);
   e.addedAt = utcNow();
   return e;
 }
 
 std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate,
-                            WeldMode weld) {
+                            WeldMode weld, MetricSource metric) {
   std::string key = "corners=" + cornerListToString(corners);
   if (!errorEstimate) key += ";no-estimate";
   if (weld == WeldMode::Exact) key += ";weld=exact";
+  if (metric == MetricSource::CornerUv) key += ";lengths=uv";
   if (refineTolerance > 0) {
     std::ostringstream s;
     s.precision(17);
@@ -143,15 +151,16 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 }
 
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                        int maxVertices, bool errorEstimate, WeldMode weld, bool samplingUncertainty) {
+                        int maxVertices, bool errorEstimate, WeldMode weld, bool samplingUncertainty,
+                        MetricSource metric) {
   const auto t0 = Clock::now();
   IndexEntry e;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(corners, refineTolerance, errorEstimate, weld);
+  e.request = indexRequestKey(corners, refineTolerance, errorEstimate, weld, metric);
   const ContentHash h = hashFile(path);
   e.contentHash = h.hex();
   e.fileBytes = static_cast<long long>(h.bytes);
-  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld, samplingUncertainty);
+  computeEntry(e, path, corners, refineTolerance, maxVertices, errorEstimate, weld, metric, samplingUncertainty);
   e.totalSeconds = secondsSince(t0);
   e.version = kIndexVersion;
   e.addedAt = utcNow();
@@ -189,7 +198,8 @@ IndexTask ShapeIndex::prepare(const std::string& path, const IndexAddOptions& op
     if (const auto* c = options.cornersFile->find(path)) task.corners = *c;
   IndexEntry& e = task.entry;
   e.path = absolutePath(path);
-  e.request = indexRequestKey(task.corners, options.refineTolerance, options.errorEstimate, options.weld);
+  e.request =
+      indexRequestKey(task.corners, options.refineTolerance, options.errorEstimate, options.weld, options.metric);
   e.label = options.label.value_or("");
   e.version = kIndexVersion;
   task.readable = hashInto(e, path);
@@ -242,14 +252,16 @@ IndexAddOutcome ShapeIndex::commit(const IndexTask& task, IndexEntry e, const In
 }
 
 IndexEntry ShapeIndex::describeQuery(const std::string& path, const std::optional<CornerIds>& corners,
-                                     double refineTolerance, bool* fromIndex, bool errorEstimate, WeldMode weld) const {
+                                     double refineTolerance, bool* fromIndex, bool errorEstimate, WeldMode weld,
+                                     MetricSource metric) const {
   const ContentHash h = hashFile(path);
-  if (auto e = find(h.hex(), indexRequestKey(corners, refineTolerance, errorEstimate, weld)); e && e->ok && isCurrent(*e)) {
+  const std::string request = indexRequestKey(corners, refineTolerance, errorEstimate, weld, metric);
+  if (auto e = find(h.hex(), request); e && e->ok && isCurrent(*e)) {
     if (fromIndex) *fromIndex = true;
     return *e;
   }
   if (fromIndex) *fromIndex = false;
-  return describeFile(path, corners, refineTolerance, 3'000'000, errorEstimate, weld);
+  return describeFile(path, corners, refineTolerance, 3'000'000, errorEstimate, weld, true, metric);
 }
 
 namespace {
@@ -265,7 +277,7 @@ IndexAddOutcome indexFile(ShapeIndex& index, const std::string& path, const Inde
     IndexEntry e = task.entry;
     if (task.readable)
       computeOrRecordError(e, path, task.corners, options.refineTolerance, options.maxVertices, options.errorEstimate,
-                           options.weld);
+                           options.weld, options.metric);
     e.totalSeconds = secondsSince(t0);
     out = index.commit(task, std::move(e), options);
   }

@@ -59,9 +59,13 @@ struct IndexEntry {
   std::string addedAt;          ///< UTC, ISO 8601
 };
 
+/// Where a file's metric comes from: its vertex positions, or the OBJ's per-corner texture coordinates (a cone
+/// metric given exactly: ModuleRequest::intrinsicLengths from objCornerUvLengths, mesh/corner_uv_lengths.h).
+enum class MetricSource { Embedding, CornerUv };
+
 /// The request text for a corner choice, refinement tolerance and error-estimate choice (see the file comment).
 std::string indexRequestKey(const std::optional<CornerIds>& corners, double refineTolerance, bool errorEstimate = true,
-                            WeldMode weld = WeldMode::None);
+                            WeldMode weld = WeldMode::None, MetricSource metric = MetricSource::Embedding);
 
 /// Hashes, loads and computes one file. \throw conformod::Error subclasses like computeModule / loadTriangleMesh.
 /// errorEstimate: circle domains, ModuleRequest::errorEstimate (false: +inf uncertainties, faster).
@@ -69,7 +73,8 @@ std::string indexRequestKey(const std::optional<CornerIds>& corners, double refi
 /// (describeWithSampling; verdicts about the smooth surface need it; false: not computed, faster).
 IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
                         double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true,
-                        WeldMode weld = WeldMode::None, bool samplingUncertainty = true);
+                        WeldMode weld = WeldMode::None, bool samplingUncertainty = true,
+                        MetricSource metric = MetricSource::Embedding);
 
 /// Computes one file's entry exactly as ShapeIndex::add() does (hash, read, module, descriptor, timings), without
 /// touching any index, and never throws for a bad file: a file that cannot be read or computed comes back as an
@@ -77,7 +82,7 @@ IndexEntry describeFile(const std::string& path, const std::optional<CornerIds>&
 /// Thread-safe. This is what a remote worker runs (conformod.dask); ShapeIndex::commit() stores the result.
 IndexEntry computeIndexEntry(const std::string& path, const std::optional<CornerIds>& corners = std::nullopt,
                              double refineTolerance = 0, int maxVertices = 3'000'000, bool errorEstimate = true,
-                             WeldMode weld = WeldMode::None);
+                             WeldMode weld = WeldMode::None, MetricSource metric = MetricSource::Embedding);
 
 enum class AddStatus { Added, Updated, Unchanged, Relabelled, Failed };
 /// "added", "updated", "unchanged", "relabelled", "failed".
@@ -105,6 +110,7 @@ struct IndexAddOptions {
   int maxVertices = 3'000'000;
   bool errorEstimate = true;                 ///< as ModuleRequest::errorEstimate
   WeldMode weld = WeldMode::None;            ///< how each file is cleaned (CleanOptions::weld; part of the request)
+  MetricSource metric = MetricSource::Embedding;  ///< the metric of every file (part of the request)
   /// Called after each file, from the worker thread that finished it, one call at a time.
   std::function<void(const IndexProgress&)> progress;
   /// When set (e.g. by a SIGINT handler), no new file is started; files in flight are finished and committed.
@@ -198,7 +204,8 @@ class ShapeIndex {
   /// The descriptor entry of a query file: the indexed row when this content and request are already in the index
   /// (`*fromIndex` true), else computed with describeFile(). 	hrow like describeFile.
   IndexEntry describeQuery(const std::string& path, const std::optional<CornerIds>& corners, double refineTolerance,
-                           bool* fromIndex = nullptr, bool errorEstimate = true, WeldMode weld = WeldMode::None) const;
+                           bool* fromIndex = nullptr, bool errorEstimate = true, WeldMode weld = WeldMode::None,
+                           MetricSource metric = MetricSource::Embedding) const;
 
   /// Inserts entries as given (id ignored; ok entries must hold a valid descriptor), in one transaction, replacing
   /// rows with the same (hash, request). For synthetic descriptors, imports, tests and benchmarks.
