@@ -65,40 +65,90 @@ Eigen::MatrixXi lllReduce(const Eigen::MatrixXd& Y) {
   return U;
 }
 
-/// Whether Y (3 by 3) is Minkowski-reduced: xᵀYx ≥ Y_kk whenever gcd(x_k, ..., x_3) = 1; for n ≤ 4 the vectors
-/// x ∈ {−1, 0, 1}ⁿ suffice, where the condition is xᵀYx ≥ max_{k ≤ m} Y_kk with x_m the last nonzero entry. To a
-/// relative 1e-12.
-bool isMinkowskiReduced3(const Eigen::MatrixXd& Y) {
-  for (int code = 0; code < 27; ++code) {
-    const Eigen::Vector3d x(code % 3 - 1, (code / 3) % 3 - 1, code / 9 - 1);
-    if (x.isZero()) continue;
-    const int m = x[2] != 0 ? 2 : x[1] != 0 ? 1 : 0;
-    if (x.dot(Y * x) < Y.diagonal().head(m + 1).maxCoeff() * (1 - 1e-12)) return false;
+/// |det| of an integer matrix (fraction-free Bareiss elimination, exact in 64 bits for the small entries here).
+long long absDeterminant(Eigen::Matrix<long long, Eigen::Dynamic, Eigen::Dynamic> a) {
+  const Eigen::Index k = a.rows();
+  long long previous = 1;
+  for (Eigen::Index c = 0; c < k; ++c) {
+    Eigen::Index pivot = c;
+    while (pivot < k && a(pivot, c) == 0) ++pivot;
+    if (pivot == k) return 0;
+    a.row(c).swap(a.row(pivot));
+    for (Eigen::Index r = c + 1; r < k; ++r) {
+      for (Eigen::Index j = c + 1; j < k; ++j) a(r, j) = (a(r, j) * a(c, c) - a(r, c) * a(c, j)) / previous;
+      a(r, c) = 0;
+    }
+    previous = a(c, c);
+  }
+  return std::llabs(a(k - 1, k - 1));
+}
+
+/// Whether the columns of B (n by k) extend to a basis of Zⁿ: the gcd of their k by k minors is 1.
+bool extendsToBasis(const Eigen::MatrixXi& B) {
+  const Eigen::Index n = B.rows(), k = B.cols();
+  std::vector<Eigen::Index> rows(static_cast<std::size_t>(k));
+  std::iota(rows.begin(), rows.end(), 0);
+  long long g = 0;
+  for (;;) {
+    Eigen::Matrix<long long, Eigen::Dynamic, Eigen::Dynamic> minor(k, k);
+    for (Eigen::Index i = 0; i < k; ++i) minor.row(i) = B.row(rows[i]).cast<long long>();
+    g = std::gcd(g, absDeterminant(minor));
+    if (g == 1) return true;
+    Eigen::Index i = k - 1;  // next k-subset of the rows, in lexicographic order
+    while (i >= 0 && rows[i] == n - k + i) --i;
+    if (i < 0) return false;
+    ++rows[i];
+    for (Eigen::Index j = i + 1; j < k; ++j) rows[j] = rows[j - 1] + 1;
+  }
+}
+
+/// Whether Y is Minkowski-reduced, by the definition: for every k, xᵀYx ≥ Y_kk for every x with
+/// gcd(x_k, ..., x_n) = 1 (the x that extend e_1..e_{k−1} to a basis). The x below max Y_kk are enumerated in the
+/// basis L (an LLL-reduced one: few points there). To a relative 1e-12.
+bool isMinkowskiReduced(const Eigen::MatrixXd& Y, const Eigen::MatrixXi& L) {
+  const Eigen::Index n = Y.rows();
+  const Eigen::MatrixXd Yl = L.cast<double>().transpose() * Y * L.cast<double>();
+  for (const LatticeValue& w : latticeVectorsBelow(Yl, Y.diagonal().maxCoeff() * (1 - 1e-12))) {
+    const Eigen::VectorXi x = L * w.vector;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      int g = 0;
+      for (Eigen::Index j = k; j < n; ++j) g = std::gcd(g, x[j]);
+      if (g == 1 && w.value < Y(k, k) * (1 - 1e-12)) return false;
+    }
   }
   return true;
 }
 
-/// Integer U whose columns are a Minkowski-reduced basis for the Gram matrix Y (3 by 3): b_k is a shortest vector
-/// with b_1..b_k extendable to a basis of Z³ (for n ≤ 4 these attain the successive minima); I if Y is reduced.
-Eigen::MatrixXi minkowskiReduce3(const Eigen::MatrixXd& Y) {
-  if (isMinkowskiReduced3(Y)) return Eigen::MatrixXi::Identity(3, 3);
-  for (int count = 16; count <= 4096; count *= 4) {
-    std::vector<Eigen::Vector3i> basis;
-    for (const LatticeValue& v : smallestLatticeValues(Y, count)) {
-      const Eigen::Vector3i x = v.vector;
-      if (basis.empty()) {
-        basis.push_back(x);  // a shortest vector is primitive
-      } else if (basis.size() == 1) {
-        const Eigen::Vector3i minors = basis[0].cross(x);  // {b_1, x} extends to a basis iff their gcd is 1
-        if (std::gcd(std::gcd(minors[0], minors[1]), minors[2]) == 1) basis.push_back(x);
-      } else if (std::abs(basis[0].cross(basis[1]).dot(x)) == 1) {
-        Eigen::MatrixXi U(3, 3);
-        U << basis[0], basis[1], x;
-        return U;
-      }
+/// Columns b_1..b_n chosen greedily among the short vectors of the Gram matrix Yl in order of increasing length,
+/// each kept when b_1..b_k still extend to a basis of Zⁿ: a Minkowski-reduced basis (b_k is a shortest vector with
+/// that property).
+Eigen::MatrixXi greedyMinkowskiBasis(const Eigen::MatrixXd& Yl) {
+  const Eigen::Index n = Yl.rows();
+  for (double bound = Yl.diagonal().maxCoeff() * (1 + 1e-9); bound < 1e6 * Yl.diagonal().maxCoeff(); bound *= 2) {
+    std::vector<LatticeValue> candidates = latticeVectorsBelow(Yl, bound);
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const LatticeValue& a, const LatticeValue& b) { return a.value < b.value; });
+    Eigen::MatrixXi basis(n, 0);
+    for (const LatticeValue& v : candidates) {
+      Eigen::MatrixXi next(n, basis.cols() + 1);
+      next << basis, v.vector;
+      if (extendsToBasis(next)) basis = next;
+      if (basis.cols() == n) return basis;
     }
   }
   throw NumericalError("Minkowski reduction of Im Omega found no basis among the short vectors");
+}
+
+/// Integer U whose columns are a Minkowski-reduced basis for the Gram matrix Y (greedyMinkowskiBasis in an
+/// LLL-reduced basis, so that few vectors are enumerated); I if Y is reduced already.
+Eigen::MatrixXi minkowskiReduce(const Eigen::MatrixXd& Y) {
+  const Eigen::Index n = Y.rows();
+  const Eigen::MatrixXi L = lllReduce(Y);
+  const Eigen::MatrixXi U = L * greedyMinkowskiBasis(L.cast<double>().transpose() * Y * L.cast<double>());
+  const Eigen::VectorXd reducedDiagonal = (U.cast<double>().transpose() * Y * U.cast<double>()).diagonal();
+  if ((Y.diagonal().array() <= reducedDiagonal.array() * (1 + 1e-12)).all() && isMinkowskiReduced(Y, L))
+    return Eigen::MatrixXi::Identity(n, n);
+  return U;
 }
 
 Eigen::MatrixXi symplecticBlocks(const Eigen::MatrixXi& A, const Eigen::MatrixXi& B, const Eigen::MatrixXi& C,
@@ -145,7 +195,8 @@ SiegelReduction reduceSiegel(const Eigen::MatrixXcd& omega0) {
   };
   for (int iter = 0;; ++iter) {
     if (iter > 1000) throw NumericalError("Siegel reduction of the period matrix did not terminate");
-    const Eigen::MatrixXi U = g == 3 ? minkowskiReduce3(r.omega.imag()) : lllReduce(r.omega.imag());
+    const Eigen::MatrixXi U =
+        g <= 2 || g > kMinkowskiMaxGenus ? lllReduce(r.omega.imag()) : minkowskiReduce(r.omega.imag());
     if (U != I) {
       const Eigen::MatrixXi Uinv = U.cast<double>().inverse().array().round().cast<int>();
       if (U * Uinv != I) throw NumericalError("LLL reduction produced a non-unimodular basis change");
@@ -167,11 +218,37 @@ SiegelReduction reduceSiegel(const Eigen::MatrixXcd& omega0) {
   return r;
 }
 
-std::vector<LatticeValue> smallestLatticeValues(const Eigen::MatrixXd& Q, int count) {
+std::vector<LatticeValue> latticeVectorsBelow(const Eigen::MatrixXd& Q, double bound) {
   const Eigen::Index n = Q.rows();
   Eigen::LLT<Eigen::MatrixXd> llt(Q);
   if (llt.info() != Eigen::Success || !Q.allFinite()) throw NumericalError("energy form is not positive definite");
   const Eigen::MatrixXd R = llt.matrixU();
+  std::vector<LatticeValue> found;
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(n);
+  // Fincke–Pohst: vᵀQv = Σ_i (Σ_{j≥i} R_ij v_j)², coordinates chosen from the last to the first.
+  std::function<void(Eigen::Index, double)> descend = [&](Eigen::Index i, double budget) {
+    if (i < 0) {
+      const Eigen::Index first = [&] { Eigen::Index k = 0; while (k < n && v[k] == 0) ++k; return k; }();
+      if (first < n && v[first] > 0) found.push_back({v.dot(Q * v), v.cast<int>()});
+      if (found.size() > 2'000'000) throw NumericalError("energy spectrum: too many lattice points to enumerate");
+      return;
+    }
+    double shift = 0;
+    for (Eigen::Index j = i + 1; j < n; ++j) shift += R(i, j) * v[j];
+    const double centre = -shift / R(i, i), half = std::sqrt(std::max(0.0, budget)) / R(i, i);
+    for (double x = std::ceil(centre - half); x <= std::floor(centre + half); ++x) {
+      v[i] = x;
+      const double t = R(i, i) * x + shift;
+      descend(i - 1, budget - t * t);
+    }
+    v[i] = 0;
+  };
+  descend(n - 1, bound);
+  return found;
+}
+
+std::vector<LatticeValue> smallestLatticeValues(const Eigen::MatrixXd& Q, int count) {
+  const Eigen::Index n = Q.rows();
   // A bound on the count-th value: the count-th smallest over short candidate vectors.
   std::vector<double> candidates;
   const int range = n <= 2 ? 2 : n <= 8 ? 1 : 0;
@@ -196,27 +273,7 @@ std::vector<LatticeValue> smallestLatticeValues(const Eigen::MatrixXd& Q, int co
   std::sort(candidates.begin(), candidates.end());
   // candidates hold v and −v: the count-th distinct pair is at index 2·count − 1
   const double bound = candidates[std::min<std::size_t>(candidates.size() - 1, 2 * count - 1)] * (1 + 1e-9);
-  std::vector<LatticeValue> found;
-  Eigen::VectorXd v = Eigen::VectorXd::Zero(n);
-  // Fincke–Pohst: vᵀQv = Σ_i (Σ_{j≥i} R_ij v_j)², coordinates chosen from the last to the first.
-  std::function<void(Eigen::Index, double)> descend = [&](Eigen::Index i, double budget) {
-    if (i < 0) {
-      const Eigen::Index first = [&] { Eigen::Index k = 0; while (k < n && v[k] == 0) ++k; return k; }();
-      if (first < n && v[first] > 0) found.push_back({v.dot(Q * v), v.cast<int>()});
-      if (found.size() > 2'000'000) throw NumericalError("energy spectrum: too many lattice points to enumerate");
-      return;
-    }
-    double shift = 0;
-    for (Eigen::Index j = i + 1; j < n; ++j) shift += R(i, j) * v[j];
-    const double centre = -shift / R(i, i), half = std::sqrt(std::max(0.0, budget)) / R(i, i);
-    for (double x = std::ceil(centre - half); x <= std::floor(centre + half); ++x) {
-      v[i] = x;
-      const double t = R(i, i) * x + shift;
-      descend(i - 1, budget - t * t);
-    }
-    v[i] = 0;
-  };
-  descend(n - 1, bound);
+  std::vector<LatticeValue> found = latticeVectorsBelow(Q, bound);
   std::sort(found.begin(), found.end(), [](const LatticeValue& a, const LatticeValue& b) { return a.value < b.value; });
   if (static_cast<int>(found.size()) > count) found.resize(static_cast<std::size_t>(count));
   return found;

@@ -29,8 +29,13 @@ struct SiegelReduction {
   int steps = 0;              ///< quasi-inversions applied
 };
 
-/// Siegel's reduction, repeated until nothing changes: Im Ω Minkowski-reduced for g ≤ 3 (LLL with δ = 0.99, which is
-/// Minkowski's reduction for g ≤ 2; successive minima for g = 3), LLL-reduced (δ = 0.99) for g ≥ 4,
+/// Largest genus whose Im Ω gets Minkowski's reduction (above it, LLL: a representative, not the canonical form).
+inline constexpr int kMinkowskiMaxGenus = 8;
+
+/// Siegel's reduction, repeated until nothing changes: Im Ω Minkowski-reduced for g ≤ kMinkowskiMaxGenus (LLL with
+/// δ = 0.99, which is Minkowski's reduction for g ≤ 2; for g ≥ 3 by definition: b_k a shortest vector with b_1..b_k
+/// extendable to a basis of Z^g, among the Fincke–Pohst short vectors of the LLL-reduced form), LLL-reduced
+/// (δ = 0.99) above,
 /// |Re Ω_ij| ≤ ½ (Re Ω_ij − round), and, when |Ω_11| < 1, the quasi-inversion Ω_11 ↦ −1/Ω_11 on the first
 /// coordinate. For g = 1 this is the standard fundamental domain of SL(2, Z) (as reduceModulus, without mirroring).
 /// \throw NumericalError if Ω is not symmetric with positive definite imaginary part, or the reduction cycles.
@@ -41,6 +46,9 @@ struct LatticeValue {
   double value = 0;
   Eigen::VectorXi vector;
 };
+/// Every nonzero integer v (v and −v once) with vᵀ Q v ≤ bound (Fincke–Pohst enumeration), in no particular order.
+/// \throw NumericalError if Q is not positive definite or there are more than 2,000,000 of them.
+std::vector<LatticeValue> latticeVectorsBelow(const Eigen::MatrixXd& Q, double bound);
 /// The `count` smallest values of vᵀ Q v over nonzero integer vectors (Fincke–Pohst enumeration), increasing.
 /// \throw NumericalError if Q is not positive definite.
 std::vector<LatticeValue> smallestLatticeValues(const Eigen::MatrixXd& Q, int count);
