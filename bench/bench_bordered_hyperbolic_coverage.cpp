@@ -8,6 +8,8 @@
 //
 //   bench_bordered_hyperbolic_coverage --set design|heldout [--seed S] [--count N] --out FILE.json
 // prints one summary line per set and writes every (cover, kind, loop) case to FILE.json.
+//   bench_bordered_hyperbolic_coverage --cover-obj FILE.obj --spacing H
+// writes one genus-1 double cover of a 4-loop domain of mesh spacing H (for timing `module` on it).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "conformod/invariants/bordered_hyperbolic_lengths.h"
+#include "conformod/mesh/polygon_soup.h"
 #include "support/planar_covers.h"
 
 using namespace conformod;
@@ -80,21 +83,6 @@ Domain randomDomain(std::mt19937_64& rng, int nLoops, bool heldOut) {
   }
 }
 
-Eigen::MatrixX3d invertedInSphere(const Eigen::MatrixX3d& V, const Eigen::RowVector3d& centre, double R2) {
-  Eigen::MatrixX3d W(V.rows(), 3);
-  for (int v = 0; v < V.rows(); ++v) W.row(v) = R2 * (V.row(v) - centre) / (V.row(v) - centre).squaredNorm();
-  return W;
-}
-
-Eigen::MatrixX3d stereographicLift(const Eigen::MatrixX3d& V, double scale) {
-  Eigen::MatrixX3d S(V.rows(), 3);
-  for (int i = 0; i < V.rows(); ++i) {
-    const double x = scale * V(i, 0), y = scale * V(i, 1), q = x * x + y * y;
-    S.row(i) << 2 * x / (1 + q), 2 * y / (1 + q), (q - 1) / (1 + q);
-  }
-  return S;
-}
-
 /// One cover under one conformal image: every loop's length, uncertainty and exact value.
 nlohmann::json runKind(const std::string& kind, const Eigen::MatrixX3d& V, const CoverMesh& c, const SurfaceMesh& base,
                        const Reference& ref) {
@@ -139,7 +127,8 @@ struct Tally {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string set = "design", outPath;
+  std::string set = "design", outPath, coverObj;
+  double spacing = 0.02;
   unsigned seed = 0;
   int count = 12;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -148,6 +137,19 @@ int main(int argc, char** argv) {
     else if (a == "--seed") seed = static_cast<unsigned>(std::stoul(v));
     else if (a == "--count") count = std::stoi(v);
     else if (a == "--out") outPath = v;
+    else if (a == "--cover-obj") coverObj = v;
+    else if (a == "--spacing") spacing = std::stod(v);
+  }
+  if (!coverObj.empty()) {
+    std::mt19937_64 domainRng(seed);
+    Domain d = randomDomain(domainRng, 4, false);
+    d.edge = spacing;
+    for (StarCurve& h : d.holes) h.samples = static_cast<int>(std::ceil(h.perimeter() / spacing));
+    const DomainMesh m = meshDomain(d, 1.0);
+    const CoverMesh cover = planarCover(m, d, {1, 1, 1}, 2, 0.15, seed);
+    writeObj(coverObj, cover.V, cover.F);
+    std::printf("{\"vertices\": %ld}\n", static_cast<long>(cover.V.rows()));
+    return 0;
   }
   const bool heldOut = set == "heldout";
   std::mt19937_64 rng(seed * 7919 + (heldOut ? 104729 : 0));
@@ -168,8 +170,8 @@ int main(int argc, char** argv) {
                          {"reference_cpu_s", cpuSeconds() - t0}, {"kinds", nlohmann::json::array()}};
     const Eigen::RowVector3d centre(U(rng) - 0.5, U(rng) - 0.5, 0.4 + 0.8 * U(rng));
     std::vector<std::pair<std::string, Eigen::MatrixX3d>> kinds = {{"planar", cover.V},
-                                                                   {"inverted", invertedInSphere(cover.V, centre, 0.7)}};
-    if (heldOut) kinds.push_back({"sphere_lift", stereographicLift(cover.V, 0.6 + 0.8 * U(rng))});
+                                                                   {"inverted", invert(cover.V, centre, std::sqrt(0.7))}};
+    if (heldOut) kinds.push_back({"sphere_lift", liftToSphere(cover.V, 0.6 + 0.8 * U(rng))});
     for (const auto& [kind, V] : kinds) {
       nlohmann::json kj = runKind(kind, V, cover, base, ref);
       for (const auto& loop : kj["loops"]) (loop["flagged"].get<bool>() ? flagged : unflagged).add(loop), all.add(loop);

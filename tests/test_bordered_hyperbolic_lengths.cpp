@@ -13,9 +13,13 @@
 #include <random>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "conformod/errors.h"
 #include "conformod/invariants/module.h"
+#include "conformod/mesh/polygon_soup.h"
 #include "support/planar_covers.h"
+#include "support/test_support.h"
 
 using namespace conformod;
 using namespace conformod::test;
@@ -129,13 +133,7 @@ TEST(BorderedHyperbolicLengths, InversionAndRenumberingKeepTheLengths) {
   ASSERT_EQ(plain.report.topology.genus, 1);
   const auto& L = lengthsOf(plain.report);
 
-  Eigen::MatrixX3d inverted(cover.V.rows(), 3);
-  const Eigen::RowVector3d centre(0.3, -0.2, 0.7);
-  for (int v = 0; v < cover.V.rows(); ++v) {
-    const Eigen::RowVector3d x = cover.V.row(v) - centre;
-    inverted.row(v) = 0.8 * x / x.squaredNorm();
-  }
-  const Computed inv = moduleOf(inverted, cover.F, lengthsRequest());
+  const Computed inv = moduleOf(invert(cover.V, Eigen::RowVector3d(0.3, -0.2, 0.7), 0.9), cover.F, lengthsRequest());
   const auto& Li = lengthsOf(inv.report);
   for (const BorderedHyperbolicLength& l : L) {
     const auto it = std::find_if(Li.begin(), Li.end(), [&](const auto& x) { return x.minVertex == l.minVertex; });
@@ -179,4 +177,41 @@ TEST(BorderedHyperbolicLengths, RefusedWhereTheyDoNotApply) {
   ModuleRequest viaDouble = lengthsRequest();
   viaDouble.method = ModuleMethod::Double;
   EXPECT_THROW(moduleOf(annulus.V, annulus.F, viaDouble), InvalidRequestError);  // χ = 0
+}
+
+// The CLI: `module --hyperbolic-lengths --json` writes the library's lengths per loop in the order of `loops`, with
+// the estimate's description; without the flag both fields are null; where it does not apply, exit 4 naming it.
+TEST(BorderedHyperbolicLengths, ModuleJsonReportsThemAndRefusesThemWithTheFlagsName) {
+  Domain d;
+  d.outer.shape = "circle";
+  d.holes = {circle(-0.35, 0.1, 0.2, 48), circle(0.35, -0.05, 0.17, 44)};
+  d.edge = 0.1;
+  const DomainMesh m = meshDomain(d, 1.0);
+  const CoverMesh cover = planarCover(m, d, {1, 1}, 3, 0.15, 3);
+  const std::string dir = test::scratchDir("bordered_hyperbolic_lengths"), path = dir + "/cover.obj";
+  writeObj(path, cover.V, cover.F);
+  const test::CliResult r = test::runCli({"module", path, "--hyperbolic-lengths", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const Computed c = moduleOf(cover.V, cover.F, lengthsRequest());
+  const auto& L = lengthsOf(c.report);
+  ASSERT_EQ(j["hyperbolic_lengths"].size(), L.size());
+  for (std::size_t k = 0; k < L.size(); ++k) {
+    const nlohmann::json& l = j["hyperbolic_lengths"][k];
+    EXPECT_EQ(l["loop"], k);
+    EXPECT_EQ(l["min_vertex"], j["loops"][k]["min_vertex"]);
+    EXPECT_EQ(l["min_vertex"], L[k].minVertex);
+    EXPECT_NEAR(l["length"].get<double>(), L[k].length, 1e-9 * L[k].length);
+    EXPECT_NEAR(l["uncertainty"].get<double>(), L[k].uncertainty, 1e-6 * L[k].uncertainty);
+  }
+  EXPECT_EQ(j["hyperbolic_lengths_estimate"]["method"], "richardson_interpolatory_subdivision");
+  EXPECT_NEAR(j["hyperbolic_lengths_estimate"]["area"].get<double>(), 6 * M_PI, 1e-8);  // −2πχ, χ = −3
+
+  const nlohmann::json without = nlohmann::json::parse(test::runCli({"module", path, "--json"}).out);
+  EXPECT_TRUE(without["hyperbolic_lengths"].is_null());
+  const std::string domain = dir + "/domain.obj";
+  writeObj(domain, m.s.V, m.s.F);
+  const test::CliResult refused = test::runCli({"module", domain, "--hyperbolic-lengths"});
+  EXPECT_EQ(refused.exitCode, 4);
+  EXPECT_NE(refused.err.find("--hyperbolic-lengths"), std::string::npos) << refused.err;
 }
