@@ -98,7 +98,7 @@ TEST(BorderedHyperbolicLengths, DoubleCoverOfAFourLoopDomainHasTwiceTheSmoothLen
 }
 
 // A genus-0 domain through the double (`--method double --hyperbolic-lengths`) reports the circle-domain path's
-// hyperbolic lengths and uncertainties: the same solves on the same meshes.
+// hyperbolic lengths and uncertainties: the same solves on the same meshes (measured: bit for bit).
 TEST(BorderedHyperbolicLengths, GenusZeroDomainGivesTheCircleDomainsNumbersThroughTheDouble) {
   const DomainMesh m = meshDomain(fourLoopDomain(), 1.0);
   ModuleRequest viaDouble = lengthsRequest();
@@ -112,8 +112,11 @@ TEST(BorderedHyperbolicLengths, GenusZeroDomainGivesTheCircleDomainsNumbersThrou
     const auto it = std::find_if(lengths.begin(), lengths.end(),
                                  [&](const BorderedHyperbolicLength& l) { return l.minVertex == circle.minVertex; });
     ASSERT_NE(it, lengths.end());
-    EXPECT_NEAR(it->length, circle.hyperbolicLength, 1e-12 * circle.hyperbolicLength);
-    EXPECT_NEAR(it->uncertainty, circle.hyperbolicLengthUncertainty, 1e-9 * circle.hyperbolicLengthUncertainty);
+    std::printf("loop %d: length %.3g, uncertainty %.3g relative\n", circle.minVertex,
+                std::fabs(it->length / circle.hyperbolicLength - 1),
+                std::fabs(it->uncertainty / circle.hyperbolicLengthUncertainty - 1));
+    EXPECT_NEAR(it->length, circle.hyperbolicLength, 1e-14 * circle.hyperbolicLength);
+    EXPECT_NEAR(it->uncertainty, circle.hyperbolicLengthUncertainty, 1e-12 * circle.hyperbolicLengthUncertainty);
     EXPECT_EQ(it->belowValidatedSize, circle.hyperbolicLengthBelowValidatedSize);
   }
 }
@@ -121,7 +124,7 @@ TEST(BorderedHyperbolicLengths, GenusZeroDomainGivesTheCircleDomainsNumbersThrou
 // Conformal invariance on a genus-1 triple cover of a 3-loop domain (monodromy 1, 1, 1): an inversion of space in a
 // sphere centred off the plane is a vertex scaling of the discrete metric, so the lengths agree to rounding; a
 // random renumbering of vertices and faces likewise (loops matched through the permutation). The uncertainties of
-// the inversion come from another fine mesh (the subdivision of a sphere patch): they agree within a factor 2.
+// the inversion come from another fine mesh (the subdivision of a sphere patch): they agree within 2 %.
 TEST(BorderedHyperbolicLengths, InversionAndRenumberingKeepTheLengths) {
   Domain d;
   d.outer.shape = "circle";
@@ -138,9 +141,10 @@ TEST(BorderedHyperbolicLengths, InversionAndRenumberingKeepTheLengths) {
   for (const BorderedHyperbolicLength& l : L) {
     const auto it = std::find_if(Li.begin(), Li.end(), [&](const auto& x) { return x.minVertex == l.minVertex; });
     ASSERT_NE(it, Li.end());
-    EXPECT_NEAR(it->length, l.length, 1e-9 * l.length);
-    EXPECT_GT(it->uncertainty, 0.5 * l.uncertainty);
-    EXPECT_LT(it->uncertainty, 2 * l.uncertainty);
+    std::printf("inverted: length %.3g relative, uncertainty ratio %.3f\n", std::fabs(it->length / l.length - 1),
+                it->uncertainty / l.uncertainty);
+    EXPECT_NEAR(it->length, l.length, 5e-11 * l.length);            // measured 4e-12–5e-12
+    EXPECT_NEAR(it->uncertainty, l.uncertainty, 0.02 * l.uncertainty);  // measured 0.0–0.4 %
   }
 
   const int nV = static_cast<int>(cover.V.rows());
@@ -164,8 +168,10 @@ TEST(BorderedHyperbolicLengths, InversionAndRenumberingKeepTheLengths) {
     const auto& l = *std::find_if(L.begin(), L.end(), [&](const auto& x) { return x.minVertex == loop.minVertex; });
     const auto it = std::find_if(Lr.begin(), Lr.end(), [&](const auto& x) { return x.minVertex == minVertex; });
     ASSERT_NE(it, Lr.end());
-    EXPECT_NEAR(it->length, l.length, 1e-9 * l.length);
-    EXPECT_NEAR(it->uncertainty, l.uncertainty, 1e-6 * l.uncertainty);
+    std::printf("renumbered: length %.3g, uncertainty %.3g relative\n", std::fabs(it->length / l.length - 1),
+                std::fabs(it->uncertainty / l.uncertainty - 1));
+    EXPECT_NEAR(it->length, l.length, 2e-14 * l.length);             // measured 4e-16–2e-15
+    EXPECT_NEAR(it->uncertainty, l.uncertainty, 1e-11 * l.uncertainty);  // measured 7e-13–2e-12
   }
 }
 
