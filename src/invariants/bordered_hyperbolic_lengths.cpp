@@ -90,6 +90,7 @@ BorderedHyperbolicLengths borderedHyperbolicLengths(const TriangleMesh& mesh, co
     for (std::size_t li = 0; li < loops.size(); ++li) {
       BorderedHyperbolicLength& l = out.loops[li];
       l.fineLength = fineLengths[li];
+      // mutant bordered-lengths-under-covering [^BorderedHyperbolicLengths\.]: ".coarseError;" -> ".coarseError / 2;"
       const double richardsonValue = richardson(l.length, l.fineLength, kHyperbolicLengthErrorOrder).coarseError;
       l.uncertainty = hyperbolicLengthUncertainty(richardsonValue, l.length, hasCoarseLoop, out.flow.finalAngleError);
     }

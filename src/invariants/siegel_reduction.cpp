@@ -195,8 +195,9 @@ SiegelReduction reduceSiegel(const Eigen::MatrixXcd& omega0) {
   };
   for (int iter = 0;; ++iter) {
     if (iter > 1000) throw NumericalError("Siegel reduction of the period matrix did not terminate");
-    const Eigen::MatrixXi U =
-        g <= 2 || g > kMinkowskiMaxGenus ? lllReduce(r.omega.imag()) : minkowskiReduce(r.omega.imag());
+    // mutant minkowski-only-to-genus-3 [^MinkowskiReduction\.]: "g <= kMinkowskiMaxGenus" -> "g <= 3"
+    const bool minkowski = g >= 3 && g <= kMinkowskiMaxGenus;
+    const Eigen::MatrixXi U = minkowski ? minkowskiReduce(r.omega.imag()) : lllReduce(r.omega.imag());
     if (U != I) {
       const Eigen::MatrixXi Uinv = U.cast<double>().inverse().array().round().cast<int>();
       if (U * Uinv != I) throw NumericalError("LLL reduction produced a non-unimodular basis change");
