@@ -281,3 +281,18 @@ TEST_F(Serve, ManyConnectionsAreRefusedNotQueued) {
 }
 
 }  // namespace
+
+// A closed genus-2 surface is served too (no planar image): the page carries the period matrix's result, its energy
+// spectrum and the canonical cycles a1, a2, b1, b2 the page draws (viewer_page.cpp homologyCyclesJson).
+TEST(ServePeriodMatrix, ThePageCarriesThePeriodMatrixAndItsCycles) {
+  const std::string mesh = scratchDir("serve_period_matrix." + std::to_string(getpid())) + "/g2.obj";
+  ASSERT_EQ(runCli({"generate", "pretzel", mesh, "--genus", "2", "--max-edge", "0.15"}).exitCode, 0);
+  Server server(mesh);
+  ASSERT_GT(server.port, 0);
+  const Response page = roundTrip(server.port, get(server.port, "127.0.0.1:" + std::to_string(server.port)));
+  ASSERT_EQ(page.status, 200);
+  EXPECT_NE(page.body.find("\"method\":\"period_matrix\""), std::string::npos);
+  EXPECT_NE(page.body.find("\"energy_spectrum\":["), std::string::npos);
+  for (const char* name : {"a1", "a2", "b1", "b2"})
+    EXPECT_NE(page.body.find(std::string("\"name\":\"") + name + "\""), std::string::npos) << name;
+}

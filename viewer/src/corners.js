@@ -10,7 +10,7 @@ export function boundaryIndex(loops, nVertices) {
 }
 
 /// null if the corners (internal ids p1..p4) are accepted, else the library's message.
-/// method: "quadrilateral" | "annulus" | "circle_domain"; inputIds: internal -> input id.
+/// method: "quadrilateral" | "annulus" | "circle_domain" | "period_matrix"; inputIds: internal -> input id.
 /// As the CLI names the field: `--corners P1,P2,P3,P4: reason`.
 export function cornerError(corners, boundary, inputIds, method) {
   const reason = cornerRefusal(corners, boundary, inputIds, method);
@@ -20,6 +20,7 @@ export function cornerError(corners, boundary, inputIds, method) {
 function cornerRefusal(corners, boundary, inputIds, method) {
   const loops = `${boundary.loops.length} boundary loop${boundary.loops.length === 1 ? '' : 's'}`;
   if (method === 'annulus') return `applies to disks only; this mesh is an annulus with ${loops}`;
+  if (method === 'period_matrix') return 'applies to disks only; this mesh gets a period matrix';
   if (method !== 'quadrilateral') return `applies to disks only; this mesh is a circle domain with ${loops}`;
   const id = (k) => inputIds[corners[k]];
   for (let k = 0; k < 4; ++k)

@@ -42,7 +42,8 @@ void main() {
   gl_Position = projectionMatrix * mv;
 }`;
 const fragmentShader = `
-uniform int mode;        // 0 rectangle / circle domain: cartesian squares; 1 annulus: squares in (log r, angle)
+uniform int mode;        // 0 rectangle / circle domain: cartesian squares; 1 annulus: squares in (log r, angle);
+                         // 2 period matrix: no map, a plain surface
 uniform float cells;     // squares per unit of the checker coordinates
 uniform float lit;       // 1 on the surface (shaded), 0 on the flat image
 uniform vec3 colourA;
@@ -51,6 +52,11 @@ varying vec2 vUv;
 varying vec3 vNormal;
 varying vec3 vView;
 void main() {
+  if (mode == 2) {
+    float plain = lit > 0.5 ? 0.45 + 0.55 * abs(dot(normalize(vNormal), normalize(vView))) : 1.0;
+    gl_FragColor = vec4(colourA * plain, 1.0);
+    return;
+  }
   vec2 q = mode == 1 ? vec2(log(max(length(vUv), 1e-12)), atan(vUv.y, vUv.x)) * cells : vUv * cells;
   float checker = mod(floor(q.x) + floor(q.y), 2.0);
   vec3 colour = mix(colourA, colourB, checker);
@@ -154,6 +160,17 @@ function polyline(vertices, colour, coords, dims, closed) {
   return line;
 }
 
+/// Mesh edges as vertex pairs (a 1-chain, e.g. a homology cycle) drawn on the surface.
+function segments(pairs, colour) {
+  const pts = new Float32Array(3 * pairs.length);
+  pairs.forEach((v, i) => { for (let k = 0; k < 3; ++k) pts[3 * i + k] = positions[3 * v + k]; });
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pts, 3));
+  const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: colour }));
+  lines.renderOrder = 2;
+  return lines;
+}
+
 function label(text, colour, scale) {
   const canvas = document.createElement('canvas');
   canvas.width = 64; canvas.height = 32;
@@ -192,6 +209,7 @@ function drawOverlays(corners) {
     overlays.surface.add(polyline(loop, colour, positions, 3, true));
     overlays.plane.add(polyline(loop, colour, uv, 2, true));
   });
+  for (const c of result.homology_cycles || []) overlays.surface.add(segments(decode(c.edges, Int32Array), c.colour));
   if (result.method === 'quadrilateral' && shownCorners) {
     cornerArcs(shownCorners, boundary).forEach((arc, k) => {
       overlays.surface.add(polyline(arc, sideColours[k], positions, 3, false));
@@ -227,6 +245,7 @@ function fitPlaneCamera() {
   planeExtent = Math.max(hi[0] - lo[0], hi[1] - lo[1]);
   const cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
   let w = (hi[0] - lo[0]) * 1.15, h = (hi[1] - lo[1]) * 1.15;
+  if (!(w > 0 && h > 0)) w = h = 1;  // no planar image (a period matrix)
   if (w / h < aspect) w = h * aspect; else h = w / aspect;
   Object.assign(cam, { left: -w / 2, right: w / 2, top: h / 2, bottom: -h / 2, zoom: 1 });
   cam.position.set(cx, cy, 5);
@@ -246,13 +265,42 @@ function showResult(r) {
   planePositions.needsUpdate = true;
   planeGeometry.computeBoundingSphere();
   planeGeometry.computeBoundingBox();
-  const annulus = r.method === 'annulus';
+  const annulus = r.method === 'annulus', periodMatrix = r.method === 'period_matrix';
   for (const m of [surfaceMesh.material, planeMesh.material]) {
-    m.uniforms.mode.value = annulus ? 1 : 0;
+    m.uniforms.mode.value = periodMatrix ? 2 : annulus ? 1 : 0;
     // Rectangle [0,1] x [0,h]: 8 squares across; annulus: 16 around; circle domain (unit disk): 5 per unit.
     m.uniforms.cells.value = annulus ? 16 / (2 * Math.PI) : r.method === 'quadrilateral' ? 8 : 5;
   }
   const lines = [`method   ${r.method}`];
+  if (periodMatrix) {
+    periodMatrixLines(r, lines);
+  } else {
+    resultLines(r, lines);
+  }
+  lines.push(`solve    ${fmt(r.solve_s, 3)} s`);
+  $('result').textContent = lines.join('\n');
+  const roles = [...new Set(r.loop_roles)];
+  const legend = r.method === 'quadrilateral'
+    ? [['p1-p2, p3-p4 (h-sides: f1 = 0, 1)', sideColours[0]], ['p2-p3, p4-p1', sideColours[1]]]
+    : roles.map((role) => [`${role} loop`, roleColours[role] ?? roleColours.boundary]);
+  for (const c of r.homology_cycles || []) legend.push([`cycle ${c.name}`, c.colour]);
+  $('legend').replaceChildren(...legend.map(([text, colour]) => {
+    const item = document.createElement('div');
+    item.innerHTML = `<span class="swatch" style="background:#${colour.toString(16).padStart(6, '0')}"></span>`;
+    item.append(text);
+    return item;
+  }));
+  $('warnings').replaceChildren(...r.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
+  $('plane-caption').textContent = { quadrilateral: `planar image: rectangle [0,1] x [0,h], h = ${fmt(r.module, 8)}`,
+                                     annulus: `planar image: annulus r < |z| < 1, r = ${fmt(r.module, 8)}`,
+                                     circle_domain: 'planar image: circle domain (outer loop = unit circle)',
+                                     period_matrix: 'no planar image: a period matrix (see the result)' }[r.method];
+  fitPlaneCamera();
+  drawOverlays(picks.length ? picks : r.corner_vertices || null);
+}
+
+/// The result panel of a quadrilateral, annulus or circle domain: module, bracket or estimates, circles.
+function resultLines(r, lines) {
   const name = { quadrilateral: 'h', annulus: 'r', circle_domain: 'r1' }[r.method];
   lines.push(`module   ${name} = ${fmt(r.module)}`);
   if (r.bounds) {
@@ -269,23 +317,22 @@ function showResult(r) {
     for (const c of r.circles)
       lines.push(`  ${c.role.padEnd(10)} loop ${c.loop.min_vertex}: centre (${fmt(c.center[0], 6)}, ${fmt(c.center[1], 6)}) radius ${fmt(c.radius, 6)} hyperbolic length ${fmt(c.hyperbolic_length, 8)}`);
   }
-  lines.push(`solve    ${fmt(r.solve_s, 3)} s`);
-  $('result').textContent = lines.join('\n');
-  const roles = [...new Set(r.loop_roles)];
-  $('legend').replaceChildren(...(r.method === 'quadrilateral'
-    ? [['p1-p2, p3-p4 (h-sides: f1 = 0, 1)', sideColours[0]], ['p2-p3, p4-p1', sideColours[1]]]
-    : roles.map((role) => [`${role} loop`, roleColours[role] ?? roleColours.boundary])).map(([text, colour]) => {
-    const item = document.createElement('div');
-    item.innerHTML = `<span class="swatch" style="background:#${colour.toString(16).padStart(6, '0')}"></span>`;
-    item.append(text);
-    return item;
-  }));
-  $('warnings').replaceChildren(...r.warnings.map((w) => Object.assign(document.createElement('li'), { textContent: w })));
-  $('plane-caption').textContent = { quadrilateral: `planar image: rectangle [0,1] x [0,h], h = ${fmt(r.module, 8)}`,
-                                     annulus: `planar image: annulus r < |z| < 1, r = ${fmt(r.module, 8)}`,
-                                     circle_domain: 'planar image: circle domain (outer loop = unit circle)' }[r.method];
-  fitPlaneCamera();
-  drawOverlays(picks.length ? picks : r.corner_vertices || null);
+}
+
+/// The result panel of a period matrix: the class, the reduced Ω, the energy spectrum with its rigorous brackets,
+/// the boundary geodesics when computed, and where the homology basis is drawn.
+function periodMatrixLines(r, lines) {
+  const pm = r.period_matrix, g = pm.genus;
+  lines.push(`class    ${r.class_key}${r.double ? ` (Schottky double of genus ${r.double.genus})` : ''}`);
+  lines.push(`reduced Omega (genus ${g}; Siegel-reduced, its Sp(2g, Z) transform in the JSON)`);
+  for (let i = 0; i < g; ++i)
+    lines.push('  ' + pm.reduced.re[i].map((x, k) => `${fmt(x, 6)}${pm.reduced.im[i][k] < 0 ? '-' : '+'}${fmt(Math.abs(pm.reduced.im[i][k]), 6)}i`).join('  '));
+  lines.push('energy spectrum (basis-free; rigorous brackets for the PL surface)');
+  r.energy_spectrum.forEach((e, k) => lines.push(`  E${k + 1} = ${fmt(e.energy, 10)}  [${fmt(e.bounds[0], 10)}, ${fmt(e.bounds[1], 10)}]`));
+  for (const l of r.hyperbolic_lengths || [])
+    lines.push(`  loop ${l.min_vertex}: hyperbolic length ${fmt(l.length, 8)} ± ${fmt(l.uncertainty, 2)}`);
+  lines.push(r.homology_cycles.length ? `homology basis: ${r.homology_cycles.map((c) => c.name).join(', ')} drawn (a_i . b_j = delta_ij)`
+                                      : 'homology basis: on the Schottky double (not drawn on the surface)');
 }
 
 // ---- picking: hover (linked) and corners ----------------------------------------------------------------------
@@ -359,7 +406,8 @@ function showHover(loc) {
   hoverMarks.surface.visible = hoverMarks.plane.visible = true;
   const v = loc.vertex, p = vertex3(v);
   $('hover').textContent = `vertex ${inputIds[v]}${boundary.loopOf[v] >= 0 ? ' (boundary)' : ''}\n` +
-    `position (${fmt(p.x, 7)}, ${fmt(p.y, 7)}, ${fmt(p.z, 7)})\nmap (${fmt(uv[2 * v], 7)}, ${fmt(uv[2 * v + 1], 7)})`;
+    `position (${fmt(p.x, 7)}, ${fmt(p.y, 7)}, ${fmt(p.z, 7)})` +
+    (result.method === 'period_matrix' ? '' : `\nmap (${fmt(uv[2 * v], 7)}, ${fmt(uv[2 * v + 1], 7)})`);
   requestRender();
 }
 

@@ -187,6 +187,72 @@ test('annulus and circle-domain pages load without errors and refuse corners lik
   }
 });
 
+test('period-matrix pages: the canonical cycles drawn, Omega and the spectrum with brackets; bordered via the double', async () => {
+  const pretzel = join(tmp, 'viewer_pretzel.obj'), html = join(tmp, 'viewer_pretzel.html');
+  ok('generate', 'pretzel', pretzel, '--genus', '2', '--max-edge', '0.1');
+  ok('view', pretzel, '--html', html);
+  const { page, errors, requests } = await openViewer(browser, pathToFileURL(html).href);
+  assert.deepEqual(errors, []);
+  assert.equal(requests.length, 1);
+  const json = JSON.parse(ok('module', pretzel, '--json'));
+  const shown = await page.evaluate(() => window.conformod.result());
+  assert.equal(shown.method, 'period_matrix');
+  json.energy_spectrum.forEach((e, i) => {
+    assert.ok(Math.abs(shown.energy_spectrum[i].energy - e.energy) <= 1e-12 * e.energy, `E${i + 1}`);
+    assert.deepEqual(shown.energy_spectrum[i].bounds, e.bounds);
+  });
+  assert.deepEqual(shown.homology_cycles.map((c) => c.name), ['a1', 'a2', 'b1', 'b2']);
+  const panel = await text(page, '#result');
+  assert.match(panel, /class {4}genus2\/0/);
+  assert.match(panel, /reduced Omega \(genus 2/);
+  assert.match(panel, new RegExp(`E1 = ${Number(json.energy_spectrum[0].energy).toPrecision(10)}  \\[`));
+  assert.match(panel, /a1, a2, b1, b2 drawn/);
+  assert.match(await text(page, '#legend'), /cycle a1.*cycle b2/);
+  // The cycles are on the picture: pixels of an a- and a b-cycle's colour (render/homology_basis_scene.cpp).
+  const box = await (await page.$('#surface canvas')).boundingBox();
+  const png = await page.screenshot({ clip: box, encoding: 'base64' });
+  const share = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = Object.assign(document.createElement('canvas'), { width: img.width, height: img.height });
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const px = ctx.getImageData(0, 0, img.width, img.height).data;
+    let aCycles = 0, bCycles = 0;  // a1 blue, a2 green; b1 red, b2 orange (unshaded line colours)
+    for (let i = 0; i < px.length; i += 4) {
+      const [r, g, b] = [px[i], px[i + 1], px[i + 2]];
+      if ((b > 170 && r < 70 && g < 120) || (g > 120 && r < 40 && b < 100)) ++aCycles;
+      if (r > 170 && b < 70 && (g < 70 || (g > 110 && g < 170))) ++bCycles;
+    }
+    return { aCycles: aCycles / (px.length / 4), bCycles: bCycles / (px.length / 4) };
+  }, png);
+  console.log('cycle pixel shares', share);
+  assert.ok(share.aCycles > 2e-5 && share.bCycles > 2e-5, JSON.stringify(share));  // measured 1.1e-4, 2e-4; 0 without cycles
+  await page.close();
+
+  // A bordered surface through its double, with its boundary geodesics: the basis is not drawn (it lives on the
+  // double), corners are refused with the CLI's reason.
+  const doubled = join(tmp, 'viewer_domain_double.html');
+  ok('view', domain, '--html', doubled, '--method', 'double', '--hyperbolic-lengths');
+  const d = await openViewer(browser, pathToFileURL(doubled).href);
+  assert.deepEqual(d.errors, []);
+  const lengths = JSON.parse(ok('module', domain, '--json', '--method', 'double', '--hyperbolic-lengths')).hyperbolic_lengths;
+  const dpanel = await text(d.page, '#result');
+  for (const l of lengths) assert.match(dpanel, new RegExp(`loop ${l.min_vertex}: hyperbolic length ${Number(l.length).toPrecision(8)} ± `));
+  assert.match(dpanel, /on the Schottky double \(not drawn/);
+  const loops = await d.page.evaluate(() => window.conformod.boundaryIds());
+  const at = await nearBoundary(d.page, loops[0][0], loops[1][0]);
+  await d.page.mouse.click(at.x, at.y);
+  await frames(d.page);
+  const ids = [loops[0][0], loops[0][5], loops[0][10], loops[0][15]];
+  const r = conformod('module', domain, '--method', 'double', '--corners', ids.join(','));
+  assert.equal(r.code, 4);
+  const reason = (m) => m.replace(/^--corners [0-9,]+: /, '');
+  assert.equal(reason(await text(d.page, '#message')), reason(cliError(r)));
+  await d.page.close();
+});
+
 /// Starts `conformod serve MESH --port 0`; resolves with the port it printed.
 function serve(mesh) {
   const child = spawn(cli, ['serve', mesh, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
