@@ -41,6 +41,15 @@ Domain fourLoopDomain() {
   return d;
 }
 
+/// The unit disk minus two round holes, 3 loops.
+Domain threeLoopDomain() {
+  Domain d;
+  d.outer.shape = "circle";
+  d.holes = {circle(-0.35, 0.1, 0.2, 48), circle(0.35, -0.05, 0.17, 44)};
+  d.edge = 0.1;
+  return d;
+}
+
 struct Computed {
   TriangleMesh mesh;
   std::unique_ptr<SurfaceMesh> conn;
@@ -126,12 +135,9 @@ TEST(BorderedHyperbolicLengths, GenusZeroDomainGivesTheCircleDomainsNumbersThrou
 // random renumbering of vertices and faces likewise (loops matched through the permutation). The uncertainties of
 // the inversion come from another fine mesh (the subdivision of a sphere patch): they agree within 2 %.
 TEST(BorderedHyperbolicLengths, InversionAndRenumberingKeepTheLengths) {
-  Domain d;
-  d.outer.shape = "circle";
-  d.holes = {circle(-0.35, 0.1, 0.2, 48), circle(0.35, -0.05, 0.17, 44)};
-  d.edge = 0.1;
+  const Domain d = threeLoopDomain();
   const DomainMesh m = meshDomain(d, 1.0);
-  const CoverMesh cover = planarCover(m, d, {1, 1}, 3, 0.15, 3);
+  const CoverMesh cover = planarCover(m, d, {1, 1}, 3, 0.15, 3);  // genus 1, three loops covering 3:1
   const Computed plain = moduleOf(cover.V, cover.F, lengthsRequest());
   ASSERT_EQ(plain.report.topology.genus, 1);
   const auto& L = lengthsOf(plain.report);
@@ -188,12 +194,9 @@ TEST(BorderedHyperbolicLengths, RefusedWhereTheyDoNotApply) {
 // The CLI: `module --hyperbolic-lengths --json` writes the library's lengths per loop in the order of `loops`, with
 // the estimate's description; without the flag both fields are null; where it does not apply, exit 4 naming it.
 TEST(BorderedHyperbolicLengths, ModuleJsonReportsThemAndRefusesThemWithTheFlagsName) {
-  Domain d;
-  d.outer.shape = "circle";
-  d.holes = {circle(-0.35, 0.1, 0.2, 48), circle(0.35, -0.05, 0.17, 44)};
-  d.edge = 0.1;
+  const Domain d = threeLoopDomain();
   const DomainMesh m = meshDomain(d, 1.0);
-  const CoverMesh cover = planarCover(m, d, {1, 1}, 3, 0.15, 3);
+  const CoverMesh cover = planarCover(m, d, {1, 1}, 3, 0.15, 3);  // genus 1, three loops covering 3:1
   const std::string dir = test::scratchDir("bordered_hyperbolic_lengths"), path = dir + "/cover.obj";
   writeObj(path, cover.V, cover.F);
   const test::CliResult r = test::runCli({"module", path, "--hyperbolic-lengths", "--json"});

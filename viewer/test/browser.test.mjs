@@ -61,6 +61,25 @@ async function clickCorners(page, ids) {
   await frames(page);
 }
 
+/// The share of the surface canvas's screenshot pixels meeting each condition (JavaScript in r, g, b, 0–255).
+async function surfacePixelShares(page, conditions) {
+  const box = await (await page.$('#surface canvas')).boundingBox();
+  const png = await page.screenshot({ clip: box, encoding: 'base64' });
+  return page.evaluate(async (b64, tests) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = Object.assign(document.createElement('canvas'), { width: img.width, height: img.height });
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const px = ctx.getImageData(0, 0, img.width, img.height).data;
+    const names = Object.keys(tests), checks = names.map((k) => new Function('r', 'g', 'b', `return ${tests[k]};`));
+    const counts = names.map(() => 0);
+    for (let i = 0; i < px.length; i += 4) checks.forEach((f, k) => { if (f(px[i], px[i + 1], px[i + 2])) ++counts[k]; });
+    return Object.fromEntries(names.map((k, j) => [k, counts[j] / (px.length / 4)]));
+  }, png, conditions);
+}
+
 const text = (page, selector) => page.$eval(selector, (e) => e.textContent);
 // The CLI's line is `conformod: error: <file>: <what>`; the page shows <what> for the mesh it holds.
 const cliError = (r) => r.stderr.trim().replace(/^conformod: error: /, '').replace(/^\S+\.(obj|off|ply|stl): /, '');
@@ -79,26 +98,11 @@ test('the page loads from file:// with no console error and no network request; 
   const { page, errors, requests } = await openViewer(browser, url);
   assert.deepEqual(errors, []);
   assert.deepEqual(requests, [url]);
-  const box = await (await page.$('#surface canvas')).boundingBox();
-  const png = await page.screenshot({ clip: box, encoding: 'base64' });
-  const share = await page.evaluate(async (b64) => {
-    const img = new Image();
-    img.src = `data:image/png;base64,${b64}`;
-    await img.decode();
-    const c = Object.assign(document.createElement('canvas'), { width: img.width, height: img.height });
-    const ctx = c.getContext('2d');
-    ctx.drawImage(img, 0, 0);
-    const px = ctx.getImageData(0, 0, img.width, img.height).data;
-    let surface = 0, light = 0, blue = 0;
-    for (let i = 0; i < px.length; i += 4) {
-      const [r, g, b] = [px[i], px[i + 1], px[i + 2]];
-      if (Math.abs(r - 0x20) + Math.abs(g - 0x24) + Math.abs(b - 0x28) > 24) ++surface;
-      if (r > 120 && g > 115 && b > 100 && Math.abs(r - b) < 50) ++light;  // checker colour A (cream), shaded
-      if (b > r + 50 && b > 70) ++blue;                                     // checker colour B (blue), shaded
-    }
-    const n = px.length / 4;
-    return { surface: surface / n, light: light / n, blue: blue / n };
-  }, png);
+  const share = await surfacePixelShares(page, {
+    surface: 'Math.abs(r - 0x20) + Math.abs(g - 0x24) + Math.abs(b - 0x28) > 24',
+    light: 'r > 120 && g > 115 && b > 100 && Math.abs(r - b) < 50',  // checker colour A (cream), shaded
+    blue: 'b > r + 50 && b > 70',                                     // checker colour B (blue), shaded
+  });
   console.log('screenshot shares', share);
   assert.ok(share.surface > 0.15, `surface covers ${share.surface}`);
   assert.ok(share.light > 0.04 && share.blue > 0.04, `both checker colours: ${JSON.stringify(share)}`);
@@ -209,24 +213,10 @@ test('period-matrix pages: the canonical cycles drawn, Omega and the spectrum wi
   assert.match(panel, /a1, a2, b1, b2 drawn/);
   assert.match(await text(page, '#legend'), /cycle a1.*cycle b2/);
   // The cycles are on the picture: pixels of an a- and a b-cycle's colour (render/homology_basis_scene.cpp).
-  const box = await (await page.$('#surface canvas')).boundingBox();
-  const png = await page.screenshot({ clip: box, encoding: 'base64' });
-  const share = await page.evaluate(async (b64) => {
-    const img = new Image();
-    img.src = `data:image/png;base64,${b64}`;
-    await img.decode();
-    const c = Object.assign(document.createElement('canvas'), { width: img.width, height: img.height });
-    const ctx = c.getContext('2d');
-    ctx.drawImage(img, 0, 0);
-    const px = ctx.getImageData(0, 0, img.width, img.height).data;
-    let aCycles = 0, bCycles = 0;  // a1 blue, a2 green; b1 red, b2 orange (unshaded line colours)
-    for (let i = 0; i < px.length; i += 4) {
-      const [r, g, b] = [px[i], px[i + 1], px[i + 2]];
-      if ((b > 170 && r < 70 && g < 120) || (g > 120 && r < 40 && b < 100)) ++aCycles;
-      if (r > 170 && b < 70 && (g < 70 || (g > 110 && g < 170))) ++bCycles;
-    }
-    return { aCycles: aCycles / (px.length / 4), bCycles: bCycles / (px.length / 4) };
-  }, png);
+  const share = await surfacePixelShares(page, {  // a1 blue, a2 green; b1 red, b2 orange (unshaded line colours)
+    aCycles: '(b > 170 && r < 70 && g < 120) || (g > 120 && r < 40 && b < 100)',
+    bCycles: 'r > 170 && b < 70 && (g < 70 || (g > 110 && g < 170))',
+  });
   console.log('cycle pixel shares', share);
   assert.ok(share.aCycles > 2e-5 && share.bCycles > 2e-5, JSON.stringify(share));  // measured 1.1e-4, 2e-4; 0 without cycles
   await page.close();
