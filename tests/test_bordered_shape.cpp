@@ -183,7 +183,7 @@ TEST(BorderedShape, AnnuliOfModuliLAndPiSquaredOverLHaveOneDoubleButAreNotEquiva
 
 /// A 3-loop circle domain (boundary vertices on the circles) and its image under a disk automorphism.
 GeneratedSurface threeLoopDomain(const Eigen::Vector2d& c1, double r1, const Eigen::Vector2d& c2, double r2) {
-  return test::circleDomainMeshOnCircles({c1, c2}, {r1, r2}, 0.05);
+  return circleDomainMesh({c1, c2}, {r1, r2}, 0.05);
 }
 GeneratedSurface diskAutomorphismImage(GeneratedSurface g, std::complex<double> a) {
   for (Eigen::Index v = 0; v < g.V.rows(); ++v) {
