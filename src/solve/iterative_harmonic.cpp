@@ -10,6 +10,7 @@
 #include "conformod/solve/algebraic_multigrid.h"
 #include "conformod/solve/harmonic.h"
 #include "conformod/solve/lagrange_elements.h"
+#include "free_dof_cholesky.h"
 
 namespace conformod {
 
@@ -60,6 +61,7 @@ constexpr double kStrongBubbleCoupling = 0.45;
 struct StrongBubbles {
   std::vector<int> dofs;
   std::unique_ptr<SmoothedAggregationMultigrid> multigrid;
+  bool assembled = false;  // their block of K was assembled
 };
 
 StrongBubbles strongBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, const std::vector<char>& isFixed) {
@@ -71,6 +73,7 @@ StrongBubbles strongBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& leng
   if (b.dofs.empty()) return b;
   b.multigrid = std::make_unique<SmoothedAggregationMultigrid>(
       lagrangeStiffnessBlock(mesh, lengths, 2, blockOf, static_cast<int>(b.dofs.size())));
+  b.assembled = true;
   return b;
 }
 
@@ -81,13 +84,21 @@ struct IterativeHarmonicSolver::Impl {
   const Eigen::VectorXd& lengths;
   int order;
   ConjugateGradientOptions options;
+  Eigen::SparseMatrix<double> p1;   // the cotan Laplacian, multigrid's operator (every solve reduces a copy)
   Eigen::VectorXf inverseDiagonal;  // P2: 1 / diag(K) (single precision: a preconditioner needs no more)
 };
 
 IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                                                 const ConjugateGradientOptions& options)
-    : impl_(new Impl{mesh, lengths, order, options, {}}) {
+                                                 const ConjugateGradientOptions& options,
+                                                 Eigen::SparseMatrix<double> p1Laplacian)
+    : impl_(new Impl{mesh, lengths, order, options, std::move(p1Laplacian), {}}) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
+  if (impl_->p1.rows() == 0) {
+    impl_->p1 = cotanLaplacian(mesh, lengths);
+    ++stats_.assemblies;
+  } else if (impl_->p1.rows() != mesh.nVertices()) {
+    throw InvalidRequestError("iterative harmonic solver: the P1 Laplacian does not match the mesh");
+  }
   if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, lengths, order).cwiseInverse().cast<float>();
 }
 
@@ -105,8 +116,9 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
       if (isFixed[i]) y[i] = 0;
   };
   const std::vector<char> vertexFixed(isFixed.begin(), isFixed.begin() + nV);
-  const SmoothedAggregationMultigrid multigrid(reducedP1(cotanLaplacian(m.mesh, m.lengths), vertexFixed));
+  const SmoothedAggregationMultigrid multigrid(reducedP1(m.p1, vertexFixed));
   const StrongBubbles chains = m.order == 2 ? strongBubbles(m.mesh, m.lengths, isFixed) : StrongBubbles{};
+  stats_.assemblies += chains.assembled ? 1 : 0;
   stats_.analyzeSeconds += detail::secondsSince(t0);
   ++stats_.analyzeCount;
   stats_.multigridLevels = std::max(stats_.multigridLevels, multigrid.levels());
@@ -181,49 +193,115 @@ double directMatrixBytes(double nonZeros, double dofs) { return 30.0 * nonZeros 
 }  // namespace
 
 struct LagrangeHarmonicSolver::Impl {
-  std::unique_ptr<HarmonicSolver> direct;
+  const SurfaceMesh& mesh;
+  const Eigen::VectorXd& lengths;
+  int order;
+  LinearSolver choice;
+  ConjugateGradientOptions cg;
+  double budget;
+  std::unique_ptr<HarmonicSolver> direct;          // the whole matrix, one analysis for every problem
   std::unique_ptr<IterativeHarmonicSolver> iterative;
-  double directMemoryEstimate = 0;
+  bool freeDofPath = false;                         // each problem by Cholesky on its free dofs, if it fits
+  double wholeFactorBytes = 0;                      // the whole matrix's analysed factor (0: not analysed)
+  double directMemoryEstimate = 0;                  // the whole matrix's
+  double freeDofEstimate = 0;                       // the largest problem's on its free dofs
+  FactorizationStats freeDofStats;                  // and the assemblies of the whole matrix
   mutable FactorizationStats stats;
+
+  void chooseWholeOrFreeDofs();
+  void assembleWhole() {
+    direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+    ++freeDofStats.assemblies;
+  }
+  IterativeHarmonicSolver& iterativeSolver(Eigen::SparseMatrix<double> p1 = {}) {
+    if (!iterative) iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order, cg, std::move(p1));
+    return *iterative;
+  }
+  /// The free-dof path's problem, or null when its memory, bounded from the mesh or then analysed, is over the budget.
+  std::unique_ptr<detail::FreeDofCholesky> freeDofSolver(const std::vector<char>& isFixed);
 };
+
+/// Auto: the whole matrix when its memory (from the mesh, then analysed) is within the budget; else, at P1, the
+/// iterative solver with the assembled matrix (it is the multigrid's operator); at P2 each problem on its free dofs.
+void LagrangeHarmonicSolver::Impl::chooseWholeOrFreeDofs() {
+  const double nonZeros = lagrangeStiffnessNonZeros(mesh, order), dofs = lagrangeDofCount(mesh, order);
+  const double matrices = directMatrixBytes(nonZeros, dofs);
+  directMemoryEstimate = matrices + 6.0 * (nonZeros + dofs);  // a factor at least the lower triangle
+  freeDofPath = directMemoryEstimate > budget;
+  if (freeDofPath) return;
+  assembleWhole();
+  wholeFactorBytes = direct->analyzedFactorBytes();
+  directMemoryEstimate = matrices + wholeFactorBytes;
+  if (directMemoryEstimate <= budget) return;
+  if (order == 1) {
+    iterativeSolver(direct->releaseLaplacian());
+    direct.reset();
+    return;
+  }
+  direct.reset();
+  freeDofPath = true;
+}
+
+std::unique_ptr<detail::FreeDofCholesky> LagrangeHarmonicSolver::Impl::freeDofSolver(const std::vector<char>& isFixed) {
+  // From the mesh: the block's entries counted, its factor at least the block or, after an analysis of the whole
+  // matrix, that factor (the block's in the same ordering is never larger; AMD's own is about as large).
+  const double nonZeros = lagrangeLowerNonZeros(mesh, order, isFixed);
+  double free = 0;
+  for (char f : isFixed) free += f ? 0 : 1;
+  const double matrices = detail::FreeDofCholesky::matrixBytes(nonZeros, free, isFixed.size(), false);
+  const double bound = matrices + (wholeFactorBytes > 0 ? wholeFactorBytes : 12.0 * nonZeros);
+  if (bound > budget) {
+    freeDofEstimate = std::max(freeDofEstimate, bound);
+    return nullptr;
+  }
+  auto solver = std::make_unique<detail::FreeDofCholesky>(mesh, lengths, order, isFixed);
+  freeDofStats.assemblies += 1;
+  const double estimate = solver->memoryEstimate();
+  freeDofEstimate = std::max(freeDofEstimate, estimate);
+  if (estimate > budget) {
+    freeDofStats += solver->stats();
+    return nullptr;
+  }
+  return solver;
+}
 
 LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                LinearSolver choice, const ConjugateGradientOptions& cg,
                                                double directMemoryBudget)
-    : impl_(std::make_unique<Impl>()) {
-  bool iterative = choice == LinearSolver::Iterative;
-  if (choice == LinearSolver::Auto) {
-    // From the mesh: the matrices, and a factor at least the matrix's lower triangle. Then, if that fits, the
-    // symbolic analysis's exact factor size (the analysis is kept for the factorizations).
-    const double nonZeros = lagrangeStiffnessNonZeros(mesh, order), dofs = lagrangeDofCount(mesh, order);
-    const double matrices = directMatrixBytes(nonZeros, dofs);
-    impl_->directMemoryEstimate = matrices + 6.0 * (nonZeros + dofs);
-    iterative = impl_->directMemoryEstimate > directMemoryBudget;
-    if (!iterative) {
-      impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
-      impl_->directMemoryEstimate = matrices + impl_->direct->analyzedFactorBytes();
-      iterative = impl_->directMemoryEstimate > directMemoryBudget;
-      if (iterative) impl_->direct.reset();
-    }
-  }
-  if (iterative) impl_->iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order, cg);
-  else if (!impl_->direct) impl_->direct = std::make_unique<HarmonicSolver>(lagrangeStiffness(mesh, lengths, order));
+    : impl_(std::make_unique<Impl>(Impl{mesh, lengths, order, choice, cg, directMemoryBudget, {}, {}, false, 0, 0, 0, {}, {}})) {
+  (void)lagrangeDofCount(mesh, order);  // validates the order
+  if (choice == LinearSolver::Auto) impl_->chooseWholeOrFreeDofs();
+  else if (choice == LinearSolver::Iterative) impl_->iterativeSolver();
+  else impl_->assembleWhole();
 }
 
 LagrangeHarmonicSolver::~LagrangeHarmonicSolver() = default;
 
 Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                                               const Eigen::VectorXd& c, double constantEnergy) {
-  if (impl_->iterative) return impl_->iterative->solve(isFixed, std::move(values), c, constantEnergy);
-  return impl_->direct->solve(isFixed, values, c);
+  Impl& m = *impl_;
+  if (m.direct) return m.direct->solve(isFixed, values, c);
+  if (m.freeDofPath && !m.iterative) {
+    if (static_cast<int>(isFixed.size()) != lagrangeDofCount(m.mesh, m.order))
+      throw InvalidRequestError("harmonic solve: argument sizes do not match the operator");
+    if (auto solver = m.freeDofSolver(isFixed)) {
+      Eigen::VectorXd u = solver->solve(std::move(values), c);
+      m.freeDofStats += solver->stats();
+      return u;
+    }
+  }
+  return m.iterativeSolver().solve(isFixed, std::move(values), c, constantEnergy);
 }
 
-bool LagrangeHarmonicSolver::iterative() const { return impl_->iterative != nullptr; }
+bool LagrangeHarmonicSolver::iterative() const { return impl_->iterative != nullptr || impl_->freeDofPath; }
 
 const FactorizationStats& LagrangeHarmonicSolver::stats() const {
-  impl_->stats = impl_->iterative ? impl_->iterative->stats() : impl_->direct->stats();
-  impl_->stats.directMemoryEstimate = impl_->directMemoryEstimate;
-  return impl_->stats;
+  const Impl& m = *impl_;
+  m.stats = m.freeDofStats;
+  if (m.direct) m.stats += m.direct->stats();
+  if (m.iterative) m.stats += m.iterative->stats();
+  m.stats.directMemoryEstimate = m.freeDofPath ? m.freeDofEstimate : m.directMemoryEstimate;
+  return m.stats;
 }
 
 }  // namespace conformod

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
@@ -123,30 +125,29 @@ DofFaces dofFaces(const SurfaceMesh& mesh, int order, int n, const BlockOf& bloc
 /// The principal block of K on the n dofs with blockOf(d) ≥ 0, written column by column into its compressed
 /// storage (rows found from the faces of the column's dof, values summed in face order): the matrix is the only
 /// mesh-sized allocation, where element triplets took 576 bytes a face, and its sums are those of summing the
-/// triplets in face order.
+/// triplets in face order. With `lowerOnly`, only the rows i ≥ j of column j.
 template <class BlockOf>
 Eigen::SparseMatrix<double> stiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, int n,
-                                           const BlockOf& blockOf) {
+                                           const BlockOf& blockOf, bool lowerOnly = false) {
   const LocalForm& form = localForm(order);
   const auto M = localMatrices(form);
   const Eigen::VectorXd cot = cotanOpposite(mesh, lengths);
   const DofFaces incident = dofFaces(mesh, order, n, blockOf);
   Eigen::SparseMatrix<double> K(n, n);
   std::vector<int> stamp(n, -1);  // stamp[i] == j: row i already found in column j
-  std::vector<int> rows;
+  std::vector<int> rows, position(n);  // position[i]: row i's place in the column being filled
   int dofs[6];
   auto faceBlockDofs = [&](int f) {
     faceDofs(mesh, order, f, dofs);
     for (int p = 0; p < form.nodes; ++p) dofs[p] = blockOf(dofs[p]);
   };
-  auto columnRows = [&](int j) {  // the rows of column j, ascending
+  auto columnRows = [&](int j) {  // the rows of column j, in the order they are found
     rows.clear();
     for (int k = incident.begin[j]; k < incident.begin[j + 1]; ++k) {
       faceBlockDofs(incident.faces[k]);
       for (int q = 0; q < form.nodes; ++q)
-        if (dofs[q] >= 0 && stamp[dofs[q]] != j) stamp[dofs[q]] = j, rows.push_back(dofs[q]);
+        if (dofs[q] >= (lowerOnly ? j : 0) && stamp[dofs[q]] != j) stamp[dofs[q]] = j, rows.push_back(dofs[q]);
     }
-    std::sort(rows.begin(), rows.end());
   };
   int* outer = K.outerIndexPtr();
   outer[0] = 0;
@@ -158,9 +159,17 @@ Eigen::SparseMatrix<double> stiffnessBlock(const SurfaceMesh& mesh, const Eigen:
   std::fill(stamp.begin(), stamp.end(), -1);
   for (int j = 0; j < n; ++j) {
     columnRows(j);
+    if (rows.size() > static_cast<std::size_t>(n - j) / 16) {  // a hub's column: a scan of the stamps, in order
+      const std::size_t count = rows.size();
+      rows.clear();
+      for (int i = lowerOnly ? j : 0; i < n && rows.size() < count; ++i)
+        if (stamp[i] == j) rows.push_back(i);
+    } else {
+      std::sort(rows.begin(), rows.end());
+    }
     int* columnRow = K.innerIndexPtr() + outer[j];
     double* column = K.valuePtr() + outer[j];
-    std::copy(rows.begin(), rows.end(), columnRow);
+    for (std::size_t k = 0; k < rows.size(); ++k) columnRow[k] = rows[k], position[rows[k]] = static_cast<int>(k);
     std::fill(column, column + rows.size(), 0.0);
     for (int k = incident.begin[j]; k < incident.begin[j + 1]; ++k) {
       const int f = incident.faces[k];
@@ -168,9 +177,8 @@ Eigen::SparseMatrix<double> stiffnessBlock(const SurfaceMesh& mesh, const Eigen:
       int p = 0;
       while (dofs[p] != j) ++p;
       for (int q = 0; q < form.nodes; ++q) {
-        if (dofs[q] < 0) continue;
-        const auto at = std::lower_bound(columnRow, columnRow + rows.size(), dofs[q]) - columnRow;
-        column[at] += cot[3 * f] * M[0][q][p] + cot[3 * f + 1] * M[1][q][p] + cot[3 * f + 2] * M[2][q][p];
+        if (dofs[q] < (lowerOnly ? j : 0)) continue;
+        column[position[dofs[q]]] += cot[3 * f] * M[0][q][p] + cot[3 * f + 1] * M[1][q][p] + cot[3 * f + 2] * M[2][q][p];
       }
     }
   }
@@ -184,19 +192,38 @@ Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eig
   return stiffnessBlock(mesh, lengths, order, lagrangeDofCount(mesh, order), [](int d) { return d; });
 }
 
+double lagrangeLowerNonZeros(const SurfaceMesh& mesh, int order, const std::vector<char>& isFixed) {
+  const int n = lagrangeDofCount(mesh, order), nodes = order == 1 ? 3 : 6;
+  if (!isFixed.empty() && static_cast<int>(isFixed.size()) != n)
+    throw InvalidRequestError("stiffness nonzeros: the fixed flags do not match the dofs");
+  auto isFree = [&](int d) { return isFixed.empty() || !isFixed[d]; };
+  double count = 0;
+  for (int d = 0; d < n; ++d) count += isFree(d) ? 1 : 0;
+  int dofs[6];
+  for (int f = 0; f < mesh.nFaces(); ++f) {  // every pair of a face's dofs
+    faceDofs(mesh, order, f, dofs);
+    for (int p = 0; p < nodes; ++p)
+      for (int q = p + 1; q < nodes; ++q) count += isFree(dofs[p]) && isFree(dofs[q]) ? 1 : 0;
+  }
+  for (int e = 0; e < mesh.nEdges(); ++e) {  // less the pairs an interior edge's two faces share: its nodes'
+    if (mesh.isBoundaryEdge(e)) continue;
+    const int h = mesh.edgeHalfedge(e);
+    const int a = mesh.tailVertex(h), b = mesh.tipVertex(h), m = mesh.nVertices() + e;
+    count -= isFree(a) && isFree(b) ? 1 : 0;
+    if (order == 2) count -= (isFree(a) && isFree(m) ? 1 : 0) + (isFree(b) && isFree(m) ? 1 : 0);
+  }
+  return count;
+}
+
 double lagrangeStiffnessNonZeros(const SurfaceMesh& mesh, int order) {
-  const double n = lagrangeDofCount(mesh, order);
-  if (order == 1) return n + 2.0 * mesh.nEdges();
-  int interior = 0;
-  for (int e = 0; e < mesh.nEdges(); ++e) interior += mesh.isBoundaryEdge(e) ? 0 : 1;
-  return n + 2.0 * (15.0 * mesh.nFaces() - 3.0 * interior);
+  return 2 * lagrangeLowerNonZeros(mesh, order) - lagrangeDofCount(mesh, order);
 }
 
 Eigen::SparseMatrix<double> lagrangeStiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                                                   const std::vector<int>& blockOf, int blockSize) {
+                                                   const std::vector<int>& blockOf, int blockSize, bool lowerOnly) {
   if (static_cast<int>(blockOf.size()) != lagrangeDofCount(mesh, order))
     throw InvalidRequestError("stiffness block: the dof map has the wrong size");
-  return stiffnessBlock(mesh, lengths, order, blockSize, [&](int d) { return blockOf[d]; });
+  return stiffnessBlock(mesh, lengths, order, blockSize, [&](int d) { return blockOf[d]; }, lowerOnly);
 }
 
 std::vector<char> strongEdgeBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,
@@ -277,71 +304,89 @@ Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& len
   return c;
 }
 
+namespace {
+
+/// Face f's term of dirichletEnergyEnclosure; false for a face whose corners are exactly collinear (no energy).
+bool faceEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order, const Eigen::VectorXd& u,
+                         const CutShifts* shifts, const ExactSurface* exact, int f, outward::Iv& face) {
+  using outward::Iv;
+  const LocalForm& form = localForm(order);
+  std::array<std::array<Iv, 3>, 3> x;
+  if (exact) {
+    const int parent = exact->origin->face[f];
+    const auto& bary = exact->origin->bary[f];
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) {
+        x[k][d] = {0, 0};
+        for (int j = 0; j < 3; ++j)
+          if (bary[3 * k + j] != 0)
+            x[k][d] = x[k][d] + bary[3 * k + j] * outward::point((*exact->V)((*exact->F)(parent, j), d));
+      }
+  } else {
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
+  }
+  double values[6];
+  localValues(mesh, order, f, u, shifts, values);
+  face = {0, 0};
+  for (int k = 0; k < 3; ++k) {
+    // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
+    const auto& a = x[k];
+    const auto& b = x[(k + 1) % 3];
+    const auto& c = x[(k + 2) % 3];
+    const std::array<Iv, 3> p{a[0] - c[0], a[1] - c[1], a[2] - c[2]}, q{b[0] - c[0], b[1] - c[1], b[2] - c[2]};
+    const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+    const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
+                       square(p[0] * q[1] - p[1] * q[0]);
+    if (crossSq.hi == 0) return false;  // exactly collinear corners: no area, no energy
+    if (!(crossSq.lo > 0)) {            // the area may vanish: the cotangent is unbounded
+      face = {-INFINITY, INFINITY};
+      return true;
+    }
+    const Iv cot = dot / outward::sqrt(crossSq);
+    Iv sumSq{0, 0}, sum{0, 0};
+    for (int i = 0; i < form.rows; ++i) {
+      Iv delta{0, 0};
+      for (int j = 0; j < form.nodes; ++j)
+        if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * outward::point(values[j]);
+      sumSq = sumSq + square(delta);
+      sum = sum + delta;
+    }
+    const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
+    face = face + cot * qk;
+  }
+  return true;
+}
+
+/// Faces from which the enclosure's blocks are summed on several threads (each block the same sum as on one).
+constexpr int kParallelEnclosureFaces = 1 << 16;
+
+}  // namespace
+
 Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
                                   const Eigen::VectorXd& u, const CutShifts* shifts, const ExactSurface* exact) {
   using outward::Iv;
-  const LocalForm& form = localForm(order);
   if (u.size() != lagrangeDofCount(mesh, order))
     throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
-  // Sum in blocks, then the block sums: the outward widening grows with the block size plus the block count
-  // instead of with #F.
-  constexpr int kBlock = 1024;
-  Iv total{0, 0}, block{0, 0};
-  double values[6];
   if (exact && exact->origin->face.empty()) exact = nullptr;  // the identity: the mesh is the exact surface
-  for (int f = 0; f < mesh.nFaces(); ++f) {
-    std::array<std::array<Iv, 3>, 3> x;
-    if (exact) {
-      const int parent = exact->origin->face[f];
-      const auto& bary = exact->origin->bary[f];
-      for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) {
-          x[k][d] = {0, 0};
-          for (int j = 0; j < 3; ++j)
-            if (bary[3 * k + j] != 0)
-              x[k][d] = x[k][d] + bary[3 * k + j] * outward::point((*exact->V)((*exact->F)(parent, j), d));
-        }
-    } else {
-      for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
-    }
-    localValues(mesh, order, f, u, shifts, values);
-    Iv face{0, 0};
-    bool degenerate = false;
-    for (int k = 0; k < 3; ++k) {
-      // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
-      const auto& a = x[k];
-      const auto& b = x[(k + 1) % 3];
-      const auto& c = x[(k + 2) % 3];
-      const std::array<Iv, 3> p{a[0] - c[0], a[1] - c[1], a[2] - c[2]}, q{b[0] - c[0], b[1] - c[1], b[2] - c[2]};
-      const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
-      const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
-                         square(p[0] * q[1] - p[1] * q[0]);
-      if (crossSq.hi == 0) {  // exactly collinear corners: no area, no energy
-        degenerate = true;
-        break;
-      }
-      if (!(crossSq.lo > 0)) {  // the area may vanish: the cotangent is unbounded
-        face = {-INFINITY, INFINITY};
-        break;
-      }
-      const Iv cot = dot / outward::sqrt(crossSq);
-      Iv sumSq{0, 0}, sum{0, 0};
-      for (int i = 0; i < form.rows; ++i) {
-        Iv delta{0, 0};
-        for (int j = 0; j < form.nodes; ++j)
-          if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * outward::point(values[j]);
-        sumSq = sumSq + square(delta);
-        sum = sum + delta;
-      }
-      const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
-      face = face + cot * qk;
-    }
-    if (degenerate) continue;
-    block = block + face;
-    if ((f + 1) % kBlock == 0) total = total + block, block = {0, 0};
-  }
-  total = total + block;
+  // Sum in blocks, then the block sums in order: the outward widening grows with the block size plus the block
+  // count instead of with #F. The last block holds the remaining faces (possibly none).
+  constexpr int kBlock = 1024;
+  const int nF = mesh.nFaces(), nBlocks = nF / kBlock + 1;
+  std::vector<Iv> blocks(nBlocks, Iv{0, 0});
+  auto sumBlocks = [&](int first, int last) {
+    Iv face;
+    for (int b = first; b < last; ++b)
+      for (int f = b * kBlock; f < std::min(nF, (b + 1) * kBlock); ++f)
+        if (faceEnergyEnclosure(mesh, V, order, u, shifts, exact, f, face)) blocks[b] = blocks[b] + face;
+  };
+  const int threads = nF < kParallelEnclosureFaces ? 1 : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+  std::vector<std::thread> helpers;
+  for (int t = 1; t < threads; ++t) helpers.emplace_back(sumBlocks, nBlocks * t / threads, nBlocks * (t + 1) / threads);
+  sumBlocks(0, nBlocks / threads);
+  for (std::thread& h : helpers) h.join();
+  Iv total{0, 0};
+  for (const Iv& b : blocks) total = total + b;
   return {total.lo, total.hi};
 }
 

@@ -53,6 +53,7 @@ SparseCholesky::SparseCholesky(const CholeskyOptions& options)
   }
   c.postorder = 1;
   if (!options_.supernodal) c.supernodal = CHOLMOD_SIMPLICIAL;
+  else if (options_.simplicialWhenThin) c.supernodal = CHOLMOD_AUTO, c.final_asis = 0, c.final_ll = 1;
   c.print = 0;  // CHOLMOD would printf "not positive definite" warnings; errors come back as exceptions
 }
 SparseCholesky::~SparseCholesky() = default;
@@ -68,6 +69,12 @@ double SparseCholesky::factorBytes() const {
     return 8.0 * static_cast<double>(L->xsize) + 4.0 * static_cast<double>(L->ssize) +
            16.0 * static_cast<double>(L->nsuper) + 12.0 * static_cast<double>(L->n);
   return 12.0 * impl_->llt.cholmod().lnz + 24.0 * static_cast<double>(L->n);  // simplicial: a value and a row each
+}
+
+bool SparseCholesky::supernodalFactor() const {
+  const cholmod_factor* L = impl_->analyzed ? impl_->llt.factor() : nullptr;
+  if (!L) throw InvalidRequestError("sparse Cholesky: supernodalFactor called before the symbolic analysis");
+  return L->is_super != 0;
 }
 
 void SparseCholesky::requireFactorized(Eigen::Index rows) const {

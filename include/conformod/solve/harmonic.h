@@ -35,6 +35,8 @@ class HarmonicSolver {
   double analyzedFactorBytes();
 
   const Eigen::SparseMatrix<double>& laplacian() const { return L_; }
+  /// Hands the operator over (the solver cannot solve afterwards).
+  Eigen::SparseMatrix<double> releaseLaplacian() { return std::move(L_); }
   const FactorizationStats& stats() const { return cholesky_.stats(); }
 
  private:

@@ -55,8 +55,9 @@ class IterativeHarmonicSolver {
  public:
   /// \param lengths #E intrinsic edge lengths (kept by reference: must outlive the solver). \param order 1 or 2
   /// (lagrange_elements.h).
+  /// \param p1Laplacian the mesh's cotanLaplacian if already assembled (empty: assembled here, once).
   IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                          const ConjugateGradientOptions& options = {});
+                          const ConjugateGradientOptions& options = {}, Eigen::SparseMatrix<double> p1Laplacian = {});
   ~IterativeHarmonicSolver();
 
   /// HarmonicSolver::solve's problem on the #dofs of lagrangeDofCount (values taken over as the result's storage): minimises uᵀKu + 2uᵀc + constantEnergy
@@ -88,6 +89,8 @@ class LagrangeHarmonicSolver {
   ~LagrangeHarmonicSolver();
   Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
                         const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
+  /// Whether a solve may run the iterative solver (Auto off the whole-matrix path may still solve a problem by
+  /// Cholesky on its free dofs).
   bool iterative() const;
   const FactorizationStats& stats() const;
 

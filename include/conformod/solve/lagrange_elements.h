@@ -35,10 +35,15 @@ Eigen::SparseMatrix<double> lagrangeStiffness(const SurfaceMesh& mesh, const Eig
 /// lagrangeStiffness's nonzeros counted from the mesh alone (without assembling): the diagonal and every dof pair of
 /// a face (P1: a pair per edge; P2: 15 a face, of which an interior edge's 3 are shared by its two faces).
 double lagrangeStiffnessNonZeros(const SurfaceMesh& mesh, int order);
+/// The entries of the lower triangle (diagonal included) of K's principal block on the dofs not flagged in isFixed
+/// (#dofs flags; empty: all of K), counted from the mesh alone: each free dof and each pair of free dofs sharing a face.
+double lagrangeLowerNonZeros(const SurfaceMesh& mesh, int order, const std::vector<char>& isFixed = {});
 /// The principal block of K on the dofs d with blockOf[d] ≥ 0 (#dofs entries; blockOf[d] is d's row in the block,
-/// 0..blockSize−1), assembled without the rest of K.
+/// 0..blockSize−1), assembled without the rest of K. With `lowerOnly`, its lower triangle (diagonal included) alone:
+/// what a symmetric factorization reads, in about half the memory.
 Eigen::SparseMatrix<double> lagrangeStiffnessBlock(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
-                                                   const std::vector<int>& blockOf, int blockSize);
+                                                   const std::vector<int>& blockOf, int blockSize,
+                                                   bool lowerOnly = false);
 /// P2: the edges (#E flags) whose bubble is coupled to another free edge's bubble with |k_ef| ≥ θ·√(k_ee·k_ff),
 /// both free (isFixed: #dofs flags). Computed face by face: two edges share one face, so k_ef is that face's entry.
 std::vector<char> strongEdgeBubbles(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths,

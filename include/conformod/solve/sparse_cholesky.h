@@ -30,6 +30,8 @@ struct FactorizationStats {
   /// LinearSolver::Auto (iterative_harmonic.h): the direct solver's memory as estimated before choosing, in bytes
   /// (0: not estimated).
   double directMemoryEstimate = 0;
+  /// Stiffness matrices or blocks of them assembled from the faces (LagrangeHarmonicSolver, IterativeHarmonicSolver).
+  int assemblies = 0;
 
   FactorizationStats& operator+=(const FactorizationStats& o) {
     analyzeSeconds += o.analyzeSeconds;
@@ -44,6 +46,7 @@ struct FactorizationStats {
     cgRelativeEnergyExcess = std::max(cgRelativeEnergyExcess, o.cgRelativeEnergyExcess);
     multigridLevels = std::max(multigridLevels, o.multigridLevels);
     directMemoryEstimate = std::max(directMemoryEstimate, o.directMemoryEstimate);
+    assemblies += o.assemblies;
     return *this;
   }
 };
@@ -58,6 +61,10 @@ enum class FillOrdering {
 struct CholeskyOptions {
   FillOrdering ordering = FillOrdering::Amd;
   bool supernodal = true;   ///< false: CHOLMOD's simplicial factorization (no BLAS, no OpenMP); slower here
+  /// With `supernodal`: CHOLMOD chooses by the analysis, simplicial (LLᵀ) when the factorization's flops per factor
+  /// nonzero are below its switch (40), i.e. when the supernodes would be thin, as around a hub vertex, whose row
+  /// joins every supernode: a fan's relaxed supernodes hold 3x the simplicial factor's entries (bench/RESULTS.md).
+  bool simplicialWhenThin = false;
   /// While the process-wide solver tuning is on (solver_tuning.h; off in the library unless a program turns it on):
   /// run CHOLMOD's OpenMP regions inline on the calling thread (about 3x faster factorization on small machines;
   /// needs the conformod::solver_tuning interposer linked in). false: libgomp as stock whatever the switch says.
@@ -97,6 +104,8 @@ class SparseCholesky {
   /// Bytes the numeric factor will take, from the symbolic analysis (exact for the supernodal factor: its
   /// values and integer parts). \throw InvalidRequestError before analyzePattern.
   double factorBytes() const;
+  /// Whether the analysed factor is supernodal (else simplicial). \throw InvalidRequestError before analyzePattern.
+  bool supernodalFactor() const;
   const FactorizationStats& stats() const { return stats_; }
   const CholeskyOptions& options() const { return options_; }
 
