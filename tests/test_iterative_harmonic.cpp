@@ -16,6 +16,7 @@
 #include "conformod/solve/algebraic_multigrid.h"
 #include "conformod/solve/iterative_harmonic.h"
 #include "conformod/solve/lagrange_elements.h"
+#include "conformod/solve/sparse_cholesky.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -216,6 +217,132 @@ TEST(IterativeHarmonic, AutoChoosesByTheEstimatedDirectMemory) {
       EXPECT_TRUE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Auto, {}, 0.999 * atLeast).iterative());
       EXPECT_FALSE(LagrangeHarmonicSolver(*s.conn, l, order, LinearSolver::Direct, {}, 0).iterative());
     }
+}
+
+/// The fan's first quadrilateral problem (0 on the rim arc p1 → p2, 1 on p3 → p4, corners at the quarter points),
+/// extended to the dofs of `order`.
+void fanProblem(const test::Surface& s, int d, int order, std::vector<char>& fixed, Eigen::VectorXd& values) {
+  fixed.assign(d + 1, 0);
+  values = Eigen::VectorXd::Zero(d + 1);
+  for (int k = 0; k <= d / 4; ++k) fixed[1 + k] = 1;
+  for (int k = d / 2; k <= 3 * d / 4; ++k) fixed[1 + k] = 1, values[1 + k] = 1;
+  extendDirichletData(*s.conn, order, fixed, values);
+}
+
+// The free-dof block's nonzeros counted from the mesh are the assembled block's (the count decides whether auto
+// assembles it at all), and its lower-triangle assembly is the lower triangle of the whole block, bit for bit.
+TEST(IterativeHarmonic, FreeDofBlockCountedAndAssembledAsItsLowerTriangle) {
+  const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.2);
+  const GeneratedSurface ring = coneFrustumMesh(1.0, 2.0, 1.5, 32);
+  for (const auto& s : {makeSurface(polygon), makeSurface(ring), fanDisk(400)})
+    for (int order : {1, 2}) {
+      const Eigen::VectorXd l = edgeLengths(*s.conn, s.mesh.V);
+      const int n = lagrangeDofCount(*s.conn, order);
+      std::vector<char> fixed(n, 0);
+      for (int d = 0; d < n; d += 3) fixed[d] = 1;  // every third dof: blocks cut across faces and edges
+      std::vector<int> blockOf(n, -1);
+      int m = 0;
+      for (int d = 0; d < n; ++d)
+        if (!fixed[d]) blockOf[d] = m++;
+      const Eigen::SparseMatrix<double> whole = lagrangeStiffnessBlock(*s.conn, l, order, blockOf, m);
+      const Eigen::SparseMatrix<double> lower = lagrangeStiffnessBlock(*s.conn, l, order, blockOf, m, true);
+      const Eigen::SparseMatrix<double> expected = whole.triangularView<Eigen::Lower>();
+      EXPECT_EQ(lagrangeLowerNonZeros(*s.conn, order, fixed), static_cast<double>(lower.nonZeros())) << order;
+      EXPECT_EQ(lower.nonZeros(), expected.nonZeros()) << order;
+      EXPECT_EQ((lower - expected).norm(), 0.0) << order;
+      EXPECT_EQ(lagrangeLowerNonZeros(*s.conn, order), 0.5 * (lagrangeStiffnessNonZeros(*s.conn, order) + n));
+    }
+}
+
+// Around a hub vertex every column of the factor has a hub row, and CHOLMOD's relaxed supernodes pad them: on the
+// fan's P2 matrix the supernodal factor holds 2.9x the entries of the simplicial one, 1.65x its bytes (measured at
+// d = 3000 and at 1M), with 7 flops a factor entry, far below CHOLMOD's switch to supernodal (40).
+// simplicialWhenThin lets CHOLMOD choose: the simplicial factor there, the supernodal one on an ordinary mesh.
+TEST(IterativeHarmonic, ThinSupernodesAroundAHubFactorSimplicial) {
+  const int d = 3000;
+  const auto fan = fanDisk(d);
+  const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.06);
+  const auto ordinary = makeSurface(polygon);
+  for (const test::Surface* s : {&fan, &ordinary}) {
+    const Eigen::SparseMatrix<double> K = lagrangeStiffness(*s->conn, edgeLengths(*s->conn, s->mesh.V), 2);
+    Eigen::SparseMatrix<double> A = K;
+    A.diagonal().array() += 1e-3 * A.diagonal().array();  // positive definite; the pattern is K's
+    CholeskyOptions thin;
+    thin.simplicialWhenThin = true;
+    SparseCholesky supernodal, chosen(thin);
+    supernodal.analyzePattern(A);
+    chosen.analyzePattern(A);
+    if (s == &fan) {
+      EXPECT_FALSE(chosen.supernodalFactor());
+      EXPECT_LT(chosen.factorBytes(), 0.7 * supernodal.factorBytes());
+    } else {
+      EXPECT_TRUE(chosen.supernodalFactor());
+      EXPECT_EQ(chosen.factorBytes(), supernodal.factorBytes());
+    }
+    chosen.factorize(A);
+    supernodal.factorize(A);
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.rows(), -1, 1);
+    EXPECT_LT((chosen.solve(b) - supernodal.solve(b)).norm(), 1e-9 * supernodal.solve(b).norm());
+  }
+}
+
+// A fan whose whole P2 matrix, with its reduced copy, does not fit the budget: auto solves each problem by Cholesky
+// on its free dofs within it (the whole-matrix path would be refused, and auto used to fall to the iterative
+// solver), and its function is the whole-matrix Cholesky's to rounding.
+TEST(IterativeHarmonic, AutoSolvesAFanOnItsFreeDofsWithinTheBudget) {
+  const int d = 20000;
+  const auto s = fanDisk(d);
+  const Eigen::VectorXd l = edgeLengths(*s.conn, s.mesh.V);
+  std::vector<char> fixed;
+  Eigen::VectorXd values;
+  fanProblem(s, d, 2, fixed, values);
+  const double nonZeros = lagrangeStiffnessNonZeros(*s.conn, 2), dofs = lagrangeDofCount(*s.conn, 2);
+  const double wholeAtLeast = 30 * nonZeros + 40 * dofs + 6 * (nonZeros + dofs);
+  const double budget = 0.6 * wholeAtLeast;
+  LagrangeHarmonicSolver freeDofs(*s.conn, l, 2, LinearSolver::Auto, {}, budget);
+  const Eigen::VectorXd u = freeDofs.solve(fixed, values);
+  EXPECT_EQ(freeDofs.stats().cgSolves, 0);
+  EXPECT_EQ(freeDofs.stats().factorCount, 1);
+  EXPECT_GT(freeDofs.stats().directMemoryEstimate, 0.0);
+  EXPECT_LE(freeDofs.stats().directMemoryEstimate, budget);
+  LagrangeHarmonicSolver whole(*s.conn, l, 2, LinearSolver::Direct);
+  const Eigen::VectorXd reference = whole.solve(fixed, values);
+  EXPECT_LT((u - reference).lpNorm<Eigen::Infinity>(), 1e-10);
+  for (int v = 0; v < static_cast<int>(fixed.size()); ++v)
+    if (fixed[v]) ASSERT_EQ(u[v], values[v]);
+  // Below the problem's own estimate: the iterative solver, never a factorization over the budget.
+  LagrangeHarmonicSolver tight(*s.conn, l, 2, LinearSolver::Auto, {}, 0.99 * freeDofs.stats().directMemoryEstimate);
+  tight.solve(fixed, values);
+  EXPECT_EQ(tight.stats().factorCount, 0);
+  EXPECT_EQ(tight.stats().cgSolves, 1);
+}
+
+// Falling to the iterative solver does not assemble again: at P1 the matrix auto assembled and analysed is the
+// multigrid's operator and is handed over; the iterative solver assembles its own once, not once a problem.
+TEST(IterativeHarmonic, IterativeSolvesReuseTheAssembledMatrix) {
+  const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.05);
+  const auto s = makeSurface(polygon);
+  const Eigen::VectorXd l = edgeLengths(*s.conn, s.mesh.V);
+  const int n = s.conn->nVertices();
+  std::vector<char> fixed(n, 0);
+  for (int v : s.conn->boundaryLoops()[0]) fixed[v] = 1;
+  Eigen::VectorXd values = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k < n; k += 2) values[k] = 1;
+  const LagrangeHarmonicSolver roomy(*s.conn, l, 1, LinearSolver::Auto, {}, 1e12);
+  const double analysed = roomy.stats().directMemoryEstimate;
+  const double nonZeros = lagrangeStiffnessNonZeros(*s.conn, 1);
+  const double fromMesh = 30 * nonZeros + 40 * n + 6 * (nonZeros + n);
+  ASSERT_LT(fromMesh, analysed);  // a budget between them: assembled, analysed, then refused
+  LagrangeHarmonicSolver fallen(*s.conn, l, 1, LinearSolver::Auto, {}, 0.5 * (fromMesh + analysed));
+  LagrangeHarmonicSolver iterative(*s.conn, l, 1, LinearSolver::Iterative);
+  for (LagrangeHarmonicSolver* solver : {&fallen, &iterative}) {
+    solver->solve(fixed, values);
+    solver->solve(fixed, Eigen::VectorXd::Zero(n) + values * 0.5);
+    EXPECT_EQ(solver->stats().cgSolves, 2);
+    EXPECT_EQ(solver->stats().factorCount, 0);
+    EXPECT_EQ(solver->stats().assemblies, 1);
+  }
+  EXPECT_EQ(fallen.stats().analyzeCount - iterative.stats().analyzeCount, 1);  // the whole matrix's analysis
 }
 
 }  // namespace

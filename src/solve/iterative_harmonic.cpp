@@ -233,13 +233,10 @@ void LagrangeHarmonicSolver::Impl::chooseWholeOrFreeDofs() {
   wholeFactorBytes = direct->analyzedFactorBytes();
   directMemoryEstimate = matrices + wholeFactorBytes;
   if (directMemoryEstimate <= budget) return;
-  if (order == 1) {
-    iterativeSolver(direct->releaseLaplacian());
-    direct.reset();
-    return;
-  }
+  freeDofStats += direct->stats();  // the analysis stays counted
+  if (order == 1) iterativeSolver(direct->releaseLaplacian());
+  else freeDofPath = true;
   direct.reset();
-  freeDofPath = true;
 }
 
 std::unique_ptr<detail::FreeDofCholesky> LagrangeHarmonicSolver::Impl::freeDofSolver(const std::vector<char>& isFixed) {
