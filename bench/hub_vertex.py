@@ -4,12 +4,16 @@ worst degree distribution for the multigrid set-up. For this build and a baselin
   * fan of 20,000 triangles, `--order 1 --solver iterative` (the baseline ran past 60 s);
   * fan of 1M triangles, `--order 1 --solver iterative` and the default solver (the baseline grew to 23.6 GB):
     target <= 5 s wall and <= 1 GB peak RSS;
-  * real scans with `--solver iterative`: the brackets must be identical to the baseline's (bit for bit).
+  * fan of 1M triangles with `--solver direct`, and of 250K with the default solver (the path's memory per dof);
+  * real scans with `--solver iterative` and with the default solver, and (--subdivided DIR, e.g. bench_module's
+    mesh folder) the midpoint-subdivided scans with the default solver: the brackets must be the baseline's (bit for
+    bit where both take the same path, to rounding where auto now takes another).
 Every run gets --timeout seconds and an address-space limit of --memory-gb (so the baseline's quadratic set-up
 cannot take the machine); a run stopped by either is reported as such.
 
-Usage: bench/hub_vertex.py BUILD_DIR --baseline path/to/conformod [--json OUT]
-Peak RSS: the child's ru_maxrss (os.wait4); CPU = user + system. One run at a time. The fan's corners are the
+Usage: bench/hub_vertex.py BUILD_DIR --baseline path/to/conformod [--repeats N] [--subdivided DIR] [--json OUT]
+Peak RSS: the child's ru_maxrss (os.wait4); CPU = user + system. One run at a time, this build and the baseline
+alternating; with --repeats the run of least wall time of each is kept. The fan's corners are the
 rim's quarter points, where its module is exactly 1 (the polygon's rotation by 90 degrees swaps its sides).
 """
 import argparse
@@ -69,7 +73,9 @@ def run(cli, args, timeout=None, memory_gb=None):
             return r
         j = json.loads(out.read())
         r.update({"module": j["module"], "bounds": j["bounds"], "solver": j["solver"]["method"],
-                  "cg_iterations": j["solver"].get("cg_iterations"), "levels": j["solver"].get("multigrid_levels")})
+                  "cg_iterations": j["solver"].get("cg_iterations"), "levels": j["solver"].get("multigrid_levels"),
+                  "estimate_mb": j["solver"].get("direct_memory_estimate_mb"),
+                  "factorizations": j["solver"].get("factorizations")})
         return r
 
 
@@ -79,6 +85,8 @@ def main():
     ap.add_argument("--baseline", required=True)
     ap.add_argument("--timeout", type=float, default=60)
     ap.add_argument("--memory-gb", type=float, default=3)
+    ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--subdivided", help="folder of bench_module's subdivided scans (*.obj), run with the default solver")
     ap.add_argument("--json")
     a = ap.parse_args()
     cli = os.path.join(a.build, "conformod")
@@ -86,7 +94,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         cases = []
         for n, extra in ((20000, ["--order", "1", "--solver", "iterative"]),
-                         (1000000, ["--order", "1", "--solver", "iterative"]), (1000000, [])):
+                         (1000000, ["--order", "1", "--solver", "iterative"]), (1000000, []),
+                         (1000000, ["--solver", "direct"]), (250000, [])):
             path = os.path.join(tmp, f"fan{n}.obj")
             corners = write_fan(n, path) if not os.path.exists(path) else ",".join(str(1 + k * n // 4) for k in range(4))
             cases.append((f"fan of {n} triangles {' '.join(extra) or '(default solver)'}", [path, "--corners", corners] + extra))
@@ -94,9 +103,21 @@ def main():
             path = os.path.join(MESHES, scan)
             corners = ["--corners", "auto"] if scan.startswith("disk") else []
             cases.append((f"{scan} --solver iterative", [path] + corners + ["--solver", "iterative"]))
+            cases.append((f"{scan} (default solver)", [path] + corners))
+        if a.subdivided:
+            for name in sorted(os.listdir(a.subdivided)):
+                if name.endswith(".obj"):
+                    corners = ["--corners", "auto"] if name.startswith("disk") else []
+                    cases.append((f"{name} (default solver)", [os.path.join(a.subdivided, name)] + corners))
         for name, args in cases:
-            for build, path in (("this", cli), ("baseline", a.baseline)):
-                r = run(path, ["module"] + args + ["--json"], timeout=a.timeout, memory_gb=a.memory_gb)
+            best = {}
+            for _ in range(a.repeats):
+                for build, path in (("this", cli), ("baseline", a.baseline)):
+                    r = run(path, ["module"] + args + ["--json"], timeout=a.timeout, memory_gb=a.memory_gb)
+                    if build not in best or r["wall_s"] < best[build]["wall_s"]:
+                        best[build] = r
+            for build in ("this", "baseline"):
+                r = best[build]
                 r.update({"case": name, "build": build})
                 rows.append(r)
                 print(json.dumps(r), flush=True)

@@ -196,7 +196,8 @@ TEST(IterativeHarmonic, P2OnAFanConvergesAsOnOrdinaryMeshes) {
 // Auto's memory estimate. The nonzeros counted from the mesh are the assembled matrix's (a miscount would let auto
 // assemble a matrix it meant to refuse, or refuse one that fits), on a polygon, an annulus (boundary edges on two
 // loops) and a fan (a hub row of 3d entries). The estimate is at least the matrices plus a factor the size of their
-// lower triangle, and it decides: within a budget above it Cholesky, below it the iterative solver.
+// lower triangle, and it decides: within a budget above it Cholesky on the whole matrix, below it not (`iterative()`:
+// the iterative solver, or at P2 per problem the free-dof Cholesky where that fits, AutoSolvesAFanOnItsFreeDofs...).
 TEST(IterativeHarmonic, AutoChoosesByTheEstimatedDirectMemory) {
   const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.1);
   const GeneratedSurface ring = coneFrustumMesh(1.0, 2.0, 1.5, 48);
