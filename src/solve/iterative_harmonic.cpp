@@ -202,6 +202,7 @@ struct LagrangeHarmonicSolver::Impl {
   std::unique_ptr<HarmonicSolver> direct;          // the whole matrix, one analysis for every problem
   std::unique_ptr<IterativeHarmonicSolver> iterative;
   bool freeDofPath = false;                         // each problem by Cholesky on its free dofs, if it fits
+  bool freeDofRefused = false;                      // a problem's analysed block did not fit
   double wholeFactorBytes = 0;                      // the whole matrix's analysed factor (0: not analysed)
   double directMemoryEstimate = 0;                  // the whole matrix's
   double freeDofEstimate = 0;                       // the largest problem's on its free dofs
@@ -255,8 +256,9 @@ std::unique_ptr<detail::FreeDofCholesky> LagrangeHarmonicSolver::Impl::freeDofSo
   freeDofStats.assemblies += 1;
   const double estimate = solver->memoryEstimate();
   freeDofEstimate = std::max(freeDofEstimate, estimate);
-  if (estimate > budget) {
+  if (estimate > budget) {  // the other problems' blocks are about as large: they go to the iterative solver too
     freeDofStats += solver->stats();
+    freeDofRefused = true;
     return nullptr;
   }
   return solver;
@@ -265,7 +267,7 @@ std::unique_ptr<detail::FreeDofCholesky> LagrangeHarmonicSolver::Impl::freeDofSo
 LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                LinearSolver choice, const ConjugateGradientOptions& cg,
                                                double directMemoryBudget)
-    : impl_(std::make_unique<Impl>(Impl{mesh, lengths, order, choice, cg, directMemoryBudget, {}, {}, false, 0, 0, 0, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{mesh, lengths, order, choice, cg, directMemoryBudget, {}, {}, false, false, 0, 0, 0, {}, {}})) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
   if (choice == LinearSolver::Auto) impl_->chooseWholeOrFreeDofs();
   else if (choice == LinearSolver::Iterative) impl_->iterativeSolver();
@@ -278,7 +280,7 @@ Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, 
                                               const Eigen::VectorXd& c, double constantEnergy) {
   Impl& m = *impl_;
   if (m.direct) return m.direct->solve(isFixed, values, c);
-  if (m.freeDofPath && !m.iterative) {
+  if (m.freeDofPath && !m.freeDofRefused) {
     if (static_cast<int>(isFixed.size()) != lagrangeDofCount(m.mesh, m.order))
       throw InvalidRequestError("harmonic solve: argument sizes do not match the operator");
     if (auto solver = m.freeDofSolver(isFixed)) {
