@@ -319,7 +319,8 @@ TEST(IterativeHarmonic, AutoSolvesAFanOnItsFreeDofsWithinTheBudget) {
 }
 
 // Falling to the iterative solver does not assemble again: at P1 the matrix auto assembled and analysed is the
-// multigrid's operator and is handed over; the iterative solver assembles its own once, not once a problem.
+// multigrid's operator and is handed over for every problem (the iterative solver alone assembles one a problem,
+// freed after its set-up).
 TEST(IterativeHarmonic, IterativeSolvesReuseTheAssembledMatrix) {
   const GeneratedSurface polygon = polygonQuadrilateralMesh({7, 5}, {-1, 2}, 0.05);
   const auto s = makeSurface(polygon);
@@ -341,8 +342,9 @@ TEST(IterativeHarmonic, IterativeSolvesReuseTheAssembledMatrix) {
     solver->solve(fixed, Eigen::VectorXd::Zero(n) + values * 0.5);
     EXPECT_EQ(solver->stats().cgSolves, 2);
     EXPECT_EQ(solver->stats().factorCount, 0);
-    EXPECT_EQ(solver->stats().assemblies, 1);
   }
+  EXPECT_EQ(fallen.stats().assemblies, 1);
+  EXPECT_EQ(iterative.stats().assemblies, 2);
   EXPECT_EQ(fallen.stats().analyzeCount - iterative.stats().analyzeCount, 1);  // the whole matrix's analysis
 }
 

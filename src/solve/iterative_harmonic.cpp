@@ -84,7 +84,7 @@ struct IterativeHarmonicSolver::Impl {
   const Eigen::VectorXd& lengths;
   int order;
   ConjugateGradientOptions options;
-  Eigen::SparseMatrix<double> p1;   // the cotan Laplacian, multigrid's operator (every solve reduces a copy)
+  Eigen::SparseMatrix<double> p1;   // the cotan Laplacian if handed over (every solve reduces a copy), or empty
   Eigen::VectorXf inverseDiagonal;  // P2: 1 / diag(K) (single precision: a preconditioner needs no more)
 };
 
@@ -93,12 +93,8 @@ IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const 
                                                  Eigen::SparseMatrix<double> p1Laplacian)
     : impl_(new Impl{mesh, lengths, order, options, std::move(p1Laplacian), {}}) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
-  if (impl_->p1.rows() == 0) {
-    impl_->p1 = cotanLaplacian(mesh, lengths);
-    ++stats_.assemblies;
-  } else if (impl_->p1.rows() != mesh.nVertices()) {
+  if (impl_->p1.rows() != 0 && impl_->p1.rows() != mesh.nVertices())
     throw InvalidRequestError("iterative harmonic solver: the P1 Laplacian does not match the mesh");
-  }
   if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, lengths, order).cwiseInverse().cast<float>();
 }
 
@@ -116,7 +112,11 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
       if (isFixed[i]) y[i] = 0;
   };
   const std::vector<char> vertexFixed(isFixed.begin(), isFixed.begin() + nV);
-  const SmoothedAggregationMultigrid multigrid(reducedP1(m.p1, vertexFixed));
+  // The P1 Laplacian handed over is kept for every problem; otherwise each assembles its own, which lives only
+  // through the set-up (keeping it would add its 12 bytes a nonzero to the whole solve's peak).
+  if (m.p1.rows() == 0) ++stats_.assemblies;
+  const SmoothedAggregationMultigrid multigrid(
+      reducedP1(m.p1.rows() ? m.p1 : cotanLaplacian(m.mesh, m.lengths), vertexFixed));
   const StrongBubbles chains = m.order == 2 ? strongBubbles(m.mesh, m.lengths, isFixed) : StrongBubbles{};
   stats_.assemblies += chains.assembled ? 1 : 0;
   stats_.analyzeSeconds += detail::secondsSince(t0);

@@ -55,7 +55,8 @@ class IterativeHarmonicSolver {
  public:
   /// \param lengths #E intrinsic edge lengths (kept by reference: must outlive the solver). \param order 1 or 2
   /// (lagrange_elements.h).
-  /// \param p1Laplacian the mesh's cotanLaplacian if already assembled (empty: assembled here, once).
+  /// \param p1Laplacian the mesh's cotanLaplacian if already assembled, kept for every solve (empty: each solve
+  /// assembles its own for its multigrid set-up only).
   IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                           const ConjugateGradientOptions& options = {}, Eigen::SparseMatrix<double> p1Laplacian = {});
   ~IterativeHarmonicSolver();
