@@ -204,6 +204,7 @@ struct LagrangeHarmonicSolver::Impl {
   bool freeDofPath = false;                         // each problem by Cholesky on its free dofs, if it fits
   bool freeDofRefused = false;                      // a problem's analysed block did not fit
   double wholeFactorBytes = 0;                      // the whole matrix's analysed factor (0: not analysed)
+  double p1FactorPerEntry = -1;                     // P1's analysed factor bytes per lower entry (-1: not yet)
   double directMemoryEstimate = 0;                  // the whole matrix's
   double freeDofEstimate = 0;                       // the largest problem's on its free dofs
   FactorizationStats freeDofStats;                  // and the assemblies of the whole matrix
@@ -218,7 +219,27 @@ struct LagrangeHarmonicSolver::Impl {
     if (!iterative) iterative = std::make_unique<IterativeHarmonicSolver>(mesh, lengths, order, cg, std::move(p1));
     return *iterative;
   }
-  /// The free-dof path's problem, or null when its memory, bounded from the mesh or then analysed, is over the budget.
+  /// A block's factor as predicted before assembling it (the analysis of the block decides): after an analysis of
+  /// the whole matrix, that factor (the block's in the same ordering is never larger; AMD's own is about as
+  /// large); otherwise the P1 Laplacian's analysed factor per lower-triangle entry times the block's entries (P1's
+  /// pattern is a sixth of P2's, so its analysis costs a fraction of the block's). Planar meshes fill ~10x their
+  /// lower triangle and a fan ~1.2x: a factor taken as the block alone let a 1.8M-dof annulus assemble and analyse
+  /// a block whose factor was 1.6 GB.
+  double predictedFactorBytes(double blockNonZeros) {
+    if (wholeFactorBytes > 0) return wholeFactorBytes;
+    if (p1FactorPerEntry < 0) {
+      CholeskyOptions thin;
+      thin.simplicialWhenThin = true;
+      SparseCholesky p1(thin);
+      p1.analyzePattern(cotanLaplacian(mesh, lengths));
+      ++freeDofStats.assemblies;
+      p1FactorPerEntry = p1.factorBytes() / lagrangeLowerNonZeros(mesh, 1);
+      freeDofStats += p1.stats();
+    }
+    return p1FactorPerEntry * blockNonZeros;
+  }
+  /// The free-dof path's problem, or null when its memory, predicted from the mesh or then analysed, is over the
+  /// budget.
   std::unique_ptr<detail::FreeDofCholesky> freeDofSolver(const std::vector<char>& isFixed);
 };
 
@@ -241,13 +262,12 @@ void LagrangeHarmonicSolver::Impl::chooseWholeOrFreeDofs() {
 }
 
 std::unique_ptr<detail::FreeDofCholesky> LagrangeHarmonicSolver::Impl::freeDofSolver(const std::vector<char>& isFixed) {
-  // From the mesh: the block's entries counted, its factor at least the block or, after an analysis of the whole
-  // matrix, that factor (the block's in the same ordering is never larger; AMD's own is about as large).
+  // Before assembling: the block's entries counted from the mesh, and its factor predicted, at least the block.
   const double nonZeros = lagrangeLowerNonZeros(mesh, order, isFixed);
   double free = 0;
   for (char f : isFixed) free += f ? 0 : 1;
   const double matrices = detail::FreeDofCholesky::matrixBytes(nonZeros, free, isFixed.size(), false);
-  const double bound = matrices + (wholeFactorBytes > 0 ? wholeFactorBytes : 12.0 * nonZeros);
+  const double bound = matrices + std::max(12.0 * nonZeros, predictedFactorBytes(nonZeros));
   if (bound > budget) {
     freeDofEstimate = std::max(freeDofEstimate, bound);
     return nullptr;
@@ -267,7 +287,7 @@ std::unique_ptr<detail::FreeDofCholesky> LagrangeHarmonicSolver::Impl::freeDofSo
 LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                LinearSolver choice, const ConjugateGradientOptions& cg,
                                                double directMemoryBudget)
-    : impl_(std::make_unique<Impl>(Impl{mesh, lengths, order, choice, cg, directMemoryBudget, {}, {}, false, false, 0, 0, 0, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{mesh, lengths, order, choice, cg, directMemoryBudget, {}, {}, false, false, 0, -1, 0, 0, {}, {}})) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
   if (choice == LinearSolver::Auto) impl_->chooseWholeOrFreeDofs();
   else if (choice == LinearSolver::Iterative) impl_->iterativeSolver();
