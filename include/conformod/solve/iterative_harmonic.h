@@ -36,10 +36,13 @@ enum class LinearSolver {
 /// Auto's budget for the direct solver's memory: its matrices (the stiffness, its reduced copy, CHOLMOD's permuted
 /// copy while factorizing), the dof vectors of a solve and the Cholesky factor, whose size the symbolic analysis
 /// gives before any numeric storage exists. First a bound from the mesh alone (the matrices' nonzeros counted from
-/// the faces, the factor at least their lower triangle): above the budget the matrix is never assembled. Otherwise the
-/// matrix is assembled and analysed, and the analysed size decides. Within the budget, a whole `module` run of a
-/// quadrilateral or annulus stays under 1 GB (bench/RESULTS.md, "Solver choice by memory"); the iterative solver
-/// needs a few hundred bytes a dof whatever the mesh.
+/// the faces, the factor at least their lower triangle): above the budget the whole matrix is never assembled.
+/// Otherwise it is assembled and analysed, and the analysed size decides. When the whole matrix does not fit, each
+/// problem may still be solved by Cholesky on its free dofs (the lower triangle of their block, assembled and
+/// analysed per problem, nothing kept between problems), decided the same way: its entries counted from the mesh and
+/// its factor predicted (the whole matrix's, or the P1 Laplacian's per entry) before assembling, then its analysis.
+/// Within the budget, every `module` run of a quadrilateral or annulus measured stays under 1 GB (bench/RESULTS.md,
+/// "Fan disks directly (session 9)"); the iterative solver needs a few hundred bytes a dof whatever the mesh.
 constexpr double kDirectMemoryBudget = 640.0 * 1024 * 1024;
 
 /// "auto", "direct", "iterative"; parseLinearSolver throws InvalidRequestError on anything else.
@@ -80,7 +83,8 @@ class IterativeHarmonicSolver {
 
 /// One entry point for the four harmonic problems of quadrilaterals and annuli: HarmonicSolver on the assembled
 /// stiffness matrix or IterativeHarmonicSolver, as `choice` says (Auto: by the direct solver's estimated memory,
-/// reported as stats().directMemoryEstimate).
+/// reported as stats().directMemoryEstimate: the whole matrix's, or the largest problem's on its free dofs when Auto
+/// left the whole-matrix path; between them, Cholesky on each problem's free dofs).
 class LagrangeHarmonicSolver {
  public:
   /// \param cg the iterative solver's stopping rule. \param directMemoryBudget Auto's budget (bytes;
