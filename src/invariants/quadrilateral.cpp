@@ -11,6 +11,7 @@
 #include "conformod/mesh/topology.h"
 #include "conformod/solve/iterative_harmonic.h"
 #include "conformod/solve/lagrange_elements.h"
+#include "conformod/solve/lagrange_prolongation.h"
 #include "conformod/solve/outward_rounding.h"
 
 namespace conformod {
@@ -62,6 +63,12 @@ struct QuadSolve {
   FactorizationStats stats;
 };
 
+/// Starting points of a round's iterative solves: the previous round's f1 and f2 on the refined mesh (#dofs each;
+/// empty: start from 0).
+struct QuadStart {
+  Eigen::VectorXd f1, f2;
+};
+
 double midpoint(const Interval& x) { return 0.5 * (x.lo + x.hi); }
 
 /// The bracket's relative width with no discretization gap left and the energies at their enclosures' midpoints: half
@@ -73,21 +80,21 @@ double roundingFloor(const Interval& e1, const Interval& e2) {
 
 QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
                              const std::array<int, 4>& corners, int order, LinearSolver choice,
-                             const ExactSurface& exact, double refineTolerance) {
+                             const ExactSurface& exact, double refineTolerance, const QuadStart& start) {
   const CornerWalk walk = cornerWalk(conn, corners);
   LagrangeHarmonicSolver solver(conn, lengths, order, choice, conjugateGradientForTolerance(refineTolerance));
   const int nV = conn.nVertices();
-  auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo) {
+  auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo, const Eigen::VectorXd& from) {
     std::vector<char> fixed(nV, 0);
     Eigen::VectorXd values = Eigen::VectorXd::Zero(nV);
     markArc(walk, zeroFrom, zeroTo, 0.0, fixed, values);
     markArc(walk, oneFrom, oneTo, 1.0, fixed, values);
     extendDirichletData(conn, order, fixed, values);
-    return solver.solve(fixed, std::move(values));
+    return solver.solve(fixed, std::move(values), Eigen::VectorXd(), 0, from.size() ? &from : nullptr);
   };
   QuadSolve q;
-  q.f1 = solveWith(0, 1, 2, 3);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4
-  q.f2 = solveWith(1, 2, 3, 0);  // 0 on γ2 = p2 → p3, 1 on γ4 = p4 → p1
+  q.f1 = solveWith(0, 1, 2, 3, start.f1);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4
+  q.f2 = solveWith(1, 2, 3, 0, start.f2);  // 0 on γ2 = p2 → p3, 1 on γ4 = p4 → p1
   q.e1 = dirichletEnergyEnclosure(conn, V, order, q.f1, nullptr, &exact);
   q.e2 = dirichletEnergyEnclosure(conn, V, order, q.f2, nullptr, &exact);
   if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
@@ -243,10 +250,15 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     for (int k = 0; k < 4; ++k) r.cornerGradingLevels[k] = graded[k].levels;
   }
   QuadSolve last;
+  QuadStart start;
   for (;;) {
     const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
-    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, options.solver, exact,
-                                          options.refineTolerance);
+    // Rounds after the first start next to their answer (the previous round's), where a few conjugate-gradient steps
+    // beat a factorization: auto takes the iterative solver there.
+    const LinearSolver choice =
+        options.solver == LinearSolver::Auto && start.f1.size() ? LinearSolver::Iterative : options.solver;
+    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, choice, exact,
+                                           options.refineTolerance, start);
     r.solver += q.stats;
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const double lambda = quadrilateralModuleValue(q.e1, q.e2);
@@ -263,6 +275,9 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     std::vector<GradedVertex> graded =
         predictedGrading(refined, defect, singular, options.refineTolerance / q.relativeWidth);
     const std::vector<char> marked = dorflerMarking(defect, options.dorflerTheta);
+    const bool warmStart = options.solver != LinearSolver::Direct;  // the next round's solves start from f1, f2
+    const Eigen::MatrixXd f1Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, q.f1) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f2Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, q.f2) : Eigen::MatrixXd();
     if (!refined.refine(marked, graded, options.maxVertices)) {
       graded.clear();  // near the limit: the marked faces alone may still fit
       if (!refined.refine(marked, graded, options.maxVertices)) {
@@ -273,6 +288,10 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     }
     for (int k = 0; k < 4; ++k) r.cornerGradingLevels[k] += graded[k].levels;
     ++r.refinementRounds;
+    if (warmStart) {
+      start.f1 = prolongToRefinement(f1Nodes, options.order, refined.conn(), refined.step());
+      start.f2 = prolongToRefinement(f2Nodes, options.order, refined.conn(), refined.step());
+    }
   }
   const QuadSolve& q = last;
   r.energyF1Bounds = q.e1;

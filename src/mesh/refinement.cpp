@@ -20,7 +20,8 @@ FaceOrigin FaceOrigin::identity(int nFaces) {
   return o;
 }
 
-int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked, FaceOrigin* origin) {
+int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked, FaceOrigin* origin,
+                   FaceOrigin* step) {
   const long long nV = V.rows();
   const Eigen::Index nF = F.rows();
   std::unordered_set<long long> split;
@@ -48,20 +49,22 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
   };
   std::vector<Eigen::Vector3i> out;
   out.reserve(static_cast<std::size_t>(nF) * 2);
-  FaceOrigin next;
+  FaceOrigin next, nextStep;
   // A child face with corners given by local positions 0..5 of the parent (corners 0-2, midpoints of 01, 12, 20).
   auto emit = [&](Eigen::Index f, int a, int b, int c, std::array<int, 3> local) {
     out.emplace_back(a, b, c);
-    if (!origin) return;
-    const auto& p = origin->bary[f];
-    std::array<double, 9> child{};
-    for (int k = 0; k < 3; ++k) {
-      const int l = local[k];
-      for (int j = 0; j < 3; ++j)
-        child[3 * k + j] = l < 3 ? p[3 * l + j] : 0.5 * (p[3 * (l - 3) + j] + p[3 * ((l - 2) % 3) + j]);
+    for (auto [from, to] : {std::pair{origin, &next}, std::pair{step, &nextStep}}) {
+      if (!from) continue;
+      const auto& p = from->bary[f];
+      std::array<double, 9> child{};
+      for (int k = 0; k < 3; ++k) {
+        const int l = local[k];
+        for (int j = 0; j < 3; ++j)
+          child[3 * k + j] = l < 3 ? p[3 * l + j] : 0.5 * (p[3 * (l - 3) + j] + p[3 * ((l - 2) % 3) + j]);
+      }
+      to->face.push_back(from->face[f]);
+      to->bary.push_back(child);
     }
-    next.face.push_back(origin->face[f]);
-    next.bary.push_back(child);
   };
   for (Eigen::Index f = 0; f < nF; ++f) {
     int splitLocal = -1, count = 0;
@@ -92,6 +95,7 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
   F.resize(static_cast<Eigen::Index>(out.size()), 3);
   for (std::size_t i = 0; i < out.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = out[i];
   if (origin) *origin = std::move(next);
+  if (step) *step = std::move(nextStep);
   return static_cast<int>(extra.size());
 }
 
@@ -122,7 +126,8 @@ bool AdaptiveMesh::refine(const std::vector<char>& marked, const std::vector<Gra
   Eigen::MatrixX3d V = this->V();
   Eigen::MatrixX3i F = this->F();
   FaceOrigin origin = refined_ ? origin_ : FaceOrigin::identity(static_cast<int>(F.rows()));
-  if (std::find(marked.begin(), marked.end(), 1) != marked.end()) refineRedGreen(V, F, marked, &origin);
+  FaceOrigin step = FaceOrigin::identity(static_cast<int>(F.rows()));
+  if (std::find(marked.begin(), marked.end(), 1) != marked.end()) refineRedGreen(V, F, marked, &origin, &step);
   int maxLevels = 0;
   for (const GradedVertex& g : graded) maxLevels = std::max(maxLevels, g.levels);
   for (int level = 0; level < maxLevels && V.rows() <= maxVertices; ++level) {
@@ -139,12 +144,13 @@ bool AdaptiveMesh::refine(const std::vector<char>& marked, const std::vector<Gra
         if (level < graded[g].levels)
           for (int k = 0; k < 3 && !near[f]; ++k)
             near[f] = (V.row(F(f, k)) - V.row(graded[g].vertex)).norm() <= radius[g];
-    refineRedGreen(V, F, near, &origin);
+    refineRedGreen(V, F, near, &origin, &step);
   }
   if (V.rows() > maxVertices) return false;
   V_ = std::move(V);
   F_ = std::move(F);
   origin_ = std::move(origin);
+  step_ = std::move(step);
   refined_ = std::make_unique<SurfaceMesh>(F_, static_cast<int>(V_.rows()));
   ++rounds_;
   return true;

@@ -94,10 +94,12 @@ IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const 
 IterativeHarmonicSolver::~IterativeHarmonicSolver() = default;
 
 Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
-                                               const Eigen::VectorXd& c, double constantEnergy) {
+                                               const Eigen::VectorXd& c, double constantEnergy,
+                                               const Eigen::VectorXd* start) {
   const Impl& m = *impl_;
   const int n = lagrangeDofCount(m.mesh, m.order), nV = m.mesh.nVertices();
-  if (static_cast<int>(isFixed.size()) != n || values.size() != n || (c.size() != 0 && c.size() != n))
+  if (static_cast<int>(isFixed.size()) != n || values.size() != n || (c.size() != 0 && c.size() != n) ||
+      (start && start->size() != n))
     throw InvalidRequestError("iterative harmonic solve: argument sizes do not match the operator");
   auto t0 = std::chrono::steady_clock::now();
   auto mask = [&](Eigen::VectorXd& y) {
@@ -115,7 +117,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
   // u holds the boundary values exactly; the iteration moves only its free dofs (every direction is masked).
   Eigen::VectorXd u = std::move(values);  // its storage becomes the solution's (one dof vector less at the peak)
   for (int i = 0; i < n; ++i)
-    if (!isFixed[i]) u[i] = 0;
+    if (!isFixed[i]) u[i] = start ? (*start)[i] : 0.0;
   double energyAtStart = constantEnergy;
   {
     Eigen::VectorXd Ku;
@@ -213,8 +215,9 @@ LagrangeHarmonicSolver::LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Ei
 LagrangeHarmonicSolver::~LagrangeHarmonicSolver() = default;
 
 Eigen::VectorXd LagrangeHarmonicSolver::solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
-                                              const Eigen::VectorXd& c, double constantEnergy) {
-  if (impl_->iterative) return impl_->iterative->solve(isFixed, std::move(values), c, constantEnergy);
+                                              const Eigen::VectorXd& c, double constantEnergy,
+                                              const Eigen::VectorXd* start) {
+  if (impl_->iterative) return impl_->iterative->solve(isFixed, std::move(values), c, constantEnergy, start);
   return impl_->direct->solve(isFixed, values, c);
 }
 

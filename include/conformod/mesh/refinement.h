@@ -25,10 +25,10 @@ struct FaceOrigin {
 
 /// Red–green refinement: every marked face is split 1-to-4 at its edge midpoints; the closure splits further
 /// faces 1-to-4 (two or more split edges) or 1-to-2 (one split edge) so the mesh stays conforming.
-/// \param marked #F flags. \param origin if given (#F entries), updated to the new faces. Returns the number of
-/// vertices added.
+/// \param marked #F flags. \param origin, step if given (#F entries each), updated to the new faces. Returns the
+/// number of vertices added.
 int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked,
-                   FaceOrigin* origin = nullptr);
+                   FaceOrigin* origin = nullptr, FaceOrigin* step = nullptr);
 
 /// Dörfler (bulk) marking: the smallest set of faces, taken in decreasing order of indicator, whose indicators
 /// sum to at least theta · the total. \param indicator #F non-negative values; theta in (0, 1]. Returns #F flags.
@@ -66,6 +66,9 @@ class AdaptiveMesh {
   /// Where each current face lies on the input mesh (stable address: refinement updates it in place); empty before
   /// the first refinement, meaning the identity (each face is itself).
   const FaceOrigin& origin() const { return origin_; }
+  /// Where each current face lies on the mesh before the last refine() (for carrying functions over); empty before
+  /// the first refinement.
+  const FaceOrigin& step() const { return step_; }
   int rounds() const { return rounds_; }
 
  private:
@@ -74,6 +77,7 @@ class AdaptiveMesh {
   Eigen::MatrixX3d V_;  // after the first refinement
   Eigen::MatrixX3i F_;
   FaceOrigin origin_;
+  FaceOrigin step_;
   const SurfaceMesh* input_;
   std::unique_ptr<SurfaceMesh> refined_;
   int rounds_ = 0;

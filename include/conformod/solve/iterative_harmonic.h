@@ -63,8 +63,10 @@ class IterativeHarmonicSolver {
   /// with u fixed where isFixed. `constantEnergy` (σᵀKσ of the annulus' cut shifts; 0 otherwise) only makes the
   /// stopping rule relative to the true energy. \throw NumericalError if a preconditioner level is not positive
   /// definite.
+  /// `start` (#dofs, optional): the iteration starts from its free values instead of 0.
   Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
-                        const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
+                        const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0,
+                        const Eigen::VectorXd* start = nullptr);
 
   /// cgSolves / cgIterations / cgRelativeEnergyExcess / multigridLevels, and setup + iteration times as
   /// analyzeSeconds (multigrid set-up) and solveSeconds.
@@ -86,8 +88,10 @@ class LagrangeHarmonicSolver {
   LagrangeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order, LinearSolver choice,
                          const ConjugateGradientOptions& cg = {}, double directMemoryBudget = kDirectMemoryBudget);
   ~LagrangeHarmonicSolver();
+  /// `start`: the iterative solver's starting point (IterativeHarmonicSolver::solve); the direct one needs none.
   Eigen::VectorXd solve(const std::vector<char>& isFixed, Eigen::VectorXd values,
-                        const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0);
+                        const Eigen::VectorXd& c = Eigen::VectorXd(), double constantEnergy = 0,
+                        const Eigen::VectorXd* start = nullptr);
   bool iterative() const;
   const FactorizationStats& stats() const;
 
