@@ -160,6 +160,31 @@ std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Ei
   return graded;
 }
 
+/// Aim of the round expected to be the last: this fraction of the tolerance, so that a round that falls a little
+/// short of its prediction still reaches the tolerance.
+constexpr double kLastRoundAim = 0.9;
+
+/// The Dörfler fraction of a round: the largest (options.dorflerTheta) while the tolerance is far, and near it just
+/// the fraction whose refinement brings the bracket to kLastRoundAim · tolerance, so that the last round adds no more
+/// unknowns than it needs. Model: the defect of a refined face shrinks by 2^(−2·order) (one halving of h), the
+/// rest stays, and the rounding floor stays.
+double roundDorflerFraction(double width, double floor, double tolerance, int order, double maxTheta) {
+  const double aim = kLastRoundAim * tolerance - floor;
+  if (!(aim > 0) || width - floor <= aim) return maxTheta;
+  const double theta = (1 - aim / (width - floor)) / (1 - std::exp2(-2.0 * order));
+  return std::clamp(theta, 0.1, maxTheta);
+}
+
+/// Tolerance the iterative solves of a round stop at (1 % of it, conjugateGradientForTolerance): the final one, or
+/// half of the width the round is predicted to reach (the previous width × (previous dofs / dofs)^order), whichever
+/// is larger; a solve more exact than its round's bracket only costs iterations.
+double roundSolveTolerance(const std::vector<RefinementStep>& history, int dofs, int order, double tolerance) {
+  if (tolerance <= 0 || history.empty()) return tolerance;
+  const RefinementStep& previous = history.back();
+  const double predicted = previous.relativeWidth * std::pow(static_cast<double>(previous.dofs) / dofs, order);
+  return std::max(tolerance, 0.5 * predicted);
+}
+
 }  // namespace
 
 Interval quadrilateralModuleBounds(const Interval& e1, const Interval& e2) {
@@ -257,8 +282,10 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     // beat a factorization: auto takes the iterative solver there.
     const LinearSolver choice =
         options.solver == LinearSolver::Auto && start.f1.size() ? LinearSolver::Iterative : options.solver;
-    const QuadSolve q = solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, choice, exact,
-                                           options.refineTolerance, start);
+    const int dofs = lagrangeDofCount(refined.conn(), options.order);
+    const QuadSolve q =
+        solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, choice, exact,
+                           roundSolveTolerance(r.refinementHistory, dofs, options.order, options.refineTolerance), start);
     r.solver += q.stats;
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const double lambda = quadrilateralModuleValue(q.e1, q.e2);
@@ -274,7 +301,9 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     }
     std::vector<GradedVertex> graded =
         predictedGrading(refined, defect, singular, options.refineTolerance / q.relativeWidth);
-    const std::vector<char> marked = dorflerMarking(defect, options.dorflerTheta);
+    const std::vector<char> marked =
+        dorflerMarking(defect, roundDorflerFraction(q.relativeWidth, r.roundingFloor, options.refineTolerance,
+                                                    options.order, options.dorflerTheta));
     const bool warmStart = options.solver != LinearSolver::Direct;  // the next round's solves start from f1, f2
     const Eigen::MatrixXd f1Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, q.f1) : Eigen::MatrixXd();
     const Eigen::MatrixXd f2Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, q.f2) : Eigen::MatrixXd();

@@ -289,31 +289,47 @@ Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3
   Iv total{0, 0}, block{0, 0};
   double values[6];
   if (exact && exact->origin->face.empty()) exact = nullptr;  // the identity: the mesh is the exact surface
+  using Vec = std::array<Iv, 3>;
   for (int f = 0; f < mesh.nFaces(); ++f) {
-    std::array<std::array<Iv, 3>, 3> x;
+    // Edge vectors between the face's corners: with `exact`, from the input face's own edge vectors E_j = X_j − X_0
+    // and the corners' barycentric differences (x_b − x_a = Σ_{j=1,2} (β_bj − β_aj) E_j), so that their rounding is
+    // relative to the refined face's size, not to the coordinates'.
+    std::array<Vec, 3> corner{}, inputEdge{};
+    const std::array<double, 9>* bary = nullptr;
     if (exact) {
       const int parent = exact->origin->face[f];
-      const auto& bary = exact->origin->bary[f];
-      for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) {
-          x[k][d] = {0, 0};
-          for (int j = 0; j < 3; ++j)
-            if (bary[3 * k + j] != 0)
-              x[k][d] = x[k][d] + bary[3 * k + j] * outward::point((*exact->V)((*exact->F)(parent, j), d));
-        }
+      bary = &exact->origin->bary[f];
+      for (int j = 1; j < 3; ++j)
+        for (int d = 0; d < 3; ++d)
+          inputEdge[j][d] = outward::point((*exact->V)((*exact->F)(parent, j), d)) -
+                            outward::point((*exact->V)((*exact->F)(parent, 0), d));
     } else {
       for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
+        for (int d = 0; d < 3; ++d) corner[k][d] = outward::point(V(mesh.faces()(f, k), d));
     }
+    auto edgeVector = [&](int from, int to) {
+      Vec e;
+      if (!bary) {
+        for (int d = 0; d < 3; ++d) e[d] = corner[to][d] - corner[from][d];
+        return e;
+      }
+      const Iv c1 = outward::point((*bary)[3 * to + 1]) - outward::point((*bary)[3 * from + 1]);
+      const Iv c2 = outward::point((*bary)[3 * to + 2]) - outward::point((*bary)[3 * from + 2]);
+      for (int d = 0; d < 3; ++d) e[d] = c1 * inputEdge[1][d] + c2 * inputEdge[2][d];
+      return e;
+    };
     localValues(mesh, order, f, u, shifts, values);
+    // The forms see only differences of node values (each row of D sums to 0). On a refined surface they are taken
+    // relative to corner 0's value, so that their rounding is relative to the differences, not to the values.
+    Iv shifted[6];
+    for (int j = 0; j < form.nodes; ++j)
+      shifted[j] = bary ? outward::point(values[j]) - outward::point(values[0]) : outward::point(values[j]);
     Iv face{0, 0};
     bool degenerate = false;
     for (int k = 0; k < 3; ++k) {
       // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
-      const auto& a = x[k];
-      const auto& b = x[(k + 1) % 3];
-      const auto& c = x[(k + 2) % 3];
-      const std::array<Iv, 3> p{a[0] - c[0], a[1] - c[1], a[2] - c[2]}, q{b[0] - c[0], b[1] - c[1], b[2] - c[2]};
+      const int c = (k + 2) % 3;
+      const Vec p = edgeVector(c, k), q = edgeVector(c, (k + 1) % 3);
       const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
       const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
                          square(p[0] * q[1] - p[1] * q[0]);
@@ -330,7 +346,7 @@ Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3
       for (int i = 0; i < form.rows; ++i) {
         Iv delta{0, 0};
         for (int j = 0; j < form.nodes; ++j)
-          if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * outward::point(values[j]);
+          if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * shifted[j];
         sumSq = sumSq + square(delta);
         sum = sum + delta;
       }

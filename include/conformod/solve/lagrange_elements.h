@@ -77,7 +77,9 @@ struct ExactSurface {
 /// vectors, cotangents (p·q)/|p×q| from the coordinates, the per-face forms, the blocked sum — is done in
 /// interval arithmetic rounded outward (outward_rounding.h), so [lo, hi] contains the real value.
 /// With `exact`, each face's corners are Σ_j bary_j · (input corner j), also in interval arithmetic, so the
-/// enclosure is of the energy on the input surface itself. Faces whose three vertices are exactly collinear
+/// enclosure is of the energy on the input surface itself; its edge vectors are then Σ_{j=1,2} Δbary_j · (input edge
+/// j) and its node values are taken relative to its first corner's, so that the enclosure's relative width stays
+/// near the rounding unit however small the refined faces are (not ~ unit · coordinates / face size). Faces whose three vertices are exactly collinear
 /// contribute 0 (no area); nearly collinear ones may make hi = inf.
 Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
                                   const Eigen::VectorXd& u, const CutShifts* shifts = nullptr,
