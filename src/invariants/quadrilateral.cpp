@@ -160,6 +160,10 @@ std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Ei
   return graded;
 }
 
+/// From this many unknowns on, a round that starts from the previous round's solution is solved iteratively under
+/// LinearSolver::Auto (below, a factorization costs no more: measured on the SC quadrilaterals at 6K-60K P2 dofs).
+constexpr int kWarmStartDofs = 20'000;
+
 /// Aim of the round expected to be the last: this fraction of the tolerance, so that a round that falls a little
 /// short of its prediction still reaches the tolerance.
 constexpr double kLastRoundAim = 0.9;
@@ -279,10 +283,11 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
   for (;;) {
     const Eigen::VectorXd lengths = edgeLengths(refined.conn(), refined.V());
     // Rounds after the first start next to their answer (the previous round's), where a few conjugate-gradient steps
-    // beat a factorization: auto takes the iterative solver there.
-    const LinearSolver choice =
-        options.solver == LinearSolver::Auto && start.f1.size() ? LinearSolver::Iterative : options.solver;
+    // beat a factorization once the mesh is not small: auto takes the iterative solver there.
     const int dofs = lagrangeDofCount(refined.conn(), options.order);
+    const LinearSolver choice = options.solver == LinearSolver::Auto && start.f1.size() && dofs >= kWarmStartDofs
+                                    ? LinearSolver::Iterative
+                                    : options.solver;
     const QuadSolve q =
         solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, choice, exact,
                            roundSolveTolerance(r.refinementHistory, dofs, options.order, options.refineTolerance), start);
