@@ -95,8 +95,8 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
 
 // A tolerance below what floating point allows for the bracket (the two energy enclosures' relative widths) is
 // answered after the first solve with the measured floor, instead of refining to the vertex limit; the bracket still
-// holds the Schwarz–Christoffel value (docs/math.md "Quadrilateral"). 1e-13 is ~10x below the first mesh's floor
-// (measured 9.7e-13 there; 2.5e-11 at 210K vertices).
+// holds the Schwarz–Christoffel value (docs/math.md "Quadrilateral"). 1e-13 is ~3x below the first mesh's floor
+// (measured 2.9e-13 there; 3.6e-13 at 840K unknowns).
 TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
   const std::string dir = scratchDir("rounding_floor");
   const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
