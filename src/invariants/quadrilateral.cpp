@@ -168,15 +168,19 @@ constexpr int kWarmStartDofs = 20'000;
 /// short of its prediction still reaches the tolerance.
 constexpr double kLastRoundAim = 0.9;
 
-/// The Dörfler fraction of a round: the largest (options.dorflerTheta) while the tolerance is far, and near it just
-/// the fraction whose refinement brings the bracket to kLastRoundAim · tolerance, so that the last round adds no more
-/// unknowns than it needs. Model: the defect of a refined face shrinks by 2^(−2·order) (one halving of h), the
-/// rest stays, and the rounding floor stays.
+/// The largest Dörfler fraction of a round that is to be the last: nearly every face with a defect, so that one round
+/// of up to ~4x the unknowns replaces two (the model below then predicts a reduction of up to ~10).
+constexpr double kLastRoundMaxTheta = 0.97;
+
+/// The Dörfler fraction of a round: options.dorflerTheta while the tolerance is more than one round away, and once it
+/// is within one round, the fraction whose refinement brings the bracket to kLastRoundAim · tolerance, so that the
+/// last round adds the unknowns it needs and no round more. Model: the defect of a refined face shrinks by
+/// 2^(−2·order) (one halving of h), the rest stays, and the rounding floor stays.
 double roundDorflerFraction(double width, double floor, double tolerance, int order, double maxTheta) {
   const double aim = kLastRoundAim * tolerance - floor;
   if (!(aim > 0) || width - floor <= aim) return maxTheta;
   const double theta = (1 - aim / (width - floor)) / (1 - std::exp2(-2.0 * order));
-  return std::clamp(theta, 0.1, maxTheta);
+  return theta <= kLastRoundMaxTheta ? std::max(theta, 0.1) : maxTheta;
 }
 
 /// Tolerance the iterative solves of a round stop at (1 % of it, conjugateGradientForTolerance): the final one, or
