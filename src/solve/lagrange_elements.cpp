@@ -326,10 +326,14 @@ Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3
       shifted[j] = bary ? outward::point(values[j]) - outward::point(values[0]) : outward::point(values[j]);
     Iv face{0, 0};
     bool degenerate = false;
+    // side[i] = x_{i+1} − x_i; the edges from corner c = k+2 to k and to k+1 are side[c] and −side[k+1] (negating an
+    // interval is exact, and fl(a − b) = −fl(b − a)).
+    const std::array<Vec, 3> side{edgeVector(0, 1), edgeVector(1, 2), edgeVector(2, 0)};
     for (int k = 0; k < 3; ++k) {
       // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
-      const int c = (k + 2) % 3;
-      const Vec p = edgeVector(c, k), q = edgeVector(c, (k + 1) % 3);
+      const Vec& p = side[(k + 2) % 3];
+      const Vec& s = side[(k + 1) % 3];
+      const Vec q{Iv{-s[0].hi, -s[0].lo}, Iv{-s[1].hi, -s[1].lo}, Iv{-s[2].hi, -s[2].lo}};
       const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
       const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
                          square(p[0] * q[1] - p[1] * q[0]);
