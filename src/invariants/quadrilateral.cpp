@@ -95,8 +95,9 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
   QuadSolve q;
   q.f1 = solveWith(0, 1, 2, 3, start.f1);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4
   q.f2 = solveWith(1, 2, 3, 0, start.f2);  // 0 on γ2 = p2 → p3, 1 on γ4 = p4 → p1
-  q.e1 = dirichletEnergyEnclosure(conn, V, order, q.f1, nullptr, &exact);
-  q.e2 = dirichletEnergyEnclosure(conn, V, order, q.f2, nullptr, &exact);
+  const std::vector<Interval> energies = dirichletEnergyEnclosures(conn, V, order, {&q.f1, &q.f2}, nullptr, &exact);
+  q.e1 = energies[0];
+  q.e2 = energies[1];
   if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
     throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
   q.relativeWidth = quadrilateralModuleBounds(q.e1, q.e2).width() / quadrilateralModuleValue(q.e1, q.e2);

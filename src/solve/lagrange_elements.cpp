@@ -277,92 +277,124 @@ Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& len
   return c;
 }
 
-Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
-                                  const Eigen::VectorXd& u, const CutShifts* shifts, const ExactSurface* exact) {
-  using outward::Iv;
+namespace {
+
+using outward::Iv;
+using IvVec = std::array<Iv, 3>;
+
+/// Enclosures of the cotangents of face f's angles opposite its halfedges, cot[k] at corner k+2 (docs in
+/// lagrange_elements.h): false when the corners are exactly collinear (no area, no energy); cot = [−inf, inf] when
+/// the area may vanish.
+bool faceCotangentEnclosures(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, const ExactSurface* exact, int f,
+                             std::array<Iv, 3>& cot) {
+  // Edge vectors between the face's corners: with `exact`, from the input face's own edge vectors E_j = X_j − X_0
+  // and the corners' barycentric differences (x_b − x_a = Σ_{j=1,2} (β_bj − β_aj) E_j), so that their rounding is
+  // relative to the refined face's size, not to the coordinates'.
+  std::array<IvVec, 3> corner{}, inputEdge{};
+  const std::array<double, 9>* bary = nullptr;
+  if (exact) {
+    const int parent = exact->origin->face[f];
+    bary = &exact->origin->bary[f];
+    for (int j = 1; j < 3; ++j)
+      for (int d = 0; d < 3; ++d)
+        inputEdge[j][d] = outward::point((*exact->V)((*exact->F)(parent, j), d)) -
+                          outward::point((*exact->V)((*exact->F)(parent, 0), d));
+  } else {
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) corner[k][d] = outward::point(V(mesh.faces()(f, k), d));
+  }
+  auto edgeVector = [&](int from, int to) {
+    IvVec e;
+    if (!bary) {
+      for (int d = 0; d < 3; ++d) e[d] = corner[to][d] - corner[from][d];
+      return e;
+    }
+    const Iv c1 = outward::point((*bary)[3 * to + 1]) - outward::point((*bary)[3 * from + 1]);
+    const Iv c2 = outward::point((*bary)[3 * to + 2]) - outward::point((*bary)[3 * from + 2]);
+    for (int d = 0; d < 3; ++d) e[d] = c1 * inputEdge[1][d] + c2 * inputEdge[2][d];
+    return e;
+  };
+  // side[i] = x_{i+1} − x_i; the edges from corner c = k+2 to k and to k+1 are side[c] and −side[k+1] (negating an
+  // interval is exact, and fl(a − b) = −fl(b − a)).
+  const std::array<IvVec, 3> side{edgeVector(0, 1), edgeVector(1, 2), edgeVector(2, 0)};
+  for (int k = 0; k < 3; ++k) {
+    // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
+    const IvVec& p = side[(k + 2) % 3];
+    const IvVec& s = side[(k + 1) % 3];
+    const IvVec q{Iv{-s[0].hi, -s[0].lo}, Iv{-s[1].hi, -s[1].lo}, Iv{-s[2].hi, -s[2].lo}};
+    const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+    const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
+                       square(p[0] * q[1] - p[1] * q[0]);
+    if (crossSq.hi == 0) return false;  // exactly collinear corners
+    if (!(crossSq.lo > 0)) {  // the area may vanish: the cotangent is unbounded
+      cot.fill({-INFINITY, INFINITY});
+      return true;
+    }
+    cot[k] = dot / outward::sqrt(crossSq);
+  }
+  return true;
+}
+
+/// Enclosure of ∫_T |∇u|² = Σ_k cot θ_k q_k(u) from the face's cotangent enclosures and node values.
+Iv faceEnergyEnclosure(const LocalForm& form, const std::array<Iv, 3>& cot, const double* values, bool refined) {
+  if (!std::isfinite(cot[0].lo)) return {-INFINITY, INFINITY};
+  // The forms see only differences of node values (each row of D sums to 0). On a refined surface they are taken
+  // relative to corner 0's value, so that their rounding is relative to the differences, not to the values.
+  Iv shifted[6];
+  for (int j = 0; j < form.nodes; ++j)
+    shifted[j] = refined ? outward::point(values[j]) - outward::point(values[0]) : outward::point(values[j]);
+  Iv face{0, 0};
+  for (int k = 0; k < 3; ++k) {
+    Iv sumSq{0, 0}, sum{0, 0};
+    for (int i = 0; i < form.rows; ++i) {
+      Iv delta{0, 0};
+      for (int j = 0; j < form.nodes; ++j)
+        if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * shifted[j];
+      sumSq = sumSq + square(delta);
+      sum = sum + delta;
+    }
+    const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
+    face = face + cot[k] * qk;
+  }
+  return face;
+}
+
+}  // namespace
+
+std::vector<Interval> dirichletEnergyEnclosures(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
+                                                const std::vector<const Eigen::VectorXd*>& functions,
+                                                const CutShifts* shifts, const ExactSurface* exact) {
   const LocalForm& form = localForm(order);
-  if (u.size() != lagrangeDofCount(mesh, order))
-    throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
+  for (const Eigen::VectorXd* u : functions)
+    if (u->size() != lagrangeDofCount(mesh, order))
+      throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
   // Sum in blocks, then the block sums: the outward widening grows with the block size plus the block count
   // instead of with #F.
   constexpr int kBlock = 1024;
-  Iv total{0, 0}, block{0, 0};
+  const std::size_t n = functions.size();
+  std::vector<Iv> total(n, Iv{0, 0}), block(n, Iv{0, 0});
   double values[6];
   if (exact && exact->origin->face.empty()) exact = nullptr;  // the identity: the mesh is the exact surface
-  using Vec = std::array<Iv, 3>;
+  std::array<Iv, 3> cot;
   for (int f = 0; f < mesh.nFaces(); ++f) {
-    // Edge vectors between the face's corners: with `exact`, from the input face's own edge vectors E_j = X_j − X_0
-    // and the corners' barycentric differences (x_b − x_a = Σ_{j=1,2} (β_bj − β_aj) E_j), so that their rounding is
-    // relative to the refined face's size, not to the coordinates'.
-    std::array<Vec, 3> corner{}, inputEdge{};
-    const std::array<double, 9>* bary = nullptr;
-    if (exact) {
-      const int parent = exact->origin->face[f];
-      bary = &exact->origin->bary[f];
-      for (int j = 1; j < 3; ++j)
-        for (int d = 0; d < 3; ++d)
-          inputEdge[j][d] = outward::point((*exact->V)((*exact->F)(parent, j), d)) -
-                            outward::point((*exact->V)((*exact->F)(parent, 0), d));
-    } else {
-      for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) corner[k][d] = outward::point(V(mesh.faces()(f, k), d));
+    if (!faceCotangentEnclosures(mesh, V, exact, f, cot)) continue;  // no area, no energy
+    for (std::size_t m = 0; m < n; ++m) {
+      localValues(mesh, order, f, *functions[m], shifts, values);
+      block[m] = block[m] + faceEnergyEnclosure(form, cot, values, exact != nullptr);
+      if ((f + 1) % kBlock == 0) total[m] = total[m] + block[m], block[m] = {0, 0};
     }
-    auto edgeVector = [&](int from, int to) {
-      Vec e;
-      if (!bary) {
-        for (int d = 0; d < 3; ++d) e[d] = corner[to][d] - corner[from][d];
-        return e;
-      }
-      const Iv c1 = outward::point((*bary)[3 * to + 1]) - outward::point((*bary)[3 * from + 1]);
-      const Iv c2 = outward::point((*bary)[3 * to + 2]) - outward::point((*bary)[3 * from + 2]);
-      for (int d = 0; d < 3; ++d) e[d] = c1 * inputEdge[1][d] + c2 * inputEdge[2][d];
-      return e;
-    };
-    localValues(mesh, order, f, u, shifts, values);
-    // The forms see only differences of node values (each row of D sums to 0). On a refined surface they are taken
-    // relative to corner 0's value, so that their rounding is relative to the differences, not to the values.
-    Iv shifted[6];
-    for (int j = 0; j < form.nodes; ++j)
-      shifted[j] = bary ? outward::point(values[j]) - outward::point(values[0]) : outward::point(values[j]);
-    Iv face{0, 0};
-    bool degenerate = false;
-    // side[i] = x_{i+1} − x_i; the edges from corner c = k+2 to k and to k+1 are side[c] and −side[k+1] (negating an
-    // interval is exact, and fl(a − b) = −fl(b − a)).
-    const std::array<Vec, 3> side{edgeVector(0, 1), edgeVector(1, 2), edgeVector(2, 0)};
-    for (int k = 0; k < 3; ++k) {
-      // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
-      const Vec& p = side[(k + 2) % 3];
-      const Vec& s = side[(k + 1) % 3];
-      const Vec q{Iv{-s[0].hi, -s[0].lo}, Iv{-s[1].hi, -s[1].lo}, Iv{-s[2].hi, -s[2].lo}};
-      const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
-      const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
-                         square(p[0] * q[1] - p[1] * q[0]);
-      if (crossSq.hi == 0) {  // exactly collinear corners: no area, no energy
-        degenerate = true;
-        break;
-      }
-      if (!(crossSq.lo > 0)) {  // the area may vanish: the cotangent is unbounded
-        face = {-INFINITY, INFINITY};
-        break;
-      }
-      const Iv cot = dot / outward::sqrt(crossSq);
-      Iv sumSq{0, 0}, sum{0, 0};
-      for (int i = 0; i < form.rows; ++i) {
-        Iv delta{0, 0};
-        for (int j = 0; j < form.nodes; ++j)
-          if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * shifted[j];
-        sumSq = sumSq + square(delta);
-        sum = sum + delta;
-      }
-      const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
-      face = face + cot * qk;
-    }
-    if (degenerate) continue;
-    block = block + face;
-    if ((f + 1) % kBlock == 0) total = total + block, block = {0, 0};
   }
-  total = total + block;
-  return {total.lo, total.hi};
+  std::vector<Interval> result;
+  for (std::size_t m = 0; m < n; ++m) {
+    const Iv sum = total[m] + block[m];
+    result.push_back({sum.lo, sum.hi});
+  }
+  return result;
+}
+
+Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
+                                  const Eigen::VectorXd& u, const CutShifts* shifts, const ExactSurface* exact) {
+  return dirichletEnergyEnclosures(mesh, V, order, {&u}, shifts, exact)[0];
 }
 
 void extendDirichletData(const SurfaceMesh& mesh, int order, std::vector<char>& isFixed, Eigen::VectorXd& values) {

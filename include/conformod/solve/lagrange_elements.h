@@ -85,6 +85,12 @@ Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3
                                   const Eigen::VectorXd& u, const CutShifts* shifts = nullptr,
                                   const ExactSurface* exact = nullptr);
 
+/// dirichletEnergyEnclosure of several functions on the same surface (the shifts, if given, apply to each), the
+/// geometry enclosed once per face for all of them.
+std::vector<Interval> dirichletEnergyEnclosures(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
+                                                const std::vector<const Eigen::VectorXd*>& functions,
+                                                const CutShifts* shifts = nullptr, const ExactSurface* exact = nullptr);
+
 /// Extends Dirichlet data given on vertices (#V flags and values) to the P2 edge nodes: the node of a boundary edge
 /// is fixed when both endpoints are fixed to the same value (the data is constant on boundary arcs). Returns #dofs
 /// vectors; for order 1 the input unchanged.
