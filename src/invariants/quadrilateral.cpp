@@ -173,15 +173,16 @@ constexpr double kLastRoundAim = 0.9;
 /// of up to ~4x the unknowns replaces two (the model below then predicts a reduction of up to ~10).
 constexpr double kLastRoundMaxTheta = 0.97;
 
-/// The Dörfler fraction of a round: options.dorflerTheta while the tolerance is more than one round away, and once it
-/// is within one round, the fraction whose refinement brings the bracket to kLastRoundAim · tolerance, so that the
-/// last round adds the unknowns it needs and no round more. Model: the defect of a refined face shrinks by
-/// 2^(−2·order) (one halving of h), the rest stays, and the rounding floor stays.
+/// The Dörfler fraction of a round: options.dorflerTheta, unless the tolerance is more than that round but at most
+/// one round of kLastRoundMaxTheta away: then the fraction that brings the bracket to kLastRoundAim · tolerance, so
+/// that one larger round replaces two. Model: the defect of a refined face shrinks by 2^(−2·order) (one halving of h),
+/// the rest stays, and the rounding floor stays. (It is optimistic on scans, whose cone vertices make every face
+/// singular, so it never makes a round smaller than options.dorflerTheta.)
 double roundDorflerFraction(double width, double floor, double tolerance, int order, double maxTheta) {
   const double aim = kLastRoundAim * tolerance - floor;
   if (!(aim > 0) || width - floor <= aim) return maxTheta;
   const double theta = (1 - aim / (width - floor)) / (1 - std::exp2(-2.0 * order));
-  return theta <= kLastRoundMaxTheta ? std::max(theta, 0.1) : maxTheta;
+  return theta > maxTheta && theta <= kLastRoundMaxTheta ? theta : maxTheta;
 }
 
 /// Tolerance the iterative solves of a round stop at (1 % of it, conjugateGradientForTolerance): the final one, or
