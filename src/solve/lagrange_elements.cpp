@@ -9,6 +9,7 @@
 
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
+#include "conformod/solve/solver_tuning.h"
 #include "outward_interval.h"
 
 namespace conformod {
@@ -306,54 +307,58 @@ Eigen::VectorXd cutShiftLoad(const SurfaceMesh& mesh, const Eigen::VectorXd& len
 
 namespace {
 
-/// Face f's term of dirichletEnergyEnclosure; false for a face whose corners are exactly collinear (no energy).
-bool faceEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order, const Eigen::VectorXd& u,
-                         const CutShifts* shifts, const ExactSurface* exact, int f, outward::Iv& face) {
-  using outward::Iv;
-  const LocalForm& form = localForm(order);
-  std::array<std::array<Iv, 3>, 3> x;
+using outward::Iv;
+using IvVec = std::array<Iv, 3>;
+
+/// Enclosures of the cotangents of face f's angles opposite its halfedges, cot[k] at corner k+2 (docs in
+/// lagrange_elements.h): false when the corners are exactly collinear (no area, no energy); cot = [−inf, inf] when
+/// the area may vanish.
+bool faceCotangentEnclosures(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, const ExactSurface* exact, int f,
+                             std::array<Iv, 3>& cot) {
+  // Edge vectors between the face's corners: with `exact`, from the input face's own edge vectors E_j = X_j − X_0
+  // and the corners' barycentric differences (x_b − x_a = Σ_{j=1,2} (β_bj − β_aj) E_j), so that their rounding is
+  // relative to the refined face's size, not to the coordinates'.
+  std::array<IvVec, 3> corner{}, inputEdge{};
+  const std::array<double, 9>* bary = nullptr;
   if (exact) {
     const int parent = exact->origin->face[f];
-    const auto& bary = exact->origin->bary[f];
-    for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) {
-        x[k][d] = {0, 0};
-        for (int j = 0; j < 3; ++j)
-          if (bary[3 * k + j] != 0)
-            x[k][d] = x[k][d] + bary[3 * k + j] * outward::point((*exact->V)((*exact->F)(parent, j), d));
-      }
+    bary = &exact->origin->bary[f];
+    for (int j = 1; j < 3; ++j)
+      for (int d = 0; d < 3; ++d)
+        inputEdge[j][d] = outward::point((*exact->V)((*exact->F)(parent, j), d)) -
+                          outward::point((*exact->V)((*exact->F)(parent, 0), d));
   } else {
     for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) x[k][d] = outward::point(V(mesh.faces()(f, k), d));
+      for (int d = 0; d < 3; ++d) corner[k][d] = outward::point(V(mesh.faces()(f, k), d));
   }
-  double values[6];
-  localValues(mesh, order, f, u, shifts, values);
-  face = {0, 0};
+  auto edgeVector = [&](int from, int to) {
+    IvVec e;
+    if (!bary) {
+      for (int d = 0; d < 3; ++d) e[d] = corner[to][d] - corner[from][d];
+      return e;
+    }
+    const Iv c1 = outward::point((*bary)[3 * to + 1]) - outward::point((*bary)[3 * from + 1]);
+    const Iv c2 = outward::point((*bary)[3 * to + 2]) - outward::point((*bary)[3 * from + 2]);
+    for (int d = 0; d < 3; ++d) e[d] = c1 * inputEdge[1][d] + c2 * inputEdge[2][d];
+    return e;
+  };
+  // side[i] = x_{i+1} − x_i; the edges from corner c = k+2 to k and to k+1 are side[c] and −side[k+1] (negating an
+  // interval is exact, and fl(a − b) = −fl(b − a)).
+  const std::array<IvVec, 3> side{edgeVector(0, 1), edgeVector(1, 2), edgeVector(2, 0)};
   for (int k = 0; k < 3; ++k) {
     // cot of the angle at corner c = k+2, between the edges to a = k and b = k+1: (p·q)/|p×q|.
-    const auto& a = x[k];
-    const auto& b = x[(k + 1) % 3];
-    const auto& c = x[(k + 2) % 3];
-    const std::array<Iv, 3> p{a[0] - c[0], a[1] - c[1], a[2] - c[2]}, q{b[0] - c[0], b[1] - c[1], b[2] - c[2]};
+    const IvVec& p = side[(k + 2) % 3];
+    const IvVec& s = side[(k + 1) % 3];
+    const IvVec q{Iv{-s[0].hi, -s[0].lo}, Iv{-s[1].hi, -s[1].lo}, Iv{-s[2].hi, -s[2].lo}};
     const Iv dot = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
     const Iv crossSq = square(p[1] * q[2] - p[2] * q[1]) + square(p[2] * q[0] - p[0] * q[2]) +
                        square(p[0] * q[1] - p[1] * q[0]);
-    if (crossSq.hi == 0) return false;  // exactly collinear corners: no area, no energy
-    if (!(crossSq.lo > 0)) {            // the area may vanish: the cotangent is unbounded
-      face = {-INFINITY, INFINITY};
+    if (crossSq.hi == 0) return false;  // exactly collinear corners
+    if (!(crossSq.lo > 0)) {  // the area may vanish: the cotangent is unbounded
+      cot.fill({-INFINITY, INFINITY});
       return true;
     }
-    const Iv cot = dot / outward::sqrt(crossSq);
-    Iv sumSq{0, 0}, sum{0, 0};
-    for (int i = 0; i < form.rows; ++i) {
-      Iv delta{0, 0};
-      for (int j = 0; j < form.nodes; ++j)
-        if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * outward::point(values[j]);
-      sumSq = sumSq + square(delta);
-      sum = sum + delta;
-    }
-    const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
-    face = face + cot * qk;
+    cot[k] = dot / outward::sqrt(crossSq);
   }
   return true;
 }
@@ -361,33 +366,80 @@ bool faceEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int
 /// Faces from which the enclosure's blocks are summed on several threads (each block the same sum as on one).
 constexpr int kParallelEnclosureFaces = 1 << 16;
 
+/// Enclosure of ∫_T |∇u|² = Σ_k cot θ_k q_k(u) from the face's cotangent enclosures and node values.
+Iv faceEnergyEnclosure(const LocalForm& form, const std::array<Iv, 3>& cot, const double* values, bool refined) {
+  if (!std::isfinite(cot[0].lo)) return {-INFINITY, INFINITY};
+  // The forms see only differences of node values (each row of D sums to 0). On a refined surface they are taken
+  // relative to corner 0's value, so that their rounding is relative to the differences, not to the values.
+  Iv shifted[6];
+  for (int j = 0; j < form.nodes; ++j)
+    shifted[j] = refined ? outward::point(values[j]) - outward::point(values[0]) : outward::point(values[j]);
+  Iv face{0, 0};
+  for (int k = 0; k < 3; ++k) {
+    Iv sumSq{0, 0}, sum{0, 0};
+    for (int i = 0; i < form.rows; ++i) {
+      Iv delta{0, 0};
+      for (int j = 0; j < form.nodes; ++j)
+        if (form.D[k][i][j] != 0) delta = delta + form.D[k][i][j] * shifted[j];
+      sumSq = sumSq + square(delta);
+      sum = sum + delta;
+    }
+    const Iv qk = (form.cSq * sumSq + form.cSum * square(sum)) / outward::point(form.den);
+    face = face + cot[k] * qk;
+  }
+  return face;
+}
+
 }  // namespace
 
-Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
-                                  const Eigen::VectorXd& u, const CutShifts* shifts, const ExactSurface* exact) {
-  using outward::Iv;
-  if (u.size() != lagrangeDofCount(mesh, order))
-    throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
+std::vector<Interval> dirichletEnergyEnclosures(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
+                                                const std::vector<const Eigen::VectorXd*>& functions,
+                                                const CutShifts* shifts, const ExactSurface* exact) {
+  const LocalForm& form = localForm(order);
+  for (const Eigen::VectorXd* u : functions)
+    if (u->size() != lagrangeDofCount(mesh, order))
+      throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
   if (exact && exact->origin->face.empty()) exact = nullptr;  // the identity: the mesh is the exact surface
   // Sum in blocks, then the block sums in order: the outward widening grows with the block size plus the block
   // count instead of with #F. The last block holds the remaining faces (possibly none).
   constexpr int kBlock = 1024;
+  const std::size_t n = functions.size();
   const int nF = mesh.nFaces(), nBlocks = nF / kBlock + 1;
-  std::vector<Iv> blocks(nBlocks, Iv{0, 0});
+  std::vector<Iv> blocks(static_cast<std::size_t>(nBlocks) * n, Iv{0, 0});
   auto sumBlocks = [&](int first, int last) {
-    Iv face;
+    double values[6];
+    std::array<Iv, 3> cot;
     for (int b = first; b < last; ++b)
-      for (int f = b * kBlock; f < std::min(nF, (b + 1) * kBlock); ++f)
-        if (faceEnergyEnclosure(mesh, V, order, u, shifts, exact, f, face)) blocks[b] = blocks[b] + face;
+      for (int f = b * kBlock; f < std::min(nF, (b + 1) * kBlock); ++f) {
+        if (!faceCotangentEnclosures(mesh, V, exact, f, cot)) continue;  // no area, no energy
+        for (std::size_t m = 0; m < n; ++m) {
+          localValues(mesh, order, f, *functions[m], shifts, values);
+          Iv& block = blocks[static_cast<std::size_t>(b) * n + m];
+          block = block + faceEnergyEnclosure(form, cot, values, exact != nullptr);
+        }
+      }
   };
-  const int threads = nF < kParallelEnclosureFaces ? 1 : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+  // Blocks on several threads only under the process-wide solver tuning (solver_tuning.h: on in the CLI, off in
+  // the library unless a program turns it on); the sums are the same either way.
+  const int threads = nF < kParallelEnclosureFaces || !solverTuningEnabled()
+                          ? 1
+                          : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
   std::vector<std::thread> helpers;
   for (int t = 1; t < threads; ++t) helpers.emplace_back(sumBlocks, nBlocks * t / threads, nBlocks * (t + 1) / threads);
   sumBlocks(0, nBlocks / threads);
   for (std::thread& h : helpers) h.join();
-  Iv total{0, 0};
-  for (const Iv& b : blocks) total = total + b;
-  return {total.lo, total.hi};
+  std::vector<Interval> result;
+  for (std::size_t m = 0; m < n; ++m) {
+    Iv total{0, 0};
+    for (int b = 0; b < nBlocks; ++b) total = total + blocks[static_cast<std::size_t>(b) * n + m];
+    result.push_back({total.lo, total.hi});
+  }
+  return result;
+}
+
+Interval dirichletEnergyEnclosure(const SurfaceMesh& mesh, const Eigen::MatrixX3d& V, int order,
+                                  const Eigen::VectorXd& u, const CutShifts* shifts, const ExactSurface* exact) {
+  return dirichletEnergyEnclosures(mesh, V, order, {&u}, shifts, exact)[0];
 }
 
 void extendDirichletData(const SurfaceMesh& mesh, int order, std::vector<char>& isFixed, Eigen::VectorXd& values) {
