@@ -26,7 +26,7 @@ import tempfile
 import time
 
 MESHES = os.environ.get("CONFORMOD_MESH_DIR",
-                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "meshes"))
+                        os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "meshes"))
 SCANS = ["disk_face_bff.obj", "annulus_amoeba_planar_choi.obj"]
 
 
