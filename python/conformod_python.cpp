@@ -167,6 +167,8 @@ solver: quadrilaterals and annuli, the linear solver: 'auto' (default: Cholesky 
 fits 640 MiB; else the conjugate gradient with multigrid), 'direct' or 'iterative' (the CLI's --solver).
 sampling_uncertainty: also compute the descriptor's sampling uncertainty (a second solve on the smooth refinement of
 the mesh; what verdicts about the smooth surface need, docs/sampling-uncertainty.md). describe() does.
+hyperbolic_lengths: bordered surfaces of genus >= 1 (chi < 0): the boundary geodesics' hyperbolic lengths with their
+validated uncertainties (result.hyperbolic_lengths; the CLI's --hyperbolic-lengths, docs/bordered-hyperbolic.md).
 
 Returns a conformod.ModuleResult (conformod/results.py: typed, to_dict() is the CLI's JSON). Raises conformod.InvalidInputError (bad mesh), TopologyError (unsupported topology),
 InvalidRequestError (bad corners or options) or NumericalError, all subclasses of conformod.Error.)";
@@ -276,18 +278,18 @@ PYBIND11_MODULE(_conformod, m) {
       "module",
       [](const PointsArray& V, const FacesArray& F, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex, long long outerVertex, long long concentricVertex,
          long long axisVertex, double curvatureTolerance, bool errorEstimate, int order, const std::string& solver,
-         bool samplingUncertainty) {
+         bool samplingUncertainty, bool hyperbolicLengths) {
         const auto t0 = Clock::now();
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
                                                          concentricVertex, axisVertex, curvatureTolerance,
-                                                         errorEstimate, order, solver});
+                                                         errorEstimate, order, solver, hyperbolicLengths});
         const CleanedMesh m = cleanArrays(V, F);
         ModuleJsonContext context;
         context.cleanSeconds = m.seconds;
         return moduleOf(m.mesh, *m.conn, analyzeTopology(m.mesh, *m.conn), request, context, t0, samplingUncertainty);
       },
       py::arg("V"), py::arg("F"), CONFORMOD_REQUEST_ARGS, py::arg("solver") = "auto",
-      py::arg("sampling_uncertainty") = false,
+      py::arg("sampling_uncertainty") = false, py::arg("hyperbolic_lengths") = false,
       (std::string("Conformal module of the triangle mesh (V: (n, 3) positions, F: (m, 3) vertex ids). Vertex ids "
                    "are rows of V.\n") + kRequestDoc).c_str());
 
@@ -295,12 +297,13 @@ PYBIND11_MODULE(_conformod, m) {
       "module_file",
       [](const py::object& pathArg, const CornersArg& corners, double refineTo, int maxVertices, long long cutVertex,
          long long outerVertex, long long concentricVertex, long long axisVertex, double curvatureTolerance,
-         bool errorEstimate, int order, const std::string& weld, const std::string& solver, bool samplingUncertainty) {
+         bool errorEstimate, int order, const std::string& weld, const std::string& solver, bool samplingUncertainty,
+         bool hyperbolicLengths) {
         const auto t0 = Clock::now();
         const std::string path = python::fileSystemPath(pathArg);
         const ModuleRequest request = python::requestOf({corners, refineTo, maxVertices, cutVertex, outerVertex,
                                                          concentricVertex, axisVertex, curvatureTolerance,
-                                                         errorEstimate, order, solver});
+                                                         errorEstimate, order, solver, hyperbolicLengths});
         const CleanOptions options{weldModeFromString(weld)};
         std::optional<LoadedMesh> m;
         {
@@ -315,7 +318,7 @@ PYBIND11_MODULE(_conformod, m) {
         }
       },
       py::arg("path"), CONFORMOD_REQUEST_ARGS, py::arg("weld") = "none", py::arg("solver") = "auto",
-      py::arg("sampling_uncertainty") = false,
+      py::arg("sampling_uncertainty") = false, py::arg("hyperbolic_lengths") = false,
       (std::string("Conformal module of a mesh file (OBJ, OFF, PLY, STL). Vertex ids are positions in the file.\n") +
        kRequestDoc).c_str());
 

@@ -58,6 +58,7 @@ struct RequestArgs {
   bool errorEstimate = true;
   int order = 0;
   std::string solver = "auto";
+  bool hyperbolicLengths = false;
 };
 
 /// The ModuleRequest, validated (validateRequest) before any file is read.
@@ -74,6 +75,7 @@ inline ModuleRequest requestOf(const RequestArgs& a) {
   r.errorEstimate = a.errorEstimate;
   r.order = a.order;
   r.solver = parseLinearSolver(a.solver);  // InvalidRequestError naming the choices, as the CLI's --solver
+  r.hyperbolicLengths = a.hyperbolicLengths;
   validateRequest(r);
   return r;
 }

@@ -22,7 +22,8 @@ __all__ = [
     "CircleDomainSolver", "QuadrilateralEnergies", "QuadrilateralEnergyBounds", "AnnulusEnergies",
     "AnnulusEnergyBounds", "TorusEnergies", "Cut", "CircleUncertainty", "Circle", "ErrorEstimate",
     "HyperbolicMetric", "Flow", "TorusBox", "HomologyBasis", "OrientedTau", "TorusPeriods", "Torus", "Timings",
-    "MatrixBox", "SpectrumValue", "PeriodHomologyBasis", "SchottkyDouble", "PeriodMatrix", "ModuleResult",
+    "MatrixBox", "SpectrumValue", "PeriodHomologyBasis", "SchottkyDouble", "PeriodMatrix", "BoundaryGeodesic",
+    "ModuleResult",
 ]
 
 
@@ -440,6 +441,19 @@ class PeriodMatrix(_Record):
 
 
 @dataclasses.dataclass(frozen=True)
+class BoundaryGeodesic(_Record):
+    """A bordered surface's boundary loop as a geodesic of its hyperbolic metric (module(..., hyperbolic_lengths=
+    True); docs/bordered-hyperbolic.md): the loop's position in `loops`, its smallest input vertex id, vertex count,
+    length and validated uncertainty (below_validated_size: a loop under the validated vertex count, widened)."""
+    loop: int = 0
+    min_vertex: int = 0
+    vertices: int = 0
+    length: float = 0.0
+    uncertainty: Optional[float] = None
+    below_validated_size: bool = False
+
+
+@dataclasses.dataclass(frozen=True)
 class Timings(_Record):
     """Seconds: reading the file, cleaning, the solve, writing outputs (0 in Python), the whole call."""
     read: float = 0.0
@@ -484,6 +498,8 @@ class ModuleResult:
     cut: Optional[Cut]  #: annuli
     error_estimate: Optional[ErrorEstimate]  #: circle domains with the estimate
     hyperbolic: Optional[HyperbolicMetric]  #: circle domains
+    #: bordered surfaces of genus >= 1 with hyperbolic_lengths=True: one per loop, in `loops` order; else None
+    hyperbolic_lengths: Optional[List[BoundaryGeodesic]]
     flow: Optional[Flow]  #: circle domains
     flipped_triangles: Optional[int]  #: circle domains: input faces the map flips
     map_flipped_triangles: Optional[int]  #: circle domains: map faces flipped
@@ -530,7 +546,9 @@ class ModuleResult:
             warnings=j["warnings"], input=InputInfo.from_dict(j["input"]), timings=Timings.from_dict(j["timings_s"]),
             outer_loop=opt("outer_loop", Loop.from_dict), cut=opt("cut", Cut.from_dict),
             error_estimate=opt("error_estimate", ErrorEstimate.from_dict),
-            hyperbolic=opt("hyperbolic", HyperbolicMetric.from_dict), flow=opt("flow", Flow.from_dict),
+            hyperbolic=opt("hyperbolic", HyperbolicMetric.from_dict),
+            hyperbolic_lengths=opt("hyperbolic_lengths", lambda ls: [BoundaryGeodesic.from_dict(x) for x in ls]),
+            flow=opt("flow", Flow.from_dict),
             flipped_triangles=j.get("flipped_triangles"), map_flipped_triangles=j.get("map_flipped_triangles"),
             uv=uv, map_vertices=map_vertices, map_faces=map_faces, map_uv=map_uv, descriptor=descriptor, _json=j)
 

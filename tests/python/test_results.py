@@ -186,6 +186,33 @@ class SameJsonAsTheCli(unittest.TestCase):
         self.assertIsNone(self.results["pretzel"][1].descriptor.reflection_spectrum)
         self.assertEqual(self.results["pretzel"][1].period_matrix.reflection_spectrum, [])
 
+    def test_bordered_hyperbolic_lengths_through_python(self):
+        """hyperbolic_lengths=True on a torus with a hole (chi = -1): the typed lengths are the JSON's, the metric's
+        area is -2 pi chi, the length does not change under a scaling and a vertex renumbering beyond rounding,
+        and the flag is refused (naming the argument) where it does not apply."""
+        import numpy as np
+        g = cm.torus_of_revolution(2.0, 1.0, 20, 10)
+        F = g.F[:-1]
+        r = cm.module(g.V, F, hyperbolic_lengths=True)
+        j = r.to_dict()
+        self.assertEqual(len(r.hyperbolic_lengths), 1)
+        h = r.hyperbolic_lengths[0]
+        self.assertEqual((h.loop, h.min_vertex, h.length, h.uncertainty),
+                         (0, j["loops"][0]["min_vertex"], j["hyperbolic_lengths"][0]["length"],
+                          j["hyperbolic_lengths"][0]["uncertainty"]))
+        self.assertTrue(h.below_validated_size)  # a 3-vertex loop
+        self.assertGreater(h.length, 0)
+        self.assertLess(h.uncertainty, h.length)
+        self.assertAlmostEqual(j["hyperbolic_lengths_estimate"]["area"], 2 * np.pi, delta=1e-8)
+        perm = np.random.default_rng(3).permutation(len(g.V))
+        inverse = np.argsort(perm)
+        s = cm.module(3.0 * g.V[perm], inverse[F], hyperbolic_lengths=True).hyperbolic_lengths[0]
+        self.assertAlmostEqual(s.length, h.length, delta=1e-9 * h.length)
+        self.assertIsNone(cm.module(g.V, F).hyperbolic_lengths)
+        with self.assertRaises(cm.Error) as e:
+            cm.module(g.V, g.F, hyperbolic_lengths=True)  # closed torus: no boundary
+        self.assertIn("hyperbolic_lengths", str(e.exception))
+
     def test_earlier_dict_keys_still_answer(self):
         _, c = self.results["cd"]
         circle = c.circles[0]
