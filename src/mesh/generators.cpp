@@ -295,6 +295,7 @@ GeneratedSurface circleDomainMesh(const std::vector<Eigen::Vector2d>& centers, c
                                   double maxEdge) {
   GeneratedSurface s = circlePolygonDomainMesh(centers, radii, maxEdge);
   const auto [allCenters, allRadii] = withUnitCircle(centers, radii);
+  // mutant generator-chord-points-kept [^SamplingUncertainty\.]: "moveBoundaryOntoCircles(s, allCenters, allRadii);" -> ";"
   moveBoundaryOntoCircles(s, allCenters, allRadii);
   return s;
 }

@@ -427,6 +427,7 @@ Interval invariantInterval(const ShapeDescriptor& d, std::size_t i, double allow
     }
   }
   if (smooth) {
+    // mutant sampling-side-ignored [^SamplingUncertainty\.]: "d.samplingSide.empty() ? 0" -> "true ? 0"
     const int side = d.samplingSide.empty() ? 0 : d.samplingSide[i];
     if (side <= 0) v.lo -= d.samplingUncertainty[i];
     if (side >= 0) v.hi += d.samplingUncertainty[i];
