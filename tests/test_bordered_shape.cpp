@@ -21,6 +21,7 @@
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
 #include "conformod/shape/spectrum_distance.h"
+#include "support/codec_paths.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -288,20 +289,7 @@ TEST(BorderedShape, CodecAndIndexRowCarryTheReflectionSpectrum) {
   const nlohmann::json j = io::toJson(d);
   EXPECT_EQ(j["reflection_spectrum"].size(), 8u);
   EXPECT_EQ(j["canonical_reflection_form"]["im"].size(), 1u);
-  expectEqual(descriptorFromJson(descriptorToJson(d)), "descriptor JSON");
-  ShapeDescriptor viaLabelling;
-  viaLabelling.kind = d.kind;
-  viaLabelling.loopCount = d.loopCount;
-  viaLabelling.invariants = d.invariants;
-  viaLabelling.uncertainty = d.uncertainty;
-  labellingFromJson(labellingToJson(d), viaLabelling);
-  expectEqual(viaLabelling, "index labelling");
-  IndexEntry e;
-  e.path = "/c.obj";
-  e.request = "corners=auto";
-  e.ok = true;
-  e.descriptor = d;
-  expectEqual(entryFromJson(entryToJson(e)).descriptor, "index entry JSON");
+  test::forEachCodecPath(d, expectEqual);
   // A row written before the field reads back without it; a bracket that misses its energy is refused.
   nlohmann::json old = j;
   for (const char* key : {"reflection_spectrum", "reflection_spectrum_bounds", "reflection_sampling_uncertainty",

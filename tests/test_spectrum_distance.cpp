@@ -26,6 +26,7 @@
 #include "conformod/shape/shape_distance.h"
 #include "conformod/shape/shape_index.h"
 #include "conformod/shape/spectrum_distance.h"
+#include "support/codec_paths.h"
 #include "support/surfaces.h"
 #include "support/test_support.h"
 
@@ -212,22 +213,7 @@ TEST(SpectrumDistance, CodecAndIndexRowRoundTripEveryField) {
   EXPECT_EQ(j["genus"], 2);
   EXPECT_EQ(j["invariant_bounds"].size(), 8u);
   EXPECT_EQ(j["reduced_period_matrix"]["im"].size(), 2u);
-  expectEqual(descriptorFromJson(descriptorToJson(d)), "descriptor JSON");
-  ShapeDescriptor viaLabelling;
-  viaLabelling.kind = d.kind;
-  viaLabelling.loopCount = d.loopCount;
-  viaLabelling.invariants = d.invariants;
-  viaLabelling.uncertainty = d.uncertainty;
-  labellingFromJson(labellingToJson(d), viaLabelling);
-  expectEqual(viaLabelling, "index labelling");
-
-  // The index row as JSON (what a Dask worker sends back to the client) carries the same fields.
-  IndexEntry e;
-  e.path = "/p.obj";
-  e.request = "corners=auto";
-  e.ok = true;
-  e.descriptor = d;
-  expectEqual(entryFromJson(entryToJson(e)).descriptor, "index entry JSON");
+  test::forEachCodecPath(d, expectEqual);
 
   // Inconsistent or incomplete period-matrix descriptors are refused.
   nlohmann::json broken = j;
