@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <queue>
 #include <numbers>
 
 #include "conformod/errors.h"
@@ -16,35 +15,11 @@
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/invariants/cut_forms.h"
 #include "support/hyperbolic_surfaces.h"
+#include "support/planar_covers.h"
 
 using namespace conformod;
 
 namespace {
-
-/// A vertex path from boundary loop `from` to loop `to` through interior vertices (breadth first).
-std::vector<int> pathBetweenLoops(const SurfaceMesh& conn, int from, int to) {
-  std::vector<int> parent(static_cast<std::size_t>(conn.nVertices()), -2);
-  std::queue<int> queue;
-  for (int v : conn.boundaryLoops()[from]) parent[v] = -1, queue.push(v);
-  while (!queue.empty()) {
-    const int v = queue.front();
-    queue.pop();
-    for (int h : conn.outgoingHalfedges(v)) {
-      const int w = conn.tipVertex(h);
-      if (parent[w] != -2) continue;
-      if (conn.isBoundaryVertex(w)) {
-        if (conn.boundaryLoopOf(w) != to) continue;
-        std::vector<int> path{w};
-        for (int x = v; x >= 0; x = parent[x]) path.push_back(x);
-        return path;
-      }
-      parent[w] = v;
-      queue.push(w);
-    }
-  }
-  ADD_FAILURE() << "no path between loops " << from << " and " << to;
-  return {};
-}
 
 /// The cyclic triple cover of a pair of pants in which every boundary loop lifts to one loop (monodromy 1 around
 /// loops 0 and 1, hence −2 ≡ 1 around loop 2): χ = −3, three loops, genus 1. Cut along a path from loop 2 to each
@@ -55,8 +30,8 @@ struct Cover {
 };
 
 Cover tripleCover(const SurfaceMesh& conn, const Eigen::VectorXd& lengths) {
-  const std::vector<char> s0 = cutShifts(conn, pathBetweenLoops(conn, 2, 0), false),
-                          s1 = cutShifts(conn, pathBetweenLoops(conn, 2, 1), false);
+  const std::vector<char> s0 = cutShifts(conn, test::interiorPathBetweenLoops(conn, 2, 0), false),
+                          s1 = cutShifts(conn, test::interiorPathBetweenLoops(conn, 2, 1), false);
   const int nF = conn.nFaces(), nV = conn.nVertices();
   Eigen::MatrixX3i F(3 * nF, 3);
   for (int k = 0; k < 3; ++k)
