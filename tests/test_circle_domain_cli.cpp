@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "support/test_support.h"
 
@@ -98,7 +99,11 @@ TEST(CircleDomainCli, StagesReportStepsFactorizationsAndSecondsOfEverySolve) {
     EXPECT_GE(s[stage]["newton_steps"].get<int>(), 1);
     EXPECT_GE(s[stage]["factorizations"].get<int>(), s[stage]["newton_steps"].get<int>());
     EXPECT_GT(s[stage]["seconds"].get<double>(), 0);
-    seconds += s[stage]["seconds"].get<double>();
+    // The CLI runs the fine hyperbolic solve beside the flows (two cores or more): its seconds overlap theirs.
+    const bool beside = stage == std::string("fine_hyperbolic") && std::thread::hardware_concurrency() > 1;
+    EXPECT_EQ(s[stage]["second_thread"].get<bool>(), beside);
+    if (beside) EXPECT_LE(s[stage]["seconds"].get<double>(), j["timings_s"]["solve"].get<double>());
+    else seconds += s[stage]["seconds"].get<double>();
   }
   EXPECT_LE(seconds, j["timings_s"]["solve"].get<double>());  // parts of the solve, none counted twice
   const auto n = runCli({"module", dir + "/three4.obj", "--json", "--no-error-estimate"});

@@ -12,9 +12,13 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <functional>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "conformod/invariants/circle_domain.h"
 #include "conformod/invariants/module.h"
 #include "conformod/mesh/generators.h"
 #include "conformod/mesh/surface_mesh.h"
@@ -163,6 +167,47 @@ TEST(SolverTuning, CircleDomainIsBitIdentical) {
   ASSERT_TRUE(on.circleDomain() && off.circleDomain());
   ASSERT_EQ(off.circleDomain()->u.size(), on.circleDomain()->u.size());
   EXPECT_TRUE((off.circleDomain()->u.array() == on.circleDomain()->u.array()).all());
+}
+
+/// The circle domain with its error estimate, with the threads its solves were logged from.
+struct LoggedCircleDomain {
+  CircleDomainResult result;
+  std::set<std::thread::id> hyperbolicThreads, flowThreads;
+};
+
+TEST(SolverTuning, CircleDomainEstimateIsBitIdenticalAndOnASecondThreadOnlyWhenOn) {
+  // 3 loops: the hyperbolic labelling and its fine solve run, whose uncertainties the second thread computes.
+  const GeneratedSurface g = circlePolygonDomainMesh({{0.35, 0.1}, {-0.3, -0.25}}, {0.2, 0.15}, 0.06);
+  const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  const auto [off, on] = offAndOn<LoggedCircleDomain>([&] {
+    LoggedCircleDomain out;
+    std::mutex m;
+    CircleDomainOptions options;
+    options.log = [&](const std::string& line) {
+      std::lock_guard<std::mutex> lock(m);
+      (line.rfind("hyperbolic", 0) == 0 ? out.hyperbolicThreads : out.flowThreads).insert(std::this_thread::get_id());
+    };
+    out.result = computeCircleDomain(mesh, conn, options);
+    return out;
+  });
+  const std::set<std::thread::id> caller{std::this_thread::get_id()};
+  EXPECT_EQ(off.hyperbolicThreads, caller);
+  EXPECT_EQ(off.flowThreads, caller);
+  EXPECT_EQ(on.flowThreads, caller);
+  // The coarse solve on the caller's thread, the fine one beside it (a one-core machine keeps one thread).
+  EXPECT_EQ(on.hyperbolicThreads.size(), std::thread::hardware_concurrency() > 1 ? 2u : 1u);
+  ASSERT_TRUE(on.result.estimate.computed && off.result.estimate.computed);
+  EXPECT_EQ(off.result.invariants, on.result.invariants);
+  EXPECT_EQ(off.result.uncertainty, on.result.uncertainty);
+  ASSERT_EQ(off.result.circles.size(), on.result.circles.size());
+  for (std::size_t k = 0; k < on.result.circles.size(); ++k) {
+    EXPECT_EQ(off.result.circles[k].hyperbolicLength, on.result.circles[k].hyperbolicLength) << k;
+    EXPECT_EQ(off.result.circles[k].hyperbolicLengthUncertainty, on.result.circles[k].hyperbolicLengthUncertainty) << k;
+    EXPECT_TRUE(std::isfinite(on.result.circles[k].hyperbolicLengthUncertainty)) << k;
+  }
+  EXPECT_EQ(off.result.fineHyperbolicFlow.newtonSteps, on.result.fineHyperbolicFlow.newtonSteps);
+  EXPECT_GT(on.result.fineHyperbolicFlow.newtonSteps, 0);
 }
 
 TEST(SolverTuning, EnvironmentOverridesTheProgramDefault) {

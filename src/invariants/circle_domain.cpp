@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <future>
 #include <optional>
+#include <thread>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain_estimate.h"
@@ -14,6 +16,7 @@
 #include "conformod/invariants/estimate_stop_rule.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
+#include "conformod/solve/solver_tuning.h"
 
 namespace conformod {
 namespace {
@@ -509,8 +512,7 @@ void resolveTies(ResolvedLayout& lay, const std::vector<std::vector<int>>& tieGr
 /// The result's map, circles and invariants from the resolved layout.
 void writeDomain(CircleDomainResult& result, const TriangleMesh& mesh, const SurfaceMesh& conn,
                  const CircleFlowResult& flow, const ResolvedLayout& lay, const LoopRoles& roles,
-                 const std::optional<LoopHyperbolicLengths>& hyperbolic,
-                 const std::vector<double>& hyperbolicUncertainty) {
+                 const std::optional<LoopHyperbolicLengths>& hyperbolic) {
   const auto& loops = conn.boundaryLoops();
   const NormalizedInner normalized =
       normalizeInner(lay.circleOf, lay.outerLoop, lay.labelling, roles.concentric, roles.axis, roles.minVertex);
@@ -537,10 +539,7 @@ void writeDomain(CircleDomainResult& result, const TriangleMesh& mesh, const Sur
     out.radius = c.radius;
     out.roundness = roundness(loopPoints(loops[li], result.map.uv), c);
     out.concentricRadius = cr;
-    if (hyperbolic) {
-      out.hyperbolicLength = hyperbolic->value[li];
-      out.hyperbolicLengthUncertainty = hyperbolicUncertainty[li];
-    }
+    if (hyperbolic) out.hyperbolicLength = hyperbolic->value[li];  // its uncertainty: the estimate's fine solve
     return out;
   };
   result.circles.push_back(makeCircle(lay.outerLoop, "outer", Circle{0, 1}, 0));
@@ -570,25 +569,28 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
                                        const CircleDomainOptions& options) {
   const LoopRoles roles = loopRoles(mesh, conn, info, options);
   CircleDomainResult result;
-  // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain).
+  // The estimate's fine mesh, built once for both second solves (hyperbolic lengths, circle domain). With the
+  // process-wide solver tuning on (the CLI's default, solver_tuning.h) the estimate's parts that nothing else waits
+  // for run on a second thread: the subdivision beside the coarse hyperbolic solve, then the fine hyperbolic solve
+  // beside the Euclidean flows. Every solve computes the same either way; only the wall time differs.
+  const bool secondThread = options.errorEstimate && solverTuningEnabled() && std::thread::hardware_concurrency() > 1;
   std::optional<EstimateMesh> fine;
-  if (options.errorEstimate) fine = estimateFineMesh(mesh);
+  std::future<EstimateMesh> fineMeshTask;
+  if (options.errorEstimate) {
+    if (secondThread) fineMeshTask = std::async(std::launch::async, [&mesh] { return estimateFineMesh(mesh); });
+    else fine = estimateFineMesh(mesh);
+  }
   RuleLabelling rule = ruleLabelling(mesh, conn, info, roles, options, result);
+  if (fineMeshTask.valid()) fine = fineMeshTask.get();
+  auto fineLengths = [&] { return fineHyperbolicLengths(conn, rule.hyperbolic->value, *rule.fineLengthsOptions, *fine); };
+  std::future<FineHyperbolicLengths> fineLengthsTask;
+  if (rule.fineLengthsOptions && secondThread) fineLengthsTask = std::async(std::launch::async, fineLengths);
   const CircleFlowResult flow = circleFlow(mesh, conn, roles, rule, options);
 
-  std::vector<double> hyperbolicUncertainty;  // per loop, NaN without the estimate
-  std::vector<std::vector<int>> tieGroups;    // loops the rule cannot order
+  std::vector<std::vector<int>> tieGroups;  // loops the rule cannot order
   if (rule.hyperbolic) {
-    const auto& L = rule.hyperbolic->value;
-    hyperbolicUncertainty.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
-    if (rule.fineLengthsOptions) {
-      FineHyperbolicLengths f = fineHyperbolicLengths(conn, L, *rule.fineLengthsOptions, *fine);
-      hyperbolicUncertainty = f.uncertainty;
-      result.fineHyperbolicFlow = f.stats;
-      rule.hyperbolic->seconds += f.seconds;
-    }
     result.tieTolerance = kLabellingTieTolerance;
-    tieGroups = tieGroupsOf(L, rule.free);
+    tieGroups = tieGroupsOf(rule.hyperbolic->value, rule.free);
   }
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -599,10 +601,17 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   lay.labelling = rule.base;
   lay.outerLoop = rule.outerLoop;
   if (!tieGroups.empty()) resolveTies(lay, tieGroups, rule.base, roles.minVertex, loops, result.warnings);
-  writeDomain(result, mesh, conn, flow, lay, roles, rule.hyperbolic, hyperbolicUncertainty);
+  writeDomain(result, mesh, conn, flow, lay, roles, rule.hyperbolic);
   result.layoutSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.uncertainty.assign(result.invariants.size(), NAN);
   if (fine) estimateCircleDomainError(result, mesh, conn, options, *fine);
+  if (rule.fineLengthsOptions) {
+    const FineHyperbolicLengths f = fineLengthsTask.valid() ? fineLengthsTask.get() : fineLengths();
+    for (CircleDomainCircle& c : result.circles) c.hyperbolicLengthUncertainty = f.uncertainty[c.loop];
+    result.fineHyperbolicFlow = f.stats;
+    result.hyperbolicSeconds += f.seconds;
+  }
+  result.estimate.secondThread = secondThread;
   applyUncertaintyFloors(result);
   return result;
 }

@@ -26,15 +26,17 @@ json loopObject(const BoundaryLoop& loop) { return loopObject(loop.minVertex, lo
 /// Per stage of a circle-domain run (issue #23): Newton steps, numeric factorizations and seconds of the hyperbolic
 /// solve, the flow, and the estimate's two fine solves; null for a stage that did not run.
 json circleDomainStages(const CircleDomainResult& c) {
-  auto stage = [](int steps, int factorizations, double seconds) {
-    return json{{"newton_steps", steps}, {"factorizations", factorizations}, {"seconds", seconds}};
+  auto stage = [](int steps, int factorizations, double seconds, bool secondThread = false) {
+    return json{{"newton_steps", steps}, {"factorizations", factorizations}, {"seconds", seconds},
+                {"second_thread", secondThread}};
   };
   const bool hyperbolic = c.circles.size() >= 3, fine = c.estimate.computed;
   const HyperbolicFlowStats &h = c.hyperbolicFlow, &fh = c.fineHyperbolicFlow;
   const FlowStats& ff = c.estimate.fineFlow;
   return {{"hyperbolic", hyperbolic ? stage(h.newtonSteps, h.factorizations, h.seconds) : json()},
           {"flow", stage(c.flow.newtonSteps, c.flow.factorizations, c.flow.seconds)},
-          {"fine_hyperbolic", hyperbolic && fine ? stage(fh.newtonSteps, fh.factorizations, fh.seconds) : json()},
+          {"fine_hyperbolic", hyperbolic && fine ? stage(fh.newtonSteps, fh.factorizations, fh.seconds,
+                                                         c.estimate.secondThread) : json()},
           {"fine_flow", fine ? stage(ff.newtonSteps, ff.factorizations, ff.seconds) : json()}};
 }
 

@@ -84,7 +84,9 @@ struct CircleDomainOptions {
   /// the labelling has no ties), the flow stops as soon as every circle's centre and radius is converged to
   /// kEstimateStopFraction of its difference to these (estimate_stop_rule.h) instead of at curvatureTolerance.
   std::vector<CircleDomainCircle> earlyStopReference;
-  std::function<void(const std::string&)> log;  ///< optional progress lines
+  /// Optional progress lines. While the solver tuning is on (solver_tuning.h) the estimate's fine hyperbolic solve
+  /// runs on a second thread and logs from there (docs/performance.md "Speed of the estimate").
+  std::function<void(const std::string&)> log;
 };
 
 /// Diagnostics of the error estimate (circle_domain_estimate.h).
@@ -95,6 +97,9 @@ struct CircleDomainEstimate {
   int fineVertices = 0;      ///< vertices of the interpolatory subdivision
   FlowStats fineFlow;        ///< the second flow
   double seconds = 0;        ///< subdivision + second solve
+  /// The subdivision and the fine hyperbolic solve ran on a second thread, beside the flows (solver tuning on,
+  /// computeCircleDomain): their seconds overlap the others'.
+  bool secondThread = false;
   /// The mesh has fewer than kCircleDomainEstimateValidatedVertices vertices (circle_domain_estimate.h), below
   /// which the estimate overstated 0.5 % of the exact domains' errors more than 10×.
   bool belowValidatedSize = false;

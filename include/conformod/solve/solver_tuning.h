@@ -5,7 +5,9 @@
 /// - runs CHOLMOD's OpenMP regions inline on the calling thread, when the GOMP_parallel interposer
 ///   (target conformod::solver_tuning) is linked into the program: libgomp's entry point is then this library's;
 /// - holds OpenBLAS at one thread (a process-wide setting, restored when the last solver leaves CHOLMOD);
-/// and SuiteSparse's allocation hooks ask for transparent huge pages on blocks of 4 MiB or more.
+/// and SuiteSparse's allocation hooks ask for transparent huge pages on blocks of 4 MiB or more. The library's
+/// only threads are tied to it as well: energy enclosures of large meshes sum on up to 4 threads, and a circle
+/// domain's error estimate runs its subdivision and fine hyperbolic solve on one second thread (same numbers).
 /// The results are bit-identical either way (tests/test_solver_tuning.cpp); only the time differs.
 ///
 /// Off in the library and the Python module unless a program turns it on; the `conformod` executable turns it on.
