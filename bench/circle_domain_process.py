@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Circle-domain speed (issue #9): whole-process `conformod module MESH --json` on the real scans with n >= 3
+"""Circle-domain speed (issues #9, #23): whole-process `conformod module MESH --json` on the real scans with n >= 3
 boundary loops, with and without the error estimate (`--no-error-estimate`), for this build and a baseline build
 measured in the same run (interleaved, so drifting load hits both), plus bench_circle_domain (the hyperbolic solve
 against the Euclidean flow on the same mesh, process CPU time).
@@ -93,15 +93,18 @@ def main():
     if a.json:
         json.dump({"load_average": float(load), "baseline": a.baseline, "module": rows, "solves": solves},
                   open(a.json, "w"), indent=1)
-    print("load average at the end: %s; CPU s = user + system of the process, min (median) of %d runs\n"
+    print("load average at the end: %s; CPU s = user + system of the process, wall = start to exit; min (median)"
+          " of %d runs\n"
           % (load, a.repeats))
-    print("| mesh | vertices | estimate | baseline CPU s | this CPU s | speed-up | max invariant change |")
-    print("|---|---:|---|---:|---:|---:|---:|")
+    print("| mesh | vertices | estimate | baseline CPU s | this CPU s | baseline wall s | this wall s | wall speed-up |"
+          " max invariant change |")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         b, t = r["cpu_s"]["baseline"], r["cpu_s"]["this"]
-        print("| %s | %d | %s | %.2f (%.2f) | %.2f (%.2f) | %.1fx | %.1e |" % (
+        bw, tw = r["wall_s"]["baseline"], r["wall_s"]["this"]
+        print("| %s | %d | %s | %.2f (%.2f) | %.2f (%.2f) | %.2f (%.2f) | %.2f (%.2f) | %.1fx | %.1e |" % (
             r["mesh"], r["vertices"], "yes" if r["estimate"] else "no", b["min"], b["median"], t["min"], t["median"],
-            b["min"] / t["min"], r["max_invariant_change"]))
+            bw["min"], bw["median"], tw["min"], tw["median"], bw["min"] / tw["min"], r["max_invariant_change"]))
     if solves:
         print("\n| mesh | mesh size | hyperbolic solve CPU ms (Newton steps) | Euclidean flow CPU ms (Newton steps) | ratio |")
         print("|---|---|---:|---:|---:|")
