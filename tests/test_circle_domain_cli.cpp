@@ -99,9 +99,11 @@ TEST(CircleDomainCli, StagesReportStepsFactorizationsAndSecondsOfEverySolve) {
     EXPECT_GE(s[stage]["newton_steps"].get<int>(), 1);
     EXPECT_GE(s[stage]["factorizations"].get<int>(), s[stage]["newton_steps"].get<int>());
     EXPECT_GT(s[stage]["seconds"].get<double>(), 0);
-    // The CLI runs the fine hyperbolic solve beside the flows (two cores or more): its seconds overlap theirs.
-    const bool beside = stage == std::string("fine_hyperbolic") && std::thread::hardware_concurrency() > 1;
-    EXPECT_EQ(s[stage]["second_thread"].get<bool>(), beside);
+    // With two cores or more the CLI runs the fine hyperbolic solve beside the flows, and the flow beside the
+    // hyperbolic solve when it guessed its outer loop right: their seconds overlap the others'.
+    const bool beside = s[stage]["second_thread"].get<bool>();
+    if (stage == std::string("fine_hyperbolic")) EXPECT_EQ(beside, std::thread::hardware_concurrency() > 1);
+    if (stage == std::string("hyperbolic") || stage == std::string("fine_flow")) EXPECT_FALSE(beside);
     if (beside) EXPECT_LE(s[stage]["seconds"].get<double>(), j["timings_s"]["solve"].get<double>());
     else seconds += s[stage]["seconds"].get<double>();
   }

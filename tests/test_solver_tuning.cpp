@@ -194,9 +194,13 @@ TEST(SolverTuning, CircleDomainEstimateIsBitIdenticalAndOnASecondThreadOnlyWhenO
   const std::set<std::thread::id> caller{std::this_thread::get_id()};
   EXPECT_EQ(off.hyperbolicThreads, caller);
   EXPECT_EQ(off.flowThreads, caller);
-  EXPECT_EQ(on.flowThreads, caller);
-  // The coarse solve on the caller's thread, the fine one beside it (a one-core machine keeps one thread).
-  EXPECT_EQ(on.hyperbolicThreads.size(), std::thread::hardware_concurrency() > 1 ? 2u : 1u);
+  // On: the coarse hyperbolic solve and the fine flow on the caller's thread, the coarse flow and the fine hyperbolic
+  // solve beside them (a one-core machine keeps one thread).
+  const std::size_t threads = std::thread::hardware_concurrency() > 1 ? 2 : 1;
+  EXPECT_EQ(on.hyperbolicThreads.size(), threads);
+  EXPECT_EQ(on.flowThreads.size(), threads);
+  EXPECT_EQ(on.result.flowAhead, threads == 2);  // the guessed outer loop was the rule's
+  EXPECT_FALSE(off.result.flowAhead);
   ASSERT_TRUE(on.result.estimate.computed && off.result.estimate.computed);
   EXPECT_EQ(off.result.invariants, on.result.invariants);
   EXPECT_EQ(off.result.uncertainty, on.result.uncertainty);

@@ -16,6 +16,7 @@
 #include "conformod/invariants/estimate_stop_rule.h"
 #include "conformod/mesh/refinement.h"
 #include "conformod/mesh/topology.h"
+#include "conformod/solve/harmonic.h"
 #include "conformod/solve/solver_tuning.h"
 
 namespace conformod {
@@ -399,6 +400,38 @@ CircleFlowResult circleFlow(const TriangleMesh& mesh, const SurfaceMesh& conn, c
   return circleDomainFlow(conn, edgeLengths(conn, mesh.V), rule.outerLoop, flowOptions);
 }
 
+/// The outer loop the rule most likely picks, known before the hyperbolic solve that decides it (n >= 3): the
+/// loop given as outer, else among the loops without a role the one of largest capacity (the Dirichlet energy of
+/// the harmonic function that is 1 on it and 0 on the other loops: conformally invariant, one factorization; on the
+/// five sample scans it is always the loop of longest hyperbolic length, where the longest in 3D is not on two).
+/// With a second thread the flow starts on it beside that solve (computeCircleDomain), and is redone on the rule's
+/// loop if the guess was wrong: the result is the rule's either way. \pre flowCanRunAhead.
+int likelyOuterLoop(const TriangleMesh& mesh, const SurfaceMesh& conn, const LoopRoles& roles) {
+  if (roles.outer >= 0) return roles.outer;
+  const auto& loops = conn.boundaryLoops();
+  const int nLoops = static_cast<int>(loops.size());
+  HarmonicSolver harmonic(cotanLaplacian(conn, edgeLengths(conn, mesh.V)));
+  std::vector<char> onLoop(conn.nVertices(), 0);
+  Eigen::MatrixXd values = Eigen::MatrixXd::Zero(conn.nVertices(), nLoops);
+  for (int li = 0; li < nLoops; ++li)
+    for (int v : loops[li]) onLoop[v] = 1, values(v, li) = 1;
+  const Eigen::MatrixXd u = harmonic.solve(onLoop, values, Eigen::MatrixXd());
+  int best = -1;
+  double bestCapacity = 0;
+  for (int li = 0; li < nLoops; ++li) {
+    if (li == roles.concentric || li == roles.axis) continue;
+    const double capacity = dirichletEnergy(harmonic.laplacian(), u.col(li));
+    if (best < 0 || capacity > bestCapacity) best = li, bestCapacity = capacity;
+  }
+  return best;
+}
+
+/// Whether a hyperbolic solve decides the flow's outer loop (n >= 3, a first run): only then can the flow start
+/// before the rule's labelling.
+bool flowCanRunAhead(const SurfaceMesh& conn, const CircleDomainOptions& options) {
+  return conn.boundaryLoops().size() >= 3 && options.hyperbolicLabelling && options.earlyStopReference.empty();
+}
+
 /// Loops the hyperbolic lengths `L` cannot order (relative kLabellingTieTolerance, the same rule with and without
 /// the estimate: its uncertainties may not decide the labelling), each group sorted by loop index.
 std::vector<std::vector<int>> tieGroupsOf(const std::vector<double>& L, const std::vector<int>& free) {
@@ -580,12 +613,30 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     if (secondThread) fineMeshTask = std::async(std::launch::async, [&mesh] { return estimateFineMesh(mesh); });
     else fine = estimateFineMesh(mesh);
   }
+  // The flow on a second thread beside the hyperbolic solve, on the outer loop that solve will most likely give.
+  std::promise<int> guessPromise;
+  std::future<int> guessedOuter = guessPromise.get_future();
+  std::future<CircleFlowResult> flowTask;
+  if (solverTuningEnabled() && std::thread::hardware_concurrency() > 1 && flowCanRunAhead(conn, options))
+    flowTask = std::async(std::launch::async, [&] {
+      RuleLabelling guess;
+      try {
+        guess.outerLoop = likelyOuterLoop(mesh, conn, roles);
+        guessPromise.set_value(guess.outerLoop);
+      } catch (...) {
+        guessPromise.set_value(-1);
+        throw;
+      }
+      return circleFlow(mesh, conn, roles, guess, options);
+    });
   RuleLabelling rule = ruleLabelling(mesh, conn, info, roles, options, result);
   if (fineMeshTask.valid()) fine = fineMeshTask.get();
   auto fineLengths = [&] { return fineHyperbolicLengths(conn, rule.hyperbolic->value, *rule.fineLengthsOptions, *fine); };
   std::future<FineHyperbolicLengths> fineLengthsTask;
   if (rule.fineLengthsOptions && secondThread) fineLengthsTask = std::async(std::launch::async, fineLengths);
-  const CircleFlowResult flow = circleFlow(mesh, conn, roles, rule, options);
+  const bool flowAhead = flowTask.valid() && guessedOuter.get() == rule.outerLoop;
+  const CircleFlowResult flow = flowAhead ? flowTask.get() : circleFlow(mesh, conn, roles, rule, options);
+  result.flowAhead = flowAhead;
 
   std::vector<std::vector<int>> tieGroups;  // loops the rule cannot order
   if (rule.hyperbolic) {

@@ -34,7 +34,7 @@ json circleDomainStages(const CircleDomainResult& c) {
   const HyperbolicFlowStats &h = c.hyperbolicFlow, &fh = c.fineHyperbolicFlow;
   const FlowStats& ff = c.estimate.fineFlow;
   return {{"hyperbolic", hyperbolic ? stage(h.newtonSteps, h.factorizations, h.seconds) : json()},
-          {"flow", stage(c.flow.newtonSteps, c.flow.factorizations, c.flow.seconds)},
+          {"flow", stage(c.flow.newtonSteps, c.flow.factorizations, c.flow.seconds, c.flowAhead)},
           {"fine_hyperbolic", hyperbolic && fine ? stage(fh.newtonSteps, fh.factorizations, fh.seconds,
                                                          c.estimate.secondThread) : json()},
           {"fine_flow", fine ? stage(ff.newtonSteps, ff.factorizations, ff.seconds) : json()}};

@@ -84,8 +84,8 @@ struct CircleDomainOptions {
   /// the labelling has no ties), the flow stops as soon as every circle's centre and radius is converged to
   /// kEstimateStopFraction of its difference to these (estimate_stop_rule.h) instead of at curvatureTolerance.
   std::vector<CircleDomainCircle> earlyStopReference;
-  /// Optional progress lines. While the solver tuning is on (solver_tuning.h) the estimate's fine hyperbolic solve
-  /// runs on a second thread and logs from there (docs/performance.md "Speed of the estimate").
+  /// Optional progress lines. While the solver tuning is on (solver_tuning.h) the flow and the estimate's fine
+  /// hyperbolic solve run on second threads and log from there (docs/performance.md "Speed of the estimate").
   std::function<void(const std::string&)> log;
 };
 
@@ -155,6 +155,9 @@ struct CircleDomainResult {
   double hyperbolicArea = 0;           ///< n >= 3: Σ of hyperbolic triangle areas (2π(n − 2) by Gauss–Bonnet)
   double hyperbolicSeconds = 0;        ///< n >= 3: hyperbolic solves (mesh, and the estimate's fine mesh)
   HyperbolicFlowStats fineHyperbolicFlow;  ///< n >= 3 with the estimate: the hyperbolic solve on the fine mesh
+  /// The flow ran on a second thread beside the hyperbolic solve, on the outer loop the rule then picked (solver
+  /// tuning on; computeCircleDomain): its seconds overlap the hyperbolic solve's.
+  bool flowAhead = false;
   /// n >= 3: the relative tie tolerance of the labelling rule (kLabellingTieTolerance), else NaN.
   double tieTolerance = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> warnings;   ///< e.g. a tie the invariants cannot break
