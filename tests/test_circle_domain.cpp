@@ -346,6 +346,10 @@ TEST(CircleDomain, RealScansConverge) {
     expectWellFormed(r, c.loops);
     // The line search's growing step bound: 6-10 Newton steps on these scans (18 on the bunny with a fixed bound).
     EXPECT_LE(r.flow.newtonSteps, 10);
+    // One factorization per Newton step: stage B's sparse part, indefinite on the lion, is factored by Cholesky with
+    // part of the outer loop's rank-one term moved into it (a failed Cholesky, then L D Lᵀ, before).
+    EXPECT_EQ(r.flow.factorizations, r.flow.newtonSteps);
+    EXPECT_EQ(r.flow.pivotingFallbacks, 0);
     for (const auto& circle : r.circles) RecordProperty(std::string(c.file) + ":" + std::to_string(circle.minVertex),
                                                         std::to_string(circle.roundness));
   }

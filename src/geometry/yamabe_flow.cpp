@@ -37,6 +37,12 @@ constexpr int kClampedVerticesPerMille = 1;
 /// Flips allowed per edge in the evaluation of a line-search trial beyond FlowOptions::maxStep.
 constexpr long long kExtendedStepFlipsPerEdge = 4;
 
+/// Stage B factors its sparse part with the outer loop's rank-one term τ b_o b_oᵀ moved into it (a clique on the
+/// outer loop, NewtonSystem::ExactFactor) only while the outer loop has at most this many vertices...
+constexpr int kOuterCliqueMaxVertices = 512;
+/// ...with τ = this / c_o (the loop's own term is b_o b_oᵀ / c_o).
+constexpr double kOuterCliqueWeight = 3;
+
 using detail::secondsSince;
 
 using detail::fmt;
@@ -317,24 +323,32 @@ class NewtonSystem {
 
   Eigen::VectorXd direction(const Evaluation& ev, const Stage& stage) {
     const int nL = static_cast<int>(loops_.size());
-    const PatternKey key{tri_.connectivityVersion(), stage.convex};
-    if (!(key == pattern_.key)) {
-      buildPattern(stage, key);
-      ++analyses_;
-    }
-    Eigen::MatrixXd U;
-    Eigen::VectorXd capacitanceDiag;  // D^{-1}
-    assembleValues(ev, stage, U, capacitanceDiag);
     Eigen::MatrixXd rhs(stage.nFree, nL + 1);
     for (int v = 0; v < tri_.nVertices(); ++v)
       if (stage.freeIndex[v] >= 0) rhs(stage.freeIndex[v], 0) = ev.residual[v];
-    rhs.rightCols(nL) = U;
-    const Eigen::MatrixXd Y = solveSparse(pattern_.S, rhs, stage.convex, key);
-
-    Eigen::MatrixXd C = U.transpose() * Y.rightCols(nL);
+    Eigen::MatrixXd U;
+    Eigen::VectorXd capacitanceDiag;  // D^{-1}
+    std::optional<Eigen::MatrixXd> Y;
+    while (!Y) {
+      const ExactFactor factor = stage.convex ? ExactFactor::Cholesky : exactFactor_;
+      const PatternKey key{tri_.connectivityVersion(), stage.convex, factor == ExactFactor::CholeskyWithOuterClique};
+      if (!(key == pattern_.key)) {
+        buildPattern(stage, key);
+        ++analyses_;
+      }
+      assembleValues(ev, stage, key.outerClique, U, capacitanceDiag);
+      rhs.rightCols(nL) = U;
+      if (factor == ExactFactor::Indefinite) Y = indefiniteSolve(rhs, key);
+      else Y = choleskySolve(rhs, key);
+      if (Y) break;
+      // Not positive definite: rounding in stage A (this step by L D Lᵀ), the outer-loop term in stage B.
+      if (stage.convex) Y = indefiniteSolve(rhs, key);
+      else exactFactor_ = ExactFactor::Indefinite;
+    }
+    Eigen::MatrixXd C = U.transpose() * Y->rightCols(nL);
     C.diagonal() += capacitanceDiag;
-    const Eigen::VectorXd corr = C.fullPivLu().solve(U.transpose() * Y.col(0));
-    const Eigen::VectorXd x = Y.col(0) - Y.rightCols(nL) * corr;
+    const Eigen::VectorXd corr = C.fullPivLu().solve(U.transpose() * Y->col(0));
+    const Eigen::VectorXd x = Y->col(0) - Y->rightCols(nL) * corr;
     Eigen::VectorXd d = Eigen::VectorXd::Zero(tri_.nVertices());
     for (int v = 0; v < tri_.nVertices(); ++v)
       if (stage.freeIndex[v] >= 0) d[v] = -x[stage.freeIndex[v]];
@@ -351,14 +365,35 @@ class NewtonSystem {
   struct PatternKey {
     long long version = -1;
     bool convex = false;
-    bool operator==(const PatternKey& o) const { return version == o.version && convex == o.convex; }
+    bool outerClique = false;  ///< the outer loop's clique of ExactFactor::CholeskyWithOuterClique
+    bool operator==(const PatternKey& o) const {
+      return version == o.version && convex == o.convex && outerClique == o.outerClique;
+    }
   };
+
+  /// How stage B factors its sparse part S. It is symmetric but may be indefinite: the concave outer-loop term −B_o
+  /// acts on the near-constant mode that the pinned gauge leaves soft. S is positive definite on four of the five
+  /// sample scans (not the lion's, nor the bunny's subdivision). Moving τ b_o b_oᵀ, a part of the outer loop's
+  /// rank-one term, from the Woodbury correction into the sparse part (S + τ b_o b_oᵀ, a clique on the outer loop's
+  /// vertices; the Newton matrix is the same) makes it positive definite on those two as well, and a completed
+  /// Cholesky factorization is backward stable: stage B factors S + τ b_o b_oᵀ by Cholesky while the outer loop is
+  /// small enough for the clique (kOuterCliqueMaxVertices), else S. After a failure it keeps to the checked
+  /// simplicial L D Lᵀ of S (whose steps take ~2× as long at 10⁵ unknowns).
+  enum class ExactFactor { Cholesky, CholeskyWithOuterClique, Indefinite };
+
+  ExactFactor firstExactFactor() const {
+    return static_cast<int>(loops_[outerLoop_].vertices.size()) <= kOuterCliqueMaxVertices
+               ? ExactFactor::CholeskyWithOuterClique
+               : ExactFactor::Cholesky;
+  }
 
   /// Calls add(i, j, value) for every term of the sparse part on the free vertices, in a fixed order (the order of
   /// the sums in every entry): the diagonal, the cotan Laplacian by edge, the loop terms B by loop edge; and
   /// loopColumn(loop, D⁻¹) for every loop's rank-one term. Without `ev` the values are 0 (the pattern only).
+  /// With `outerClique` (stage B), τ b_o b_oᵀ is added as a clique after the outer loop's terms and its capacitance
+  /// is that of the rest, b_o b_oᵀ (1/c − τ).
   template <class Add, class LoopColumn>
-  void forEachTerm(const Evaluation* ev, const Stage& stage, Add add, LoopColumn loopColumn) const {
+  void forEachTerm(const Evaluation* ev, const Stage& stage, bool outerClique, Add add, LoopColumn loopColumn) const {
     const std::vector<int>& freeIndex = stage.freeIndex;
     for (int i = 0; i < stage.nFree; ++i) add(i, i, 0.0);
     for (int e = 0; e < tri_.nEdges(); ++e) {
@@ -393,8 +428,34 @@ class NewtonSystem {
         }
         c += phi2;
       }
+      if (outerClique && li == outerLoop_) {
+        addOuterClique(ev, stage, kOuterCliqueWeight / c, add);
+        loopColumn(li, c / (1 - kOuterCliqueWeight));  // D_o = 1/c − τ (the outer loop has s = +1)
+        continue;
+      }
       // Hessian term + s · b bᵀ / c  ⇒  D_ℓ = s / c, D^{-1} = s · c.
       loopColumn(li, lp.sign * c);
+    }
+  }
+
+  /// τ b_o b_oᵀ on the outer loop's free vertices (b_o = the outer loop's column of U, see assembleValues).
+  template <class Add>
+  void addOuterClique(const Evaluation* ev, const Stage& stage, double tau, Add add) const {
+    const LoopData& lp = loops_[outerLoop_];
+    const int m = static_cast<int>(lp.vertices.size());
+    std::vector<double> b(m, 0.0);
+    for (int k = 0; k < m && ev; ++k) {
+      const double phi2 = ev->loops[outerLoop_].phi2[k];
+      b[k] += -0.5 * phi2;
+      b[(k + 1) % m] += -0.5 * phi2;
+    }
+    for (int k = 0; k < m; ++k) {
+      const int i = stage.freeIndex[lp.vertices[k]];
+      if (i < 0) continue;
+      for (int l = 0; l < m; ++l) {
+        const int j = stage.freeIndex[lp.vertices[l]];
+        if (j >= 0) add(i, j, ev ? tau * b[k] * b[l] : 0.0);
+      }
     }
   }
 
@@ -402,7 +463,8 @@ class NewtonSystem {
   void buildPattern(const Stage& stage, const PatternKey& key) {
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + stage.nFree);
-    forEachTerm(nullptr, stage, [&](int i, int j, double) { t.emplace_back(i, j, 0.0); }, [](int, double) {});
+    forEachTerm(nullptr, stage, key.outerClique, [&](int i, int j, double) { t.emplace_back(i, j, 0.0); },
+                [](int, double) {});
     pattern_.S = Eigen::SparseMatrix<double>(stage.nFree, stage.nFree);
     pattern_.S.setFromTriplets(t.begin(), t.end());
     pattern_.slots.clear();
@@ -414,13 +476,14 @@ class NewtonSystem {
 
   /// Values of the sparse part on the current pattern; U (#free by #loops) and capacitanceDiag (#loops) carry the
   /// rank-one terms.
-  void assembleValues(const Evaluation& ev, const Stage& stage, Eigen::MatrixXd& U, Eigen::VectorXd& capacitanceDiag) {
+  void assembleValues(const Evaluation& ev, const Stage& stage, bool outerClique, Eigen::MatrixXd& U,
+                      Eigen::VectorXd& capacitanceDiag) {
     const int nL = static_cast<int>(loops_.size());
     double* value = pattern_.S.valuePtr();
     std::fill(value, value + pattern_.S.nonZeros(), 0.0);
     capacitanceDiag.resize(nL);
     std::size_t next = 0;
-    forEachTerm(&ev, stage, [&](int, int, double x) { value[pattern_.slots[next++]] += x; },
+    forEachTerm(&ev, stage, outerClique, [&](int, int, double x) { value[pattern_.slots[next++]] += x; },
                 [&](int li, double d) { capacitanceDiag[li] = d; });
     U = Eigen::MatrixXd::Zero(stage.nFree, nL);
     for (int li = 0; li < nL; ++li) {
@@ -436,35 +499,30 @@ class NewtonSystem {
     }
   }
 
-  /// Stage A: L + Σ_inner B_ℓ with one pinned vertex is positive definite: supernodal Cholesky (if rounding makes it
-  /// indefinite, the checked L D Lᵀ). Stage B: the sparse part is symmetric but may be indefinite (the concave
-  /// outer-loop term acts on the near-constant mode that the pinned gauge leaves soft). It is positive definite on
-  /// four of the five sample scans (not the lion's, nor the bunny's subdivision), and a completed Cholesky
-  /// factorization is backward stable, so stage B tries the supernodal Cholesky first until it fails once in this
-  /// solve, then keeps to the simplicial L D Lᵀ (whose Newton steps take ~2× as long at 10⁵ unknowns). Each reuses
-  /// its symbolic analysis while the pattern (connectivity and stage kind) does not change.
-  Eigen::MatrixXd solveSparse(const Eigen::SparseMatrix<double>& S, const Eigen::MatrixXd& rhs, bool convex,
-                              const PatternKey& key) {
-    if (convex || !exactStageIndefinite_) {
-      try {
-        if (!(choleskyKey_ == key) || !cholesky_.analyzed()) {
-          cholesky_.analyzePattern(S);
-          choleskyKey_ = key;
-        }
-        ++factorizations_;
-        cholesky_.factorize(S);
-        return cholesky_.solve(rhs);
-      } catch (const NumericalError&) {
-        // rounding (stage A) or the outer-loop term (stage B) made it indefinite: L D Lᵀ below
-        if (!convex) exactStageIndefinite_ = true;
+  /// S⁻¹ rhs by the supernodal Cholesky of the assembled sparse part S (analysed once per pattern), or nothing if S
+  /// is not positive definite. Stage A's S = L + Σ_inner B_ℓ with one pinned vertex is, up to rounding.
+  std::optional<Eigen::MatrixXd> choleskySolve(const Eigen::MatrixXd& rhs, const PatternKey& key) {
+    try {
+      if (!(choleskyKey_ == key) || !cholesky_.analyzed()) {
+        cholesky_.analyzePattern(pattern_.S);
+        choleskyKey_ = key;
       }
+      ++factorizations_;
+      cholesky_.factorize(pattern_.S);
+    } catch (const NumericalError&) {
+      return std::nullopt;
     }
+    return cholesky_.solve(rhs);
+  }
+
+  /// S⁻¹ rhs by the checked simplicial L D Lᵀ (solve/symmetric_indefinite.h), analysed once per pattern.
+  Eigen::MatrixXd indefiniteSolve(const Eigen::MatrixXd& rhs, const PatternKey& key) {
     if (!(indefiniteKey_ == key) || !indefinite_.analyzed()) {
-      indefinite_.analyzePattern(S);
+      indefinite_.analyzePattern(pattern_.S);
       indefiniteKey_ = key;
     }
     ++factorizations_;
-    indefinite_.factorize(S);
+    indefinite_.factorize(pattern_.S);
     return indefinite_.solve(rhs);
   }
 
@@ -482,7 +540,7 @@ class NewtonSystem {
   SymmetricIndefiniteSolver indefinite_;
   Pattern pattern_;
   PatternKey choleskyKey_, indefiniteKey_;  ///< patterns the two factorizations were analysed for
-  bool exactStageIndefinite_ = false;       ///< a stage-B Cholesky factorization failed in this solve
+  ExactFactor exactFactor_ = firstExactFactor();  ///< stage B's, after the failures of this solve
   int analyses_ = 0;
   int factorizations_ = 0;
 };

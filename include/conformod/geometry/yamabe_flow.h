@@ -32,7 +32,10 @@
 ///    Ai(x) = θ log(2x) + Л(θ), θ = asin x. Once the predicted decrease is below the energy's rounding error the
 ///    test falls back to the decrease of |∇Φ_A|². The targets are refreshed from the new lengths (a fixed-point
 ///    iteration on the outer loop) until the exact error is below FlowOptions::switchTolerance.
-///  - Stage B (exact Newton, quadratic): the full ∇Φ = 0; the sparse part is symmetric indefinite, factored as
+///  - Stage B (exact Newton, quadratic): the full ∇Φ = 0; the sparse part may be indefinite (−B_outer). While the
+///    outer loop is small (≤ 512 vertices) a part τ b_o b_oᵀ of its rank-one term is moved into the sparse part
+///    (a clique on the outer loop; the Newton matrix is unchanged, Woodbury keeps the rest), which makes it positive
+///    definite on every sample scan: supernodal Cholesky. If a Cholesky factorization fails, the solve keeps to
 ///    L D Lᵀ (solve/symmetric_indefinite.h: every solve is checked by its backward error and redone with a
 ///    pivoting LU when a pivot is near zero). Φ is not convex, so the line search asks for a decrease of |∇Φ|²
 ///    over the free vertices (the Newton direction is a descent direction for it). If Newton crawls, the solver
