@@ -461,16 +461,37 @@ class NewtonSystem {
 
   /// The pattern of the sparse part for this connectivity and stage kind, and the value slot of every term.
   void buildPattern(const Stage& stage, const PatternKey& key) {
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + stage.nFree);
-    forEachTerm(nullptr, stage, key.outerClique, [&](int i, int j, double) { t.emplace_back(i, j, 0.0); },
-                [](int, double) {});
-    pattern_.S = Eigen::SparseMatrix<double>(stage.nFree, stage.nFree);
-    pattern_.S.setFromTriplets(t.begin(), t.end());
-    pattern_.slots.clear();
-    pattern_.slots.reserve(t.size());
-    const double* base = pattern_.S.valuePtr();
-    for (const auto& tr : t) pattern_.slots.push_back(static_cast<int>(&pattern_.S.coeffRef(tr.row(), tr.col()) - base));
+    // The terms' (row, column) in forEachTerm's order, bucketed by column (counting sort), then each column's rows
+    // sorted and merged: the compressed pattern and every term's value slot without a global sort.
+    std::vector<int> row, col;
+    row.reserve(4 * static_cast<std::size_t>(tri_.nEdges()) + stage.nFree);
+    col.reserve(row.capacity());
+    auto add = [&](int i, int j, double) {
+      row.push_back(i);
+      col.push_back(j);
+    };
+    forEachTerm(nullptr, stage, key.outerClique, add, [](int, double) {});
+    const int n = stage.nFree;
+    std::vector<int> start(n + 1, 0);
+    for (int j : col) ++start[j + 1];
+    for (int j = 0; j < n; ++j) start[j + 1] += start[j];
+    std::vector<int> byColumn(row.size()), fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < row.size(); ++k) byColumn[fill[col[k]]++] = static_cast<int>(k);
+    std::vector<int> outer(n + 1, 0), inner;
+    inner.reserve(row.size());
+    pattern_.slots.assign(row.size(), -1);
+    for (int j = 0; j < n; ++j) {
+      const auto first = byColumn.begin() + start[j], last = byColumn.begin() + start[j + 1];
+      std::sort(first, last, [&](int a, int b) { return row[a] < row[b] || (row[a] == row[b] && a < b); });
+      for (auto it = first; it != last; ++it) {
+        if (it == first || row[*it] != row[*(it - 1)]) inner.push_back(row[*it]);
+        pattern_.slots[*it] = static_cast<int>(inner.size()) - 1;
+      }
+      outer[j + 1] = static_cast<int>(inner.size());
+    }
+    const std::vector<double> zeros(inner.size(), 0.0);
+    const auto nnz = static_cast<Eigen::Index>(inner.size());
+    pattern_.S = Eigen::Map<const Eigen::SparseMatrix<double>>(n, n, nnz, outer.data(), inner.data(), zeros.data());
     pattern_.key = key;
   }
 
