@@ -155,4 +155,36 @@ TEST(HyperbolicFlow, LevenbergShiftIsNotRediscoveredAtEveryStep) {
   EXPECT_NEAR(r.area, 2 * M_PI * (static_cast<double>(r.loopLengths.size()) - 2), 1e-8);  // Gauss–Bonnet
 }
 
+// An ear (a boundary vertex with one face) whose face is in the convex extension at the solution leaves E flat in
+// its u below a threshold, and its two boundary edges' lengths would depend on where Newton stops (the beetle has
+// two such ears on its outer loop). The flow puts each on the edge of that region: the face collapsed onto its
+// third side, so a start that differs only there gives the same loop lengths.
+TEST(HyperbolicFlow, FlatEarsLeaveTheLoopLengthsIndependentOfTheStart) {
+  REQUIRE_MESH_DIR();
+  const TriangleMesh mesh = loadTriangleMesh(test::meshPath("multi11_beetle_bff.obj"));
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  const Eigen::VectorXd lengths = edgeLengths(conn, mesh.V);
+  const HyperbolicMetricResult r = hyperbolicMetric(conn, lengths);
+  std::vector<int> faces(conn.nVertices(), 0);
+  for (int h = 0; h < 3 * conn.nFaces(); ++h) ++faces[conn.tailVertex(h)];
+  HyperbolicFlowOptions moved;
+  moved.initialU = r.u;
+  int flatEars = 0;
+  for (int f = 0; f < conn.nFaces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int ear = conn.tailVertex(3 * f + k);
+      const double opposite = r.lengths[conn.edge(3 * f + (k + 1) % 3)];
+      const double sides = r.lengths[conn.edge(3 * f + k)] + r.lengths[conn.edge(3 * f + (k + 2) % 3)];
+      if (faces[ear] != 1 || sides > opposite * (1 + 1e-12)) continue;
+      ++flatEars;
+      EXPECT_NEAR(sides, opposite, 1e-14 * opposite) << "ear " << ear << " is not on the edge of its flat region";
+      moved.initialU[ear] -= 2;  // deeper into the flat region: E and its gradient do not change
+    }
+  EXPECT_EQ(flatEars, 2);
+  const HyperbolicMetricResult again = hyperbolicMetric(conn, lengths, moved);
+  EXPECT_EQ(again.stats.newtonSteps, 0);
+  for (std::size_t li = 0; li < r.loopLengths.size(); ++li)
+    EXPECT_NEAR(again.loopLengths[li], r.loopLengths[li], 1e-13 * r.loopLengths[li]) << "loop " << li;
+}
+
 }  // namespace

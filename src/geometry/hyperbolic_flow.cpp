@@ -340,6 +340,55 @@ void factorizeHessian(SparseCholesky& cholesky, const Eigen::SparseMatrix<double
   }
 }
 
+/// A boundary vertex with a single face (an ear): its two edges are boundary edges, the third is opposite it.
+struct Ear {
+  int vertex, first, second;  ///< the ear and the other two corners of its face
+  int firstEdge, secondEdge, oppositeEdge;
+};
+
+std::vector<Ear> earsOf(const IntrinsicTriangulation& tri) {
+  std::vector<int> corners(tri.nVertices(), 0);
+  for (int h = 0; h < tri.nHalfedges(); ++h) ++corners[tri.tailVertex(h)];
+  std::vector<Ear> ears;
+  for (int h = 0; h < tri.nHalfedges(); ++h) {
+    const int i = tri.tailVertex(h);
+    if (corners[i] != 1 || tri.twin(h) >= 0) continue;
+    const int f = h / 3, k = h % 3;
+    const int toFirst = h, opposite = 3 * f + (k + 1) % 3, fromSecond = 3 * f + (k + 2) % 3;
+    if (tri.twin(fromSecond) >= 0) continue;
+    ears.push_back({i, tri.tipVertex(toFirst), tri.tailVertex(fromSecond), tri.edge(toFirst), tri.edge(fromSecond),
+                    tri.edge(opposite)});
+  }
+  return ears;
+}
+
+/// Puts every flat ear on the edge of its flat region. While an ear's face has l̃_jk ≥ l̃_ij + l̃_ik (the convex
+/// extension, angle π at the ear i), E does not depend on u_i below the value where equality holds: each such u_i is a
+/// minimiser, and where Newton leaves it decides l̃_ij + l̃_ik, part of the loop's length. At equality the face is a
+/// hyperbolic triangle collapsed onto its side jk (the ear on that geodesic), the one of these metrics that is a
+/// metric, and the loop counts l̃_jk: lengths that depend on the unique minimiser of the other u only. With
+/// t = e^{u_i/2}, 2 asinh(A t) + 2 asinh(B t) − l̃_jk is increasing and concave in t, so Newton from the flat side
+/// approaches the equality monotonically from below; u_i stays on the flat side (to rounding, the face would have
+/// angles O(√ε) at j and k).
+void settleFlatEars(const IntrinsicTriangulation& tri, const std::vector<Ear>& ears, Eigen::VectorXd& u) {
+  for (const Ear& ear : ears) {
+    const double opposite = 2 * std::asinh(tri.length(ear.oppositeEdge, u));
+    const double A = tri.referenceLength(ear.firstEdge) * std::exp(0.5 * u[ear.first]);
+    const double B = tri.referenceLength(ear.secondEdge) * std::exp(0.5 * u[ear.second]);
+    double t = std::exp(0.5 * u[ear.vertex]);
+    auto excess = [&](double x) { return 2 * std::asinh(A * x) + 2 * std::asinh(B * x) - opposite; };
+    if (!(excess(t) <= 0)) continue;  // a hyperbolic triangle: u_i is determined
+    double above = std::numeric_limits<double>::infinity();  // a t with excess > 0, once one is known
+    for (int iteration = 0; iteration < 100 && t < above; ++iteration) {
+      const double slope = 2 * A / std::sqrt(1 + A * A * t * t) + 2 * B / std::sqrt(1 + B * B * t * t);
+      double next = std::isfinite(above) ? 0.5 * (t + above) : t - excess(t) / slope;
+      if (!(next > t && next < above)) break;  // t and above adjacent doubles: equality to rounding
+      (excess(next) <= 0 ? t : above) = next;  // Newton overshoots only by rounding; then bisection
+    }
+    u[ear.vertex] = 2 * std::log(t);
+  }
+}
+
 /// The Newton iterate: u, its face terms and angle error.
 struct HyperbolicIterate {
   Eigen::VectorXd u;
@@ -392,6 +441,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   HyperbolicFlowStats stats;
   configureSolverThreads();
   const FlowMesh flow = flowMesh(tri);
+  const std::vector<Ear> ears = earsOf(tri);
   HyperbolicIterate it{startMetric(mesh, lengths, options), {}, 0};
   it.terms = faceTerms(flow, it.u);
   it.error = maxAngleError(it.terms, it.u);
@@ -422,11 +472,16 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     if (options.log)
       options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(it.error) +
                   ", step " + fmt(alpha));
-    if (options.acceptEarly && it.error > options.angleTolerance && options.acceptEarly(it.u, it.error)) {
-      stats.stoppedEarly = true;
-      break;
+    if (options.acceptEarly && it.error > options.angleTolerance) {
+      Eigen::VectorXd settled = it.u;
+      settleFlatEars(tri, ears, settled);
+      if (options.acceptEarly(settled, it.error)) {
+        stats.stoppedEarly = true;
+        break;
+      }
     }
   }
+  settleFlatEars(tri, ears, it.u);  // the face terms are unchanged: a flat ear's face stays in the convex extension
 
   HyperbolicMetricResult result{it.u, tri, hyperbolicLengths(tri, it.u), hyperbolicLoopLengths(mesh, lengths, it.u),
                                 it.terms.area, 0, stats};

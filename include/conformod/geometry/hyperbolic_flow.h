@@ -26,8 +26,10 @@
 ///    triangles, i.e. β_k + β_l ≤ π) change the discrete conformal class of a fixed triangulation: on the exact
 ///    pillowcase pair of pants (tests) they move the boundary lengths from (1, 2, 3) to (1.19, 2.08, 2.97) at 8
 ///    segments per side. So the fixed-triangulation (BPS) solution is the one computed.
-/// Every triangle of the exact pillowcase and of the real scans stays non-degenerate at the solution
-/// (HyperbolicFlowStats::degenerateTriangles reports it).
+/// The exact pillowcase stays non-degenerate; some real scans keep a few triangles in the convex extension at the
+/// solution (HyperbolicFlowStats::degenerateTriangles). Where such a triangle is an ear (a boundary vertex with one
+/// face, angle π there), E is flat in that vertex's u below a threshold; the result puts u at the threshold (the
+/// ear on the geodesic of its third side), so u, the lengths and the loop lengths do not depend on the Newton path.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
