@@ -9,6 +9,8 @@
 #include <numbers>
 #include <string>
 
+#include <Eigen/Cholesky>
+
 #include "conformod/errors.h"
 #include "conformod/geometry/intrinsic_geometry.h"
 #include "conformod/solve/sparse_cholesky.h"
@@ -20,6 +22,9 @@ namespace {
 
 /// Newton steps are scaled so that no u_i moves by more than this (hyperbolic lengths change by a bounded factor).
 constexpr double kMaxStep = 2.0;
+
+/// A local correction (LocalCorrection) aims at this fraction of the solve's angle tolerance at its vertices.
+constexpr double kLocalTolerance = 1e-3;
 
 /// The first Levenberg shift of an indefinite rounded Hessian, relative to its largest diagonal entry.
 constexpr double kFirstRelativeShift = 1e-12;
@@ -146,6 +151,31 @@ FlowMesh flowMesh(const IntrinsicTriangulation& tri) {
 /// Edge of the side opposite corner k of face f.
 int oppositeEdge(const IntrinsicTriangulation& tri, int f, int k) { return tri.edge(3 * f + (k + 1) % 3); }
 
+/// Angles of face f from the hyperbolic lengths l̃ (#E) and their sum.
+Eigen::Vector4d faceAngles(const IntrinsicTriangulation& tri, const Eigen::VectorXd& lt, int f, bool& degenerate) {
+  const Eigen::Vector3d alpha = hyperbolicTriangleAngles(lt[oppositeEdge(tri, f, 0)], lt[oppositeEdge(tri, f, 1)],
+                                                         lt[oppositeEdge(tri, f, 2)], &degenerate);
+  return {alpha[0], alpha[1], alpha[2], alpha.sum()};
+}
+
+/// ½ cot β_k, β_k = (π + α_k − α_i − α_j)/2 the angle of the edge opposite corner k (its Hessian weight from this face).
+double halfCotangentOpposite(const Eigen::Vector4d& angles, int k) {
+  return 0.5 / std::tan(0.5 * (std::numbers::pi + 2 * angles[k] - angles[3]));
+}
+
+/// f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2) of face f (docs/math.md "Hyperbolic lengths").
+double faceEnergy(const FlowMesh& m, const Eigen::Vector4d& angles, int f, const Eigen::VectorXd& u) {
+  double energy = lobachevsky(0.5 * (std::numbers::pi - angles[3]));
+  for (int k = 0; k < 3; ++k) {
+    const double alpha = angles[k], beta = 0.5 * (std::numbers::pi + 2 * alpha - angles[3]);
+    energy += -alpha * u[m.tri.tailVertex(3 * f + k)] + beta * m.lambda0[oppositeEdge(m.tri, f, k)] +
+              lobachevsky(alpha) + lobachevsky(beta);
+  }
+  return energy;
+}
+
+double targetAngle(const FlowMesh& m, int v) { return m.isBoundary[v] ? std::numbers::pi : 2 * std::numbers::pi; }
+
 FaceTerms faceTerms(const FlowMesh& m, const Eigen::VectorXd& u) {
   const IntrinsicTriangulation& tri = m.tri;
   const int nV = tri.nVertices(), nF = tri.nFaces();
@@ -155,17 +185,14 @@ FaceTerms faceTerms(const FlowMesh& m, const Eigen::VectorXd& u) {
   out.gradient.resize(nV);
   out.angles.resize(4, nF);
   out.degenerate.assign(nF, 0);
-  for (int v = 0; v < nV; ++v) out.gradient[v] = m.isBoundary[v] ? std::numbers::pi : 2 * std::numbers::pi;
+  for (int v = 0; v < nV; ++v) out.gradient[v] = targetAngle(m, v);
   for (int f = 0; f < nF; ++f) {
     bool degenerate = false;
-    const Eigen::Vector3d alpha = hyperbolicTriangleAngles(lt[oppositeEdge(tri, f, 0)], lt[oppositeEdge(tri, f, 1)],
-                                                           lt[oppositeEdge(tri, f, 2)], &degenerate);
-    const double sum = alpha.sum();
-    out.angles.col(f) << alpha, sum;
-    out.area += std::numbers::pi - sum;
+    out.angles.col(f) = faceAngles(tri, lt, f, degenerate);
+    out.area += std::numbers::pi - out.angles(3, f);
     out.degenerate[f] = degenerate;
     if (degenerate) ++out.degenerateTriangles;
-    for (int k = 0; k < 3; ++k) out.gradient[tri.tailVertex(3 * f + k)] -= alpha[k];
+    for (int k = 0; k < 3; ++k) out.gradient[tri.tailVertex(3 * f + k)] -= out.angles(k, f);
   }
   return out;
 }
@@ -175,26 +202,16 @@ Eigen::VectorXd weights(const FlowMesh& m, const FaceTerms& terms) {
   Eigen::VectorXd w = Eigen::VectorXd::Zero(m.tri.nEdges());
   for (int f = 0; f < m.tri.nFaces(); ++f) {
     if (terms.degenerate[f]) continue;
-    for (int k = 0; k < 3; ++k)
-      w[oppositeEdge(m.tri, f, k)] += 0.5 / std::tan(0.5 * (std::numbers::pi + 2 * terms.angles(k, f) - terms.angles(3, f)));
+    for (int k = 0; k < 3; ++k) w[oppositeEdge(m.tri, f, k)] += halfCotangentOpposite(terms.angles.col(f), k);
   }
   return w;
 }
 
-/// E(u) = Σ_i Θ_i u_i + Σ_T f_T, f_T = −Σ α u + Σ β λ⁰ + Σ Л(α) + Σ Л(β) + Л((π − Σα)/2), λ⁰ = 2 log ℓ⁰ (docs/math.md "Hyperbolic lengths").
+/// E(u) = Σ_i Θ_i u_i + Σ_T f_T (docs/math.md "Hyperbolic lengths").
 double energyAt(const FlowMesh& m, const FaceTerms& terms, const Eigen::VectorXd& u) {
-  const IntrinsicTriangulation& tri = m.tri;
   double energy = 0;
-  for (int v = 0; v < tri.nVertices(); ++v) energy += (m.isBoundary[v] ? std::numbers::pi : 2 * std::numbers::pi) * u[v];
-  for (int f = 0; f < tri.nFaces(); ++f) {
-    const double sum = terms.angles(3, f);
-    for (int k = 0; k < 3; ++k) {
-      const double alpha = terms.angles(k, f), beta = 0.5 * (std::numbers::pi + 2 * alpha - sum);
-      energy += -alpha * u[tri.tailVertex(3 * f + k)] + beta * m.lambda0[oppositeEdge(tri, f, k)] + lobachevsky(alpha) +
-                lobachevsky(beta);
-    }
-    energy += lobachevsky(0.5 * (std::numbers::pi - sum));
-  }
+  for (int v = 0; v < m.tri.nVertices(); ++v) energy += targetAngle(m, v) * u[v];
+  for (int f = 0; f < m.tri.nFaces(); ++f) energy += faceEnergy(m, terms.angles.col(f), f, u);
   return energy;
 }
 
@@ -340,6 +357,108 @@ void factorizeHessian(SparseCholesky& cholesky, const Eigen::SparseMatrix<double
   }
 }
 
+/// Newton on E restricted to a few vertices, the others fixed (nonlinear elimination). After a few global steps the
+/// angle error of a scan often sits at the corners of one or two near-degenerate triangles: their Hessian weights
+/// jump between ~1/√ε and 0 as they enter and leave the convex extension, so global Newton steps (a factorization
+/// each) cycle around that kink for 4–7 steps while every other vertex has converged. This solves that small
+/// convex problem directly, from the faces around those vertices only.
+class LocalCorrection {
+ public:
+  explicit LocalCorrection(const FlowMesh& m) : m_(m), local_(m.tri.nVertices(), -1) {
+    const IntrinsicTriangulation& tri = m.tri;
+    facesStart_.assign(tri.nVertices() + 1, 0);
+    for (int h = 0; h < tri.nHalfedges(); ++h) ++facesStart_[tri.tailVertex(h) + 1];
+    for (int v = 0; v < tri.nVertices(); ++v) facesStart_[v + 1] += facesStart_[v];
+    faces_.resize(tri.nHalfedges());
+    std::vector<int> next(facesStart_.begin(), facesStart_.end() - 1);
+    for (int h = 0; h < tri.nHalfedges(); ++h) faces_[next[tri.tailVertex(h)]++] = h / 3;
+  }
+
+  /// Newton with Armijo backtracking on E(u) over `vertices` until their largest angle error is at most `tolerance`
+  /// (or 30 steps); u changes at those vertices only. Returns whether it reached the tolerance.
+  bool solve(const std::vector<int>& vertices, Eigen::VectorXd& u, double tolerance) {
+    const int n = static_cast<int>(vertices.size());
+    for (int i = 0; i < n; ++i) local_[vertices[i]] = i;
+    std::vector<int> faces;
+    for (int v : vertices) faces.insert(faces.end(), faces_.begin() + facesStart_[v], faces_.begin() + facesStart_[v + 1]);
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    bool reached = false;
+    Local at = evaluate(vertices, faces, u);
+    for (int step = 0; step < 30 && !reached; ++step) {
+      if (at.gradient.cwiseAbs().maxCoeff() <= tolerance) { reached = true; break; }
+      Eigen::VectorXd d = -at.hessian.ldlt().solve(at.gradient);
+      if (!d.allFinite() || at.gradient.dot(d) >= 0) d = -at.gradient;  // singular (all faces degenerate): descent
+      double alpha = std::min(1.0, kMaxStep / std::max(d.cwiseAbs().maxCoeff(), 1e-300));
+      bool accepted = false;
+      for (int ls = 0; ls < 40 && !accepted; ++ls, alpha *= 0.5) {
+        Eigen::VectorXd trial = u;
+        for (int i = 0; i < n; ++i) trial[vertices[i]] += alpha * d[i];
+        Local next = evaluate(vertices, faces, trial);
+        if (next.energy <= at.energy + 1e-4 * alpha * at.gradient.dot(d) ||
+            next.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * at.gradient.squaredNorm()) {
+          u = std::move(trial);
+          at = std::move(next);
+          accepted = true;
+        }
+      }
+      if (!accepted) break;
+    }
+    for (int v : vertices) local_[v] = -1;
+    return reached;
+  }
+
+ private:
+  struct Local {
+    double energy = 0;
+    Eigen::VectorXd gradient;
+    Eigen::MatrixXd hessian;
+  };
+
+  /// E up to terms independent of the vertices, its gradient and Hessian in them.
+  Local evaluate(const std::vector<int>& vertices, const std::vector<int>& faces, const Eigen::VectorXd& u) const {
+    const IntrinsicTriangulation& tri = m_.tri;
+    const int n = static_cast<int>(vertices.size());
+    Local out{0, Eigen::VectorXd(n), Eigen::MatrixXd::Zero(n, n)};
+    for (int i = 0; i < n; ++i) {
+      out.gradient[i] = targetAngle(m_, vertices[i]);
+      out.energy += out.gradient[i] * u[vertices[i]];
+    }
+    Eigen::VectorXd lt(tri.nEdges());  // only the entries of these faces' edges are set and read
+    for (int f : faces)
+      for (int k = 0; k < 3; ++k) {
+        const int h = 3 * f + k;
+        lt[tri.edge(h)] =
+            2 * std::asinh(std::exp(0.5 * u[tri.tailVertex(h)]) * std::exp(0.5 * u[tri.tipVertex(h)]) * tri.referenceLength(tri.edge(h)));
+      }
+    for (int f : faces) {
+      bool degenerate = false;
+      const Eigen::Vector4d angles = faceAngles(tri, lt, f, degenerate);
+      out.energy += faceEnergy(m_, angles, f, u);
+      for (int k = 0; k < 3; ++k) {
+        const int i = local_[tri.tailVertex(3 * f + k)];
+        if (i >= 0) out.gradient[i] -= angles[k];
+        if (degenerate) continue;
+        // The edge opposite corner k, from tip(3f+k) to tail(3f+(k+2)%3): its term of duᵀ H du (HessianAssembler).
+        const int a = local_[tri.tipVertex(3 * f + k)], b = local_[tri.tailVertex(3 * f + (k + 2) % 3)];
+        const double s = std::sinh(0.5 * lt[oppositeEdge(tri, f, k)]), tanh2 = s * s / (1 + s * s);
+        const double w = halfCotangentOpposite(angles, k);
+        if (a >= 0) out.hessian(a, a) += w * (1 + tanh2);
+        if (b >= 0) out.hessian(b, b) += w * (1 + tanh2);
+        if (a >= 0 && b >= 0) {
+          out.hessian(a, b) += w * (tanh2 - 1);
+          out.hessian(b, a) += w * (tanh2 - 1);
+        }
+      }
+    }
+    return out;
+  }
+
+  const FlowMesh& m_;
+  std::vector<int> facesStart_, faces_;  ///< faces around each vertex (one per corner)
+  std::vector<int> local_;               ///< vertex → its index in the current solve, or −1
+};
+
 /// A boundary vertex with a single face (an ear): its two edges are boundary edges, the third is opposite it.
 struct Ear {
   int vertex, first, second;  ///< the ear and the other two corners of its face
@@ -396,10 +515,34 @@ struct HyperbolicIterate {
   double error = 0;
 };
 
+/// Vertices whose angle error exceeds kLocalFraction of the largest, if there are at most kLocalVertices of them
+/// (else none): where a local correction (LocalCorrection) is worth trying.
+constexpr double kLocalFraction = 0.1;
+constexpr std::size_t kLocalVertices = 64;
+std::vector<int> fewWorstVertices(const FaceTerms& terms, double error) {
+  std::vector<int> worst;
+  for (int v = 0; v < terms.gradient.size() && worst.size() <= kLocalVertices; ++v)
+    if (std::abs(terms.gradient[v]) > kLocalFraction * error) worst.push_back(v);
+  if (worst.size() > kLocalVertices) worst.clear();
+  return worst;
+}
+
+/// After an accepted Newton step: if the angle error sits at a few vertices, solve for them with the others fixed.
+void correctFewVertices(const FlowMesh& flow, LocalCorrection& local, HyperbolicIterate& it, double angleTolerance,
+                        HyperbolicFlowStats& stats) {
+  if (it.error <= angleTolerance) return;
+  const std::vector<int> worst = fewWorstVertices(it.terms, it.error);
+  if (worst.empty()) return;
+  local.solve(worst, it.u, kLocalTolerance * angleTolerance);
+  ++stats.localCorrections;
+  it.terms = faceTerms(flow, it.u);
+  it.error = maxAngleError(it.terms, it.u);
+}
+
 /// Backtracking along d from `it` (step bounded by kMaxStep); on success `it` and `alpha` are the accepted step.
 /// The energy is evaluated only where the test needs it (energyAt).
 bool lineSearch(const FlowMesh& flow, HyperbolicIterate& it, const Eigen::VectorXd& d, double& alpha,
-                HyperbolicFlowStats& stats) {
+                HyperbolicFlowStats& stats, LocalCorrection& local, double tolerance) {
   auto energyOf = [&](FaceTerms& terms, const Eigen::VectorXd& x) {
     if (std::isnan(terms.energy)) terms.energy = energyAt(flow, terms, x);
     return terms.energy;
@@ -407,19 +550,33 @@ bool lineSearch(const FlowMesh& flow, HyperbolicIterate& it, const Eigen::Vector
   const double slope = it.terms.gradient.dot(d);  // < 0: a descent direction
   alpha = std::min(1.0, kMaxStep / std::max(d.cwiseAbs().maxCoeff(), 1e-300));
   for (int ls = 0; ls < 50; ++ls) {
-    const Eigen::VectorXd trial = it.u + alpha * d;
+    Eigen::VectorXd trial = it.u + alpha * d;
     FaceTerms evTrial = faceTerms(flow, trial);
-    const double trialError = maxAngleError(evTrial, trial);
+    double trialError = maxAngleError(evTrial, trial);
     // Armijo on E. Near the solution the decrease of E falls below the rounding of E itself (a sum of ~#V
     // terms of size 2π|u|), so a step that lowers |∇E| by the same sufficient fraction is accepted as well
     // (tested first: it needs no energy).
-    const bool finite = std::isfinite(trialError);
-    const bool gradientDecrease =
-        finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * it.terms.gradient.squaredNorm();
-    const bool armijo =
-        finite && !gradientDecrease && energyOf(evTrial, trial) <= energyOf(it.terms, it.u) + 1e-4 * alpha * slope;
-    if (armijo || gradientDecrease) {
-      it.u = trial;
+    auto accepted = [&] {
+      const bool finite = std::isfinite(trialError);
+      const bool gradientDecrease =
+          finite && evTrial.gradient.squaredNorm() <= (1 - 1e-4 * alpha) * it.terms.gradient.squaredNorm();
+      return gradientDecrease || (finite && energyOf(evTrial, trial) <= energyOf(it.terms, it.u) + 1e-4 * alpha * slope);
+    };
+    bool ok = accepted();
+    if (!ok && ls == 0 && alpha == 1 && std::isfinite(trialError)) {
+      // The full Newton step, rejected: if that is the doing of a few vertices (a triangle crossing into or out of
+      // the convex extension), correct them locally and judge the corrected point (nonlinear elimination).
+      const std::vector<int> worst = fewWorstVertices(evTrial, trialError);
+      if (!worst.empty()) {
+        local.solve(worst, trial, tolerance);
+        ++stats.localCorrections;
+        evTrial = faceTerms(flow, trial);
+        trialError = maxAngleError(evTrial, trial);
+        ok = accepted();
+      }
+    }
+    if (ok) {
+      it.u = std::move(trial);
       it.terms = std::move(evTrial);
       it.error = trialError;
       return true;
@@ -447,6 +604,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
   it.error = maxAngleError(it.terms, it.u);
   if (!std::isfinite(it.error)) throw NumericalError("hyperbolic flow: the start metric is not finite");
   HessianAssembler assembleHessian(tri);
+  LocalCorrection local(flow);
   SparseCholesky cholesky;
   auto stalled = [&] {
     return NumericalError("hyperbolic flow stalled after " + std::to_string(stats.newtonSteps) +
@@ -461,7 +619,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     factorizeHessian(cholesky, assembleHessian(it.terms, weights(flow, it.terms)), relativeShift, stats);
     const Eigen::VectorXd d = -cholesky.solve(it.terms.gradient);
     double alpha = 0;
-    if (!lineSearch(flow, it, d, alpha, stats)) {
+    if (!lineSearch(flow, it, d, alpha, stats, local, kLocalTolerance * options.angleTolerance)) {
       if (it.error <= 1e3 * options.angleTolerance) break;  // rounding floor just above a tight tolerance
       throw stalled();
     }
@@ -472,6 +630,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
     if (options.log)
       options.log("hyperbolic newton step " + std::to_string(stats.newtonSteps) + ": angle error " + fmt(it.error) +
                   ", step " + fmt(alpha));
+    correctFewVertices(flow, local, it, options.angleTolerance, stats);
     if (options.acceptEarly && it.error > options.angleTolerance) {
       Eigen::VectorXd settled = it.u;
       settleFlatEars(tri, ears, settled);

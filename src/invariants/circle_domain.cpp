@@ -89,14 +89,16 @@ struct FineHyperbolicLengths {
   double seconds = 0;
 };
 
-/// The Richardson error of the coarse lengths `value` from a second solve on the estimate's fine mesh (old vertices
-/// keep their ids, so each loop is found by its first vertex), stopped once its lengths are converged far below
-/// their difference to the coarse ones (estimate_stop_rule.h). That solve starts cold: the coarse solution
-/// prolonged (prolongToSubdivision) saved no Newton step on the alex face and cost 3 more on the bunny, whose
-/// degenerate triangles then need more line-search halvings (bench/RESULTS.md).
-FineHyperbolicLengths fineHyperbolicLengths(const SurfaceMesh& conn, const std::vector<double>& value,
-                                            HyperbolicFlowOptions ho, const EstimateMesh& fine) {
+/// The Richardson error of the coarse lengths from a second solve on the estimate's fine mesh (old vertices keep
+/// their ids, so each loop is found by its first vertex), started from the coarse solution prolonged
+/// (prolongToSubdivision) and stopped once its lengths are converged far below their difference to the coarse ones
+/// (estimate_stop_rule.h). The solution does not depend on the start (hyperbolic_flow.h: flat ears settled).
+FineHyperbolicLengths fineHyperbolicLengths(const TriangleMesh& mesh, const SurfaceMesh& conn,
+                                            const LoopHyperbolicLengths& coarse, HyperbolicFlowOptions ho,
+                                            const EstimateMesh& fine) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<double>& value = coarse.value;
+  ho.initialU = prolongToSubdivision(coarse.coarse.u, mesh, fine.mesh);
   std::vector<int> fineLoop(value.size());
   for (std::size_t li = 0; li < value.size(); ++li) fineLoop[li] = fine.conn.boundaryLoopOf(conn.boundaryLoops()[li].front());
   const Eigen::VectorXd fineLengths = edgeLengths(fine.conn, fine.mesh.V);
@@ -582,7 +584,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
     const auto& L = rule.hyperbolic->value;
     hyperbolicUncertainty.assign(L.size(), std::numeric_limits<double>::quiet_NaN());
     if (rule.fineLengthsOptions) {
-      FineHyperbolicLengths f = fineHyperbolicLengths(conn, L, *rule.fineLengthsOptions, *fine);
+      FineHyperbolicLengths f = fineHyperbolicLengths(mesh, conn, *rule.hyperbolic, *rule.fineLengthsOptions, *fine);
       hyperbolicUncertainty = f.uncertainty;
       result.fineHyperbolicFlow = f.stats;
       rule.hyperbolic->seconds += f.seconds;

@@ -11,7 +11,8 @@
 /// A Möbius transformation of the plane or an inversion of space is a vertex scaling of ℓ, so it changes u but
 /// not the solution metric: the result is exactly invariant under them (and under rescaling).
 ///
-/// Solve: Newton with a backtracking (Armijo) line search on the strictly convex energy
+/// Solve: Newton with a backtracking (Armijo) line search (and, where the angle error sits at a few vertices, a local
+/// Newton solve for them with the others fixed) on the convex energy
 ///   E(u) = Σ_i Θ_i u_i + Σ_T f_T(u),  ∂E/∂u_i = Θ_i − (angle sum at i),
 /// targets Θ_i = 2π inside and π on the boundary (boundary loops become geodesics), Hessian positive definite
 /// (no gauge, nothing pinned), factored by CHOLMOD (solve/sparse_cholesky.h).
@@ -73,6 +74,7 @@ struct HyperbolicFlowStats {
   int lineSearchHalvings = 0;
   int hessianShifts = 0;           ///< factorizations retried with a diagonal shift (rounded Hessian indefinite)
   int factorizations = 0;          ///< numeric Cholesky factorizations, the retried ones included
+  int localCorrections = 0;        ///< solves for a few vertices with the others fixed (no factorization)
   int degenerateTriangles = 0;     ///< triangles in the convex extension at the solution
   double finalAngleError = 0;      ///< max_i |Θ_i − angle sum_i| at the solution
   double seconds = 0;
