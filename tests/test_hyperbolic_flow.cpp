@@ -187,4 +187,19 @@ TEST(HyperbolicFlow, FlatEarsLeaveTheLoopLengthsIndependentOfTheStart) {
     EXPECT_NEAR(again.loopLengths[li], r.loopLengths[li], 1e-13 * r.loopLengths[li]) << "loop " << li;
 }
 
+// After a few Newton steps the lion's angle error sits at the corners of a near-degenerate triangle that crosses in
+// and out of the convex extension; full steps cycled there for 5 more steps (11 in all). The local correction solves
+// those vertices with the others fixed: the same metric (Gauss–Bonnet, geodesic boundary) in at most 7 steps.
+TEST(HyperbolicFlow, ErrorAtAFewVerticesIsCorrectedLocally) {
+  REQUIRE_MESH_DIR();
+  const TriangleMesh mesh = loadTriangleMesh(test::meshPath("multi6_chinese_lion_choi.obj"));
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  const HyperbolicMetricResult r = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
+  EXPECT_LE(r.stats.finalAngleError, 1e-11);
+  EXPECT_LT(r.maxGeodesicCurvature, 1e-11);
+  EXPECT_NEAR(r.area, 2 * M_PI * (static_cast<double>(r.loopLengths.size()) - 2), 1e-8);  // Gauss–Bonnet
+  EXPECT_GE(r.stats.localCorrections, 1);
+  EXPECT_LE(r.stats.newtonSteps, 7);
+}
+
 }  // namespace
