@@ -1,6 +1,7 @@
 #include "conformod/solve/iterative_harmonic.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <string>
 
@@ -86,16 +87,22 @@ struct IterativeHarmonicSolver::Impl {
   ConjugateGradientOptions options;
   Eigen::SparseMatrix<double> p1;   // the cotan Laplacian if handed over (every solve reduces a copy), or empty
   Eigen::VectorXf inverseDiagonal;  // P2: 1 / diag(K) (single precision: a preconditioner needs no more)
+  std::vector<std::array<int, 2>> edgeEnds;  // P2: each edge's vertices, for the P1 ↔ P2 transfer
 };
 
 IterativeHarmonicSolver::IterativeHarmonicSolver(const SurfaceMesh& mesh, const Eigen::VectorXd& lengths, int order,
                                                  const ConjugateGradientOptions& options,
                                                  Eigen::SparseMatrix<double> p1Laplacian)
-    : impl_(new Impl{mesh, lengths, order, options, std::move(p1Laplacian), {}}) {
+    : impl_(new Impl{mesh, lengths, order, options, std::move(p1Laplacian), {}, {}}) {
   (void)lagrangeDofCount(mesh, order);  // validates the order
   if (impl_->p1.rows() != 0 && impl_->p1.rows() != mesh.nVertices())
     throw InvalidRequestError("iterative harmonic solver: the P1 Laplacian does not match the mesh");
-  if (order == 2) impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, lengths, order).cwiseInverse().cast<float>();
+  if (order == 2) {
+    impl_->inverseDiagonal = lagrangeStiffnessDiagonal(mesh, lengths, order).cwiseInverse().cast<float>();
+    impl_->edgeEnds.resize(mesh.nEdges());
+    for (int e = 0; e < mesh.nEdges(); ++e)
+      impl_->edgeEnds[e] = {mesh.tailVertex(mesh.edgeHalfedge(e)), mesh.tipVertex(mesh.edgeHalfedge(e))};
+  }
 }
 
 IterativeHarmonicSolver::~IterativeHarmonicSolver() = default;
@@ -152,9 +159,8 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
     // Two-level: z = ω D⁻¹ r + I·MG(Iᵀ r), I the P1 → P2 interpolation (edge node = mean of its endpoints).
     coarseR = r.head(nV);
     for (int e = 0; e < m.mesh.nEdges(); ++e) {
-      const int h = m.mesh.edgeHalfedge(e);
-      coarseR[m.mesh.tailVertex(h)] += 0.5 * r[nV + e];
-      coarseR[m.mesh.tipVertex(h)] += 0.5 * r[nV + e];
+      coarseR[m.edgeEnds[e][0]] += 0.5 * r[nV + e];
+      coarseR[m.edgeEnds[e][1]] += 0.5 * r[nV + e];
     }
     for (int v = 0; v < nV; ++v)
       if (vertexFixed[v]) coarseR[v] = 0;
@@ -166,10 +172,7 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
       for (std::size_t k = 0; k < chains.dofs.size(); ++k) z[chains.dofs[k]] = chainZ[k];
     }
     z.head(nV) += coarseZ;
-    for (int e = 0; e < m.mesh.nEdges(); ++e) {
-      const int h = m.mesh.edgeHalfedge(e);
-      z[nV + e] += 0.5 * (coarseZ[m.mesh.tailVertex(h)] + coarseZ[m.mesh.tipVertex(h)]);
-    }
+    for (int e = 0; e < m.mesh.nEdges(); ++e) z[nV + e] += 0.5 * (coarseZ[m.edgeEnds[e][0]] + coarseZ[m.edgeEnds[e][1]]);
     mask(z);
   };
   // Minimising uᵀKu + 2uᵀc over the free dofs: the residual is −c − Ku there, i.e. b = −c (masked) less A(u).
