@@ -1,14 +1,39 @@
 #include "conformod/mesh/refinement.h"
 
 #include <algorithm>
-#include <unordered_map>
-#include <unordered_set>
 
 
 namespace conformod {
 namespace {
 
-long long edgeKey(int a, int b, long long n) { return static_cast<long long>(std::min(a, b)) * n + std::max(a, b); }
+/// Edge ids of the faces' sides: side[3f + k] for the side F(f, k) → F(f, k + 1), the same for the two faces of an
+/// edge, numbered by smaller vertex, then larger (sides bucketed by their smaller vertex; each bucket sorted, so a
+/// hub vertex costs d log d).
+std::vector<int> sideEdges(const Eigen::MatrixX3i& F, int nV) {
+  const int nSides = 3 * static_cast<int>(F.rows());
+  auto ends = [&](int s) {
+    const int a = F(s / 3, s % 3), b = F(s / 3, (s % 3 + 1) % 3);
+    return std::pair{std::min(a, b), std::max(a, b)};
+  };
+  std::vector<int> begin(nV + 1, 0), bySmaller(nSides);
+  for (int s = 0; s < nSides; ++s) ++begin[ends(s).first + 1];
+  for (int v = 0; v < nV; ++v) begin[v + 1] += begin[v];
+  {
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    for (int s = 0; s < nSides; ++s) bySmaller[fill[ends(s).first]++] = s;
+  }
+  std::vector<int> side(nSides);
+  std::vector<std::pair<int, int>> bucket;  // (larger vertex, side)
+  int edges = 0;
+  for (int v = 0; v < nV; ++v) {
+    bucket.clear();
+    for (int i = begin[v]; i < begin[v + 1]; ++i) bucket.emplace_back(ends(bySmaller[i]).second, bySmaller[i]);
+    std::sort(bucket.begin(), bucket.end());
+    for (std::size_t i = 0; i < bucket.size(); ++i)
+      side[bucket[i].second] = i > 0 && bucket[i].first == bucket[i - 1].first ? side[bucket[i - 1].second] : edges++;
+  }
+  return side;
+}
 
 }  // namespace
 
@@ -22,34 +47,46 @@ FaceOrigin FaceOrigin::identity(int nFaces) {
 
 int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<char>& marked, FaceOrigin* origin,
                    FaceOrigin* step) {
-  const long long nV = V.rows();
+  const int nV = static_cast<int>(V.rows());
   const Eigen::Index nF = F.rows();
-  std::unordered_set<long long> split;
+  const std::vector<int> side = sideEdges(F, nV);
+  const int nEdges = side.empty() ? 0 : *std::max_element(side.begin(), side.end()) + 1;
+  std::vector<char> split(nEdges, 0);
   for (Eigen::Index f = 0; f < nF; ++f)
     if (marked[f])
-      for (int k = 0; k < 3; ++k) split.insert(edgeKey(F(f, k), F(f, (k + 1) % 3), nV));
+      for (int k = 0; k < 3; ++k) split[side[3 * f + k]] = 1;
   // Closure: a face with two split edges gets its third split too (then it is red).
   for (bool changed = true; changed;) {
     changed = false;
     for (Eigen::Index f = 0; f < nF; ++f) {
-      int count = 0;
-      for (int k = 0; k < 3; ++k) count += split.count(edgeKey(F(f, k), F(f, (k + 1) % 3), nV)) > 0;
+      const int count = split[side[3 * f]] + split[side[3 * f + 1]] + split[side[3 * f + 2]];
       if (count == 2) {
-        for (int k = 0; k < 3; ++k) split.insert(edgeKey(F(f, k), F(f, (k + 1) % 3), nV));
+        for (int k = 0; k < 3; ++k) split[side[3 * f + k]] = 1;
         changed = true;
       }
     }
   }
-  std::unordered_map<long long, int> mid;
+  // New vertices numbered in the order the faces first ask for them.
+  std::vector<int> mid(nEdges, -1);
   std::vector<Eigen::Vector3d> extra;
-  auto midpoint = [&](int a, int b) {
-    auto [it, fresh] = mid.emplace(edgeKey(a, b, nV), static_cast<int>(nV + extra.size()));
-    if (fresh) extra.push_back(0.5 * (V.row(a) + V.row(b)).transpose());
-    return it->second;
+  auto midpoint = [&](Eigen::Index f, int k) {
+    int& m = mid[side[3 * f + k]];
+    if (m < 0) {
+      m = nV + static_cast<int>(extra.size());
+      extra.push_back(0.5 * (V.row(F(f, k)) + V.row(F(f, (k + 1) % 3))).transpose());
+    }
+    return m;
   };
+  std::size_t children = 0;
+  for (Eigen::Index f = 0; f < nF; ++f) {
+    const int count = split[side[3 * f]] + split[side[3 * f + 1]] + split[side[3 * f + 2]];
+    children += count == 0 ? 1 : count == 3 ? 4 : 2;
+  }
   std::vector<Eigen::Vector3i> out;
-  out.reserve(static_cast<std::size_t>(nF) * 2);
+  out.reserve(children);
   FaceOrigin next, nextStep;
+  for (auto [from, to] : {std::pair{origin, &next}, std::pair{step, &nextStep}})
+    if (from) to->face.reserve(children), to->bary.reserve(children);
   // A child face with corners given by local positions 0..5 of the parent (corners 0-2, midpoints of 01, 12, 20).
   auto emit = [&](Eigen::Index f, int a, int b, int c, std::array<int, 3> local) {
     out.emplace_back(a, b, c);
@@ -69,7 +106,7 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
   for (Eigen::Index f = 0; f < nF; ++f) {
     int splitLocal = -1, count = 0;
     for (int k = 0; k < 3; ++k)
-      if (split.count(edgeKey(F(f, k), F(f, (k + 1) % 3), nV))) {
+      if (split[side[3 * f + k]]) {
         ++count;
         splitLocal = k;
       }
@@ -77,7 +114,7 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
     if (count == 0) {
       emit(f, a, b, c, {0, 1, 2});
     } else if (count == 3) {
-      const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+      const int ab = midpoint(f, 0), bc = midpoint(f, 1), ca = midpoint(f, 2);
       emit(f, a, ab, ca, {0, 3, 5});
       emit(f, ab, b, bc, {3, 1, 4});
       emit(f, ca, bc, c, {5, 4, 2});
@@ -85,7 +122,7 @@ int refineRedGreen(Eigen::MatrixX3d& V, Eigen::MatrixX3i& F, const std::vector<c
     } else {  // green: bisect the split edge from the opposite vertex
       const int k = splitLocal, k1 = (splitLocal + 1) % 3, k2 = (splitLocal + 2) % 3;
       const int p = F(f, k), q = F(f, k1), o = F(f, k2);
-      const int m = midpoint(p, q);
+      const int m = midpoint(f, k);
       emit(f, p, m, o, {k, 3 + k, k2});
       emit(f, m, q, o, {3 + k, k1, k2});
     }
