@@ -88,6 +88,15 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
   // History widths shrink round by round (nested spaces).
   for (std::size_t i = 1; i < ref["history"].size(); ++i)
     EXPECT_LE(ref["history"][i]["relative_width"].get<double>(), ref["history"][i - 1]["relative_width"].get<double>());
+  // The round the limit stopped at was far above the tolerance, where a round reports the width of its floating-point
+  // energies; the result is still that round's rigorous bracket: enclosures of positive width, [1/E(f1), E(f2)].
+  const json& e = j["energy_bounds"];
+  EXPECT_LT(e["f1"][0].get<double>(), e["f1"][1].get<double>());
+  EXPECT_LT(e["f2"][0].get<double>(), e["f2"][1].get<double>());
+  EXPECT_EQ(j["bounds"][1].get<double>(), e["f2"][1].get<double>());
+  EXPECT_LE(j["bounds"][0].get<double>(), 1.0 / e["f1"][1].get<double>());
+  EXPECT_GT(ref["rounding_floor"].get<double>(), 0.0);
+  EXPECT_EQ(ref["history"].back()["relative_width"].get<double>(), width);
   bool warned = false;
   for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("times the requested") != std::string::npos;
   EXPECT_TRUE(warned) << j["warnings"];

@@ -58,8 +58,9 @@ constexpr double kGradingShare = 0.1;
 
 struct QuadSolve {
   Eigen::VectorXd f1, f2;  // #dofs
-  Interval e1, e2;
+  Interval e1, e2;         // enclosures, or (not `enclosed`) the energies computed in floating point
   double relativeWidth = 0;
+  bool enclosed = false;
   FactorizationStats stats;
 };
 
@@ -78,9 +79,28 @@ double roundingFloor(const Interval& e1, const Interval& e2) {
   return 0.5 * (e1.width() / e1.lo + e2.width() / e2.lo);
 }
 
-QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V, const Eigen::VectorXd& lengths,
-                             const std::array<int, 4>& corners, int order, LinearSolver choice,
-                             const ExactSurface& exact, double refineTolerance, const QuadStart& start) {
+/// Sets q's energies and width: rigorous enclosures (docs/math.md, Rigorous bounds), or from the energies computed in
+/// floating point (`pointEnergies`: E(f1), E(f2)), which a round whose width is far above the tolerance reports
+/// instead (it cannot be the last; its enclosure would cost as much as its solves).
+void setEnergies(QuadSolve& q, const SurfaceMesh& conn, const Eigen::MatrixX3d& V, int order, const ExactSurface& exact,
+                 const std::array<double, 2>* pointEnergies) {
+  if (pointEnergies) {
+    q.e1 = {(*pointEnergies)[0], (*pointEnergies)[0]};
+    q.e2 = {(*pointEnergies)[1], (*pointEnergies)[1]};
+  } else {
+    const std::vector<Interval> energies = dirichletEnergyEnclosures(conn, V, order, {&q.f1, &q.f2}, nullptr, &exact);
+    q.e1 = energies[0];
+    q.e2 = energies[1];
+  }
+  q.enclosed = !pointEnergies;
+  if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
+    throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
+  q.relativeWidth = quadrilateralModuleBounds(q.e1, q.e2).width() / quadrilateralModuleValue(q.e1, q.e2);
+}
+
+QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::VectorXd& lengths,
+                             const std::array<int, 4>& corners, int order, LinearSolver choice, double refineTolerance,
+                             const QuadStart& start) {
   const CornerWalk walk = cornerWalk(conn, corners);
   LagrangeHarmonicSolver solver(conn, lengths, order, choice, conjugateGradientForTolerance(refineTolerance));
   const int nV = conn.nVertices();
@@ -95,12 +115,6 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::MatrixX3d& V,
   QuadSolve q;
   q.f1 = solveWith(0, 1, 2, 3, start.f1);  // 0 on γ1 = p1 → p2, 1 on γ3 = p3 → p4
   q.f2 = solveWith(1, 2, 3, 0, start.f2);  // 0 on γ2 = p2 → p3, 1 on γ4 = p4 → p1
-  const std::vector<Interval> energies = dirichletEnergyEnclosures(conn, V, order, {&q.f1, &q.f2}, nullptr, &exact);
-  q.e1 = energies[0];
-  q.e2 = energies[1];
-  if (!(q.e1.lo > 0 && q.e2.lo > 0) || !std::isfinite(q.e1.hi) || !std::isfinite(q.e2.hi))
-    throw NumericalError("quadrilateral: harmonic energies are not positive and finite");
-  q.relativeWidth = quadrilateralModuleBounds(q.e1, q.e2).width() / quadrilateralModuleValue(q.e1, q.e2);
   q.stats = solver.stats();
   return q;
 }
@@ -160,6 +174,11 @@ std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Ei
   }
   return graded;
 }
+
+/// A round whose width, from the energies computed in floating point, is above this many tolerances reports that
+/// width instead of enclosing its energies: it is not the last round (the enclosed width differs from it by rounding,
+/// ~1e-13), and its enclosure cost as much as its iterative solves.
+constexpr double kEnclosedFromTolerances = 2.0;
 
 /// From this many unknowns on, a round that starts from the previous round's solution is solved iteratively under
 /// LinearSolver::Auto (below, a factorization costs no more: measured on the SC quadrilaterals at 6K-60K P2 dofs).
@@ -294,30 +313,36 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     const LinearSolver choice = options.solver == LinearSolver::Auto && start.f1.size() && dofs >= kWarmStartDofs
                                     ? LinearSolver::Iterative
                                     : options.solver;
-    const QuadSolve q =
-        solveQuadrilateral(refined.conn(), refined.V(), lengths, corners, options.order, choice, exact,
+    QuadSolve q =
+        solveQuadrilateral(refined.conn(), lengths, corners, options.order, choice,
                            roundSolveTolerance(r.refinementHistory, dofs, options.order, options.refineTolerance), start);
     r.solver += q.stats;
+    const FacePairIntegrals pairs = facePairIntegrals(refined.conn(), lengths, options.order, q.f2, q.f1);
+    const std::array<double, 2> pointEnergies{pairs.bb.sum(), pairs.aa.sum()};  // E(f1), E(f2)
+    const Interval point1{pointEnergies[0], pointEnergies[0]}, point2{pointEnergies[1], pointEnergies[1]};
+    const bool farAbove = options.refineTolerance > 0 && !r.refinementHistory.empty() &&
+                          quadrilateralModuleBounds(point1, point2).width() >
+                              kEnclosedFromTolerances * options.refineTolerance * quadrilateralModuleValue(point1, point2);
+    setEnergies(q, refined.conn(), refined.V(), options.order, exact, farAbove ? &pointEnergies : nullptr);
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
-    const double lambda = quadrilateralModuleValue(q.e1, q.e2);
-    const Eigen::VectorXd defect = facePairIntegrals(refined.conn(), lengths, options.order, q.f2, q.f1).defect(lambda);
+    const Eigen::VectorXd defect = pairs.defect(quadrilateralModuleValue(q.e1, q.e2));
     r.refinementHistory.push_back({static_cast<int>(refined.V().rows()), static_cast<int>(q.f1.size()),
                                    q.relativeWidth, defect.sum()});
-    last = q;
-    r.roundingFloor = roundingFloor(q.e1, q.e2);
-    if (!(options.refineTolerance > 0 && q.relativeWidth > options.refineTolerance)) break;
-    if (options.refineTolerance < r.roundingFloor) {  // no refinement can reach it: say so now
+    last = std::move(q);
+    if (last.enclosed) r.roundingFloor = roundingFloor(last.e1, last.e2);
+    if (!(options.refineTolerance > 0 && last.relativeWidth > options.refineTolerance)) break;
+    if (last.enclosed && options.refineTolerance < r.roundingFloor) {  // no refinement can reach it: say so now
       r.belowRoundingFloor = true;
       break;
     }
     std::vector<GradedVertex> graded =
-        predictedGrading(refined, defect, singular, options.refineTolerance / q.relativeWidth);
+        predictedGrading(refined, defect, singular, options.refineTolerance / last.relativeWidth);
     const std::vector<char> marked =
-        dorflerMarking(defect, roundDorflerFraction(q.relativeWidth, r.roundingFloor, options.refineTolerance,
+        dorflerMarking(defect, roundDorflerFraction(last.relativeWidth, r.roundingFloor, options.refineTolerance,
                                                     options.order, options.dorflerTheta));
     const bool warmStart = options.solver != LinearSolver::Direct;  // the next round's solves start from f1, f2
-    const Eigen::MatrixXd f1Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, q.f1) : Eigen::MatrixXd();
-    const Eigen::MatrixXd f2Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, q.f2) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f1Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, last.f1) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f2Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, last.f2) : Eigen::MatrixXd();
     if (!refined.refine(marked, graded, options.maxVertices)) {
       graded.clear();  // near the limit: the marked faces alone may still fit
       if (!refined.refine(marked, graded, options.maxVertices)) {
@@ -332,6 +357,11 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
       start.f1 = prolongToRefinement(f1Nodes, options.order, refined.conn(), refined.step());
       start.f2 = prolongToRefinement(f2Nodes, options.order, refined.conn(), refined.step());
     }
+  }
+  if (!last.enclosed) {  // stopped by the vertex limit after a round far above the tolerance
+    setEnergies(last, refined.conn(), refined.V(), options.order, exact, nullptr);
+    r.refinementHistory.back().relativeWidth = last.relativeWidth;
+    r.roundingFloor = roundingFloor(last.e1, last.e2);
   }
   const QuadSolve& q = last;
   r.energyF1Bounds = q.e1;
