@@ -174,3 +174,25 @@ TEST(AdaptiveRefinement, SchwarzChristoffelQuadrilateralToOneInTenBillion) {
   for (std::size_t k = 1; k < r.refinementHistory.size(); ++k)
     EXPECT_LT(r.refinementHistory[k].relativeWidth, r.refinementHistory[k - 1].relativeWidth + 1e-12);
 }
+
+// On a refined surface the enclosure's block sums are added pairwise, so its relative width (the bracket's rounding
+// floor) does not grow with the number of faces: the same smooth function enclosed on 64x the faces is as tightly
+// enclosed (added in order, the 240 block sums of the fine mesh widened it by a further ~25 %).
+TEST(AdaptiveRefinement, EnclosureFloorDoesNotGrowWithTheFaces) {
+  const GeneratedSurface g = polygonQuadrilateralMesh({8, 3}, {-1, 1}, 0.4);
+  const auto s = makeSurface(g);
+  AdaptiveMesh mesh(s.mesh.V, s.mesh.F, *s.conn);
+  std::vector<double> relativeWidth;
+  for (int level = 1; level <= 5; ++level) {
+    ASSERT_TRUE(mesh.refine(std::vector<char>(mesh.F().rows(), 1), {}, 10'000'000));
+    if (level != 2 && level != 5) continue;
+    const Eigen::VectorXd u = interpolantP2(mesh.conn(), mesh.V(), [](const Eigen::Vector3d& x) {
+      return std::sin(x.x()) * std::cosh(x.y());  // harmonic, varying over the whole polygon
+    });
+    const ExactSurface exact{&s.mesh.V, &s.conn->faces(), &mesh.origin()};
+    const Interval e = dirichletEnergyEnclosure(mesh.conn(), mesh.V(), 2, u, nullptr, &exact);
+    relativeWidth.push_back(e.width() / e.lo);
+  }
+  ASSERT_EQ(relativeWidth.size(), 2u);
+  EXPECT_LT(relativeWidth[1], 1.1 * relativeWidth[0]) << relativeWidth[0] << " " << relativeWidth[1];
+}

@@ -400,8 +400,8 @@ std::vector<Interval> dirichletEnergyEnclosures(const SurfaceMesh& mesh, const E
     if (u->size() != lagrangeDofCount(mesh, order))
       throw InvalidRequestError("energy enclosure: the function has the wrong number of dofs");
   if (exact && exact->origin->face.empty()) exact = nullptr;  // the identity: the mesh is the exact surface
-  // Sum in blocks, then the block sums in order: the outward widening grows with the block size plus the block
-  // count instead of with #F. The last block holds the remaining faces (possibly none).
+  // Sum in blocks, then the block sums (below): the outward widening grows with the block size plus the block count
+  // (or its logarithm) instead of with #F. The last block holds the remaining faces (possibly none).
   constexpr int kBlock = 1024;
   const std::size_t n = functions.size();
   const int nF = mesh.nFaces(), nBlocks = nF / kBlock + 1;
@@ -428,10 +428,22 @@ std::vector<Interval> dirichletEnergyEnclosures(const SurfaceMesh& mesh, const E
   for (int t = 1; t < threads; ++t) helpers.emplace_back(sumBlocks, nBlocks * t / threads, nBlocks * (t + 1) / threads);
   sumBlocks(0, nBlocks / threads);
   for (std::thread& h : helpers) h.join();
+  // The block sums: in order on the input surface; on a refined one pairwise, so that the widening grows with the
+  // logarithm of the block count, not with the count (the rounding floor of a refine-to bracket then stays that of
+  // its first mesh: 2.9e-13 on SC 7+5i, where in order it grew to 1.4e-12 at 10M unknowns).
   std::vector<Interval> result;
+  std::vector<Iv> level(nBlocks);
   for (std::size_t m = 0; m < n; ++m) {
+    for (int b = 0; b < nBlocks; ++b) level[b] = blocks[static_cast<std::size_t>(b) * n + m];
     Iv total{0, 0};
-    for (int b = 0; b < nBlocks; ++b) total = total + blocks[static_cast<std::size_t>(b) * n + m];
+    if (!exact) {
+      for (const Iv& block : level) total = total + block;
+    } else {
+      for (std::size_t size = level.size(); size > 1; size = (size + 1) / 2)
+        for (std::size_t i = 0; i < size / 2 + size % 2; ++i)
+          level[i] = 2 * i + 1 < size ? level[2 * i] + level[2 * i + 1] : level[2 * i];
+      total = level[0];
+    }
     result.push_back({total.lo, total.hi});
   }
   return result;
