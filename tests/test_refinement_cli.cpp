@@ -144,6 +144,36 @@ TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
   EXPECT_LT(okRef["rounding_floor"].get<double>(), 1e-6);
 }
 
+// A tolerance above the floor but out of the vertex limit's reach (7+5i to 5e-13 would need ~13M unknowns, the
+// limit allows ~12M) is given up as soon as the rounds predict it, not after minutes and gigabytes of rounds up to the
+// limit; the result is the last round's rigorous bracket, holding the Schwarz–Christoffel value.
+TEST(RefinementCli, ToleranceBeyondTheVertexLimitIsGivenUpOnThePrediction) {
+  const std::string dir = scratchDir("beyond_limit");
+  const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
+  ASSERT_EQ(g.exitCode, 0) << g.err;
+  std::string corners;
+  const json generated = json::parse(g.out);
+  for (int c : generated["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
+  const auto r = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "5e-13", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& ref = j["refinement"];
+  EXPECT_TRUE(ref["limited"].get<bool>());
+  EXPECT_FALSE(ref.contains("below_rounding_floor"));
+  EXPECT_LT(ref["rounding_floor"].get<double>(), 5e-13);
+  EXPECT_LT(ref["vertices"].get<int>(), 100'000);  // stopped long before the 3M-vertex limit
+  EXPECT_GT(ref["missed_by"].get<double>(), 1.0);
+  EXPECT_LE(j["bounds"][0].get<double>(), 1.17336589158553);
+  EXPECT_GE(j["bounds"][1].get<double>(), 1.17336589158553);
+  const json& e = j["energy_bounds"];
+  EXPECT_LT(e["f1"][0].get<double>(), e["f1"][1].get<double>());  // the last round enclosed
+  // The unknowns predicted, beyond those the 3M-vertex limit allows (at the mesh's dofs per vertex).
+  EXPECT_GT(ref["predicted_dofs"].get<double>(), 3e6 * ref["dofs"].get<double>() / ref["vertices"].get<double>());
+  bool warned = false;
+  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("vertex limit") != std::string::npos;
+  EXPECT_TRUE(warned) << j["warnings"];
+}
+
 TEST(RefinementCli, OrderOnACircleDomainIsRefused) {
   // Circle domains use no finite elements of selectable order: the flag must not be silently ignored.
   const std::string dir = scratchDir("order_circle_domain");

@@ -180,6 +180,11 @@ std::vector<GradedVertex> predictedGrading(const AdaptiveMesh& refined, const Ei
 /// ~1e-13), and its enclosure cost as much as its iterative solves.
 constexpr double kEnclosedFromTolerances = 2.0;
 
+/// Refinement stops (refinementLimited) as soon as the tolerance is predicted to need more than this many times the
+/// unknowns the vertex limit allows (dofsForTolerance): the rounds up to the limit would take minutes and gigabytes
+/// to reach the same answer (7+5i to 5e-13: 136 s and 5.6 GB to a width of 1.7x the tolerance).
+constexpr double kBeyondTheLimit = 1.0;
+
 /// From this many unknowns on, a round that starts from the previous round's solution is solved iteratively under
 /// LinearSolver::Auto (below, a factorization costs no more: measured on the SC quadrilaterals at 6K-60K P2 dofs).
 constexpr int kWarmStartDofs = 20'000;
@@ -212,6 +217,18 @@ double roundSolveTolerance(const std::vector<RefinementStep>& history, int dofs,
   const RefinementStep& previous = history.back();
   const double predicted = previous.relativeWidth * std::pow(static_cast<double>(previous.dofs) / dofs, order);
   return std::max(tolerance, 0.5 * predicted);
+}
+
+/// The unknowns at which the gap above the rounding floor (width − floor) would reach tolerance − floor, shrinking
+/// like dofs^(−p) from the last round: p the larger of the element order and the exponent the last two rounds
+/// showed (the optimistic one, so that only a tolerance clearly out of reach is given up). 0 before two rounds.
+double dofsForTolerance(const std::vector<RefinementStep>& history, double floor, double tolerance, int order) {
+  if (history.size() < 2 || !(tolerance > floor)) return 0;
+  const RefinementStep &previous = history[history.size() - 2], &now = history.back();
+  const double gap = now.relativeWidth - floor, previousGap = previous.relativeWidth - floor;
+  if (!(gap > 0 && previousGap > gap && now.dofs > previous.dofs)) return 0;
+  const double observed = std::log(previousGap / gap) / std::log(static_cast<double>(now.dofs) / previous.dofs);
+  return now.dofs * std::pow(gap / (tolerance - floor), 1 / std::max<double>(order, observed));
 }
 
 }  // namespace
@@ -335,6 +352,12 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
       r.belowRoundingFloor = true;
       break;
     }
+    r.predictedDofs = dofsForTolerance(r.refinementHistory, r.roundingFloor, options.refineTolerance, options.order);
+    if (r.predictedDofs > kBeyondTheLimit * options.maxVertices * dofs / static_cast<double>(refined.V().rows())) {
+      r.refinementLimited = true;  // the vertex limit would stop it later, after most of the time and memory
+      break;
+    }
+    r.predictedDofs = 0;
     std::vector<GradedVertex> graded =
         predictedGrading(refined, defect, singular, options.refineTolerance / last.relativeWidth);
     const std::vector<char> marked =

@@ -111,6 +111,7 @@ struct ClassFields {
     j["refinement"]["corner_grading_levels"] = q.cornerGradingLevels;
     j["refinement"]["rounding_floor"] = q.roundingFloor;
     if (q.belowRoundingFloor) j["refinement"]["below_rounding_floor"] = true;
+    if (q.predictedDofs > 0) j["refinement"]["predicted_dofs"] = q.predictedDofs;  // stopped on the prediction
     j["solver"] = factorizationObject(q.solver);
   }
 

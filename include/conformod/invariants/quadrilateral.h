@@ -48,6 +48,9 @@ struct QuadrilateralResult {
   /// a-priori grading before the first solve plus the predicted ones of the rounds.
   std::array<int, 4> cornerGradingLevels{};
   bool refinementLimited = false;  ///< refinement stopped by maxVertices before reaching the tolerance
+  /// With refinementLimited: the unknowns the tolerance was predicted to need, beyond what maxVertices allows, when
+  /// refinement stopped on that prediction instead of at the limit (0: it stopped at the limit).
+  double predictedDofs = 0;
   /// The bracket's relative width from floating point alone on the final mesh (no discretization gap, energies at
   /// their enclosures' midpoints): half the enclosures' relative widths. A refineTolerance below it is not reached.
   double roundingFloor = 0;
