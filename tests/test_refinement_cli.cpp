@@ -88,6 +88,15 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
   // History widths shrink round by round (nested spaces).
   for (std::size_t i = 1; i < ref["history"].size(); ++i)
     EXPECT_LE(ref["history"][i]["relative_width"].get<double>(), ref["history"][i - 1]["relative_width"].get<double>());
+  // The round the limit stopped at was far above the tolerance, where a round reports the width of its floating-point
+  // energies; the result is still that round's rigorous bracket: enclosures of positive width, [1/E(f1), E(f2)].
+  const json& e = j["energy_bounds"];
+  EXPECT_LT(e["f1"][0].get<double>(), e["f1"][1].get<double>());
+  EXPECT_LT(e["f2"][0].get<double>(), e["f2"][1].get<double>());
+  EXPECT_EQ(j["bounds"][1].get<double>(), e["f2"][1].get<double>());
+  EXPECT_LE(j["bounds"][0].get<double>(), 1.0 / e["f1"][1].get<double>());
+  EXPECT_GT(ref["rounding_floor"].get<double>(), 0.0);
+  EXPECT_EQ(ref["history"].back()["relative_width"].get<double>(), width);
   bool warned = false;
   for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("times the requested") != std::string::npos;
   EXPECT_TRUE(warned) << j["warnings"];
@@ -133,6 +142,36 @@ TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
   EXPECT_TRUE(okRef["reached"].get<bool>());
   EXPECT_FALSE(okRef.contains("below_rounding_floor"));
   EXPECT_LT(okRef["rounding_floor"].get<double>(), 1e-6);
+}
+
+// A tolerance above the floor but out of the vertex limit's reach (7+5i to 5e-13 would need ~13M unknowns, the
+// limit allows ~12M) is given up as soon as the rounds predict it, not after minutes and gigabytes of rounds up to the
+// limit; the result is the last round's rigorous bracket, holding the Schwarz–Christoffel value.
+TEST(RefinementCli, ToleranceBeyondTheVertexLimitIsGivenUpOnThePrediction) {
+  const std::string dir = scratchDir("beyond_limit");
+  const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
+  ASSERT_EQ(g.exitCode, 0) << g.err;
+  std::string corners;
+  const json generated = json::parse(g.out);
+  for (int c : generated["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
+  const auto r = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "5e-13", "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& ref = j["refinement"];
+  EXPECT_TRUE(ref["limited"].get<bool>());
+  EXPECT_FALSE(ref.contains("below_rounding_floor"));
+  EXPECT_LT(ref["rounding_floor"].get<double>(), 5e-13);
+  EXPECT_LT(ref["vertices"].get<int>(), 100'000);  // stopped long before the 3M-vertex limit
+  EXPECT_GT(ref["missed_by"].get<double>(), 1.0);
+  EXPECT_LE(j["bounds"][0].get<double>(), 1.17336589158553);
+  EXPECT_GE(j["bounds"][1].get<double>(), 1.17336589158553);
+  const json& e = j["energy_bounds"];
+  EXPECT_LT(e["f1"][0].get<double>(), e["f1"][1].get<double>());  // the last round enclosed
+  // The unknowns predicted, beyond those the 3M-vertex limit allows (at the mesh's dofs per vertex).
+  EXPECT_GT(ref["predicted_dofs"].get<double>(), 3e6 * ref["dofs"].get<double>() / ref["vertices"].get<double>());
+  bool warned = false;
+  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("vertex limit") != std::string::npos;
+  EXPECT_TRUE(warned) << j["warnings"];
 }
 
 TEST(RefinementCli, OrderOnACircleDomainIsRefused) {
