@@ -56,6 +56,13 @@ void markArc(const CornerWalk& w, int a, int b, double value, std::vector<char>&
 /// Fraction of the tolerated relative gap each corner's singular part may keep after grading.
 constexpr double kGradingShare = 0.1;
 
+/// Each iterative solve stops when its estimated relative energy excess is below this fraction of its round's
+/// tolerance (conjugateGradientForTolerance). The two excesses add to the bracket's width, at most 8 % of the
+/// tolerance on top of the gap the last round aims at (kLastRoundAim, below); warm-started solves stop below their
+/// target, and on the SC quadrilaterals the final widths moved by < 1 % from those at 1 %, with 9-10 % fewer
+/// iterations.
+constexpr double kSolveShareOfTolerance = 0.04;
+
 struct QuadSolve {
   Eigen::VectorXd f1, f2;  // #dofs
   Interval e1, e2;         // enclosures, or (not `enclosed`) the energies computed in floating point
@@ -102,7 +109,8 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::VectorXd& len
                              const std::array<int, 4>& corners, int order, LinearSolver choice, double refineTolerance,
                              const QuadStart& start) {
   const CornerWalk walk = cornerWalk(conn, corners);
-  LagrangeHarmonicSolver solver(conn, lengths, order, choice, conjugateGradientForTolerance(refineTolerance));
+  LagrangeHarmonicSolver solver(conn, lengths, order, choice,
+                                conjugateGradientForTolerance(refineTolerance, kSolveShareOfTolerance));
   const int nV = conn.nVertices();
   auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo, const Eigen::VectorXd& from) {
     std::vector<char> fixed(nV, 0);
@@ -209,7 +217,7 @@ double roundDorflerFraction(double width, double floor, double tolerance, int or
   return theta > maxTheta && theta <= kLastRoundMaxTheta ? theta : maxTheta;
 }
 
-/// Tolerance the iterative solves of a round stop at (1 % of it, conjugateGradientForTolerance): the final one, or
+/// Tolerance the iterative solves of a round stop at (kSolveShareOfTolerance of it): the final one, or
 /// half of the width the round is predicted to reach (the previous width × (previous dofs / dofs)^order), whichever
 /// is larger; a solve more exact than its round's bracket only costs iterations.
 double roundSolveTolerance(const std::vector<RefinementStep>& history, int dofs, int order, double tolerance) {

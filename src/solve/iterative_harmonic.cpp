@@ -30,9 +30,9 @@ LinearSolver parseLinearSolver(const std::string& name) {
   throw InvalidRequestError("linear solver '" + name + "' is not one of auto, direct, iterative");
 }
 
-ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance) {
+ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance, double share) {
   ConjugateGradientOptions cg;
-  if (refineTolerance > 0) cg.relativeEnergyTolerance = std::min(cg.relativeEnergyTolerance, 0.01 * refineTolerance);
+  if (refineTolerance > 0) cg.relativeEnergyTolerance = std::min(cg.relativeEnergyTolerance, share * refineTolerance);
   return cg;
 }
 

@@ -50,9 +50,9 @@ const char* toString(LinearSolver solver);
 LinearSolver parseLinearSolver(const std::string& name);
 
 /// The stopping rule for solves refined to a relative bracket width `refineTolerance` (0: none): an iterative solve
-/// adds its energy excess to the bracket's relative width, so it stops at 1 % of the tolerance (at most the default
-/// 1e-10).
-ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance);
+/// adds its energy excess to the bracket's relative width, so it stops at `share` of the tolerance (1 % unless the
+/// caller budgets more; at most the default 1e-10).
+ConjugateGradientOptions conjugateGradientForTolerance(double refineTolerance, double share = 0.01);
 
 class IterativeHarmonicSolver {
  public:
