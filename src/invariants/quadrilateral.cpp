@@ -347,7 +347,8 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     const Interval point1{pointEnergies[0], pointEnergies[0]}, point2{pointEnergies[1], pointEnergies[1]};
     const bool farAbove = options.refineTolerance > 0 && !r.refinementHistory.empty() &&
                           quadrilateralModuleBounds(point1, point2).width() >
-                              kEnclosedFromTolerances * options.refineTolerance * quadrilateralModuleValue(point1, point2);
+                              kEnclosedFromTolerances * options.refineTolerance *
+                                  quadrilateralModuleValue(point1, point2);
     setEnergies(q, refined.conn(), refined.V(), options.order, exact, farAbove ? &pointEnergies : nullptr);
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const Eigen::VectorXd defect = pairs.defect(quadrilateralModuleValue(q.e1, q.e2));
@@ -372,8 +373,10 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
         dorflerMarking(defect, roundDorflerFraction(last.relativeWidth, r.roundingFloor, options.refineTolerance,
                                                     options.order, options.dorflerTheta));
     const bool warmStart = options.solver != LinearSolver::Direct;  // the next round's solves start from f1, f2
-    const Eigen::MatrixXd f1Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, last.f1) : Eigen::MatrixXd();
-    const Eigen::MatrixXd f2Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, last.f2) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f1Nodes =
+        warmStart ? faceNodeValues(refined.conn(), options.order, last.f1) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f2Nodes =
+        warmStart ? faceNodeValues(refined.conn(), options.order, last.f2) : Eigen::MatrixXd();
     if (!refined.refine(marked, graded, options.maxVertices)) {
       graded.clear();  // near the limit: the marked faces alone may still fit
       if (!refined.refine(marked, graded, options.maxVertices)) {

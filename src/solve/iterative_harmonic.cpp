@@ -172,7 +172,8 @@ Eigen::VectorXd IterativeHarmonicSolver::solve(const std::vector<char>& isFixed,
       for (std::size_t k = 0; k < chains.dofs.size(); ++k) z[chains.dofs[k]] = chainZ[k];
     }
     z.head(nV) += coarseZ;
-    for (int e = 0; e < m.mesh.nEdges(); ++e) z[nV + e] += 0.5 * (coarseZ[m.edgeEnds[e][0]] + coarseZ[m.edgeEnds[e][1]]);
+    for (int e = 0; e < m.mesh.nEdges(); ++e)
+      z[nV + e] += 0.5 * (coarseZ[m.edgeEnds[e][0]] + coarseZ[m.edgeEnds[e][1]]);
     mask(z);
   };
   // Minimising uᵀKu + 2uᵀc over the free dofs: the residual is −c − Ku there, i.e. b = −c (masked) less A(u).
