@@ -56,6 +56,13 @@ void markArc(const CornerWalk& w, int a, int b, double value, std::vector<char>&
 /// Fraction of the tolerated relative gap each corner's singular part may keep after grading.
 constexpr double kGradingShare = 0.1;
 
+/// Each iterative solve stops when its estimated relative energy excess is below this fraction of its round's
+/// tolerance (conjugateGradientForTolerance). The two excesses add to the bracket's width, at most 8 % of the
+/// tolerance on top of the gap the last round aims at (kLastRoundAim, below); warm-started solves stop below their
+/// target, and on the SC quadrilaterals the final widths moved by < 1 % from those at 1 %, with 9-10 % fewer
+/// iterations.
+constexpr double kSolveShareOfTolerance = 0.04;
+
 struct QuadSolve {
   Eigen::VectorXd f1, f2;  // #dofs
   Interval e1, e2;         // enclosures, or (not `enclosed`) the energies computed in floating point
@@ -102,7 +109,8 @@ QuadSolve solveQuadrilateral(const SurfaceMesh& conn, const Eigen::VectorXd& len
                              const std::array<int, 4>& corners, int order, LinearSolver choice, double refineTolerance,
                              const QuadStart& start) {
   const CornerWalk walk = cornerWalk(conn, corners);
-  LagrangeHarmonicSolver solver(conn, lengths, order, choice, conjugateGradientForTolerance(refineTolerance));
+  LagrangeHarmonicSolver solver(conn, lengths, order, choice,
+                                conjugateGradientForTolerance(refineTolerance, kSolveShareOfTolerance));
   const int nV = conn.nVertices();
   auto solveWith = [&](int zeroFrom, int zeroTo, int oneFrom, int oneTo, const Eigen::VectorXd& from) {
     std::vector<char> fixed(nV, 0);
@@ -209,7 +217,7 @@ double roundDorflerFraction(double width, double floor, double tolerance, int or
   return theta > maxTheta && theta <= kLastRoundMaxTheta ? theta : maxTheta;
 }
 
-/// Tolerance the iterative solves of a round stop at (1 % of it, conjugateGradientForTolerance): the final one, or
+/// Tolerance the iterative solves of a round stop at (kSolveShareOfTolerance of it): the final one, or
 /// half of the width the round is predicted to reach (the previous width × (previous dofs / dofs)^order), whichever
 /// is larger; a solve more exact than its round's bracket only costs iterations.
 double roundSolveTolerance(const std::vector<RefinementStep>& history, int dofs, int order, double tolerance) {
@@ -339,7 +347,8 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
     const Interval point1{pointEnergies[0], pointEnergies[0]}, point2{pointEnergies[1], pointEnergies[1]};
     const bool farAbove = options.refineTolerance > 0 && !r.refinementHistory.empty() &&
                           quadrilateralModuleBounds(point1, point2).width() >
-                              kEnclosedFromTolerances * options.refineTolerance * quadrilateralModuleValue(point1, point2);
+                              kEnclosedFromTolerances * options.refineTolerance *
+                                  quadrilateralModuleValue(point1, point2);
     setEnergies(q, refined.conn(), refined.V(), options.order, exact, farAbove ? &pointEnergies : nullptr);
     // The defect of f2 + i·λ·f1 per face: where the bracket's gap lives.
     const Eigen::VectorXd defect = pairs.defect(quadrilateralModuleValue(q.e1, q.e2));
@@ -364,8 +373,10 @@ QuadrilateralResult computeQuadrilateralModule(const TriangleMesh& mesh, const S
         dorflerMarking(defect, roundDorflerFraction(last.relativeWidth, r.roundingFloor, options.refineTolerance,
                                                     options.order, options.dorflerTheta));
     const bool warmStart = options.solver != LinearSolver::Direct;  // the next round's solves start from f1, f2
-    const Eigen::MatrixXd f1Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, last.f1) : Eigen::MatrixXd();
-    const Eigen::MatrixXd f2Nodes = warmStart ? faceNodeValues(refined.conn(), options.order, last.f2) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f1Nodes =
+        warmStart ? faceNodeValues(refined.conn(), options.order, last.f1) : Eigen::MatrixXd();
+    const Eigen::MatrixXd f2Nodes =
+        warmStart ? faceNodeValues(refined.conn(), options.order, last.f2) : Eigen::MatrixXd();
     if (!refined.refine(marked, graded, options.maxVertices)) {
       graded.clear();  // near the limit: the marked faces alone may still fit
       if (!refined.refine(marked, graded, options.maxVertices)) {
