@@ -611,7 +611,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
                           " Newton steps (angle error " + fmt(it.error) + ")");
   };
   int tinySteps = 0;
-  double relativeShift = 0;  // the Levenberg shift that factored the last Hessian (factorizeHessian)
+  double relativeShift = options.initialRelativeShift;  // the shift that factored the last Hessian (factorizeHessian)
   while (it.error > options.angleTolerance) {
     if (stats.newtonSteps >= options.maxNewtonSteps)
       throw NumericalError("hyperbolic flow did not converge in " + std::to_string(options.maxNewtonSteps) +
@@ -649,6 +649,7 @@ HyperbolicMetricResult hyperbolicMetric(const SurfaceMesh& mesh, const Eigen::Ve
       result.maxGeodesicCurvature = std::max(result.maxGeodesicCurvature, std::abs(it.terms.gradient[v]));
   result.stats.degenerateTriangles = it.terms.degenerateTriangles;
   result.stats.finalAngleError = it.error;
+  result.stats.relativeShift = relativeShift;
   result.stats.seconds = secondsSince(t0);
   return result;
 }

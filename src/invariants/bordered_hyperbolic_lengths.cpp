@@ -87,6 +87,7 @@ BorderedHyperbolicLengths borderedHyperbolicLengths(const TriangleMesh& mesh, co
   if (errorEstimate) {
     const EstimateMesh fine = estimateFineMesh(mesh);
     options.initialU = prolongToSubdivision(coarse.u, mesh, fine.mesh);  // as the circle domains' fine solve
+    options.initialRelativeShift = coarse.stats.relativeShift;
     const std::vector<double> fineLengths = fineLoopLengths(conn, coarse.loopLengths, options, fine, out.fineFlow);
     for (std::size_t li = 0; li < loops.size(); ++li) {
       BorderedHyperbolicLength& l = out.loops[li];

@@ -99,6 +99,7 @@ FineHyperbolicLengths fineHyperbolicLengths(const TriangleMesh& mesh, const Surf
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<double>& value = coarse.value;
   ho.initialU = prolongToSubdivision(coarse.coarse.u, mesh, fine.mesh);
+  ho.initialRelativeShift = coarse.coarse.stats.relativeShift;
   std::vector<int> fineLoop(value.size());
   for (std::size_t li = 0; li < value.size(); ++li) fineLoop[li] = fine.conn.boundaryLoopOf(conn.boundaryLoops()[li].front());
   const Eigen::VectorXd fineLengths = edgeLengths(fine.conn, fine.mesh.V);

@@ -67,6 +67,10 @@ struct HyperbolicFlowOptions {
   /// fine solve): called after every accepted Newton step with u and the angle error; returning true ends the solve
   /// there as converged (HyperbolicFlowStats::stoppedEarly; finalAngleError is then above angleTolerance).
   std::function<bool(const Eigen::VectorXd& u, double angleError)> acceptEarly;
+  /// Where the Levenberg ladder of the first factorization starts (shift / max |diagonal|), e.g. a coarser solve's
+  /// HyperbolicFlowStats::relativeShift for its refinement, whose near-degenerate triangles make the rounded Hessian
+  /// indefinite the same way; 0: unshifted first.
+  double initialRelativeShift = 0;
 };
 
 struct HyperbolicFlowStats {
@@ -79,6 +83,7 @@ struct HyperbolicFlowStats {
   double finalAngleError = 0;      ///< max_i |Θ_i − angle sum_i| at the solution
   double seconds = 0;
   bool stoppedEarly = false;       ///< HyperbolicFlowOptions::acceptEarly ended the solve before angleTolerance
+  double relativeShift = 0;        ///< the Levenberg shift (relative to the max |diagonal|) of the last factorization
 };
 
 /// Energy, gradient and Hessian of the flow at u on a fixed triangulation (exposed for tests).
