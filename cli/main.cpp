@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <malloc.h>
 #include <new>
 #include <string>
 #include <unistd.h>
@@ -61,11 +62,23 @@ void reexecWithProcessSettings(char** argv) {
 #endif
 }
 
+/// One malloc arena for all threads (glibc's M_ARENA_MAX, unless MALLOC_ARENA_MAX or a glibc.malloc.arena_max
+/// tunable is set): a circle domain's second thread (docs/performance.md "Circle domains on two threads") otherwise
+/// gets an arena of its own whose memory is all first touches, and its page faults cost more than the thread
+/// saves on small meshes (alex face without the estimate: 0.31 s against 0.26 s with one arena, and 10–50 MB less
+/// peak memory on the sample scans; bench/RESULTS.md).
+void shareOneMallocArena() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (std::getenv("MALLOC_ARENA_MAX") || (tunables && std::strstr(tunables, "glibc.malloc.arena_max"))) return;
+  mallopt(M_ARENA_MAX, 1);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   conformod::applySolverTuningDefault(true);  // on, unless CONFORMOD_SOLVER_TUNING=0
   reexecWithProcessSettings(argv);
+  shareOneMallocArena();
   CLI::App app{"conformod: conformal modules of triangle-mesh surfaces with boundary"};
   app.set_version_flag("--version", std::string("conformod ") + CONFORMOD_VERSION);
   app.require_subcommand(1);
