@@ -214,6 +214,24 @@ TEST(SolverTuning, CircleDomainEstimateIsBitIdenticalAndOnASecondThreadOnlyWhenO
   EXPECT_GT(on.result.fineHyperbolicFlow.newtonSteps, 0);
 }
 
+TEST(SolverTuning, AFlowAheadOnTheWrongOuterLoopIsRedoneOnTheRulesLoop) {
+  // Inversion in |z| = 0.5 swaps the unit circle and the hole |z| = 0.25 and maps the small hole (orthogonal to
+  // |z| = 0.5) onto itself: the two long loops tie in hyperbolic length, and on this mesh the capacity guess
+  // (likelyOuterLoop) is the other one of the pair, so the flow that ran ahead is discarded.
+  const double r = 0.05;
+  const GeneratedSurface g = circleDomainMesh({{0, 0}, {std::sqrt(0.25 + r * r), 0}}, {0.25, r}, 0.08);
+  const TriangleMesh mesh = triangleMeshFromArrays(g.V, g.F);
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  CircleDomainOptions options;
+  options.errorEstimate = false;
+  const auto [off, on] = offAndOn<CircleDomainResult>([&] { return computeCircleDomain(mesh, conn, options); });
+  if (std::thread::hardware_concurrency() > 1) ASSERT_FALSE(on.flowAhead) << "the guess was right: no test of the redo";
+  EXPECT_EQ(off.invariants, on.invariants);
+  EXPECT_TRUE((off.u.array() == on.u.array()).all());
+  ASSERT_EQ(off.circles.size(), on.circles.size());
+  for (std::size_t k = 0; k < on.circles.size(); ++k) EXPECT_EQ(off.circles[k].minVertex, on.circles[k].minVertex) << k;
+}
+
 TEST(SolverTuning, EnvironmentOverridesTheProgramDefault) {
   const bool before = solverTuningEnabled();
   const char* saved = std::getenv("CONFORMOD_SOLVER_TUNING");

@@ -637,6 +637,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   auto fineLengths = [&] { return fineHyperbolicLengths(mesh, conn, *rule.hyperbolic, *rule.fineLengthsOptions, *fine); };
   std::future<FineHyperbolicLengths> fineLengthsTask;
   if (rule.fineLengthsOptions && secondThread) fineLengthsTask = std::async(std::launch::async, fineLengths);
+  // mutant flow-ahead-unchecked [^SolverTuning\.]: "guessedOuter.get() == rule.outerLoop" -> "(guessedOuter.get(), true)"
   const bool flowAhead = flowTask.valid() && guessedOuter.get() == rule.outerLoop;
   const CircleFlowResult flow = flowAhead ? flowTask.get() : circleFlow(mesh, conn, roles, rule, options);
   result.flowAhead = flowAhead;
