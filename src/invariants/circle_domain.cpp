@@ -7,7 +7,6 @@
 #include <memory>
 #include <future>
 #include <optional>
-#include <thread>
 
 #include "conformod/errors.h"
 #include "conformod/invariants/circle_domain_estimate.h"
@@ -609,7 +608,8 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   // process-wide solver tuning on (the CLI's default, solver_tuning.h) the estimate's parts that nothing else waits
   // for run on a second thread: the subdivision beside the coarse hyperbolic solve, then the fine hyperbolic solve
   // beside the Euclidean flows. Every solve computes the same either way; only the wall time differs.
-  const bool secondThread = options.errorEstimate && solverTuningEnabled() && std::thread::hardware_concurrency() > 1;
+  const bool twoThreads = solverTuningThreads(2) == 2;
+  const bool secondThread = options.errorEstimate && twoThreads;
   std::optional<EstimateMesh> fine;
   std::future<EstimateMesh> fineMeshTask;
   if (options.errorEstimate) {
@@ -620,7 +620,7 @@ CircleDomainResult computeCircleDomain(const TriangleMesh& mesh, const SurfaceMe
   std::promise<int> guessPromise;
   std::future<int> guessedOuter = guessPromise.get_future();
   std::future<CircleFlowResult> flowTask;
-  if (solverTuningEnabled() && std::thread::hardware_concurrency() > 1 && flowCanRunAhead(conn, options))
+  if (twoThreads && flowCanRunAhead(conn, options))
     flowTask = std::async(std::launch::async, [&] {
       RuleLabelling guess;
       try {

@@ -421,9 +421,7 @@ std::vector<Interval> dirichletEnergyEnclosures(const SurfaceMesh& mesh, const E
   };
   // Blocks on several threads only under the process-wide solver tuning (solver_tuning.h: on in the CLI, off in
   // the library unless a program turns it on); the sums are the same either way.
-  const int threads = nF < kParallelEnclosureFaces || !solverTuningEnabled()
-                          ? 1
-                          : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+  const int threads = nF < kParallelEnclosureFaces ? 1 : solverTuningThreads(4);
   std::vector<std::thread> helpers;
   for (int t = 1; t < threads; ++t) helpers.emplace_back(sumBlocks, nBlocks * t / threads, nBlocks * (t + 1) / threads);
   sumBlocks(0, nBlocks / threads);

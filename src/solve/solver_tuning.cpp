@@ -17,6 +17,7 @@
 #include "conformod/solve/solver_tuning.h"
 
 #include <SuiteSparse_config.h>
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>
@@ -24,6 +25,7 @@
 #include <dlfcn.h>
 #include <mutex>
 #include <sys/mman.h>
+#include <thread>
 
 #include "conformod/solve/sparse_cholesky.h"
 #include "solver_tuning_internal.h"
@@ -122,6 +124,12 @@ void applySolverTuningDefault(bool enabled) {
 }
 
 bool solverTuningInlinesOpenMP() { return interposerLinked.load(); }
+
+int solverTuningThreads(int wanted) {
+  if (!solverTuningEnabled()) return 1;
+  const int hardware = static_cast<int>(std::max(std::thread::hardware_concurrency(), 1u));
+  return std::max(1, std::min(wanted, hardware));
+}
 
 void configureSolverThreads() {
   if (solverTuningEnabled()) setAllocationHooks(true);

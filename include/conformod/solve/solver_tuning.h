@@ -27,6 +27,10 @@ void setSolverTuning(bool enabled);
 /// The CLI calls applySolverTuningDefault(true) at start-up.
 void applySolverTuningDefault(bool enabled);
 
+/// Threads the library may use for work it can split (at most `wanted`): 1 while the tuning is off, else up to the
+/// machine's hardware threads. Energy enclosures of large meshes and a circle domain's side-by-side stages ask here.
+int solverTuningThreads(int wanted);
+
 /// True when the GOMP_parallel interposer (conformod::solver_tuning) is linked into this process, i.e. when the
 /// tuning can inline CHOLMOD's OpenMP regions. FactorizationStats::inlinedOpenMPRegions shows whether it did.
 bool solverTuningInlinesOpenMP();
