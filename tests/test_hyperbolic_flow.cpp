@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <string>
 #include <tuple>
 
 #include "conformod/errors.h"
@@ -141,18 +142,25 @@ TEST(HyperbolicFlow, NonConvergenceIsANumericalError) {
   EXPECT_THROW(hyperbolicMetric(c.conn, c.lengths, opt), NumericalError);
 }
 
+/// The hyperbolic metric of a sample scan, checked converged: angle error at rounding level and area
+/// −2πχ = 2π(n − 2) for n loops (Gauss–Bonnet, genus 0).
+HyperbolicMetricResult convergedMetricOfScan(const std::string& file) {
+  const TriangleMesh mesh = loadTriangleMesh(test::meshPath(file));
+  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
+  HyperbolicMetricResult r = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
+  EXPECT_LE(r.stats.finalAngleError, 1e-11) << file;
+  EXPECT_NEAR(r.area, 2 * M_PI * (static_cast<double>(r.loopLengths.size()) - 2), 1e-8) << file;
+  return r;
+}
+
 // The bunny scan's near-degenerate triangles make its rounded Hessian indefinite at 10 of its 14 Newton steps; each
 // such step used to fail unshifted and factor at the first Levenberg shift (25 factorizations). The ladder now starts
 // at the last shift that factored: one failure per solve, and the same boundary lengths to their tolerance.
 TEST(HyperbolicFlow, LevenbergShiftIsNotRediscoveredAtEveryStep) {
   REQUIRE_MESH_DIR();
-  const TriangleMesh mesh = loadTriangleMesh(test::meshPath("multi5_stanford_bunny_scan_gpp.off"));
-  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-  const HyperbolicMetricResult r = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
-  EXPECT_LE(r.stats.finalAngleError, 1e-11);
+  const HyperbolicMetricResult r = convergedMetricOfScan("multi5_stanford_bunny_scan_gpp.off");
   EXPECT_GE(r.stats.hessianShifts, 1);  // the case this guards: an indefinite rounded Hessian
   EXPECT_LE(r.stats.factorizations, r.stats.newtonSteps + 2) << r.stats.hessianShifts << " shifts";
-  EXPECT_NEAR(r.area, 2 * M_PI * (static_cast<double>(r.loopLengths.size()) - 2), 1e-8);  // Gauss–Bonnet
 }
 
 // An ear (a boundary vertex with one face) whose face is in the convex extension at the solution leaves E flat in
@@ -192,12 +200,8 @@ TEST(HyperbolicFlow, FlatEarsLeaveTheLoopLengthsIndependentOfTheStart) {
 // those vertices with the others fixed: the same metric (Gauss–Bonnet, geodesic boundary) in at most 7 steps.
 TEST(HyperbolicFlow, ErrorAtAFewVerticesIsCorrectedLocally) {
   REQUIRE_MESH_DIR();
-  const TriangleMesh mesh = loadTriangleMesh(test::meshPath("multi6_chinese_lion_choi.obj"));
-  const SurfaceMesh conn(mesh.F, static_cast<int>(mesh.V.rows()));
-  const HyperbolicMetricResult r = hyperbolicMetric(conn, edgeLengths(conn, mesh.V));
-  EXPECT_LE(r.stats.finalAngleError, 1e-11);
+  const HyperbolicMetricResult r = convergedMetricOfScan("multi6_chinese_lion_choi.obj");
   EXPECT_LT(r.maxGeodesicCurvature, 1e-11);
-  EXPECT_NEAR(r.area, 2 * M_PI * (static_cast<double>(r.loopLengths.size()) - 2), 1e-8);  // Gauss–Bonnet
   EXPECT_GE(r.stats.localCorrections, 1);
   EXPECT_LE(r.stats.newtonSteps, 7);
 }

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "support/test_support.h"
 
@@ -14,24 +15,46 @@ using nlohmann::json;
 
 namespace {
 
-struct Disk {
+/// A generated quadrilateral: its file and its corners as `--corners` takes them.
+struct Quadrilateral {
   std::string path, corners;
 };
 
-Disk generatedDisk(const std::string& name, const std::string& maxEdge) {
-  const std::string dir = scratchDir(name);
-  const auto g = runCli({"generate", "disk", dir + "/disk.obj", "--angles", "0,1,2.5,4", "--max-edge", maxEdge});
+/// `conformod generate KIND FILE options...` in a scratch folder of its own.
+Quadrilateral generatedQuadrilateral(const std::string& name, const std::string& kind,
+                                     const std::vector<std::string>& options) {
+  const std::string path = scratchDir(name) + "/" + kind + ".obj";
+  std::vector<std::string> args{"generate", kind, path};
+  args.insert(args.end(), options.begin(), options.end());
+  const auto g = runCli(args);
   EXPECT_EQ(g.exitCode, 0) << g.err;
   std::string corners;
   const json gj = json::parse(g.out);
   for (int c : gj["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
-  return {dir + "/disk.obj", corners};
+  return {path, corners};
+}
+
+Quadrilateral generatedDisk(const std::string& name, const std::string& maxEdge) {
+  return generatedQuadrilateral(name, "disk", {"--angles", "0,1,2.5,4", "--max-edge", maxEdge});
+}
+
+/// The Schwarz–Christoffel quadrilateral A = 7+5i, B = −1+2i (docs/math.md "Quadrilateral") and its module.
+Quadrilateral generatedSc75(const std::string& name) {
+  return generatedQuadrilateral(name, "polygon", {"--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
+}
+constexpr double kSc75Module = 1.17336589158553;
+
+/// Whether one of the JSON's warnings contains `text`.
+bool hasWarning(const json& j, const std::string& text) {
+  for (const auto& w : j["warnings"])
+    if (w.get<std::string>().find(text) != std::string::npos) return true;
+  return false;
 }
 
 }  // namespace
 
 TEST(RefinementCli, RefineToMustBeAPositiveFiniteNumber) {
-  const Disk d = generatedDisk("refine_to_values", "0.2");
+  const Quadrilateral d = generatedDisk("refine_to_values", "0.2");
   for (const std::string bad : {"0", "-1e-3", "nan", "inf", "-inf", "abc", "1e-3x", ""}) {
     const auto r = runCli({"module", d.path, "--corners", d.corners, "--refine-to", bad});
     EXPECT_EQ(r.exitCode, 2) << "--refine-to '" << bad << "': " << r.err;
@@ -41,7 +64,7 @@ TEST(RefinementCli, RefineToMustBeAPositiveFiniteNumber) {
 }
 
 TEST(RefinementCli, UnsupportedOrderIsAUsageError) {
-  const Disk d = generatedDisk("order_values", "0.2");
+  const Quadrilateral d = generatedDisk("order_values", "0.2");
   for (const std::string bad : {"3", "0", "-1", "two"}) {
     const auto r = runCli({"module", d.path, "--corners", d.corners, "--order", bad});
     EXPECT_EQ(r.exitCode, 2) << "--order " << bad << ": " << r.err;
@@ -50,7 +73,7 @@ TEST(RefinementCli, UnsupportedOrderIsAUsageError) {
 }
 
 TEST(RefinementCli, BothOrdersBracketTheEllipticValueAndP2IsNarrower) {
-  const Disk d = generatedDisk("orders", "0.08");
+  const Quadrilateral d = generatedDisk("orders", "0.08");
   constexpr double exact = 1.156355937353167;  // K'(r)/K(r) for the angles (0, 1, 2.5, 4) (docs/math.md "Quadrilateral")
   double width[3] = {0, 0, 0};
   for (int order : {1, 2}) {
@@ -72,7 +95,7 @@ TEST(RefinementCli, BothOrdersBracketTheEllipticValueAndP2IsNarrower) {
 }
 
 TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
-  const Disk d = generatedDisk("limit", "0.1");
+  const Quadrilateral d = generatedDisk("limit", "0.1");
   const auto r = runCli({"module", d.path, "--corners", d.corners, "--refine-to", "1e-9", "--max-vertices", "1500",
                          "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -97,9 +120,7 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
   EXPECT_LE(j["bounds"][0].get<double>(), 1.0 / e["f1"][1].get<double>());
   EXPECT_GT(ref["rounding_floor"].get<double>(), 0.0);
   EXPECT_EQ(ref["history"].back()["relative_width"].get<double>(), width);
-  bool warned = false;
-  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("times the requested") != std::string::npos;
-  EXPECT_TRUE(warned) << j["warnings"];
+  EXPECT_TRUE(hasWarning(j, "times the requested")) << j["warnings"];
 }
 
 // A tolerance below what floating point allows for the bracket (the two energy enclosures' relative widths) is
@@ -107,13 +128,8 @@ TEST(RefinementCli, VertexLimitIsReportedWithTheMiss) {
 // holds the Schwarz–Christoffel value (docs/math.md "Quadrilateral"). 1e-13 is ~3x below the first mesh's floor
 // (measured 2.9e-13 there; 3.6e-13 at 840K unknowns).
 TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
-  const std::string dir = scratchDir("rounding_floor");
-  const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
-  ASSERT_EQ(g.exitCode, 0) << g.err;
-  std::string corners;
-  const json generated = json::parse(g.out);
-  for (int c : generated["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
-  const auto r = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "1e-13", "--json"});
+  const Quadrilateral sc = generatedSc75("rounding_floor");
+  const auto r = runCli({"module", sc.path, "--corners", sc.corners, "--refine-to", "1e-13", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const json j = json::parse(r.out);
   const json& ref = j["refinement"];
@@ -129,13 +145,11 @@ TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
     floor += 0.5 * (e[f][1].get<double>() - e[f][0].get<double>()) / e[f][0].get<double>();
   EXPECT_DOUBLE_EQ(ref["rounding_floor"].get<double>(), floor);
   EXPECT_GT(floor, 1e-13);
-  EXPECT_LE(j["bounds"][0].get<double>(), 1.17336589158553);
-  EXPECT_GE(j["bounds"][1].get<double>(), 1.17336589158553);
-  bool warned = false;
-  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("floating-point floor") != std::string::npos;
-  EXPECT_TRUE(warned) << j["warnings"];
+  EXPECT_LE(j["bounds"][0].get<double>(), kSc75Module);
+  EXPECT_GE(j["bounds"][1].get<double>(), kSc75Module);
+  EXPECT_TRUE(hasWarning(j, "floating-point floor")) << j["warnings"];
   // A tolerance above the floor is refined to as before, without the flag.
-  const auto ok = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "1e-6", "--json"});
+  const auto ok = runCli({"module", sc.path, "--corners", sc.corners, "--refine-to", "1e-6", "--json"});
   ASSERT_EQ(ok.exitCode, 0) << ok.err;
   const json okJson = json::parse(ok.out);
   const json& okRef = okJson["refinement"];
@@ -148,13 +162,8 @@ TEST(RefinementCli, ToleranceBelowTheRoundingFloorIsAnsweredAtOnce) {
 // limit allows ~12M) is given up as soon as the rounds predict it, not after minutes and gigabytes of rounds up to the
 // limit; the result is the last round's rigorous bracket, holding the Schwarz–Christoffel value.
 TEST(RefinementCli, ToleranceBeyondTheVertexLimitIsGivenUpOnThePrediction) {
-  const std::string dir = scratchDir("beyond_limit");
-  const auto g = runCli({"generate", "polygon", dir + "/sc.obj", "--A", "7", "5", "--B", "-1", "2", "--max-edge", "0.4"});
-  ASSERT_EQ(g.exitCode, 0) << g.err;
-  std::string corners;
-  const json generated = json::parse(g.out);
-  for (int c : generated["corners"]) corners += (corners.empty() ? "" : ",") + std::to_string(c);
-  const auto r = runCli({"module", dir + "/sc.obj", "--corners", corners, "--refine-to", "5e-13", "--json"});
+  const Quadrilateral sc = generatedSc75("beyond_limit");
+  const auto r = runCli({"module", sc.path, "--corners", sc.corners, "--refine-to", "5e-13", "--json"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const json j = json::parse(r.out);
   const json& ref = j["refinement"];
@@ -163,15 +172,13 @@ TEST(RefinementCli, ToleranceBeyondTheVertexLimitIsGivenUpOnThePrediction) {
   EXPECT_LT(ref["rounding_floor"].get<double>(), 5e-13);
   EXPECT_LT(ref["vertices"].get<int>(), 100'000);  // stopped long before the 3M-vertex limit
   EXPECT_GT(ref["missed_by"].get<double>(), 1.0);
-  EXPECT_LE(j["bounds"][0].get<double>(), 1.17336589158553);
-  EXPECT_GE(j["bounds"][1].get<double>(), 1.17336589158553);
+  EXPECT_LE(j["bounds"][0].get<double>(), kSc75Module);
+  EXPECT_GE(j["bounds"][1].get<double>(), kSc75Module);
   const json& e = j["energy_bounds"];
   EXPECT_LT(e["f1"][0].get<double>(), e["f1"][1].get<double>());  // the last round enclosed
   // The unknowns predicted, beyond those the 3M-vertex limit allows (at the mesh's dofs per vertex).
   EXPECT_GT(ref["predicted_dofs"].get<double>(), 3e6 * ref["dofs"].get<double>() / ref["vertices"].get<double>());
-  bool warned = false;
-  for (const auto& w : j["warnings"]) warned |= w.get<std::string>().find("vertex limit") != std::string::npos;
-  EXPECT_TRUE(warned) << j["warnings"];
+  EXPECT_TRUE(hasWarning(j, "vertex limit")) << j["warnings"];
 }
 
 TEST(RefinementCli, OrderOnACircleDomainIsRefused) {
